@@ -1,0 +1,36 @@
+use core::fmt;
+
+/// Why a matrix was rejected by a checked constructor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GeometryError {
+    /// An entry is NaN or infinite.
+    NonFinite,
+    /// `‖RᵀR − I‖_F` exceeds the tolerance; carries the measured deviation.
+    NotOrthogonal {
+        /// Measured `‖RᵀR − I‖_F`.
+        deviation: f64,
+    },
+    /// `det R < 0` (a reflection, not a rotation); carries the determinant.
+    Reflection {
+        /// Measured determinant.
+        det: f64,
+    },
+    /// The last row of a homogeneous matrix is not `[0 0 0 1]`.
+    BadLastRow,
+}
+
+impl fmt::Display for GeometryError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NonFinite => write!(f, "matrix has a NaN or infinite entry"),
+            Self::NotOrthogonal { deviation } => {
+                write!(f, "matrix is not orthogonal: ‖RᵀR − I‖_F = {deviation:e}")
+            }
+            Self::Reflection { det } => write!(f, "matrix is a reflection: det = {det}"),
+            Self::BadLastRow => write!(f, "last row of a homogeneous matrix is not [0 0 0 1]"),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for GeometryError {}
