@@ -1,0 +1,143 @@
+//! Output folder handling: files are written into a staging folder inside the
+//! target and renamed into place only once everything succeeded, so a failed
+//! or interrupted run never leaves a half-written table, CSV or plot behind
+//! under its final name.
+
+use std::fs;
+use std::io;
+use std::path::{Path, PathBuf};
+
+/// A staging folder `DIR/.gic-partial-<pid>` for the files of one command.
+#[derive(Debug)]
+pub struct Staging {
+    target: PathBuf,
+    tmp: PathBuf,
+    names: Vec<String>,
+    committed: bool,
+}
+
+impl Staging {
+    /// Creates `target` (if needed) and the staging folder in it; the error
+    /// message is one line naming the folder.
+    pub fn new(target: &Path) -> Result<Staging, String> {
+        let shown = target.display();
+        if target.exists() && !target.is_dir() {
+            return Err(format!("output path {shown} exists and is not a folder"));
+        }
+        fs::create_dir_all(target)
+            .map_err(|e| format!("cannot create output folder {shown}: {e}"))?;
+        let tmp = target.join(format!(".gic-partial-{}", std::process::id()));
+        if tmp.exists() {
+            let _ = fs::remove_dir_all(&tmp);
+        }
+        fs::create_dir(&tmp)
+            .map_err(|e| format!("cannot write into output folder {shown}: {e}"))?;
+        // A directory can be creatable yet its files not writable (odd mounts).
+        let probe = tmp.join(".probe");
+        fs::write(&probe, b"")
+            .map_err(|e| format!("cannot write into output folder {shown}: {e}"))?;
+        let _ = fs::remove_file(probe);
+        Ok(Staging {
+            target: target.to_path_buf(),
+            tmp,
+            names: Vec::new(),
+            committed: false,
+        })
+    }
+
+    /// Path inside the staging folder for a file called `name`, registered for
+    /// the final rename (for writers, like the SVG backend, that want a path).
+    pub fn path(&mut self, name: &str) -> PathBuf {
+        if !self.names.iter().any(|n| n == name) {
+            self.names.push(name.to_string());
+        }
+        self.tmp.join(name)
+    }
+
+    /// Writes a whole file into the staging folder.
+    pub fn write(&mut self, name: &str, contents: &[u8]) -> io::Result<()> {
+        let p = self.path(name);
+        fs::write(p, contents)
+    }
+
+    /// Final path of `name` once committed.
+    pub fn final_path(&self, name: &str) -> PathBuf {
+        self.target.join(name)
+    }
+
+    /// Moves every staged file into the target folder (replacing older
+    /// versions) and removes the staging folder.
+    pub fn commit(mut self) -> Result<Vec<PathBuf>, String> {
+        let mut done = Vec::new();
+        for name in &self.names {
+            let from = self.tmp.join(name);
+            let to = self.target.join(name);
+            if let Err(e) = fs::rename(&from, &to) {
+                return Err(format!(
+                    "could not move {} into place ({e}); {} of {} files were updated, the rest remain in {}",
+                    to.display(),
+                    done.len(),
+                    self.names.len(),
+                    self.tmp.display()
+                ));
+            }
+            done.push(to);
+        }
+        self.committed = true;
+        let _ = fs::remove_dir_all(&self.tmp);
+        Ok(done)
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        // On failure the staged files are incomplete by definition: discard them.
+        if !self.committed {
+            let _ = fs::remove_dir_all(&self.tmp);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("gic-outdir-{tag}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&d);
+        d
+    }
+
+    #[test]
+    fn commit_moves_files_and_drop_discards() {
+        let d = scratch("commit");
+        let mut s = Staging::new(&d.join("nested")).unwrap();
+        s.write("a.txt", b"one").unwrap();
+        s.write("b.txt", b"two").unwrap();
+        // Nothing is visible before the commit.
+        assert!(!d.join("nested/a.txt").exists());
+        let files = s.commit().unwrap();
+        assert_eq!(files.len(), 2);
+        assert_eq!(fs::read(d.join("nested/b.txt")).unwrap(), b"two");
+
+        let mut s = Staging::new(&d.join("nested")).unwrap();
+        s.write("a.txt", b"replaced?").unwrap();
+        drop(s);
+        assert_eq!(fs::read(d.join("nested/a.txt")).unwrap(), b"one");
+        let left: Vec<_> = fs::read_dir(d.join("nested")).unwrap().collect();
+        assert_eq!(left.len(), 2, "staging folder removed");
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn file_in_the_way_is_an_error() {
+        let d = scratch("file");
+        fs::create_dir_all(&d).unwrap();
+        fs::write(d.join("f"), b"").unwrap();
+        let e = Staging::new(&d.join("f")).unwrap_err();
+        assert!(e.contains("not a folder"), "{e}");
+        let e = Staging::new(&d.join("f/sub")).unwrap_err();
+        assert!(e.contains("cannot create output folder"), "{e}");
+        fs::remove_dir_all(&d).unwrap();
+    }
+}

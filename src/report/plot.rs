@@ -1,0 +1,254 @@
+//! SVG line plots on `plotters` (SVG backend only: text is emitted as SVG
+//! `<text>` elements, so no font is loaded at plot time).
+
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// Line style of a series: one per controller plus the reference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    /// GIC-1: red, solid.
+    Gic1,
+    /// GIC-2 (published): blue, dashed.
+    Gic2,
+    /// GIC-2 with the exact gradient: green, long dashes, thinner.
+    Gic2Exact,
+    /// Desired trajectory: black, dotted.
+    Reference,
+}
+
+impl Style {
+    /// Style of a controller name (`gic1`, `gic2`, `gic2-exact`).
+    pub fn of_controller(name: &str) -> Style {
+        match name {
+            "gic1" => Style::Gic1,
+            "gic2" => Style::Gic2,
+            _ => Style::Gic2Exact,
+        }
+    }
+
+    fn color(self) -> RGBColor {
+        match self {
+            Style::Gic1 => RGBColor(214, 39, 40),
+            Style::Gic2 => RGBColor(31, 119, 180),
+            Style::Gic2Exact => RGBColor(44, 160, 44),
+            Style::Reference => BLACK,
+        }
+    }
+
+    fn width(self) -> u32 {
+        match self {
+            Style::Gic1 | Style::Gic2 => 2,
+            Style::Gic2Exact | Style::Reference => 1,
+        }
+    }
+
+    /// Dash length and gap in pixels; `None` for solid.
+    fn dashes(self) -> Option<(i32, i32)> {
+        match self {
+            Style::Gic1 => None,
+            Style::Gic2 => Some((7, 4)),
+            Style::Gic2Exact => Some((14, 3)),
+            Style::Reference => Some((2, 3)),
+        }
+    }
+}
+
+/// One curve, possibly broken into several polyline segments.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// Line style.
+    pub style: Style,
+    /// Polylines in data coordinates (non-finite points are dropped).
+    pub segments: Vec<Vec<(f64, f64)>>,
+}
+
+impl Series {
+    /// A single unbroken curve.
+    pub fn line(label: impl Into<String>, style: Style, points: Vec<(f64, f64)>) -> Series {
+        Series {
+            label: label.into(),
+            style,
+            segments: vec![points],
+        }
+    }
+}
+
+/// One chart: title, axis labels (with units) and its curves.
+#[derive(Debug, Clone)]
+pub struct Panel {
+    /// Caption above the chart.
+    pub title: String,
+    /// Horizontal axis label.
+    pub x_label: String,
+    /// Vertical axis label.
+    pub y_label: String,
+    /// Curves.
+    pub series: Vec<Series>,
+}
+
+fn finite(p: &(f64, f64)) -> bool {
+    p.0.is_finite() && p.1.is_finite()
+}
+
+fn padded_range(lo: f64, hi: f64) -> (f64, f64) {
+    if !(lo.is_finite() && hi.is_finite()) {
+        return (0.0, 1.0);
+    }
+    let span = hi - lo;
+    let pad = if span > 1e-12 * (lo.abs() + hi.abs()).max(1e-300) {
+        0.05 * span
+    } else {
+        1e-3 * lo.abs().max(1.0)
+    };
+    (lo - pad, hi + pad)
+}
+
+fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for p in panel
+        .series
+        .iter()
+        .flat_map(|s| s.segments.iter().flatten())
+        .filter(|p| finite(p))
+    {
+        x0 = x0.min(p.0);
+        x1 = x1.max(p.0);
+        y0 = y0.min(p.1);
+        y1 = y1.max(p.1);
+    }
+    let x = if x0.is_finite() && x1 > x0 {
+        (x0, x1)
+    } else {
+        padded_range(x0, x1)
+    };
+    (x, padded_range(y0, y1))
+}
+
+/// Draws `panels` in a grid of `columns` columns, each panel `size` pixels,
+/// into an SVG file at `path`.
+pub fn write_svg(
+    path: &Path,
+    panels: &[Panel],
+    columns: usize,
+    size: (u32, u32),
+) -> Result<(), String> {
+    let columns = columns.max(1);
+    let rows = panels.len().div_ceil(columns).max(1);
+    let root =
+        SVGBackend::new(path, (size.0 * columns as u32, size.1 * rows as u32)).into_drawing_area();
+    let err = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let areas = root.split_evenly((rows, columns));
+    for (panel, area) in panels.iter().zip(areas.iter()) {
+        draw_panel(area, panel).map_err(|e| err(&e))?;
+    }
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+
+fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::Error + 'static>> {
+    let ((x0, x1), (y0, y1)) = bounds(panel);
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, ("sans-serif", 20))
+        .margin(8)
+        .x_label_area_size(40)
+        .y_label_area_size(62)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(panel.x_label.as_str())
+        .y_desc(panel.y_label.as_str())
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.08))
+        .x_labels(8)
+        .y_labels(7)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for s in &panel.series {
+        let style = ShapeStyle::from(&s.style.color()).stroke_width(s.style.width());
+        let mut labelled = false;
+        for seg in &s.segments {
+            let pts: Vec<(f64, f64)> = seg.iter().copied().filter(finite).collect();
+            if pts.is_empty() {
+                continue;
+            }
+            let anno = match s.style.dashes() {
+                None => chart
+                    .draw_series(LineSeries::new(pts, style))
+                    .map_err(|e| e.to_string())?,
+                Some((dash, gap)) => chart
+                    .draw_series(DashedLineSeries::new(pts, dash, gap, style))
+                    .map_err(|e| e.to_string())?,
+            };
+            if !labelled {
+                labelled = true;
+                let st = s.style;
+                anno.label(s.label.as_str()).legend(move |(x, y)| {
+                    let style = ShapeStyle::from(&st.color()).stroke_width(st.width());
+                    let (dash, gap) = st.dashes().unwrap_or((24, 0));
+                    DashedPathElement::new(vec![(x, y), (x + 24, y)], dash, gap, style)
+                });
+            }
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .label_font(("sans-serif", 15))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn svg_has_labels_and_one_path_per_style() {
+        let path = std::env::temp_dir().join(format!("gic-plot-test-{}.svg", std::process::id()));
+        let xs: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
+        let panel = Panel {
+            title: "demo".into(),
+            x_label: "time t [s]".into(),
+            y_label: "x [m]".into(),
+            series: vec![
+                Series::line(
+                    "GIC-1",
+                    Style::Gic1,
+                    xs.iter().map(|&x| (x, x.sin())).collect(),
+                ),
+                Series::line(
+                    "ref",
+                    Style::Reference,
+                    xs.iter().map(|&x| (x, f64::NAN)).collect(),
+                ),
+            ],
+        };
+        write_svg(&path, &[panel.clone(), panel], 2, (400, 300)).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        assert!(svg.starts_with("<svg"));
+        assert_eq!(svg.matches(">\ntime t [s]\n<").count(), 2);
+        assert_eq!(svg.matches(">\nGIC-1\n<").count(), 2);
+        // Red solid polyline present, all-NaN reference produced no curve.
+        assert!(svg.contains("stroke=\"#D62728\""));
+        assert!(!svg.contains(">\nref\n<"));
+    }
+}
