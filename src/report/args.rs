@@ -269,9 +269,11 @@ fn sim_flag(sim: &mut SimSettings, name: &str, value: &str) -> Result<bool, Usag
     match name {
         "--period" => {
             sim.period = parse_f64(name, value, "a positive number of seconds")?;
-            if sim.period > 0.1 {
+            // Metrics are sampled every 10 ms, so the hold must tile that interval.
+            let per_sample = 0.01 / sim.period;
+            if per_sample < 0.5 || (per_sample - per_sample.round()).abs() > 1e-9 * per_sample {
                 return Err(UsageError(format!(
-                    "invalid value '{value}' for '--period': at most 0.1 s"
+                    "invalid value '{value}' for '--period': must divide 0.01 s (e.g. 0.0005, 0.001, 0.002)"
                 )));
             }
         }
@@ -443,6 +445,10 @@ mod tests {
         assert!(e(&["reproduce", "--period", "-1"]).contains("invalid value '-1'"));
         assert!(e(&["reproduce", "--period", "nan"]).contains("invalid value 'nan'"));
         assert!(e(&["reproduce", "--period"]).contains("needs a value"));
+        assert!(e(&["reproduce", "--period", "0.003"]).contains("must divide 0.01"));
+        assert!(e(&["reproduce", "--period", "0.02"]).contains("must divide 0.01"));
+        assert!(p(&["reproduce", "--period", "0.0005"]).is_ok());
+        assert!(p(&["reproduce", "--period", "1e-5"]).is_ok());
         assert!(e(&["sweep", "--n", "0"]).contains("'--n'"));
         assert!(e(&["sweep", "--n", "abc"]).contains("'--n'"));
         assert!(e(&["sweep", "--seed", "-3"]).contains("'--seed'"));

@@ -1,0 +1,216 @@
+//! `gic reproduce`: the paper's comparison, on both models, with the exact
+//! GIC-2 beside the published laws.
+
+use super::args::ReproduceOpts;
+use super::format::{self, RunSummary, CONTROLLERS, MODELS, SCENARIOS};
+use super::metrics::{self, Point};
+use super::outdir::Staging;
+use super::plot::{self, Panel, Series, Style};
+use super::runs;
+use super::so2;
+use super::Failure;
+use gic::sim::paper;
+use rayon::prelude::*;
+use std::time::Instant;
+
+struct Job {
+    scenario: &'static str,
+    model: &'static str,
+    controller: &'static str,
+}
+
+struct Outcome {
+    job: Job,
+    held: Result<Vec<Point>, String>,
+    continuous: Result<Vec<Point>, String>,
+}
+
+fn xyz_panels(scenario: &str, model: &str, outcomes: &[&Outcome]) -> Vec<Panel> {
+    let axes = ["x", "y", "z"];
+    (0..3)
+        .map(|k| {
+            let mut series = Vec::new();
+            for o in outcomes {
+                if let Ok(pts) = &o.held {
+                    series.push(Series::line(
+                        format::controller_label(o.job.controller),
+                        Style::of_controller(o.job.controller),
+                        pts.iter().map(|s| (s.t, s.p[k])).collect(),
+                    ));
+                }
+            }
+            if let Some(pts) = outcomes.iter().find_map(|o| o.held.as_ref().ok()) {
+                series.push(Series::line(
+                    "reference",
+                    Style::Reference,
+                    pts.iter().map(|s| (s.t, s.p_d[k])).collect(),
+                ));
+            }
+            Panel {
+                title: format!("{scenario}, {model}: {} of the flange", axes[k]),
+                x_label: "time t [s]".into(),
+                y_label: format!("{} [m]", axes[k]),
+                series,
+            }
+        })
+        .collect()
+}
+
+fn error_panel(
+    scenario: &str,
+    model: &str,
+    outcomes: &[&Outcome],
+    what: &str,
+    unit: &str,
+    f: fn(&Point) -> f64,
+) -> Panel {
+    Panel {
+        title: format!("{scenario}, {model}: {what}"),
+        x_label: "time t [s]".into(),
+        y_label: format!("{what} {unit}"),
+        series: outcomes
+            .iter()
+            .filter_map(|o| {
+                o.held.as_ref().ok().map(|pts| {
+                    Series::line(
+                        format::controller_label(o.job.controller),
+                        Style::of_controller(o.job.controller),
+                        pts.iter().map(|s| (s.t, f(s))).collect(),
+                    )
+                })
+            })
+            .collect(),
+    }
+}
+
+/// Runs the reproduction; returns the Markdown table on success.
+pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
+    let start = Instant::now();
+    let mut out = Staging::new(&opts.out).map_err(Failure::Usage)?;
+    let s = &opts.sim;
+    let held_cfg = runs::config(s, Some(s.period), paper::DURATION, runs::SAMPLE_PERIOD);
+    let cont_cfg = runs::config(s, None, paper::DURATION, runs::SAMPLE_PERIOD);
+    let header = format!(
+        "gic reproduce: {} scenarios × {} models × {} controllers, {} s each\n{}\n\
+         Lyapunov residual: companion run of each combination with continuous control (same integrator)\n",
+        SCENARIOS.len(),
+        MODELS.len(),
+        CONTROLLERS.len(),
+        paper::DURATION,
+        runs::describe(s)
+    );
+    print!("{header}");
+
+    let jobs: Vec<Job> = SCENARIOS
+        .iter()
+        .flat_map(|&scenario| {
+            MODELS.iter().flat_map(move |&model| {
+                CONTROLLERS.iter().map(move |&controller| Job {
+                    scenario,
+                    model,
+                    controller,
+                })
+            })
+        })
+        .collect();
+    // Each combination twice (held and continuous): 24 independent runs.
+    let mut results: Vec<(usize, bool, Result<Vec<Point>, String>)> = jobs
+        .iter()
+        .enumerate()
+        .flat_map(|(i, _)| [(i, true), (i, false)])
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|(i, held)| {
+            let j = &jobs[i];
+            let cfg = if held { &held_cfg } else { &cont_cfg };
+            (i, held, runs::run_scenario(j.scenario, j.model, j.controller, cfg))
+        })
+        .collect();
+    results.sort_by_key(|r| (r.0, !r.1));
+    let mut outcomes = Vec::new();
+    let mut it = results.into_iter();
+    for job in jobs {
+        let held = it.next().map(|r| r.2).unwrap_or_else(|| Err("missing".into()));
+        let continuous = it.next().map(|r| r.2).unwrap_or_else(|| Err("missing".into()));
+        outcomes.push(Outcome {
+            job,
+            held,
+            continuous,
+        });
+    }
+
+    let mut notes = String::new();
+    let mut summaries = Vec::new();
+    for o in &outcomes {
+        let name = format!("{}_{}_{}", o.job.scenario, o.job.model, o.job.controller);
+        let m = match &o.held {
+            Ok(pts) => {
+                out.write(&format!("{name}.csv"), format::run_csv(pts).as_bytes())
+                    .map_err(|e| Failure::Io(format!("write {name}.csv: {e}")))?;
+                metrics::metrics(pts)
+            }
+            Err(e) => {
+                notes.push_str(&format!("- {name}: the held-torque run failed: {e}\n"));
+                metrics::metrics(&[])
+            }
+        };
+        let residual = match &o.continuous {
+            Ok(pts) => metrics::lyapunov_residual(pts),
+            Err(e) => {
+                notes.push_str(&format!("- {name}: the continuous-control run failed: {e}\n"));
+                f64::NAN
+            }
+        };
+        summaries.push(RunSummary {
+            scenario: o.job.scenario,
+            model: o.job.model,
+            controller: o.job.controller,
+            metrics: m,
+            lyapunov_residual: residual,
+        });
+    }
+
+    let mut table = format::markdown_tables(&summaries);
+    if !notes.is_empty() {
+        table.push_str("Failed runs (their cells are NaN, null in summary.json):\n\n");
+        table.push_str(&notes);
+        table.push('\n');
+    }
+    let table_md = format!("{header}\n{table}");
+    out.write("table.md", table_md.as_bytes())
+        .map_err(|e| Failure::Io(format!("write table.md: {e}")))?;
+    out.write("summary.json", format::summary_json(&summaries).as_bytes())
+        .map_err(|e| Failure::Io(format!("write summary.json: {e}")))?;
+
+    for scenario in SCENARIOS {
+        for model in MODELS {
+            let group: Vec<&Outcome> = outcomes
+                .iter()
+                .filter(|o| o.job.scenario == scenario && o.job.model == model)
+                .collect();
+            let stem = format!("{scenario}_{model}");
+            let path = out.path(&format!("{stem}_xyz.svg"));
+            plot::write_svg(&path, &xyz_panels(scenario, model, &group), 1, (900, 280)).map_err(Failure::Io)?;
+            let psi = error_panel(scenario, model, &group, "Ψ_SE(3)", "[–]", |s| s.psi_se3);
+            let path = out.path(&format!("{stem}_psi_se3.svg"));
+            plot::write_svg(&path, &[psi], 1, (900, 380)).map_err(Failure::Io)?;
+            let rot = error_panel(scenario, model, &group, "rotation error", "[rad]", |s| {
+                s.rotation_error
+            });
+            let path = out.path(&format!("{stem}_rotation_error.svg"));
+            plot::write_svg(&path, &[rot], 1, (900, 380)).map_err(Failure::Io)?;
+        }
+    }
+    let path = out.path("so2.svg");
+    plot::write_svg(&path, &so2::panels(721), 2, (560, 400)).map_err(Failure::Io)?;
+
+    let files = out.commit().map_err(Failure::Io)?;
+    print!("\n{table}");
+    println!(
+        "wrote {} files to {} in {:.1} s",
+        files.len(),
+        opts.out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(table)
+}

@@ -1,0 +1,132 @@
+//! The simulations behind the subcommands: models, controllers, scenarios,
+//! and the reduction of a recording to report points.
+
+use super::args::SimSettings;
+use super::metrics::Point;
+use gic::control::Controller;
+use gic::robot::SerialArm;
+use gic::se3::Pose;
+use gic::sim::{paper, simulate_arm, ControlTiming, Integrator, Recording, SimConfig, Trajectory};
+use gic::so3;
+use nalgebra::{Vector3, Vector6};
+
+/// Armature added to every joint of the official UR5e for the `ur5e` model
+/// [kg·m²] (REFERENCE §3).
+pub const ARMATURE: f64 = 0.1;
+
+/// Recording (metric) period [s]: Table I samples every 10 ms.
+pub const SAMPLE_PERIOD: f64 = 0.01;
+
+/// The arm of a model name: `ur5e-seo2024` (the authors' parameters),
+/// `ur5e` (official links + armature) or `ur5e-bare` (official links only,
+/// used by the sensitivity study).
+pub fn arm(model: &str) -> SerialArm<6> {
+    match model {
+        "ur5e-seo2024" => SerialArm::ur5e_seo2024(),
+        "ur5e-bare" => SerialArm::ur5e(),
+        _ => SerialArm::ur5e().with_armature(&Vector6::repeat(ARMATURE)),
+    }
+}
+
+/// The paper's controller of a name (`gic1`, `gic2`, `gic2-exact`).
+pub fn controller(name: &str) -> Result<Controller, String> {
+    let all = paper::controllers().map_err(|e| format!("paper controllers: {e}"))?;
+    all.iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, c)| *c)
+        .ok_or_else(|| format!("unknown controller {name}"))
+}
+
+/// Describes the integrator and timing of a run for the output header.
+pub fn describe(settings: &SimSettings) -> String {
+    format!(
+        "integrator: adaptive Dormand–Prince 5(4), rtol {:e}, atol {:e}, restarted at every hold interval; \
+         torque: zero-order hold, period {} ms; metrics every {} ms",
+        settings.rtol,
+        settings.atol,
+        settings.period * 1e3,
+        SAMPLE_PERIOD * 1e3
+    )
+}
+
+/// A sim configuration: hold (`Some(period)`) or continuous control (`None`).
+pub fn config(settings: &SimSettings, hold: Option<f64>, duration: f64, sample_period: f64) -> SimConfig {
+    SimConfig {
+        duration,
+        integrator: Integrator::DormandPrince {
+            rtol: settings.rtol,
+            atol: settings.atol,
+        },
+        timing: match hold {
+            Some(period) => ControlTiming::ZeroOrderHold { period },
+            None => ControlTiming::Continuous,
+        },
+        sample_period,
+    }
+}
+
+/// Report points of a recording.
+pub fn points(rec: &Recording) -> Vec<Point> {
+    rec.samples
+        .iter()
+        .map(|s| {
+            let p = s.pose.translation();
+            let p_d = s.desired.translation();
+            Point {
+                t: s.t,
+                q: s.q.into(),
+                tau: s.tau.into(),
+                p: [p.x, p.y, p.z],
+                p_d: [p_d.x, p_d.y, p_d.z],
+                psi_so3: s.psi_so3,
+                psi_se3: s.psi_se3,
+                rotation_error: s.rotation_error_angle,
+                position_error: s.position_error.norm(),
+                lyapunov: s.lyapunov,
+                dissipated: s.dissipated,
+            }
+        })
+        .collect()
+}
+
+/// The desired motion of a paper scenario (`regulation` or `tracking`).
+pub fn scenario(name: &str, arm: &SerialArm<6>) -> Box<dyn Trajectory> {
+    match name {
+        "tracking" => Box::new(paper::tracking_trajectory(arm)),
+        _ => Box::new(paper::regulation(arm)),
+    }
+}
+
+/// Regulation to the paper's target position with the rotation error
+/// `R_d = Rot(axis, θ₀) R₀` (base-frame axis, as in the paper's setup).
+pub fn regulation_to(arm: &SerialArm<6>, theta0: f64, axis: [f64; 3]) -> Box<dyn Trajectory> {
+    let r0 = *arm.forward_kinematics(&paper::q0()).rotation();
+    let target = paper::regulation_target(arm);
+    let rot = so3::exp(&(Vector3::from(axis) * theta0));
+    Box::new(gic::sim::ConstantPose::new(Pose::new(rot * r0, *target.translation())))
+}
+
+/// Runs `controller` on `model` along `trajectory` from the paper's start.
+pub fn run(
+    model: &str,
+    controller: &Controller,
+    trajectory: &dyn Trajectory,
+    config: &SimConfig,
+) -> Result<Vec<Point>, String> {
+    let arm = arm(model);
+    simulate_arm(&arm, controller, trajectory, &paper::q0(), &Vector6::zeros(), config)
+        .map(|rec| points(&rec))
+        .map_err(|e| e.to_string())
+}
+
+/// Runs a paper scenario.
+pub fn run_scenario(
+    scenario_name: &str,
+    model: &str,
+    controller_name: &str,
+    config: &SimConfig,
+) -> Result<Vec<Point>, String> {
+    let c = controller(controller_name)?;
+    let traj = scenario(scenario_name, &arm(model));
+    run(model, &c, traj.as_ref(), config)
+}

@@ -1,0 +1,261 @@
+//! `gic sensitivity`: the sampled loop's stability limit and how the
+//! published-model results move with hold period and integrator tolerance.
+//!
+//! Under a zero-order hold a joint of inertia `m` with damping `d` (and
+//! stiffness `k`) sees a constant torque for `h` seconds; integrating the
+//! double integrator exactly over `h` gives a two-by-two map whose
+//! eigenvalues lie in the unit disc iff `h < 2m/d` and `h < 2d/k`
+//! (proofs-notes/reproduction.md). For the arm the damping acts through
+//! `D = J_bᵀ K_d J_b`, and the first condition becomes
+//! `h < 2 / λ_max(M⁻¹ D)`.
+
+use super::args::{SensitivityOpts, SimSettings};
+use super::format::{controller_label, sig4, CONTROLLERS};
+use super::metrics::{self, Point};
+use super::outdir::Staging;
+use super::runs;
+use super::Failure;
+use gic::robot::SerialArm;
+use gic::sim::paper;
+use nalgebra::{Matrix6, SymmetricEigen, Vector6};
+use rayon::prelude::*;
+use std::fmt::Write;
+use std::time::Instant;
+
+/// `2 / λ_max(M(q)⁻¹ J_bᵀ K_d J_b)`: the hold period at which the fastest
+/// damped mode's per-step factor `1 − hλ` reaches −1. `None` if `M` is not
+/// positive definite.
+pub fn predicted_limit(arm: &SerialArm<6>, q: &Vector6<f64>, kd: &Matrix6<f64>) -> Option<f64> {
+    let m = arm.mass_matrix(q);
+    let j = arm.body_jacobian(q);
+    let d = j.transpose() * kd * j;
+    // Symmetric form L⁻¹ D L⁻ᵀ of the pencil (D, M), M = L Lᵀ.
+    let l = m.cholesky()?.l();
+    let linv = l.try_inverse()?;
+    let s = linv * d * linv.transpose();
+    let s = (s + s.transpose()) * 0.5;
+    let lmax = SymmetricEigen::new(s).eigenvalues.max();
+    (lmax > 0.0).then(|| 2.0 / lmax)
+}
+
+/// Whether the published GIC-2 regulation run diverges over 2000 hold
+/// periods of length `h`: a simulation error (non-finite state, step-size
+/// collapse) or a joint speed above 1000 rad/s.
+fn diverges(model: &str, h: f64) -> bool {
+    let settings = SimSettings {
+        period: h,
+        ..SimSettings::default()
+    };
+    let cfg = runs::config(&settings, Some(h), 2000.0 * h, 100.0 * h);
+    let Ok(ctrl) = runs::controller("gic2") else {
+        return true;
+    };
+    let arm = runs::arm(model);
+    let traj = runs::scenario("regulation", &arm);
+    match gic::sim::simulate_arm(&arm, &ctrl, traj.as_ref(), &paper::q0(), &Vector6::zeros(), &cfg) {
+        Err(_) => true,
+        Ok(rec) => rec
+            .samples
+            .iter()
+            .any(|s| !s.qd.iter().all(|v| v.is_finite() && v.abs() < 1e3)),
+    }
+}
+
+/// Bisection (in log h) for the smallest diverging hold period in
+/// `[lo, hi]`, given `lo` stable and `hi` diverging; 12 halvings.
+fn measured_limit(model: &str, mut lo: f64, mut hi: f64) -> Option<f64> {
+    if diverges(model, lo) || !diverges(model, hi) {
+        return None;
+    }
+    for _ in 0..12 {
+        let mid = (lo * hi).sqrt();
+        if diverges(model, mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some((lo * hi).sqrt())
+}
+
+struct Setting {
+    label: String,
+    hold: Option<f64>,
+    rtol: f64,
+    atol: f64,
+}
+
+/// Runs the study; returns the report.
+pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
+    let start = Instant::now();
+    let mut out = Staging::new(&opts.out).map_err(Failure::Usage)?;
+    let kd = paper::gains().kd;
+    let mut md = String::from("# Sensitivity of the reproduction\n\n");
+
+    // 1. The official link table without armature under the paper's 1 ms hold.
+    println!("gic sensitivity: 1/3 official UR5e links without armature, 1 ms hold");
+    let short = SimSettings::default();
+    let cfg = runs::config(&short, Some(1e-3), 0.1, runs::SAMPLE_PERIOD);
+    let bare = runs::run_scenario("regulation", "ur5e-bare", "gic2", &cfg);
+    let with_arm = runs::run_scenario("regulation", "ur5e", "gic2", &cfg);
+    let describe = |r: &Result<Vec<Point>, String>| match r {
+        Err(e) => format!("diverged: {e}"),
+        Ok(pts) => {
+            let vmax = pts
+                .iter()
+                .map(|p| p.tau.iter().fold(0.0f64, |a, t| a.max(t.abs())))
+                .fold(0.0f64, f64::max);
+            let last = pts.last().map_or(f64::NAN, |p| p.rotation_error);
+            format!("bounded: rotation error {} rad at 0.1 s, peak |τ| {} N·m", sig4(last), sig4(vmax))
+        }
+    };
+    let _ = writeln!(
+        md,
+        "## 1. Official link inertias, 1 ms hold, K_d = 50 I (GIC-2 regulation, first 0.1 s)\n\n\
+         | model | outcome |\n|---|---|\n| ur5e without armature | {} |\n| ur5e + {} kg·m² armature | {} |\n",
+        describe(&bare),
+        runs::ARMATURE,
+        describe(&with_arm)
+    );
+
+    // 2. Predicted against measured stability limit of the hold period.
+    println!("gic sensitivity: 2/3 stability limit of the hold period (bisection)");
+    let models = ["ur5e-bare", "ur5e", "ur5e-seo2024"];
+    let q0 = paper::q0();
+    let predicted: Vec<Option<f64>> = models
+        .iter()
+        .map(|m| predicted_limit(&runs::arm(m), &q0, &kd))
+        .collect();
+    let measured: Vec<Option<f64>> = models
+        .par_iter()
+        .zip(predicted.par_iter())
+        .map(|(m, p)| p.and_then(|p| measured_limit(m, 0.3 * p, 3.0 * p)))
+        .collect();
+    md.push_str(
+        "## 2. Stability limit of the hold period h\n\n\
+         Predicted: h* = 2 / λ_max(M⁻¹ J_bᵀ K_d J_b) at q₀ (and, for the two usable models, the minimum \
+         along the 1 ms GIC-2 regulation run). Measured: smallest h at which the GIC-2 regulation run \
+         diverges within 2000 hold periods (bisection, 12 halvings in log h).\n\n\
+         | model | wrist-3 bound 2 M₆₆/K_d [ms] | predicted h* at q₀ [ms] | min along run [ms] | measured [ms] |\n\
+         |---|---:|---:|---:|---:|\n",
+    );
+    let cfg_1ms = runs::config(&SimSettings::default(), Some(1e-3), paper::DURATION, runs::SAMPLE_PERIOD);
+    for (i, m) in models.iter().enumerate() {
+        let arm = runs::arm(m);
+        let wrist = 2.0 * arm.mass_matrix(&q0)[(5, 5)] / kd[(5, 5)];
+        let along = if *m == "ur5e-bare" {
+            None
+        } else {
+            runs::run_scenario("regulation", m, "gic2", &cfg_1ms).ok().map(|pts| {
+                pts.iter()
+                    .filter_map(|p| predicted_limit(&arm, &Vector6::from(p.q), &kd))
+                    .fold(f64::INFINITY, f64::min)
+            })
+        };
+        let ms = |x: Option<f64>| x.map_or("–".into(), |x| sig4(x * 1e3));
+        let _ = writeln!(
+            md,
+            "| {m} | {} | {} | {} | {} |",
+            sig4(wrist * 1e3),
+            ms(predicted[i]),
+            ms(along),
+            ms(measured[i])
+        );
+    }
+    md.push('\n');
+
+    // 3. Published model: hold period and tolerance.
+    println!("gic sensitivity: 3/3 published model against hold period and tolerance");
+    let mut settings = vec![Setting {
+        label: "continuous control".into(),
+        hold: None,
+        rtol: 1e-10,
+        atol: 1e-12,
+    }];
+    for h in [5e-4, 1e-3, 2e-3] {
+        settings.push(Setting {
+            label: format!("hold {} ms", h * 1e3),
+            hold: Some(h),
+            rtol: 1e-10,
+            atol: 1e-12,
+        });
+    }
+    for (rtol, atol) in [(1e-3, 1e-6), (1e-6, 1e-8), (1e-8, 1e-10)] {
+        settings.push(Setting {
+            label: format!("hold 1 ms, rtol {rtol:e}, atol {atol:e}"),
+            hold: Some(1e-3),
+            rtol,
+            atol,
+        });
+    }
+    let jobs: Vec<(usize, &str)> = (0..settings.len())
+        .flat_map(|i| CONTROLLERS.iter().map(move |c| (i, *c)))
+        .collect();
+    let results: Vec<Result<metrics::Metrics, String>> = jobs
+        .par_iter()
+        .map(|(i, c)| {
+            let s = &settings[*i];
+            let sim = SimSettings {
+                period: s.hold.unwrap_or(1e-3),
+                rtol: s.rtol,
+                atol: s.atol,
+            };
+            let cfg = runs::config(&sim, s.hold, paper::DURATION, runs::SAMPLE_PERIOD);
+            runs::run_scenario("regulation", "ur5e-seo2024", c, &cfg).map(|p| metrics::metrics(&p))
+        })
+        .collect();
+    md.push_str(
+        "## 3. Published model (ur5e-seo2024), regulation: hold period and integrator tolerance\n\n\
+         Default: hold 1 ms, Dormand–Prince rtol 1e-10, atol 1e-12.\n\n\
+         | setting | controller | RMS(Ψ_SO(3)) | RMS(Ψ_SE(3)) | convergence time [s] | final rotation error [rad] |\n\
+         |---|---|---:|---:|---:|---:|\n",
+    );
+    for ((i, c), r) in jobs.iter().zip(&results) {
+        let label = &settings[*i].label;
+        let cells = match r {
+            Ok(m) => format!(
+                "{} | {} | {} | {}",
+                sig4(m.rms_psi_so3),
+                sig4(m.rms_psi_se3),
+                m.convergence_time.map_or("never".into(), |t| format!("{t:.2}")),
+                sig4(m.final_rotation_error)
+            ),
+            Err(e) => format!("diverged: {e} | | | "),
+        };
+        let _ = writeln!(md, "| {label} | {} | {cells} |", controller_label(c));
+    }
+    out.write("sensitivity.md", md.as_bytes())
+        .map_err(|e| Failure::Io(format!("write sensitivity.md: {e}")))?;
+    out.commit().map_err(Failure::Io)?;
+    print!("\n{md}");
+    println!(
+        "wrote sensitivity.md to {} in {:.1} s",
+        opts.out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(md)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn predicted_limit_matches_scalar_bound_on_a_decoupled_joint() {
+        // Wrist 3's Jacobian column is e₆ (the flange z axis), so D₆₆ = K_d;
+        // the Rayleigh quotient at e₆ bounds λ_max(M⁻¹D) ≥ K_d / M₆₆, i.e. the
+        // generalized limit is at most the scalar one 2 M₆₆ / K_d.
+        let kd = paper::gains().kd;
+        let q = paper::q0();
+        for model in ["ur5e-bare", "ur5e", "ur5e-seo2024"] {
+            let arm = runs::arm(model);
+            let h = predicted_limit(&arm, &q, &kd).unwrap();
+            let scalar = 2.0 * arm.mass_matrix(&q)[(5, 5)] / kd[(5, 5)];
+            assert!(h <= scalar * (1.0 + 1e-12), "{model}: {h} vs {scalar}");
+            assert!(h > 0.0);
+        }
+        // REFERENCE §3: bare wrist 3 has 2.6e-4 kg·m², so h* ≈ 2·2.6e-4/50 ≈ 1e-5 s.
+        let bare = predicted_limit(&runs::arm("ur5e-bare"), &q, &kd).unwrap();
+        assert!(bare < 1.1e-5 && bare > 2e-6, "{bare}");
+    }
+}

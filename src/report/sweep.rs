@@ -1,0 +1,150 @@
+//! `gic sweep`: convergence time against the initial rotation error.
+
+use super::args::SweepOpts;
+use super::format::{controller_label, CONTROLLERS};
+use super::metrics::{convergence_time, POS_TOL, ROT_TOL};
+use super::outdir::Staging;
+use super::plot::{self, Panel, Series, Style};
+use super::runs;
+use super::sweep_stats::{self, SweepCase};
+use super::Failure;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use std::fmt::Write;
+use std::io::IsTerminal;
+use std::time::Instant;
+
+struct Row {
+    case: SweepCase,
+    controller: &'static str,
+    result: Result<Option<f64>, String>,
+}
+
+/// Runs the sweep; returns the printed summary.
+pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
+    let start = Instant::now();
+    let mut out = Staging::new(&opts.out).map_err(Failure::Usage)?;
+    let cfg = runs::config(&opts.sim, Some(opts.sim.period), opts.duration, runs::SAMPLE_PERIOD);
+    let header = format!(
+        "gic sweep: {} initial rotation errors θ₀ in (0, π) about random axes (seed {}), model {}, \
+         target position of the paper, {} s per run\n{}\n",
+        opts.n,
+        opts.seed,
+        opts.model,
+        opts.duration,
+        runs::describe(&opts.sim)
+    );
+    print!("{header}");
+    let controllers: Vec<_> = CONTROLLERS
+        .iter()
+        .map(|c| runs::controller(c).map(|k| (*c, k)))
+        .collect::<Result<_, _>>()
+        .map_err(Failure::Run)?;
+    let cases = sweep_stats::cases(opts.n, opts.seed);
+    let jobs: Vec<(SweepCase, usize)> = cases
+        .iter()
+        .flat_map(|c| (0..controllers.len()).map(move |k| (*c, k)))
+        .collect();
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(jobs.len() as u64);
+        if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, ~{eta} left") {
+            b.set_style(style);
+        }
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let model = opts.model.as_str();
+    let arm = runs::arm(model);
+    let rows: Vec<Row> = jobs
+        .par_iter()
+        .map(|(case, k)| {
+            let (name, ctrl) = &controllers[*k];
+            let traj = runs::regulation_to(&arm, case.theta0, case.axis);
+            let result = runs::run(model, ctrl, traj.as_ref(), &cfg)
+                .map(|pts| convergence_time(&pts, ROT_TOL, POS_TOL));
+            bar.inc(1);
+            Row {
+                case: *case,
+                controller: name,
+                result,
+            }
+        })
+        .collect();
+    bar.finish_and_clear();
+
+    let mut csv = String::from("index,theta0,axis_x,axis_y,axis_z,controller,convergence_time,status\n");
+    for r in &rows {
+        let (time, status) = match &r.result {
+            Ok(Some(t)) => (format!("{t:?}"), "converged".to_string()),
+            Ok(None) => (String::new(), "not converged".to_string()),
+            Err(e) => (String::new(), format!("failed: {}", e.replace(',', ";"))),
+        };
+        let a = r.case.axis;
+        let _ = writeln!(
+            csv,
+            "{},{:?},{:?},{:?},{:?},{},{time},{status}",
+            r.case.index, r.case.theta0, a[0], a[1], a[2], r.controller
+        );
+    }
+    out.write("sweep.csv", csv.as_bytes())
+        .map_err(|e| Failure::Io(format!("write sweep.csv: {e}")))?;
+
+    let series = CONTROLLERS
+        .iter()
+        .map(|c| {
+            // Break the curve where a run did not converge within the duration.
+            let mut segments = vec![Vec::new()];
+            for r in rows.iter().filter(|r| r.controller == *c) {
+                match r.result {
+                    Ok(Some(t)) => segments.last_mut().map_or((), |s| s.push((r.case.theta0, t))),
+                    _ => segments.push(Vec::new()),
+                }
+            }
+            segments.retain(|s| !s.is_empty());
+            Series {
+                label: controller_label(c).into(),
+                style: Style::of_controller(c),
+                segments,
+            }
+        })
+        .collect();
+    let panel = Panel {
+        title: format!("Convergence time vs initial rotation error ({model}, N = {})", opts.n),
+        x_label: "initial rotation error θ₀ [rad]".into(),
+        y_label: "convergence time [s]".into(),
+        series,
+    };
+    let path = out.path("sweep.svg");
+    plot::write_svg(&path, &[panel], 1, (900, 480)).map_err(Failure::Io)?;
+
+    let flat: Vec<(&str, f64, Option<f64>)> = rows
+        .iter()
+        .map(|r| (r.controller, r.case.theta0, r.result.clone().ok().flatten()))
+        .collect();
+    let failed = rows.iter().filter(|r| r.result.is_err()).count();
+    let mut summary = sweep_stats::summary_table(&CONTROLLERS, &flat, opts.duration);
+    let _ = writeln!(
+        summary,
+        "\nConvergence: rotation error < {ROT_TOL} rad and position error < {} mm from then on; \
+         'never' = not within {} s.{}",
+        POS_TOL * 1e3,
+        opts.duration,
+        if failed > 0 {
+            format!(" {failed} runs stopped with a simulation error (see sweep.csv), counted as never.")
+        } else {
+            String::new()
+        }
+    );
+    out.write("sweep_summary.md", format!("{header}\n{summary}").as_bytes())
+        .map_err(|e| Failure::Io(format!("write sweep_summary.md: {e}")))?;
+    let files = out.commit().map_err(Failure::Io)?;
+    print!("\n{summary}");
+    println!(
+        "wrote {} files to {} in {:.1} s",
+        files.len(),
+        opts.out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(summary)
+}
