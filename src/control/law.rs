@@ -1,0 +1,362 @@
+//! The control law (paper eq. control_law) for the three potentials, the
+//! Lyapunov function (paper eq. lyapunov) and its predicted rate.
+
+use nalgebra::{Matrix6, SMatrix, Vector6};
+
+use super::error::{ControlError, Gain};
+use super::potential::{ConfigError, Potential};
+use super::velocity::{acceleration_star, ad_inv};
+use crate::lie::se3::Pose;
+use crate::robot::SerialArm;
+
+/// The desired motion at one instant: `g_d`, its body twist `V_d` and the
+/// twist's time derivative `V̇_d` (both body-frame, `ġ_d = g_d V̂_d`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Desired {
+    /// `g_d`.
+    pub pose: Pose,
+    /// Body twist `V_d = [v_d; ω_d]`.
+    pub velocity: Vector6<f64>,
+    /// `V̇_d`.
+    pub acceleration: Vector6<f64>,
+}
+
+impl Desired {
+    /// A pose held still: `V_d = V̇_d = 0` (regulation).
+    pub fn at_rest(pose: Pose) -> Self {
+        Self {
+            pose,
+            velocity: Vector6::zeros(),
+            acceleration: Vector6::zeros(),
+        }
+    }
+
+    fn is_finite(&self) -> bool {
+        self.pose.rotation().matrix().iter().all(|x| x.is_finite())
+            && self.pose.translation().iter().all(|x| x.is_finite())
+            && self.velocity.iter().all(|x| x.is_finite())
+            && self.acceleration.iter().all(|x| x.is_finite())
+    }
+}
+
+/// Everything one control step computes, for callers that want more than
+/// the torque (simulators, loggers, tests).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// Joint torque `τ`.
+    pub tau: Vector6<f64>,
+    /// Velocity error `e_V = V − V*_d`.
+    pub e_v: Vector6<f64>,
+    /// Elastic wrench `f_G`.
+    pub f_g: Vector6<f64>,
+    /// `V*_d = Ad_{g_ed} V_d`.
+    pub v_star: Vector6<f64>,
+    /// `V̇*_d = Ad_{g_ed} V̇_d − ad_{e_V} V*_d` (zero when the fallback ran).
+    pub vdot_star: Vector6<f64>,
+    /// Reference joint velocity `q̇_r = J_b⁻¹ V*_d` (zero when the fallback ran).
+    pub qd_r: Vector6<f64>,
+    /// Reference joint acceleration `q̈_r = J_b⁻¹(V̇*_d − J̇_b q̇_r)` (zero when the fallback ran).
+    pub qdd_r: Vector6<f64>,
+    /// `det J_b`.
+    pub det: f64,
+    /// `|det J_b| / (‖J_b‖²_F / 6)³`, the conditioning measure.
+    pub conditioning: f64,
+    /// Whether the authors' singularity fallback produced `tau`.
+    pub fallback: bool,
+}
+
+/// Default for [`Controller::with_conditioning_threshold`].
+///
+/// `c = |det J_b| / (‖J_b‖²_F / 6)³` lies in `[0, 1]` (AM–GM on the squared
+/// singular values) and bounds the 2-norm condition number:
+/// `κ₂(J_b) ≤ σ_max⁶/|det J_b| ≤ ‖J_b‖⁶_F/|det J_b| = 216/c`. With
+/// `c ≥ 2.16e−6` we have `κ₂ ≤ 1e8`, so the LU solves for `q̇_r`, `q̈_r` keep
+/// at least about 7 significant digits; below it the feed-forward is no
+/// longer trustworthy and [`Controller::torque`] refuses.
+pub const DEFAULT_MIN_CONDITIONING: f64 = 2.16e-6;
+
+/// A geometric impedance controller: a [`Potential`] (GIC-1, GIC-2 or
+/// GIC-2*) and a damping `K_d`.
+///
+/// Singularities: the body Jacobian's LU gives `det J_b`; if the measure
+/// `|det J_b| / (‖J_b‖²_F / 6)³` (see [`DEFAULT_MIN_CONDITIONING`]) is below
+/// the threshold, or not a number, the step returns
+/// [`ControlError::IllConditionedJacobian`]. The authors' fallback is an
+/// explicit opt-in ([`Controller::with_singularity_fallback`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Controller {
+    potential: Potential,
+    kd: Matrix6<f64>,
+    min_conditioning: f64,
+    fallback_det: Option<f64>,
+}
+
+/// Finite, symmetric to rounding, and Cholesky-factorable; returns the
+/// symmetrised matrix.
+fn spd<const N: usize>(k: &SMatrix<f64, N, N>, gain: Gain) -> Result<SMatrix<f64, N, N>, ControlError> {
+    let bad = ControlError::BadGain { gain };
+    if !k.iter().all(|x| x.is_finite()) {
+        return Err(bad);
+    }
+    let scale = k.amax();
+    if (k - k.transpose()).amax() > 1e-12 * scale {
+        return Err(bad);
+    }
+    let sym = (k + k.transpose()) * 0.5;
+    match nalgebra::Cholesky::new(sym) {
+        Some(_) => Ok(sym),
+        None => Err(bad),
+    }
+}
+
+fn all_finite6(v: &Vector6<f64>) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Per-step quantities shared by the torque and the Lyapunov function.
+struct Kinematics {
+    g: Pose,
+    jb: Matrix6<f64>,
+    err: ConfigError,
+    e_v: Vector6<f64>,
+    v_star: Vector6<f64>,
+}
+
+impl Controller {
+    /// A controller from a potential and its gains and the damping `K_d`.
+    ///
+    /// Every gain must be finite, symmetric (to `1e−12` relative; it is then
+    /// symmetrised) and positive definite, else [`ControlError::BadGain`].
+    pub fn new(potential: Potential, kd: Matrix6<f64>) -> Result<Self, ControlError> {
+        let potential = match potential {
+            Potential::LieGroup { kp, kr } => Potential::LieGroup {
+                kp: spd(&kp, Gain::Kp)?,
+                kr: spd(&kr, Gain::KR)?,
+            },
+            Potential::LieAlgebra { k_xi } => Potential::LieAlgebra {
+                k_xi: spd(&k_xi, Gain::KXi)?,
+            },
+            Potential::LieAlgebraExact { k_xi } => Potential::LieAlgebraExact {
+                k_xi: spd(&k_xi, Gain::KXi)?,
+            },
+        };
+        Ok(Self {
+            potential,
+            kd: spd(&kd, Gain::Kd)?,
+            min_conditioning: DEFAULT_MIN_CONDITIONING,
+            fallback_det: None,
+        })
+    }
+
+    /// Opt in to the authors' singularity fallback (REFERENCE §5): when
+    /// `|det J_b| < det_threshold` (0.01 in their scripts) the step drops the
+    /// feed-forward and applies `τ = G − J_bᵀ(f_G + K_d e_V)`. A NaN or
+    /// non-positive threshold never triggers.
+    pub fn with_singularity_fallback(mut self, det_threshold: f64) -> Self {
+        self.fallback_det = Some(det_threshold);
+        self
+    }
+
+    /// Replace [`DEFAULT_MIN_CONDITIONING`]: steps with
+    /// `|det J_b| / (‖J_b‖²_F / 6)³ < min_conditioning` are refused. A NaN
+    /// threshold refuses nothing but exactly singular (or non-finite) Jacobians.
+    pub fn with_conditioning_threshold(mut self, min_conditioning: f64) -> Self {
+        self.min_conditioning = min_conditioning;
+        self
+    }
+
+    /// The (symmetrised) potential.
+    pub fn potential(&self) -> &Potential {
+        &self.potential
+    }
+
+    /// The (symmetrised) damping `K_d`.
+    pub fn kd(&self) -> &Matrix6<f64> {
+        &self.kd
+    }
+
+    /// `P(g, g_d)` of this controller's potential.
+    pub fn potential_energy(&self, g: &Pose, g_d: &Pose) -> f64 {
+        self.potential.energy(g, g_d)
+    }
+
+    /// `f_G(g, g_d)` of this controller's potential.
+    pub fn elastic_force(&self, g: &Pose, g_d: &Pose) -> Vector6<f64> {
+        self.potential.force(g, g_d)
+    }
+
+    fn kinematics(
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<Kinematics, ControlError> {
+        if !(all_finite6(q) && all_finite6(qd) && desired.is_finite()) {
+            return Err(ControlError::NonFiniteInput);
+        }
+        let g = arm.forward_kinematics(q);
+        let jb = arm.body_jacobian(q);
+        let err = ConfigError::new(&g, &desired.pose);
+        let v_star = ad_inv(&err.r_de, &err.p_de, &desired.velocity);
+        let e_v = jb * qd - v_star;
+        Ok(Kinematics {
+            g,
+            jb,
+            err,
+            e_v,
+            v_star,
+        })
+    }
+
+    /// `(det J_b, |det J_b|/(‖J_b‖²_F/6)³)` from an LU determinant.
+    fn conditioning(jb: &Matrix6<f64>, det: f64) -> f64 {
+        let f = jb.norm_squared() / 6.0;
+        det.abs() / (f * f * f)
+    }
+
+    /// One control step (paper eq. control_law), with all intermediate terms.
+    ///
+    /// `T̃ = M̃ V̇*_d + C̃ V*_d + G̃ − f_G − K_d e_V`, `τ = J_bᵀ T̃`, computed
+    /// without forming `M̃`, `C̃`: `q̇_r = J_b⁻¹ V*_d`,
+    /// `q̈_r = J_b⁻¹(V̇*_d − J̇_b q̇_r)` (one LU of `J_b`), then
+    /// `τ = M q̈_r + C(q, q̇) q̇_r + G − J_bᵀ(f_G + K_d e_V)` in one recursive
+    /// pass. Allocates nothing.
+    ///
+    /// Errors: [`ControlError::NonFiniteInput`],
+    /// [`ControlError::IllConditionedJacobian`] (unless the fallback ran),
+    /// [`ControlError::NonFiniteTorque`]. Never returns a NaN torque.
+    pub fn step(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<Step, ControlError> {
+        let k = Self::kinematics(arm, q, qd, desired)?;
+        let (f_g, _) = self.potential.force_de(&k.err);
+        let elastic = f_g + self.kd * k.e_v;
+        let lu = k.jb.lu();
+        let det = lu.determinant();
+        let conditioning = Self::conditioning(&k.jb, det);
+        let mut out = Step {
+            tau: Vector6::zeros(),
+            e_v: k.e_v,
+            f_g,
+            v_star: k.v_star,
+            vdot_star: Vector6::zeros(),
+            qd_r: Vector6::zeros(),
+            qdd_r: Vector6::zeros(),
+            det,
+            conditioning,
+            fallback: false,
+        };
+        if let Some(threshold) = self.fallback_det {
+            if det.abs() < threshold {
+                out.tau = arm.gravity(q) - k.jb.tr_mul(&elastic);
+                out.fallback = true;
+                return finite(out);
+            }
+        }
+        let ill = ControlError::IllConditionedJacobian {
+            conditioning,
+            det,
+            threshold: self.min_conditioning,
+        };
+        // Written so that a NaN measure is refused too.
+        if !(conditioning > 0.0) || conditioning < self.min_conditioning {
+            return Err(ill);
+        }
+        let qd_r = lu.solve(&k.v_star).ok_or(ill)?;
+        let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
+        let jdot = arm.body_jacobian_dot(q, qd);
+        let qdd_r = lu.solve(&(vdot_star - jdot * qd_r)).ok_or(ill)?;
+        out.tau = arm.inverse_dynamics_ref(q, qd, &qd_r, &qdd_r) - k.jb.tr_mul(&elastic);
+        out.vdot_star = vdot_star;
+        out.qd_r = qd_r;
+        out.qdd_r = qdd_r;
+        finite(out)
+    }
+
+    /// The joint torque of [`Controller::step`] (paper eq. control_law).
+    pub fn torque(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<Vector6<f64>, ControlError> {
+        self.step(arm, q, qd, desired).map(|s| s.tau)
+    }
+
+    /// The Lyapunov function `V = ½ e_Vᵀ M̃ e_V + P` (paper eqs. lyapunov,
+    /// kinetic_energy), its kinetic part evaluated as the equal
+    /// `½ q̇_eᵀ M q̇_e`, `q̇_e = J_b⁻¹ e_V = q̇ − q̇_r`.
+    ///
+    /// Errors as [`Controller::step`] (the fallback does not apply: `M̃`
+    /// needs `J_b⁻¹`).
+    pub fn lyapunov(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        let k = Self::kinematics(arm, q, qd, desired)?;
+        let lu = k.jb.lu();
+        let det = lu.determinant();
+        let conditioning = Self::conditioning(&k.jb, det);
+        let ill = ControlError::IllConditionedJacobian {
+            conditioning,
+            det,
+            threshold: self.min_conditioning,
+        };
+        if !(conditioning > 0.0) || conditioning < self.min_conditioning {
+            return Err(ill);
+        }
+        let qd_e = lu.solve(&k.e_v).ok_or(ill)?;
+        let v = arm.kinetic_energy(q, &qd_e) + self.potential.energy(&k.g, &desired.pose);
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(ControlError::NonFiniteTorque)
+        }
+    }
+
+    /// `e_Vᵀ K_d e_V`: the closed loop's predicted `V̇ = −e_Vᵀ K_d e_V`
+    /// (paper eq. dissipative). Needs no solve, so it works at singularities.
+    pub fn dissipation_rate(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        let k = Self::kinematics(arm, q, qd, desired)?;
+        Ok(k.e_v.dot(&(self.kd * k.e_v)))
+    }
+
+    /// The exact `V̇` of the closed loop under continuous control (no external
+    /// torque, no fallback): `Ṗ − f_Gᵀ e_V − e_Vᵀ K_d e_V`. Equal to
+    /// `−e_Vᵀ K_d e_V` for GIC-1 and GIC-2*; for GIC-2 it carries the extra
+    /// `ξᵀK_ξ(𝓑_ξ − I) e_V` of its inexact gradient.
+    pub fn lyapunov_rate(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        let k = Self::kinematics(arm, q, qd, desired)?;
+        let (f_g, _) = self.potential.force_de(&k.err);
+        let p_dot = self.potential.rate_de(&k.err, &k.e_v);
+        Ok(p_dot - f_g.dot(&k.e_v) - k.e_v.dot(&(self.kd * k.e_v)))
+    }
+}
+
+fn finite(s: Step) -> Result<Step, ControlError> {
+    if all_finite6(&s.tau) {
+        Ok(s)
+    } else {
+        Err(ControlError::NonFiniteTorque)
+    }
+}
