@@ -14,3 +14,4 @@
 pub mod lie;
 
 pub use lie::{se3, so3};
+pub mod robot;

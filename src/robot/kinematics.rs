@@ -1,0 +1,165 @@
+//! Forward kinematics, the body Jacobian `J_b` of the flange and its time
+//! derivative, by the generic DH chain or the UR5e closed forms.
+
+use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, Vector3};
+
+use super::spatial::Motion;
+use super::SerialArm;
+use crate::se3::Pose;
+
+/// `(cos q_k, sin q_k)` for every joint.
+#[inline(always)]
+pub(crate) fn trig<const N: usize>(q: &SVector<f64, N>) -> [(f64, f64); N] {
+    core::array::from_fn(|k| {
+        let (s, c) = libm::sincos(q[k]);
+        (c, s)
+    })
+}
+
+#[inline(always)]
+fn col<const N: usize>(j: &SMatrix<f64, 6, N>, k: usize) -> Motion {
+    Motion {
+        v: Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]),
+        w: Vector3::new(j[(3, k)], j[(4, k)], j[(5, k)]),
+    }
+}
+
+#[inline(always)]
+fn set_col<const N: usize>(j: &mut SMatrix<f64, 6, N>, k: usize, m: &Motion) {
+    j[(0, k)] = m.v.x;
+    j[(1, k)] = m.v.y;
+    j[(2, k)] = m.v.z;
+    j[(3, k)] = m.w.x;
+    j[(4, k)] = m.w.y;
+    j[(5, k)] = m.w.z;
+}
+
+impl<const N: usize> SerialArm<N> {
+    /// Base-to-flange pose `T_{0N}(q) = A₁(q₁) ⋯ A_N(q_N)`, as a [`Pose`].
+    ///
+    /// Uses the UR5e closed form when [`SerialArm::uses_closed_form`].
+    /// Non-finite `q` gives a pose with NaN entries.
+    pub fn forward_kinematics(&self, q: &SVector<f64, N>) -> Pose {
+        let cs = trig(q);
+        let (r, p) = match &self.closed_form {
+            Some(g) => g.fk_cs(&to6(&cs)),
+            None => self.chain_fk(&cs),
+        };
+        Pose::new(Rotation3::from_matrix_unchecked(r), p)
+    }
+
+    /// Body Jacobian `J_b(q)` of the flange: column `i` is joint `i`'s unit
+    /// twist seen in the flange frame, rows `[v; ω]`, so that the flange's
+    /// body twist is `V = J_b q̇` (`ġ = g V̂`).
+    pub fn body_jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, 6, N> {
+        self.kinematics(q).1
+    }
+
+    /// Pose and body Jacobian together, sharing the trigonometry and the
+    /// chain products (what a controller needs every step).
+    pub fn kinematics(&self, q: &SVector<f64, N>) -> (Pose, SMatrix<f64, 6, N>) {
+        let cs = trig(q);
+        let (r, p, j) = match &self.closed_form {
+            Some(g) => {
+                let (r, p, j6) = g.kinematics_cs(&to6(&cs));
+                let mut j = SMatrix::<f64, 6, N>::zeros();
+                for k in 0..N.min(6) {
+                    for i in 0..6 {
+                        j[(i, k)] = j6[(i, k)];
+                    }
+                }
+                (r, p, j)
+            }
+            None => self.chain_kinematics(&cs),
+        };
+        (Pose::new(Rotation3::from_matrix_unchecked(r), p), j)
+    }
+
+    /// `J̇_b(q, q̇)`, the time derivative of [`SerialArm::body_jacobian`] along
+    /// `q̇`: column `i` is `ad_{J_i} Σ_{j>i} J_j q̇_j` (see proofs-notes/dynamics.md).
+    pub fn body_jacobian_dot(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> SMatrix<f64, 6, N> {
+        self.jacobian_and_derivative(q, qd).1
+    }
+
+    /// `(J_b, J̇_b)` from one Jacobian evaluation.
+    pub fn jacobian_and_derivative(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (SMatrix<f64, 6, N>, SMatrix<f64, 6, N>) {
+        let j = self.body_jacobian(q);
+        let jd = jacobian_dot_from(&j, qd);
+        (j, jd)
+    }
+
+    /// Generic chain: world rotation and origin of the flange frame.
+    pub(crate) fn chain_fk(&self, cs: &[(f64, f64); N]) -> (Matrix3<f64>, Vector3<f64>) {
+        let mut r = Matrix3::identity();
+        let mut p = Vector3::zeros();
+        for (k, g) in self.geom.iter().enumerate() {
+            let (c, s) = cs[k];
+            p += r * g.offset(c, s);
+            r = r * link_rotation(g.ca, g.sa, c, s);
+        }
+        (r, p)
+    }
+
+    /// Generic chain: pose and `J_b` from world axes, column
+    /// `i = [R_Nᵀ(ẑ_{i−1} × (p_N − o_{i−1})); R_Nᵀ ẑ_{i−1}]`.
+    pub(crate) fn chain_kinematics(
+        &self,
+        cs: &[(f64, f64); N],
+    ) -> (Matrix3<f64>, Vector3<f64>, SMatrix<f64, 6, N>) {
+        let mut z = [Vector3::zeros(); N];
+        let mut o = [Vector3::zeros(); N];
+        let mut r = Matrix3::identity();
+        let mut p = Vector3::zeros();
+        for (k, g) in self.geom.iter().enumerate() {
+            z[k] = r.column(2).into_owned();
+            o[k] = p;
+            let (c, s) = cs[k];
+            p += r * g.offset(c, s);
+            r = r * link_rotation(g.ca, g.sa, c, s);
+        }
+        let mut j = SMatrix::<f64, 6, N>::zeros();
+        let rt = r.transpose();
+        for k in 0..N {
+            let m = Motion {
+                v: rt * z[k].cross(&(p - o[k])),
+                w: rt * z[k],
+            };
+            set_col(&mut j, k, &m);
+        }
+        (r, p, j)
+    }
+}
+
+/// `J̇_b` from `J_b` and `q̇`: `J̇_i = ad_{J_i} W_i`, `W_i = Σ_{j>i} J_j q̇_j`.
+pub(crate) fn jacobian_dot_from<const N: usize>(
+    j: &SMatrix<f64, 6, N>,
+    qd: &SVector<f64, N>,
+) -> SMatrix<f64, 6, N> {
+    let mut jd = SMatrix::<f64, 6, N>::zeros();
+    let mut w = Motion::ZERO;
+    for k in (0..N).rev() {
+        let jk = col(j, k);
+        set_col(&mut jd, k, &jk.ad(&w));
+        w = w.add(&jk.scale(qd[k]));
+    }
+    jd
+}
+
+/// `Rz(θ) Rx(α)`.
+#[inline(always)]
+pub(crate) fn link_rotation(ca: f64, sa: f64, c: f64, s: f64) -> Matrix3<f64> {
+    Matrix3::new(c, -s * ca, s * sa, s, c * ca, -c * sa, 0.0, sa, ca)
+}
+
+#[inline(always)]
+fn to6<const N: usize>(cs: &[(f64, f64); N]) -> [(f64, f64); 6] {
+    core::array::from_fn(|k| if k < N { cs[k] } else { (1.0, 0.0) })
+}

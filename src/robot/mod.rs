@@ -1,0 +1,422 @@
+//! Serial revolute arms: the model, kinematics and rigid-body dynamics.
+//!
+//! # Model and frames
+//! Standard Denavit–Hartenberg: link `i` (1-based) carries frame `{i}`,
+//! `T_{i−1,i} = Rz(q_i) Tz(d_i) Tx(a_i) Rx(α_i)`, no joint offsets; joint `i`
+//! turns about `ẑ_{i−1}`. Each link's centre of mass and its inertia about the
+//! COM are expressed in its own DH frame `{i}`. The flange is frame `{N}`.
+//! Gravity is `(0, 0, −9.81)` m/s² in the base frame `{0}`.
+//!
+//! # Methods
+//! Kinematics: [`SerialArm::forward_kinematics`], [`SerialArm::body_jacobian`],
+//! [`SerialArm::body_jacobian_dot`] and the combined passes
+//! [`SerialArm::kinematics`] (pose and `J_b`) and
+//! [`SerialArm::jacobian_and_derivative`] (`J_b` and `J̇_b`).
+//! Dynamics, `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` with the Christoffel-consistent
+//! `C` (`Ṁ = C + Cᵀ`): [`SerialArm::inverse_dynamics`],
+//! [`SerialArm::mass_matrix`], [`SerialArm::coriolis_matrix`],
+//! [`SerialArm::gravity`], [`SerialArm::inverse_dynamics_ref`] (the
+//! Slotine–Li vector `M q̈_r + C q̇_r + G` in one pass),
+//! [`SerialArm::forward_dynamics`], and the energies.
+//!
+//! # Bad input
+//! The fast methods do not inspect their input: a NaN or infinite joint value
+//! makes every output entry that depends on it NaN (never a wrong finite
+//! number; entries that genuinely do not depend on the bad coordinate, such
+//! as `M(q)`'s independence of `q₁`, may stay finite). They never panic.
+//! [`SerialArm::check_state`] and [`SerialArm::forward_dynamics`] return a
+//! [`RobotError`] for non-finite input instead.
+//!
+//! # UR5e closed forms
+//! When the DH geometry has the UR5e pattern (6 joints, `α = (π/2, 0, 0, π/2,
+//! −π/2, 0)`, `a₁ = a₄ = a₅ = a₆ = 0`, `d₂ = d₃ = 0`; both presets do), the
+//! constructor records it and pose and Jacobian use the closed forms of
+//! [`ur5e`], which agree with the generic chain to ~1e−16.
+
+mod dynamics;
+mod error;
+mod kinematics;
+pub(crate) mod spatial;
+pub mod ur5e;
+
+use nalgebra::{Matrix3, SVector, Vector3};
+
+pub use error::{LinkField, ModelError, RobotError, StateInput};
+use spatial::{DhGeom, Inertia};
+
+/// Gravitational acceleration, m/s², acting along `−ẑ₀`.
+pub const GRAVITY: f64 = 9.81;
+
+/// One row of a link table: standard DH parameters and the link's inertial
+/// parameters, COM and inertia expressed in the link's own DH frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DhLink {
+    /// Link length `a_i` [m].
+    pub a: f64,
+    /// Link offset `d_i` [m].
+    pub d: f64,
+    /// Link twist `α_i` [rad].
+    pub alpha: f64,
+    /// Mass [kg].
+    pub mass: f64,
+    /// Centre of mass in frame `{i}` [m].
+    pub com: Vector3<f64>,
+    /// Inertia about the COM, axes of frame `{i}` [kg·m²].
+    pub inertia: Matrix3<f64>,
+}
+
+impl DhLink {
+    /// A link from its DH row, mass, COM and the six inertia entries
+    /// `(Ixx, Ixy, Ixz, Iyy, Iyz, Izz)` about the COM.
+    pub fn new(a: f64, d: f64, alpha: f64, mass: f64, com: [f64; 3], inertia: [f64; 6]) -> Self {
+        let [xx, xy, xz, yy, yz, zz] = inertia;
+        Self {
+            a,
+            d,
+            alpha,
+            mass,
+            com: Vector3::from(com),
+            inertia: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz),
+        }
+    }
+}
+
+/// A serial arm of `N` revolute joints (see the [module docs](self)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SerialArm<const N: usize> {
+    links: [DhLink; N],
+    pub(crate) geom: [DhGeom; N],
+    pub(crate) body: [Inertia; N],
+    pub(crate) armature: SVector<f64, N>,
+    pub(crate) closed_form: Option<ur5e::Ur5eGeometry>,
+}
+
+impl<const N: usize> SerialArm<N> {
+    /// A checked arm from a user link table.
+    ///
+    /// # Errors
+    /// [`ModelError`] for a non-finite entry, a non-positive mass, a
+    /// non-symmetric inertia (beyond `1e−12·‖I‖`), a non-positive-definite
+    /// inertia, or principal moments violating the triangle inequality.
+    pub fn new(links: [DhLink; N]) -> Result<Self, ModelError> {
+        for (k, l) in links.iter().enumerate() {
+            validate_link(k, l)?;
+        }
+        Ok(Self::from_table(links))
+    }
+
+    /// Builds without validation (the presets are validated by tests).
+    fn from_table(links: [DhLink; N]) -> Self {
+        let geom = core::array::from_fn(|k| DhGeom::new(links[k].a, links[k].d, links[k].alpha));
+        let body = core::array::from_fn(|k| {
+            let l = &links[k];
+            // Symmetrise so the recursions see an exactly symmetric tensor.
+            let ic = (l.inertia + l.inertia.transpose()) * 0.5;
+            Inertia::from_com(l.mass, &l.com, &ic)
+        });
+        let closed_form = ur5e::Ur5eGeometry::detect(&links);
+        Self {
+            links,
+            geom,
+            body,
+            armature: SVector::zeros(),
+            closed_form,
+        }
+    }
+
+    /// The same arm with joint armature `arm` (rotor inertia reflected through
+    /// the gears, kg·m²) added to the diagonal of `M` and, consistently, to
+    /// every dynamics method. Entries are taken as given; use
+    /// [`SerialArm::try_with_armature`] to validate them.
+    pub fn with_armature(mut self, arm: &SVector<f64, N>) -> Self {
+        self.armature = *arm;
+        self
+    }
+
+    /// [`SerialArm::with_armature`], rejecting non-finite or negative entries.
+    ///
+    /// # Errors
+    /// [`ModelError::NonFinite`] or [`ModelError::NegativeArmature`].
+    pub fn try_with_armature(self, arm: &SVector<f64, N>) -> Result<Self, ModelError> {
+        for (k, &x) in arm.iter().enumerate() {
+            if !x.is_finite() {
+                return Err(ModelError::NonFinite {
+                    link: k,
+                    field: LinkField::Armature,
+                });
+            }
+            if x < 0.0 {
+                return Err(ModelError::NegativeArmature { link: k, value: x });
+            }
+        }
+        Ok(self.with_armature(arm))
+    }
+
+    /// The link table.
+    pub fn links(&self) -> &[DhLink; N] {
+        &self.links
+    }
+
+    /// The joint armature added to `M`'s diagonal.
+    pub fn armature(&self) -> &SVector<f64, N> {
+        &self.armature
+    }
+
+    /// The same arm with the closed-form path switched off, so pose and
+    /// Jacobian come from the generic DH chain (for cross-checks).
+    pub fn without_closed_form(mut self) -> Self {
+        self.closed_form = None;
+        self
+    }
+
+    /// Whether pose and Jacobian use the UR5e closed forms of [`ur5e`].
+    pub fn uses_closed_form(&self) -> bool {
+        self.closed_form.is_some()
+    }
+
+    /// Checks that `q` and `q̇` are finite.
+    ///
+    /// # Errors
+    /// [`RobotError::NonFinite`] naming the first bad entry.
+    pub fn check_state(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> Result<(), RobotError> {
+        check_finite(q, StateInput::Position)?;
+        check_finite(qd, StateInput::Velocity)
+    }
+}
+
+pub(crate) fn check_finite<const N: usize>(
+    x: &SVector<f64, N>,
+    input: StateInput,
+) -> Result<(), RobotError> {
+    match x.iter().position(|v| !v.is_finite()) {
+        Some(joint) => Err(RobotError::NonFinite { input, joint }),
+        None => Ok(()),
+    }
+}
+
+fn validate_link(k: usize, l: &DhLink) -> Result<(), ModelError> {
+    let nf = |field| ModelError::NonFinite { link: k, field };
+    if !(l.a.is_finite() && l.d.is_finite() && l.alpha.is_finite()) {
+        return Err(nf(LinkField::Dh));
+    }
+    if !l.mass.is_finite() {
+        return Err(nf(LinkField::Mass));
+    }
+    if !l.com.iter().all(|x| x.is_finite()) {
+        return Err(nf(LinkField::Com));
+    }
+    if !l.inertia.iter().all(|x| x.is_finite()) {
+        return Err(nf(LinkField::Inertia));
+    }
+    if l.mass <= 0.0 {
+        return Err(ModelError::NonPositiveMass {
+            link: k,
+            mass: l.mass,
+        });
+    }
+    let i = &l.inertia;
+    let asym = (i - i.transpose()).amax();
+    if asym > 1e-12 * i.amax() {
+        return Err(ModelError::NonSymmetricInertia {
+            link: k,
+            asymmetry: asym,
+        });
+    }
+    // Sylvester's criterion on the leading minors.
+    let m1 = i[(0, 0)];
+    let m2 = m1 * i[(1, 1)] - i[(0, 1)] * i[(1, 0)];
+    let m3 = i.determinant();
+    for minor in [m1, m2, m3] {
+        if minor <= 0.0 {
+            return Err(ModelError::NotPositiveDefinite { link: k, minor });
+        }
+    }
+    // Triangle inequality on the principal moments: for a symmetric PD
+    // tensor, `tr I ≥ 2 λ_max` is equivalent to `λ_i + λ_j ≥ λ_k` for all
+    // orderings. λ_max ≤ the largest Gershgorin bound is not tight, so use
+    // the equivalent condition that `(tr I / 2)·𝟙 − I` is positive
+    // semidefinite, i.e. the "second-moment" tensor Σ m x xᵀ is PSD.
+    let p = Matrix3::identity() * (0.5 * i.trace()) - i;
+    let tol = 1e-12 * i.trace();
+    let p1 = p[(0, 0)];
+    let p2 = p[(0, 0)] * p[(1, 1)] - p[(0, 1)] * p[(1, 0)];
+    let p3 = p.determinant();
+    // All principal minors of a PSD matrix are non-negative.
+    let q2 = p[(0, 0)] * p[(2, 2)] - p[(0, 2)] * p[(2, 0)];
+    let q3 = p[(1, 1)] * p[(2, 2)] - p[(1, 2)] * p[(2, 1)];
+    let tol3 = tol * tol * tol;
+    if p1 < -tol
+        || p[(1, 1)] < -tol
+        || p[(2, 2)] < -tol
+        || p2 < -tol * tol
+        || q2 < -tol * tol
+        || q3 < -tol * tol
+        || p3 < -tol3
+    {
+        return Err(ModelError::TriangleInequality { link: k });
+    }
+    Ok(())
+}
+
+impl SerialArm<6> {
+    /// The official UR5e (REFERENCE §3): Universal Robots' DH table, masses and
+    /// centres of mass, CAD inertia tensors; no armature. Closed-loop runs
+    /// usually add `with_armature(&Vector6::repeat(0.1))`.
+    pub fn ur5e() -> Self {
+        use core::f64::consts::FRAC_PI_2 as H;
+        Self::from_table([
+            DhLink::new(
+                0.0,
+                0.1625,
+                H,
+                3.761,
+                [0.0, -0.02561, 0.00193],
+                [
+                    0.00700210,
+                    0.00000073,
+                    -0.00001053,
+                    0.00648091,
+                    0.00049994,
+                    0.00657286,
+                ],
+            ),
+            DhLink::new(
+                -0.425,
+                0.0,
+                0.0,
+                8.058,
+                [0.2125, 0.0, 0.11336],
+                [
+                    0.01505885,
+                    -0.00005400,
+                    0.00000563,
+                    0.33388086,
+                    -0.00000181,
+                    0.33247207,
+                ],
+            ),
+            DhLink::new(
+                -0.3922,
+                0.0,
+                0.0,
+                2.846,
+                [0.15, 0.0, 0.0265],
+                [
+                    0.00399632,
+                    -0.00001365,
+                    0.00137272,
+                    0.07879254,
+                    -0.00000660,
+                    0.07848510,
+                ],
+            ),
+            DhLink::new(
+                0.0,
+                0.1333,
+                H,
+                1.37,
+                [0.0, -0.0018, 0.01634],
+                [
+                    0.00165491,
+                    -0.00000282,
+                    -0.00000438,
+                    0.00135962,
+                    0.00010157,
+                    0.00126279,
+                ],
+            ),
+            DhLink::new(
+                0.0,
+                0.0997,
+                -H,
+                1.3,
+                [0.0, 0.0018, 0.01634],
+                [
+                    0.00135617,
+                    -0.00000274,
+                    0.00000444,
+                    0.00127827,
+                    -0.00005048,
+                    0.00096614,
+                ],
+            ),
+            DhLink::new(
+                0.0,
+                0.0996,
+                0.0,
+                0.365,
+                [0.0, 0.0, -0.001159],
+                [
+                    0.00018694,
+                    0.00000006,
+                    -0.00000017,
+                    0.00018908,
+                    -0.00000092,
+                    0.00025756,
+                ],
+            ),
+        ])
+    }
+
+    /// The UR5e model behind the paper's published figures (REFERENCE §4),
+    /// exactly as the authors printed it: diagonal inertias, no armature.
+    ///
+    /// **Known slip, reproduced on purpose:** link 3 carries link 1's mass
+    /// (3.7 kg) and centre of mass `(0, −0.02561, 0.00193)`; the intended
+    /// values were 2.33 kg and `(0.196, 0, 0.0265)`. Use this preset only to
+    /// reproduce the paper's numbers; use [`SerialArm::ur5e`] otherwise.
+    pub fn ur5e_seo2024() -> Self {
+        use core::f64::consts::FRAC_PI_2 as H;
+        let diag = |x: f64, y: f64, z: f64| [x, 0.0, 0.0, y, 0.0, z];
+        Self::from_table([
+            DhLink::new(
+                0.0,
+                0.163,
+                H,
+                3.7,
+                [0.0, -0.02561, 0.00193],
+                diag(0.010267, 0.00660, 0.010267),
+            ),
+            DhLink::new(
+                -0.425,
+                0.0,
+                0.0,
+                8.393,
+                [0.2125, 0.0, 0.11336],
+                diag(0.0151, 0.8849, 0.8849),
+            ),
+            DhLink::new(
+                -0.39225,
+                0.0,
+                0.0,
+                3.7,
+                [0.0, -0.02561, 0.00193],
+                diag(0.004095, 0.1916, 0.1916),
+            ),
+            DhLink::new(
+                0.0,
+                0.134,
+                H,
+                1.219,
+                [0.0, -0.0018, 0.01634],
+                diag(0.1112, 0.2194, 0.1112),
+            ),
+            DhLink::new(
+                0.0,
+                0.1,
+                -H,
+                1.219,
+                [0.0, -0.0018, 0.01634],
+                diag(0.1112, 0.2194, 0.1112),
+            ),
+            DhLink::new(
+                0.0,
+                0.0771,
+                0.0,
+                0.1889,
+                [0.0, 0.0, -0.001159],
+                diag(0.0171, 0.0171, 0.0338),
+            ),
+        ])
+    }
+}
