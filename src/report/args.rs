@@ -332,12 +332,16 @@ fn parse_sweep(rest: &[String]) -> Result<Command, UsageError> {
         match item {
             Item::Help => return Ok(Command::Help(HELP_SWEEP)),
             Item::Flag(name, value) => match name.as_str() {
-                "--n" => opts.n = match value.parse::<usize>() {
-                    Ok(n) if (1..=100_000).contains(&n) => n,
-                    _ => return Err(UsageError(format!(
+                "--n" => {
+                    opts.n = match value.parse::<usize>() {
+                        Ok(n) if (1..=100_000).contains(&n) => n,
+                        _ => {
+                            return Err(UsageError(format!(
                         "invalid value '{value}' for '--n': expected an integer from 1 to 100000"
-                    ))),
-                },
+                    )))
+                        }
+                    }
+                }
                 "--seed" => {
                     opts.seed = value.parse::<u64>().map_err(|_| {
                         UsageError(format!(

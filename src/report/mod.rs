@@ -54,8 +54,18 @@ pub fn main_with(args: impl IntoIterator<Item = String>) -> ExitCode {
             ExitCode::from(2)
         }
         Err(Failure::Run(e) | Failure::Io(e)) => {
-            eprintln!("gic: error: {e} (no output files were replaced)");
+            eprintln!("gic: error: {e}");
             ExitCode::from(1)
         }
     }
+}
+
+/// Writes a staged file; on failure nothing under the final names changes.
+fn write(out: &mut outdir::Staging, name: &str, contents: &[u8]) -> Result<(), Failure> {
+    out.write(name, contents).map_err(|e| {
+        Failure::Io(format!(
+            "cannot write {}: {e}; no output files were replaced",
+            out.final_path(name).display()
+        ))
+    })
 }

@@ -12,7 +12,7 @@ pub enum Style {
     Gic1,
     /// GIC-2 (published): blue, dashed.
     Gic2,
-    /// GIC-2 with the exact gradient: green, long dashes, thinner.
+    /// GIC-2 with the exact gradient: dark green, long dashes.
     Gic2Exact,
     /// Desired trajectory: black, dotted.
     Reference,
@@ -32,15 +32,15 @@ impl Style {
         match self {
             Style::Gic1 => RGBColor(214, 39, 40),
             Style::Gic2 => RGBColor(31, 119, 180),
-            Style::Gic2Exact => RGBColor(44, 160, 44),
+            Style::Gic2Exact => RGBColor(0, 128, 0),
             Style::Reference => BLACK,
         }
     }
 
     fn width(self) -> u32 {
         match self {
-            Style::Gic1 | Style::Gic2 => 2,
-            Style::Gic2Exact | Style::Reference => 1,
+            Style::Gic1 | Style::Gic2 | Style::Gic2Exact => 2,
+            Style::Reference => 1,
         }
     }
 
@@ -88,6 +88,22 @@ pub struct Panel {
     pub y_label: String,
     /// Curves.
     pub series: Vec<Series>,
+    /// Corner of the legend box.
+    pub legend: Legend,
+}
+
+/// Where a panel's legend goes (pick an empty corner).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Legend {
+    /// Top right.
+    #[default]
+    UpperRight,
+    /// Top centre.
+    UpperMiddle,
+    /// Bottom right.
+    LowerRight,
+    /// Top left.
+    UpperLeft,
 }
 
 fn finite(p: &(f64, f64)) -> bool {
@@ -207,7 +223,12 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(match panel.legend {
+            Legend::UpperRight => SeriesLabelPosition::UpperRight,
+            Legend::UpperMiddle => SeriesLabelPosition::UpperMiddle,
+            Legend::LowerRight => SeriesLabelPosition::LowerRight,
+            Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+        })
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK.mix(0.4))
         .label_font(("sans-serif", 15))

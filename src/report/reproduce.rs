@@ -5,7 +5,7 @@ use super::args::ReproduceOpts;
 use super::format::{self, RunSummary, CONTROLLERS, MODELS, SCENARIOS};
 use super::metrics::{self, Point};
 use super::outdir::Staging;
-use super::plot::{self, Panel, Series, Style};
+use super::plot::{self, Legend, Panel, Series, Style};
 use super::runs;
 use super::so2;
 use super::Failure;
@@ -51,6 +51,7 @@ fn xyz_panels(scenario: &str, model: &str, outcomes: &[&Outcome]) -> Vec<Panel> 
                 x_label: "time t [s]".into(),
                 y_label: format!("{} [m]", axes[k]),
                 series,
+                legend: Legend::default(),
             }
         })
         .collect()
@@ -80,6 +81,7 @@ fn error_panel(
                 })
             })
             .collect(),
+        legend: Legend::default(),
     }
 }
 
@@ -123,15 +125,25 @@ pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
         .map(|(i, held)| {
             let j = &jobs[i];
             let cfg = if held { &held_cfg } else { &cont_cfg };
-            (i, held, runs::run_scenario(j.scenario, j.model, j.controller, cfg))
+            (
+                i,
+                held,
+                runs::run_scenario(j.scenario, j.model, j.controller, cfg),
+            )
         })
         .collect();
     results.sort_by_key(|r| (r.0, !r.1));
     let mut outcomes = Vec::new();
     let mut it = results.into_iter();
     for job in jobs {
-        let held = it.next().map(|r| r.2).unwrap_or_else(|| Err("missing".into()));
-        let continuous = it.next().map(|r| r.2).unwrap_or_else(|| Err("missing".into()));
+        let held = it
+            .next()
+            .map(|r| r.2)
+            .unwrap_or_else(|| Err("missing".into()));
+        let continuous = it
+            .next()
+            .map(|r| r.2)
+            .unwrap_or_else(|| Err("missing".into()));
         outcomes.push(Outcome {
             job,
             held,
@@ -145,8 +157,11 @@ pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
         let name = format!("{}_{}_{}", o.job.scenario, o.job.model, o.job.controller);
         let m = match &o.held {
             Ok(pts) => {
-                out.write(&format!("{name}.csv"), format::run_csv(pts).as_bytes())
-                    .map_err(|e| Failure::Io(format!("write {name}.csv: {e}")))?;
+                super::write(
+                    &mut out,
+                    &format!("{name}.csv"),
+                    format::run_csv(pts).as_bytes(),
+                )?;
                 metrics::metrics(pts)
             }
             Err(e) => {
@@ -157,7 +172,9 @@ pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
         let residual = match &o.continuous {
             Ok(pts) => metrics::lyapunov_residual(pts),
             Err(e) => {
-                notes.push_str(&format!("- {name}: the continuous-control run failed: {e}\n"));
+                notes.push_str(&format!(
+                    "- {name}: the continuous-control run failed: {e}\n"
+                ));
                 f64::NAN
             }
         };
@@ -177,10 +194,12 @@ pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
         table.push('\n');
     }
     let table_md = format!("{header}\n{table}");
-    out.write("table.md", table_md.as_bytes())
-        .map_err(|e| Failure::Io(format!("write table.md: {e}")))?;
-    out.write("summary.json", format::summary_json(&summaries).as_bytes())
-        .map_err(|e| Failure::Io(format!("write summary.json: {e}")))?;
+    super::write(&mut out, "table.md", table_md.as_bytes())?;
+    super::write(
+        &mut out,
+        "summary.json",
+        format::summary_json(&summaries).as_bytes(),
+    )?;
 
     for scenario in SCENARIOS {
         for model in MODELS {
@@ -190,7 +209,8 @@ pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
                 .collect();
             let stem = format!("{scenario}_{model}");
             let path = out.path(&format!("{stem}_xyz.svg"));
-            plot::write_svg(&path, &xyz_panels(scenario, model, &group), 1, (900, 280)).map_err(Failure::Io)?;
+            plot::write_svg(&path, &xyz_panels(scenario, model, &group), 1, (900, 280))
+                .map_err(Failure::Io)?;
             let psi = error_panel(scenario, model, &group, "Ψ_SE(3)", "[–]", |s| s.psi_se3);
             let path = out.path(&format!("{stem}_psi_se3.svg"));
             plot::write_svg(&path, &[psi], 1, (900, 380)).map_err(Failure::Io)?;

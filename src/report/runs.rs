@@ -50,7 +50,12 @@ pub fn describe(settings: &SimSettings) -> String {
 }
 
 /// A sim configuration: hold (`Some(period)`) or continuous control (`None`).
-pub fn config(settings: &SimSettings, hold: Option<f64>, duration: f64, sample_period: f64) -> SimConfig {
+pub fn config(
+    settings: &SimSettings,
+    hold: Option<f64>,
+    duration: f64,
+    sample_period: f64,
+) -> SimConfig {
     SimConfig {
         duration,
         integrator: Integrator::DormandPrince {
@@ -103,7 +108,10 @@ pub fn regulation_to(arm: &SerialArm<6>, theta0: f64, axis: [f64; 3]) -> Box<dyn
     let r0 = *arm.forward_kinematics(&paper::q0()).rotation();
     let target = paper::regulation_target(arm);
     let rot = so3::exp(&(Vector3::from(axis) * theta0));
-    Box::new(gic::sim::ConstantPose::new(Pose::new(rot * r0, *target.translation())))
+    Box::new(gic::sim::ConstantPose::new(Pose::new(
+        rot * r0,
+        *target.translation(),
+    )))
 }
 
 /// Runs `controller` on `model` along `trajectory` from the paper's start.
@@ -114,9 +122,16 @@ pub fn run(
     config: &SimConfig,
 ) -> Result<Vec<Point>, String> {
     let arm = arm(model);
-    simulate_arm(&arm, controller, trajectory, &paper::q0(), &Vector6::zeros(), config)
-        .map(|rec| points(&rec))
-        .map_err(|e| e.to_string())
+    simulate_arm(
+        &arm,
+        controller,
+        trajectory,
+        &paper::q0(),
+        &Vector6::zeros(),
+        config,
+    )
+    .map(|rec| points(&rec))
+    .map_err(|e| e.to_string())
 }
 
 /// Runs a paper scenario.
@@ -129,4 +144,69 @@ pub fn run_scenario(
     let c = controller(controller_name)?;
     let traj = scenario(scenario_name, &arm(model));
     run(model, &c, traj.as_ref(), config)
+}
+
+/// How a chunked run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Ending {
+    /// Ran to the end.
+    Completed,
+    /// Joint speed exceeded the bound at this time [s].
+    Diverged(f64),
+    /// The simulator stopped within the chunk starting at this time.
+    Failed(f64, String),
+}
+
+/// Runs a time-invariant case (constant desired pose) in chunks of `chunk`
+/// seconds under a zero-order hold of `settings.period`, continuing each
+/// chunk from the last state and stopping early once a joint speed exceeds
+/// `max_speed` [rad/s]. Because the integrator restarts at every hold
+/// interval anyway and the chunk length is a multiple of the hold period,
+/// chunking does not change the trajectory; it only stops a diverging run
+/// before it spends the integrator's step budget.
+#[allow(clippy::too_many_arguments)]
+pub fn run_held_until(
+    arm: &SerialArm<6>,
+    controller: &Controller,
+    trajectory: &dyn Trajectory,
+    q0: &Vector6<f64>,
+    qd0: &Vector6<f64>,
+    settings: &SimSettings,
+    duration: f64,
+    sample_period: f64,
+    chunk: f64,
+    max_speed: f64,
+) -> (Vec<Point>, Ending) {
+    let cfg = SimConfig {
+        duration: chunk,
+        ..config(settings, Some(settings.period), chunk, sample_period)
+    };
+    let n_chunks = (duration / chunk).round().max(1.0) as usize;
+    let (mut q, mut qd) = (*q0, *qd0);
+    let mut out: Vec<Point> = Vec::new();
+    for k in 0..n_chunks {
+        let t0 = k as f64 * chunk;
+        let rec = match simulate_arm(arm, controller, trajectory, &q, &qd, &cfg) {
+            Ok(r) => r,
+            Err(e) => return (out, Ending::Failed(t0, e.to_string())),
+        };
+        let offset = out.last().map_or(0.0, |p| p.dissipated);
+        let skip = usize::from(k > 0); // first sample repeats the previous chunk's last
+        for (s, mut p) in rec.samples.iter().zip(points(&rec)).skip(skip) {
+            p.t = t0 + s.t;
+            p.dissipated += offset;
+            out.push(p);
+            if !s.qd.iter().all(|v| v.is_finite() && v.abs() <= max_speed) {
+                return (out, Ending::Diverged(t0 + s.t));
+            }
+        }
+        match rec.samples.last() {
+            Some(last) => {
+                q = last.q;
+                qd = last.qd;
+            }
+            None => return (out, Ending::Failed(t0, "empty recording".into())),
+        }
+    }
+    (out, Ending::Completed)
 }

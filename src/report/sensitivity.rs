@@ -11,12 +11,13 @@
 
 use super::args::{SensitivityOpts, SimSettings};
 use super::format::{controller_label, sig4, CONTROLLERS};
-use super::metrics::{self, Point};
+use super::metrics;
 use super::outdir::Staging;
 use super::runs;
 use super::Failure;
 use gic::robot::SerialArm;
-use gic::sim::paper;
+use super::runs::Ending;
+use gic::sim::{paper, ConstantPose};
 use nalgebra::{Matrix6, SymmetricEigen, Vector6};
 use rayon::prelude::*;
 use std::fmt::Write;
@@ -38,27 +39,35 @@ pub fn predicted_limit(arm: &SerialArm<6>, q: &Vector6<f64>, kd: &Matrix6<f64>) 
     (lmax > 0.0).then(|| 2.0 / lmax)
 }
 
-/// Whether the published GIC-2 regulation run diverges over 2000 hold
-/// periods of length `h`: a simulation error (non-finite state, step-size
-/// collapse) or a joint speed above 1000 rad/s.
+/// Whether the sampled loop with hold period `h` is unstable at `q₀`: the
+/// arm starts at rest at its own desired pose `FK(q₀)` (an equilibrium, gravity
+/// being compensated) with a 1e−4 rad/s nudge on every joint, and the run
+/// counts as diverging if a joint speed passes 1 rad/s within 2000 holds.
+/// Staying at `q₀` keeps the test at the configuration the prediction uses.
 fn diverges(model: &str, h: f64) -> bool {
     let settings = SimSettings {
         period: h,
         ..SimSettings::default()
     };
-    let cfg = runs::config(&settings, Some(h), 2000.0 * h, 100.0 * h);
     let Ok(ctrl) = runs::controller("gic2") else {
         return true;
     };
     let arm = runs::arm(model);
-    let traj = runs::scenario("regulation", &arm);
-    match gic::sim::simulate_arm(&arm, &ctrl, traj.as_ref(), &paper::q0(), &Vector6::zeros(), &cfg) {
-        Err(_) => true,
-        Ok(rec) => rec
-            .samples
-            .iter()
-            .any(|s| !s.qd.iter().all(|v| v.is_finite() && v.abs() < 1e3)),
-    }
+    let q0 = paper::q0();
+    let hold_still = ConstantPose::new(arm.forward_kinematics(&q0));
+    let (_, ending) = runs::run_held_until(
+        &arm,
+        &ctrl,
+        &hold_still,
+        &q0,
+        &Vector6::repeat(1e-4),
+        &settings,
+        2000.0 * h,
+        10.0 * h,
+        100.0 * h,
+        1.0,
+    );
+    ending != Ending::Completed
 }
 
 /// Bisection (in log h) for the smallest diverging hold period in
@@ -94,28 +103,52 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
 
     // 1. The official link table without armature under the paper's 1 ms hold.
     println!("gic sensitivity: 1/3 official UR5e links without armature, 1 ms hold");
-    let short = SimSettings::default();
-    let cfg = runs::config(&short, Some(1e-3), 0.1, runs::SAMPLE_PERIOD);
-    let bare = runs::run_scenario("regulation", "ur5e-bare", "gic2", &cfg);
-    let with_arm = runs::run_scenario("regulation", "ur5e", "gic2", &cfg);
-    let describe = |r: &Result<Vec<Point>, String>| match r {
-        Err(e) => format!("diverged: {e}"),
-        Ok(pts) => {
-            let vmax = pts
-                .iter()
-                .map(|p| p.tau.iter().fold(0.0f64, |a, t| a.max(t.abs())))
-                .fold(0.0f64, f64::max);
-            let last = pts.last().map_or(f64::NAN, |p| p.rotation_error);
-            format!("bounded: rotation error {} rad at 0.1 s, peak |τ| {} N·m", sig4(last), sig4(vmax))
-        }
-    };
+    let bare_vs_armature: Vec<String> = ["ur5e-bare", "ur5e"]
+        .par_iter()
+        .map(|m| {
+            let arm = runs::arm(m);
+            let Ok(ctrl) = runs::controller("gic2") else {
+                return "no controller".to_string();
+            };
+            let traj = runs::scenario("regulation", &arm);
+            let (pts, ending) = runs::run_held_until(
+                &arm,
+                &ctrl,
+                traj.as_ref(),
+                &paper::q0(),
+                &Vector6::zeros(),
+                &SimSettings::default(),
+                1.0,
+                1e-3,
+                // One hold per chunk: a blow-up is caught before it costs the step budget.
+                1e-3,
+                100.0,
+            );
+            match ending {
+                Ending::Diverged(t) => format!("diverged: a joint speed passed 100 rad/s at t = {t:.2} s"),
+                Ending::Failed(t, e) => format!("diverged: simulator stopped after t = {t:.2} s ({e})"),
+                Ending::Completed => {
+                    let peak = pts
+                        .iter()
+                        .map(|p| p.tau.iter().fold(0.0f64, |a, t| a.max(t.abs())))
+                        .fold(0.0f64, f64::max);
+                    let last = pts.last().map_or(f64::NAN, |p| p.rotation_error);
+                    format!(
+                        "bounded: rotation error {} rad at 1 s (from 3.13), peak |τ| {} N·m",
+                        sig4(last),
+                        sig4(peak)
+                    )
+                }
+            }
+        })
+        .collect();
     let _ = writeln!(
         md,
-        "## 1. Official link inertias, 1 ms hold, K_d = 50 I (GIC-2 regulation, first 0.1 s)\n\n\
+        "## 1. Official link inertias, 1 ms hold, K_d = 50 I (GIC-2 regulation, first 1 s)\n\n\
          | model | outcome |\n|---|---|\n| ur5e without armature | {} |\n| ur5e + {} kg·m² armature | {} |\n",
-        describe(&bare),
+        bare_vs_armature[0],
         runs::ARMATURE,
-        describe(&with_arm)
+        bare_vs_armature[1]
     );
 
     // 2. Predicted against measured stability limit of the hold period.
@@ -134,23 +167,31 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
     md.push_str(
         "## 2. Stability limit of the hold period h\n\n\
          Predicted: h* = 2 / λ_max(M⁻¹ J_bᵀ K_d J_b) at q₀ (and, for the two usable models, the minimum \
-         along the 1 ms GIC-2 regulation run). Measured: smallest h at which the GIC-2 regulation run \
-         diverges within 2000 hold periods (bisection, 12 halvings in log h).\n\n\
+         along the 1 ms GIC-2 regulation run). Measured: smallest h at which the loop held at rest at \
+         FK(q₀) and nudged by 1e-4 rad/s per joint reaches 1 rad/s within 2000 holds (GIC-2; bisection, \
+         12 halvings in log h).\n\n\
          | model | wrist-3 bound 2 M₆₆/K_d [ms] | predicted h* at q₀ [ms] | min along run [ms] | measured [ms] |\n\
          |---|---:|---:|---:|---:|\n",
     );
-    let cfg_1ms = runs::config(&SimSettings::default(), Some(1e-3), paper::DURATION, runs::SAMPLE_PERIOD);
+    let cfg_1ms = runs::config(
+        &SimSettings::default(),
+        Some(1e-3),
+        paper::DURATION,
+        runs::SAMPLE_PERIOD,
+    );
     for (i, m) in models.iter().enumerate() {
         let arm = runs::arm(m);
         let wrist = 2.0 * arm.mass_matrix(&q0)[(5, 5)] / kd[(5, 5)];
         let along = if *m == "ur5e-bare" {
             None
         } else {
-            runs::run_scenario("regulation", m, "gic2", &cfg_1ms).ok().map(|pts| {
-                pts.iter()
-                    .filter_map(|p| predicted_limit(&arm, &Vector6::from(p.q), &kd))
-                    .fold(f64::INFINITY, f64::min)
-            })
+            runs::run_scenario("regulation", m, "gic2", &cfg_1ms)
+                .ok()
+                .map(|pts| {
+                    pts.iter()
+                        .filter_map(|p| predicted_limit(&arm, &Vector6::from(p.q), &kd))
+                        .fold(f64::INFINITY, f64::min)
+                })
         };
         let ms = |x: Option<f64>| x.map_or("–".into(), |x| sig4(x * 1e3));
         let _ = writeln!(
@@ -200,8 +241,30 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
                 rtol: s.rtol,
                 atol: s.atol,
             };
-            let cfg = runs::config(&sim, s.hold, paper::DURATION, runs::SAMPLE_PERIOD);
-            runs::run_scenario("regulation", "ur5e-seo2024", c, &cfg).map(|p| metrics::metrics(&p))
+            if s.hold.is_none() {
+                let cfg = runs::config(&sim, None, paper::DURATION, runs::SAMPLE_PERIOD);
+                return runs::run_scenario("regulation", "ur5e-seo2024", c, &cfg).map(|p| metrics::metrics(&p));
+            }
+            let arm = runs::arm("ur5e-seo2024");
+            let ctrl = runs::controller(c)?;
+            let traj = runs::scenario("regulation", &arm);
+            let (pts, ending) = runs::run_held_until(
+                &arm,
+                &ctrl,
+                traj.as_ref(),
+                &paper::q0(),
+                &Vector6::zeros(),
+                &sim,
+                paper::DURATION,
+                runs::SAMPLE_PERIOD,
+                0.1,
+                100.0,
+            );
+            match ending {
+                Ending::Completed => Ok(metrics::metrics(&pts)),
+                Ending::Diverged(t) => Err(format!("joint speed > 100 rad/s at t = {t:.2} s")),
+                Ending::Failed(t, e) => Err(format!("after t = {t:.2} s: {e}")),
+            }
         })
         .collect();
     md.push_str(
@@ -217,15 +280,15 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
                 "{} | {} | {} | {}",
                 sig4(m.rms_psi_so3),
                 sig4(m.rms_psi_se3),
-                m.convergence_time.map_or("never".into(), |t| format!("{t:.2}")),
+                m.convergence_time
+                    .map_or("never".into(), |t| format!("{t:.2}")),
                 sig4(m.final_rotation_error)
             ),
             Err(e) => format!("diverged: {e} | | | "),
         };
         let _ = writeln!(md, "| {label} | {} | {cells} |", controller_label(c));
     }
-    out.write("sensitivity.md", md.as_bytes())
-        .map_err(|e| Failure::Io(format!("write sensitivity.md: {e}")))?;
+    super::write(&mut out, "sensitivity.md", md.as_bytes())?;
     out.commit().map_err(Failure::Io)?;
     print!("\n{md}");
     println!(

@@ -3,7 +3,7 @@
 //! unit gains, so the figure exercises `gic::control` rather than restating
 //! the closed forms.
 
-use super::plot::{Panel, Series, Style};
+use super::plot::{Legend, Panel, Series, Style};
 use gic::control::{f_g1, f_g2, psi_1, psi_2};
 use gic::se3::Pose;
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3};
@@ -48,15 +48,17 @@ pub fn panels(n: usize) -> Vec<Panel> {
                 Series::line("Ψ₁ = tr(I − R) (GIC-1)", Style::Gic1, col(1)),
                 Series::line("Ψ₂ = ½‖log R‖² (GIC-2)", Style::Gic2, col(2)),
             ],
+            legend: Legend::UpperMiddle,
         },
         Panel {
             title: "Elastic forces on SO(2), unit gains".into(),
             x_label: "rotation angle θ [rad]".into(),
             y_label: "f_G (rotational, z) [N·m]".into(),
             series: vec![
-                Series::line("f_G1 = (R − Rᵀ)^∨ (GIC-1)", Style::Gic1, col(3)),
-                Series::line("f_G2 = log(R)^∨ (GIC-2)", Style::Gic2, col(4)),
+                Series::line("f_G1 = vee(R − Rᵀ) (GIC-1)", Style::Gic1, col(3)),
+                Series::line("f_G2 = vee(log R) (GIC-2)", Style::Gic2, col(4)),
             ],
+            legend: Legend::UpperLeft,
         },
     ]
 }

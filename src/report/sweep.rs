@@ -4,7 +4,7 @@ use super::args::SweepOpts;
 use super::format::{controller_label, CONTROLLERS};
 use super::metrics::{convergence_time, POS_TOL, ROT_TOL};
 use super::outdir::Staging;
-use super::plot::{self, Panel, Series, Style};
+use super::plot::{self, Legend, Panel, Series, Style};
 use super::runs;
 use super::sweep_stats::{self, SweepCase};
 use super::Failure;
@@ -24,7 +24,12 @@ struct Row {
 pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
     let start = Instant::now();
     let mut out = Staging::new(&opts.out).map_err(Failure::Usage)?;
-    let cfg = runs::config(&opts.sim, Some(opts.sim.period), opts.duration, runs::SAMPLE_PERIOD);
+    let cfg = runs::config(
+        &opts.sim,
+        Some(opts.sim.period),
+        opts.duration,
+        runs::SAMPLE_PERIOD,
+    );
     let header = format!(
         "gic sweep: {} initial rotation errors θ₀ in (0, π) about random axes (seed {}), model {}, \
          target position of the paper, {} s per run\n{}\n",
@@ -47,7 +52,9 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
         .collect();
     let bar = if std::io::stderr().is_terminal() {
         let b = ProgressBar::new(jobs.len() as u64);
-        if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, ~{eta} left") {
+        if let Ok(style) = ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} runs, {elapsed} elapsed, ~{eta} left",
+        ) {
             b.set_style(style);
         }
         b
@@ -73,7 +80,8 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
         .collect();
     bar.finish_and_clear();
 
-    let mut csv = String::from("index,theta0,axis_x,axis_y,axis_z,controller,convergence_time,status\n");
+    let mut csv =
+        String::from("index,theta0,axis_x,axis_y,axis_z,controller,convergence_time,status\n");
     for r in &rows {
         let (time, status) = match &r.result {
             Ok(Some(t)) => (format!("{t:?}"), "converged".to_string()),
@@ -87,8 +95,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
             r.case.index, r.case.theta0, a[0], a[1], a[2], r.controller
         );
     }
-    out.write("sweep.csv", csv.as_bytes())
-        .map_err(|e| Failure::Io(format!("write sweep.csv: {e}")))?;
+    super::write(&mut out, "sweep.csv", csv.as_bytes())?;
 
     let series = CONTROLLERS
         .iter()
@@ -97,7 +104,9 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
             let mut segments = vec![Vec::new()];
             for r in rows.iter().filter(|r| r.controller == *c) {
                 match r.result {
-                    Ok(Some(t)) => segments.last_mut().map_or((), |s| s.push((r.case.theta0, t))),
+                    Ok(Some(t)) => segments
+                        .last_mut()
+                        .map_or((), |s| s.push((r.case.theta0, t))),
                     _ => segments.push(Vec::new()),
                 }
             }
@@ -110,10 +119,14 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
         })
         .collect();
     let panel = Panel {
-        title: format!("Convergence time vs initial rotation error ({model}, N = {})", opts.n),
+        title: format!(
+            "Convergence time vs initial rotation error ({model}, N = {})",
+            opts.n
+        ),
         x_label: "initial rotation error θ₀ [rad]".into(),
         y_label: "convergence time [s]".into(),
         series,
+        legend: Legend::UpperLeft,
     };
     let path = out.path("sweep.svg");
     plot::write_svg(&path, &[panel], 1, (900, 480)).map_err(Failure::Io)?;
@@ -131,13 +144,18 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
         POS_TOL * 1e3,
         opts.duration,
         if failed > 0 {
-            format!(" {failed} runs stopped with a simulation error (see sweep.csv), counted as never.")
+            format!(
+                " {failed} runs stopped with a simulation error (see sweep.csv), counted as never."
+            )
         } else {
             String::new()
         }
     );
-    out.write("sweep_summary.md", format!("{header}\n{summary}").as_bytes())
-        .map_err(|e| Failure::Io(format!("write sweep_summary.md: {e}")))?;
+    super::write(
+        &mut out,
+        "sweep_summary.md",
+        format!("{header}\n{summary}").as_bytes(),
+    )?;
     let files = out.commit().map_err(Failure::Io)?;
     print!("\n{summary}");
     println!(

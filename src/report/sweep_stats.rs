@@ -43,10 +43,7 @@ pub fn median_worst(times: &[Option<f64>]) -> Option<(Option<f64>, Option<f64>)>
     if times.is_empty() {
         return None;
     }
-    let mut sorted: Vec<f64> = times
-        .iter()
-        .map(|t| t.unwrap_or(f64::INFINITY))
-        .collect();
+    let mut sorted: Vec<f64> = times.iter().map(|t| t.unwrap_or(f64::INFINITY)).collect();
     sorted.sort_by(f64::total_cmp);
     let n = sorted.len();
     let median = if n % 2 == 1 {
@@ -66,7 +63,11 @@ fn show(t: Option<f64>) -> String {
 /// Markdown summary: one row per controller and band with count, converged
 /// count, median and worst convergence time. `rows` are
 /// (controller, θ₀, convergence time).
-pub fn summary_table(controllers: &[&str], rows: &[(&str, f64, Option<f64>)], duration: f64) -> String {
+pub fn summary_table(
+    controllers: &[&str],
+    rows: &[(&str, f64, Option<f64>)],
+    duration: f64,
+) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -115,10 +116,19 @@ mod tests {
     #[test]
     fn never_ranks_last() {
         assert_eq!(median_worst(&[]), None);
-        assert_eq!(median_worst(&[Some(3.0), Some(1.0), Some(2.0)]), Some((Some(2.0), Some(3.0))));
-        assert_eq!(median_worst(&[Some(1.0), None, Some(2.0)]), Some((Some(2.0), None)));
+        assert_eq!(
+            median_worst(&[Some(3.0), Some(1.0), Some(2.0)]),
+            Some((Some(2.0), Some(3.0)))
+        );
+        assert_eq!(
+            median_worst(&[Some(1.0), None, Some(2.0)]),
+            Some((Some(2.0), None))
+        );
         assert_eq!(median_worst(&[Some(1.0), None]), Some((None, None)));
-        assert_eq!(median_worst(&[Some(1.0), Some(2.0)]), Some((Some(1.5), Some(2.0))));
+        assert_eq!(
+            median_worst(&[Some(1.0), Some(2.0)]),
+            Some((Some(1.5), Some(2.0)))
+        );
     }
 
     #[test]
@@ -131,8 +141,14 @@ mod tests {
         ];
         let t = summary_table(&["gic1", "gic2"], &rows, 10.0);
         assert!(t.contains("| GIC-1 | 0–π/4 | 2 | 2 | 2.00 | 3.00 |"), "{t}");
-        assert!(t.contains("| GIC-1 | 3π/4–π | 1 | 0 | never | never |"), "{t}");
-        assert!(t.contains("| GIC-2 | 3π/4–π | 1 | 1 | 0.50 | 0.50 |"), "{t}");
+        assert!(
+            t.contains("| GIC-1 | 3π/4–π | 1 | 0 | never | never |"),
+            "{t}"
+        );
+        assert!(
+            t.contains("| GIC-2 | 3π/4–π | 1 | 1 | 0.50 | 0.50 |"),
+            "{t}"
+        );
         assert_eq!(t.lines().count(), 5);
     }
 }
