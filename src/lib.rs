@@ -12,5 +12,7 @@
 #![warn(missing_docs)]
 
 pub mod lie;
+#[cfg(feature = "std")]
+pub mod sim;
 
 pub use lie::{se3, so3};

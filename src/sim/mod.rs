@@ -1,0 +1,55 @@
+//! Closed-loop simulation (needs `std`): integrators, control timing,
+//! desired trajectories, the arm plant and a single rigid body on SE(3).
+//!
+//! See `proofs-notes/sim.md` for the derivations and the tests behind each
+//! claim.
+
+pub mod integrate;
+
+mod error;
+pub use error::SimError;
+
+/// Which integrator advances the state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Integrator {
+    /// Classical RK4 with steps of at most `dt`: each control or recording
+    /// interval is split into `⌈interval/dt⌉` equal steps.
+    Rk4 {
+        /// Largest step [s], > 0.
+        dt: f64,
+    },
+    /// Adaptive Dormand–Prince 5(4) ([`integrate::dopri5`]) with these
+    /// tolerances and the limits of [`integrate::Dopri5Options::new`].
+    DormandPrince {
+        /// Relative tolerance, > 0.
+        rtol: f64,
+        /// Absolute tolerance, > 0.
+        atol: f64,
+    },
+}
+
+/// When the controller is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ControlTiming {
+    /// Inside every integrator stage: the ideal continuous-time loop.
+    Continuous,
+    /// Once at the start of every `period` and held constant over it
+    /// (zero-order hold; the paper uses 1 ms).
+    ZeroOrderHold {
+        /// Sample period [s], > 0; must divide the recording period.
+        period: f64,
+    },
+}
+
+/// What to simulate for how long, and how.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// Final time [s]; an integer multiple of `sample_period`.
+    pub duration: f64,
+    /// The integrator.
+    pub integrator: Integrator,
+    /// Continuous control or zero-order hold.
+    pub timing: ControlTiming,
+    /// Recording period [s] (e.g. 0.01): one sample at `t = k·sample_period`.
+    pub sample_period: f64,
+}
