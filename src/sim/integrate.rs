@@ -229,7 +229,7 @@ where
     F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, SimError>,
 {
     options.validate()?;
-    if !(t1 > t0) || !t1.is_finite() || !t0.is_finite() {
+    if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
         return Err(SimError::InvalidConfig(
             "Dormand–Prince needs a finite interval t0 < t1",
         ));
