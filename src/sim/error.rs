@@ -1,5 +1,8 @@
 use core::fmt;
 
+use crate::control::ControlError;
+use crate::robot::RobotError;
+
 /// Why a simulation stopped early or could not start.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SimError {
@@ -24,6 +27,22 @@ pub enum SimError {
         /// Time of the bad value.
         t: f64,
     },
+    /// The controller refused the state (e.g. an ill-conditioned `J_b`).
+    Control(ControlError),
+    /// The arm model refused the state (forward dynamics).
+    Robot(RobotError),
+}
+
+impl From<ControlError> for SimError {
+    fn from(e: ControlError) -> Self {
+        Self::Control(e)
+    }
+}
+
+impl From<RobotError> for SimError {
+    fn from(e: RobotError) -> Self {
+        Self::Robot(e)
+    }
 }
 
 impl fmt::Display for SimError {
@@ -37,8 +56,18 @@ impl fmt::Display for SimError {
                 write!(f, "more than {steps} integrator steps, stopped at t = {t}")
             }
             Self::NonFinite { t } => write!(f, "state became NaN or infinite at t = {t}"),
+            Self::Control(e) => write!(f, "controller: {e}"),
+            Self::Robot(e) => write!(f, "arm model: {e}"),
         }
     }
 }
 
-impl std::error::Error for SimError {}
+impl std::error::Error for SimError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Control(e) => Some(e),
+            Self::Robot(e) => Some(e),
+            _ => None,
+        }
+    }
+}

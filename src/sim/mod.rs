@@ -5,9 +5,21 @@
 //! claim.
 
 pub mod integrate;
+pub mod paper;
 
+mod arm;
+mod driver;
 mod error;
+mod rigid_body;
+mod trajectory;
+
+pub use arm::{simulate_arm, Recording, Sample};
 pub use error::SimError;
+pub use rigid_body::{
+    simulate_rigid_body, FreeMotion, RigidBody, RigidBodyGic, RigidBodyRecording, RigidBodySample,
+    WrenchLaw,
+};
+pub use trajectory::{ConstantPose, PaperCubic, Trajectory};
 
 /// Which integrator advances the state.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,0 +1,122 @@
+//! The paper's simulation setup (REFERENCE §5, recovered from the authors'
+//! scripts): start, regulation target, tracking trajectory, gains, the three
+//! controllers and the timing.
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+
+use super::trajectory::{ConstantPose, PaperCubic};
+use super::{ControlTiming, Integrator, SimConfig};
+use crate::control::{ControlError, Controller, Potential};
+use crate::robot::SerialArm;
+use crate::se3::Pose;
+use crate::so3;
+
+/// Run length [s].
+pub const DURATION: f64 = 5.0;
+/// Duration `T` of the tracking cubic [s]; the goal is held afterwards.
+pub const TRAJECTORY_DURATION: f64 = 2.0;
+/// Torque update period of the authors' zero-order hold [s].
+pub const CONTROL_PERIOD: f64 = 1e-3;
+/// Metric sampling period [s].
+pub const SAMPLE_PERIOD: f64 = 0.01;
+/// The regulation target's rotation is `Rot(n, π − ε) R₀` with this `ε`.
+pub const ROTATION_EPSILON: f64 = 0.01;
+/// The authors' singularity fallback threshold on `|det J_b|`.
+pub const FALLBACK_DET: f64 = 0.01;
+
+/// `q₀ = [0.2, −0.5, 0.4, 0.6, −0.5, 0.2]` rad (`q̇₀ = 0`).
+pub fn q0() -> Vector6<f64> {
+    Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2)
+}
+
+/// `p_d = (−0.5, 0.3, 0.5)`, `R_d = Rot(n, π − ε) · R₀` with
+/// `n = (1, 1, 1)/√3`, `ε = 0.01`, `R₀ = FK(q₀).R` (a base-frame axis,
+/// left-multiplied).
+pub fn regulation_target(arm: &SerialArm<6>) -> Pose {
+    let r0 = *arm.forward_kinematics(&q0()).rotation();
+    let n = Vector3::new(1.0, 1.0, 1.0) / libm::sqrt(3.0);
+    let r = so3::exp(&(n * (core::f64::consts::PI - ROTATION_EPSILON)));
+    Pose::new(r * r0, Vector3::new(-0.5, 0.3, 0.5))
+}
+
+/// The regulation case as a trajectory.
+pub fn regulation(arm: &SerialArm<6>) -> ConstantPose {
+    ConstantPose::new(regulation_target(arm))
+}
+
+/// The tracking case: [`PaperCubic`] from `FK(q₀)` to
+/// [`regulation_target`] over [`TRAJECTORY_DURATION`].
+pub fn tracking_trajectory(arm: &SerialArm<6>) -> PaperCubic {
+    let start = arm.forward_kinematics(&q0());
+    // TRAJECTORY_DURATION is a positive constant: nothing to check.
+    PaperCubic::new_unchecked(start, regulation_target(arm), TRAJECTORY_DURATION)
+}
+
+/// The paper's gains.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gains {
+    /// `K_p` (GIC-1 position).
+    pub kp: Matrix3<f64>,
+    /// `K_R` (GIC-1 rotation).
+    pub kr: Matrix3<f64>,
+    /// `K_b` (GIC-2 translation part of `K_ξ`).
+    pub kb: Matrix3<f64>,
+    /// `K_ψ` (GIC-2 rotation part of `K_ξ`).
+    pub kpsi: Matrix3<f64>,
+    /// `K_d`.
+    pub kd: Matrix6<f64>,
+}
+
+/// `K_p = K_R = K_b = K_ψ = 100 I₃`, `K_d = 50 I₆`.
+pub fn gains() -> Gains {
+    let k = Matrix3::identity() * 100.0;
+    Gains {
+        kp: k,
+        kr: k,
+        kb: k,
+        kpsi: k,
+        kd: Matrix6::identity() * 50.0,
+    }
+}
+
+/// The three controllers with the paper's gains, in the order
+/// GIC-1 (Lie group), GIC-2 (Lie algebra as published), GIC-2* (exact
+/// gradient), without the singularity fallback.
+pub fn controllers() -> Result<[(&'static str, Controller); 3], ControlError> {
+    let g = gains();
+    Ok([
+        ("gic1", Controller::new(Potential::lie_group(g.kp, g.kr), g.kd)?),
+        ("gic2", Controller::new(Potential::lie_algebra(g.kb, g.kpsi), g.kd)?),
+        (
+            "gic2-exact",
+            Controller::new(Potential::lie_algebra_exact(g.kb, g.kpsi), g.kd)?,
+        ),
+    ])
+}
+
+/// [`controllers`] with the authors' fallback at `|det J_b| <` [`FALLBACK_DET`].
+pub fn controllers_with_fallback() -> Result<[(&'static str, Controller); 3], ControlError> {
+    let [a, b, c] = controllers()?;
+    Ok([
+        (a.0, a.1.with_singularity_fallback(FALLBACK_DET)),
+        (b.0, b.1.with_singularity_fallback(FALLBACK_DET)),
+        (c.0, c.1.with_singularity_fallback(FALLBACK_DET)),
+    ])
+}
+
+/// The authors' timing: 5 s, torque held over 1 ms, samples every 10 ms,
+/// each period integrated adaptively (here Dormand–Prince at `rtol = 1e−8`,
+/// `atol = 1e−10`, tighter than their solver's defaults).
+pub fn sim_config() -> SimConfig {
+    SimConfig {
+        duration: DURATION,
+        integrator: Integrator::DormandPrince {
+            rtol: 1e-8,
+            atol: 1e-10,
+        },
+        timing: ControlTiming::ZeroOrderHold {
+            period: CONTROL_PERIOD,
+        },
+        sample_period: SAMPLE_PERIOD,
+    }
+}

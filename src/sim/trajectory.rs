@@ -1,0 +1,127 @@
+//! Desired trajectories `t ↦ (g_d, V_d, V̇_d)` with analytic body-frame
+//! velocity and acceleration.
+
+use nalgebra::{Rotation3, Vector3, Vector6};
+
+use super::SimError;
+use crate::control::Desired;
+use crate::{se3::Pose, so3};
+
+/// A desired motion: pose `g_d(t)`, body velocity `V_d(t)` (with
+/// `ġ_d = g_d V̂_d`) and its time derivative `V̇_d(t)`.
+pub trait Trajectory {
+    /// `(g_d, V_d, V̇_d)` at time `t` [s].
+    fn desired(&self, t: f64) -> Desired;
+}
+
+/// Regulation: `g_d` fixed, `V_d = V̇_d = 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstantPose {
+    /// The target `g_d`.
+    pub pose: Pose,
+}
+
+impl ConstantPose {
+    /// Hold `pose`.
+    pub fn new(pose: Pose) -> Self {
+        Self { pose }
+    }
+}
+
+impl Trajectory for ConstantPose {
+    fn desired(&self, _t: f64) -> Desired {
+        Desired::at_rest(self.pose)
+    }
+}
+
+/// The paper's tracking trajectory (REFERENCE §5): over `[0, T]`
+/// `p_d(t) = p₀ + s(t)(p_f − p₀)` and `R_d(t) = R₀ exp(s(t) ŵ_f)` with
+/// `w_f = log(R₀ᵀR_f)`, `s = 3τ² − 2τ³`, `τ = t/T`; the start is held for
+/// `t < 0` and the goal for `t ≥ T`.
+///
+/// Body velocity `V_d = [R_dᵀ ṗ_d; ṡ w_f]` (`exp(sŵ_f)` commutes with `ŵ_f`,
+/// so `R_dᵀṘ_d = ṡ ŵ_f`), and
+/// `V̇_d = [R_dᵀ p̈_d − ω_d × R_dᵀ ṗ_d; s̈ w_f]`, the cross term from
+/// `d/dt R_dᵀ = −ω̂_d R_dᵀ`. `V̇_d` jumps at `t = 0` and `t = T`
+/// (`s̈ = ±6/T²` there); the value for `t ≥ T` is 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperCubic {
+    p0: Vector3<f64>,
+    pf: Vector3<f64>,
+    r0: Rotation3<f64>,
+    w_f: Vector3<f64>,
+    duration: f64,
+}
+
+impl PaperCubic {
+    /// From `start` to `goal` over `duration` seconds (finite, > 0). The
+    /// rotation follows the shortest geodesic `log(R₀ᵀR_f)`; at exactly π
+    /// its direction is the one `so3::log` picks.
+    pub fn new(start: Pose, goal: Pose, duration: f64) -> Result<Self, SimError> {
+        if !(duration > 0.0 && duration.is_finite()) {
+            return Err(SimError::InvalidConfig(
+                "trajectory duration must be finite and > 0",
+            ));
+        }
+        Ok(Self::new_unchecked(start, goal, duration))
+    }
+
+    pub(crate) fn new_unchecked(start: Pose, goal: Pose, duration: f64) -> Self {
+        let r0 = *start.rotation();
+        Self {
+            p0: *start.translation(),
+            pf: *goal.translation(),
+            r0,
+            w_f: so3::log(&(r0.inverse() * goal.rotation())),
+            duration,
+        }
+    }
+
+    /// `w_f = log(R₀ᵀR_f)`.
+    pub fn rotation_axis_angle(&self) -> Vector3<f64> {
+        self.w_f
+    }
+
+    /// `T` [s].
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// `(s, ṡ, s̈)` of the cubic time scaling at `t` (clamped outside `[0, T)`).
+    pub fn time_scaling(&self, t: f64) -> (f64, f64, f64) {
+        let big_t = self.duration;
+        if t.is_nan() {
+            return (f64::NAN, f64::NAN, f64::NAN);
+        }
+        if t < 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        if t >= big_t {
+            return (1.0, 0.0, 0.0);
+        }
+        let tau = t / big_t;
+        (
+            tau * tau * (3.0 - 2.0 * tau),
+            6.0 * tau * (1.0 - tau) / big_t,
+            (6.0 - 12.0 * tau) / (big_t * big_t),
+        )
+    }
+}
+
+impl Trajectory for PaperCubic {
+    fn desired(&self, t: f64) -> Desired {
+        let (s, sd, sdd) = self.time_scaling(t);
+        let dp = self.pf - self.p0;
+        let r = self.r0 * so3::exp(&(self.w_f * s));
+        let rt = r.inverse();
+        let v = rt * (dp * sd);
+        let w = self.w_f * sd;
+        let vd = rt * (dp * sdd) - w.cross(&v);
+        let wd = self.w_f * sdd;
+        Desired {
+            pose: Pose::new(r, self.p0 + dp * s),
+            velocity: Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z),
+            acceleration: Vector6::new(vd.x, vd.y, vd.z, wd.x, wd.y, wd.z),
+        }
+    }
+}
