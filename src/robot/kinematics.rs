@@ -103,7 +103,7 @@ impl<const N: usize> SerialArm<N> {
         for (k, g) in self.geom.iter().enumerate() {
             let (c, s) = cs[k];
             p += r * g.offset(c, s);
-            r = r * link_rotation(g.ca, g.sa, c, s);
+            r *= link_rotation(g.ca, g.sa, c, s);
         }
         (r, p)
     }
@@ -123,7 +123,7 @@ impl<const N: usize> SerialArm<N> {
             o[k] = p;
             let (c, s) = cs[k];
             p += r * g.offset(c, s);
-            r = r * link_rotation(g.ca, g.sa, c, s);
+            r *= link_rotation(g.ca, g.sa, c, s);
         }
         let mut j = SMatrix::<f64, 6, N>::zeros();
         let rt = r.transpose();

@@ -33,6 +33,9 @@
 //! constructor records it and pose and Jacobian use the closed forms of
 //! [`ur5e`], which agree with the generic chain to ~1e−16.
 
+// The recursions walk several per-joint arrays in step; index loops say so.
+#![allow(clippy::needless_range_loop)]
+
 mod dynamics;
 mod error;
 mod kinematics;
