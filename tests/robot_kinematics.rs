@@ -87,8 +87,8 @@ proptest! {
                     qp[i] += h;
                     let mut qm = q;
                     qm[i] -= h;
-                    let xp = se3::log(&(&g_inv * &a.forward_kinematics(&qp)));
-                    let xm = se3::log(&(&g_inv * &a.forward_kinematics(&qm)));
+                    let xp = se3::log(&(g_inv * a.forward_kinematics(&qp)));
+                    let xm = se3::log(&(g_inv * a.forward_kinematics(&qm)));
                     fd.set_column(i, &((xp - xm) / (2.0 * h)));
                 }
                 let err = (j - fd).amax();
@@ -119,8 +119,8 @@ proptest! {
         let arm = SerialArm::ur5e();
         let h = 1e-5;
         let g_inv = arm.forward_kinematics(&q).inverse();
-        let xp = se3::log(&(&g_inv * &arm.forward_kinematics(&(q + qd * h))));
-        let xm = se3::log(&(&g_inv * &arm.forward_kinematics(&(q - qd * h))));
+        let xp = se3::log(&(g_inv * arm.forward_kinematics(&(q + qd * h))));
+        let xm = se3::log(&(g_inv * arm.forward_kinematics(&(q - qd * h))));
         let v = arm.body_jacobian(&q) * qd;
         prop_assert!((v - (xp - xm) / (2.0 * h)).amax() <= 1e-8);
     }
