@@ -16,3 +16,4 @@ pub mod lie;
 pub mod sim;
 
 pub use lie::{se3, so3};
+pub mod robot;
