@@ -17,3 +17,4 @@ pub mod sim;
 
 pub use lie::{se3, so3};
 pub mod robot;
+pub mod control;
