@@ -226,6 +226,23 @@ impl<T: Trajectory> Trajectory for Moved<'_, T> {
     }
 }
 
+/// A law that is not left-invariant: the GIC wrench plus a base-frame
+/// gravity force (in body coordinates `Rᵀ m g`). The negative control.
+struct WithGravity<'a>(RigidBodyGic<'a>);
+
+impl gic::sim::WrenchLaw for WithGravity<'_> {
+    fn wrench(&self, t: f64, g: &Pose, v: &Vector6<f64>) -> Result<Vector6<f64>, SimError> {
+        let f = g.rotation().inverse() * Vector3::new(0.0, 0.0, -9.81 * 2.5);
+        Ok(self.0.wrench(t, g, v)? + Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0))
+    }
+    fn storage(&self, t: f64, g: &Pose, v: &Vector6<f64>) -> f64 {
+        self.0.storage(t, g, v)
+    }
+    fn dissipation_rate(&self, t: f64, g: &Pose, v: &Vector6<f64>) -> f64 {
+        self.0.dissipation_rate(t, g, v)
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(6))]
     /// Closed-loop equivariance: from (g_l g₀, g_l g_d(t)) the body follows
@@ -259,10 +276,25 @@ proptest! {
                 let expect = (&g_l * &sa.pose).to_homogeneous();
                 worst = worst.max((sm.pose.to_homogeneous() - expect).abs().max());
             }
+            // Measured ≤ 3e−12.
             prop_assert!(worst < 1e-9, "{}: {:e}", name, worst);
             // The motion is not trivial: the body travels far from g₀.
             let last = a.samples.last().unwrap().pose;
             prop_assert!(se3::log(&(&g0.inverse() * &last)).norm() > 0.5);
         }
+        // Negative control: base-frame gravity breaks the symmetry whenever
+        // g_l rotates, and the same comparison sees it.
+        let (_, c) = &controllers()[0];
+        let angle = Vector3::from(psi).norm();
+        let ga = simulate_rigid_body(
+            &b, &WithGravity(RigidBodyGic { body: b, controller: c, trajectory: &tr }), &g0, &v0, &config,
+        ).unwrap();
+        let gm = simulate_rigid_body(
+            &b, &WithGravity(RigidBodyGic { body: b, controller: c, trajectory: &moved }), &(&g_l * &g0), &v0, &config,
+        ).unwrap();
+        let worst = ga.samples.iter().zip(&gm.samples)
+            .map(|(sa, sm)| (sm.pose.to_homogeneous() - (&g_l * &sa.pose).to_homogeneous()).abs().max())
+            .fold(0.0, f64::max);
+        prop_assert!(angle < 0.05 || worst > 1e-4, "gravity run: {:e} at angle {}", worst, angle);
     }
 }
