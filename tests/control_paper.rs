@@ -60,8 +60,8 @@ fn published_gradient_is_off_by_about_36_percent_at_the_initial_error() {
     let mut grad = Vector6::zeros();
     for i in 0..6 {
         let e = Vector6::ith(i, 1.0);
-        let gp = &g0 * &se3::exp(&(e * h));
-        let gm = &g0 * &se3::exp(&(e * -h));
+        let gp = g0 * se3::exp(&(e * h));
+        let gm = g0 * se3::exp(&(e * -h));
         grad[i] = (p_2(&gp, &g_d, &k) - p_2(&gm, &g_d, &k)) / (2.0 * h);
     }
     let exact = f_g2_exact(&g0, &g_d, &k);

@@ -84,7 +84,7 @@ proptest! {
         v in vec_n::<6>(2.0), v_d in vec_n::<6>(2.0), a_d in vec_n::<6>(2.0),
         kp in spd::<3>(), kr in spd::<3>(), k_xi in spd::<6>(),
     ) {
-        let (lg, lgd) = (&g_l * &g, &g_l * &g_d);
+        let (lg, lgd) = (g_l * g, g_l * g_d);
         let tol = 1e-11;
         let p1 = p_1(&g, &g_d, &kp, &kr);
         prop_assert!(close(p_1(&lg, &lgd, &kp, &kr), p1, tol, p1));
@@ -251,7 +251,7 @@ fn small_errors_keep_relative_accuracy() {
     let r_d = so3::exp(&Vector3::new(0.7, -0.2, 1.1));
     let g_d = Pose::new(r_d, Vector3::new(0.1, 0.2, 0.3));
     for &theta in &[1e-4, 1e-6, 1e-8] {
-        let g = &g_d * &Pose::new(so3::exp(&(Vector3::z() * theta)), Vector3::zeros());
+        let g = g_d * Pose::new(so3::exp(&(Vector3::z() * theta)), Vector3::zeros());
         // Ψ_SO(3) = 2(1 − cos θ) = 4 sin²(θ/2).
         let exact = 4.0 * libm::sin(theta / 2.0).powi(2);
         let got = psi_so3(g.rotation(), g_d.rotation());

@@ -1,6 +1,8 @@
 //! The control law (paper eq. control_law) for the three potentials, the
 //! Lyapunov function (paper eq. lyapunov) and its predicted rate.
 
+use core::cmp::Ordering;
+
 use nalgebra::{Matrix6, SMatrix, Vector6};
 
 use super::error::{ControlError, Gain};
@@ -67,13 +69,23 @@ pub struct Step {
 
 /// Default for [`Controller::with_conditioning_threshold`].
 ///
-/// `c = |det J_b| / (‖J_b‖²_F / 6)³` lies in `[0, 1]` (AM–GM on the squared
-/// singular values) and bounds the 2-norm condition number:
-/// `κ₂(J_b) ≤ σ_max⁶/|det J_b| ≤ ‖J_b‖⁶_F/|det J_b| = 216/c`. With
-/// `c ≥ 2.16e−6` we have `κ₂ ≤ 1e8`, so the LU solves for `q̇_r`, `q̈_r` keep
-/// at least about 7 significant digits; below it the feed-forward is no
-/// longer trustworthy and [`Controller::torque`] refuses.
-pub const DEFAULT_MIN_CONDITIONING: f64 = 2.16e-6;
+/// The measure `c = |det J_b| / (‖J_b‖²_F / 6)³` costs nothing beyond the LU
+/// (its pivots give the determinant) and 36 multiplications. It lies in
+/// `[0, 1]` (AM–GM on the squared singular values: `|det J_b| = Πσᵢ ≤
+/// (Σσᵢ²/6)³`, equality only for a multiple of an orthogonal matrix), does
+/// not change when `J_b` is scaled or rotated, and bounds the 2-norm
+/// condition number: `|det J_b| ≤ σ_min σ_max⁵` gives
+/// `κ₂(J_b) ≤ σ_max⁶/|det J_b| ≤ ‖J_b‖⁶_F/|det J_b| = 216/c`.
+///
+/// The default `c ≥ 2.16e−8` guarantees `κ₂ ≤ 1e10`, so the two LU solves
+/// for `q̇_r`, `q̈_r` keep a relative accuracy of about `κ₂·u ≈ 1e−6` or
+/// better even in the worst case. The bound is pessimistic (on the UR5e by a
+/// factor of 250 to 1e6, median about 700, over random joint states), so in
+/// practice the refusal comes at `κ₂` of order 1e7: for the paper's start
+/// pose with the wrist angle moved to zero, at `|q₅| ≈ 8e−7` rad.
+/// The authors' `|det J_b| < 0.01` fallback, when enabled, takes over long
+/// before (their threshold corresponds to `c ≈ 6e−3` there).
+pub const DEFAULT_MIN_CONDITIONING: f64 = 2.16e-8;
 
 /// A geometric impedance controller: a [`Potential`] (GIC-1, GIC-2 or
 /// GIC-2*) and a damping `K_d`.
@@ -93,7 +105,10 @@ pub struct Controller {
 
 /// Finite, symmetric to rounding, and Cholesky-factorable; returns the
 /// symmetrised matrix.
-fn spd<const N: usize>(k: &SMatrix<f64, N, N>, gain: Gain) -> Result<SMatrix<f64, N, N>, ControlError> {
+fn spd<const N: usize>(
+    k: &SMatrix<f64, N, N>,
+    gain: Gain,
+) -> Result<SMatrix<f64, N, N>, ControlError> {
     let bad = ControlError::BadGain { gain };
     if !k.iter().all(|x| x.is_finite()) {
         return Err(bad);
@@ -194,21 +209,45 @@ impl Controller {
         if !(all_finite6(q) && all_finite6(qd) && desired.is_finite()) {
             return Err(ControlError::NonFiniteInput);
         }
-        let g = arm.forward_kinematics(q);
-        let jb = arm.body_jacobian(q);
+        let (g, jb) = arm.kinematics(q);
+        Ok(Self::errors(g, jb, qd, desired))
+    }
+
+    fn errors(g: Pose, jb: Matrix6<f64>, qd: &Vector6<f64>, desired: &Desired) -> Kinematics {
         let err = ConfigError::new(&g, &desired.pose);
         let v_star = ad_inv(&err.r_de, &err.p_de, &desired.velocity);
         let e_v = jb * qd - v_star;
-        Ok(Kinematics {
+        Kinematics {
             g,
             jb,
             err,
             e_v,
             v_star,
-        })
+        }
     }
 
-    /// `(det J_b, |det J_b|/(‖J_b‖²_F/6)³)` from an LU determinant.
+    /// The error a refused step returns, as `Err` if this measure is refused
+    /// (zero, NaN, or below the threshold) and as `Ok` (for later solves that
+    /// might still fail) otherwise.
+    fn check_conditioning(
+        &self,
+        conditioning: f64,
+        det: f64,
+    ) -> Result<ControlError, ControlError> {
+        let ill = ControlError::IllConditionedJacobian {
+            conditioning,
+            det,
+            threshold: self.min_conditioning,
+        };
+        let below = conditioning.partial_cmp(&self.min_conditioning) == Some(Ordering::Less);
+        if conditioning > 0.0 && !below {
+            Ok(ill)
+        } else {
+            Err(ill)
+        }
+    }
+
+    /// `|det J_b|/(‖J_b‖²_F/6)³` from the LU determinant.
     fn conditioning(jb: &Matrix6<f64>, det: f64) -> f64 {
         let f = jb.norm_squared() / 6.0;
         det.abs() / (f * f * f)
@@ -232,7 +271,12 @@ impl Controller {
         qd: &Vector6<f64>,
         desired: &Desired,
     ) -> Result<Step, ControlError> {
-        let k = Self::kinematics(arm, q, qd, desired)?;
+        if !(all_finite6(q) && all_finite6(qd) && desired.is_finite()) {
+            return Err(ControlError::NonFiniteInput);
+        }
+        // J̇_b is cheap next to J_b, so take both from one Jacobian evaluation.
+        let (jb, jdot) = arm.jacobian_and_derivative(q, qd);
+        let k = Self::errors(arm.forward_kinematics(q), jb, qd, desired);
         let (f_g, _) = self.potential.force_de(&k.err);
         let elastic = f_g + self.kd * k.e_v;
         let lu = k.jb.lu();
@@ -257,18 +301,9 @@ impl Controller {
                 return finite(out);
             }
         }
-        let ill = ControlError::IllConditionedJacobian {
-            conditioning,
-            det,
-            threshold: self.min_conditioning,
-        };
-        // Written so that a NaN measure is refused too.
-        if !(conditioning > 0.0) || conditioning < self.min_conditioning {
-            return Err(ill);
-        }
+        let ill = self.check_conditioning(conditioning, det)?;
         let qd_r = lu.solve(&k.v_star).ok_or(ill)?;
         let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
-        let jdot = arm.body_jacobian_dot(q, qd);
         let qdd_r = lu.solve(&(vdot_star - jdot * qd_r)).ok_or(ill)?;
         out.tau = arm.inverse_dynamics_ref(q, qd, &qd_r, &qdd_r) - k.jb.tr_mul(&elastic);
         out.vdot_star = vdot_star;
@@ -304,15 +339,7 @@ impl Controller {
         let k = Self::kinematics(arm, q, qd, desired)?;
         let lu = k.jb.lu();
         let det = lu.determinant();
-        let conditioning = Self::conditioning(&k.jb, det);
-        let ill = ControlError::IllConditionedJacobian {
-            conditioning,
-            det,
-            threshold: self.min_conditioning,
-        };
-        if !(conditioning > 0.0) || conditioning < self.min_conditioning {
-            return Err(ill);
-        }
+        let ill = self.check_conditioning(Self::conditioning(&k.jb, det), det)?;
         let qd_e = lu.solve(&k.e_v).ok_or(ill)?;
         let v = arm.kinetic_energy(q, &qd_e) + self.potential.energy(&k.g, &desired.pose);
         if v.is_finite() {

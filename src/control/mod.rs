@@ -9,9 +9,11 @@
 //! in `proofs-notes/control.md`.
 
 mod error;
+mod law;
 mod potential;
 mod velocity;
 
 pub use error::{ControlError, Gain};
+pub use law::{Controller, Desired, Step, DEFAULT_MIN_CONDITIONING};
 pub use potential::{f_g1, f_g2, f_g2_exact, p_1, p_2, psi_1, psi_2, psi_so3, Potential};
 pub use velocity::{desired_acceleration_star, desired_velocity_star, velocity_error};
