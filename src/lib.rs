@@ -16,5 +16,5 @@ pub mod lie;
 pub mod sim;
 
 pub use lie::{se3, so3};
-pub mod robot;
 pub mod control;
+pub mod robot;

@@ -41,11 +41,19 @@ fn recorder_samples_every_period_with_consistent_fields() {
     let arm = ur5e();
     let tr = paper::tracking_trajectory(&arm);
     let c = gic1();
-    let rec = run(&arm, &c, &tr, &cfg(1.0, DP_TIGHT, ControlTiming::ZeroOrderHold { period: 1e-3 }));
+    let rec = run(
+        &arm,
+        &c,
+        &tr,
+        &cfg(1.0, DP_TIGHT, ControlTiming::ZeroOrderHold { period: 1e-3 }),
+    );
     assert_eq!(rec.samples.len(), 101);
     assert_eq!(rec.samples.capacity(), 101);
     let s0 = &rec.samples[0];
-    assert_eq!((s0.t, s0.q, s0.qd, s0.dissipated), (0.0, paper::q0(), Vector6::zeros(), 0.0));
+    assert_eq!(
+        (s0.t, s0.q, s0.qd, s0.dissipated),
+        (0.0, paper::q0(), Vector6::zeros(), 0.0)
+    );
     for (k, s) in rec.samples.iter().enumerate() {
         assert!((s.t - 0.01 * k as f64).abs() < 1e-12);
         let g = arm.forward_kinematics(&s.q);
@@ -96,12 +104,19 @@ fn rk4_and_dormand_prince_agree_and_rk4_is_fourth_order() {
     // Start off the trajectory so there is something to integrate.
     let q0 = paper::q0() + Vector6::repeat(0.05);
     let last = |integrator| {
-        simulate_arm(&arm, &c, &tr, &q0, &Vector6::zeros(), &cfg(0.5, integrator, ControlTiming::Continuous))
-            .unwrap()
-            .samples
-            .last()
-            .unwrap()
-            .q
+        simulate_arm(
+            &arm,
+            &c,
+            &tr,
+            &q0,
+            &Vector6::zeros(),
+            &cfg(0.5, integrator, ControlTiming::Continuous),
+        )
+        .unwrap()
+        .samples
+        .last()
+        .unwrap()
+        .q
     };
     let reference = last(DP_TIGHT);
     let e1 = (last(Integrator::Rk4 { dt: 5e-4 }) - reference).norm();
@@ -118,8 +133,16 @@ fn paper_regulation_with_zero_order_hold_converges() {
         for (name, c) in paper::controllers().unwrap() {
             let rec = run(&arm, &c, &tr, &paper::sim_config());
             let end = rec.samples.last().unwrap();
-            assert!(end.rotation_error_angle < 1e-3, "{name}: {}", end.rotation_error_angle);
-            assert!(end.position_error.norm() < 1e-3, "{name}: {}", end.position_error.norm());
+            assert!(
+                end.rotation_error_angle < 1e-3,
+                "{name}: {}",
+                end.rotation_error_angle
+            );
+            assert!(
+                end.position_error.norm() < 1e-3,
+                "{name}: {}",
+                end.position_error.norm()
+            );
             assert!(rec.samples[0].rotation_error_angle > 3.13);
         }
     }
@@ -132,14 +155,41 @@ fn bad_configurations_are_refused() {
     let c = gic1();
     let ok = paper::sim_config();
     let bad = [
-        SimConfig { duration: 0.0, ..ok },
-        SimConfig { duration: f64::NAN, ..ok },
-        SimConfig { duration: 1.005, ..ok },
-        SimConfig { sample_period: -0.01, ..ok },
-        SimConfig { timing: ControlTiming::ZeroOrderHold { period: 0.003 }, ..ok },
-        SimConfig { timing: ControlTiming::ZeroOrderHold { period: 0.0 }, ..ok },
-        SimConfig { integrator: Integrator::Rk4 { dt: 0.0 }, ..ok },
-        SimConfig { integrator: Integrator::DormandPrince { rtol: 0.0, atol: 1e-9 }, ..ok },
+        SimConfig {
+            duration: 0.0,
+            ..ok
+        },
+        SimConfig {
+            duration: f64::NAN,
+            ..ok
+        },
+        SimConfig {
+            duration: 1.005,
+            ..ok
+        },
+        SimConfig {
+            sample_period: -0.01,
+            ..ok
+        },
+        SimConfig {
+            timing: ControlTiming::ZeroOrderHold { period: 0.003 },
+            ..ok
+        },
+        SimConfig {
+            timing: ControlTiming::ZeroOrderHold { period: 0.0 },
+            ..ok
+        },
+        SimConfig {
+            integrator: Integrator::Rk4 { dt: 0.0 },
+            ..ok
+        },
+        SimConfig {
+            integrator: Integrator::DormandPrince {
+                rtol: 0.0,
+                atol: 1e-9,
+            },
+            ..ok
+        },
     ];
     for b in bad {
         let r = simulate_arm(&arm, &c, &tr, &paper::q0(), &Vector6::zeros(), &b);
@@ -157,7 +207,12 @@ fn singular_start_and_nan_are_typed_errors() {
     let q_sing = Vector6::new(0.2, -0.5, 0.4, 0.6, 0.0, 0.2);
     let r = simulate_arm(&arm, &c, &tr, &q_sing, &Vector6::zeros(), &config);
     assert!(
-        matches!(r, Err(SimError::Control(ControlError::IllConditionedJacobian { .. }))),
+        matches!(
+            r,
+            Err(SimError::Control(
+                ControlError::IllConditionedJacobian { .. }
+            ))
+        ),
         "{r:?}"
     );
     // With the authors' fallback the same start runs, and V is NaN there.
@@ -168,7 +223,10 @@ fn singular_start_and_nan_are_typed_errors() {
     let mut q_nan = paper::q0();
     q_nan[2] = f64::NAN;
     let r = simulate_arm(&arm, &c, &tr, &q_nan, &Vector6::zeros(), &config);
-    assert!(matches!(r, Err(SimError::Control(ControlError::NonFiniteInput))), "{r:?}");
+    assert!(
+        matches!(r, Err(SimError::Control(ControlError::NonFiniteInput))),
+        "{r:?}"
+    );
 }
 
 #[test]
@@ -176,5 +234,7 @@ fn errors_display_and_chain() {
     let e = SimError::Control(ControlError::NonFiniteInput);
     assert!(e.to_string().starts_with("controller: "));
     assert!(std::error::Error::source(&e).is_some());
-    assert!(SimError::StepSizeTooSmall { t: 1.0, h: 1e-13 }.to_string().contains("1e-13"));
+    assert!(SimError::StepSizeTooSmall { t: 1.0, h: 1e-13 }
+        .to_string()
+        .contains("1e-13"));
 }

@@ -27,7 +27,13 @@ fn tight(duration: f64) -> SimConfig {
 }
 
 /// Relative residual `max_t |V(t) − V(0) + ∫e_VᵀK_d e_V| / V(0)`.
-fn residual(arm: &SerialArm<6>, c: &Controller, tr: &dyn Trajectory, q0: &Vector6<f64>, t: f64) -> f64 {
+fn residual(
+    arm: &SerialArm<6>,
+    c: &Controller,
+    tr: &dyn Trajectory,
+    q0: &Vector6<f64>,
+    t: f64,
+) -> f64 {
     let rec = simulate_arm(arm, c, tr, q0, &Vector6::zeros(), &tight(t)).unwrap();
     let v0 = rec.samples[0].lyapunov;
     assert!(v0 > 0.0);
@@ -77,9 +83,20 @@ fn tracking_stays_on_trajectory(arm: &SerialArm<6>) {
     let tr = paper::tracking_trajectory(arm);
     for (name, c) in paper::controllers().unwrap() {
         let rec = simulate_arm(arm, &c, &tr, &paper::q0(), &Vector6::zeros(), &tight(2.5)).unwrap();
-        let worst = rec.samples.iter().map(|s| s.lyapunov.abs()).fold(0.0, f64::max);
-        let pos = rec.samples.iter().map(|s| s.position_error.norm()).fold(0.0, f64::max);
-        assert!(worst < 1e-12 && pos < 1e-9, "{name}: V {worst:e}, position {pos:e}");
+        let worst = rec
+            .samples
+            .iter()
+            .map(|s| s.lyapunov.abs())
+            .fold(0.0, f64::max);
+        let pos = rec
+            .samples
+            .iter()
+            .map(|s| s.position_error.norm())
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 1e-12 && pos < 1e-9,
+            "{name}: V {worst:e}, position {pos:e}"
+        );
     }
 }
 
@@ -92,7 +109,13 @@ fn perturbed_q0() -> Vector6<f64> {
 fn paper_tracking_ur5e_with_armature() {
     let arm = ur5e();
     tracking_stays_on_trajectory(&arm);
-    paper_case_from(&arm, &paper::tracking_trajectory(&arm), &perturbed_q0(), "tracking ur5e (perturbed start)", 4e-4);
+    paper_case_from(
+        &arm,
+        &paper::tracking_trajectory(&arm),
+        &perturbed_q0(),
+        "tracking ur5e (perturbed start)",
+        4e-4,
+    );
 }
 
 #[test]
@@ -105,7 +128,19 @@ fn paper_regulation_seo2024() {
 fn paper_tracking_seo2024() {
     let arm = SerialArm::ur5e_seo2024();
     tracking_stays_on_trajectory(&arm);
-    paper_case_from(&arm, &paper::tracking_trajectory(&arm), &perturbed_q0(), "tracking seo2024 (perturbed start)", 4e-4);
+    paper_case_from(
+        &arm,
+        &paper::tracking_trajectory(&arm),
+        &perturbed_q0(),
+        "tracking seo2024 (perturbed start)",
+        4e-4,
+    );
+}
+
+/// A well-conditioned home for the random cases: elbow bent (q₃ far from
+/// 0 and π), wrist 2 far from 0, the wrist centre away from the base axis.
+fn random_home() -> Vector6<f64> {
+    Vector6::new(0.3, -1.3, 1.7, -1.0, -1.4, 0.3)
 }
 
 proptest! {
@@ -113,15 +148,14 @@ proptest! {
     /// Random starts and reachable targets away from singularities, 1 s.
     #[test]
     fn random_regulation_and_tracking(
-        q0 in prop::array::uniform6(-0.5f64..0.5),
-        dq in prop::array::uniform6(-0.6f64..0.6),
-        ds in prop::array::uniform6(-0.2f64..0.2),
-        psi in prop::array::uniform3(-0.8f64..0.8),
+        q0 in prop::array::uniform6(-0.3f64..0.3),
+        dq in prop::array::uniform6(-0.4f64..0.4),
+        ds in prop::array::uniform6(-0.15f64..0.15),
+        psi in prop::array::uniform3(-0.6f64..0.6),
         tracking in any::<bool>(),
     ) {
         let arm = ur5e();
-        // Offsets around the paper's well-conditioned start.
-        let q0 = paper::q0() + Vector6::from(q0);
+        let q0 = random_home() + Vector6::from(q0);
         let qt = q0 + Vector6::from(dq);
         let gt = arm.forward_kinematics(&qt);
         let target = Pose::new(so3::exp(&Vector3::from(psi)) * gt.rotation(), *gt.translation());
@@ -138,20 +172,13 @@ proptest! {
         };
         let [(_, c1), _, (_, c2x)] = paper::controllers().unwrap();
         for c in [&c1, &c2x] {
-            match simulate_arm(&arm, c, tr, &q0, &Vector6::zeros(), &tight(1.0)) {
-                Ok(rec) => {
-                    let v0 = rec.samples[0].lyapunov;
-                    let r = rec.lyapunov_residual() / v0;
-                    prop_assert!(r < 1e-6, "residual {:e}", r);
-                }
-                // A random case may drive J_b into the controller's
-                // conditioning threshold; that is the documented refusal,
-                // not a residual failure.
-                Err(gic::sim::SimError::Control(gic::control::ControlError::IllConditionedJacobian { .. })) => {
-                    prop_assume!(false);
-                }
-                Err(e) => prop_assert!(false, "{}", e),
-            }
+            let rec = simulate_arm(&arm, c, tr, &q0, &Vector6::zeros(), &tight(1.0));
+            prop_assert!(rec.is_ok(), "{:?}", rec.err());
+            let rec = rec.unwrap();
+            let v0 = rec.samples[0].lyapunov;
+            prop_assert!(v0 > 1e-3, "V(0) = {}", v0);
+            let r = rec.lyapunov_residual() / v0;
+            prop_assert!(r < 1e-6, "residual {:e}", r);
         }
     }
 }

@@ -26,7 +26,10 @@ fn regulation_target_is_left_multiplied_rotation_of_pi_minus_epsilon() {
     // Left-multiplied: R_d R₀ᵀ is the rotation about the base axis (1,1,1)/√3.
     let axis = so3::log(&(gd.rotation() * g0.rotation().inverse()));
     let n = Vector3::new(1.0, 1.0, 1.0).normalize();
-    assert!((axis - n * (std::f64::consts::PI - 0.01)).norm() < 1e-12, "{axis}");
+    assert!(
+        (axis - n * (std::f64::consts::PI - 0.01)).norm() < 1e-12,
+        "{axis}"
+    );
     // … and not the right-multiplied one (the two differ here).
     let right = so3::log(&(g0.rotation().inverse() * gd.rotation()));
     assert!((right - n * (std::f64::consts::PI - 0.01)).norm() > 0.1);

@@ -62,13 +62,19 @@ fn euler_equations_for_pure_rotation() {
     let ic = Matrix3::from_diagonal(&Vector3::new(0.3, 0.2, 0.1));
     let b = RigidBody::from_mass_properties(1.0, Vector3::zeros(), ic).unwrap();
     let w = Vector3::new(0.7, -1.3, 2.1);
-    let a = b.acceleration(&Vector6::new(0.0, 0.0, 0.0, w.x, w.y, w.z), &Vector6::zeros());
+    let a = b.acceleration(
+        &Vector6::new(0.0, 0.0, 0.0, w.x, w.y, w.z),
+        &Vector6::zeros(),
+    );
     let expect = ic.try_inverse().unwrap() * (ic * w).cross(&w);
     assert!((Vector3::new(a[3], a[4], a[5]) - expect).norm() < 1e-13);
     assert!(Vector3::new(a[0], a[1], a[2]).norm() < 1e-15);
     // Translation with spin (COM at origin): m v̇ = m v × ω.
     let v = Vector3::new(0.4, 0.1, -0.2);
-    let a = b.acceleration(&Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z), &Vector6::zeros());
+    let a = b.acceleration(
+        &Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z),
+        &Vector6::zeros(),
+    );
     assert!((Vector3::new(a[0], a[1], a[2]) - v.cross(&w)).norm() < 1e-14);
 }
 
@@ -92,8 +98,14 @@ fn axisymmetric_top_precesses_at_the_analytic_rate() {
     let b = RigidBody::from_mass_properties(1.0, Vector3::zeros(), ic).unwrap();
     let (w0, w3) = (0.8, 3.0);
     let v0 = Vector6::new(0.0, 0.0, 0.0, w0, 0.0, w3);
-    let rec = simulate_rigid_body(&b, &FreeMotion { body: b }, &Pose::identity(), &v0, &cfg(2.0, TIGHT))
-        .unwrap();
+    let rec = simulate_rigid_body(
+        &b,
+        &FreeMotion { body: b },
+        &Pose::identity(),
+        &v0,
+        &cfg(2.0, TIGHT),
+    )
+    .unwrap();
     let lam = (i3 - i1) / i1 * w3;
     let mut worst: f64 = 0.0;
     for s in &rec.samples {
@@ -107,7 +119,10 @@ fn axisymmetric_top_precesses_at_the_analytic_rate() {
 #[test]
 fn free_motion_conserves_energy_and_spatial_momentum() {
     let b = body();
-    let g0 = Pose::new(so3::exp(&Vector3::new(0.4, -0.9, 1.7)), Vector3::new(1.0, -2.0, 0.5));
+    let g0 = Pose::new(
+        so3::exp(&Vector3::new(0.4, -0.9, 1.7)),
+        Vector3::new(1.0, -2.0, 0.5),
+    );
     let v0 = Vector6::new(0.5, -0.2, 0.3, 1.5, -2.5, 0.9);
     let rec = simulate_rigid_body(&b, &FreeMotion { body: b }, &g0, &v0, &cfg(3.0, TIGHT)).unwrap();
     assert_eq!(rec.samples.len(), 301);
@@ -155,7 +170,7 @@ fn rk4_chart_integration_is_fourth_order() {
         .last()
         .unwrap()
         .pose;
-        se3::log(&(&reference.inverse() * &g)).norm()
+        se3::log(&(reference.inverse() * g)).norm()
     };
     let (e1, e2) = (err(0.02), err(0.01));
     let ratio = e1 / e2;
@@ -170,15 +185,30 @@ fn controllers() -> Vec<(&'static str, Controller)> {
     kd[(0, 4)] = 0.5;
     kd[(4, 0)] = 0.5;
     vec![
-        ("gic1", Controller::new(Potential::lie_group(kp, kr), kd).unwrap()),
-        ("gic2", Controller::new(Potential::lie_algebra(kp, kr), kd).unwrap()),
-        ("gic2-exact", Controller::new(Potential::lie_algebra_exact(kp, kr), kd).unwrap()),
+        (
+            "gic1",
+            Controller::new(Potential::lie_group(kp, kr), kd).unwrap(),
+        ),
+        (
+            "gic2",
+            Controller::new(Potential::lie_algebra(kp, kr), kd).unwrap(),
+        ),
+        (
+            "gic2-exact",
+            Controller::new(Potential::lie_algebra_exact(kp, kr), kd).unwrap(),
+        ),
     ]
 }
 
 fn tracking() -> PaperCubic {
-    let start = Pose::new(so3::exp(&Vector3::new(0.2, 0.1, -0.3)), Vector3::new(0.1, 0.0, 0.2));
-    let goal = Pose::new(so3::exp(&Vector3::new(-1.2, 1.5, 0.8)), Vector3::new(-0.6, 0.4, 0.9));
+    let start = Pose::new(
+        so3::exp(&Vector3::new(0.2, 0.1, -0.3)),
+        Vector3::new(0.1, 0.0, 0.2),
+    );
+    let goal = Pose::new(
+        so3::exp(&Vector3::new(-1.2, 1.5, 0.8)),
+        Vector3::new(-0.6, 0.4, 0.9),
+    );
     PaperCubic::new(start, goal, 1.5).unwrap()
 }
 
@@ -188,11 +218,18 @@ fn rigid_body_gic_lyapunov_identity() {
     // GIC-2*, not for the published GIC-2.
     let b = body();
     let tr = tracking();
-    let g0 = Pose::new(so3::exp(&Vector3::new(2.0, -0.5, 1.0)), Vector3::new(0.5, -0.3, 0.1));
+    let g0 = Pose::new(
+        so3::exp(&Vector3::new(2.0, -0.5, 1.0)),
+        Vector3::new(0.5, -0.3, 0.1),
+    );
     let v0 = Vector6::new(0.2, 0.1, -0.4, 0.5, -1.0, 0.3);
     let mut res = Vec::new();
     for (name, c) in controllers() {
-        let law = RigidBodyGic { body: b, controller: &c, trajectory: &tr };
+        let law = RigidBodyGic {
+            body: b,
+            controller: &c,
+            trajectory: &tr,
+        };
         let rec = simulate_rigid_body(&b, &law, &g0, &v0, &cfg(2.0, TIGHT)).unwrap();
         let v0_l = rec.samples[0].lyapunov;
         let r = rec
@@ -221,7 +258,7 @@ struct Moved<'a, T: Trajectory> {
 impl<T: Trajectory> Trajectory for Moved<'_, T> {
     fn desired(&self, t: f64) -> gic::control::Desired {
         let mut d = self.inner.desired(t);
-        d.pose = &self.g_l * &d.pose;
+        d.pose = self.g_l * d.pose;
         d
     }
 }
@@ -269,18 +306,18 @@ proptest! {
                 &b, &RigidBodyGic { body: b, controller: &c, trajectory: &tr }, &g0, &v0, &config,
             ).unwrap();
             let m = simulate_rigid_body(
-                &b, &RigidBodyGic { body: b, controller: &c, trajectory: &moved }, &(&g_l * &g0), &v0, &config,
+                &b, &RigidBodyGic { body: b, controller: &c, trajectory: &moved }, &(g_l * g0), &v0, &config,
             ).unwrap();
             let mut worst: f64 = 0.0;
             for (sa, sm) in a.samples.iter().zip(&m.samples) {
-                let expect = (&g_l * &sa.pose).to_homogeneous();
+                let expect = (g_l * sa.pose).to_homogeneous();
                 worst = worst.max((sm.pose.to_homogeneous() - expect).abs().max());
             }
             // Measured ≤ 3e−12.
             prop_assert!(worst < 1e-9, "{}: {:e}", name, worst);
             // The motion is not trivial: the body travels far from g₀.
             let last = a.samples.last().unwrap().pose;
-            prop_assert!(se3::log(&(&g0.inverse() * &last)).norm() > 0.5);
+            prop_assert!(se3::log(&(g0.inverse() * last)).norm() > 0.5);
         }
         // Negative control: base-frame gravity breaks the symmetry whenever
         // g_l rotates, and the same comparison sees it.
@@ -290,10 +327,10 @@ proptest! {
             &b, &WithGravity(RigidBodyGic { body: b, controller: c, trajectory: &tr }), &g0, &v0, &config,
         ).unwrap();
         let gm = simulate_rigid_body(
-            &b, &WithGravity(RigidBodyGic { body: b, controller: c, trajectory: &moved }), &(&g_l * &g0), &v0, &config,
+            &b, &WithGravity(RigidBodyGic { body: b, controller: c, trajectory: &moved }), &(g_l * g0), &v0, &config,
         ).unwrap();
         let worst = ga.samples.iter().zip(&gm.samples)
-            .map(|(sa, sm)| (sm.pose.to_homogeneous() - (&g_l * &sa.pose).to_homogeneous()).abs().max())
+            .map(|(sa, sm)| (sm.pose.to_homogeneous() - (g_l * sa.pose).to_homogeneous()).abs().max())
             .fold(0.0, f64::max);
         prop_assert!(angle < 0.05 || worst > 1e-4, "gravity run: {:e} at angle {}", worst, angle);
     }

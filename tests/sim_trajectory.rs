@@ -27,15 +27,15 @@ fn paper_like() -> PaperCubic {
 fn group_velocity(tr: &dyn Trajectory, t: f64, h: f64) -> Vector6<f64> {
     let a = tr.desired(t - h).pose;
     let b = tr.desired(t + h).pose;
-    se3::log(&(&a.inverse() * &b)) / (2.0 * h)
+    se3::log(&(a.inverse() * b)) / (2.0 * h)
 }
 
 /// [log(g⁻¹g(t+h)) + log(g⁻¹g(t−h))] / h² = V̇(t) + O(h): second
 /// difference on the group, also independent of the analytic V_d.
 fn group_acceleration(tr: &dyn Trajectory, t: f64, h: f64) -> Vector6<f64> {
     let g = tr.desired(t).pose.inverse();
-    let fwd = se3::log(&(&g * &tr.desired(t + h).pose));
-    let bwd = se3::log(&(&g * &tr.desired(t - h).pose));
+    let fwd = se3::log(&(g * tr.desired(t + h).pose));
+    let bwd = se3::log(&(g * tr.desired(t - h).pose));
     (fwd + bwd) / (h * h)
 }
 
@@ -60,7 +60,10 @@ fn paper_cubic_acceleration_matches_central_difference_of_velocity() {
         let t = 0.05 * k as f64;
         let a = tr.desired(t).acceleration;
         let fd = (tr.desired(t + h).velocity - tr.desired(t - h).velocity) / (2.0 * h);
-        assert!((a - fd).norm() < 1e-8 * a.norm().max(1.0), "t {t}: {a} vs {fd}");
+        assert!(
+            (a - fd).norm() < 1e-8 * a.norm().max(1.0),
+            "t {t}: {a} vs {fd}"
+        );
     }
 }
 
@@ -72,7 +75,10 @@ fn paper_cubic_acceleration_matches_second_group_difference() {
         let t = 0.05 * k as f64;
         let a = tr.desired(t).acceleration;
         let fd = group_acceleration(&tr, t, 1e-4);
-        assert!((a - fd).norm() < 1e-5 * a.norm().max(1.0), "t {t}: {a} vs {fd}");
+        assert!(
+            (a - fd).norm() < 1e-5 * a.norm().max(1.0),
+            "t {t}: {a} vs {fd}"
+        );
     }
     // The cross term is not negligible on this trajectory, so the check bites.
     let d = tr.desired(0.7);
@@ -115,7 +121,10 @@ fn paper_cubic_endpoints_and_hold() {
 fn bad_duration_is_rejected() {
     let g = Pose::identity();
     for d in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-        assert!(matches!(PaperCubic::new(g, g, d), Err(SimError::InvalidConfig(_))));
+        assert!(matches!(
+            PaperCubic::new(g, g, d),
+            Err(SimError::InvalidConfig(_))
+        ));
     }
 }
 

@@ -14,7 +14,7 @@ use crate::so3;
 /// One recorded instant of an arm run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
-    /// Time [s].
+    /// Time (s).
     pub t: f64,
     /// Joint positions.
     pub q: Vector6<f64>,
@@ -31,9 +31,9 @@ pub struct Sample {
     pub psi_so3: f64,
     /// `Ψ_SE(3) = Ψ₁ = ½‖I − g_d⁻¹g‖²_F = Ψ_SO(3) + ½‖p − p_d‖²`.
     pub psi_se3: f64,
-    /// Rotation error angle `‖log(R_dᵀR)‖` [rad].
+    /// Rotation error angle `‖log(R_dᵀR)‖` (rad).
     pub rotation_error_angle: f64,
-    /// Position error `p − p_d` [m], base frame.
+    /// Position error `p − p_d` (m), base frame.
     pub position_error: Vector3<f64>,
     /// Lyapunov function `V = ½ e_Vᵀ M̃ e_V + P`; NaN where `J_b` is too
     /// ill-conditioned for the controller to evaluate it.
@@ -61,7 +61,10 @@ impl Recording {
         self.samples
             .iter()
             .map(|s| (s.lyapunov - first.lyapunov + s.dissipated).abs())
-            .fold(0.0, |a: f64, r| if r.is_nan() { f64::NAN } else { a.max(r) })
+            .fold(
+                0.0,
+                |a: f64, r| if r.is_nan() { f64::NAN } else { a.max(r) },
+            )
     }
 }
 
@@ -156,9 +159,7 @@ fn record(
         psi_se3: psi_1(&g, &g_d),
         rotation_error_angle: so3::log(&(g_d.rotation().inverse() * g.rotation())).norm(),
         position_error: g.translation() - g_d.translation(),
-        lyapunov: controller
-            .lyapunov(arm, q, qd, desired)
-            .unwrap_or(f64::NAN),
+        lyapunov: controller.lyapunov(arm, q, qd, desired).unwrap_or(f64::NAN),
         dissipated,
     }
 }

@@ -37,9 +37,7 @@ impl Schedule {
             Integrator::Rk4 { dt } if !finite_pos(dt) => {
                 return Err(SimError::InvalidConfig("RK4 dt must be finite and > 0"))
             }
-            Integrator::DormandPrince { rtol, atol }
-                if !(finite_pos(rtol) && finite_pos(atol)) =>
-            {
+            Integrator::DormandPrince { rtol, atol } if !(finite_pos(rtol) && finite_pos(atol)) => {
                 return Err(SimError::InvalidConfig(
                     "Dormand–Prince rtol and atol must be finite and > 0",
                 ))

@@ -27,7 +27,7 @@ pub enum Integrator {
     /// Classical RK4 with steps of at most `dt`: each control or recording
     /// interval is split into `⌈interval/dt⌉` equal steps.
     Rk4 {
-        /// Largest step [s], > 0.
+        /// Largest step (s), > 0.
         dt: f64,
     },
     /// Adaptive Dormand–Prince 5(4) ([`integrate::dopri5`]) with these
@@ -48,7 +48,7 @@ pub enum ControlTiming {
     /// Once at the start of every `period` and held constant over it
     /// (zero-order hold; the paper uses 1 ms).
     ZeroOrderHold {
-        /// Sample period [s], > 0; must divide the recording period.
+        /// Sample period (s), > 0; must divide the recording period.
         period: f64,
     },
 }
@@ -56,12 +56,12 @@ pub enum ControlTiming {
 /// What to simulate for how long, and how.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {
-    /// Final time [s]; an integer multiple of `sample_period`.
+    /// Final time (s); an integer multiple of `sample_period`.
     pub duration: f64,
     /// The integrator.
     pub integrator: Integrator,
     /// Continuous control or zero-order hold.
     pub timing: ControlTiming,
-    /// Recording period [s] (e.g. 0.01): one sample at `t = k·sample_period`.
+    /// Recording period (s) (e.g. 0.01): one sample at `t = k·sample_period`.
     pub sample_period: f64,
 }

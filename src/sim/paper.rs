@@ -11,13 +11,13 @@ use crate::robot::SerialArm;
 use crate::se3::Pose;
 use crate::so3;
 
-/// Run length [s].
+/// Run length (s).
 pub const DURATION: f64 = 5.0;
-/// Duration `T` of the tracking cubic [s]; the goal is held afterwards.
+/// Duration `T` of the tracking cubic (s); the goal is held afterwards.
 pub const TRAJECTORY_DURATION: f64 = 2.0;
-/// Torque update period of the authors' zero-order hold [s].
+/// Torque update period of the authors' zero-order hold (s).
 pub const CONTROL_PERIOD: f64 = 1e-3;
-/// Metric sampling period [s].
+/// Metric sampling period (s).
 pub const SAMPLE_PERIOD: f64 = 0.01;
 /// The regulation target's rotation is `Rot(n, π − ε) R₀` with this `ε`.
 pub const ROTATION_EPSILON: f64 = 0.01;
@@ -85,8 +85,14 @@ pub fn gains() -> Gains {
 pub fn controllers() -> Result<[(&'static str, Controller); 3], ControlError> {
     let g = gains();
     Ok([
-        ("gic1", Controller::new(Potential::lie_group(g.kp, g.kr), g.kd)?),
-        ("gic2", Controller::new(Potential::lie_algebra(g.kb, g.kpsi), g.kd)?),
+        (
+            "gic1",
+            Controller::new(Potential::lie_group(g.kp, g.kr), g.kd)?,
+        ),
+        (
+            "gic2",
+            Controller::new(Potential::lie_algebra(g.kb, g.kpsi), g.kd)?,
+        ),
         (
             "gic2-exact",
             Controller::new(Potential::lie_algebra_exact(g.kb, g.kpsi), g.kd)?,

@@ -29,7 +29,11 @@ impl RigidBody {
     /// 1e−12 relative, Cholesky succeeds).
     pub fn new(inertia: Matrix6<f64>) -> Result<Self, SimError> {
         let scale = inertia.abs().max();
-        let bad = || SimError::InvalidConfig("rigid-body inertia must be finite, symmetric and positive definite");
+        let bad = || {
+            SimError::InvalidConfig(
+                "rigid-body inertia must be finite, symmetric and positive definite",
+            )
+        };
         if !inertia.iter().all(|x| x.is_finite())
             || (inertia - inertia.transpose()).abs().max() > 1e-12 * scale
         {
@@ -92,7 +96,10 @@ impl RigidBody {
     pub fn coriolis(&self, v: &Vector6<f64>) -> Matrix6<f64> {
         let ad_v = se3::ad(v);
         let h = self.inertia * v;
-        let (f, n) = (Vector3::new(h[0], h[1], h[2]), Vector3::new(h[3], h[4], h[5]));
+        let (f, n) = (
+            Vector3::new(h[0], h[1], h[2]),
+            Vector3::new(h[3], h[4], h[5]),
+        );
         let mut bar = Matrix6::zeros();
         // ad_Vᵀ h = [f × ω; f × v + n × ω] = [[0, f̂], [f̂, n̂]] [v; ω].
         bar.fixed_view_mut::<3, 3>(0, 3).copy_from(&so3::hat(&f));
@@ -166,9 +173,11 @@ impl WrenchLaw for RigidBodyGic<'_> {
         let vdot_star = desired_acceleration_star(g, v, &d.pose, &d.velocity, &d.acceleration);
         let e_v = v - v_star;
         let f_g = self.controller.elastic_force(g, &d.pose);
-        Ok(self.body.inertia() * vdot_star + self.body.coriolis(v) * v_star
-            - f_g
-            - self.controller.kd() * e_v)
+        Ok(
+            self.body.inertia() * vdot_star + self.body.coriolis(v) * v_star
+                - f_g
+                - self.controller.kd() * e_v,
+        )
     }
     fn storage(&self, t: f64, g: &Pose, v: &Vector6<f64>) -> f64 {
         let d = self.trajectory.desired(t);
@@ -184,7 +193,7 @@ impl WrenchLaw for RigidBodyGic<'_> {
 /// One recorded instant of a rigid-body run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigidBodySample {
-    /// Time [s].
+    /// Time (s).
     pub t: f64,
     /// `g`.
     pub pose: Pose,

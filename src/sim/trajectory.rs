@@ -10,7 +10,7 @@ use crate::{se3::Pose, so3};
 /// A desired motion: pose `g_d(t)`, body velocity `V_d(t)` (with
 /// `ġ_d = g_d V̂_d`) and its time derivative `V̇_d(t)`.
 pub trait Trajectory {
-    /// `(g_d, V_d, V̇_d)` at time `t` [s].
+    /// `(g_d, V_d, V̇_d)` at time `t` (s).
     fn desired(&self, t: f64) -> Desired;
 }
 
@@ -82,7 +82,7 @@ impl PaperCubic {
         self.w_f
     }
 
-    /// `T` [s].
+    /// `T` (s).
     pub fn duration(&self) -> f64 {
         self.duration
     }
