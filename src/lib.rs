@@ -12,6 +12,8 @@
 #![warn(missing_docs)]
 
 pub mod lie;
+#[cfg(feature = "std")]
+pub mod sim;
 
 pub use lie::{se3, so3};
 pub mod control;
