@@ -1,7 +1,7 @@
 //! Text outputs: the Markdown table in the shape of the paper's Table I, the
 //! hand-written `summary.json`, and the per-run CSV.
 
-use super::metrics::{Metrics, Point};
+use super::metrics::{Metrics, Point, Residual};
 use std::fmt::Write;
 
 /// Scenario names, in table order.
@@ -32,7 +32,7 @@ pub struct RunSummary {
     /// Metrics of the sampled-control run.
     pub metrics: Metrics,
     /// Lyapunov residual of the companion continuous-control run.
-    pub lyapunov_residual: f64,
+    pub lyapunov_residual: Residual,
 }
 
 /// Four significant digits, fixed notation in [1e-3, 1e4), scientific otherwise.
@@ -73,7 +73,13 @@ const ROWS: [Row; 9] = [
         }
     }),
     ("Lyapunov residual (continuous)", |r| {
-        sig4(r.lyapunov_residual)
+        match r.lyapunov_residual.relative {
+            Some(x) => sig4(x),
+            None => format!(
+                "n/a, V(0) = 0 (abs. {} J)",
+                sig4(r.lyapunov_residual.absolute)
+            ),
+        }
     }),
 ];
 
@@ -164,7 +170,12 @@ pub fn summary_json(runs: &[RunSummary]) -> String {
                 "convergence_time",
                 m.convergence_time.map_or("null".into(), json_number),
             ),
-            ("lyapunov_residual", json_number(r.lyapunov_residual)),
+            (
+                "lyapunov_residual",
+                r.lyapunov_residual
+                    .relative
+                    .map_or("null".into(), json_number),
+            ),
         ];
         out.push_str("  {");
         for (j, (k, v)) in fields.iter().enumerate() {
@@ -225,7 +236,14 @@ mod tests {
                 final_rotation_error: 3e-12,
                 convergence_time: conv,
             },
-            lyapunov_residual: 0.5,
+            lyapunov_residual: Residual {
+                absolute: 2.0,
+                relative: if scenario == "tracking" {
+                    None
+                } else {
+                    Some(0.5)
+                },
+            },
         }
     }
 
@@ -266,6 +284,8 @@ mod tests {
         assert!(j.contains("\"convergence_time\": 2.0"));
         assert!(j.contains("\"rms_z\": null"));
         assert!(j.contains("\"rms_y\": 1e-7"));
+        assert!(j.contains("\"lyapunov_residual\": 0.5}"));
+        assert!(j.contains("\"lyapunov_residual\": null}"));
         assert_eq!(j.matches("\"scenario\"").count(), 2);
         assert_eq!(json_string("a\"b\\c\n"), "\"a\\\"b\\\\c\\u000a\"");
     }

@@ -94,32 +94,38 @@ pub fn metrics(points: &[Point]) -> Metrics {
     }
 }
 
-/// `max_t |V(t) − V(0) + ∫₀ᵗ e_VᵀK_d e_V| / V(0)`: zero for a law whose
-/// Lyapunov derivative is exactly `−e_VᵀK_d e_V` under continuous control.
-///
-/// When `V(0) = 0` (the tracking case starts on the trajectory) the ratio is
-/// undefined, and `max_t V(t)` is used as the scale instead; 0 if `V`
-/// vanishes throughout. NaN if any `V` is NaN.
-pub fn lyapunov_residual(points: &[Point]) -> f64 {
+/// Lyapunov residual of a continuous-control run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Residual {
+    /// `max_t |V(t) − V(0) + ∫₀ᵗ e_VᵀK_d e_V|` (NaN if any `V` is NaN).
+    pub absolute: f64,
+    /// `absolute / V(0)`; `None` when `V(0) = 0` (the tracking case starts on
+    /// its trajectory with zero velocity, so there is nothing to normalise by).
+    pub relative: Option<f64>,
+}
+
+/// Residual of `V̇ = −e_VᵀK_d e_V`: zero for a law whose Lyapunov derivative is
+/// exactly that under continuous control.
+pub fn lyapunov_residual(points: &[Point]) -> Residual {
     let Some(first) = points.first() else {
-        return f64::NAN;
+        return Residual {
+            absolute: f64::NAN,
+            relative: Some(f64::NAN),
+        };
     };
     let v0 = first.lyapunov;
     let mut worst: f64 = 0.0;
-    let mut vmax: f64 = 0.0;
     for s in points {
         let r = (s.lyapunov - v0 + (s.dissipated - first.dissipated)).abs();
         if r.is_nan() {
-            return f64::NAN;
+            worst = f64::NAN;
+            break;
         }
         worst = worst.max(r);
-        vmax = vmax.max(s.lyapunov.abs());
     }
-    let scale = if v0 > 0.0 { v0 } else { vmax };
-    if scale > 0.0 {
-        worst / scale
-    } else {
-        0.0
+    Residual {
+        absolute: worst,
+        relative: if v0 == 0.0 { None } else { Some(worst / v0) },
     }
 }
 
@@ -206,19 +212,18 @@ mod tests {
             s.lyapunov = v;
             s.dissipated = d;
         }
-        assert!((lyapunov_residual(&pts) - 0.03).abs() < 1e-15);
-        // V(0) = 0: scaled by max V = 4 instead.
+        let r = lyapunov_residual(&pts);
+        assert!((r.absolute - 0.3).abs() < 1e-15);
+        assert!((r.relative.unwrap() - 0.03).abs() < 1e-15);
+        // V(0) = 0: no relative value, the absolute one stays.
         for (s, (v, d)) in pts.iter_mut().zip([(0.0, 0.0), (4.0, 0.0), (1.0, 2.0)]) {
             s.lyapunov = v;
             s.dissipated = d;
         }
-        assert!((lyapunov_residual(&pts) - 1.0).abs() < 1e-15);
-        for s in pts.iter_mut() {
-            s.lyapunov = 0.0;
-            s.dissipated = 0.0;
-        }
-        assert_eq!(lyapunov_residual(&pts), 0.0);
+        let r = lyapunov_residual(&pts);
+        assert_eq!((r.absolute, r.relative), (4.0, None));
         pts[2].lyapunov = f64::NAN;
-        assert!(lyapunov_residual(&pts).is_nan());
+        assert!(lyapunov_residual(&pts).absolute.is_nan());
+        assert!(lyapunov_residual(&[]).relative.unwrap().is_nan());
     }
 }

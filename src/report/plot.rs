@@ -261,6 +261,7 @@ mod tests {
                     xs.iter().map(|&x| (x, f64::NAN)).collect(),
                 ),
             ],
+            legend: Legend::default(),
         };
         write_svg(&path, &[panel.clone(), panel], 2, (400, 300)).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();

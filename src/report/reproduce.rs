@@ -175,7 +175,7 @@ pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
                 notes.push_str(&format!(
                     "- {name}: the continuous-control run failed: {e}\n"
                 ));
-                f64::NAN
+                metrics::lyapunov_residual(&[])
             }
         };
         summaries.push(RunSummary {

@@ -14,9 +14,9 @@ use super::format::{controller_label, sig4, CONTROLLERS};
 use super::metrics;
 use super::outdir::Staging;
 use super::runs;
+use super::runs::Ending;
 use super::Failure;
 use gic::robot::SerialArm;
-use super::runs::Ending;
 use gic::sim::{paper, ConstantPose};
 use nalgebra::{Matrix6, SymmetricEigen, Vector6};
 use rayon::prelude::*;
@@ -102,7 +102,7 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
     let mut md = String::from("# Sensitivity of the reproduction\n\n");
 
     // 1. The official link table without armature under the paper's 1 ms hold.
-    println!("gic sensitivity: 1/3 official UR5e links without armature, 1 ms hold");
+    println!("gic sensitivity: 1/4 official UR5e links without armature, 1 ms hold");
     let bare_vs_armature: Vec<String> = ["ur5e-bare", "ur5e"]
         .par_iter()
         .map(|m| {
@@ -125,8 +125,12 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
                 100.0,
             );
             match ending {
-                Ending::Diverged(t) => format!("diverged: a joint speed passed 100 rad/s at t = {t:.2} s"),
-                Ending::Failed(t, e) => format!("diverged: simulator stopped after t = {t:.2} s ({e})"),
+                Ending::Diverged(t) => {
+                    format!("diverged: a joint speed passed 100 rad/s at t = {t:.3} s")
+                }
+                Ending::Failed(t, e) => {
+                    format!("diverged: simulator stopped after t = {t:.2} s ({e})")
+                }
                 Ending::Completed => {
                     let peak = pts
                         .iter()
@@ -152,7 +156,7 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
     );
 
     // 2. Predicted against measured stability limit of the hold period.
-    println!("gic sensitivity: 2/3 stability limit of the hold period (bisection)");
+    println!("gic sensitivity: 2/4 stability limit of the hold period (bisection)");
     let models = ["ur5e-bare", "ur5e", "ur5e-seo2024"];
     let q0 = paper::q0();
     let predicted: Vec<Option<f64>> = models
@@ -206,7 +210,7 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
     md.push('\n');
 
     // 3. Published model: hold period and tolerance.
-    println!("gic sensitivity: 3/3 published model against hold period and tolerance");
+    println!("gic sensitivity: 3/4 published model against hold period and tolerance");
     let mut settings = vec![Setting {
         label: "continuous control".into(),
         hold: None,
@@ -232,7 +236,7 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
     let jobs: Vec<(usize, &str)> = (0..settings.len())
         .flat_map(|i| CONTROLLERS.iter().map(move |c| (i, *c)))
         .collect();
-    let results: Vec<Result<metrics::Metrics, String>> = jobs
+    let results: Vec<Result<Vec<metrics::Point>, String>> = jobs
         .par_iter()
         .map(|(i, c)| {
             let s = &settings[*i];
@@ -243,7 +247,7 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
             };
             if s.hold.is_none() {
                 let cfg = runs::config(&sim, None, paper::DURATION, runs::SAMPLE_PERIOD);
-                return runs::run_scenario("regulation", "ur5e-seo2024", c, &cfg).map(|p| metrics::metrics(&p));
+                return runs::run_scenario("regulation", "ur5e-seo2024", c, &cfg);
             }
             let arm = runs::arm("ur5e-seo2024");
             let ctrl = runs::controller(c)?;
@@ -257,36 +261,103 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
                 &sim,
                 paper::DURATION,
                 runs::SAMPLE_PERIOD,
-                0.1,
+                0.01,
                 100.0,
             );
             match ending {
-                Ending::Completed => Ok(metrics::metrics(&pts)),
+                Ending::Completed => Ok(pts),
                 Ending::Diverged(t) => Err(format!("joint speed > 100 rad/s at t = {t:.2} s")),
-                Ending::Failed(t, e) => Err(format!("after t = {t:.2} s: {e}")),
+                Ending::Failed(t, e) => Err(format!("simulator stopped after t = {t:.2} s: {e}")),
             }
         })
         .collect();
     md.push_str(
         "## 3. Published model (ur5e-seo2024), regulation: hold period and integrator tolerance\n\n\
-         Default: hold 1 ms, Dormand–Prince rtol 1e-10, atol 1e-12.\n\n\
-         | setting | controller | RMS(Ψ_SO(3)) | RMS(Ψ_SE(3)) | convergence time [s] | final rotation error [rad] |\n\
-         |---|---|---:|---:|---:|---:|\n",
+         Default: hold 1 ms, Dormand–Prince rtol 1e-10, atol 1e-12. Δ columns: largest difference over \
+         the 10 ms samples from the default run of the same controller.\n\n\
+         | setting | controller | RMS(Ψ_SO(3)) | RMS(Ψ_SE(3)) | convergence time [s] | max Δ‖p‖ [m] | max Δ rotation error [rad] |\n\
+         |---|---|---:|---:|---:|---:|---:|\n",
     );
+    let default_setting = 2; // hold 1 ms at the default tolerance
     for ((i, c), r) in jobs.iter().zip(&results) {
         let label = &settings[*i].label;
+        let reference = jobs
+            .iter()
+            .zip(&results)
+            .find(|((j, rc), _)| *j == default_setting && rc == c)
+            .and_then(|(_, r)| r.as_ref().ok());
         let cells = match r {
-            Ok(m) => format!(
-                "{} | {} | {} | {}",
-                sig4(m.rms_psi_so3),
-                sig4(m.rms_psi_se3),
-                m.convergence_time
-                    .map_or("never".into(), |t| format!("{t:.2}")),
-                sig4(m.final_rotation_error)
-            ),
-            Err(e) => format!("diverged: {e} | | | "),
+            Ok(pts) => {
+                let m = metrics::metrics(pts);
+                let (dp, dr) = reference.map_or((f64::NAN, f64::NAN), |refp| {
+                    pts.iter()
+                        .zip(refp)
+                        .fold((0.0f64, 0.0f64), |(dp, dr), (a, b)| {
+                            let d = (0..3)
+                                .map(|k| (a.p[k] - b.p[k]).powi(2))
+                                .sum::<f64>()
+                                .sqrt();
+                            (
+                                dp.max(d),
+                                dr.max((a.rotation_error - b.rotation_error).abs()),
+                            )
+                        })
+                });
+                format!(
+                    "{} | {} | {} | {} | {}",
+                    sig4(m.rms_psi_so3),
+                    sig4(m.rms_psi_se3),
+                    m.convergence_time
+                        .map_or("never".into(), |t| format!("{t:.2}")),
+                    sig4(dp),
+                    sig4(dr)
+                )
+            }
+            Err(e) => format!("diverged: {e} | | | | "),
         };
         let _ = writeln!(md, "| {label} | {} | {cells} |", controller_label(c));
+    }
+    md.push('\n');
+
+    // 4. Distance of the initial error from π.
+    println!("gic sensitivity: 4/4 initial rotation error π − ε");
+    let eps = [1e-3, 1e-2, 1e-1];
+    let axis = [1.0 / 3f64.sqrt(); 3];
+    let jobs4: Vec<(f64, &str)> = eps
+        .iter()
+        .flat_map(|e| CONTROLLERS.iter().map(move |c| (*e, *c)))
+        .collect();
+    let cfg = runs::config(
+        &SimSettings::default(),
+        Some(1e-3),
+        paper::DURATION,
+        runs::SAMPLE_PERIOD,
+    );
+    let res4: Vec<Result<metrics::Metrics, String>> = jobs4
+        .par_iter()
+        .map(|(e, c)| {
+            let arm = runs::arm("ur5e-seo2024");
+            let traj = runs::regulation_to(&arm, std::f64::consts::PI - e, axis);
+            runs::run("ur5e-seo2024", &runs::controller(c)?, traj.as_ref(), &cfg)
+                .map(|p| metrics::metrics(&p))
+        })
+        .collect();
+    md.push_str(
+        "## 4. Published model, regulation from π − ε (paper: ε = 0.01), default settings\n\n\
+         GIC-1's restoring torque near π scales with sin θ ≈ ε; GIC-2's with θ.\n\n\
+         | ε [rad] | controller | RMS(Ψ_SO(3)) | convergence time [s] |\n|---|---|---:|---:|\n",
+    );
+    for ((e, c), r) in jobs4.iter().zip(&res4) {
+        let cells = match r {
+            Ok(m) => format!(
+                "{} | {}",
+                sig4(m.rms_psi_so3),
+                m.convergence_time
+                    .map_or("never".into(), |t| format!("{t:.2}"))
+            ),
+            Err(err) => format!("failed: {err} |"),
+        };
+        let _ = writeln!(md, "| {e} | {} | {cells} |", controller_label(c));
     }
     super::write(&mut out, "sensitivity.md", md.as_bytes())?;
     out.commit().map_err(Failure::Io)?;

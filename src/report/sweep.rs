@@ -17,7 +17,8 @@ use std::time::Instant;
 struct Row {
     case: SweepCase,
     controller: &'static str,
-    result: Result<Option<f64>, String>,
+    /// (convergence time, rotation-only convergence time).
+    result: Result<(Option<f64>, Option<f64>), String>,
 }
 
 /// Runs the sweep; returns the printed summary.
@@ -68,8 +69,12 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
         .map(|(case, k)| {
             let (name, ctrl) = &controllers[*k];
             let traj = runs::regulation_to(&arm, case.theta0, case.axis);
-            let result = runs::run(model, ctrl, traj.as_ref(), &cfg)
-                .map(|pts| convergence_time(&pts, ROT_TOL, POS_TOL));
+            let result = runs::run(model, ctrl, traj.as_ref(), &cfg).map(|pts| {
+                (
+                    convergence_time(&pts, ROT_TOL, POS_TOL),
+                    convergence_time(&pts, ROT_TOL, f64::INFINITY),
+                )
+            });
             bar.inc(1);
             Row {
                 case: *case,
@@ -80,68 +85,115 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
         .collect();
     bar.finish_and_clear();
 
-    let mut csv =
-        String::from("index,theta0,axis_x,axis_y,axis_z,controller,convergence_time,status\n");
+    let mut csv = String::from(
+        "index,theta0,axis_x,axis_y,axis_z,controller,convergence_time,rotation_convergence_time,status\n",
+    );
+    let show = |t: Option<f64>| t.map_or(String::new(), |t| format!("{t:?}"));
     for r in &rows {
-        let (time, status) = match &r.result {
-            Ok(Some(t)) => (format!("{t:?}"), "converged".to_string()),
-            Ok(None) => (String::new(), "not converged".to_string()),
-            Err(e) => (String::new(), format!("failed: {}", e.replace(',', ";"))),
+        let (full, rot, status) = match &r.result {
+            Ok((full, rot)) => (
+                show(*full),
+                show(*rot),
+                if full.is_some() {
+                    "converged"
+                } else {
+                    "not converged"
+                }
+                .to_string(),
+            ),
+            Err(e) => (
+                String::new(),
+                String::new(),
+                format!("failed: {}", e.replace(',', ";")),
+            ),
         };
         let a = r.case.axis;
         let _ = writeln!(
             csv,
-            "{},{:?},{:?},{:?},{:?},{},{time},{status}",
+            "{},{:?},{:?},{:?},{:?},{},{full},{rot},{status}",
             r.case.index, r.case.theta0, a[0], a[1], a[2], r.controller
         );
     }
     super::write(&mut out, "sweep.csv", csv.as_bytes())?;
 
-    let series = CONTROLLERS
-        .iter()
-        .map(|c| {
-            // Break the curve where a run did not converge within the duration.
-            let mut segments = vec![Vec::new()];
-            for r in rows.iter().filter(|r| r.controller == *c) {
-                match r.result {
-                    Ok(Some(t)) => segments
-                        .last_mut()
-                        .map_or((), |s| s.push((r.case.theta0, t))),
-                    _ => segments.push(Vec::new()),
+    // (controller, θ₀, time) for either criterion; a failed run counts as never.
+    let pick = |rot: bool| -> Vec<(&str, f64, Option<f64>)> {
+        rows.iter()
+            .map(|r| {
+                let t = r
+                    .result
+                    .as_ref()
+                    .ok()
+                    .and_then(|(f, o)| if rot { *o } else { *f });
+                (r.controller, r.case.theta0, t)
+            })
+            .collect()
+    };
+    let panel = |rot: bool| {
+        let data = pick(rot);
+        let series = CONTROLLERS
+            .iter()
+            .map(|c| {
+                // Break the curve where a run did not converge within the duration.
+                let mut segments = vec![Vec::new()];
+                for (_, th, t) in data.iter().filter(|d| d.0 == *c) {
+                    match t {
+                        Some(t) => segments.last_mut().map_or((), |s| s.push((*th, *t))),
+                        None => segments.push(Vec::new()),
+                    }
                 }
-            }
-            segments.retain(|s| !s.is_empty());
-            Series {
-                label: controller_label(c).into(),
-                style: Style::of_controller(c),
-                segments,
-            }
-        })
-        .collect();
-    let panel = Panel {
-        title: format!(
-            "Convergence time vs initial rotation error ({model}, N = {})",
-            opts.n
-        ),
-        x_label: "initial rotation error θ₀ [rad]".into(),
-        y_label: "convergence time [s]".into(),
-        series,
-        legend: Legend::UpperLeft,
+                segments.retain(|s| !s.is_empty());
+                Series {
+                    label: controller_label(c).into(),
+                    style: Style::of_controller(c),
+                    segments,
+                }
+            })
+            .collect();
+        Panel {
+            title: if rot {
+                format!(
+                    "Rotation alone (error < {ROT_TOL} rad from then on), {model}, N = {}",
+                    opts.n
+                )
+            } else {
+                format!(
+                    "Rotation < {ROT_TOL} rad and position < {} mm from then on, {model}, N = {}",
+                    POS_TOL * 1e3,
+                    opts.n
+                )
+            },
+            x_label: "initial rotation error θ₀ [rad]".into(),
+            y_label: "convergence time [s]".into(),
+            series,
+            legend: Legend::UpperLeft,
+        }
     };
     let path = out.path("sweep.svg");
-    plot::write_svg(&path, &[panel], 1, (900, 480)).map_err(Failure::Io)?;
+    plot::write_svg(&path, &[panel(false), panel(true)], 1, (900, 420)).map_err(Failure::Io)?;
 
-    let flat: Vec<(&str, f64, Option<f64>)> = rows
-        .iter()
-        .map(|r| (r.controller, r.case.theta0, r.result.clone().ok().flatten()))
-        .collect();
     let failed = rows.iter().filter(|r| r.result.is_err()).count();
-    let mut summary = sweep_stats::summary_table(&CONTROLLERS, &flat, opts.duration);
+    let mut summary = format!(
+        "Convergence time (rotation error < {ROT_TOL} rad and position error < {} mm from then on):\n\n",
+        POS_TOL * 1e3
+    );
+    summary.push_str(&sweep_stats::summary_table(
+        &CONTROLLERS,
+        &pick(false),
+        opts.duration,
+    ));
     let _ = writeln!(
         summary,
-        "\nConvergence: rotation error < {ROT_TOL} rad and position error < {} mm from then on; \
-         'never' = not within {} s.{}",
-        POS_TOL * 1e3,
+        "\nRotation alone (rotation error < {ROT_TOL} rad from then on):\n"
+    );
+    summary.push_str(&sweep_stats::summary_table(
+        &CONTROLLERS,
+        &pick(true),
+        opts.duration,
+    ));
+    let _ = writeln!(
+        summary,
+        "\n'never' = not within {} s.{}",
         opts.duration,
         if failed > 0 {
             format!(
