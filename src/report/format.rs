@@ -250,7 +250,7 @@ mod tests {
     #[test]
     fn sig4_formats() {
         assert_eq!(sig4(0.125), "0.1250");
-        assert_eq!(sig4(3.14159), "3.142");
+        assert_eq!(sig4(4.56789), "4.568");
         assert_eq!(sig4(-12.3456), "-12.35");
         assert_eq!(sig4(0.0012345), "0.001234");
         assert_eq!(sig4(1e-7), "1.000e-7");

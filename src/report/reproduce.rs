@@ -51,7 +51,12 @@ fn xyz_panels(scenario: &str, model: &str, outcomes: &[&Outcome]) -> Vec<Panel> 
                 x_label: "time t [s]".into(),
                 y_label: format!("{} [m]", axes[k]),
                 series,
-                legend: Legend::default(),
+                // Tracking curves rise to the goal: the lower right stays empty.
+                legend: if scenario == "tracking" {
+                    Legend::LowerRight
+                } else {
+                    Legend::UpperRight
+                },
             }
         })
         .collect()

@@ -321,7 +321,7 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
 
     // 4. Distance of the initial error from π.
     println!("gic sensitivity: 4/4 initial rotation error π − ε");
-    let eps = [1e-3, 1e-2, 1e-1];
+    let eps = [1e-3, 5e-3, 9e-3, 1e-2, 1.1e-2, 2e-2, 1e-1];
     let axis = [1.0 / 3f64.sqrt(); 3];
     let jobs4: Vec<(f64, &str)> = eps
         .iter()
