@@ -3,6 +3,26 @@
 //!
 //! See `proofs-notes/sim.md` for the derivations and the tests behind each
 //! claim.
+//!
+//! ```
+//! use gic::robot::SerialArm;
+//! use gic::sim::{paper, simulate_arm, ControlTiming, Integrator, SimConfig};
+//! use nalgebra::Vector6;
+//!
+//! let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+//! let [(_, gic1), _, _] = paper::controllers()?;
+//! let config = SimConfig {
+//!     duration: 0.1,
+//!     integrator: Integrator::DormandPrince { rtol: 1e-10, atol: 1e-10 },
+//!     timing: ControlTiming::Continuous,
+//!     sample_period: 0.01,
+//! };
+//! let rec = simulate_arm(&arm, &gic1, &paper::regulation(&arm), &paper::q0(), &Vector6::zeros(), &config)?;
+//! assert_eq!(rec.samples.len(), 11);
+//! // Continuous control: V(t) − V(0) + ∫e_VᵀK_d e_V stays at rounding level.
+//! assert!(rec.lyapunov_residual() < 1e-8 * rec.samples[0].lyapunov);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod integrate;
 pub mod paper;
