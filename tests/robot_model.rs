@@ -193,12 +193,27 @@ fn non_finite_joint_values() {
             ));
             assert!(has_nan(arm.coriolis_matrix(&q0, &v).as_slice()));
             assert!(arm.kinetic_energy(&q0, &v).is_nan());
-            if i > 0 {
+            // The dynamics are invariant under the base joint's angle q₁,
+            // and the recursions never touch it: a bad q₁ changes nothing.
+            if i == 0 {
+                assert_eq!(
+                    arm.inverse_dynamics(&q, &v0, &v0),
+                    arm.inverse_dynamics(&q0, &v0, &v0)
+                );
+                assert_eq!(arm.mass_matrix(&q), arm.mass_matrix(&q0));
+                assert_eq!(arm.coriolis_matrix(&q, &v0), arm.coriolis_matrix(&q0, &v0));
+                assert_eq!(arm.gravity(&q), arm.gravity(&q0));
+                assert_eq!(arm.potential_energy(&q), arm.potential_energy(&q0));
+            } else {
                 assert!(has_nan(arm.inverse_dynamics(&q, &v0, &v0).as_slice()));
+                assert!(has_nan(
+                    arm.inverse_dynamics_ref(&q, &v0, &v0, &v0).as_slice()
+                ));
                 assert!(has_nan(arm.mass_matrix(&q).as_slice()));
                 assert!(has_nan(arm.coriolis_matrix(&q, &v0).as_slice()));
+                assert!(arm.kinetic_energy(&q, &v0).is_nan());
             }
-            if i < 4 {
+            if (1..5).contains(&i) {
                 assert!(has_nan(arm.gravity(&q).as_slice()));
                 assert!(arm.potential_energy(&q).is_nan());
             }

@@ -2,8 +2,12 @@
 //! recursive Newton–Euler, the composite-rigid-body mass matrix, the
 //! Christoffel-consistent Coriolis matrix and the Slotine–Li pass.
 //!
-//! Every recursion works with body twists `V_i = [v_i; ω_i]` of frame `{i}`
-//! in frame `{i}` and wrenches about frame origins (see [`super::spatial`]);
+//! Every recursion works in joint frames: `J_i` is DH frame `{i−1}` turned
+//! by `Rz(q_i)`, so it moves with link `i`, its origin lies on joint `i`'s
+//! axis and its `ẑ` is that axis; the joint's unit twist is `S = [0; ẑ]`.
+//! Link `i`'s inertia is constant in `J_i`. `J_i → J_{i+1}` is the rotation
+//! `Rx(α_i) Rz(q_{i+1})` and the offset `p_i = (a_i, 0, d_i)`. Twists are
+//! `[v; ω]` of the link at `J_i`'s origin, wrenches are about that origin;
 //! gravity enters as an upward base acceleration `[0, 0, 9.81; 0]`.
 
 use nalgebra::{SMatrix, SVector, Vector3};
@@ -11,6 +15,7 @@ use nalgebra::{SMatrix, SVector, Vector3};
 use super::error::{RobotError, StateInput};
 use super::kinematics::trig;
 use super::spatial::{Force, Inertia, Motion};
+
 use super::{check_finite, SerialArm, GRAVITY};
 
 impl<const N: usize> SerialArm<N> {
@@ -48,42 +53,20 @@ impl<const N: usize> SerialArm<N> {
 
     /// The Christoffel-consistent Coriolis matrix `C(q, q̇)`:
     /// `C_ij = Σ_k Γ_ijk q̇_k`, `Γ_ijk = ½(∂_k M_ij + ∂_j M_ik − ∂_i M_jk)`,
-    /// so that `Ṁ = C + Cᵀ` (and `Ṁ − 2C` is skew). Column `j` is the
-    /// Slotine–Li pass with `q̇_r = e_j`, no acceleration and no gravity.
+    /// so that `Ṁ = C + Cᵀ` (and `Ṁ − 2C` is skew).
+    ///
+    /// O(N²): with composite inertia `I^C_j`, its time derivative `İ^C_j`
+    /// and composite momentum `h^C_j` of links `j..N`, and joint axis `S_j`
+    /// with rate `Ṡ_j`, `C_ij = S_iᵀ(I^C_j Ṡ_j + ½İ^C_j S_j + ½ S_j ×* h^C_j)`
+    /// for `i ≤ j` and `C_ji = Ṡ_iᵀ I^C_j S_j + S_iᵀ(½İ^C_j S_j − ½ S_j ×* h^C_j)`
+    /// (proofs-notes/dynamics.md).
     pub fn coriolis_matrix(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-        let cs = trig(q);
-        let mut c = SMatrix::<f64, N, N>::zeros();
-        let zero = SVector::<f64, N>::zeros();
-        for j in 0..N {
-            let mut e = SVector::<f64, N>::zeros();
-            e[j] = 1.0;
-            c.set_column(j, &self.slotine_li(&cs, qd, &e, &zero, 0.0));
-        }
-        c
+        self.coriolis(&trig(q), qd)
     }
 
     /// Gravity torque `G(q) = ∂U/∂q`.
     pub fn gravity(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
-        let cs = trig(q);
-        let mut a = Motion {
-            v: Vector3::new(0.0, 0.0, GRAVITY),
-            w: Vector3::zeros(),
-        };
-        let mut f = [Force::ZERO; N];
-        for k in 0..N {
-            let (c, s) = cs[k];
-            a = self.geom[k].motion_to_child(c, s, &a);
-            f[k] = self.body[k].mul(&a);
-        }
-        let mut tau = SVector::<f64, N>::zeros();
-        let mut acc = Force::ZERO;
-        for k in (0..N).rev() {
-            let (c, s) = cs[k];
-            acc = acc.add(&f[k]);
-            tau[k] = self.geom[k].axis().dot(&acc);
-            acc = self.geom[k].force_to_parent(c, s, &acc);
-        }
-        tau
+        self.gravity_pass(&trig(q))
     }
 
     /// Kinetic energy `T = ½ Σ V_iᵀ M_i V_i + ½ Σ I_a,i q̇_i²` from the body
@@ -93,9 +76,11 @@ impl<const N: usize> SerialArm<N> {
         let mut v = Motion::ZERO;
         let mut t = 0.0;
         for k in 0..N {
-            let (c, s) = cs[k];
-            let g = &self.geom[k];
-            v = g.motion_to_child(c, s, &v).add(&g.axis().scale(qd[k]));
+            if k > 0 {
+                let (c, s) = cs[k];
+                v = self.geom[k - 1].motion_next(c, s, &v);
+            }
+            v.w.z += qd[k];
             t += v.dot(&self.body[k].mul(&v)) + self.armature[k] * qd[k] * qd[k];
         }
         0.5 * t
@@ -105,17 +90,19 @@ impl<const N: usize> SerialArm<N> {
     /// (zero at base height).
     pub fn potential_energy(&self, q: &SVector<f64, N>) -> f64 {
         let cs = trig(q);
-        // Only the third row of each world rotation and the height matter.
-        let mut row = Vector3::new(0.0, 0.0, 1.0);
+        // The world vertical `up` seen in joint frame J_k, and the height
+        // `z` of J_k's origin; J_1 shares the base's vertical.
+        let mut up = Vector3::new(0.0, 0.0, 1.0);
         let mut z = 0.0;
         let mut u = 0.0;
         for k in 0..N {
-            let (c, s) = cs[k];
-            let g = &self.geom[k];
-            z += row.dot(&g.offset(c, s));
-            // Third row of R_{0,k} = (R_{0,k−1}ᵀ ẑ)ᵀ mapped through Rz Rx.
-            row = g.rot_t(c, s, &row);
-            u += self.body[k].m * z + row.dot(&self.body[k].h);
+            if k > 0 {
+                let (c, s) = cs[k];
+                let g = &self.geom[k - 1];
+                z += up.x * g.a + up.z * g.d;
+                up = g.jrot_t(c, s, &up);
+            }
+            u += self.body[k].m * z + up.dot(&self.body[k].h);
         }
         u * GRAVITY
     }
@@ -163,24 +150,69 @@ impl<const N: usize> SerialArm<N> {
         };
         let mut f = [Force::ZERO; N];
         for k in 0..N {
-            let (c, s) = cs[k];
-            let geo = &self.geom[k];
-            let sk = geo.axis();
-            v = geo.motion_to_child(c, s, &v).add(&sk.scale(qd[k]));
-            a = geo
-                .motion_to_child(c, s, &a)
-                .add(&sk.scale(qdd[k]))
-                .add(&v.ad(&sk).scale(qd[k]));
+            if k > 0 {
+                let (c, s) = cs[k];
+                let geo = &self.geom[k - 1];
+                v = geo.motion_next(c, s, &v);
+                a = geo.motion_next(c, s, &a);
+            }
+            // a += ad_V S q̇ with S = [0; ẑ]; ad_{V_parent} S = ad_V S.
+            a = a.add(&axis_rate(&v).scale(qd[k]));
+            v.w.z += qd[k];
+            a.w.z += qdd[k];
             let body = &self.body[k];
             f[k] = body.mul(&a).add(&v.ad_star(&body.mul(&v)));
+        }
+        self.backward(cs, &f, qdd)
+    }
+
+    /// Backward pass: accumulate link wrenches towards the base; `τ_k` is
+    /// the `ẑ` moment in `J_k` plus the armature term.
+    #[inline(always)]
+    fn backward(
+        &self,
+        cs: &[(f64, f64); N],
+        f: &[Force; N],
+        qdd: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        let mut tau = SVector::<f64, N>::zeros();
+        let mut acc = Force::ZERO;
+        for k in (0..N).rev() {
+            acc = acc.add(&f[k]);
+            tau[k] = acc.n.z + self.armature[k] * qdd[k];
+            if k > 0 {
+                let (c, s) = cs[k];
+                acc = self.geom[k - 1].force_prev(c, s, &acc);
+            }
+        }
+        tau
+    }
+
+    /// Gravity only: base acceleration carried outwards, `F_k = M_k A_k`.
+    pub(crate) fn gravity_pass(&self, cs: &[(f64, f64); N]) -> SVector<f64, N> {
+        let mut a = Vector3::new(0.0, 0.0, GRAVITY);
+        let mut f = [Force::ZERO; N];
+        for k in 0..N {
+            if k > 0 {
+                let (c, s) = cs[k];
+                a = self.geom[k - 1].jrot_t(c, s, &a);
+            }
+            // M [a; 0] = [m a; h × a].
+            let body = &self.body[k];
+            f[k] = Force {
+                f: a * body.m,
+                n: body.h.cross(&a),
+            };
         }
         let mut tau = SVector::<f64, N>::zeros();
         let mut acc = Force::ZERO;
         for k in (0..N).rev() {
-            let (c, s) = cs[k];
             acc = acc.add(&f[k]);
-            tau[k] = self.geom[k].axis().dot(&acc) + self.armature[k] * qdd[k];
-            acc = self.geom[k].force_to_parent(c, s, &acc);
+            tau[k] = acc.n.z;
+            if k > 0 {
+                let (c, s) = cs[k];
+                acc = self.geom[k - 1].force_prev(c, s, &acc);
+            }
         }
         tau
     }
@@ -205,56 +237,130 @@ impl<const N: usize> SerialArm<N> {
         };
         let mut f = [Force::ZERO; N];
         for k in 0..N {
-            let (c, s) = cs[k];
-            let geo = &self.geom[k];
-            let sk = geo.axis();
-            v = geo.motion_to_child(c, s, &v).add(&sk.scale(qd[k]));
-            vr = geo.motion_to_child(c, s, &vr).add(&sk.scale(qdr[k]));
-            ar = geo
-                .motion_to_child(c, s, &ar)
-                .add(&sk.scale(qddr[k]))
-                .add(&vr.ad(&sk).scale(qd[k]));
+            if k > 0 {
+                let (c, s) = cs[k];
+                let geo = &self.geom[k - 1];
+                v = geo.motion_next(c, s, &v);
+                vr = geo.motion_next(c, s, &vr);
+                ar = geo.motion_next(c, s, &ar);
+            }
+            // q̇ ad_{V_r} S, with V_r the parent's reference twist (ad_S S = 0).
+            ar = ar.add(&axis_rate(&vr).scale(qd[k]));
+            v.w.z += qd[k];
+            vr.w.z += qdr[k];
+            ar.w.z += qddr[k];
             let body = &self.body[k];
-            let skew = body
-                .mul(&v.ad(&vr))
-                .add(&v.ad_star(&body.mul(&vr)))
-                .add(&vr.ad_star(&body.mul(&v)));
-            f[k] = body.mul(&ar).add(&skew.scale(0.5));
+            // M (A_r + ½ ad_V V_r) + ½(V ×* M V_r + V_r ×* M V).
+            let lin = ar.add(&v.ad(&vr).scale(0.5));
+            let skew = v.ad_star(&body.mul(&vr)).add(&vr.ad_star(&body.mul(&v)));
+            f[k] = body.mul(&lin).add(&skew.scale(0.5));
         }
-        let mut tau = SVector::<f64, N>::zeros();
-        let mut acc = Force::ZERO;
-        for k in (0..N).rev() {
-            let (c, s) = cs[k];
-            acc = acc.add(&f[k]);
-            tau[k] = self.geom[k].axis().dot(&acc) + self.armature[k] * qddr[k];
-            acc = self.geom[k].force_to_parent(c, s, &acc);
-        }
-        tau
+        self.backward(cs, &f, qddr)
     }
 
     /// Composite-rigid-body mass matrix. The composite of links `k..N` is
-    /// carried into frame `{k−1}`, where joint `k`'s axis is `ẑ`; its unit
-    /// wrench `[ẑ × h; I ẑ]` is then moved down the chain, and its moment's
-    /// `ẑ` component in each ancestor's joint frame is `M_jk`.
+    /// carried into `J_k`, where joint `k`'s axis is `ẑ` through the origin;
+    /// its unit wrench `[ẑ × h; I ẑ]` is moved down the chain, and its
+    /// moment's `ẑ` component in each ancestor's joint frame is `M_jk`.
     pub(crate) fn crba(&self, cs: &[(f64, f64); N]) -> SMatrix<f64, N, N> {
         let mut m = SMatrix::<f64, N, N>::zeros();
         let mut comp = Inertia::ZERO;
         for k in (0..N).rev() {
-            let (c, s) = cs[k];
-            comp = self.geom[k].inertia_to_parent(c, s, &comp.add(&self.body[k]));
+            comp = comp.add(&self.body[k]);
             let mut f = Force {
                 f: Vector3::new(-comp.h.y, comp.h.x, 0.0),
                 n: comp.i.column(2).into_owned(),
             };
             m[(k, k)] = f.n.z + self.armature[k];
             for j in (0..k).rev() {
-                let (c, s) = cs[j];
-                // From frame {j+1} (joint j+1's parent frame is {j}'s child).
-                f = self.geom[j].force_to_parent(c, s, &f);
+                let (c, s) = cs[j + 1];
+                f = self.geom[j].force_prev(c, s, &f);
                 m[(j, k)] = f.n.z;
                 m[(k, j)] = f.n.z;
             }
+            if k > 0 {
+                let (c, s) = cs[k];
+                comp = self.geom[k - 1].inertia_prev(c, s, &comp);
+            }
         }
         m
+    }
+
+    pub(crate) fn coriolis(
+        &self,
+        cs: &[(f64, f64); N],
+        qd: &SVector<f64, N>,
+    ) -> SMatrix<f64, N, N> {
+        // Link twists in J_k; `sdot[k] = Ṡ_k = ad_{V_parent} [0; ẑ]`.
+        let mut v = [Motion::ZERO; N];
+        let mut sdot = [Motion::ZERO; N];
+        let mut prev = Motion::ZERO;
+        for k in 0..N {
+            if k > 0 {
+                let (c, s) = cs[k];
+                prev = self.geom[k - 1].motion_next(c, s, &prev);
+            }
+            sdot[k] = axis_rate(&prev);
+            prev.w.z += qd[k];
+            v[k] = prev;
+        }
+        let mut cmat = SMatrix::<f64, N, N>::zeros();
+        let mut comp = Inertia::ZERO;
+        let mut rate = Inertia::ZERO;
+        let mut mom = Force::ZERO;
+        for k in (0..N).rev() {
+            let body = &self.body[k];
+            comp = comp.add(body);
+            rate = rate.add(&body.rate(&v[k]));
+            mom = mom.add(&body.mul(&v[k]));
+            let sd = &sdot[k];
+            // ½ İ^C S and ½ S ×* h^C for S = [0; ẑ].
+            let ids = Force {
+                f: Vector3::new(-rate.h.y, rate.h.x, 0.0),
+                n: rate.i.column(2).into_owned(),
+            }
+            .scale(0.5);
+            let sxh = Force {
+                f: Vector3::new(-mom.f.y, mom.f.x, 0.0),
+                n: Vector3::new(-mom.n.y, mom.n.x, 0.0),
+            }
+            .scale(0.5);
+            let mut f1 = comp.mul(sd).add(&ids).add(&sxh);
+            let mut f2 = Force {
+                f: Vector3::new(-comp.h.y, comp.h.x, 0.0),
+                n: comp.i.column(2).into_owned(),
+            };
+            let mut f3 = Force {
+                f: ids.f - sxh.f,
+                n: ids.n - sxh.n,
+            };
+            cmat[(k, k)] = f1.n.z;
+            for a in (0..k).rev() {
+                let (c, s) = cs[a + 1];
+                let g = &self.geom[a];
+                f1 = g.force_prev(c, s, &f1);
+                f2 = g.force_prev(c, s, &f2);
+                f3 = g.force_prev(c, s, &f3);
+                cmat[(a, k)] = f1.n.z;
+                cmat[(k, a)] = sdot[a].dot(&f2) + f3.n.z;
+            }
+            if k > 0 {
+                let (c, s) = cs[k];
+                let g = &self.geom[k - 1];
+                comp = g.inertia_prev(c, s, &comp);
+                rate = g.inertia_prev(c, s, &rate);
+                mom = g.force_prev(c, s, &mom);
+            }
+        }
+        cmat
+    }
+}
+
+/// `ad_V [0; ẑ] = [v × ẑ; ω × ẑ] = [(v_y, −v_x, 0); (ω_y, −ω_x, 0)]`.
+#[inline(always)]
+fn axis_rate(v: &Motion) -> Motion {
+    Motion {
+        v: Vector3::new(v.v.y, -v.v.x, 0.0),
+        w: Vector3::new(v.w.y, -v.w.x, 0.0),
     }
 }

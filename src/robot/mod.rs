@@ -115,7 +115,7 @@ impl<const N: usize> SerialArm<N> {
             let l = &links[k];
             // Symmetrise so the recursions see an exactly symmetric tensor.
             let ic = (l.inertia + l.inertia.transpose()) * 0.5;
-            Inertia::from_com(l.mass, &l.com, &ic)
+            geom[k].body_in_joint_frame(l.mass, &l.com, &ic)
         });
         let closed_form = ur5e::Ur5eGeometry::detect(&links);
         Self {

@@ -116,6 +116,24 @@ impl Inertia {
         }
     }
 
+    /// The rate of this body's inertia, seen from a fixed frame that
+    /// coincides with the body frame now, when the body moves with twist
+    /// `V = [v; ω]`: `ṁ = 0`, `ḣ = m v + ω × h`,
+    /// `İ_O = ω̂ I_O − I_O ω̂ + 2(h·v)𝟙 − v hᵀ − h vᵀ`
+    /// (the matrix `−ad_Vᵀ M − M ad_V`, in inertia parameters).
+    #[inline(always)]
+    pub fn rate(&self, x: &Motion) -> Self {
+        let wi = crate::so3::hat(&x.w) * self.i;
+        let vh = x.v * self.h.transpose();
+        Self {
+            m: 0.0,
+            h: x.v * self.m + x.w.cross(&self.h),
+            i: wi + wi.transpose() + Matrix3::identity() * (2.0 * self.h.dot(&x.v))
+                - vh
+                - vh.transpose(),
+        }
+    }
+
     #[inline(always)]
     pub fn add(&self, o: &Self) -> Self {
         Self {
@@ -124,6 +142,16 @@ impl Inertia {
             i: self.i + o.i,
         }
     }
+}
+
+/// How a link's twist `Rx(α)` acts: exact signed permutations for the
+/// common `α ∈ {0, ±π/2}` (no multiplications, exact zeros), else general.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Twist {
+    Zero,
+    PlusHalfPi,
+    MinusHalfPi,
+    General,
 }
 
 /// One standard-DH link `A = Rz(θ) Tz(d) Tx(a) Rx(α)` with its constant
@@ -139,100 +167,160 @@ pub(crate) struct DhGeom {
     pub ca: f64,
     pub sa: f64,
     pub r: Vector3<f64>,
+    pub twist: Twist,
 }
 
 impl DhGeom {
     pub fn new(a: f64, d: f64, alpha: f64) -> Self {
-        let (sa, ca) = libm::sincos(alpha);
+        use core::f64::consts::FRAC_PI_2;
+        // α given as exactly 0 or ±π/2 (to the f64 nearest) means exactly
+        // that angle: use cos = 0 rather than cos(f64(π/2)) = 6.1e−17.
+        let (twist, sa, ca) = if alpha == 0.0 {
+            (Twist::Zero, 0.0, 1.0)
+        } else if alpha == FRAC_PI_2 {
+            (Twist::PlusHalfPi, 1.0, 0.0)
+        } else if alpha == -FRAC_PI_2 {
+            (Twist::MinusHalfPi, -1.0, 0.0)
+        } else {
+            let (sa, ca) = libm::sincos(alpha);
+            (Twist::General, sa, ca)
+        };
         Self {
             a,
             d,
             ca,
             sa,
             r: Vector3::new(a, d * sa, d * ca),
+            twist,
         }
     }
 
-    /// The joint's unit twist in the child frame, `S = [z' × r; z']`.
+    /// `Rx(α) x`.
     #[inline(always)]
-    pub fn axis(&self) -> Motion {
+    fn rx(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        match self.twist {
+            Twist::Zero => *x,
+            Twist::PlusHalfPi => Vector3::new(x.x, -x.z, x.y),
+            Twist::MinusHalfPi => Vector3::new(x.x, x.z, -x.y),
+            Twist::General => Vector3::new(
+                x.x,
+                self.ca * x.y - self.sa * x.z,
+                self.sa * x.y + self.ca * x.z,
+            ),
+        }
+    }
+
+    /// `Rx(α)ᵀ x`.
+    #[inline(always)]
+    fn rx_t(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        match self.twist {
+            Twist::Zero => *x,
+            Twist::PlusHalfPi => Vector3::new(x.x, x.z, -x.y),
+            Twist::MinusHalfPi => Vector3::new(x.x, -x.z, x.y),
+            Twist::General => Vector3::new(
+                x.x,
+                self.ca * x.y + self.sa * x.z,
+                -self.sa * x.y + self.ca * x.z,
+            ),
+        }
+    }
+
+    /// `Rx(α) Rz(θ') x`: coordinates in joint frame `J_{i+1}` → `J_i`, where
+    /// `J_i` is DH frame `{i−1}` turned by `Rz(q_i)` (origin on joint i's
+    /// axis, `ẑ` along it) and `(c, s)` belong to the next joint's `θ'`.
+    #[inline(always)]
+    pub fn jrot(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
+        self.rx(&Vector3::new(c * x.x - s * x.y, s * x.x + c * x.y, x.z))
+    }
+
+    /// `(Rx(α) Rz(θ'))ᵀ x`: `J_i` → `J_{i+1}` coordinates.
+    #[inline(always)]
+    pub fn jrot_t(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
+        let y = self.rx_t(x);
+        Vector3::new(c * y.x + s * y.y, -s * y.x + c * y.y, y.z)
+    }
+
+    /// `p × x` for the joint-frame offset `p = (a, 0, d)` (`O_i` in `J_i`).
+    #[inline(always)]
+    pub fn p_cross(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(-self.d * x.y, self.d * x.x - self.a * x.z, self.a * x.y)
+    }
+
+    /// A `J_i` twist re-expressed in `J_{i+1}`: `ω' = Rᵀω`, `v' = Rᵀ(v + ω × p)`.
+    #[inline(always)]
+    pub fn motion_next(&self, c: f64, s: f64, x: &Motion) -> Motion {
         Motion {
-            v: Vector3::new(0.0, self.a * self.ca, -self.a * self.sa),
-            w: Vector3::new(0.0, self.sa, self.ca),
+            v: self.jrot_t(c, s, &(x.v - self.p_cross(&x.w))),
+            w: self.jrot_t(c, s, &x.w),
         }
     }
 
-    /// `R x = Rz(θ) Rx(α) x` (child coordinates → parent coordinates).
+    /// A `J_{i+1}` wrench re-expressed in `J_i`: `f = R f'`, `n = R n' + p × f`.
     #[inline(always)]
-    pub fn rot(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
-        let y = self.ca * x.y - self.sa * x.z;
-        let z = self.sa * x.y + self.ca * x.z;
-        Vector3::new(c * x.x - s * y, s * x.x + c * y, z)
+    pub fn force_prev(&self, c: f64, s: f64, x: &Force) -> Force {
+        let f = self.jrot(c, s, &x.f);
+        Force {
+            n: self.jrot(c, s, &x.n) + self.p_cross(&f),
+            f,
+        }
     }
 
-    /// `Rᵀ x` (parent coordinates → child coordinates).
+    /// A `J_{i+1}` inertia re-expressed in `J_i` about its origin.
     #[inline(always)]
-    pub fn rot_t(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
-        let x0 = c * x.x + s * x.y;
-        let y0 = -s * x.x + c * x.y;
-        Vector3::new(
-            x0,
-            self.ca * y0 + self.sa * x.z,
-            -self.sa * y0 + self.ca * x.z,
-        )
+    pub fn inertia_prev(&self, c: f64, s: f64, x: &Inertia) -> Inertia {
+        // R I Rᵀ: rotate the columns, then the rows (I is symmetric).
+        let c0 = self.jrot(c, s, &x.i.column(0).into_owned());
+        let c1 = self.jrot(c, s, &x.i.column(1).into_owned());
+        let c2 = self.jrot(c, s, &x.i.column(2).into_owned());
+        let r0 = self.jrot(c, s, &Vector3::new(c0.x, c1.x, c2.x));
+        let r1 = self.jrot(c, s, &Vector3::new(c0.y, c1.y, c2.y));
+        let r2 = self.jrot(c, s, &Vector3::new(c0.z, c1.z, c2.z));
+        let rirt = Matrix3::from_columns(&[r0, r1, r2]);
+        let ha = self.jrot(c, s, &x.h);
+        Inertia {
+            m: x.m,
+            h: ha + Vector3::new(self.a, 0.0, self.d) * x.m,
+            i: rirt + self.shift(&ha, x.m),
+        }
+    }
+
+    /// Parallel-axis shift for first moment `h` (about `O_i`) and mass `m`
+    /// moved to the previous origin, offset `p = (a, 0, d)`:
+    /// `2(h·p)𝟙 − h pᵀ − p hᵀ + m(|p|²𝟙 − p pᵀ)`.
+    #[inline(always)]
+    fn shift(&self, h: &Vector3<f64>, m: f64) -> Matrix3<f64> {
+        let (a, d) = (self.a, self.d);
+        let hp = h.x * a + h.z * d;
+        let diag = 2.0 * hp + m * (a * a + d * d);
+        let xx = diag - 2.0 * h.x * a - m * a * a;
+        let yy = diag;
+        let zz = diag - 2.0 * h.z * d - m * d * d;
+        let xy = -h.y * a;
+        let xz = -(h.x * d + h.z * a) - m * a * d;
+        let yz = -h.y * d;
+        Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+    }
+
+    /// Body inertia of this link (COM `c` and `I_c` in DH frame `{i}`)
+    /// expressed in joint frame `J_i` about `O_{i−1}`.
+    pub fn body_in_joint_frame(&self, m: f64, c: &Vector3<f64>, ic: &Matrix3<f64>) -> Inertia {
+        let cj = Vector3::new(self.a, 0.0, self.d) + self.rx(c);
+        let rc = Matrix3::from_columns(&[
+            self.rx(&ic.column(0).into_owned()),
+            self.rx(&ic.column(1).into_owned()),
+            self.rx(&ic.column(2).into_owned()),
+        ]);
+        let rirt = Matrix3::from_columns(&[
+            self.rx(&rc.row(0).transpose()),
+            self.rx(&rc.row(1).transpose()),
+            self.rx(&rc.row(2).transpose()),
+        ]);
+        Inertia::from_com(m, &cj, &rirt)
     }
 
     /// The child origin in parent coordinates, `t = (a cos θ, a sin θ, d)`.
     #[inline(always)]
     pub fn offset(&self, c: f64, s: f64) -> Vector3<f64> {
         Vector3::new(self.a * c, self.a * s, self.d)
-    }
-
-    /// A parent-frame twist re-expressed in the child frame at its origin.
-    #[inline(always)]
-    pub fn motion_to_child(&self, c: f64, s: f64, x: &Motion) -> Motion {
-        let w = self.rot_t(c, s, &x.w);
-        Motion {
-            v: self.rot_t(c, s, &x.v) + w.cross(&self.r),
-            w,
-        }
-    }
-
-    /// A child-frame wrench re-expressed in the parent frame about its origin.
-    #[inline(always)]
-    pub fn force_to_parent(&self, c: f64, s: f64, x: &Force) -> Force {
-        Force {
-            f: self.rot(c, s, &x.f),
-            n: self.rot(c, s, &(x.n + self.r.cross(&x.f))),
-        }
-    }
-
-    /// A child-frame inertia re-expressed in the parent frame about its origin.
-    #[inline]
-    pub fn inertia_to_parent(&self, c: f64, s: f64, x: &Inertia) -> Inertia {
-        // R I Rᵀ column by column, then the parallel-axis shift by t.
-        let ri = Matrix3::from_columns(&[
-            self.rot(c, s, &x.i.column(0).into_owned()),
-            self.rot(c, s, &x.i.column(1).into_owned()),
-            self.rot(c, s, &x.i.column(2).into_owned()),
-        ]);
-        let rirt = Matrix3::from_columns(&[
-            self.rot(c, s, &ri.row(0).transpose()),
-            self.rot(c, s, &ri.row(1).transpose()),
-            self.rot(c, s, &ri.row(2).transpose()),
-        ])
-        .transpose();
-        let ha = self.rot(c, s, &x.h);
-        let t = self.offset(c, s);
-        let ht = ha * t.transpose();
-        let shift = Matrix3::identity() * (2.0 * ha.dot(&t) + x.m * t.norm_squared())
-            - ht
-            - ht.transpose()
-            - t * t.transpose() * x.m;
-        Inertia {
-            m: x.m,
-            h: ha + t * x.m,
-            i: rirt + shift,
-        }
     }
 }
