@@ -268,19 +268,54 @@ impl DhGeom {
     /// A `J_{i+1}` inertia re-expressed in `J_i` about its origin.
     #[inline(always)]
     pub fn inertia_prev(&self, c: f64, s: f64, x: &Inertia) -> Inertia {
-        // R I Rᵀ: rotate the columns, then the rows (I is symmetric).
-        let c0 = self.jrot(c, s, &x.i.column(0).into_owned());
-        let c1 = self.jrot(c, s, &x.i.column(1).into_owned());
-        let c2 = self.jrot(c, s, &x.i.column(2).into_owned());
-        let r0 = self.jrot(c, s, &Vector3::new(c0.x, c1.x, c2.x));
-        let r1 = self.jrot(c, s, &Vector3::new(c0.y, c1.y, c2.y));
-        let r2 = self.jrot(c, s, &Vector3::new(c0.z, c1.z, c2.z));
-        let rirt = Matrix3::from_columns(&[r0, r1, r2]);
+        let rirt = self.rot_sym(c, s, &x.i);
         let ha = self.jrot(c, s, &x.h);
         Inertia {
             m: x.m,
             h: ha + Vector3::new(self.a, 0.0, self.d) * x.m,
             i: rirt + self.shift(&ha, x.m),
+        }
+    }
+
+    /// `R I Rᵀ` for symmetric `I` and `R = Rx(α) Rz(θ')`: the `Rz` part by
+    /// double angles, the `Rx` part as an exact signed permutation.
+    #[inline(always)]
+    fn rot_sym(&self, c: f64, s: f64, i: &Matrix3<f64>) -> Matrix3<f64> {
+        let (xx, xy, xz, yy, yz, zz) = (
+            i[(0, 0)],
+            i[(0, 1)],
+            i[(0, 2)],
+            i[(1, 1)],
+            i[(1, 2)],
+            i[(2, 2)],
+        );
+        let (c2, s2) = (c * c - s * s, 2.0 * c * s);
+        let (mean, half) = (0.5 * (xx + yy), 0.5 * (xx - yy));
+        let (hc, hs) = (half * c2 - xy * s2, half * s2 + xy * c2);
+        // Rz(θ) I Rz(θ)ᵀ.
+        let (txx, tyy, txy) = (mean + hc, mean - hc, hs);
+        let (txz, tyz) = (c * xz - s * yz, s * xz + c * yz);
+        let sym = |xx, xy, xz, yy, yz, zz| Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+        match self.twist {
+            Twist::Zero => sym(txx, txy, txz, tyy, tyz, zz),
+            // Rows of Rx(π/2): eₓ, −e_z, e_y.
+            Twist::PlusHalfPi => sym(txx, -txz, txy, zz, -tyz, tyy),
+            // Rows of Rx(−π/2): eₓ, e_z, −e_y.
+            Twist::MinusHalfPi => sym(txx, txz, -txy, zz, -tyz, tyy),
+            Twist::General => {
+                let t = sym(txx, txy, txz, tyy, tyz, zz);
+                let rc = Matrix3::from_columns(&[
+                    self.rx(&t.column(0).into_owned()),
+                    self.rx(&t.column(1).into_owned()),
+                    self.rx(&t.column(2).into_owned()),
+                ]);
+                let m = Matrix3::from_columns(&[
+                    self.rx(&rc.row(0).transpose()),
+                    self.rx(&rc.row(1).transpose()),
+                    self.rx(&rc.row(2).transpose()),
+                ]);
+                (m + m.transpose()) * 0.5
+            }
         }
     }
 
