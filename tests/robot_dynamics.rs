@@ -265,3 +265,27 @@ fn two_link_planar_arm_matches_textbook() {
         assert!((pose.translation().y - tip[1]).abs() <= 1e-15);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// The `*_at` variants on a shared `JointTrig` are the same computation.
+    #[test]
+    fn shared_trig_variants_are_identical(q in joints(), qd in vec6(2.0), qdr in vec6(2.0), qdd in vec6(5.0)) {
+        use gic::robot::JointTrig;
+        let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+        let t = JointTrig::new(&q);
+        let (c2, s2) = t.get(2).unwrap();
+        prop_assert!((c2 - q[2].cos()).abs() <= 1e-15 && (s2 - q[2].sin()).abs() <= 1e-15);
+        prop_assert_eq!(t.get(6), None);
+        prop_assert_eq!(arm.kinematics_at(&t), arm.kinematics(&q));
+        let (p, j, jd) = arm.kinematics_and_derivative_at(&t, &qd);
+        prop_assert_eq!((p, j, jd), arm.kinematics_and_derivative(&q, &qd));
+        prop_assert_eq!(jd, arm.body_jacobian_dot(&q, &qd));
+        prop_assert_eq!(arm.inverse_dynamics_at(&t, &qd, &qdd), arm.inverse_dynamics(&q, &qd, &qdd));
+        prop_assert_eq!(arm.inverse_dynamics_ref_at(&t, &qd, &qdr, &qdd), arm.inverse_dynamics_ref(&q, &qd, &qdr, &qdd));
+        prop_assert_eq!(arm.mass_matrix_at(&t), arm.mass_matrix(&q));
+        prop_assert_eq!(arm.coriolis_matrix_at(&t, &qd), arm.coriolis_matrix(&q, &qd));
+        prop_assert_eq!(arm.gravity_at(&t), arm.gravity(&q));
+    }
+}

@@ -13,7 +13,7 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use super::error::{RobotError, StateInput};
-use super::kinematics::trig;
+use super::kinematics::{trig, JointTrig};
 use super::spatial::{Force, Inertia, Motion};
 
 use super::{check_finite, SerialArm, GRAVITY};
@@ -133,6 +133,42 @@ impl<const N: usize> SerialArm<N> {
         } else {
             Err(RobotError::SingularMassMatrix)
         }
+    }
+
+    /// [`SerialArm::inverse_dynamics`] on precomputed [`JointTrig`].
+    pub fn inverse_dynamics_at(
+        &self,
+        t: &JointTrig<N>,
+        qd: &SVector<f64, N>,
+        qdd: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        self.rnea(&t.cs, qd, qdd, GRAVITY)
+    }
+
+    /// [`SerialArm::inverse_dynamics_ref`] on precomputed [`JointTrig`].
+    pub fn inverse_dynamics_ref_at(
+        &self,
+        t: &JointTrig<N>,
+        qd: &SVector<f64, N>,
+        qd_ref: &SVector<f64, N>,
+        qdd_ref: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        self.slotine_li(&t.cs, qd, qd_ref, qdd_ref, GRAVITY)
+    }
+
+    /// [`SerialArm::mass_matrix`] on precomputed [`JointTrig`].
+    pub fn mass_matrix_at(&self, t: &JointTrig<N>) -> SMatrix<f64, N, N> {
+        self.crba(&t.cs)
+    }
+
+    /// [`SerialArm::coriolis_matrix`] on precomputed [`JointTrig`].
+    pub fn coriolis_matrix_at(&self, t: &JointTrig<N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+        self.coriolis(&t.cs, qd)
+    }
+
+    /// [`SerialArm::gravity`] on precomputed [`JointTrig`].
+    pub fn gravity_at(&self, t: &JointTrig<N>) -> SVector<f64, N> {
+        self.gravity_pass(&t.cs)
     }
 
     /// RNEA on precomputed trigonometry; `g` is the gravity magnitude.

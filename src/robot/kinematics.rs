@@ -16,6 +16,26 @@ pub(crate) fn trig<const N: usize>(q: &SVector<f64, N>) -> [(f64, f64); N] {
     })
 }
 
+/// The joint angles' cosines and sines, computed once and shared by the
+/// `*_at` methods (a control step evaluates several quantities at one `q`,
+/// and the six `sincos` calls are a large part of each).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointTrig<const N: usize> {
+    pub(crate) cs: [(f64, f64); N],
+}
+
+impl<const N: usize> JointTrig<N> {
+    /// `(cos q_k, sin q_k)` for every joint (NaN for a non-finite `q_k`).
+    pub fn new(q: &SVector<f64, N>) -> Self {
+        Self { cs: trig(q) }
+    }
+
+    /// `(cos q_k, sin q_k)` of joint `k` (0-based), or `None` past the end.
+    pub fn get(&self, k: usize) -> Option<(f64, f64)> {
+        self.cs.get(k).copied()
+    }
+}
+
 #[inline(always)]
 fn col<const N: usize>(j: &SMatrix<f64, 6, N>, k: usize) -> Motion {
     Motion {
@@ -58,10 +78,36 @@ impl<const N: usize> SerialArm<N> {
     /// Pose and body Jacobian together, sharing the trigonometry and the
     /// chain products (what a controller needs every step).
     pub fn kinematics(&self, q: &SVector<f64, N>) -> (Pose, SMatrix<f64, 6, N>) {
-        let cs = trig(q);
+        self.kinematics_at(&JointTrig::new(q))
+    }
+
+    /// Pose, `J_b` and `J̇_b` along `q̇` in one pass (what GIC's feed-forward
+    /// terms need).
+    pub fn kinematics_and_derivative(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (Pose, SMatrix<f64, 6, N>, SMatrix<f64, 6, N>) {
+        self.kinematics_and_derivative_at(&JointTrig::new(q), qd)
+    }
+
+    /// [`SerialArm::kinematics_and_derivative`] on precomputed [`JointTrig`].
+    pub fn kinematics_and_derivative_at(
+        &self,
+        t: &JointTrig<N>,
+        qd: &SVector<f64, N>,
+    ) -> (Pose, SMatrix<f64, 6, N>, SMatrix<f64, 6, N>) {
+        let (pose, j) = self.kinematics_at(t);
+        let jd = jacobian_dot_from(&j, qd);
+        (pose, j, jd)
+    }
+
+    /// [`SerialArm::kinematics`] on precomputed [`JointTrig`].
+    pub fn kinematics_at(&self, t: &JointTrig<N>) -> (Pose, SMatrix<f64, 6, N>) {
+        let cs = &t.cs;
         let (r, p, j) = match &self.closed_form {
             Some(g) => {
-                let (r, p, j6) = g.kinematics_cs(&to6(&cs));
+                let (r, p, j6) = g.kinematics_cs(&to6(cs));
                 let mut j = SMatrix::<f64, 6, N>::zeros();
                 for k in 0..N.min(6) {
                     for i in 0..6 {
@@ -70,7 +116,7 @@ impl<const N: usize> SerialArm<N> {
                 }
                 (r, p, j)
             }
-            None => self.chain_kinematics(&cs),
+            None => self.chain_kinematics(cs),
         };
         (Pose::new(Rotation3::from_matrix_unchecked(r), p), j)
     }
@@ -91,8 +137,7 @@ impl<const N: usize> SerialArm<N> {
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> (SMatrix<f64, 6, N>, SMatrix<f64, 6, N>) {
-        let j = self.body_jacobian(q);
-        let jd = jacobian_dot_from(&j, qd);
+        let (_, j, jd) = self.kinematics_and_derivative(q, qd);
         (j, jd)
     }
 

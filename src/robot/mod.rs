@@ -11,7 +11,11 @@
 //! Kinematics: [`SerialArm::forward_kinematics`], [`SerialArm::body_jacobian`],
 //! [`SerialArm::body_jacobian_dot`] and the combined passes
 //! [`SerialArm::kinematics`] (pose and `J_b`) and
-//! [`SerialArm::jacobian_and_derivative`] (`J_b` and `J̇_b`).
+//! [`SerialArm::jacobian_and_derivative`] (`J_b` and `J̇_b`) and
+//! [`SerialArm::kinematics_and_derivative`] (all three).
+//! A control step that evaluates several quantities at one `q` can compute
+//! the joint sines and cosines once ([`JointTrig`]) and call the `*_at`
+//! variants ([`SerialArm::kinematics_at`], [`SerialArm::inverse_dynamics_ref_at`], …).
 //! Dynamics, `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` with the Christoffel-consistent
 //! `C` (`Ṁ = C + Cᵀ`): [`SerialArm::inverse_dynamics`],
 //! [`SerialArm::mass_matrix`], [`SerialArm::coriolis_matrix`],
@@ -45,6 +49,7 @@ pub mod ur5e;
 use nalgebra::{Matrix3, SVector, Vector3};
 
 pub use error::{LinkField, ModelError, RobotError, StateInput};
+pub use kinematics::JointTrig;
 use spatial::{DhGeom, Inertia};
 
 /// Gravitational acceleration, m/s², acting along `−ẑ₀`.
