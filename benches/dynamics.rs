@@ -30,7 +30,7 @@ fn pool() -> Vec<State> {
     };
     (0..POOL)
         .map(|_| State {
-            q: Vector6::from_fn(|_, _| next(3.14)),
+            q: Vector6::from_fn(|_, _| next(core::f64::consts::PI)),
             qd: Vector6::from_fn(|_, _| next(2.0)),
             qdd: Vector6::from_fn(|_, _| next(5.0)),
             qdr: Vector6::from_fn(|_, _| next(2.0)),
