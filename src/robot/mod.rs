@@ -31,6 +31,32 @@
 //! [`SerialArm::check_state`] and [`SerialArm::forward_dynamics`] return a
 //! [`RobotError`] for non-finite input instead.
 //!
+//! # Example
+//! ```
+//! use gic::robot::{JointTrig, SerialArm};
+//! use nalgebra::Vector6;
+//!
+//! let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+//! let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+//! let qd = Vector6::new(0.1, 0.0, -0.2, 0.3, 0.0, 0.1);
+//! let (pose, jb) = arm.kinematics(&q);
+//! let flange_twist = jb * qd; // [v; ω] of the flange, in the flange frame
+//! assert!(pose.translation().norm() < 1.0 && flange_twist.norm() < 1.0);
+//!
+//! // τ = M q̈ + C q̇ + G, by the recursion or from the matrices.
+//! let qdd = Vector6::repeat(0.5);
+//! let tau = arm.inverse_dynamics(&q, &qd, &qdd);
+//! let m = arm.mass_matrix(&q);
+//! let c = arm.coriolis_matrix(&q, &qd);
+//! assert!((tau - (m * qdd + c * qd + arm.gravity(&q))).amax() < 1e-12);
+//!
+//! // A control step: trigonometry once, then the pieces it needs.
+//! let t = JointTrig::new(&q);
+//! let (_pose, _jb, _jb_dot) = arm.kinematics_and_derivative_at(&t, &qd);
+//! let _tau_r = arm.inverse_dynamics_ref_at(&t, &qd, &qd, &qdd);
+//! assert!(arm.forward_dynamics(&q, &qd, &tau).is_ok());
+//! ```
+//!
 //! # UR5e closed forms
 //! When the DH geometry has the UR5e pattern (6 joints, `α = (π/2, 0, 0, π/2,
 //! −π/2, 0)`, `a₁ = a₄ = a₅ = a₆ = 0`, `d₂ = d₃ = 0`; both presets do), the
@@ -59,17 +85,17 @@ pub const GRAVITY: f64 = 9.81;
 /// parameters, COM and inertia expressed in the link's own DH frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DhLink {
-    /// Link length `a_i` [m].
+    /// Link length `a_i` (m).
     pub a: f64,
-    /// Link offset `d_i` [m].
+    /// Link offset `d_i` (m).
     pub d: f64,
-    /// Link twist `α_i` [rad].
+    /// Link twist `α_i` (rad).
     pub alpha: f64,
-    /// Mass [kg].
+    /// Mass (kg).
     pub mass: f64,
-    /// Centre of mass in frame `{i}` [m].
+    /// Centre of mass in frame `{i}` (m).
     pub com: Vector3<f64>,
-    /// Inertia about the COM, axes of frame `{i}` [kg·m²].
+    /// Inertia about the COM, axes of frame `{i}` (kg·m²).
     pub inertia: Matrix3<f64>,
 }
 

@@ -20,7 +20,7 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use super::DhLink;
 
-/// The six lengths that fix a UR5e-pattern arm's kinematics [m].
+/// The six lengths that fix a UR5e-pattern arm's kinematics (m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ur5eGeometry {
     /// `d₁`, base to shoulder.
