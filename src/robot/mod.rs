@@ -11,7 +11,11 @@
 //! Kinematics: [`SerialArm::forward_kinematics`], [`SerialArm::body_jacobian`],
 //! [`SerialArm::body_jacobian_dot`] and the combined passes
 //! [`SerialArm::kinematics`] (pose and `J_b`) and
-//! [`SerialArm::jacobian_and_derivative`] (`J_b` and `J̇_b`).
+//! [`SerialArm::jacobian_and_derivative`] (`J_b` and `J̇_b`) and
+//! [`SerialArm::kinematics_and_derivative`] (all three).
+//! A control step that evaluates several quantities at one `q` can compute
+//! the joint sines and cosines once ([`JointTrig`]) and call the `*_at`
+//! variants ([`SerialArm::kinematics_at`], [`SerialArm::inverse_dynamics_ref_at`], …).
 //! Dynamics, `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` with the Christoffel-consistent
 //! `C` (`Ṁ = C + Cᵀ`): [`SerialArm::inverse_dynamics`],
 //! [`SerialArm::mass_matrix`], [`SerialArm::coriolis_matrix`],
@@ -26,6 +30,32 @@
 //! as `M(q)`'s independence of `q₁`, may stay finite). They never panic.
 //! [`SerialArm::check_state`] and [`SerialArm::forward_dynamics`] return a
 //! [`RobotError`] for non-finite input instead.
+//!
+//! # Example
+//! ```
+//! use gic::robot::{JointTrig, SerialArm};
+//! use nalgebra::Vector6;
+//!
+//! let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+//! let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+//! let qd = Vector6::new(0.1, 0.0, -0.2, 0.3, 0.0, 0.1);
+//! let (pose, jb) = arm.kinematics(&q);
+//! let flange_twist = jb * qd; // [v; ω] of the flange, in the flange frame
+//! assert!(pose.translation().norm() < 1.0 && flange_twist.norm() < 1.0);
+//!
+//! // τ = M q̈ + C q̇ + G, by the recursion or from the matrices.
+//! let qdd = Vector6::repeat(0.5);
+//! let tau = arm.inverse_dynamics(&q, &qd, &qdd);
+//! let m = arm.mass_matrix(&q);
+//! let c = arm.coriolis_matrix(&q, &qd);
+//! assert!((tau - (m * qdd + c * qd + arm.gravity(&q))).amax() < 1e-12);
+//!
+//! // A control step: trigonometry once, then the pieces it needs.
+//! let t = JointTrig::new(&q);
+//! let (_pose, _jb, _jb_dot) = arm.kinematics_and_derivative_at(&t, &qd);
+//! let _tau_r = arm.inverse_dynamics_ref_at(&t, &qd, &qd, &qdd);
+//! assert!(arm.forward_dynamics(&q, &qd, &tau).is_ok());
+//! ```
 //!
 //! # UR5e closed forms
 //! When the DH geometry has the UR5e pattern (6 joints, `α = (π/2, 0, 0, π/2,
@@ -45,6 +75,7 @@ pub mod ur5e;
 use nalgebra::{Matrix3, SVector, Vector3};
 
 pub use error::{LinkField, ModelError, RobotError, StateInput};
+pub use kinematics::JointTrig;
 use spatial::{DhGeom, Inertia};
 
 /// Gravitational acceleration, m/s², acting along `−ẑ₀`.
@@ -54,17 +85,17 @@ pub const GRAVITY: f64 = 9.81;
 /// parameters, COM and inertia expressed in the link's own DH frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DhLink {
-    /// Link length `a_i` [m].
+    /// Link length `a_i` (m).
     pub a: f64,
-    /// Link offset `d_i` [m].
+    /// Link offset `d_i` (m).
     pub d: f64,
-    /// Link twist `α_i` [rad].
+    /// Link twist `α_i` (rad).
     pub alpha: f64,
-    /// Mass [kg].
+    /// Mass (kg).
     pub mass: f64,
-    /// Centre of mass in frame `{i}` [m].
+    /// Centre of mass in frame `{i}` (m).
     pub com: Vector3<f64>,
-    /// Inertia about the COM, axes of frame `{i}` [kg·m²].
+    /// Inertia about the COM, axes of frame `{i}` (kg·m²).
     pub inertia: Matrix3<f64>,
 }
 
@@ -115,7 +146,7 @@ impl<const N: usize> SerialArm<N> {
             let l = &links[k];
             // Symmetrise so the recursions see an exactly symmetric tensor.
             let ic = (l.inertia + l.inertia.transpose()) * 0.5;
-            Inertia::from_com(l.mass, &l.com, &ic)
+            geom[k].body_in_joint_frame(l.mass, &l.com, &ic)
         });
         let closed_form = ur5e::Ur5eGeometry::detect(&links);
         Self {
