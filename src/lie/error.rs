@@ -15,8 +15,11 @@ pub enum GeometryError {
         /// Measured determinant.
         det: f64,
     },
-    /// The last row of a homogeneous matrix is not `[0 0 0 1]`.
+    /// The last row of a homogeneous matrix is not exactly `[0 0 0 1]`.
     BadLastRow,
+    /// The matrix has rank ≤ 1 (or its SVD failed), so it has no unique
+    /// nearest rotation.
+    RankDeficient,
 }
 
 impl fmt::Display for GeometryError {
@@ -28,6 +31,7 @@ impl fmt::Display for GeometryError {
             }
             Self::Reflection { det } => write!(f, "matrix is a reflection: det = {det}"),
             Self::BadLastRow => write!(f, "last row of a homogeneous matrix is not [0 0 0 1]"),
+            Self::RankDeficient => write!(f, "matrix is rank-deficient: no unique nearest rotation"),
         }
     }
 }

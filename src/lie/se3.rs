@@ -5,7 +5,7 @@ use core::ops::Mul;
 
 use nalgebra::{Matrix3, Matrix4, Matrix6, Rotation3, Vector3, Vector6};
 
-use super::{series, so3};
+use super::{series, so3, GeometryError};
 
 /// A rigid transformation `g = (R, p)`, acting as `x ↦ R x + p`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,6 +42,32 @@ impl Pose {
     /// `p`.
     pub fn translation(&self) -> &Vector3<f64> {
         &self.translation
+    }
+
+    /// A checked pose from an untrusted homogeneous matrix `[[R, p], [0, 1]]`.
+    ///
+    /// Rejects NaN/Inf entries, a last row that is not exactly `[0 0 0 1]`
+    /// (every product of homogeneous matrices keeps it exact, so anything
+    /// else is a transposed or projective matrix), and an `R` that
+    /// [`so3::rotation_from_matrix`] rejects. `R` and `p` are stored unchanged.
+    ///
+    /// ```
+    /// use gic::se3::Pose;
+    /// use nalgebra::Matrix4;
+    /// let mut m = Matrix4::identity();
+    /// m[(0, 3)] = 0.5;
+    /// assert!(Pose::from_homogeneous(&m).is_ok());
+    /// assert!(Pose::from_homogeneous(&m.transpose()).is_err());
+    /// ```
+    pub fn from_homogeneous(m: &Matrix4<f64>) -> Result<Self, GeometryError> {
+        if m.iter().any(|x| !x.is_finite()) {
+            return Err(GeometryError::NonFinite);
+        }
+        if m[(3, 0)] != 0.0 || m[(3, 1)] != 0.0 || m[(3, 2)] != 0.0 || m[(3, 3)] != 1.0 {
+            return Err(GeometryError::BadLastRow);
+        }
+        let r = so3::rotation_from_matrix(&m.fixed_view::<3, 3>(0, 0).into_owned())?;
+        Ok(Self::new(r, m.fixed_view::<3, 1>(0, 3).into_owned()))
     }
 
     /// The 4×4 homogeneous matrix `[[R, p], [0, 1]]`.
@@ -92,15 +118,19 @@ fn blocks(a: &Matrix3<f64>, b: &Matrix3<f64>, c: &Matrix3<f64>, d: &Matrix3<f64>
 }
 
 /// `exp(ξ̂) = (exp(ψ̂), A(ψ) b)` for `ξ = [b; ψ]` (paper eq. exp_mapping).
+/// NaN in → NaN out.
 pub fn exp(xi: &Vector6<f64>) -> Pose {
     let (b, psi) = split(xi);
     Pose::new(so3::exp(&psi), so3::left_jacobian(&psi) * b)
 }
 
 /// `log(g) = ξ = [A⁻¹(ψ) p; ψ]`, `ψ = log_SO3(R)` (paper eq. log_mapping_SE).
+///
+/// `‖ψ‖ ∈ [0, π]`; at θ = π the sign of ψ is not specified (see
+/// [`so3::log`]) and `b` is the one that matches it. NaN in → NaN out.
 pub fn log(g: &Pose) -> Vector6<f64> {
-    let psi = so3::log(&g.rotation);
-    join(&(so3::left_jacobian_inv(&psi) * g.translation), &psi)
+    let (psi, s, c) = so3::log_with_half_angle(&g.rotation);
+    join(&(so3::left_jacobian_inv_with(&psi, s, c) * g.translation), &psi)
 }
 
 /// `Ad_g = [[R, p̂R], [0, R]]` (paper eq. Ad_and_ad).
@@ -116,15 +146,18 @@ pub fn ad(v: &Vector6<f64>) -> Matrix6<f64> {
     blocks(&w, &so3::hat(&lin), &Matrix3::zeros(), &w)
 }
 
-/// The defining series `𝓑_ξ = Σₙ (−1)ⁿ Bₙ/n! ad_ξⁿ`, truncated after `terms`
-/// terms (n = 0 … terms−1). A reference for [`bernoulli`]; it converges for
-/// `‖ψ‖ < 2π`.
+/// The defining series `𝓑_ξ = Σₙ (−1)ⁿ Bₙ/n! ad_ξⁿ` (`B₁ = −1/2`), summed
+/// for n = 0 … terms−1 (paper, proof of Theorem 2). A reference for
+/// [`bernoulli`], by plain matrix powers.
+///
+/// Converges for `‖ψ‖ < 2π`, like `(‖ψ‖/2π)ⁿ`. The coefficients are
+/// tabulated up to n = 100 (see [`series::bernoulli_coefficient`]), so
+/// `terms` above 101 add nothing and are capped there.
 pub fn bernoulli_series(xi: &Vector6<f64>, terms: usize) -> Matrix6<f64> {
-    // (−1)ⁿ Bₙ / n! for n = 0, 1, 2, … (odd n > 1 vanish).
     let adx = ad(xi);
     let mut sum = Matrix6::zeros();
     let mut power = Matrix6::identity();
-    for n in 0..terms {
+    for n in 0..terms.min(101) {
         sum += power * series::bernoulli_coefficient(n);
         power *= adx;
     }
@@ -132,33 +165,33 @@ pub fn bernoulli_series(xi: &Vector6<f64>, terms: usize) -> Matrix6<f64> {
 }
 
 /// `𝓑_ξ` in closed form: the inverse right Jacobian of SE(3), so that
-/// `ξ̇ = 𝓑_ξ e_V` when `ġ_de = g_de ê_V`.
+/// `ξ̇ = 𝓑_ξ e_V` when `ġ_de = g_de ê_V` (paper, proof of Theorem 2;
+/// Bullo–Murray 1995, Lemma 4).
 ///
-/// Block form `[[J_r⁻¹, −J_r⁻¹ Q(−b, −ψ) J_r⁻¹], [0, J_r⁻¹]]` with
-/// `J_r⁻¹(ψ) = A⁻¹(−ψ)` and Barfoot's `Q`.
+/// `𝓑_ξ = I + ½ ad_ξ + d(θ) ad_ξ² + c₄(θ) ad_ξ²(ad_ξ² + θ² I)`, θ = ‖ψ‖, with
+/// `d = (1 − α)/θ²` ([`series::one_minus_alpha_over_sq`]) and
+/// `c₄ = (1 − α + θα′/2)/θ⁴` ([`series::bernoulli_quartic`]); derivation in
+/// `proofs-notes/lie.md`. In blocks, with `W = ψ̂`, `B = b̂`,
+/// `C = WB + BW = bψᵀ + ψbᵀ − 2(ψ·b)I`:
+/// `𝓑_ξ = [[J, ½B + dC + c₄(W²C + Cψψᵀ)], [0, J]]`, `J = I + ½W + dW²`.
+///
+/// Accurate to a few ulps (normwise per block) for `‖ψ‖ ≤ π`; defined for
+/// `‖ψ‖ < 2π`. NaN in → NaN out.
 pub fn bernoulli(xi: &Vector6<f64>) -> Matrix6<f64> {
     let (b, psi) = split(xi);
-    let jr_inv = so3::left_jacobian_inv(&(-psi));
-    let q = barfoot_q(&(-b), &(-psi));
-    blocks(
-        &jr_inv,
-        &(-(jr_inv * q * jr_inv)),
-        &Matrix3::zeros(),
-        &jr_inv,
-    )
-}
-
-/// Barfoot's `Q(ρ, φ)`, the upper-right block of the SE(3) left Jacobian.
-fn barfoot_q(rho: &Vector3<f64>, phi: &Vector3<f64>) -> Matrix3<f64> {
-    let theta = phi.norm();
-    let p = so3::hat(phi);
-    let r = so3::hat(rho);
-    let pr = p * r;
-    let rp = r * p;
-    let prp = pr * p;
-    let pp = p * p;
-    r * 0.5
-        + (pr + rp + prp) * series::theta_minus_sin_over_cube(theta)
-        + (pp * r + r * pp - prp * 3.0) * series::q_coefficient_2(theta)
-        + (prp * p + pp * r * p) * series::q_coefficient_3(theta)
+    let theta = psi.norm();
+    let (s, c) = libm::sincos(0.5 * theta);
+    let d = series::one_minus_alpha_over_sq_with(theta, s, c);
+    let c4 = series::bernoulli_quartic_with(theta, s, c);
+    let w = so3::hat(&psi);
+    let w2 = so3::hat_sq(&psi);
+    let bh = so3::hat(&b);
+    let pb = psi.dot(&b);
+    let cm = b * psi.transpose() + psi * b.transpose() - Matrix3::identity() * (2.0 * pb);
+    // ad²(ad² + θ²) has zero diagonal blocks (W⁴ = −θ²W²) and upper block
+    // W²C + C(W² + θ²I) = W²C + Cψψᵀ.
+    let e = w2 * cm + (cm * psi) * psi.transpose();
+    let j = Matrix3::identity() + w * 0.5 + w2 * d;
+    let upper = bh * 0.5 + cm * d + e * c4;
+    blocks(&j, &upper, &Matrix3::zeros(), &j)
 }

@@ -1,10 +1,27 @@
-//! SO(3): hat/vee, Rodrigues' exponential, the quaternion logarithm, and the
+//! SO(3): hat/vee, Rodrigues' exponential, the quaternion logarithm, the
 //! left Jacobian `A(ψ)` with its inverse (paper eqs. exp_mapping, A_mat,
-//! log_mapping_SE).
+//! log_mapping_SE), and checked constructors for untrusted matrices.
+//!
+//! Fast paths (`exp`, `log`, `left_jacobian`, `left_jacobian_inv`) never
+//! panic: a NaN anywhere in the input gives NaN in the output. Checked entry
+//! points ([`rotation_from_matrix`], [`project_to_rotation`]) return a
+//! [`GeometryError`] instead.
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use super::series;
+use super::{series, GeometryError};
+
+/// Largest accepted `‖RᵀR − I‖_F` in [`rotation_from_matrix`].
+///
+/// Chosen so that rotations that have passed through single precision
+/// (`f32` rounding gives `‖RᵀR − I‖_F` up to about 5e−7) or were printed
+/// with 7 or more significant digits are accepted, while anything that is
+/// not a rotation up to storage noise (a scaled, sheared or mis-assembled
+/// matrix, which deviates by ≫ 1e−6) is rejected. A matrix at this
+/// tolerance is within about `1e−6/2` (Frobenius) of its nearest rotation, so
+/// `log` of it is off by at most that much; use [`project_to_rotation`] to
+/// remove the defect.
+pub const ORTHOGONALITY_TOLERANCE: f64 = 1e-6;
 
 /// `ψ ↦ ψ̂`, the skew-symmetric matrix with `ψ̂ x = ψ × x`.
 #[inline]
@@ -26,23 +43,61 @@ pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
     )
 }
 
-/// `exp(ψ̂) = I + (sin θ/θ) ψ̂ + ((1 − cos θ)/θ²) ψ̂²`, θ = ‖ψ‖ (paper eq. exp_mapping).
-pub fn exp(psi: &Vector3<f64>) -> Rotation3<f64> {
-    let theta = psi.norm();
-    let w = hat(psi);
-    let m = Matrix3::identity()
-        + w * series::sinc(theta)
-        + w * w * series::one_minus_cos_over_sq(theta);
-    Rotation3::from_matrix_unchecked(m)
+/// `ψ̂²` from `ψψᵀ − θ²I` (fewer roundings than `ψ̂ ψ̂`).
+#[inline]
+pub(crate) fn hat_sq(psi: &Vector3<f64>) -> Matrix3<f64> {
+    let (x, y, z) = (psi.x, psi.y, psi.z);
+    let (xx, yy, zz) = (x * x, y * y, z * z);
+    let (xy, xz, yz) = (x * y, x * z, y * z);
+    Matrix3::new(
+        -(yy + zz),
+        xy,
+        xz, //
+        xy,
+        -(xx + zz),
+        yz, //
+        xz,
+        yz,
+        -(xx + yy),
+    )
 }
 
-/// `log(R)` as a vector ψ with ‖ψ‖ ∈ [0, π], via the largest-pivot unit
-/// quaternion and `atan2`. At exactly π the sign of ψ is arbitrary.
-pub fn log(r: &Rotation3<f64>) -> Vector3<f64> {
-    let m = r.matrix();
+/// `I + a ψ̂ + b ψ̂²`.
+#[inline]
+fn quadratic(psi: &Vector3<f64>, a: f64, b: f64) -> Matrix3<f64> {
+    let w = hat(psi);
+    let w2 = hat_sq(psi);
+    Matrix3::identity() + w * a + w2 * b
+}
+
+/// `exp(ψ̂) = I + (sin θ/θ) ψ̂ + ((1 − cos θ)/θ²) ψ̂²`, θ = ‖ψ‖ (Rodrigues;
+/// paper eq. exp_mapping).
+///
+/// Accurate to a few ulps (normwise) for every ψ; `‖RᵀR − I‖ ≤ 4ε` (tested
+/// in `tests/lie_props.rs`). NaN in → NaN out; for ‖ψ‖ > 1e154 the norm
+/// overflows and the result is NaN.
+pub fn exp(psi: &Vector3<f64>) -> Rotation3<f64> {
+    let theta = psi.norm();
+    let (s, c) = libm::sincos(0.5 * theta);
+    // sin θ = 2 s c and 1 − cos θ = 2 s²: one sincos of the half angle.
+    let a = series::sinc_with(theta, 2.0 * s * c);
+    let b = if libm::fabs(theta) < series::ONE_MINUS_COS_THRESHOLD {
+        series::one_minus_cos_over_sq(theta)
+    } else {
+        let q = s / theta;
+        2.0 * q * q
+    };
+    Rotation3::from_matrix_unchecked(quadratic(psi, a, b))
+}
+
+/// The unnormalised quaternion `(w, v)` of `R`, scaled by four times its
+/// largest component, with `w ≥ 0`. Returns `(w, v)`.
+#[inline]
+fn quaternion(m: &Matrix3<f64>) -> (f64, Vector3<f64>) {
     let (m00, m11, m22) = (m[(0, 0)], m[(1, 1)], m[(2, 2)]);
     let tr = m00 + m11 + m22;
-    // q = (w, x, y, z) scaled by 4·(largest component).
+    // 4q² = (1 + tr, 1 + 2mᵢᵢ − tr): pick the largest, so the division
+    // below never loses accuracy (Shepperd's method).
     let (w, x, y, z) = if tr >= m00 && tr >= m11 && tr >= m22 {
         (
             1.0 + tr,
@@ -72,35 +127,145 @@ pub fn log(r: &Rotation3<f64>) -> Vector3<f64> {
             1.0 - m00 - m11 + m22,
         )
     };
-    let (w, v) = if w < 0.0 {
-        (-w, -Vector3::new(x, y, z))
+    if w < 0.0 {
+        (-w, Vector3::new(-x, -y, -z))
     } else {
         (w, Vector3::new(x, y, z))
-    };
+    }
+}
+
+/// `log(R)` as the rotation vector ψ with `‖ψ‖ ∈ [0, π]` (inverse of
+/// [`exp`]; paper eq. log_mapping_SO, computed without `acos`).
+///
+/// Method: the unit quaternion `(cos(θ/2), sin(θ/2) n)` of `R` from its
+/// largest pivot (so no entry is recovered by cancellation), then
+/// `θ = 2 atan2(‖v‖, w)`, which is well conditioned at 0 and at π alike.
+///
+/// At θ = π exactly (`R` symmetric) `w = 0` and the result is
+/// `π·n` with ‖ψ‖ = π on the rotation axis; which of `±n` is returned is not
+/// specified (both are logarithms). Within a few ulps of π the sign follows
+/// the rounding noise of the skew part of `R`.
+///
+/// NaN in → NaN out. For a matrix that is not exactly orthogonal the result
+/// is the log of a nearby rotation, off by about the orthogonality defect.
+pub fn log(r: &Rotation3<f64>) -> Vector3<f64> {
+    let (w, v) = quaternion(r.matrix());
+    v * series::log_scale(v.norm(), w)
+}
+
+/// `log` plus the half-angle sine and cosine `(sin(θ/2), cos(θ/2))`, which
+/// the quaternion gives for free.
+#[inline]
+pub(crate) fn log_with_half_angle(r: &Rotation3<f64>) -> (Vector3<f64>, f64, f64) {
+    let (w, v) = quaternion(r.matrix());
     let s = v.norm();
-    // ψ = 2 atan2(s, w) v / s; the factor 2 atan2(s,w)/s → 2/w as s → 0.
-    let k = if s < 1e-300 || s < 1e-9 * w {
-        let r2 = (s / w) * (s / w);
-        2.0 / w * (1.0 - r2 / 3.0 * (1.0 - 0.6 * r2))
-    } else {
-        2.0 * libm::atan2(s, w) / s
-    };
-    v * k
+    let norm = libm::sqrt(w * w + s * s);
+    (v * series::log_scale(s, w), s / norm, w / norm)
 }
 
 /// `A(ψ) = I + ((1 − cos θ)/θ²) ψ̂ + ((θ − sin θ)/θ³) ψ̂²` (paper eq. A_mat):
-/// the SO(3) left Jacobian, `exp_SE3([b; ψ]).p = A(ψ) b`.
+/// the SO(3) left Jacobian, `exp_SE3([b; ψ]).p = A(ψ) b`. NaN in → NaN out.
 pub fn left_jacobian(psi: &Vector3<f64>) -> Matrix3<f64> {
     let theta = psi.norm();
-    let w = hat(psi);
-    Matrix3::identity()
-        + w * series::one_minus_cos_over_sq(theta)
-        + w * w * series::theta_minus_sin_over_cube(theta)
+    quadratic(
+        psi,
+        series::one_minus_cos_over_sq(theta),
+        series::theta_minus_sin_over_cube(theta),
+    )
 }
 
-/// `A⁻¹(ψ) = I − ½ψ̂ + ((1 − α(θ))/θ²) ψ̂²` (paper eq. log_mapping_SE).
+/// `A⁻¹(ψ) = I − ½ψ̂ + ((1 − α(θ))/θ²) ψ̂²`, `α(y) = (y/2)cot(y/2)` (paper
+/// eq. log_mapping_SE). Defined for ‖ψ‖ < 2π (A is singular at 2π); NaN in
+/// → NaN out.
 pub fn left_jacobian_inv(psi: &Vector3<f64>) -> Matrix3<f64> {
     let theta = psi.norm();
-    let w = hat(psi);
-    Matrix3::identity() - w * 0.5 + w * w * series::one_minus_alpha_over_sq(theta)
+    quadratic(psi, -0.5, series::one_minus_alpha_over_sq(theta))
+}
+
+/// `A⁻¹(ψ)` from known half-angle sine and cosine (used by `se3::log`).
+#[inline]
+pub(crate) fn left_jacobian_inv_with(psi: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
+    let theta = psi.norm();
+    quadratic(psi, -0.5, series::one_minus_alpha_over_sq_with(theta, s, c))
+}
+
+/// A checked rotation from an untrusted matrix, stored unchanged.
+///
+/// Rejects, in this order: any NaN/infinite entry
+/// ([`GeometryError::NonFinite`]); `‖MᵀM − I‖_F >` [`ORTHOGONALITY_TOLERANCE`]
+/// ([`GeometryError::NotOrthogonal`]); `det M < 0`
+/// ([`GeometryError::Reflection`]).
+///
+/// ```
+/// use gic::so3;
+/// use nalgebra::Matrix3;
+/// let r = so3::rotation_from_matrix(&Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0));
+/// assert!(r.is_ok());
+/// assert!(so3::rotation_from_matrix(&(Matrix3::identity() * 1.01)).is_err());
+/// ```
+pub fn rotation_from_matrix(m: &Matrix3<f64>) -> Result<Rotation3<f64>, GeometryError> {
+    if m.iter().any(|x| !x.is_finite()) {
+        return Err(GeometryError::NonFinite);
+    }
+    let deviation = (m.transpose() * m - Matrix3::identity()).norm();
+    if !(deviation <= ORTHOGONALITY_TOLERANCE) {
+        return Err(GeometryError::NotOrthogonal { deviation });
+    }
+    let det = m.determinant();
+    if det < 0.0 {
+        return Err(GeometryError::Reflection { det });
+    }
+    Ok(Rotation3::from_matrix_unchecked(*m))
+}
+
+/// The rotation nearest to `m` in the Frobenius norm (special orthogonal
+/// Procrustes / polar factor): with the SVD `m = U Σ Vᵀ`,
+/// `R = U diag(1, 1, d) Vᵀ`, `d = sign det(U Vᵀ)`.
+///
+/// For `det m > 0` this is the orthogonal polar factor of `m`; for
+/// `det m < 0` the sign fix flips the direction of the smallest singular
+/// value, which is the nearest rotation. Deterministic (nalgebra's SVD has
+/// no randomness). When `det m < 0` and `σ₂ = σ₃` the nearest rotation is not
+/// unique and one of them is returned.
+///
+/// Errors: [`GeometryError::NonFinite`] for NaN/Inf entries;
+/// [`GeometryError::RankDeficient`] when `σ₂ ≤ 1e−12 σ₁` (rank ≤ 1: no unique
+/// nearest rotation) or the SVD fails to converge.
+pub fn project_to_rotation(m: &Matrix3<f64>) -> Result<Rotation3<f64>, GeometryError> {
+    if m.iter().any(|x| !x.is_finite()) {
+        return Err(GeometryError::NonFinite);
+    }
+    let svd = m
+        .try_svd(true, true, f64::EPSILON, 200)
+        .ok_or(GeometryError::RankDeficient)?;
+    let (u, v_t) = match (svd.u, svd.v_t) {
+        (Some(u), Some(v_t)) => (u, v_t),
+        _ => return Err(GeometryError::RankDeficient),
+    };
+    let sv = svd.singular_values;
+    let (smax, smid) = sorted_top_two(sv[0], sv[1], sv[2]);
+    if !(smid > 1e-12 * smax) {
+        return Err(GeometryError::RankDeficient);
+    }
+    // Index of the smallest singular value (nalgebra sorts, but do not rely on it).
+    let k = if sv[0] <= sv[1] && sv[0] <= sv[2] {
+        0
+    } else if sv[1] <= sv[2] {
+        1
+    } else {
+        2
+    };
+    let d = (u * v_t).determinant();
+    let mut u = u;
+    if d < 0.0 {
+        u.column_mut(k).neg_mut();
+    }
+    Ok(Rotation3::from_matrix_unchecked(u * v_t))
+}
+
+/// The largest and the middle of three numbers.
+fn sorted_top_two(a: f64, b: f64, c: f64) -> (f64, f64) {
+    let max = a.max(b).max(c);
+    let mid = a.min(b).max(a.max(b).min(c));
+    (max, mid)
 }
