@@ -73,21 +73,61 @@ fn quadratic(psi: &Vector3<f64>, a: f64, b: f64) -> Matrix3<f64> {
 /// `exp(ψ̂) = I + (sin θ/θ) ψ̂ + ((1 − cos θ)/θ²) ψ̂²`, θ = ‖ψ‖ (Rodrigues;
 /// paper eq. exp_mapping).
 ///
-/// Accurate to a few ulps (normwise) for every ψ; `‖RᵀR − I‖ ≤ 4ε` (tested
-/// in `tests/lie_props.rs`). NaN in → NaN out; for ‖ψ‖ > 1e154 the norm
-/// overflows and the result is NaN.
+/// Evaluated through the half-angle quaternion `q = (w, v) =
+/// (cos(θ/2), sin(θ/2) ψ/θ)` as `R = ((w² − ‖v‖²) I + 2vvᵀ + 2w v̂) / ‖q‖²`,
+/// which is Rodrigues' formula term by term (`w² − ‖v‖² = cos θ`,
+/// `2w‖v‖ = sin θ`, `2‖v‖² = 1 − cos θ`). Dividing by `‖q‖²` summed without
+/// rounding error (Dekker's exact squares) removes the common-factor error
+/// that would otherwise make `RᵀR − I` as large as 12ε; the result has
+/// `‖RᵀR − I‖₂ ≤ 4ε` (`tests/lie_props.rs`, `exp_is_orthogonal`) and is
+/// accurate to a few ulps normwise (`tests/lie_accuracy.rs`).
+///
+/// NaN in → NaN out; for ‖ψ‖ > 1e154 the norm overflows and the result is NaN.
 pub fn exp(psi: &Vector3<f64>) -> Rotation3<f64> {
     let theta = psi.norm();
-    let (s, c) = libm::sincos(0.5 * theta);
-    // sin θ = 2 s c and 1 − cos θ = 2 s²: one sincos of the half angle.
-    let a = series::sinc_with(theta, 2.0 * s * c);
-    let b = if libm::fabs(theta) < series::ONE_MINUS_COS_THRESHOLD {
-        series::one_minus_cos_over_sq(theta)
-    } else {
-        let q = s / theta;
-        2.0 * q * q
-    };
-    Rotation3::from_matrix_unchecked(quadratic(psi, a, b))
+    let h = 0.5 * theta;
+    let (s, c) = libm::sincos(h);
+    // sin(θ/2)/θ = sinc(θ/2)/2, finite at θ = 0.
+    let k = 0.5 * series::sinc_with(h, s);
+    let (w, x, y, z) = (c, psi.x * k, psi.y * k, psi.z * k);
+    let (ww, ew) = exact_square(w);
+    let (xx, ex) = exact_square(x);
+    let (yy, ey) = exact_square(y);
+    let (zz, ez) = exact_square(z);
+    let (s1, e1) = two_sum(ww, xx);
+    let (s2, e2) = two_sum(s1, yy);
+    let (s3, e3) = two_sum(s2, zz);
+    let n2 = s3 + (((e1 + e2) + (e3 + ew)) + ((ex + ey) + ez));
+    let m = Matrix3::new(
+        ww + xx - yy - zz,
+        2.0 * (x * y - w * z),
+        2.0 * (x * z + w * y),
+        2.0 * (x * y + w * z),
+        ww - xx + yy - zz,
+        2.0 * (y * z - w * x),
+        2.0 * (x * z - w * y),
+        2.0 * (y * z + w * x),
+        ww - xx - yy + zz,
+    );
+    Rotation3::from_matrix_unchecked(m / n2)
+}
+
+/// `(a², e)` with `a² = p + e` exactly (Dekker's product, `|a| ≤ 1e150`).
+#[inline(always)]
+fn exact_square(a: f64) -> (f64, f64) {
+    let p = a * a;
+    let t = 134_217_729.0 * a; // 2²⁷ + 1
+    let hi = t - (t - a);
+    let lo = a - hi;
+    (p, ((hi * hi - p) + 2.0 * hi * lo) + lo * lo)
+}
+
+/// `(a + b, e)` with `a + b = s + e` exactly (Knuth's TwoSum).
+#[inline(always)]
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
 }
 
 /// The unnormalised quaternion `(w, v)` of `R`, scaled by four times its
