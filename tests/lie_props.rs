@@ -45,9 +45,6 @@ fn join(b: &Vector3<f64>, p: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(b.x, b.y, b.z, p.x, p.y, p.z)
 }
 
-fn psi_of(xi: &Vector6<f64>) -> Vector3<f64> {
-    Vector3::new(xi[3], xi[4], xi[5])
-}
 
 fn pose() -> impl Strategy<Value = Pose> {
     twist_with(rotvec()).prop_map(|xi| se3::exp(&xi))

@@ -127,7 +127,7 @@ fn branches_agree_at_thresholds() {
 }
 
 /// Each public coefficient against its 256+-bit definition, on θ = 10⁻ᵏᐟ⁴
-/// (k = 0…1200) and a fine grid on (0, π] (to 4.69 + 0.5 for `Φ`'s closed
+/// (k = 0…1200) and a fine grid on (0, π] (to 6 for `Φ`'s closed
 /// branch; `d`, `c₄` up to 6).
 #[test]
 fn coefficients_match_high_precision() {

@@ -121,7 +121,8 @@ fn blocks(a: &Matrix3<f64>, b: &Matrix3<f64>, c: &Matrix3<f64>, d: &Matrix3<f64>
 /// NaN in → NaN out.
 pub fn exp(xi: &Vector6<f64>) -> Pose {
     let (b, psi) = split(xi);
-    Pose::new(so3::exp(&psi), so3::left_jacobian(&psi) * b)
+    let (r, theta, s, c) = so3::exp_with_half_angle(&psi);
+    Pose::new(r, so3::left_jacobian_apply(&psi, theta, s, c, &b))
 }
 
 /// `log(g) = ξ = [A⁻¹(ψ) p; ψ]`, `ψ = log_SO3(R)` (paper eq. log_mapping_SE).
@@ -129,8 +130,8 @@ pub fn exp(xi: &Vector6<f64>) -> Pose {
 /// `‖ψ‖ ∈ [0, π]`; at θ = π the sign of ψ is not specified (see
 /// [`so3::log`]) and `b` is the one that matches it. NaN in → NaN out.
 pub fn log(g: &Pose) -> Vector6<f64> {
-    let (psi, s, c) = so3::log_with_half_angle(&g.rotation);
-    join(&(so3::left_jacobian_inv_with(&psi, s, c) * g.translation), &psi)
+    let (psi, b) = so3::log_and_jacobian_inv_apply(&g.rotation, &g.translation);
+    join(&b, &psi)
 }
 
 /// `Ad_g = [[R, p̂R], [0, R]]` (paper eq. Ad_and_ad).
@@ -181,8 +182,10 @@ pub fn bernoulli(xi: &Vector6<f64>) -> Matrix6<f64> {
     let (b, psi) = split(xi);
     let theta = psi.norm();
     let (s, c) = libm::sincos(0.5 * theta);
-    let d = series::one_minus_alpha_over_sq_with(theta, s, c);
-    let c4 = series::bernoulli_quartic_with(theta, s, c);
+    // One division for 1/sinc²(θ/2), shared by both coefficients.
+    let inv = series::inv_sinc_sq(0.5 * theta, s);
+    let d = series::psi_value(theta, s, c) * inv;
+    let c4 = 2.0 * series::phi_value(theta, s, c) * inv;
     let w = so3::hat(&psi);
     let w2 = so3::hat_sq(&psi);
     let bh = so3::hat(&b);

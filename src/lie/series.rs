@@ -13,7 +13,7 @@
 //! below), so by Leibniz its truncation error is at most the first omitted
 //! term: `e_s(θ) ≤ |a_n| θ²ⁿ / |f(θ)|`. Each threshold `θ*` is the crossing
 //! `e_c(θ*) = e_s(θ*)`; `n` is the shortest length for which the error at the
-//! crossing is at most about `5u` (2.5 ulps). Below `θ*` the series is more
+//! crossing is at most about `3.5u` (1.75 ulps). Below `θ*` the series is more
 //! accurate than the closed form, above it the closed form is. The table
 //! (derivation in `proofs-notes/lie.md`):
 //!
@@ -23,7 +23,7 @@
 //! | [`one_minus_cos_over_sq`] | `2 (sin(θ/2)/θ)²` | 3 | 1.28e−2 | 1 |
 //! | [`theta_minus_sin_over_cube`] | `(θ − sin θ)/θ³` | 11 | 2.52 | 1.6 |
 //! | `Ψ` in [`one_minus_alpha_over_sq`] | `4 s (s − h c)/θ⁴` | 12 | 2.93 | 1.4 |
-//! | `Φ` in [`bernoulli_quartic`] | `(2s² − h s c − h²)/θ⁶` | 14 | 4.69 | 2.3 |
+//! | `Φ` in [`bernoulli_quartic`] | `(2s² − h s c − h²)/θ⁶` | 15 | 5.26 | 1.6 |
 //! | [`log_scale`] | `2 atan2(s, w)/s` | 2 | `s/w` = 1.8e−4 | 1 |
 //!
 //! (`h = θ/2`, `s = sin h`, `c = cos h`.) `sinc`, `one_minus_cos_over_sq`
@@ -34,14 +34,26 @@
 //! All functions are even in θ, accept any f64, never panic, and return NaN
 //! for a NaN argument. The branch tests are in `tests/lie_series.rs`.
 
-/// Evaluates `Σ c[k] tᵏ` by Horner's rule (fixed length, no data-dependent loop).
+/// Evaluates `Σ c[k] tᵏ` (fixed length, no data-dependent loop) as
+/// `Σⱼ (c[2j] + c[2j+1] t)(t²)ʲ`: the pairs are independent and the Horner
+/// chain in `t²` is half as long, so the latency halves while the
+/// intermediate sums stay as small as in plain Horner.
 #[inline(always)]
 fn horner<const N: usize>(c: &[f64; N], t: f64) -> f64 {
-    let mut acc = c[N - 1];
-    let mut k = N - 1;
-    while k > 0 {
-        k -= 1;
-        acc = acc * t + c[k];
+    const { assert!(N >= 2) };
+    let t2 = t * t;
+    let pair = |j: usize| {
+        if 2 * j + 1 < N {
+            c[2 * j] + c[2 * j + 1] * t
+        } else {
+            c[2 * j]
+        }
+    };
+    let mut j = (N - 1) / 2;
+    let mut acc = pair(j);
+    while j > 0 {
+        j -= 1;
+        acc = acc * t2 + pair(j);
     }
     acc
 }
@@ -55,7 +67,7 @@ pub const THETA_MINUS_SIN_THRESHOLD: f64 = 2.52;
 /// Threshold of the `Ψ` factor of [`one_minus_alpha_over_sq`].
 pub const PSI_THRESHOLD: f64 = 2.93;
 /// Threshold of the `Φ` factor of [`bernoulli_quartic`].
-pub const PHI_THRESHOLD: f64 = 4.69;
+pub const PHI_THRESHOLD: f64 = 5.26;
 /// Threshold of [`log_scale`], on the ratio `r = s/w`: `r⁴/5 = 2u`.
 pub const LOG_SCALE_THRESHOLD: f64 = 1.8e-4;
 
@@ -101,7 +113,7 @@ const PSI: [f64; 12] = [
     -5.951031031739514e-26,
 ];
 /// `Φ(θ) = Σ (−1)ᵏ⁺¹ (k+1) θ²ᵏ/(2·(2k+6)!)`.
-const PHI: [f64; 14] = [
+const PHI: [f64; 15] = [
     -0.0006944444444444445,
     2.48015873015873e-05,
     -4.133597883597884e-07,
@@ -116,6 +128,7 @@ const PHI: [f64; 14] = [
     1.9679335422419028e-29,
     -2.4504919587303386e-32,
     2.6602735283983207e-35,
+    -2.540368151640871e-38,
 ];
 /// `B₂ₖ/(2k)!` for k = 1 … 50.
 const BERNOULLI_EVEN: [f64; 50] = [
@@ -245,6 +258,27 @@ pub fn sinc(theta: f64) -> f64 {
     }
 }
 
+/// [`one_minus_cos_over_sq`] from a known `s = sin(θ/2)`.
+#[inline]
+pub(crate) fn one_minus_cos_over_sq_with(theta: f64, s: f64) -> f64 {
+    if libm::fabs(theta) < ONE_MINUS_COS_THRESHOLD {
+        one_minus_cos_series(theta)
+    } else {
+        let q = s / theta;
+        2.0 * q * q
+    }
+}
+
+/// [`theta_minus_sin_over_cube`] from a known `sin θ`.
+#[inline]
+pub(crate) fn theta_minus_sin_over_cube_with(theta: f64, sin_theta: f64) -> f64 {
+    if libm::fabs(theta) < THETA_MINUS_SIN_THRESHOLD {
+        theta_minus_sin_series(theta)
+    } else {
+        (theta - sin_theta) / (theta * theta * theta)
+    }
+}
+
 /// `sinc` from a known `sin θ` (the closed branch without the libm call).
 #[inline]
 pub(crate) fn sinc_with(theta: f64, sin_theta: f64) -> f64 {
@@ -301,13 +335,39 @@ pub fn one_minus_alpha_over_sq(theta: f64) -> f64 {
 /// [`one_minus_alpha_over_sq`] from known `s = sin(θ/2)`, `c = cos(θ/2)`.
 #[inline]
 pub(crate) fn one_minus_alpha_over_sq_with(theta: f64, s: f64, c: f64) -> f64 {
-    let psi = if libm::fabs(theta) < PSI_THRESHOLD {
+    psi_value(theta, s, c) * inv_sinc_sq(0.5 * theta, s)
+}
+
+/// `Ψ(θ) = (2(1 − cos θ) − θ sin θ)/θ⁴`, series or closed branch.
+#[inline]
+pub(crate) fn psi_value(theta: f64, s: f64, c: f64) -> f64 {
+    if libm::fabs(theta) < PSI_THRESHOLD {
         psi_series(theta)
     } else {
         psi_closed(theta, s, c)
-    };
-    let sh = sinc_with(0.5 * theta, s);
-    psi / (sh * sh)
+    }
+}
+
+/// `Φ(θ) = (1 − cos θ − (θ/4) sin θ − θ²/4)/θ⁶`, series or closed branch.
+#[inline]
+pub(crate) fn phi_value(theta: f64, s: f64, c: f64) -> f64 {
+    if libm::fabs(theta) < PHI_THRESHOLD {
+        phi_series(theta)
+    } else {
+        phi_closed(theta, s, c)
+    }
+}
+
+/// `1/sinc²(h) = (h/sin h)²` from a known `s = sin h` (one division).
+#[inline]
+pub(crate) fn inv_sinc_sq(h: f64, s: f64) -> f64 {
+    if libm::fabs(h) < SINC_THRESHOLD {
+        let q = sinc_series(h);
+        1.0 / (q * q)
+    } else {
+        let q = h / s;
+        q * q
+    }
 }
 
 /// `c₄(θ) = (1 − α + θα′/2)/θ⁴` (→ −1/720 at θ = 0), the coefficient of
@@ -316,8 +376,8 @@ pub(crate) fn one_minus_alpha_over_sq_with(theta: f64, s: f64, c: f64) -> f64 {
 /// Evaluated as `2 Φ(θ) / sinc²(θ/2)` with
 /// `Φ(θ) = (1 − cos θ − (θ/4) sin θ − θ²/4)/θ⁶`, an entire function holding
 /// all the cancellation. `Φ` uses the series
-/// `Σₖ₌₀¹³ (−1)ᵏ⁺¹ (k+1) θ²ᵏ/(2·(2k+6)!)` for `|θ| < 4.69` (so on the whole
-/// of `|ψ| ≤ π`), remainder `≤ 15 θ²⁸/(2·34!)` (relative `≤ 2.3·2u` at the
+/// `Σₖ₌₀¹⁴ (−1)ᵏ⁺¹ (k+1) θ²ᵏ/(2·(2k+6)!)` for `|θ| < 5.26` (so on the whole
+/// of `|ψ| ≤ π`), remainder `≤ 16 θ³⁰/(2·36!)` (relative `≤ 1.6·2u` at the
 /// threshold). Has poles at θ = 2πk, k ≠ 0.
 #[inline]
 pub fn bernoulli_quartic(theta: f64) -> f64 {
@@ -328,13 +388,7 @@ pub fn bernoulli_quartic(theta: f64) -> f64 {
 /// [`bernoulli_quartic`] from known `s = sin(θ/2)`, `c = cos(θ/2)`.
 #[inline]
 pub(crate) fn bernoulli_quartic_with(theta: f64, s: f64, c: f64) -> f64 {
-    let phi = if libm::fabs(theta) < PHI_THRESHOLD {
-        phi_series(theta)
-    } else {
-        phi_closed(theta, s, c)
-    };
-    let sh = sinc_with(0.5 * theta, s);
-    2.0 * phi / (sh * sh)
+    2.0 * phi_value(theta, s, c) * inv_sinc_sq(0.5 * theta, s)
 }
 
 /// `2 atan2(s, w) / s` for `s ≥ 0`, `w ≥ 0` (→ `2/w` as `s → 0`): the factor

@@ -84,6 +84,12 @@ fn quadratic(psi: &Vector3<f64>, a: f64, b: f64) -> Matrix3<f64> {
 ///
 /// NaN in → NaN out; for ‖ψ‖ > 1e154 the norm overflows and the result is NaN.
 pub fn exp(psi: &Vector3<f64>) -> Rotation3<f64> {
+    exp_with_half_angle(psi).0
+}
+
+/// [`exp`] plus `(θ, sin(θ/2), cos(θ/2))`, shared with `se3::exp`.
+#[inline]
+pub(crate) fn exp_with_half_angle(psi: &Vector3<f64>) -> (Rotation3<f64>, f64, f64, f64) {
     let theta = psi.norm();
     let h = 0.5 * theta;
     let (s, c) = libm::sincos(h);
@@ -109,7 +115,7 @@ pub fn exp(psi: &Vector3<f64>) -> Rotation3<f64> {
         2.0 * (y * z + w * x),
         ww - xx - yy + zz,
     );
-    Rotation3::from_matrix_unchecked(m / n2)
+    (Rotation3::from_matrix_unchecked(m / n2), theta, s, c)
 }
 
 /// `(a², e)` with `a² = p + e` exactly (Dekker's product, `|a| ≤ 1e150`).
@@ -193,14 +199,30 @@ pub fn log(r: &Rotation3<f64>) -> Vector3<f64> {
     v * series::log_scale(v.norm(), w)
 }
 
-/// `log` plus the half-angle sine and cosine `(sin(θ/2), cos(θ/2))`, which
-/// the quaternion gives for free.
+/// `log(R)` and `A⁻¹(log R) x` together (for `se3::log`), reusing the
+/// quaternion: with `k = 2 atan2(s, w)/s`, `θ = k s` and
+/// `sinc(θ/2) = 2/(‖q‖ k)` exactly, so `(1 − α)/θ² = Ψ(θ)(‖q‖k/2)²` needs no
+/// sine, no extra square root of ψ and no division in the series branch.
 #[inline]
-pub(crate) fn log_with_half_angle(r: &Rotation3<f64>) -> (Vector3<f64>, f64, f64) {
+pub(crate) fn log_and_jacobian_inv_apply(
+    r: &Rotation3<f64>,
+    x: &Vector3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
     let (w, v) = quaternion(r.matrix());
     let s = v.norm();
-    let norm = libm::sqrt(w * w + s * s);
-    (v * series::log_scale(s, w), s / norm, w / norm)
+    let k = series::log_scale(s, w);
+    let psi = v * k;
+    let theta = k * s;
+    let qn = libm::sqrt(w * w + s * s);
+    let big_psi = if theta < series::PSI_THRESHOLD {
+        series::branches::psi_series(theta)
+    } else {
+        series::branches::psi_closed(theta, s / qn, w / qn)
+    };
+    let half = 0.5 * qn * k;
+    let d = big_psi * (half * half);
+    let y = psi.cross(x);
+    (psi, x - y * 0.5 + psi.cross(&y) * d)
 }
 
 /// `A(ψ) = I + ((1 − cos θ)/θ²) ψ̂ + ((θ − sin θ)/θ³) ψ̂²` (paper eq. A_mat):
@@ -222,11 +244,20 @@ pub fn left_jacobian_inv(psi: &Vector3<f64>) -> Matrix3<f64> {
     quadratic(psi, -0.5, series::one_minus_alpha_over_sq(theta))
 }
 
-/// `A⁻¹(ψ)` from known half-angle sine and cosine (used by `se3::log`).
+/// `A(ψ) x = x + ((1 − cos θ)/θ²) ψ×x + ((θ − sin θ)/θ³) ψ×(ψ×x)` from known
+/// `θ`, `s = sin(θ/2)`, `c = cos(θ/2)` (used by `se3::exp`).
 #[inline]
-pub(crate) fn left_jacobian_inv_with(psi: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
-    let theta = psi.norm();
-    quadratic(psi, -0.5, series::one_minus_alpha_over_sq_with(theta, s, c))
+pub(crate) fn left_jacobian_apply(
+    psi: &Vector3<f64>,
+    theta: f64,
+    s: f64,
+    c: f64,
+    x: &Vector3<f64>,
+) -> Vector3<f64> {
+    let a = series::one_minus_cos_over_sq_with(theta, s);
+    let b = series::theta_minus_sin_over_cube_with(theta, 2.0 * s * c);
+    let y = psi.cross(x);
+    x + y * a + psi.cross(&y) * b
 }
 
 /// A checked rotation from an untrusted matrix, stored unchanged.
