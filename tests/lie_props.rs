@@ -45,7 +45,6 @@ fn join(b: &Vector3<f64>, p: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(b.x, b.y, b.z, p.x, p.y, p.z)
 }
 
-
 fn pose() -> impl Strategy<Value = Pose> {
     twist_with(rotvec()).prop_map(|xi| se3::exp(&xi))
 }
@@ -53,7 +52,8 @@ fn pose() -> impl Strategy<Value = Pose> {
 /// `V̂` as a 4×4 matrix.
 fn hat6(v: &Vector6<f64>) -> Matrix4<f64> {
     let mut m = Matrix4::zeros();
-    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&so3::hat(&Vector3::new(v[3], v[4], v[5])));
+    m.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&so3::hat(&Vector3::new(v[3], v[4], v[5])));
     m[(0, 3)] = v[0];
     m[(1, 3)] = v[1];
     m[(2, 3)] = v[2];

@@ -1,7 +1,8 @@
 //! Output folder handling: files are written into a staging folder inside the
 //! target and renamed into place only once everything succeeded, so a failed
 //! or interrupted run never leaves a half-written table, CSV or plot behind
-//! under its final name.
+//! under its final name. A run killed by a signal leaves its hidden
+//! `.gic-partial-<pid>` folder behind; the next run in the same folder removes it.
 
 use std::fs;
 use std::io;
@@ -26,6 +27,7 @@ impl Staging {
         }
         fs::create_dir_all(target)
             .map_err(|e| format!("cannot create output folder {shown}: {e}"))?;
+        remove_stale(target);
         let tmp = target.join(format!(".gic-partial-{}", std::process::id()));
         if tmp.exists() {
             let _ = fs::remove_dir_all(&tmp);
@@ -89,6 +91,31 @@ impl Staging {
     }
 }
 
+/// Removes staging folders left by runs that were killed (their process no
+/// longer exists). Only where `/proc` shows processes; elsewhere a leftover
+/// `.gic-partial-<pid>` folder stays (it never holds files under final names).
+fn remove_stale(target: &Path) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = fs::read_dir(target) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let Some(pid) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix(".gic-partial-"))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+            let _ = fs::remove_dir_all(e.path());
+        }
+    }
+}
+
 impl Drop for Staging {
     fn drop(&mut self) {
         // On failure the staged files are incomplete by definition: discard them.
@@ -126,6 +153,24 @@ mod tests {
         assert_eq!(fs::read(d.join("nested/a.txt")).unwrap(), b"one");
         let left: Vec<_> = fs::read_dir(d.join("nested")).unwrap().collect();
         assert_eq!(left.len(), 2, "staging folder removed");
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn stale_staging_of_dead_process_is_removed() {
+        let d = scratch("stale");
+        fs::create_dir_all(&d).unwrap();
+        // PID 4_000_000_000 cannot exist (Linux caps PIDs at 2²²); PID 1 always does.
+        let dead = d.join(".gic-partial-4000000000");
+        let alive = d.join(".gic-partial-1");
+        fs::create_dir(&dead).unwrap();
+        fs::create_dir(&alive).unwrap();
+        let s = Staging::new(&d).unwrap();
+        if Path::new("/proc/self").exists() {
+            assert!(!dead.exists());
+        }
+        assert!(alive.exists());
+        drop(s);
         fs::remove_dir_all(&d).unwrap();
     }
 
