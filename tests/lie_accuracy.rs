@@ -105,11 +105,26 @@ fn regimes() -> Vec<Regime> {
         }
     }
     vec![
-        Regime { name: "θ = 10⁻ᵏ, k = 0…300", inputs: small },
-        Regime { name: "θ = π − 10⁻ᵏ, k = 1…16", inputs: near_pi },
-        Regime { name: "θ = π (f64)", inputs: at_pi },
-        Regime { name: "random, |ψ| < π, |bᵢ| ≤ 10", inputs: random },
-        Regime { name: "peer points θ = 1.5e−4, 1e−3, 1e−6, π − 0.01", inputs: peer },
+        Regime {
+            name: "θ = 10⁻ᵏ, k = 0…300",
+            inputs: small,
+        },
+        Regime {
+            name: "θ = π − 10⁻ᵏ, k = 1…16",
+            inputs: near_pi,
+        },
+        Regime {
+            name: "θ = π (f64)",
+            inputs: at_pi,
+        },
+        Regime {
+            name: "random, |ψ| < π, |bᵢ| ≤ 10",
+            inputs: random,
+        },
+        Regime {
+            name: "peer points θ = 1.5e−4, 1e−3, 1e−6, π − 0.01",
+            inputs: peer,
+        },
     ]
 }
 
@@ -129,7 +144,8 @@ fn errors(hp: &mut Hp, psi: &Vector3<f64>, b: &Vector3<f64>) -> [f64; 7] {
     let e_ainv = hp::rel_m3(&so3::left_jacobian_inv(psi), &a_inv_ref);
 
     let g = se3::exp(&xi);
-    let e_se3_exp = hp::rel_m3(g.rotation().matrix(), &r_ref).max(hp::rel_v3(g.translation(), &p_ref));
+    let e_se3_exp =
+        hp::rel_m3(g.rotation().matrix(), &r_ref).max(hp::rel_v3(g.translation(), &p_ref));
 
     // Logs: of the rounded f64 matrix, against the log of its polar factor.
     let r_f = hp::m3_to_f64(&r_ref);
@@ -178,15 +194,15 @@ fn accuracy_table() {
         for (psi, b) in &regime.inputs {
             let e = errors(&mut hp, psi, b);
             for i in 0..7 {
-                // NaN must count as a failure, hence the negated comparison.
-                if !(e[i] <= max[i]) {
+                // NaN must count as a failure.
+                if e[i].is_nan() || e[i] > max[i] {
                     max[i] = if e[i].is_nan() { f64::INFINITY } else { e[i] };
                     worst[i] = (*psi, *b);
                 }
             }
         }
         for i in 0..7 {
-            if !(max[i] <= BOUND) {
+            if max[i].is_nan() || max[i] > BOUND {
                 failures.push(format!(
                     "{} in regime '{}': {:e} at ψ = {:?}, b = {:?}",
                     FUNCTIONS[i], regime.name, max[i], worst[i].0, worst[i].1
@@ -209,7 +225,11 @@ fn accuracy_table() {
     }
     let cells: Vec<String> = overall.iter().map(|e| format!("{e:.1e}")).collect();
     println!("| **all** | | {} |", cells.join(" | "));
-    assert!(failures.is_empty(), "accuracy bound {BOUND:e} exceeded:\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "accuracy bound {BOUND:e} exceeded:\n{}",
+        failures.join("\n")
+    );
 }
 
 /// The tabulated `(−1)ⁿBₙ/n!` equal the 256-bit values from the recurrence,

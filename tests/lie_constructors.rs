@@ -160,10 +160,16 @@ proptest! {
 
 #[test]
 fn projection_rejects_rank_deficient() {
-    assert_eq!(so3::project_to_rotation(&Matrix3::zeros()), Err(GeometryError::RankDeficient));
+    assert_eq!(
+        so3::project_to_rotation(&Matrix3::zeros()),
+        Err(GeometryError::RankDeficient)
+    );
     let u = Vector3::new(1.0, 2.0, 3.0);
     let v = Vector3::new(-1.0, 0.5, 2.0);
-    assert_eq!(so3::project_to_rotation(&(u * v.transpose())), Err(GeometryError::RankDeficient));
+    assert_eq!(
+        so3::project_to_rotation(&(u * v.transpose())),
+        Err(GeometryError::RankDeficient)
+    );
     // Rank 2 has a unique nearest rotation and is accepted.
     let rank2 = Matrix3::from_diagonal(&Vector3::new(2.0, 1.0, 0.0));
     let r = so3::project_to_rotation(&rank2).unwrap();
@@ -175,20 +181,43 @@ fn projection_rejects_rank_deficient() {
 #[test]
 fn log_at_exactly_pi() {
     let mut cases: Vec<(Matrix3<f64>, Vector3<f64>)> = vec![
-        (Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)), Vector3::x()),
-        (Matrix3::from_diagonal(&Vector3::new(-1.0, 1.0, -1.0)), Vector3::y()),
-        (Matrix3::from_diagonal(&Vector3::new(-1.0, -1.0, 1.0)), Vector3::z()),
-        (Matrix3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0), Vector3::new(1.0, 1.0, 0.0).normalize()),
+        (
+            Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)),
+            Vector3::x(),
+        ),
+        (
+            Matrix3::from_diagonal(&Vector3::new(-1.0, 1.0, -1.0)),
+            Vector3::y(),
+        ),
+        (
+            Matrix3::from_diagonal(&Vector3::new(-1.0, -1.0, 1.0)),
+            Vector3::z(),
+        ),
+        (
+            Matrix3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0),
+            Vector3::new(1.0, 1.0, 0.0).normalize(),
+        ),
     ];
-    for n in [Vector3::new(1.0, 1.0, 1.0), Vector3::new(0.36, 0.48, 0.8), Vector3::new(-2.0, 0.5, 1.0)] {
+    for n in [
+        Vector3::new(1.0, 1.0, 1.0),
+        Vector3::new(0.36, 0.48, 0.8),
+        Vector3::new(-2.0, 0.5, 1.0),
+    ] {
         let n = n.normalize();
         cases.push((n * n.transpose() * 2.0 - Matrix3::identity(), n));
     }
     for (m, n) in cases {
         let r = so3::rotation_from_matrix(&m).unwrap();
         let psi = so3::log(&r);
-        assert!((psi.norm() - PI).abs() <= 2.0 * PI * EPS, "‖ψ‖ = {}", psi.norm());
-        assert!((psi.normalize().dot(&n).abs() - 1.0).abs() <= 4.0 * EPS, "axis {psi:?} vs {n:?}");
+        assert!(
+            (psi.norm() - PI).abs() <= 2.0 * PI * EPS,
+            "‖ψ‖ = {}",
+            psi.norm()
+        );
+        assert!(
+            (psi.normalize().dot(&n).abs() - 1.0).abs() <= 4.0 * EPS,
+            "axis {psi:?} vs {n:?}"
+        );
         // Both signs exponentiate back to the same matrix.
         assert!((so3::exp(&psi).matrix() - m).norm() <= 8.0 * EPS);
         let g = Pose::new(r, Vector3::new(1.0, -2.0, 0.5));
@@ -202,7 +231,12 @@ fn log_at_exactly_pi() {
 fn errors_display() {
     let e: Box<dyn std::error::Error> = Box::new(GeometryError::NotOrthogonal { deviation: 0.5 });
     assert!(e.to_string().contains("not orthogonal"));
-    for e in [GeometryError::NonFinite, GeometryError::Reflection { det: -1.0 }, GeometryError::BadLastRow, GeometryError::RankDeficient] {
+    for e in [
+        GeometryError::NonFinite,
+        GeometryError::Reflection { det: -1.0 },
+        GeometryError::BadLastRow,
+        GeometryError::RankDeficient,
+    ] {
         assert!(!e.to_string().is_empty());
     }
 }
@@ -228,6 +262,16 @@ fn fast_paths_never_panic() {
     }
     let nan = Vector3::new(f64::NAN, 0.0, 0.0);
     assert!(so3::exp(&nan).matrix().iter().all(|x| x.is_nan()));
-    assert!(so3::log(&Rotation3::from_matrix_unchecked(Matrix3::from_element(f64::NAN))).iter().all(|x| x.is_nan()));
-    assert!(se3::bernoulli(&nalgebra::Vector6::new(0.0, 0.0, 0.0, f64::NAN, 0.0, 0.0)).iter().any(|x| x.is_nan()));
+    assert!(
+        so3::log(&Rotation3::from_matrix_unchecked(Matrix3::from_element(
+            f64::NAN
+        )))
+        .iter()
+        .all(|x| x.is_nan())
+    );
+    assert!(
+        se3::bernoulli(&nalgebra::Vector6::new(0.0, 0.0, 0.0, f64::NAN, 0.0, 0.0))
+            .iter()
+            .any(|x| x.is_nan())
+    );
 }

@@ -45,7 +45,6 @@ fn join(b: &Vector3<f64>, p: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(b.x, b.y, b.z, p.x, p.y, p.z)
 }
 
-
 fn pose() -> impl Strategy<Value = Pose> {
     twist_with(rotvec()).prop_map(|xi| se3::exp(&xi))
 }
@@ -53,7 +52,8 @@ fn pose() -> impl Strategy<Value = Pose> {
 /// `V̂` as a 4×4 matrix.
 fn hat6(v: &Vector6<f64>) -> Matrix4<f64> {
     let mut m = Matrix4::zeros();
-    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&so3::hat(&Vector3::new(v[3], v[4], v[5])));
+    m.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&so3::hat(&Vector3::new(v[3], v[4], v[5])));
     m[(0, 3)] = v[0];
     m[(1, 3)] = v[1];
     m[(2, 3)] = v[2];
@@ -181,7 +181,7 @@ proptest! {
         let xi = se3::log(&g);
         let vv = join(&v, &w);
         let h = 1e-5;
-        let f = |t: f64| se3::log(&(&g * &se3::exp(&(vv * t))));
+        let f = |t: f64| se3::log(&(g * se3::exp(&(vv * t))));
         let fd = (f(h) - f(-h)) / (2.0 * h);
         let exact = se3::bernoulli(&xi) * vv;
         let e = (fd - exact).norm();
@@ -191,7 +191,7 @@ proptest! {
     /// Ad_{gh} = Ad_g Ad_h.
     #[test]
     fn adjoint_is_homomorphism(g in pose(), h in pose()) {
-        let lhs = se3::adjoint(&(&g * &h));
+        let lhs = se3::adjoint(&(g * h));
         let rhs = se3::adjoint(&g) * se3::adjoint(&h);
         let e = (lhs - rhs).norm();
         prop_assert!(e <= 4.0 * EPS * se3::adjoint(&g).norm() * se3::adjoint(&h).norm(), "error {e:e}");

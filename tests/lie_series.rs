@@ -13,7 +13,11 @@ const EPS: f64 = f64::EPSILON;
 /// definitions (no rewriting): `[sinc, (1−cos)/θ², (θ−sin)/θ³, Ψ, Φ,
 /// (1−α)/θ², (1−α+θα′/2)/θ⁴]`.
 fn reference(theta: f64, cc: &mut Consts) -> [f64; 7] {
-    let extra = if theta < 1.0 { 8 * (-theta.log2()).ceil() as usize } else { 0 };
+    let extra = if theta < 1.0 {
+        8 * (-theta.log2()).ceil() as usize
+    } else {
+        0
+    };
     let p = 256 + extra;
     let n = |x: f64| BigFloat::from_f64(x, p);
     let t = n(theta);
@@ -37,7 +41,10 @@ fn reference(theta: f64, cc: &mut Consts) -> [f64; 7] {
     let psi = div(&sub(&mul(&n(2.0), &omc), &mul(&t, &s)), &t4);
     let quarter = n(0.25);
     let phi = div(
-        &sub(&sub(&omc, &mul(&mul(&t, &s), &quarter)), &mul(&t2, &quarter)),
+        &sub(
+            &sub(&omc, &mul(&mul(&t, &s), &quarter)),
+            &mul(&t2, &quarter),
+        ),
         &t6,
     );
     // α(θ) = h cot h and α′(θ) = ½ cot h − (h/2) csc² h, h = θ/2.
@@ -49,7 +56,10 @@ fn reference(theta: f64, cc: &mut Consts) -> [f64; 7] {
     let dalpha = sub(&mul(&cot, &n(0.5)), &div(&mul(&h, &n(0.5)), &mul(&sh, &sh)));
     let one_minus_alpha = sub(&one, &alpha);
     let d = div(&one_minus_alpha, &t2);
-    let c4 = div(&add(&one_minus_alpha, &mul(&mul(&t, &dalpha), &n(0.5))), &t4);
+    let c4 = div(
+        &add(&one_minus_alpha, &mul(&mul(&t, &dalpha), &n(0.5))),
+        &t4,
+    );
     [sinc, b, c3, psi, phi, d, c4].map(|x| to_f64(&x))
 }
 
@@ -67,7 +77,11 @@ fn ulps(x: f64, r: f64) -> f64 {
 /// Points just below and just above a threshold: `T(1 ± 2⁻ʲ)`, j = 6…40,
 /// and the threshold itself with its f64 neighbours.
 fn around(t: f64) -> Vec<f64> {
-    let mut v = vec![t, f64::from_bits(t.to_bits() - 1), f64::from_bits(t.to_bits() + 1)];
+    let mut v = vec![
+        t,
+        f64::from_bits(t.to_bits() - 1),
+        f64::from_bits(t.to_bits() + 1),
+    ];
     for j in 6..=40 {
         let d = (-(j as f64)).exp2();
         v.push(t * (1.0 - d));
@@ -78,11 +92,19 @@ fn around(t: f64) -> Vec<f64> {
 
 const AGREE_ULPS: f64 = 4.0;
 
+/// Name, threshold, series branch, closed branch.
+type Case = (&'static str, f64, fn(f64) -> f64, fn(f64) -> f64);
+
 #[test]
 fn branches_agree_at_thresholds() {
     let mut worst = Vec::new();
-    let cases: [(&str, f64, fn(f64) -> f64, fn(f64) -> f64); 5] = [
-        ("sinc", series::SINC_THRESHOLD, branches::sinc_series, branches::sinc_closed),
+    let cases: [Case; 5] = [
+        (
+            "sinc",
+            series::SINC_THRESHOLD,
+            branches::sinc_series,
+            branches::sinc_closed,
+        ),
         (
             "one_minus_cos",
             series::ONE_MINUS_COS_THRESHOLD,
@@ -111,14 +133,20 @@ fn branches_agree_at_thresholds() {
             m = m.max(ulps(a, b));
         }
         worst.push((name, m));
-        assert!(m <= AGREE_ULPS, "{name}: branches differ by {m} ulps at θ* = {t}");
+        assert!(
+            m <= AGREE_ULPS,
+            "{name}: branches differ by {m} ulps at θ* = {t}"
+        );
     }
     // log_scale: threshold on r = s/w.
     let mut m: f64 = 0.0;
     for w in [1.0, 0.5, 4.0, 3.9999] {
         for r in around(series::LOG_SCALE_THRESHOLD) {
             let s = r * w;
-            m = m.max(ulps(branches::log_scale_series(s, w), branches::log_scale_closed(s, w)));
+            m = m.max(ulps(
+                branches::log_scale_series(s, w),
+                branches::log_scale_closed(s, w),
+            ));
         }
     }
     assert!(m <= AGREE_ULPS, "log_scale: branches differ by {m} ulps");
@@ -144,7 +172,13 @@ fn coefficients_match_high_precision() {
         thetas.extend(around(t));
     }
     let mut max = [0.0f64; 5];
-    let names = ["sinc", "one_minus_cos_over_sq", "theta_minus_sin_over_cube", "one_minus_alpha_over_sq", "bernoulli_quartic"];
+    let names = [
+        "sinc",
+        "one_minus_cos_over_sq",
+        "theta_minus_sin_over_cube",
+        "one_minus_alpha_over_sq",
+        "bernoulli_quartic",
+    ];
     for &t in &thetas {
         let r = reference(t, &mut cc);
         let got = [
@@ -157,7 +191,11 @@ fn coefficients_match_high_precision() {
         let refs = [r[0], r[1], r[2], r[5], r[6]];
         for i in 0..5 {
             // sinc vanishes at π; measure there relative to 1 (its scale).
-            let e = if i == 0 { (got[i] - refs[i]).abs() / EPS } else { ulps(got[i], refs[i]) };
+            let e = if i == 0 {
+                (got[i] - refs[i]).abs() / EPS
+            } else {
+                ulps(got[i], refs[i])
+            };
             assert!(
                 e <= 6.0,
                 "{} at θ = {t:e}: {} vs {} ({e} ulps)",
@@ -169,12 +207,23 @@ fn coefficients_match_high_precision() {
         }
         // Both branches of Ψ and Φ where they are used.
         let (s, c) = libm::sincos(0.5 * t);
-        let psi = if t < series::PSI_THRESHOLD { branches::psi_series(t) } else { branches::psi_closed(t, s, c) };
-        let phi = if t < series::PHI_THRESHOLD { branches::phi_series(t) } else { branches::phi_closed(t, s, c) };
+        let psi = if t < series::PSI_THRESHOLD {
+            branches::psi_series(t)
+        } else {
+            branches::psi_closed(t, s, c)
+        };
+        let phi = if t < series::PHI_THRESHOLD {
+            branches::phi_series(t)
+        } else {
+            branches::phi_closed(t, s, c)
+        };
         assert!(ulps(psi, r[3]) <= 6.0, "Ψ at {t:e}");
         assert!(ulps(phi, r[4]) <= 6.0, "Φ at {t:e}");
     }
-    println!("max error (ulps): {:?}", names.iter().zip(max).collect::<Vec<_>>());
+    println!(
+        "max error (ulps): {:?}",
+        names.iter().zip(max).collect::<Vec<_>>()
+    );
 }
 
 /// `log_scale(s, w) = 2 atan2(s, w)/s` on both sides of its threshold and
@@ -184,7 +233,7 @@ fn log_scale_matches_high_precision() {
     let mut cc = Consts::new().unwrap();
     for w in [1.0, 0.25, 3.0, 1e-3] {
         for k in 0..=320 {
-            let s = w * 10f64.powf(-(k as f64) / 10.0) ;
+            let s = w * 10f64.powf(-(k as f64) / 10.0);
             if s == 0.0 {
                 continue;
             }

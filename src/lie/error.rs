@@ -31,7 +31,9 @@ impl fmt::Display for GeometryError {
             }
             Self::Reflection { det } => write!(f, "matrix is a reflection: det = {det}"),
             Self::BadLastRow => write!(f, "last row of a homogeneous matrix is not [0 0 0 1]"),
-            Self::RankDeficient => write!(f, "matrix is rank-deficient: no unique nearest rotation"),
+            Self::RankDeficient => {
+                write!(f, "matrix is rank-deficient: no unique nearest rotation")
+            }
         }
     }
 }

@@ -279,7 +279,7 @@ pub fn rotation_from_matrix(m: &Matrix3<f64>) -> Result<Rotation3<f64>, Geometry
         return Err(GeometryError::NonFinite);
     }
     let deviation = (m.transpose() * m - Matrix3::identity()).norm();
-    if !(deviation <= ORTHOGONALITY_TOLERANCE) {
+    if deviation.is_nan() || deviation > ORTHOGONALITY_TOLERANCE {
         return Err(GeometryError::NotOrthogonal { deviation });
     }
     let det = m.determinant();
@@ -315,7 +315,7 @@ pub fn project_to_rotation(m: &Matrix3<f64>) -> Result<Rotation3<f64>, GeometryE
     };
     let sv = svd.singular_values;
     let (smax, smid) = sorted_top_two(sv[0], sv[1], sv[2]);
-    if !(smid > 1e-12 * smax) {
+    if smid.is_nan() || smid <= 1e-12 * smax {
         return Err(GeometryError::RankDeficient);
     }
     // Index of the smallest singular value (nalgebra sorts, but do not rely on it).

@@ -54,7 +54,7 @@ pub fn to_f64(x: &B) -> f64 {
     let sticky = words[..words.len() - 1].iter().any(|&w| w != 0);
     let m = top | u64::from(sticky);
     // value = 0.m × 2^exp = m × 2^(exp − 64); m as f64 rounds to 53 bits.
-    let v = (m as f64) * pow2(exp as i32 - 64);
+    let v = (m as f64) * pow2(exp - 64);
     if sign == Sign::Neg {
         -v
     } else {
@@ -128,7 +128,10 @@ pub fn bernoulli_coefficients(n: usize) -> Vec<B> {
     }
     // Odd n ≥ 3 vanish exactly; the recurrence leaves rounding noise there.
     for k in (3..=n).step_by(2) {
-        assert!(hp_abs_below(&c[k], 1e-70), "odd Bernoulli coefficient {k} not ~0");
+        assert!(
+            hp_abs_below(&c[k], 1e-70),
+            "odd Bernoulli coefficient {k} not ~0"
+        );
         c[k] = int(0);
     }
     c
@@ -306,7 +309,7 @@ pub fn log_so3(hp: &mut Hp, u: &M3) -> (V3, B) {
 /// `−ψ (2π − θ)/θ`.
 pub fn antipodal(hp: &mut Hp, psi: &V3, theta: &B) -> V3 {
     let two_pi = mul(&int(2), &hp.pi());
-    vscale(psi, &div(&sub(&theta, &two_pi), theta))
+    vscale(psi, &div(&sub(theta, &two_pi), theta))
 }
 
 /// `𝓑_ξ` from its defining series `Σ cₙ ad_ξⁿ`, by blocks:
@@ -332,11 +335,16 @@ pub fn bernoulli(hp: &Hp, b: &V3, psi: &V3) -> (M3, M3) {
             u = madd(&u, &mscale(&cn, c));
         }
         let nf = n as f64;
-        let bound = 2.0 * (theta / (2.0 * std::f64::consts::PI)).powf(nf) * (1.0 + nf * nb / theta.max(1e-300));
+        let bound = 2.0
+            * (theta / (2.0 * std::f64::consts::PI)).powf(nf)
+            * (1.0 + nf * nb / theta.max(1e-300));
         if n >= 4 && n % 2 == 0 && (bound < 1e-45 || theta == 0.0) {
             break;
         }
-        assert!(n + 1 < hp.bern.len(), "Bernoulli reference series did not converge");
+        assert!(
+            n + 1 < hp.bern.len(),
+            "Bernoulli reference series did not converge"
+        );
     }
     (j, u)
 }
@@ -383,7 +391,11 @@ impl Rng {
     /// Uniform direction on the sphere.
     pub fn direction(&mut self) -> Vector3<f64> {
         loop {
-            let v = Vector3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
+            let v = Vector3::new(
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            );
             let n = v.norm();
             if n > 0.1 && n <= 1.0 {
                 return v / n;
