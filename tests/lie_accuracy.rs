@@ -118,7 +118,7 @@ fn regimes() -> Vec<Regime> {
             inputs: at_pi,
         },
         Regime {
-            name: "random, |ψ| < π, |bᵢ| ≤ 10",
+            name: "random, ‖ψ‖ < π, bᵢ ∈ [−10, 10]",
             inputs: random,
         },
         Regime {
@@ -267,4 +267,49 @@ fn references_are_consistent() {
     assert_eq!(hp::to_f64(&hp::f(0.1)), 0.1);
     assert_eq!(hp::to_f64(&hp::div(&hp::int(1), &hp::int(3))), 1.0 / 3.0);
     assert_eq!(hp::to_f64(&hp::f(-1e-300)), -1e-300);
+}
+
+/// The harness catches the failure mode quoted for other libraries: `𝓑_ξ`
+/// from the same Lemma-4 form but with the textbook closed-form
+/// coefficients `(1 − α)/θ²` and `(1 − α + θα′/2)/θ⁴` (no series) is far
+/// off near θ = 0, while `se3::bernoulli` stays at ulp level.
+#[test]
+fn harness_detects_naive_closed_form() {
+    let mut hp = Hp::new();
+    let naive = |xi: &Vector6<f64>| {
+        let (b, psi) = hp::split6(xi);
+        let t = psi.norm();
+        let h = 0.5 * t;
+        let (s, c) = (libm::sin(h), libm::cos(h));
+        let alpha = h * c / s;
+        let dalpha = 0.5 * c / s - 0.5 * h / (s * s);
+        let d = (1.0 - alpha) / (t * t);
+        let c4 = (1.0 - alpha + 0.5 * t * dalpha) / (t * t * t * t);
+        let (w, bh) = (so3::hat(&psi), so3::hat(&b));
+        let cm = w * bh + bh * w;
+        let w2 = w * w;
+        let j = nalgebra::Matrix3::identity() + w * 0.5 + w2 * d;
+        let upper = bh * 0.5 + cm * d + (w2 * cm + cm * w2 + cm * (t * t)) * c4;
+        (j, upper)
+    };
+    println!("| θ | naive closed form | se3::bernoulli |");
+    println!("|---|---|---|");
+    for theta in [1e-6, 1.5e-4, 1e-3, 1e-2, 1.0] {
+        let axis = Vector3::new(0.36, 0.48, 0.8);
+        let psi = axis * theta;
+        let b = Vector3::new(0.3, -0.7, 1.1);
+        let xi = Vector6::new(b.x, b.y, b.z, psi.x, psi.y, psi.z);
+        let (j_ref, u_ref) = hp::bernoulli(&hp, &hp::v3(&b), &hp::v3(&psi));
+        let (j, u) = naive(&xi);
+        let e_naive = hp::rel_m3(&j, &j_ref).max(hp::rel_m3(&u, &u_ref));
+        let e_ours = errors(&mut hp, &psi, &b)[6];
+        println!("| {theta:e} | {e_naive:.1e} | {e_ours:.1e} |");
+        if theta <= 1.5e-4 {
+            assert!(
+                e_naive > 100.0 * BOUND,
+                "naive closed form unexpectedly accurate: {e_naive:e}"
+            );
+        }
+        assert!(e_ours <= BOUND);
+    }
 }

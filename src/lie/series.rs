@@ -12,10 +12,12 @@
 //! with terms decreasing in magnitude on `[0, θ*]` (checked for each series
 //! below), so by Leibniz its truncation error is at most the first omitted
 //! term: `e_s(θ) ≤ |a_n| θ²ⁿ / |f(θ)|`. Each threshold `θ*` is the crossing
-//! `e_c(θ*) = e_s(θ*)`; `n` is the shortest length for which the error at the
-//! crossing is at most about `3.5u` (1.75 ulps). Below `θ*` the series is more
-//! accurate than the closed form, above it the closed form is. The table
-//! (derivation in `proofs-notes/lie.md`):
+//! `e_c(θ*) = e_s(θ*)`; for the cancelling ones `n` is the shortest length for
+//! which the error at the crossing is at most `3.5u` (1.75 ulps), for the
+//! others (`κ ≡ 1`) `n = 3` lets the series stand in for `sin` on small
+//! angles. Below `θ*` the series is more accurate than the closed form, above
+//! it the closed form is. `proofs-notes/thresholds.py` recomputes the table
+//! (derivations in `proofs-notes/lie.md`):
 //!
 //! | coefficient | closed form | `n` | `θ*` | `κ(θ*)` |
 //! |---|---|---|---|---|
