@@ -9,9 +9,9 @@
 //! about `2u` (libm's `sin`/`cos` are accurate to < 1 ulp), has relative error
 //! about `e_c(θ) = 2u·κ(θ)`, `κ = Σ|tᵢ| / |Σ tᵢ|` (the cancellation factor).
 //! The Taylor series in `t = θ²`, truncated after `n` terms, is alternating
-//! with terms decreasing in magnitude on `[0, θ*]` (checked for each series
-//! below), so by Leibniz its truncation error is at most the first omitted
-//! term: `e_s(θ) ≤ |a_n| θ²ⁿ / |f(θ)|`. Each threshold `θ*` is the crossing
+//! with terms decreasing in magnitude from the first omitted one on, for
+//! `|θ| ≤ θ*` (checked by `proofs-notes/thresholds.py`), so by Leibniz its
+//! truncation error is at most the first omitted term: `e_s(θ) ≤ |a_n| θ²ⁿ / |f(θ)|`. Each threshold `θ*` is the crossing
 //! `e_c(θ*) = e_s(θ*)`; for the cancelling ones `n` is the shortest length for
 //! which the error at the crossing is at most `3.5u` (1.75 ulps), for the
 //! others (`κ ≡ 1`) `n = 3` lets the series stand in for `sin` on small
@@ -33,8 +33,8 @@
 //! replaces `0/0` at θ = 0 (and subnormal quotients), so their threshold is
 //! where truncation reaches the closed form's own rounding error, `2u`.
 //!
-//! All functions are even in θ, accept any f64, never panic, and return NaN
-//! for a NaN argument. The branch tests are in `tests/lie_series.rs`.
+//! The coefficient functions are even in θ; all functions accept any f64,
+//! never panic, and return NaN for a NaN argument. The branch tests are in `tests/lie_series.rs`.
 
 /// Evaluates `Σ c[k] tᵏ` (fixed length, no data-dependent loop) as
 /// `Σⱼ (c[2j] + c[2j+1] t)(t²)ʲ`: the pairs are independent and the Horner
