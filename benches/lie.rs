@@ -14,12 +14,18 @@ const POOL: usize = 64;
 
 /// Deterministic pseudo-random numbers in [0, 1).
 fn uniform(state: &mut u64) -> f64 {
-    *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *state = state
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     (*state >> 11) as f64 / (1u64 << 53) as f64
 }
 
 fn direction(state: &mut u64) -> Vector3<f64> {
-    let v = Vector3::new(uniform(state) - 0.5, uniform(state) - 0.5, uniform(state) - 0.5);
+    let v = Vector3::new(
+        uniform(state) - 0.5,
+        uniform(state) - 0.5,
+        uniform(state) - 0.5,
+    );
     v / v.norm().max(1e-3)
 }
 
@@ -28,7 +34,11 @@ fn rotvecs(seed: u64) -> Vec<Vector3<f64>> {
     let mut s = seed;
     (0..POOL)
         .map(|i| {
-            let t = if i % 4 == 0 { 1e-6 * uniform(&mut s) } else { PI * uniform(&mut s) };
+            let t = if i % 4 == 0 {
+                1e-6 * uniform(&mut s)
+            } else {
+                PI * uniform(&mut s)
+            };
             direction(&mut s).normalize() * t
         })
         .collect()
@@ -63,10 +73,16 @@ fn bench_lie(c: &mut Criterion) {
     };
     g.bench_function("so3_exp", |b| b.iter(|| so3::exp(black_box(&psis[next()]))));
     g.bench_function("so3_log", |b| b.iter(|| so3::log(black_box(&rots[next()]))));
-    g.bench_function("so3_log_near_pi", |b| b.iter(|| so3::log(black_box(&near_pi[next()]))));
+    g.bench_function("so3_log_near_pi", |b| {
+        b.iter(|| so3::log(black_box(&near_pi[next()])))
+    });
     g.bench_function("se3_exp", |b| b.iter(|| se3::exp(black_box(&xis[next()]))));
-    g.bench_function("se3_log", |b| b.iter(|| se3::log(black_box(&poses[next()]))));
-    g.bench_function("bernoulli", |b| b.iter(|| se3::bernoulli(black_box(&xis[next()]))));
+    g.bench_function("se3_log", |b| {
+        b.iter(|| se3::log(black_box(&poses[next()])))
+    });
+    g.bench_function("bernoulli", |b| {
+        b.iter(|| se3::bernoulli(black_box(&xis[next()])))
+    });
     g.bench_function("left_jacobian_inv", |b| {
         b.iter(|| so3::left_jacobian_inv(black_box(&psis[next()])))
     });

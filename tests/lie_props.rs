@@ -237,3 +237,17 @@ proptest! {
         prop_assert_eq!(m.fixed_view::<3, 3>(3, 0).into_owned(), Matrix3::zeros());
     }
 }
+
+/// Inputs that failed earlier versions (Rodrigues with unnormalised
+/// coefficients gave ‖RᵀR − I‖₂ = 4.02ε here; ‖log‖ exceeded π by an ulp).
+#[test]
+fn regressions() {
+    let psi = Vector3::new(0.0, -2.678782493823901, 1.6412582831084086);
+    let r = so3::exp(&psi);
+    let e = exact_gram_defect(r.matrix()).symmetric_eigenvalues().amax();
+    assert!(e <= 4.0 * EPS, "‖RᵀR − I‖₂ = {e:e}");
+    let psi = Vector3::new(-2.4035740634194824, -1.7249580355798901, 1.0568613429560572);
+    let back = so3::log(&so3::exp(&psi));
+    assert!((back - psi).norm() <= 16.0 * EPS * psi.norm());
+    assert!(back.norm() <= PI * (1.0 + 4.0 * EPS));
+}
