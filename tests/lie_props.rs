@@ -181,7 +181,7 @@ proptest! {
         let xi = se3::log(&g);
         let vv = join(&v, &w);
         let h = 1e-5;
-        let f = |t: f64| se3::log(&(&g * &se3::exp(&(vv * t))));
+        let f = |t: f64| se3::log(&(g * se3::exp(&(vv * t))));
         let fd = (f(h) - f(-h)) / (2.0 * h);
         let exact = se3::bernoulli(&xi) * vv;
         let e = (fd - exact).norm();
@@ -191,7 +191,7 @@ proptest! {
     /// Ad_{gh} = Ad_g Ad_h.
     #[test]
     fn adjoint_is_homomorphism(g in pose(), h in pose()) {
-        let lhs = se3::adjoint(&(&g * &h));
+        let lhs = se3::adjoint(&(g * h));
         let rhs = se3::adjoint(&g) * se3::adjoint(&h);
         let e = (lhs - rhs).norm();
         prop_assert!(e <= 4.0 * EPS * se3::adjoint(&g).norm() * se3::adjoint(&h).norm(), "error {e:e}");
@@ -236,4 +236,18 @@ proptest! {
         let m: Matrix6<f64> = se3::ad(&vv);
         prop_assert_eq!(m.fixed_view::<3, 3>(3, 0).into_owned(), Matrix3::zeros());
     }
+}
+
+/// Inputs that failed earlier versions (Rodrigues with unnormalised
+/// coefficients gave ‖RᵀR − I‖₂ = 4.02ε here; ‖log‖ exceeded π by an ulp).
+#[test]
+fn regressions() {
+    let psi = Vector3::new(0.0, -2.678782493823901, 1.6412582831084086);
+    let r = so3::exp(&psi);
+    let e = exact_gram_defect(r.matrix()).symmetric_eigenvalues().amax();
+    assert!(e <= 4.0 * EPS, "‖RᵀR − I‖₂ = {e:e}");
+    let psi = Vector3::new(-2.4035740634194824, -1.7249580355798901, 1.0568613429560572);
+    let back = so3::log(&so3::exp(&psi));
+    assert!((back - psi).norm() <= 16.0 * EPS * psi.norm());
+    assert!(back.norm() <= PI * (1.0 + 4.0 * EPS));
 }

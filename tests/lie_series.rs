@@ -92,10 +92,13 @@ fn around(t: f64) -> Vec<f64> {
 
 const AGREE_ULPS: f64 = 4.0;
 
+/// Name, threshold, series branch, closed branch.
+type Case = (&'static str, f64, fn(f64) -> f64, fn(f64) -> f64);
+
 #[test]
 fn branches_agree_at_thresholds() {
     let mut worst = Vec::new();
-    let cases: [(&str, f64, fn(f64) -> f64, fn(f64) -> f64); 5] = [
+    let cases: [Case; 5] = [
         (
             "sinc",
             series::SINC_THRESHOLD,

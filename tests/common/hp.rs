@@ -54,7 +54,7 @@ pub fn to_f64(x: &B) -> f64 {
     let sticky = words[..words.len() - 1].iter().any(|&w| w != 0);
     let m = top | u64::from(sticky);
     // value = 0.m × 2^exp = m × 2^(exp − 64); m as f64 rounds to 53 bits.
-    let v = (m as f64) * pow2(exp as i32 - 64);
+    let v = (m as f64) * pow2(exp - 64);
     if sign == Sign::Neg {
         -v
     } else {
@@ -309,7 +309,7 @@ pub fn log_so3(hp: &mut Hp, u: &M3) -> (V3, B) {
 /// `−ψ (2π − θ)/θ`.
 pub fn antipodal(hp: &mut Hp, psi: &V3, theta: &B) -> V3 {
     let two_pi = mul(&int(2), &hp.pi());
-    vscale(psi, &div(&sub(&theta, &two_pi), theta))
+    vscale(psi, &div(&sub(theta, &two_pi), theta))
 }
 
 /// `𝓑_ξ` from its defining series `Σ cₙ ad_ξⁿ`, by blocks:
