@@ -67,8 +67,8 @@ fn dynamics(c: &mut Criterion) {
     bench!("body_jacobian", |s| arm.body_jacobian(&s.q));
     bench!("fk_and_body_jacobian", |s| arm.kinematics(&s.q));
     bench!("body_jacobian_dot", |s| arm.body_jacobian_dot(&s.q, &s.qd));
-    bench!("jacobian_and_derivative", |s| arm
-        .jacobian_and_derivative(&s.q, &s.qd));
+    bench!("kinematics_and_derivative", |s| arm
+        .kinematics_and_derivative(&s.q, &s.qd));
     bench!("rnea", |s| arm.inverse_dynamics(&s.q, &s.qd, &s.qdd));
     bench!("mass_matrix", |s| arm.mass_matrix(&s.q));
     bench!("coriolis_matrix", |s| arm.coriolis_matrix(&s.q, &s.qd));

@@ -76,7 +76,7 @@ fn christoffel_fd(arm: &SerialArm<6>, q: &Vector6<f64>, qd: &Vector6<f64>) -> M6
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(500))]
+    #![proptest_config(ProptestConfig::with_cases(2000))]
 
     /// RNEA = M q̈ + C q̇ + G (≤ 1e−12 relative to the size of the terms).
     #[test]

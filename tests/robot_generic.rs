@@ -55,7 +55,7 @@ fn v4(r: f64) -> impl Strategy<Value = V4> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(500))]
+    #![proptest_config(ProptestConfig::with_cases(2000))]
 
     #[test]
     fn generic_arm_identities(q in v4(3.2), qd in v4(2.0), qdr in v4(2.0), qdd in v4(5.0)) {
@@ -115,8 +115,10 @@ proptest! {
             prop_assert!((j.column(i) - (xp - xm) / 2e-5).amax() <= 1e-8);
         }
         let jd = arm.body_jacobian_dot(&q, &qd);
-        let fd = (arm.body_jacobian(&(q + qd * 1e-5)) - arm.body_jacobian(&(q - qd * 1e-5))) / 2e-5;
-        prop_assert!((jd - fd).amax() <= 1e-8);
+        let j_at = |t: f64| arm.body_jacobian(&(q + qd * t));
+        let h = 1e-4;
+        let fd = (j_at(-2.0 * h) - j_at(-h) * 8.0 + j_at(h) * 8.0 - j_at(2.0 * h)) / (12.0 * h);
+        prop_assert!((jd - fd).amax() <= 1e-9);
         // Forward dynamics inverts the RNEA.
         let back = arm.forward_dynamics(&q, &qd, &tau).unwrap();
         prop_assert!((back - qdd).amax() <= 1e-9 * (1.0 + qdd.amax()));

@@ -48,7 +48,7 @@ fn arms() -> [SerialArm<6>; 2] {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1000))]
+    #![proptest_config(ProptestConfig::with_cases(2000))]
 
     /// The UR5e closed forms reproduce the generic chain to ≤ 1e−14 (entries
     /// are O(1): metres and direction cosines).
@@ -97,17 +97,19 @@ proptest! {
         }
     }
 
-    /// `J̇_b = d/dt J_b(q + t q̇)` at t = 0, by central differences.
+    /// `J̇_b = d/dt J_b(q + t q̇)` at t = 0, by finite differences.
     #[test]
     fn jacobian_dot_matches_differences(q in joints(), qd in velocities()) {
         for arm in arms() {
             let (j, jd) = arm.jacobian_and_derivative(&q, &qd);
             prop_assert_eq!(j, arm.body_jacobian(&q));
             prop_assert_eq!(jd, arm.body_jacobian_dot(&q, &qd));
-            let h = 1e-5;
-            let fd = (arm.body_jacobian(&(q + qd * h)) - arm.body_jacobian(&(q - qd * h))) / (2.0 * h);
+            // Five-point stencil, error O(h⁴) ≈ 1e−13 at h = 1e−4 (roundoff ≈ 1e−12).
+            let h = 1e-4;
+            let j_at = |t: f64| arm.body_jacobian(&(q + qd * t));
+            let fd = (j_at(-2.0 * h) - j_at(-h) * 8.0 + j_at(h) * 8.0 - j_at(2.0 * h)) / (12.0 * h);
             let err = (jd - fd).amax();
-            prop_assert!(err <= 1e-8, "J̇_b vs FD: {err:e}");
+            prop_assert!(err <= 1e-9, "J̇_b vs FD: {err:e}");
             let generic = arm.clone().without_closed_form().body_jacobian_dot(&q, &qd);
             prop_assert!((generic - jd).amax() <= 1e-13);
         }
