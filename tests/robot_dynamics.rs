@@ -289,3 +289,33 @@ proptest! {
         prop_assert_eq!(arm.gravity_at(&t), arm.gravity(&q));
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(500))]
+
+    /// The task-space feed-forward of paper eq. robot_dynamics_eef,
+    /// `J_bᵀ(M̃ V̇ + C̃ V + G̃)` with `M̃ = J⁻ᵀMJ⁻¹`, `C̃ = J⁻ᵀ(C − MJ⁻¹J̇)J⁻¹`,
+    /// `G̃ = J⁻ᵀG`, equals the Slotine–Li pass at `q̇_r = J⁻¹V`,
+    /// `q̈_r = J⁻¹(V̇ − J̇ q̇_r)` (away from singularities).
+    #[test]
+    fn task_space_feedforward_matches_slotine_li(
+        q in prop::array::uniform6(-3.0f64..3.0).prop_map(Vector6::from),
+        qd in vec6(2.0), v in vec6(1.0), vdot in vec6(3.0)
+    ) {
+        let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+        let (j, jd) = arm.jacobian_and_derivative(&q, &qd);
+        prop_assume!(j.determinant().abs() > 1e-2);
+        let ji = j.try_inverse().unwrap();
+        let m = arm.mass_matrix(&q);
+        let c = arm.coriolis_matrix(&q, &qd);
+        let g = arm.gravity(&q);
+        let mt = ji.transpose() * m * ji;
+        let ct = ji.transpose() * (c - m * ji * jd) * ji;
+        let lhs = j.transpose() * (mt * vdot + ct * v + ji.transpose() * g);
+        let qdr = ji * v;
+        let qddr = ji * (vdot - jd * qdr);
+        let rhs = arm.inverse_dynamics_ref(&q, &qd, &qdr, &qddr);
+        let scale = (m * qddr).amax() + (c * qdr).amax() + g.amax();
+        prop_assert!((lhs - rhs).amax() <= 1e-9 * scale, "{:e}", (lhs - rhs).amax() / scale);
+    }
+}

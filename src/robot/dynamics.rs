@@ -19,9 +19,9 @@ use super::spatial::{Force, Inertia, Motion};
 use super::{check_finite, SerialArm, GRAVITY};
 
 impl<const N: usize> SerialArm<N> {
-    /// Inverse dynamics `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` by the recursive
-    /// Newton–Euler algorithm (one O(N) forward and backward pass),
-    /// armature included.
+    /// Inverse dynamics, paper eq. robot_dynamics with `T_e = 0`:
+    /// `T = M(q) q̈ + C(q, q̇) q̇ + G(q)`, by the recursive Newton–Euler
+    /// algorithm (one O(N) outward and inward pass), armature included.
     pub fn inverse_dynamics(
         &self,
         q: &SVector<f64, N>,
@@ -35,6 +35,10 @@ impl<const N: usize> SerialArm<N> {
     /// (the Slotine–Li form), with the same Christoffel-consistent `C` as
     /// [`SerialArm::coriolis_matrix`]; armature included. With
     /// `q̇_r = q̇` it equals [`SerialArm::inverse_dynamics`].
+    ///
+    /// This is the joint-space image of a task-space feed-forward
+    /// `J_bᵀ(M̃ V̇ + C̃ V + G̃)` (paper eq. robot_dynamics_eef) when
+    /// `q̇_r = J_b⁻¹ V` and `q̈_r = J_b⁻¹(V̇ − J̇_b q̇_r)`.
     pub fn inverse_dynamics_ref(
         &self,
         q: &SVector<f64, N>,
@@ -107,8 +111,8 @@ impl<const N: usize> SerialArm<N> {
         u * GRAVITY
     }
 
-    /// Joint accelerations `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q))` (Cholesky
-    /// solve), for the simulator.
+    /// Joint accelerations `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q))`, paper eq.
+    /// robot_dynamics solved for `q̈` (Cholesky), for the simulator.
     ///
     /// # Errors
     /// [`RobotError::NonFinite`] for a NaN or infinite entry of `q`, `q̇` or
