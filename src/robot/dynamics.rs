@@ -13,7 +13,7 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use super::error::{RobotError, StateInput};
-use super::kinematics::{trig, JointTrig};
+use super::kinematics::{trig_dyn as trig, JointTrig};
 use super::spatial::{Force, Inertia, Motion};
 
 use super::{check_finite, SerialArm, GRAVITY};

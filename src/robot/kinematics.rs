@@ -16,6 +16,21 @@ pub(crate) fn trig<const N: usize>(q: &SVector<f64, N>) -> [(f64, f64); N] {
     })
 }
 
+/// [`trig`] without joint 1: the dynamics recursions never read `q₁`
+/// (the base rotation about gravity changes none of them), so its `sincos`
+/// is skipped and a placeholder stored.
+#[inline(always)]
+pub(crate) fn trig_dyn<const N: usize>(q: &SVector<f64, N>) -> [(f64, f64); N] {
+    core::array::from_fn(|k| {
+        if k == 0 {
+            (1.0, 0.0)
+        } else {
+            let (s, c) = libm::sincos(q[k]);
+            (c, s)
+        }
+    })
+}
+
 /// The joint angles' cosines and sines, computed once and shared by the
 /// `*_at` methods (a control step evaluates several quantities at one `q`,
 /// and the six `sincos` calls are a large part of each).
