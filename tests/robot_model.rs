@@ -88,7 +88,23 @@ fn rejects_bad_link_tables() {
         SerialArm::new(t),
         Err(ModelError::TriangleInequality { link: 1 })
     );
-    // A thin rod sits exactly on the boundary I₁ + I₂ = I₃ and is accepted.
+    // A flat plate sits exactly on the boundary I₁ + I₂ = I₃ and is accepted,
+    // also with rounding from a rotation of the axes.
+    let mut t = good();
+    t[1].inertia =
+        r * Matrix3::from_diagonal(&nalgebra::Vector3::new(0.1, 0.3, 0.2)) * r.transpose();
+    t[1].inertia = (t[1].inertia + t[1].inertia.transpose()) * 0.5;
+    assert!(SerialArm::new(t).is_ok());
+    // Just past the boundary is not.
+    let mut t = good();
+    t[1].inertia =
+        r * Matrix3::from_diagonal(&nalgebra::Vector3::new(0.1, 0.3, 0.199)) * r.transpose();
+    t[1].inertia = (t[1].inertia + t[1].inertia.transpose()) * 0.5;
+    assert_eq!(
+        SerialArm::new(t),
+        Err(ModelError::TriangleInequality { link: 1 })
+    );
+    // A thin rod is inside the cone and is accepted.
     let mut t = good();
     t[1].inertia =
         r * Matrix3::from_diagonal(&nalgebra::Vector3::new(0.0 + 1e-9, 0.2, 0.2)) * r.transpose();

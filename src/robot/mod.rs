@@ -265,28 +265,21 @@ fn validate_link(k: usize, l: &DhLink) -> Result<(), ModelError> {
             return Err(ModelError::NotPositiveDefinite { link: k, minor });
         }
     }
-    // Triangle inequality on the principal moments: for a symmetric PD
-    // tensor, `tr I ≥ 2 λ_max` is equivalent to `λ_i + λ_j ≥ λ_k` for all
-    // orderings. λ_max ≤ the largest Gershgorin bound is not tight, so use
-    // the equivalent condition that `(tr I / 2)·𝟙 − I` is positive
-    // semidefinite, i.e. the "second-moment" tensor Σ m x xᵀ is PSD.
-    let p = Matrix3::identity() * (0.5 * i.trace()) - i;
-    let tol = 1e-12 * i.trace();
-    let p1 = p[(0, 0)];
-    let p2 = p[(0, 0)] * p[(1, 1)] - p[(0, 1)] * p[(1, 0)];
-    let p3 = p.determinant();
-    // All principal minors of a PSD matrix are non-negative.
-    let q2 = p[(0, 0)] * p[(2, 2)] - p[(0, 2)] * p[(2, 0)];
-    let q3 = p[(1, 1)] * p[(2, 2)] - p[(1, 2)] * p[(2, 1)];
-    let tol3 = tol * tol * tol;
-    if p1 < -tol
-        || p[(1, 1)] < -tol
-        || p[(2, 2)] < -tol
-        || p2 < -tol * tol
-        || q2 < -tol * tol
-        || q3 < -tol * tol
-        || p3 < -tol3
-    {
+    // Triangle inequality on the principal moments, `λ_i + λ_j ≥ λ_k`, is
+    // `tr I / 2 ≥ λ_max`, i.e. `(tr I / 2)·𝟙 − I` (the tensor Σ m x xᵀ of a
+    // real mass distribution) is positive semidefinite: test all its
+    // principal minors, with a relative tolerance for thin rods.
+    let t = i.trace();
+    let p = Matrix3::identity() * (0.5 * t) - i;
+    let minor2 = |a: usize, b: usize| p[(a, a)] * p[(b, b)] - p[(a, b)] * p[(b, a)];
+    // Rounding scales with the minor's degree: t, t², t³.
+    let eps = 1e-12;
+    let bad1 = (0..3).any(|a| p[(a, a)] < -eps * t);
+    let bad2 = [(0, 1), (0, 2), (1, 2)]
+        .iter()
+        .any(|&(a, b)| minor2(a, b) < -eps * t * t);
+    let bad3 = p.determinant() < -eps * t * t * t;
+    if bad1 || bad2 || bad3 {
         return Err(ModelError::TriangleInequality { link: k });
     }
     Ok(())
