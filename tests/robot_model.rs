@@ -236,4 +236,21 @@ fn non_finite_joint_values() {
         }
     }
     assert_eq!(arm.check_state(&q0, &v0), Ok(()));
+    // Finite but absurd inputs: a typed error, not a non-finite "result".
+    let huge = Vector6::repeat(1e300);
+    assert_eq!(
+        arm.forward_dynamics(&q0, &huge, &v0),
+        Err(RobotError::Overflow)
+    );
+    assert_eq!(
+        arm.forward_dynamics(&q0, &v0, &huge)
+            .map(|x| x.iter().all(|y| y.is_finite())),
+        Ok(true)
+    );
+    // Negative armature (unchecked `with_armature`) can break M's definiteness.
+    let broken = SerialArm::ur5e().with_armature(&Vector6::repeat(-1.0));
+    assert_eq!(
+        broken.forward_dynamics(&q0, &v0, &v0),
+        Err(RobotError::SingularMassMatrix)
+    );
 }

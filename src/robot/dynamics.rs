@@ -117,7 +117,8 @@ impl<const N: usize> SerialArm<N> {
     /// # Errors
     /// [`RobotError::NonFinite`] for a NaN or infinite entry of `q`, `q̇` or
     /// `τ`; [`RobotError::SingularMassMatrix`] if `M` fails its Cholesky
-    /// factorisation (impossible for a validated model).
+    /// factorisation (impossible for a validated model);
+    /// [`RobotError::Overflow`] if finite but huge inputs overflow.
     pub fn forward_dynamics(
         &self,
         q: &SVector<f64, N>,
@@ -135,7 +136,7 @@ impl<const N: usize> SerialArm<N> {
         if qdd.iter().all(|x| x.is_finite()) {
             Ok(qdd)
         } else {
-            Err(RobotError::SingularMassMatrix)
+            Err(RobotError::Overflow)
         }
     }
 

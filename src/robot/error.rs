@@ -129,6 +129,8 @@ pub enum RobotError {
     /// The mass matrix failed its Cholesky factorisation (only possible for
     /// a model with negative armature or a corrupted table).
     SingularMassMatrix,
+    /// Finite inputs so large that the result overflowed to a non-finite value.
+    Overflow,
 }
 
 impl fmt::Display for RobotError {
@@ -138,6 +140,7 @@ impl fmt::Display for RobotError {
                 write!(f, "{input:?} entry {joint} is NaN or infinite")
             }
             Self::SingularMassMatrix => write!(f, "mass matrix is not positive definite"),
+            Self::Overflow => write!(f, "result overflowed: inputs too large"),
         }
     }
 }
