@@ -88,7 +88,23 @@ fn rejects_bad_link_tables() {
         SerialArm::new(t),
         Err(ModelError::TriangleInequality { link: 1 })
     );
-    // A thin rod sits exactly on the boundary I₁ + I₂ = I₃ and is accepted.
+    // A flat plate sits exactly on the boundary I₁ + I₂ = I₃ and is accepted,
+    // also with rounding from a rotation of the axes.
+    let mut t = good();
+    t[1].inertia =
+        r * Matrix3::from_diagonal(&nalgebra::Vector3::new(0.1, 0.3, 0.2)) * r.transpose();
+    t[1].inertia = (t[1].inertia + t[1].inertia.transpose()) * 0.5;
+    assert!(SerialArm::new(t).is_ok());
+    // Just past the boundary is not.
+    let mut t = good();
+    t[1].inertia =
+        r * Matrix3::from_diagonal(&nalgebra::Vector3::new(0.1, 0.3, 0.199)) * r.transpose();
+    t[1].inertia = (t[1].inertia + t[1].inertia.transpose()) * 0.5;
+    assert_eq!(
+        SerialArm::new(t),
+        Err(ModelError::TriangleInequality { link: 1 })
+    );
+    // A thin rod is inside the cone and is accepted.
     let mut t = good();
     t[1].inertia =
         r * Matrix3::from_diagonal(&nalgebra::Vector3::new(0.0 + 1e-9, 0.2, 0.2)) * r.transpose();
@@ -220,4 +236,21 @@ fn non_finite_joint_values() {
         }
     }
     assert_eq!(arm.check_state(&q0, &v0), Ok(()));
+    // Finite but absurd inputs: a typed error, not a non-finite "result".
+    let huge = Vector6::repeat(1e300);
+    assert_eq!(
+        arm.forward_dynamics(&q0, &huge, &v0),
+        Err(RobotError::Overflow)
+    );
+    assert_eq!(
+        arm.forward_dynamics(&q0, &v0, &huge)
+            .map(|x| x.iter().all(|y| y.is_finite())),
+        Ok(true)
+    );
+    // Negative armature (unchecked `with_armature`) can break M's definiteness.
+    let broken = SerialArm::ur5e().with_armature(&Vector6::repeat(-1.0));
+    assert_eq!(
+        broken.forward_dynamics(&q0, &v0, &v0),
+        Err(RobotError::SingularMassMatrix)
+    );
 }
