@@ -86,8 +86,19 @@ impl<const N: usize> SerialArm<N> {
     /// Body Jacobian `J_b(q)` of the flange: column `i` is joint `i`'s unit
     /// twist seen in the flange frame, rows `[v; ω]`, so that the flange's
     /// body twist is `V = J_b q̇` (`ġ = g V̂`).
+    ///
+    /// `J_b` does not depend on `q₁` (turning the whole arm about the base
+    /// axis changes no relative pose), so `q₁` is not read.
     pub fn body_jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, 6, N> {
-        self.kinematics(q).1
+        self.jacobian_at(&trig_dyn(q))
+    }
+
+    /// `J_b` from `(cos, sin)` pairs; entry 0 may be a placeholder.
+    fn jacobian_at(&self, cs: &[(f64, f64); N]) -> SMatrix<f64, 6, N> {
+        match &self.closed_form {
+            Some(g) => widen(&g.jacobian_cs(&to6(cs))),
+            None => self.chain_kinematics(cs).2,
+        }
     }
 
     /// Pose and body Jacobian together, sharing the trigonometry and the
@@ -123,13 +134,7 @@ impl<const N: usize> SerialArm<N> {
         let (r, p, j) = match &self.closed_form {
             Some(g) => {
                 let (r, p, j6) = g.kinematics_cs(&to6(cs));
-                let mut j = SMatrix::<f64, 6, N>::zeros();
-                for k in 0..N.min(6) {
-                    for i in 0..6 {
-                        j[(i, k)] = j6[(i, k)];
-                    }
-                }
-                (r, p, j)
+                (r, p, widen(&j6))
             }
             None => self.chain_kinematics(cs),
         };
@@ -152,7 +157,8 @@ impl<const N: usize> SerialArm<N> {
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> (SMatrix<f64, 6, N>, SMatrix<f64, 6, N>) {
-        let (_, j, jd) = self.kinematics_and_derivative(q, qd);
+        let j = self.body_jacobian(q);
+        let jd = jacobian_dot_from(&j, qd);
         (j, jd)
     }
 
@@ -217,6 +223,12 @@ pub(crate) fn jacobian_dot_from<const N: usize>(
 #[inline(always)]
 pub(crate) fn link_rotation(ca: f64, sa: f64, c: f64, s: f64) -> Matrix3<f64> {
     Matrix3::new(c, -s * ca, s * sa, s, c * ca, -c * sa, 0.0, sa, ca)
+}
+
+/// A 6×6 closed-form Jacobian as `6 × N` (only called when `N = 6`).
+#[inline(always)]
+fn widen<const N: usize>(j6: &nalgebra::Matrix6<f64>) -> SMatrix<f64, 6, N> {
+    SMatrix::<f64, 6, N>::from_fn(|i, k| if k < 6 { j6[(i, k)] } else { 0.0 })
 }
 
 #[inline(always)]

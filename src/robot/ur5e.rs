@@ -123,7 +123,7 @@ impl Ur5eGeometry {
 
     /// Flange body Jacobian at `q` (rows `[v; ω]` in the flange frame).
     pub fn body_jacobian(&self, q: &Vector6<f64>) -> Matrix6<f64> {
-        self.kinematics_cs(&super::kinematics::trig(q)).2
+        self.jacobian_cs(&super::kinematics::trig(q))
     }
 
     /// `R₁₆` and `p₁₆` (frame {1} to flange).
@@ -142,13 +142,19 @@ impl Ur5eGeometry {
             -t.s5 * t.s6,
             t.c5,
         );
+        (r16, self.p16(t))
+    }
+
+    /// `p₁₆`, the flange origin in frame {1}.
+    #[inline(always)]
+    fn p16(&self, t: &Trig) -> Vector3<f64> {
+        let (c, s) = (t.c234, t.s234);
         let s5d6 = t.s5 * self.d6;
-        let p16 = Vector3::new(
+        Vector3::new(
             self.a2 * t.c2 + self.a3 * t.c23 - c * s5d6 + s * self.d5,
             self.a2 * t.s2 + self.a3 * t.s23 - s * s5d6 - c * self.d5,
             self.d4 + t.c5 * self.d6,
-        );
-        (r16, p16)
+        )
     }
 
     /// `R₀₆ = R₀₁R₁₆`, `p₀₆ = p₀₁ + R₀₁p₁₆` with `R₀₁ = [[c₁,0,s₁],[s₁,0,−c₁],[0,1,0]]`.
@@ -190,6 +196,19 @@ impl Ur5eGeometry {
         let t = Trig::new(cs);
         let (r16, p16) = self.r16_p16(&t);
         let (r, p) = self.compose01(&t, &r16, &p16);
+        (r, p, self.jacobian(&t, &p16))
+    }
+
+    /// Body Jacobian alone; joint 1's angle is not read (`J_b` does not
+    /// depend on it).
+    #[inline(always)]
+    pub(crate) fn jacobian_cs(&self, cs: &[(f64, f64); 6]) -> Matrix6<f64> {
+        let t = Trig::new(cs);
+        self.jacobian(&t, &self.p16(&t))
+    }
+
+    #[inline(always)]
+    fn jacobian(&self, t: &Trig, p16: &Vector3<f64>) -> Matrix6<f64> {
         let (c5, s5, c6, s6) = (t.c5, t.s5, t.c6, t.s6);
         let (c5c6, c5s6, s5c6, s5s6) = (c5 * c6, c5 * s6, s5 * c6, s5 * s6);
         // R₄₆ᵀ (u₀, u₁, u₂) for a frame-{4} vector.
@@ -225,6 +244,6 @@ impl Ur5eGeometry {
         // Joint 5: axis ẑ₄ through o₄; joint 6: the flange's own ẑ.
         put(4, [-c6 * self.d6, s6 * self.d6, 0.0], [-s6, -c6, 0.0]);
         put(5, [0.0; 3], [0.0, 0.0, 1.0]);
-        (r, p, j)
+        j
     }
 }
