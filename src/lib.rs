@@ -14,5 +14,5 @@
 pub mod lie;
 
 pub use lie::{se3, so3};
-pub mod robot;
 pub mod control;
+pub mod robot;

@@ -7,6 +7,24 @@
 //! `ξ_de = log(g_de) = [b; ψ]`, body twists `V = [v; ω]`,
 //! `e_V = V − Ad_{g_ed} V_d`. Derivations and the test behind each claim are
 //! in `proofs-notes/control.md`.
+//!
+//! ```
+//! use gic::control::{Controller, Desired, Potential};
+//! use gic::robot::SerialArm;
+//! use nalgebra::{Matrix3, Matrix6, Vector6};
+//!
+//! let arm = SerialArm::ur5e();
+//! let k = Matrix3::identity() * 100.0;
+//! let gic1 = Controller::new(Potential::lie_group(k, k), Matrix6::identity() * 50.0)?;
+//! let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+//! let target = Desired::at_rest(arm.forward_kinematics(&Vector6::new(0.3, -0.6, 0.5, 0.5, -0.6, 0.1)));
+//! let tau = gic1.torque(&arm, &q, &Vector6::zeros(), &target)?;
+//! // At rest the Lyapunov function is the potential alone.
+//! let v = gic1.lyapunov(&arm, &q, &Vector6::zeros(), &target)?;
+//! let p = gic1.potential_energy(&arm.forward_kinematics(&q), &target.pose);
+//! assert!(tau.iter().all(|t| t.is_finite()) && (v - p).abs() <= 1e-12 * p);
+//! # Ok::<(), gic::control::ControlError>(())
+//! ```
 
 mod error;
 mod law;

@@ -1,0 +1,123 @@
+//! No allocation in a control step: a counting global allocator around the
+//! system one, and many `torque` (and `step`, `lyapunov`) calls for all
+//! three controllers, including the error and fallback paths.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use gic::control::{Controller, Desired, Potential};
+use gic::robot::SerialArm;
+use gic::se3;
+use nalgebra::{Matrix3, Matrix6, Vector6};
+
+/// Forwards to `System` and counts every allocation and reallocation made
+/// by a thread that has switched counting on (the test harness's own
+/// threads allocate concurrently and are not under test).
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTING.with(Cell::get) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+// SAFETY: each method forwards its arguments unchanged to `System`, which
+// upholds the `GlobalAlloc` contract; the counter has no effect on memory.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn control_step_allocates_nothing() {
+    let arm = SerialArm::ur5e();
+    let k = Matrix3::identity() * 100.0;
+    let kd = Matrix6::identity() * 50.0;
+    let controllers = [
+        Controller::new(Potential::lie_group(k, k), kd).unwrap(),
+        Controller::new(Potential::lie_algebra(k, k), kd).unwrap(),
+        Controller::new(Potential::lie_algebra_exact(k, k), kd).unwrap(),
+    ];
+    let fallback = controllers.map(|c| c.with_singularity_fallback(0.01));
+    let q0 = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+    let target = arm.forward_kinematics(&Vector6::new(0.3, -0.6, 0.5, 0.5, -0.6, 0.1));
+    let twist = Vector6::new(0.1, -0.2, 0.05, 0.3, 0.1, -0.2);
+
+    COUNTING.with(|c| c.set(true));
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let (mut ok, mut err, mut sum) = (0usize, 0usize, 0.0);
+    for i in 0..3000 {
+        let s = i as f64 * 1e-3;
+        // Moving joints and target; every 50th step exactly at the wrist
+        // singularity, every 97th with a NaN, to run the error paths too.
+        let mut q = q0 + Vector6::new(s.sin(), s.cos() - 1.0, 0.5 * s, s, 0.3 * s.sin(), s);
+        if i % 50 == 0 {
+            q[4] = 0.0;
+        }
+        let qd = Vector6::new(s.cos(), -s, 0.2, 0.1 * s, -0.3, 0.4);
+        let mut d = Desired {
+            pose: target * se3::exp(&(twist * s)),
+            velocity: twist,
+            acceleration: twist * 0.1,
+        };
+        if i % 97 == 0 {
+            d.velocity[2] = f64::NAN;
+        }
+        for c in controllers.iter().chain(fallback.iter()) {
+            match c.torque(&arm, &q, &qd, &d) {
+                Ok(tau) => {
+                    ok += 1;
+                    sum += tau[0];
+                }
+                Err(_) => err += 1,
+            }
+            if let Ok(v) = c.lyapunov(&arm, &q, &qd, &d) {
+                sum += v;
+            }
+            if let Ok(st) = c.step(&arm, &q, &qd, &d) {
+                sum += st.e_v[0];
+            }
+        }
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(false));
+    assert!(sum.is_finite());
+    // The counter itself must work: one deliberate allocation is seen.
+    COUNTING.with(|c| c.set(true));
+    let boxed = std::hint::black_box(Box::new(1.0f64));
+    COUNTING.with(|c| c.set(false));
+    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - after, 1);
+    drop(boxed);
+    assert!(
+        ok > 10_000 && err > 100,
+        "ok {ok}, err {err}: both paths must run"
+    );
+    assert_eq!(
+        after - before,
+        0,
+        "allocations during {ok} + {err} control steps"
+    );
+}
