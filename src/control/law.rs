@@ -6,6 +6,7 @@ use core::cmp::Ordering;
 use nalgebra::{Matrix6, SMatrix, Vector6};
 
 use super::error::{ControlError, Gain};
+use super::lu::Lu6;
 use super::potential::{ConfigError, Potential};
 use super::velocity::{acceleration_star, ad_inv};
 use crate::lie::se3::Pose;
@@ -226,24 +227,17 @@ impl Controller {
         }
     }
 
-    /// The error a refused step returns, as `Err` if this measure is refused
-    /// (zero, NaN, or below the threshold) and as `Ok` (for later solves that
-    /// might still fail) otherwise.
-    fn check_conditioning(
-        &self,
-        conditioning: f64,
-        det: f64,
-    ) -> Result<ControlError, ControlError> {
-        let ill = ControlError::IllConditionedJacobian {
-            conditioning,
-            det,
-            threshold: self.min_conditioning,
-        };
+    /// Refuse a zero, NaN or below-threshold conditioning measure.
+    fn check_conditioning(&self, conditioning: f64, det: f64) -> Result<(), ControlError> {
         let below = conditioning.partial_cmp(&self.min_conditioning) == Some(Ordering::Less);
         if conditioning > 0.0 && !below {
-            Ok(ill)
+            Ok(())
         } else {
-            Err(ill)
+            Err(ControlError::IllConditionedJacobian {
+                conditioning,
+                det,
+                threshold: self.min_conditioning,
+            })
         }
     }
 
@@ -279,7 +273,7 @@ impl Controller {
         let k = Self::errors(arm.forward_kinematics(q), jb, qd, desired);
         let (f_g, _) = self.potential.force_de(&k.err);
         let elastic = f_g + self.kd * k.e_v;
-        let lu = k.jb.lu();
+        let lu = Lu6::new(&k.jb);
         let det = lu.determinant();
         let conditioning = Self::conditioning(&k.jb, det);
         let mut out = Step {
@@ -301,10 +295,10 @@ impl Controller {
                 return finite(out);
             }
         }
-        let ill = self.check_conditioning(conditioning, det)?;
-        let qd_r = lu.solve(&k.v_star).ok_or(ill)?;
+        self.check_conditioning(conditioning, det)?;
+        let qd_r = lu.solve(&k.v_star);
         let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
-        let qdd_r = lu.solve(&(vdot_star - jdot * qd_r)).ok_or(ill)?;
+        let qdd_r = lu.solve(&(vdot_star - jdot * qd_r));
         out.tau = arm.inverse_dynamics_ref(q, qd, &qd_r, &qdd_r) - k.jb.tr_mul(&elastic);
         out.vdot_star = vdot_star;
         out.qd_r = qd_r;
@@ -337,10 +331,10 @@ impl Controller {
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         let k = Self::kinematics(arm, q, qd, desired)?;
-        let lu = k.jb.lu();
+        let lu = Lu6::new(&k.jb);
         let det = lu.determinant();
-        let ill = self.check_conditioning(Self::conditioning(&k.jb, det), det)?;
-        let qd_e = lu.solve(&k.e_v).ok_or(ill)?;
+        self.check_conditioning(Self::conditioning(&k.jb, det), det)?;
+        let qd_e = lu.solve(&k.e_v);
         let v = arm.kinetic_energy(q, &qd_e) + self.potential.energy(&k.g, &desired.pose);
         if v.is_finite() {
             Ok(v)

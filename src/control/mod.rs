@@ -28,6 +28,7 @@
 
 mod error;
 mod law;
+mod lu;
 mod potential;
 mod velocity;
 
