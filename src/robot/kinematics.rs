@@ -16,6 +16,41 @@ pub(crate) fn trig<const N: usize>(q: &SVector<f64, N>) -> [(f64, f64); N] {
     })
 }
 
+/// [`trig`] without joint 1: the dynamics recursions never read `q₁`
+/// (the base rotation about gravity changes none of them), so its `sincos`
+/// is skipped and a placeholder stored.
+#[inline(always)]
+pub(crate) fn trig_dyn<const N: usize>(q: &SVector<f64, N>) -> [(f64, f64); N] {
+    core::array::from_fn(|k| {
+        if k == 0 {
+            (1.0, 0.0)
+        } else {
+            let (s, c) = libm::sincos(q[k]);
+            (c, s)
+        }
+    })
+}
+
+/// The joint angles' cosines and sines, computed once and shared by the
+/// `*_at` methods (a control step evaluates several quantities at one `q`,
+/// and the six `sincos` calls are a large part of each).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointTrig<const N: usize> {
+    pub(crate) cs: [(f64, f64); N],
+}
+
+impl<const N: usize> JointTrig<N> {
+    /// `(cos q_k, sin q_k)` for every joint (NaN for a non-finite `q_k`).
+    pub fn new(q: &SVector<f64, N>) -> Self {
+        Self { cs: trig(q) }
+    }
+
+    /// `(cos q_k, sin q_k)` of joint `k` (0-based), or `None` past the end.
+    pub fn get(&self, k: usize) -> Option<(f64, f64)> {
+        self.cs.get(k).copied()
+    }
+}
+
 #[inline(always)]
 fn col<const N: usize>(j: &SMatrix<f64, 6, N>, k: usize) -> Motion {
     Motion {
@@ -51,26 +86,57 @@ impl<const N: usize> SerialArm<N> {
     /// Body Jacobian `J_b(q)` of the flange: column `i` is joint `i`'s unit
     /// twist seen in the flange frame, rows `[v; ω]`, so that the flange's
     /// body twist is `V = J_b q̇` (`ġ = g V̂`).
+    ///
+    /// `J_b` does not depend on `q₁` (turning the whole arm about the base
+    /// axis changes no relative pose), so `q₁` is not read.
     pub fn body_jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, 6, N> {
-        self.kinematics(q).1
+        self.jacobian_at(&trig_dyn(q))
+    }
+
+    /// `J_b` from `(cos, sin)` pairs; entry 0 may be a placeholder.
+    fn jacobian_at(&self, cs: &[(f64, f64); N]) -> SMatrix<f64, 6, N> {
+        match &self.closed_form {
+            Some(g) => widen(&g.jacobian_cs(&to6(cs))),
+            None => self.chain_kinematics(cs).2,
+        }
     }
 
     /// Pose and body Jacobian together, sharing the trigonometry and the
     /// chain products (what a controller needs every step).
     pub fn kinematics(&self, q: &SVector<f64, N>) -> (Pose, SMatrix<f64, 6, N>) {
-        let cs = trig(q);
+        self.kinematics_at(&JointTrig::new(q))
+    }
+
+    /// Pose, `J_b` and `J̇_b` along `q̇` in one pass (what GIC's feed-forward
+    /// terms need).
+    pub fn kinematics_and_derivative(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (Pose, SMatrix<f64, 6, N>, SMatrix<f64, 6, N>) {
+        self.kinematics_and_derivative_at(&JointTrig::new(q), qd)
+    }
+
+    /// [`SerialArm::kinematics_and_derivative`] on precomputed [`JointTrig`].
+    pub fn kinematics_and_derivative_at(
+        &self,
+        t: &JointTrig<N>,
+        qd: &SVector<f64, N>,
+    ) -> (Pose, SMatrix<f64, 6, N>, SMatrix<f64, 6, N>) {
+        let (pose, j) = self.kinematics_at(t);
+        let jd = jacobian_dot_from(&j, qd);
+        (pose, j, jd)
+    }
+
+    /// [`SerialArm::kinematics`] on precomputed [`JointTrig`].
+    pub fn kinematics_at(&self, t: &JointTrig<N>) -> (Pose, SMatrix<f64, 6, N>) {
+        let cs = &t.cs;
         let (r, p, j) = match &self.closed_form {
             Some(g) => {
-                let (r, p, j6) = g.kinematics_cs(&to6(&cs));
-                let mut j = SMatrix::<f64, 6, N>::zeros();
-                for k in 0..N.min(6) {
-                    for i in 0..6 {
-                        j[(i, k)] = j6[(i, k)];
-                    }
-                }
-                (r, p, j)
+                let (r, p, j6) = g.kinematics_cs(&to6(cs));
+                (r, p, widen(&j6))
             }
-            None => self.chain_kinematics(&cs),
+            None => self.chain_kinematics(cs),
         };
         (Pose::new(Rotation3::from_matrix_unchecked(r), p), j)
     }
@@ -103,7 +169,7 @@ impl<const N: usize> SerialArm<N> {
         for (k, g) in self.geom.iter().enumerate() {
             let (c, s) = cs[k];
             p += r * g.offset(c, s);
-            r = r * link_rotation(g.ca, g.sa, c, s);
+            r *= link_rotation(g.ca, g.sa, c, s);
         }
         (r, p)
     }
@@ -123,7 +189,7 @@ impl<const N: usize> SerialArm<N> {
             o[k] = p;
             let (c, s) = cs[k];
             p += r * g.offset(c, s);
-            r = r * link_rotation(g.ca, g.sa, c, s);
+            r *= link_rotation(g.ca, g.sa, c, s);
         }
         let mut j = SMatrix::<f64, 6, N>::zeros();
         let rt = r.transpose();
@@ -157,6 +223,12 @@ pub(crate) fn jacobian_dot_from<const N: usize>(
 #[inline(always)]
 pub(crate) fn link_rotation(ca: f64, sa: f64, c: f64, s: f64) -> Matrix3<f64> {
     Matrix3::new(c, -s * ca, s * sa, s, c * ca, -c * sa, 0.0, sa, ca)
+}
+
+/// A 6×6 closed-form Jacobian as `6 × N` (only called when `N = 6`).
+#[inline(always)]
+fn widen<const N: usize>(j6: &nalgebra::Matrix6<f64>) -> SMatrix<f64, 6, N> {
+    SMatrix::<f64, 6, N>::from_fn(|i, k| if k < 6 { j6[(i, k)] } else { 0.0 })
 }
 
 #[inline(always)]

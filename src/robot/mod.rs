@@ -11,7 +11,11 @@
 //! Kinematics: [`SerialArm::forward_kinematics`], [`SerialArm::body_jacobian`],
 //! [`SerialArm::body_jacobian_dot`] and the combined passes
 //! [`SerialArm::kinematics`] (pose and `J_b`) and
-//! [`SerialArm::jacobian_and_derivative`] (`J_b` and `J̇_b`).
+//! [`SerialArm::jacobian_and_derivative`] (`J_b` and `J̇_b`) and
+//! [`SerialArm::kinematics_and_derivative`] (all three).
+//! A control step that evaluates several quantities at one `q` can compute
+//! the joint sines and cosines once ([`JointTrig`]) and call the `*_at`
+//! variants ([`SerialArm::kinematics_at`], [`SerialArm::inverse_dynamics_ref_at`], …).
 //! Dynamics, `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` with the Christoffel-consistent
 //! `C` (`Ṁ = C + Cᵀ`): [`SerialArm::inverse_dynamics`],
 //! [`SerialArm::mass_matrix`], [`SerialArm::coriolis_matrix`],
@@ -27,11 +31,40 @@
 //! [`SerialArm::check_state`] and [`SerialArm::forward_dynamics`] return a
 //! [`RobotError`] for non-finite input instead.
 //!
+//! # Example
+//! ```
+//! use gic::robot::{JointTrig, SerialArm};
+//! use nalgebra::Vector6;
+//!
+//! let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+//! let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+//! let qd = Vector6::new(0.1, 0.0, -0.2, 0.3, 0.0, 0.1);
+//! let (pose, jb) = arm.kinematics(&q);
+//! let flange_twist = jb * qd; // [v; ω] of the flange, in the flange frame
+//! assert!(pose.translation().norm() < 1.0 && flange_twist.norm() < 1.0);
+//!
+//! // τ = M q̈ + C q̇ + G, by the recursion or from the matrices.
+//! let qdd = Vector6::repeat(0.5);
+//! let tau = arm.inverse_dynamics(&q, &qd, &qdd);
+//! let m = arm.mass_matrix(&q);
+//! let c = arm.coriolis_matrix(&q, &qd);
+//! assert!((tau - (m * qdd + c * qd + arm.gravity(&q))).amax() < 1e-12);
+//!
+//! // A control step: trigonometry once, then the pieces it needs.
+//! let t = JointTrig::new(&q);
+//! let (_pose, _jb, _jb_dot) = arm.kinematics_and_derivative_at(&t, &qd);
+//! let _tau_r = arm.inverse_dynamics_ref_at(&t, &qd, &qd, &qdd);
+//! assert!(arm.forward_dynamics(&q, &qd, &tau).is_ok());
+//! ```
+//!
 //! # UR5e closed forms
 //! When the DH geometry has the UR5e pattern (6 joints, `α = (π/2, 0, 0, π/2,
 //! −π/2, 0)`, `a₁ = a₄ = a₅ = a₆ = 0`, `d₂ = d₃ = 0`; both presets do), the
 //! constructor records it and pose and Jacobian use the closed forms of
 //! [`ur5e`], which agree with the generic chain to ~1e−16.
+
+// The recursions walk several per-joint arrays in step; index loops say so.
+#![allow(clippy::needless_range_loop)]
 
 mod dynamics;
 mod error;
@@ -42,6 +75,7 @@ pub mod ur5e;
 use nalgebra::{Matrix3, SVector, Vector3};
 
 pub use error::{LinkField, ModelError, RobotError, StateInput};
+pub use kinematics::JointTrig;
 use spatial::{DhGeom, Inertia};
 
 /// Gravitational acceleration, m/s², acting along `−ẑ₀`.
@@ -51,17 +85,17 @@ pub const GRAVITY: f64 = 9.81;
 /// parameters, COM and inertia expressed in the link's own DH frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DhLink {
-    /// Link length `a_i` [m].
+    /// Link length `a_i` (m).
     pub a: f64,
-    /// Link offset `d_i` [m].
+    /// Link offset `d_i` (m).
     pub d: f64,
-    /// Link twist `α_i` [rad].
+    /// Link twist `α_i` (rad).
     pub alpha: f64,
-    /// Mass [kg].
+    /// Mass (kg).
     pub mass: f64,
-    /// Centre of mass in frame `{i}` [m].
+    /// Centre of mass in frame `{i}` (m).
     pub com: Vector3<f64>,
-    /// Inertia about the COM, axes of frame `{i}` [kg·m²].
+    /// Inertia about the COM, axes of frame `{i}` (kg·m²).
     pub inertia: Matrix3<f64>,
 }
 
@@ -112,7 +146,7 @@ impl<const N: usize> SerialArm<N> {
             let l = &links[k];
             // Symmetrise so the recursions see an exactly symmetric tensor.
             let ic = (l.inertia + l.inertia.transpose()) * 0.5;
-            Inertia::from_com(l.mass, &l.com, &ic)
+            geom[k].body_in_joint_frame(l.mass, &l.com, &ic)
         });
         let closed_form = ur5e::Ur5eGeometry::detect(&links);
         Self {
@@ -231,28 +265,21 @@ fn validate_link(k: usize, l: &DhLink) -> Result<(), ModelError> {
             return Err(ModelError::NotPositiveDefinite { link: k, minor });
         }
     }
-    // Triangle inequality on the principal moments: for a symmetric PD
-    // tensor, `tr I ≥ 2 λ_max` is equivalent to `λ_i + λ_j ≥ λ_k` for all
-    // orderings. λ_max ≤ the largest Gershgorin bound is not tight, so use
-    // the equivalent condition that `(tr I / 2)·𝟙 − I` is positive
-    // semidefinite, i.e. the "second-moment" tensor Σ m x xᵀ is PSD.
-    let p = Matrix3::identity() * (0.5 * i.trace()) - i;
-    let tol = 1e-12 * i.trace();
-    let p1 = p[(0, 0)];
-    let p2 = p[(0, 0)] * p[(1, 1)] - p[(0, 1)] * p[(1, 0)];
-    let p3 = p.determinant();
-    // All principal minors of a PSD matrix are non-negative.
-    let q2 = p[(0, 0)] * p[(2, 2)] - p[(0, 2)] * p[(2, 0)];
-    let q3 = p[(1, 1)] * p[(2, 2)] - p[(1, 2)] * p[(2, 1)];
-    let tol3 = tol * tol * tol;
-    if p1 < -tol
-        || p[(1, 1)] < -tol
-        || p[(2, 2)] < -tol
-        || p2 < -tol * tol
-        || q2 < -tol * tol
-        || q3 < -tol * tol
-        || p3 < -tol3
-    {
+    // Triangle inequality on the principal moments, `λ_i + λ_j ≥ λ_k`, is
+    // `tr I / 2 ≥ λ_max`, i.e. `(tr I / 2)·𝟙 − I` (the tensor Σ m x xᵀ of a
+    // real mass distribution) is positive semidefinite: test all its
+    // principal minors, with a relative tolerance for thin rods.
+    let t = i.trace();
+    let p = Matrix3::identity() * (0.5 * t) - i;
+    let minor2 = |a: usize, b: usize| p[(a, a)] * p[(b, b)] - p[(a, b)] * p[(b, a)];
+    // Rounding scales with the minor's degree: t, t², t³.
+    let eps = 1e-12;
+    let bad1 = (0..3).any(|a| p[(a, a)] < -eps * t);
+    let bad2 = [(0, 1), (0, 2), (1, 2)]
+        .iter()
+        .any(|&(a, b)| minor2(a, b) < -eps * t * t);
+    let bad3 = p.determinant() < -eps * t * t * t;
+    if bad1 || bad2 || bad3 {
         return Err(ModelError::TriangleInequality { link: k });
     }
     Ok(())
