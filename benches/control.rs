@@ -10,6 +10,8 @@ use gic::robot::SerialArm;
 use gic::se3::{self, Pose};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
+use std::f64::consts::PI;
+
 const POOL: usize = 256;
 
 /// xorshift64* in [−1, 1]: reproducible inputs without a dependency.
@@ -117,7 +119,7 @@ fn bench(c: &mut Criterion) {
     let pairs = [
         ("", pose_pairs(&mut rng, 0.0, 3.1)),
         ("_near_identity", pose_pairs(&mut rng, 1e-9, 1e-4)),
-        ("_near_pi", pose_pairs(&mut rng, 3.14, 3.1415926)),
+        ("_near_pi", pose_pairs(&mut rng, PI - 1e-3, PI - 1e-7)),
     ];
     for (suffix, set) in &pairs {
         let mut i = 0;

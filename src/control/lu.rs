@@ -76,8 +76,8 @@ impl Lu6 {
         }
         for i in (0..6).rev() {
             let mut s = y[i];
-            for j in i + 1..6 {
-                s -= self.a[i][j] * y[j];
+            for (aij, yj) in self.a[i].iter().zip(y.iter()).skip(i + 1) {
+                s -= aij * yj;
             }
             y[i] = s / self.a[i][i];
         }
