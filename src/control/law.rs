@@ -10,7 +10,7 @@ use super::lu::Lu6;
 use super::potential::{ConfigError, Potential};
 use super::velocity::{acceleration_star, ad_inv};
 use crate::lie::se3::Pose;
-use crate::robot::SerialArm;
+use crate::robot::{JointTrig, SerialArm};
 
 /// The desired motion at one instant: `g_d`, its body twist `V_d` and the
 /// twist's time derivative `V̇_d` (both body-frame, `ġ_d = g_d V̂_d`).
@@ -268,9 +268,10 @@ impl Controller {
         if !(all_finite6(q) && all_finite6(qd) && desired.is_finite()) {
             return Err(ControlError::NonFiniteInput);
         }
-        // J̇_b is cheap next to J_b, so take both from one Jacobian evaluation.
-        let (jb, jdot) = arm.jacobian_and_derivative(q, qd);
-        let k = Self::errors(arm.forward_kinematics(q), jb, qd, desired);
+        // One set of joint sines/cosines and one kinematic pass for g, J_b, J̇_b.
+        let trig = JointTrig::new(q);
+        let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
+        let k = Self::errors(g, jb, qd, desired);
         let (f_g, _) = self.potential.force_de(&k.err);
         let elastic = f_g + self.kd * k.e_v;
         let lu = Lu6::new(&k.jb);
@@ -290,7 +291,7 @@ impl Controller {
         };
         if let Some(threshold) = self.fallback_det {
             if det.abs() < threshold {
-                out.tau = arm.gravity(q) - k.jb.tr_mul(&elastic);
+                out.tau = arm.gravity_at(&trig) - k.jb.tr_mul(&elastic);
                 out.fallback = true;
                 return finite(out);
             }
@@ -299,7 +300,7 @@ impl Controller {
         let qd_r = lu.solve(&k.v_star);
         let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
         let qdd_r = lu.solve(&(vdot_star - jdot * qd_r));
-        out.tau = arm.inverse_dynamics_ref(q, qd, &qd_r, &qdd_r) - k.jb.tr_mul(&elastic);
+        out.tau = arm.inverse_dynamics_ref_at(&trig, qd, &qd_r, &qdd_r) - k.jb.tr_mul(&elastic);
         out.vdot_star = vdot_star;
         out.qd_r = qd_r;
         out.qdd_r = qdd_r;
