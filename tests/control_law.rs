@@ -455,3 +455,35 @@ fn published_gic2_is_not_dissipative_on_the_paper_case() {
         }
     }
 }
+
+/// The default threshold acts where its documentation says: at the paper's
+/// `q0` with `q₅` moved towards the wrist singularity, steps are accepted at
+/// `q₅ = 2e−6` and refused at `q₅ = 4e−7` (the measure is linear in `q₅`,
+/// about `0.026 q₅`, so the switch is near `8e−7`).
+#[test]
+fn default_threshold_acts_where_documented() {
+    let arm = arm();
+    let c = gic1();
+    let at = |q5: f64| {
+        let q = Vector6::new(0.2, -0.5, 0.4, 0.6, q5, 0.2);
+        (q, Desired::at_rest(arm.forward_kinematics(&q)))
+    };
+    let (q, d) = at(2e-6);
+    let s = c.step(&arm, &q, &Vector6::zeros(), &d).unwrap();
+    assert!(
+        s.conditioning > DEFAULT_MIN_CONDITIONING
+            && s.conditioning < 3.0 * DEFAULT_MIN_CONDITIONING
+    );
+    let (q, d) = at(4e-7);
+    assert!(matches!(
+        c.step(&arm, &q, &Vector6::zeros(), &d),
+        Err(ControlError::IllConditionedJacobian { .. })
+    ));
+    // The authors' fallback threshold sits far above: |det J_b| = 0.01 near q₅ = 0.2.
+    let (q, d) = at(0.1);
+    let s = c
+        .with_singularity_fallback(0.01)
+        .step(&arm, &q, &Vector6::zeros(), &d)
+        .unwrap();
+    assert!(s.fallback && s.conditioning > 1e-3);
+}

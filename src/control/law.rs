@@ -82,8 +82,9 @@ pub struct Step {
 /// for `q̇_r`, `q̈_r` keep a relative accuracy of about `κ₂·u ≈ 1e−6` or
 /// better even in the worst case. The bound is pessimistic (on the UR5e by a
 /// factor of 250 to 1e6, median about 700, over random joint states), so in
-/// practice the refusal comes at `κ₂` of order 1e7: for the paper's start
-/// pose with the wrist angle moved to zero, at `|q₅| ≈ 8e−7` rad.
+/// practice the refusal comes at `κ₂` of a few million: for the paper's
+/// start pose `q0` with the wrist angle `q₅` moved towards zero, at
+/// `|q₅| ≈ 8e−7` rad (`κ₂ ≈ 6e6`).
 /// The authors' `|det J_b| < 0.01` fallback, when enabled, takes over long
 /// before (their threshold corresponds to `c ≈ 6e−3` there).
 pub const DEFAULT_MIN_CONDITIONING: f64 = 2.16e-8;
