@@ -273,7 +273,7 @@ impl Controller {
         let trig = JointTrig::new(q);
         let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
         let k = Self::errors(g, jb, qd, desired);
-        let (f_g, _) = self.potential.force_de(&k.err);
+        let f_g = self.potential.force_de(&k.err);
         let elastic = f_g + self.kd * k.e_v;
         let lu = Lu6::new(&k.jb);
         let det = lu.determinant();
@@ -370,7 +370,7 @@ impl Controller {
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         let k = Self::kinematics(arm, q, qd, desired)?;
-        let (f_g, _) = self.potential.force_de(&k.err);
+        let f_g = self.potential.force_de(&k.err);
         let p_dot = self.potential.rate_de(&k.err, &k.e_v);
         Ok(p_dot - f_g.dot(&k.e_v) - k.e_v.dot(&(self.kd * k.e_v)))
     }

@@ -103,7 +103,11 @@ pub(crate) fn f_g1_de(c: &ConfigError, kp: &Matrix3<f64>, kr: &Matrix3<f64>) -> 
 /// Not the gradient of `P₂` on SE(3): `Ṗ₂ − f_G2ᵀ e_V = ξᵀK_ξ(𝓑_ξ − I)e_V`
 /// (see `proofs-notes/control.md`); use [`f_g2_exact`] for that.
 pub fn f_g2(g: &Pose, g_d: &Pose, k_xi: &Matrix6<f64>) -> Vector6<f64> {
-    k_xi * ConfigError::new(g, g_d).xi()
+    f_g2_xi(&ConfigError::new(g, g_d).xi(), k_xi)
+}
+
+pub(crate) fn f_g2_xi(xi: &Vector6<f64>, k_xi: &Matrix6<f64>) -> Vector6<f64> {
+    k_xi * xi
 }
 
 /// `f_G2* = 𝓑_ξᵀ K_ξ ξ_de`, the exact gradient of `P₂`: `Ṗ₂ = f_G2*ᵀ e_V`
@@ -178,7 +182,7 @@ impl Potential {
 
     /// The elastic wrench `f_G(g, g_d)` ([`f_g1`], [`f_g2`] or [`f_g2_exact`]).
     pub fn force(&self, g: &Pose, g_d: &Pose) -> Vector6<f64> {
-        self.force_de(&ConfigError::new(g, g_d)).0
+        self.force_de(&ConfigError::new(g, g_d))
     }
 
     /// The exact rate `Ṗ` of the potential when `ġ_de = g_de ê_V`:
@@ -187,18 +191,12 @@ impl Potential {
         self.rate_de(&ConfigError::new(g, g_d), e_v)
     }
 
-    /// `(f_G, ξ_de)`; ξ is returned (zero for `P₁`) so callers can reuse it.
-    pub(crate) fn force_de(&self, c: &ConfigError) -> (Vector6<f64>, Vector6<f64>) {
+    /// `f_G` from a precomputed configuration error.
+    pub(crate) fn force_de(&self, c: &ConfigError) -> Vector6<f64> {
         match self {
-            Self::LieGroup { kp, kr } => (f_g1_de(c, kp, kr), Vector6::zeros()),
-            Self::LieAlgebra { k_xi } => {
-                let xi = c.xi();
-                (k_xi * xi, xi)
-            }
-            Self::LieAlgebraExact { k_xi } => {
-                let xi = c.xi();
-                (f_g2_exact_xi(&xi, k_xi), xi)
-            }
+            Self::LieGroup { kp, kr } => f_g1_de(c, kp, kr),
+            Self::LieAlgebra { k_xi } => f_g2_xi(&c.xi(), k_xi),
+            Self::LieAlgebraExact { k_xi } => f_g2_exact_xi(&c.xi(), k_xi),
         }
     }
 
