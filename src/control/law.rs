@@ -6,10 +6,11 @@ use core::cmp::Ordering;
 use nalgebra::{Matrix6, SMatrix, Vector6};
 
 use super::error::{ControlError, Gain};
+use super::lu::Lu6;
 use super::potential::{ConfigError, Potential};
 use super::velocity::{acceleration_star, ad_inv};
 use crate::lie::se3::Pose;
-use crate::robot::SerialArm;
+use crate::robot::{JointTrig, SerialArm};
 
 /// The desired motion at one instant: `g_d`, its body twist `V_d` and the
 /// twist's time derivative `V̇_d` (both body-frame, `ġ_d = g_d V̂_d`).
@@ -81,8 +82,9 @@ pub struct Step {
 /// for `q̇_r`, `q̈_r` keep a relative accuracy of about `κ₂·u ≈ 1e−6` or
 /// better even in the worst case. The bound is pessimistic (on the UR5e by a
 /// factor of 250 to 1e6, median about 700, over random joint states), so in
-/// practice the refusal comes at `κ₂` of order 1e7: for the paper's start
-/// pose with the wrist angle moved to zero, at `|q₅| ≈ 8e−7` rad.
+/// practice the refusal comes at `κ₂` of a few million: for the paper's
+/// start pose `q0` with the wrist angle `q₅` moved towards zero, at
+/// `|q₅| ≈ 8e−7` rad (`κ₂ ≈ 6e6`).
 /// The authors' `|det J_b| < 0.01` fallback, when enabled, takes over long
 /// before (their threshold corresponds to `c ≈ 6e−3` there).
 pub const DEFAULT_MIN_CONDITIONING: f64 = 2.16e-8;
@@ -226,24 +228,17 @@ impl Controller {
         }
     }
 
-    /// The error a refused step returns, as `Err` if this measure is refused
-    /// (zero, NaN, or below the threshold) and as `Ok` (for later solves that
-    /// might still fail) otherwise.
-    fn check_conditioning(
-        &self,
-        conditioning: f64,
-        det: f64,
-    ) -> Result<ControlError, ControlError> {
-        let ill = ControlError::IllConditionedJacobian {
-            conditioning,
-            det,
-            threshold: self.min_conditioning,
-        };
+    /// Refuse a zero, NaN or below-threshold conditioning measure.
+    fn check_conditioning(&self, conditioning: f64, det: f64) -> Result<(), ControlError> {
         let below = conditioning.partial_cmp(&self.min_conditioning) == Some(Ordering::Less);
         if conditioning > 0.0 && !below {
-            Ok(ill)
+            Ok(())
         } else {
-            Err(ill)
+            Err(ControlError::IllConditionedJacobian {
+                conditioning,
+                det,
+                threshold: self.min_conditioning,
+            })
         }
     }
 
@@ -274,12 +269,13 @@ impl Controller {
         if !(all_finite6(q) && all_finite6(qd) && desired.is_finite()) {
             return Err(ControlError::NonFiniteInput);
         }
-        // J̇_b is cheap next to J_b, so take both from one Jacobian evaluation.
-        let (jb, jdot) = arm.jacobian_and_derivative(q, qd);
-        let k = Self::errors(arm.forward_kinematics(q), jb, qd, desired);
-        let (f_g, _) = self.potential.force_de(&k.err);
+        // One set of joint sines/cosines and one kinematic pass for g, J_b, J̇_b.
+        let trig = JointTrig::new(q);
+        let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
+        let k = Self::errors(g, jb, qd, desired);
+        let f_g = self.potential.force_de(&k.err);
         let elastic = f_g + self.kd * k.e_v;
-        let lu = k.jb.lu();
+        let lu = Lu6::new(&k.jb);
         let det = lu.determinant();
         let conditioning = Self::conditioning(&k.jb, det);
         let mut out = Step {
@@ -296,16 +292,16 @@ impl Controller {
         };
         if let Some(threshold) = self.fallback_det {
             if det.abs() < threshold {
-                out.tau = arm.gravity(q) - k.jb.tr_mul(&elastic);
+                out.tau = arm.gravity_at(&trig) - k.jb.tr_mul(&elastic);
                 out.fallback = true;
                 return finite(out);
             }
         }
-        let ill = self.check_conditioning(conditioning, det)?;
-        let qd_r = lu.solve(&k.v_star).ok_or(ill)?;
+        self.check_conditioning(conditioning, det)?;
+        let qd_r = lu.solve(&k.v_star);
         let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
-        let qdd_r = lu.solve(&(vdot_star - jdot * qd_r)).ok_or(ill)?;
-        out.tau = arm.inverse_dynamics_ref(q, qd, &qd_r, &qdd_r) - k.jb.tr_mul(&elastic);
+        let qdd_r = lu.solve(&(vdot_star - jdot * qd_r));
+        out.tau = arm.inverse_dynamics_ref_at(&trig, qd, &qd_r, &qdd_r) - k.jb.tr_mul(&elastic);
         out.vdot_star = vdot_star;
         out.qd_r = qd_r;
         out.qdd_r = qdd_r;
@@ -337,10 +333,10 @@ impl Controller {
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         let k = Self::kinematics(arm, q, qd, desired)?;
-        let lu = k.jb.lu();
+        let lu = Lu6::new(&k.jb);
         let det = lu.determinant();
-        let ill = self.check_conditioning(Self::conditioning(&k.jb, det), det)?;
-        let qd_e = lu.solve(&k.e_v).ok_or(ill)?;
+        self.check_conditioning(Self::conditioning(&k.jb, det), det)?;
+        let qd_e = lu.solve(&k.e_v);
         let v = arm.kinetic_energy(q, &qd_e) + self.potential.energy(&k.g, &desired.pose);
         if v.is_finite() {
             Ok(v)
@@ -374,7 +370,7 @@ impl Controller {
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         let k = Self::kinematics(arm, q, qd, desired)?;
-        let (f_g, _) = self.potential.force_de(&k.err);
+        let f_g = self.potential.force_de(&k.err);
         let p_dot = self.potential.rate_de(&k.err, &k.e_v);
         Ok(p_dot - f_g.dot(&k.e_v) - k.e_v.dot(&(self.kd * k.e_v)))
     }
