@@ -1,8 +1,11 @@
 //! Criterion group `control`: full GIC steps on `SerialArm::ur5e()` tracking
 //! a moving target (feed-forward live), the elastic forces alone, and `V`.
 //! Inputs cycle through a pool of random states (random errors; separate
-//! near-identity and near-π pools for the forces, to show the cost does not
-//! depend on the data).
+//! near-identity and near-π pools for the steps and the forces, to show the
+//! cost does not depend on the data).
+//!
+//! Run: `cargo bench --bench control` (add `-- --warm-up-time 1
+//! --measurement-time 2` for a quick look).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use gic::control::{f_g1, f_g2, f_g2_exact, Controller, Desired, Potential};
@@ -36,7 +39,10 @@ struct State {
     desired: Desired,
 }
 
-fn states(arm: &SerialArm<6>, rng: &mut Rng) -> Vec<State> {
+/// Random joint states and moving targets; the target's pose error
+/// `g_de = g_d⁻¹g` has rotation angle in `[lo, hi)` (radians), or is a
+/// random `exp(ξ)`, `|ξ_i| ≤ 0.5`, when `angle` is `None`.
+fn states(arm: &SerialArm<6>, rng: &mut Rng, angle: Option<(f64, f64)>) -> Vec<State> {
     let mut out = Vec::with_capacity(POOL);
     while out.len() < POOL {
         let q = rng.vec6(3.0);
@@ -44,7 +50,12 @@ fn states(arm: &SerialArm<6>, rng: &mut Rng) -> Vec<State> {
         if q[4].abs() < 0.2 || q[2].abs() < 0.2 {
             continue;
         }
-        let pose = arm.forward_kinematics(&q) * se3::exp(&rng.vec6(0.5));
+        let err = match angle {
+            None => rng.vec6(0.5),
+            Some((lo, hi)) => error_with_angle(rng, lo, hi),
+        };
+        // g_d = g exp(ξ)⁻¹, so g_de = exp(ξ).
+        let pose = arm.forward_kinematics(&q) * se3::exp(&err).inverse();
         out.push(State {
             q,
             qd: rng.vec6(1.0),
@@ -58,23 +69,27 @@ fn states(arm: &SerialArm<6>, rng: &mut Rng) -> Vec<State> {
     out
 }
 
+/// `ξ = [b; θ n̂]` with a random axis `n̂`, `θ ∈ [lo, hi)`, `|b_i| ≤ 0.3`.
+fn error_with_angle(rng: &mut Rng, lo: f64, hi: f64) -> Vector6<f64> {
+    let axis = Vector3::new(rng.next(), rng.next(), rng.next()).normalize();
+    let angle = lo + (hi - lo) * 0.5 * (rng.next() + 1.0);
+    let b = Vector3::new(rng.next(), rng.next(), rng.next()) * 0.3;
+    Vector6::new(
+        b.x,
+        b.y,
+        b.z,
+        axis.x * angle,
+        axis.y * angle,
+        axis.z * angle,
+    )
+}
+
 /// Pairs `(g, g_d)` whose error has rotation angle in `[lo, hi)`.
 fn pose_pairs(rng: &mut Rng, lo: f64, hi: f64) -> Vec<(Pose, Pose)> {
     (0..POOL)
         .map(|_| {
             let g_d = se3::exp(&rng.vec6(2.0));
-            let axis = Vector3::new(rng.next(), rng.next(), rng.next()).normalize();
-            let angle = lo + (hi - lo) * 0.5 * (rng.next() + 1.0);
-            let b = Vector3::new(rng.next(), rng.next(), rng.next()) * 0.3;
-            let xi = Vector6::new(
-                b.x,
-                b.y,
-                b.z,
-                axis.x * angle,
-                axis.y * angle,
-                axis.z * angle,
-            );
-            (g_d * se3::exp(&xi), g_d)
+            (g_d * se3::exp(&error_with_angle(rng, lo, hi)), g_d)
         })
         .collect()
 }
@@ -82,7 +97,11 @@ fn pose_pairs(rng: &mut Rng, lo: f64, hi: f64) -> Vec<(Pose, Pose)> {
 fn bench(c: &mut Criterion) {
     let arm = SerialArm::ur5e();
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
-    let pool = states(&arm, &mut rng);
+    let pool = states(&arm, &mut rng, None);
+    // Same joint-state distribution, pose errors at the two ends of the
+    // series' ranges: near the identity and near a half turn.
+    let pool_near_identity = states(&arm, &mut rng, Some((1e-9, 1e-4)));
+    let pool_near_pi = states(&arm, &mut rng, Some((PI - 1e-3, PI - 1e-7)));
     let k = Matrix3::identity() * 100.0;
     let kd = Matrix6::identity() * 50.0;
     let k6 = Matrix6::identity() * 100.0;
@@ -101,20 +120,31 @@ fn bench(c: &mut Criterion) {
         ),
     ];
     let mut group = c.benchmark_group("control");
-    for (name, controller) in &ctl {
-        let mut i = 0;
-        group.bench_function(*name, |b| {
-            b.iter(|| {
-                let s = &pool[i % POOL];
-                i += 1;
-                controller.torque(
-                    &arm,
-                    black_box(&s.q),
-                    black_box(&s.qd),
-                    black_box(&s.desired),
-                )
-            })
-        });
+    let pools = [
+        ("", &pool),
+        ("_near_identity", &pool_near_identity),
+        ("_near_pi", &pool_near_pi),
+    ];
+    for (suffix, set) in pools {
+        for (name, controller) in &ctl {
+            // Every state takes the full path (no early refusal in the timing).
+            assert!(set
+                .iter()
+                .all(|s| controller.torque(&arm, &s.q, &s.qd, &s.desired).is_ok()));
+            let mut i = 0;
+            group.bench_function(format!("{name}{suffix}"), |b| {
+                b.iter(|| {
+                    let s = &set[i % POOL];
+                    i += 1;
+                    controller.torque(
+                        &arm,
+                        black_box(&s.q),
+                        black_box(&s.qd),
+                        black_box(&s.desired),
+                    )
+                })
+            });
+        }
     }
     let pairs = [
         ("", pose_pairs(&mut rng, 0.0, 3.1)),

@@ -132,8 +132,6 @@ fn all_finite6(v: &Vector6<f64>) -> bool {
 
 /// Per-step quantities shared by the torque and the Lyapunov function.
 struct Kinematics {
-    g: Pose,
-    jb: Matrix6<f64>,
     err: ConfigError,
     e_v: Vector6<f64>,
     v_star: Vector6<f64>,
@@ -212,20 +210,14 @@ impl Controller {
             return Err(ControlError::NonFiniteInput);
         }
         let (g, jb) = arm.kinematics(q);
-        Ok(Self::errors(g, jb, qd, desired))
+        Ok(Self::errors(&g, &jb, qd, desired))
     }
 
-    fn errors(g: Pose, jb: Matrix6<f64>, qd: &Vector6<f64>, desired: &Desired) -> Kinematics {
-        let err = ConfigError::new(&g, &desired.pose);
+    fn errors(g: &Pose, jb: &Matrix6<f64>, qd: &Vector6<f64>, desired: &Desired) -> Kinematics {
+        let err = ConfigError::new(g, &desired.pose);
         let v_star = ad_inv(&err.r_de, &err.p_de, &desired.velocity);
         let e_v = jb * qd - v_star;
-        Kinematics {
-            g,
-            jb,
-            err,
-            e_v,
-            v_star,
-        }
+        Kinematics { err, e_v, v_star }
     }
 
     /// Refuse a zero, NaN or below-threshold conditioning measure.
@@ -272,12 +264,12 @@ impl Controller {
         // One set of joint sines/cosines and one kinematic pass for g, J_b, J̇_b.
         let trig = JointTrig::new(q);
         let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
-        let k = Self::errors(g, jb, qd, desired);
+        let k = Self::errors(&g, &jb, qd, desired);
         let f_g = self.potential.force_de(&k.err);
         let elastic = f_g + self.kd * k.e_v;
-        let lu = Lu6::new(&k.jb);
+        let lu = Lu6::new(&jb);
         let det = lu.determinant();
-        let conditioning = Self::conditioning(&k.jb, det);
+        let conditioning = Self::conditioning(&jb, det);
         let mut out = Step {
             tau: Vector6::zeros(),
             e_v: k.e_v,
@@ -292,7 +284,7 @@ impl Controller {
         };
         if let Some(threshold) = self.fallback_det {
             if det.abs() < threshold {
-                out.tau = arm.gravity_at(&trig) - k.jb.tr_mul(&elastic);
+                out.tau = arm.gravity_at(&trig) - jb.tr_mul(&elastic);
                 out.fallback = true;
                 return finite(out);
             }
@@ -301,7 +293,7 @@ impl Controller {
         let qd_r = lu.solve(&k.v_star);
         let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
         let qdd_r = lu.solve(&(vdot_star - jdot * qd_r));
-        out.tau = arm.inverse_dynamics_ref_at(&trig, qd, &qd_r, &qdd_r) - k.jb.tr_mul(&elastic);
+        out.tau = arm.inverse_dynamics_ref_at(&trig, qd, &qd_r, &qdd_r) - jb.tr_mul(&elastic);
         out.vdot_star = vdot_star;
         out.qd_r = qd_r;
         out.qdd_r = qdd_r;
@@ -332,12 +324,19 @@ impl Controller {
         qd: &Vector6<f64>,
         desired: &Desired,
     ) -> Result<f64, ControlError> {
-        let k = Self::kinematics(arm, q, qd, desired)?;
-        let lu = Lu6::new(&k.jb);
+        if !(all_finite6(q) && all_finite6(qd) && desired.is_finite()) {
+            return Err(ControlError::NonFiniteInput);
+        }
+        // One set of joint sines/cosines for J_b and the kinetic energy, and
+        // the potential from the configuration error already formed.
+        let trig = JointTrig::new(q);
+        let (g, jb) = arm.kinematics_at(&trig);
+        let k = Self::errors(&g, &jb, qd, desired);
+        let lu = Lu6::new(&jb);
         let det = lu.determinant();
-        self.check_conditioning(Self::conditioning(&k.jb, det), det)?;
+        self.check_conditioning(Self::conditioning(&jb, det), det)?;
         let qd_e = lu.solve(&k.e_v);
-        let v = arm.kinetic_energy(q, &qd_e) + self.potential.energy(&k.g, &desired.pose);
+        let v = arm.kinetic_energy_at(&trig, &qd_e) + self.potential.energy_de(&k.err);
         if v.is_finite() {
             Ok(v)
         } else {

@@ -3,60 +3,84 @@
 //! generic factorisation cost several times more than the rest of the
 //! linear algebra in the step. The loops have fixed trip counts.
 
+// Row and column indices mirror the textbook elimination; iterators would hide it.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{Matrix6, Vector6};
 
 /// `P J = L U`, `L` unit lower triangular (stored below the diagonal), `U`
-/// upper triangular (on and above it), rows kept in pivot order.
+/// upper triangular (on and above it), rows kept in pivot order. The
+/// reciprocals of `U`'s diagonal are kept so that each solve multiplies
+/// instead of dividing (six divisions on the critical path of every solve).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Lu6 {
     a: [[f64; 6]; 6],
+    inv_diag: [f64; 6],
     perm: [usize; 6],
     det: f64,
 }
 
 impl Lu6 {
     pub(crate) fn new(m: &Matrix6<f64>) -> Self {
-        let mut a = [[0.0; 6]; 6];
-        for (i, row) in a.iter_mut().enumerate() {
-            for (j, x) in row.iter_mut().enumerate() {
-                *x = m[(i, j)];
+        let mut lu = Self {
+            a: [[0.0; 6]; 6],
+            inv_diag: [0.0; 6],
+            perm: [0, 1, 2, 3, 4, 5],
+            det: 1.0,
+        };
+        for i in 0..6 {
+            for j in 0..6 {
+                lu.a[i][j] = m[(i, j)];
             }
         }
-        let mut perm = [0, 1, 2, 3, 4, 5];
-        let mut det = 1.0;
-        for k in 0..6 {
-            let mut p = k;
-            let mut best = a[k][k].abs();
-            for (i, row) in a.iter().enumerate().skip(k + 1) {
-                if row[k].abs() > best {
-                    best = row[k].abs();
-                    p = i;
-                }
-            }
-            if p != k {
-                a.swap(p, k);
-                perm.swap(p, k);
-                det = -det;
-            }
-            let pivot = a[k][k];
-            det *= pivot;
-            // A zero (or NaN) pivot leaves det = 0 (or NaN): the caller
-            // refuses to solve, so skip the division.
-            if pivot == 0.0 || pivot.is_nan() {
-                continue;
-            }
-            let inv = 1.0 / pivot;
-            let (top, rest) = a.split_at_mut(k + 1);
-            let rk = &top[k];
-            for row in rest.iter_mut() {
-                let l = row[k] * inv;
-                row[k] = l;
-                for j in k + 1..6 {
-                    row[j] -= l * rk[j];
-                }
+        // One call per column, so every inner loop has a constant trip count.
+        lu.eliminate::<0>();
+        lu.eliminate::<1>();
+        lu.eliminate::<2>();
+        lu.eliminate::<3>();
+        lu.eliminate::<4>();
+        lu.eliminate::<5>();
+        lu
+    }
+
+    /// Column `K`: pick the pivot, swap it up, and eliminate below it.
+    #[inline(always)]
+    fn eliminate<const K: usize>(&mut self) {
+        let a = &mut self.a;
+        let mut p = K;
+        let mut best = a[K][K].abs();
+        for i in K + 1..6 {
+            if a[i][K].abs() > best {
+                best = a[i][K].abs();
+                p = i;
             }
         }
-        Self { a, perm, det }
+        if p != K {
+            // Element by element: whole-row swaps compile to memcpy calls.
+            for j in 0..6 {
+                let t = a[K][j];
+                a[K][j] = a[p][j];
+                a[p][j] = t;
+            }
+            self.perm.swap(p, K);
+            self.det = -self.det;
+        }
+        let pivot = a[K][K];
+        self.det *= pivot;
+        // A zero (or NaN) pivot leaves det = 0 (or NaN): the caller
+        // refuses to solve, so skip the division.
+        if pivot == 0.0 || pivot.is_nan() {
+            return;
+        }
+        let inv = 1.0 / pivot;
+        self.inv_diag[K] = inv;
+        for i in K + 1..6 {
+            let l = a[i][K] * inv;
+            a[i][K] = l;
+            for j in K + 1..6 {
+                a[i][j] -= l * a[K][j];
+            }
+        }
     }
 
     /// `det J`.
@@ -66,22 +90,23 @@ impl Lu6 {
 
     /// `J⁻¹ b`; meaningful only when the determinant is non-zero.
     pub(crate) fn solve(&self, b: &Vector6<f64>) -> Vector6<f64> {
+        let a = &self.a;
         let mut y = [0.0; 6];
         for i in 0..6 {
             let mut s = b[self.perm[i]];
-            for (j, yj) in y.iter().enumerate().take(i) {
-                s -= self.a[i][j] * yj;
+            for j in 0..i {
+                s -= a[i][j] * y[j];
             }
             y[i] = s;
         }
         for i in (0..6).rev() {
             let mut s = y[i];
-            for (aij, yj) in self.a[i].iter().zip(y.iter()).skip(i + 1) {
-                s -= aij * yj;
+            for j in i + 1..6 {
+                s -= a[i][j] * y[j];
             }
-            y[i] = s / self.a[i][i];
+            y[i] = s * self.inv_diag[i];
         }
-        Vector6::from_column_slice(&y)
+        Vector6::from(y)
     }
 }
 

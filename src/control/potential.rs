@@ -67,18 +67,26 @@ pub fn psi_2(g: &Pose, g_d: &Pose) -> f64 {
 /// `P₁(g, g_d) = tr(K_R(I − R_dᵀR)) + ½(p − p_d)ᵀ R_d K_p R_dᵀ (p − p_d)`
 /// (paper eq. potential_lie_group). `K_p`, `K_R` symmetric positive definite.
 ///
-/// The rotational term is evaluated as the equal `½ tr(E K_R Eᵀ)`,
-/// `E = R − R_d` (a sum of non-negative terms, accurate near `R = R_d`).
+/// The rotational term is evaluated as the equal `½ tr(W K_R Wᵀ)`,
+/// `W = R_de − I = R_dᵀ(R − R_d)` (a sum of non-negative terms, accurate
+/// near `R = R_d`).
 pub fn p_1(g: &Pose, g_d: &Pose, kp: &Matrix3<f64>, kr: &Matrix3<f64>) -> f64 {
-    let e = g.rotation().matrix() - g_d.rotation().matrix();
-    let p_de = g_d.rotation().matrix().transpose() * (g.translation() - g_d.translation());
-    0.5 * ((e * kr).dot(&e) + p_de.dot(&(kp * p_de)))
+    p_1_de(&ConfigError::new(g, g_d), kp, kr)
+}
+
+/// [`p_1`] from `g_de`: `E = R_d W` with `R_d` orthogonal, so
+/// `tr(E K_R Eᵀ) = tr(W K_R Wᵀ)`, and `(p − p_d)ᵀR_d K_p R_dᵀ(p − p_d) = p_deᵀK_p p_de`.
+pub(crate) fn p_1_de(c: &ConfigError, kp: &Matrix3<f64>, kr: &Matrix3<f64>) -> f64 {
+    0.5 * ((c.w * kr).dot(&c.w) + c.p_de.dot(&(kp * c.p_de)))
 }
 
 /// `P₂(g, g_d) = ½ ξ_deᵀ K_ξ ξ_de`, `ξ_de = log(g_d⁻¹g)` (paper eq.
 /// potential_lie_algebra). `K_ξ` symmetric positive definite.
 pub fn p_2(g: &Pose, g_d: &Pose, k_xi: &Matrix6<f64>) -> f64 {
-    let xi = ConfigError::new(g, g_d).xi();
+    p_2_xi(&ConfigError::new(g, g_d).xi(), k_xi)
+}
+
+pub(crate) fn p_2_xi(xi: &Vector6<f64>, k_xi: &Matrix6<f64>) -> f64 {
     0.5 * xi.dot(&(k_xi * xi))
 }
 
@@ -174,10 +182,7 @@ impl Potential {
 
     /// The potential energy `P(g, g_d)` ([`p_1`] or [`p_2`]).
     pub fn energy(&self, g: &Pose, g_d: &Pose) -> f64 {
-        match self {
-            Self::LieGroup { kp, kr } => p_1(g, g_d, kp, kr),
-            Self::LieAlgebra { k_xi } | Self::LieAlgebraExact { k_xi } => p_2(g, g_d, k_xi),
-        }
+        self.energy_de(&ConfigError::new(g, g_d))
     }
 
     /// The elastic wrench `f_G(g, g_d)` ([`f_g1`], [`f_g2`] or [`f_g2_exact`]).
@@ -189,6 +194,14 @@ impl Potential {
     /// `f_G1ᵀ e_V` for `P₁`, `ξᵀK_ξ𝓑_ξ e_V` for `P₂` (either force).
     pub fn rate(&self, g: &Pose, g_d: &Pose, e_v: &Vector6<f64>) -> f64 {
         self.rate_de(&ConfigError::new(g, g_d), e_v)
+    }
+
+    /// `P` from a precomputed configuration error.
+    pub(crate) fn energy_de(&self, c: &ConfigError) -> f64 {
+        match self {
+            Self::LieGroup { kp, kr } => p_1_de(c, kp, kr),
+            Self::LieAlgebra { k_xi } | Self::LieAlgebraExact { k_xi } => p_2_xi(&c.xi(), k_xi),
+        }
     }
 
     /// `f_G` from a precomputed configuration error.

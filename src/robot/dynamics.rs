@@ -76,7 +76,16 @@ impl<const N: usize> SerialArm<N> {
     /// Kinetic energy `T = ½ Σ V_iᵀ M_i V_i + ½ Σ I_a,i q̇_i²` from the body
     /// twists (equal to `½ q̇ᵀ M(q) q̇`).
     pub fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
-        let cs = trig(q);
+        self.kinetic(&trig(q), qd)
+    }
+
+    /// [`SerialArm::kinetic_energy`] on precomputed [`JointTrig`].
+    pub fn kinetic_energy_at(&self, t: &JointTrig<N>, qd: &SVector<f64, N>) -> f64 {
+        self.kinetic(&t.cs, qd)
+    }
+
+    /// `½ Σ V_iᵀ M_i V_i + ½ Σ I_a,i q̇_i²`; joint 1's trigonometry is not read.
+    fn kinetic(&self, cs: &[(f64, f64); N], qd: &SVector<f64, N>) -> f64 {
         let mut v = Motion::ZERO;
         let mut t = 0.0;
         for k in 0..N {
@@ -184,19 +193,22 @@ impl<const N: usize> SerialArm<N> {
         qdd: &SVector<f64, N>,
         g: f64,
     ) -> SVector<f64, N> {
+        if N == 0 {
+            return SVector::zeros();
+        }
+        // Link 1 (see `backward`): V₁ = q̇₁ẑ, A₁ = [gẑ; q̈₁ẑ] (ad_0 S = 0).
         let mut v = Motion::ZERO;
+        v.w.z = qd[0];
         let mut a = Motion {
             v: Vector3::new(0.0, 0.0, g),
-            w: Vector3::zeros(),
+            w: Vector3::new(0.0, 0.0, qdd[0]),
         };
         let mut f = [Force::ZERO; N];
-        for k in 0..N {
-            if k > 0 {
-                let (c, s) = cs[k];
-                let geo = &self.geom[k - 1];
-                v = geo.motion_next(c, s, &v);
-                a = geo.motion_next(c, s, &a);
-            }
+        for k in 1..N {
+            let (c, s) = cs[k];
+            let geo = &self.geom[k - 1];
+            v = geo.motion_next(c, s, &v);
+            a = geo.motion_next(c, s, &a);
             // a += ad_V S q̇ with S = [0; ẑ]; ad_{V_parent} S = ad_V S.
             a = a.add(&axis_rate(&v).scale(qd[k]));
             v.w.z += qd[k];
@@ -209,6 +221,12 @@ impl<const N: usize> SerialArm<N> {
 
     /// Backward pass: accumulate link wrenches towards the base; `τ_k` is
     /// the `ẑ` moment in `J_k` plus the armature term.
+    ///
+    /// Link 1's own wrench is not formed (`f[0]` is not read): it turns
+    /// about the base's vertical with `V₁ = q̇₁ẑ`, `V_r,1 = q̇_r,1 ẑ` and
+    /// `A₁ = [gẑ; q̈₁ẑ]`, so of its wrench only the ẑ moment reaches any
+    /// torque, and every term of that moment but `I_zz q̈₁` vanishes exactly
+    /// (`(h × gẑ)_z = 0`, `(q̇₁ẑ × n)_z = 0`, `ad_{ẑ}ẑ = 0`).
     #[inline(always)]
     fn backward(
         &self,
@@ -218,14 +236,13 @@ impl<const N: usize> SerialArm<N> {
     ) -> SVector<f64, N> {
         let mut tau = SVector::<f64, N>::zeros();
         let mut acc = Force::ZERO;
-        for k in (0..N).rev() {
+        for k in (1..N).rev() {
             acc = acc.add(&f[k]);
             tau[k] = acc.n.z + self.armature[k] * qdd[k];
-            if k > 0 {
-                let (c, s) = cs[k];
-                acc = self.geom[k - 1].force_prev(c, s, &acc);
-            }
+            let (c, s) = cs[k];
+            acc = self.geom[k - 1].force_prev(c, s, &acc);
         }
+        tau[0] = (acc.n.z + self.body[0].i[(2, 2)] * qdd[0]) + self.armature[0] * qdd[0];
         tau
     }
 
@@ -270,21 +287,25 @@ impl<const N: usize> SerialArm<N> {
         qddr: &SVector<f64, N>,
         g: f64,
     ) -> SVector<f64, N> {
+        if N == 0 {
+            return SVector::zeros();
+        }
+        // Link 1 (see `backward`): V₁ = q̇₁ẑ, V_r,1 = q̇_r,1 ẑ, A_r,1 = [gẑ; q̈_r,1 ẑ].
         let mut v = Motion::ZERO;
+        v.w.z = qd[0];
         let mut vr = Motion::ZERO;
+        vr.w.z = qdr[0];
         let mut ar = Motion {
             v: Vector3::new(0.0, 0.0, g),
-            w: Vector3::zeros(),
+            w: Vector3::new(0.0, 0.0, qddr[0]),
         };
         let mut f = [Force::ZERO; N];
-        for k in 0..N {
-            if k > 0 {
-                let (c, s) = cs[k];
-                let geo = &self.geom[k - 1];
-                v = geo.motion_next(c, s, &v);
-                vr = geo.motion_next(c, s, &vr);
-                ar = geo.motion_next(c, s, &ar);
-            }
+        for k in 1..N {
+            let (c, s) = cs[k];
+            let geo = &self.geom[k - 1];
+            v = geo.motion_next(c, s, &v);
+            vr = geo.motion_next(c, s, &vr);
+            ar = geo.motion_next(c, s, &ar);
             // q̇ ad_{V_r} S, with V_r the parent's reference twist (ad_S S = 0).
             ar = ar.add(&axis_rate(&vr).scale(qd[k]));
             v.w.z += qd[k];

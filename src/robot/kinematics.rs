@@ -118,6 +118,7 @@ impl<const N: usize> SerialArm<N> {
     }
 
     /// [`SerialArm::kinematics_and_derivative`] on precomputed [`JointTrig`].
+    #[inline]
     pub fn kinematics_and_derivative_at(
         &self,
         t: &JointTrig<N>,
@@ -129,6 +130,7 @@ impl<const N: usize> SerialArm<N> {
     }
 
     /// [`SerialArm::kinematics`] on precomputed [`JointTrig`].
+    #[inline]
     pub fn kinematics_at(&self, t: &JointTrig<N>) -> (Pose, SMatrix<f64, 6, N>) {
         let cs = &t.cs;
         let (r, p, j) = match &self.closed_form {
@@ -205,6 +207,7 @@ impl<const N: usize> SerialArm<N> {
 }
 
 /// `J̇_b` from `J_b` and `q̇`: `J̇_i = ad_{J_i} W_i`, `W_i = Σ_{j>i} J_j q̇_j`.
+#[inline]
 pub(crate) fn jacobian_dot_from<const N: usize>(
     j: &SMatrix<f64, 6, N>,
     qd: &SVector<f64, N>,

@@ -1,0 +1,117 @@
+//! A load-independent cost figure for the control step and its pieces:
+//! `cargo build --release --example step_profile`, then
+//!
+//! ```text
+//! valgrind --tool=callgrind --toggle-collect='*step_profile::measured*' \
+//!     target/release/examples/step_profile gic1 10000
+//! ```
+//!
+//! counts the instructions of `10000` calls of the named piece (inputs
+//! cycle through a pool of 256 random states, as in the benches); divide
+//! the collected `Ir` by the count. Pieces: `gic1`, `gic2`, `gic2_exact`,
+//! `lyapunov`, `rnea`, `inverse_dynamics_ref`, `fk_and_body_jacobian`,
+//! `kinematics_and_derivative`, `mass_matrix`, `coriolis_matrix`, `gravity`,
+//! `fk`, `body_jacobian`.
+
+use std::hint::black_box;
+
+use gic::control::{Controller, Desired, Potential};
+use gic::robot::SerialArm;
+use gic::se3;
+use nalgebra::{Matrix3, Matrix6, Vector6};
+
+const POOL: usize = 256;
+
+struct State {
+    q: Vector6<f64>,
+    qd: Vector6<f64>,
+    qdd: Vector6<f64>,
+    desired: Desired,
+}
+
+fn pool(arm: &SerialArm<6>) -> Vec<State> {
+    // SplitMix64, uniform in [−r, r).
+    let mut x = 0x5eed_u64;
+    let mut next = |r: f64| {
+        x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = x;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        r * ((z >> 11) as f64 / (1u64 << 52) as f64 - 1.0)
+    };
+    let mut out = Vec::with_capacity(POOL);
+    while out.len() < POOL {
+        let q = Vector6::from_fn(|_, _| next(3.0));
+        if q[4].abs() < 0.2 || q[2].abs() < 0.2 {
+            continue;
+        }
+        let err = Vector6::from_fn(|_, _| next(0.5));
+        out.push(State {
+            q,
+            qd: Vector6::from_fn(|_, _| next(1.0)),
+            qdd: Vector6::from_fn(|_, _| next(2.0)),
+            desired: Desired {
+                pose: arm.forward_kinematics(&q) * se3::exp(&err),
+                velocity: Vector6::from_fn(|_, _| next(0.5)),
+                acceleration: Vector6::from_fn(|_, _| next(0.5)),
+            },
+        });
+    }
+    out
+}
+
+/// The measured region: callgrind collects inside this function only.
+#[inline(never)]
+fn measured(f: &dyn Fn(&State) -> f64, states: &[State], n: usize) -> f64 {
+    let mut acc = 0.0;
+    for i in 0..n {
+        acc += f(black_box(&states[i % POOL]));
+    }
+    acc
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let what = args.next().unwrap_or_else(|| "gic1".into());
+    let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(10_000);
+    let arm = SerialArm::ur5e();
+    let states = pool(&arm);
+    let k = Matrix3::identity() * 100.0;
+    let kd = Matrix6::identity() * 50.0;
+    let make = |p| Controller::new(p, kd).expect("valid gains");
+    let gic1 = make(Potential::lie_group(k, k));
+    let gic2 = make(Potential::lie_algebra(k, k));
+    let gic2x = make(Potential::lie_algebra_exact(k, k));
+    let torque = |c: &Controller, s: &State| {
+        c.torque(&arm, &s.q, &s.qd, &s.desired)
+            .map_or(f64::NAN, |t| t[0])
+    };
+    let f: Box<dyn Fn(&State) -> f64> = match what.as_str() {
+        "gic1" => Box::new(|s| torque(&gic1, s)),
+        "gic2" => Box::new(|s| torque(&gic2, s)),
+        "gic2_exact" => Box::new(|s| torque(&gic2x, s)),
+        "lyapunov" => Box::new(|s| {
+            gic1.lyapunov(&arm, &s.q, &s.qd, &s.desired)
+                .unwrap_or(f64::NAN)
+        }),
+        "rnea" => Box::new(|s| arm.inverse_dynamics(&s.q, &s.qd, &s.qdd)[0]),
+        "inverse_dynamics_ref" => {
+            Box::new(|s| arm.inverse_dynamics_ref(&s.q, &s.qd, &s.qd, &s.qdd)[0])
+        }
+        "fk_and_body_jacobian" => Box::new(|s| arm.kinematics(&s.q).1[(0, 1)]),
+        "kinematics_and_derivative" => {
+            Box::new(|s| arm.kinematics_and_derivative(&s.q, &s.qd).2[(0, 1)])
+        }
+        "mass_matrix" => Box::new(|s| arm.mass_matrix(&s.q)[(0, 1)]),
+        "coriolis_matrix" => Box::new(|s| arm.coriolis_matrix(&s.q, &s.qd)[(0, 1)]),
+        "gravity" => Box::new(|s| arm.gravity(&s.q)[1]),
+        "fk" => Box::new(|s| arm.forward_kinematics(&s.q).translation().x),
+        "body_jacobian" => Box::new(|s| arm.body_jacobian(&s.q)[(0, 1)]),
+        other => {
+            eprintln!("unknown piece {other}");
+            std::process::exit(2);
+        }
+    };
+    println!("{what} x{n}: checksum {}", measured(&*f, &states, n));
+}
