@@ -8,17 +8,20 @@
 //!
 //! counts the instructions of `10000` calls of the named piece (inputs
 //! cycle through a pool of 256 random states, as in the benches); divide
-//! the collected `Ir` by the count. Pieces: `gic1`, `gic2`, `gic2_exact`,
+//! the collected `Ir` by the count. A third argument `near_identity` or
+//! `near_pi` draws the pose errors with rotation angle in `[1e−9, 1e−4)` or
+//! `[π − 1e−3, π − 1e−7)` instead. Pieces: `gic1`, `gic2`, `gic2_exact`,
 //! `lyapunov`, `rnea`, `inverse_dynamics_ref`, `fk_and_body_jacobian`,
 //! `kinematics_and_derivative`, `mass_matrix`, `coriolis_matrix`, `gravity`,
 //! `fk`, `body_jacobian`.
 
+use std::f64::consts::PI;
 use std::hint::black_box;
 
 use gic::control::{Controller, Desired, Potential};
 use gic::robot::SerialArm;
 use gic::se3;
-use nalgebra::{Matrix3, Matrix6, Vector6};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 const POOL: usize = 256;
 
@@ -29,7 +32,7 @@ struct State {
     desired: Desired,
 }
 
-fn pool(arm: &SerialArm<6>) -> Vec<State> {
+fn pool(arm: &SerialArm<6>, angle: Option<(f64, f64)>) -> Vec<State> {
     // SplitMix64, uniform in [−r, r).
     let mut x = 0x5eed_u64;
     let mut next = |r: f64| {
@@ -46,13 +49,19 @@ fn pool(arm: &SerialArm<6>) -> Vec<State> {
         if q[4].abs() < 0.2 || q[2].abs() < 0.2 {
             continue;
         }
-        let err = Vector6::from_fn(|_, _| next(0.5));
+        let mut err = Vector6::from_fn(|_, _| next(0.5));
+        if let Some((lo, hi)) = angle {
+            let axis = Vector3::new(next(1.0), next(1.0), next(1.0)).normalize();
+            let theta = lo + (hi - lo) * 0.5 * (next(1.0) + 1.0);
+            err.fixed_rows_mut::<3>(3).copy_from(&(axis * theta));
+        }
         out.push(State {
             q,
             qd: Vector6::from_fn(|_, _| next(1.0)),
             qdd: Vector6::from_fn(|_, _| next(2.0)),
             desired: Desired {
-                pose: arm.forward_kinematics(&q) * se3::exp(&err),
+                // g_de = g_d⁻¹ g = exp(ξ).
+                pose: arm.forward_kinematics(&q) * se3::exp(&err).inverse(),
                 velocity: Vector6::from_fn(|_, _| next(0.5)),
                 acceleration: Vector6::from_fn(|_, _| next(0.5)),
             },
@@ -75,8 +84,17 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let what = args.next().unwrap_or_else(|| "gic1".into());
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(10_000);
+    let angle = match args.next().as_deref() {
+        None => None,
+        Some("near_identity") => Some((1e-9, 1e-4)),
+        Some("near_pi") => Some((PI - 1e-3, PI - 1e-7)),
+        Some(other) => {
+            eprintln!("unknown pool {other}");
+            std::process::exit(2);
+        }
+    };
     let arm = SerialArm::ur5e();
-    let states = pool(&arm);
+    let states = pool(&arm, angle);
     let k = Matrix3::identity() * 100.0;
     let kd = Matrix6::identity() * 50.0;
     let make = |p| Controller::new(p, kd).expect("valid gains");
