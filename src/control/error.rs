@@ -49,7 +49,8 @@ pub enum ControlError {
         threshold: f64,
     },
     /// All inputs were finite but the torque overflowed (velocities or gains
-    /// of absurd size).
+    /// of absurd size). Also returned by `lyapunov`, `dissipation_rate` and
+    /// `lyapunov_rate` when their value overflows.
     NonFiniteTorque,
 }
 

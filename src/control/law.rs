@@ -351,6 +351,9 @@ impl Controller {
 
     /// `e_Vᵀ K_d e_V`: the closed loop's predicted `V̇ = −e_Vᵀ K_d e_V`
     /// (paper eq. dissipative). Needs no solve, so it works at singularities.
+    ///
+    /// Errors: [`ControlError::NonFiniteInput`]; [`ControlError::NonFiniteTorque`]
+    /// if finite but huge inputs overflow (never an `Ok` that is not finite).
     pub fn dissipation_rate(
         &self,
         arm: &SerialArm<6>,
@@ -359,13 +362,15 @@ impl Controller {
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         let k = Self::kinematics(arm, q, qd, desired)?;
-        Ok(k.e_v.dot(&(self.kd * k.e_v)))
+        finite_value(k.e_v.dot(&(self.kd * k.e_v)))
     }
 
     /// The exact `V̇` of the closed loop under continuous control (no external
     /// torque, no fallback): `Ṗ − f_Gᵀ e_V − e_Vᵀ K_d e_V`. Equal to
     /// `−e_Vᵀ K_d e_V` for GIC-1 and GIC-2*; for GIC-2 it carries the extra
     /// `ξᵀK_ξ(𝓑_ξ − I) e_V` of its inexact gradient.
+    ///
+    /// Errors as [`Controller::dissipation_rate`].
     pub fn lyapunov_rate(
         &self,
         arm: &SerialArm<6>,
@@ -376,7 +381,17 @@ impl Controller {
         let k = Self::kinematics(arm, q, qd, desired)?;
         let (f_g, _) = self.potential.force_de(&k.err);
         let p_dot = self.potential.rate_de(&k.err, &k.e_v);
-        Ok(p_dot - f_g.dot(&k.e_v) - k.e_v.dot(&(self.kd * k.e_v)))
+        finite_value(p_dot - f_g.dot(&k.e_v) - k.e_v.dot(&(self.kd * k.e_v)))
+    }
+}
+
+/// `Ok(v)` if finite; finite inputs that overflow give
+/// [`ControlError::NonFiniteTorque`], as in [`Controller::lyapunov`].
+fn finite_value(v: f64) -> Result<f64, ControlError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(ControlError::NonFiniteTorque)
     }
 }
 

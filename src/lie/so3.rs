@@ -306,6 +306,14 @@ pub fn project_to_rotation(m: &Matrix3<f64>) -> Result<Rotation3<f64>, GeometryE
     if m.iter().any(|x| !x.is_finite()) {
         return Err(GeometryError::NonFinite);
     }
+    // The nearest rotation does not change with a positive scale; scaling
+    // the largest entry to 1 keeps the SVD's internal norms from
+    // overflowing (entries near f64::MAX) or underflowing (subnormals).
+    let scale = m.amax();
+    if scale == 0.0 {
+        return Err(GeometryError::RankDeficient);
+    }
+    let m = m / scale;
     let svd = m
         .try_svd(true, true, f64::EPSILON, 200)
         .ok_or(GeometryError::RankDeficient)?;

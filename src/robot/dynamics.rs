@@ -117,7 +117,9 @@ impl<const N: usize> SerialArm<N> {
     /// # Errors
     /// [`RobotError::NonFinite`] for a NaN or infinite entry of `q`, `q̇` or
     /// `τ`; [`RobotError::SingularMassMatrix`] if `M` fails its Cholesky
-    /// factorisation (impossible for a validated model);
+    /// factorisation (impossible for the presets and for validated tables of
+    /// physical scale; a table whose inertias span hundreds of orders of
+    /// magnitude, e.g. 1e300 beside 1e−308, can round `M` to indefinite);
     /// [`RobotError::Overflow`] if finite but huge inputs overflow.
     pub fn forward_dynamics(
         &self,

@@ -127,7 +127,8 @@ pub enum RobotError {
         joint: usize,
     },
     /// The mass matrix failed its Cholesky factorisation (only possible for
-    /// a model with negative armature or a corrupted table).
+    /// a model with negative armature, or a table whose inertias span so many
+    /// orders of magnitude that `M` rounds to indefinite).
     SingularMassMatrix,
     /// Finite inputs so large that the result overflowed to a non-finite value.
     Overflow,
