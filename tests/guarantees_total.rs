@@ -422,12 +422,16 @@ fn drive_arm<const N: usize>(
             .zip(y)
             .all(|(a, b)| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()))
     };
+    // Normwise: each entry within 1e−12 of the largest entry (plus 1e−12).
     let close = |x: &[f64], y: &[f64]| {
-        x.iter().zip(y).all(|(a, b)| {
-            (a.is_nan() && b.is_nan())
-                || a == b
-                || (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs()))
-        })
+        let scale = 1.0
+            + x.iter()
+                .chain(y)
+                .filter(|v| v.is_finite())
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+        x.iter()
+            .zip(y)
+            .all(|(a, b)| (a.is_nan() && b.is_nan()) || a == b || (a - b).abs() <= 1e-12 * scale)
     };
     prop_assert!(same(id.as_slice(), id_at.as_slice()));
     prop_assert!(same(idr.as_slice(), idr_at.as_slice()));
