@@ -11,6 +11,9 @@
 //! Constructors with a documented acceptance rule have a valid-input and an
 //! invalid-input generator each (`*_accepts_valid`, `*_rejects_invalid`).
 
+// `&a * &b` is exercised on purpose: it is one of the two public products.
+#![allow(clippy::op_ref)]
+
 mod guarantees_common;
 
 use core::f64::consts::PI;
