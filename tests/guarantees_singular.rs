@@ -9,11 +9,16 @@
 //! `‖J_b⁻¹‖₂ = 1/σ_min ≤ L = 216 / (c ‖J_b‖_F)`. The step solves
 //! `q̇_r = J_b⁻¹ V*_d` and `q̈_r = J_b⁻¹(V̇*_d − J̇_b q̇_r)` and forms
 //! `τ = M q̈_r + C q̇_r + G − J_bᵀ(f_G + K_d e_V)`, so
-//! `‖τ‖ ≤ ‖M‖_F L(‖V̇*_d‖ + ‖J̇_b‖_F L‖V*_d‖) + ‖C‖_F L‖V*_d‖ + ‖G‖
-//!  + ‖J_b‖_F(‖f_G‖ + ‖K_d‖_F ‖e_V‖)`. A step is only taken when
-//! `c ≥ c_min` (the threshold), so the same expression with `c_min` bounds
-//! every torque the controller can return on the sweep; the test checks
-//! both (with 1e−6 relative slack for the rounding of the solves).
+//! `‖τ‖ ≤ B(c)` with
+//!
+//! ```text
+//! B(c) = ‖M‖_F L (‖V̇*_d‖ + ‖J̇_b‖_F L ‖V*_d‖) + ‖C‖_F L ‖V*_d‖ + ‖G‖
+//!        + ‖J_b‖_F (‖f_G‖ + ‖K_d‖_F ‖e_V‖).
+//! ```
+//!
+//! A step is only taken when `c ≥ c_min` (the threshold), so `B(c_min)`
+//! bounds every torque the controller can return on the sweep; the test
+//! checks both (with 1e−6 relative slack for the rounding of the solves).
 
 use gic::control::{ControlError, Controller, Desired, Step, DEFAULT_MIN_CONDITIONING};
 use gic::robot::SerialArm;
