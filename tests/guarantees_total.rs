@@ -267,7 +267,14 @@ proptest! {
                 prop_assert!((q.determinant() - 1.0).abs() <= 1e-14);
             }
             Err(GeometryError::NonFinite) => prop_assert!(!all_finite(m.iter())),
-            Err(GeometryError::RankDeficient) => prop_assert!(all_finite(m.iter())),
+            Err(GeometryError::RankDeficient) => {
+                prop_assert!(all_finite(m.iter()));
+                // σ₂ ≤ 1e−12 σ₁ (checked loosely with an independent SVD call).
+                let sv = (m / m.amax()).singular_values();
+                let mut sv: Vec<f64> = sv.iter().copied().collect();
+                sv.sort_by(|a, b| b.total_cmp(a));
+                prop_assert!(m.amax() == 0.0 || sv[1] <= 1e-10 * sv[0], "σ = {:?}", sv);
+            }
             Err(e) => prop_assert!(false, "undocumented error {:?}", e),
         }
     }
@@ -836,12 +843,28 @@ proptest! {
     /// Arbitrary gain matrices: accepted only if finite, symmetric and SPD.
     #[test]
     fn controller_new_on_arbitrary_gains(kp in any_mat3(), kr in any_mat3(), kd in any_mat6()) {
+        // The documented rule, written out: finite, symmetric to 1e−12
+        // relative, and the symmetrised matrix Cholesky-factorable.
+        fn valid<const N: usize>(k: &nalgebra::SMatrix<f64, N, N>) -> bool {
+            all_finite(k.iter())
+                && (k - k.transpose()).amax() <= 1e-12 * k.amax()
+                && nalgebra::Cholesky::new((k + k.transpose()) * 0.5).is_some()
+        }
+        let first_bad = if !valid(&kp) {
+            Some(Gain::Kp)
+        } else if !valid(&kr) {
+            Some(Gain::KR)
+        } else if !valid(&kd) {
+            Some(Gain::Kd)
+        } else {
+            None
+        };
         match Controller::new(Potential::lie_group(kp, kr), kd) {
             Ok(c) => {
-                prop_assert!(all_finite(kp.iter()) && all_finite(kr.iter()) && all_finite(kd.iter()));
+                prop_assert_eq!(first_bad, None);
                 prop_assert!(nalgebra::Cholesky::new(*c.kd()).is_some());
             }
-            Err(ControlError::BadGain { .. }) => {}
+            Err(ControlError::BadGain { gain }) => prop_assert_eq!(Some(gain), first_bad),
             Err(e) => prop_assert!(false, "undocumented {:?}", e),
         }
     }
@@ -1043,7 +1066,13 @@ proptest! {
                 let fm = FreeMotion { body };
                 let _ = (fm.wrench(t, &g, &v), fm.storage(t, &g, &v), fm.dissipation_rate(t, &g, &v));
             }
-            Err(SimError::InvalidConfig(_)) => {}
+            Err(SimError::InvalidConfig(_)) => {
+                // Refused only if the documented rule fails.
+                let ok = all_finite(m.iter())
+                    && (m - m.transpose()).amax() <= 1e-12 * m.amax()
+                    && nalgebra::Cholesky::new((m + m.transpose()) * 0.5).is_some();
+                prop_assert!(!ok, "valid inertia refused: {}", m);
+            }
             Err(e) => prop_assert!(false, "undocumented {:?}", e),
         }
         let _ = RigidBody::from_mass_properties(mass, com, ic);
