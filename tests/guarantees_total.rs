@@ -1142,8 +1142,16 @@ proptest! {
         if let Ok(y) = rk4_step(&mut f, t0, &y0, h) {
             prop_assert!(all_finite(y.iter()));
         }
-        if let Ok(y) = rk4(&mut f, t0, t1, &y0, steps) {
-            prop_assert!(steps >= 1 && all_finite(y.iter()));
+        let calls = std::cell::Cell::new(0usize);
+        let mut counted = |t: f64, y: &SVector<f64, 3>| {
+            calls.set(calls.get() + 1);
+            f(t, y)
+        };
+        match rk4(&mut counted, t0, t1, &y0, steps) {
+            // Exactly `steps` steps of four evaluations.
+            Ok(y) => prop_assert!(steps >= 1 && all_finite(y.iter()) && calls.get() == 4 * steps),
+            Err(SimError::InvalidConfig(_)) => prop_assert!(steps == 0 || !(t1 - t0).is_finite()),
+            Err(_) => prop_assert!(calls.get() <= 4 * steps),
         }
         let mut o = Dopri5Options::new(rtol, atol);
         o.h_min = h_min;
