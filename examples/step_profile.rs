@@ -11,16 +11,16 @@
 //! the collected `Ir` by the count. A third argument `near_identity` or
 //! `near_pi` draws the pose errors with rotation angle in `[1e−9, 1e−4)` or
 //! `[π − 1e−3, π − 1e−7)` instead. Pieces: `gic1`, `gic2`, `gic2_exact`,
-//! `lyapunov`, `rnea`, `inverse_dynamics_ref`, `fk_and_body_jacobian`,
+//! `lyapunov`, `f_g1`, `f_g2`, `f_g2_exact`, `rnea`, `inverse_dynamics_ref`, `fk_and_body_jacobian`,
 //! `kinematics_and_derivative`, `mass_matrix`, `coriolis_matrix`, `gravity`,
 //! `fk`, `body_jacobian`.
 
 use std::f64::consts::PI;
 use std::hint::black_box;
 
-use gic::control::{Controller, Desired, Potential};
+use gic::control::{f_g1, f_g2, f_g2_exact, Controller, Desired, Potential};
 use gic::robot::SerialArm;
-use gic::se3;
+use gic::se3::{self, Pose};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 const POOL: usize = 256;
@@ -29,6 +29,7 @@ struct State {
     q: Vector6<f64>,
     qd: Vector6<f64>,
     qdd: Vector6<f64>,
+    g: Pose,
     desired: Desired,
 }
 
@@ -55,13 +56,15 @@ fn pool(arm: &SerialArm<6>, angle: Option<(f64, f64)>) -> Vec<State> {
             let theta = lo + (hi - lo) * 0.5 * (next(1.0) + 1.0);
             err.fixed_rows_mut::<3>(3).copy_from(&(axis * theta));
         }
+        let g = arm.forward_kinematics(&q);
         out.push(State {
+            g,
             q,
             qd: Vector6::from_fn(|_, _| next(1.0)),
             qdd: Vector6::from_fn(|_, _| next(2.0)),
             desired: Desired {
                 // g_de = g_d⁻¹ g = exp(ξ).
-                pose: arm.forward_kinematics(&q) * se3::exp(&err).inverse(),
+                pose: g * se3::exp(&err).inverse(),
                 velocity: Vector6::from_fn(|_, _| next(0.5)),
                 acceleration: Vector6::from_fn(|_, _| next(0.5)),
             },
@@ -97,6 +100,7 @@ fn main() {
     let states = pool(&arm, angle);
     let k = Matrix3::identity() * 100.0;
     let kd = Matrix6::identity() * 50.0;
+    let k6 = Matrix6::identity() * 100.0;
     let make = |p| Controller::new(p, kd).expect("valid gains");
     let gic1 = make(Potential::lie_group(k, k));
     let gic2 = make(Potential::lie_algebra(k, k));
@@ -113,6 +117,9 @@ fn main() {
             gic1.lyapunov(&arm, &s.q, &s.qd, &s.desired)
                 .unwrap_or(f64::NAN)
         }),
+        "f_g1" => Box::new(|s| f_g1(&s.g, &s.desired.pose, &k, &k)[0]),
+        "f_g2" => Box::new(|s| f_g2(&s.g, &s.desired.pose, &k6)[0]),
+        "f_g2_exact" => Box::new(|s| f_g2_exact(&s.g, &s.desired.pose, &k6)[0]),
         "rnea" => Box::new(|s| arm.inverse_dynamics(&s.q, &s.qd, &s.qdd)[0]),
         "inverse_dynamics_ref" => {
             Box::new(|s| arm.inverse_dynamics_ref(&s.q, &s.qd, &s.qd, &s.qdd)[0])

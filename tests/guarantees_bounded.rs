@@ -30,6 +30,8 @@ fn sources() -> Vec<PathBuf> {
 /// containers, const bounds, outer fixed-loop indices and adapters.
 const ALLOWED: &[&str] = &[
     "N",
+    // The column of `Lu6::eliminate::<K>`, a const generic like `N`.
+    "K",
     "k",
     "i",
     "j",
