@@ -7,37 +7,10 @@ use gic::robot::{DhLink, SerialArm};
 use nalgebra::{Matrix2, SMatrix, SVector, SymmetricEigen, Vector2, Vector6};
 use proptest::prelude::*;
 
+mod robot_common;
+use robot_common::joints;
+
 type M6 = SMatrix<f64, 6, 6>;
-
-fn angle() -> impl Strategy<Value = f64> {
-    -3.2f64..3.2
-}
-
-fn near_zero() -> impl Strategy<Value = f64> {
-    prop_oneof![
-        Just(0.0),
-        (-9.0f64..-3.0, any::<bool>()).prop_map(|(e, neg)| {
-            let x = 10f64.powf(e);
-            if neg {
-                -x
-            } else {
-                x
-            }
-        })
-    ]
-}
-
-fn joints() -> impl Strategy<Value = Vector6<f64>> {
-    (prop::array::uniform6(angle()), 0..3u8, near_zero()).prop_map(|(a, kind, z)| {
-        let mut q = Vector6::from(a);
-        match kind {
-            1 => q[4] = z,
-            2 => q[2] = z,
-            _ => {}
-        }
-        q
-    })
-}
 
 fn vec6(r: f64) -> impl Strategy<Value = Vector6<f64>> {
     prop::array::uniform6(-r..r).prop_map(Vector6::from)

@@ -7,37 +7,8 @@ use gic::se3;
 use nalgebra::{Matrix6, Vector6};
 use proptest::prelude::*;
 
-fn angle() -> impl Strategy<Value = f64> {
-    -3.2f64..3.2
-}
-
-/// A near-zero angle: exactly 0 or within ±1e−3 (log-spread magnitude).
-fn near_zero() -> impl Strategy<Value = f64> {
-    prop_oneof![
-        Just(0.0),
-        (-9.0f64..-3.0, any::<bool>()).prop_map(|(e, neg)| {
-            let x = 10f64.powf(e);
-            if neg {
-                -x
-            } else {
-                x
-            }
-        })
-    ]
-}
-
-/// Random joints, a third of them at a wrist or elbow singularity.
-fn joints() -> impl Strategy<Value = Vector6<f64>> {
-    (prop::array::uniform6(angle()), 0..3u8, near_zero()).prop_map(|(a, kind, z)| {
-        let mut q = Vector6::from(a);
-        match kind {
-            1 => q[4] = z,
-            2 => q[2] = z,
-            _ => {}
-        }
-        q
-    })
-}
+mod robot_common;
+use robot_common::joints;
 
 fn velocities() -> impl Strategy<Value = Vector6<f64>> {
     prop::array::uniform6(-2.0f64..2.0).prop_map(Vector6::from)
