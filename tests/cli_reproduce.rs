@@ -247,3 +247,38 @@ fn sweep_is_deterministic_and_complete() {
         }
     }
 }
+
+/// Loose tolerances must still integrate: the starting-step heuristic once
+/// fell below `h_min` from rest, and every run failed at t = 0 with rtol ≥ 1e-2.
+#[test]
+fn reproduce_with_loose_tolerance_runs_every_case() {
+    let dir = scratch("loose");
+    let out = Command::new(env!("CARGO_BIN_EXE_gic"))
+        .args([
+            "reproduce",
+            "--rtol",
+            "1e-1",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .expect("run gic");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let all: Vec<Value> = serde_json::from_str::<Value>(&text)
+        .unwrap()
+        .as_array()
+        .unwrap()
+        .clone();
+    assert_eq!(all.len(), 12);
+    for r in &all {
+        for key in ["rms_x", "rms_psi_so3", "final_position_error"] {
+            assert!(num(r, key).is_finite(), "{key} in {r}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -153,7 +153,7 @@ proptest! {
         let closed = se3::bernoulli(&xi);
         let series = se3::bernoulli_series(&xi, 101);
         let e = (closed - series).norm() / series.norm();
-        prop_assert!(e <= 1e-14, "relative error {e:e}");
+        prop_assert!(e <= 4e-15, "relative error {e:e}");
     }
 
     /// 𝓑_ξ ξ = ξ (ad_ξ ξ = 0).

@@ -98,9 +98,6 @@ proptest! {
             let mdot = (arm.mass_matrix(&(q + qd * h)) - arm.mass_matrix(&(q - qd * h))) / (2.0 * h);
             let e = (mdot - c - c.transpose()).amax();
             prop_assert!(e <= 1e-7 * scale, "Ṁ − C − Cᵀ: {e:e}");
-            // Skew part of Ṁ − 2C is all of it.
-            let s = mdot - c * 2.0;
-            prop_assert!((s + s.transpose()).amax() <= 2e-7 * scale);
             prop_assert_eq!(arm.coriolis_matrix(&q, &Vector6::zeros()), M6::zeros());
         }
     }

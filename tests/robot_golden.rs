@@ -36,7 +36,7 @@ fn close(got: f64, want: f64, what: &str) {
     let ok = if want == 0.0 {
         got.abs() <= 1e-14
     } else {
-        ((got - want) / want).abs() <= 1e-12
+        ((got - want) / want).abs() <= 1e-13
     };
     assert!(
         ok,

@@ -63,7 +63,7 @@ proptest! {
                     fd.set_column(i, &((xp - xm) / (2.0 * h)));
                 }
                 let err = (j - fd).amax();
-                prop_assert!(err <= 1e-8, "J_b vs FD: {err:e}");
+                prop_assert!(err <= 2e-10, "J_b vs FD: {err:e}");
             }
         }
     }
@@ -80,7 +80,7 @@ proptest! {
             let j_at = |t: f64| arm.body_jacobian(&(q + qd * t));
             let fd = (j_at(-2.0 * h) - j_at(-h) * 8.0 + j_at(h) * 8.0 - j_at(2.0 * h)) / (12.0 * h);
             let err = (jd - fd).amax();
-            prop_assert!(err <= 1e-9, "J̇_b vs FD: {err:e}");
+            prop_assert!(err <= 1e-10, "J̇_b vs FD: {err:e}");
             let generic = arm.clone().without_closed_form().body_jacobian_dot(&q, &qd);
             prop_assert!((generic - jd).amax() <= 1e-13);
         }

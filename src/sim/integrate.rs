@@ -206,7 +206,9 @@ where
     } else {
         (0.01 / m).powf(0.2)
     };
-    Ok((100.0 * h0).min(h1).min(span).min(o.h_max))
+    // The heuristic can undershoot h_min (e.g. a start at rest with loose
+    // tolerances); attempt at least one step of h_min before giving up.
+    Ok((100.0 * h0).min(h1).min(span).min(o.h_max).max(o.h_min))
 }
 
 /// Integrate from `t0` to `t1 > t0` with adaptive Dormand–Prince 5(4),

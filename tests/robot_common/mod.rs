@@ -23,8 +23,8 @@ fn near_zero() -> impl Strategy<Value = f64> {
     ]
 }
 
-/// Random joints, a third of them at a wrist (q5 ≈ 0) or elbow (q3 ≈ 0)
-/// singularity.
+/// Random joints: a third generic, a third at the wrist singularity
+/// (q5 ≈ 0), a third at the elbow singularity (q3 ≈ 0).
 pub fn joints() -> impl Strategy<Value = Vector6<f64>> {
     (prop::array::uniform6(angle()), 0..3u8, near_zero()).prop_map(|(a, kind, z)| {
         let mut q = Vector6::from(a);
