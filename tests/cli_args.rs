@@ -48,6 +48,11 @@ fn bad_arguments_exit_2_with_one_line() {
     assert_usage_error(&["sweep", "stray"], "unexpected argument 'stray'");
     assert_usage_error(&["sensitivity", "--n", "3"], "unknown option '--n'");
     assert_usage_error(&["frobnicate"], "unknown command 'frobnicate'");
+    assert_usage_error(&["sweep", "--duration", "0.015"], "multiple of 0.01 s");
+    assert_usage_error(
+        &["help", "sweep", "--bogus"],
+        "unexpected argument '--bogus'",
+    );
     assert_usage_error(&["--verbose"], "unexpected option '--verbose'");
 }
 

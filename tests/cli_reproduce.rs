@@ -112,8 +112,8 @@ fn reproduce_at_paper_settings() {
         // Continuous control: V̇ = −e_VᵀK_d e_V holds to integrator accuracy for
         // GIC-1 and GIC-2*, and visibly fails for the published GIC-2
         // (REFERENCE §2: its f_G2 is not the gradient of P₂).
-        assert!(num(g1, "lyapunov_residual") < 1e-9, "{model}: {g1}");
-        assert!(num(g2x, "lyapunov_residual") < 1e-9, "{model}: {g2x}");
+        assert!(num(g1, "lyapunov_residual") < 1e-12, "{model}: {g1}");
+        assert!(num(g2x, "lyapunov_residual") < 1e-12, "{model}: {g2x}");
         assert!(num(g2, "lyapunov_residual") > 1e-3, "{model}: {g2}");
 
         // Tracking the smooth cubic: every controller ends within 1 mm and 1e-3 rad.

@@ -94,8 +94,8 @@ fn paper_case_from(
     let r2 = residual(arm, &c2, tr, q0, paper::DURATION);
     let r2x = residual(arm, &c2x, tr, q0, paper::DURATION);
     println!("{label}: relative residual gic1 {r1:.3e}, gic2 {r2:.3e}, gic2-exact {r2x:.3e}");
-    assert!(r1 < 1e-6, "{label} gic1 {r1:e}");
-    assert!(r2x < 1e-6, "{label} gic2* {r2x:e}");
+    assert!(r1 < 1e-10, "{label} gic1 {r1:e}");
+    assert!(r2x < 1e-10, "{label} gic2* {r2x:e}");
     // Published GIC-2 breaks the identity (by 1.8–2.5 % of V(0) on the
     // regulation case, 0.08 % on the perturbed tracking case); far above
     // what GIC-2* leaves.
@@ -214,4 +214,31 @@ proptest! {
             prop_assert!(r < 1e-6, "residual {:e}", r);
         }
     }
+}
+
+/// A NaN `V` anywhere makes the residual NaN, wherever it sits in the run
+/// (`f64::max` alone would drop it and report the finite rest).
+#[test]
+fn lyapunov_residual_propagates_nan() {
+    use gic::sim::Recording;
+    let arm = gic::robot::SerialArm::ur5e().with_armature(&nalgebra::Vector6::repeat(0.1));
+    let (_, controller) = gic::sim::paper::controllers().unwrap()[0];
+    let config = gic::sim::paper::sim_config();
+    let q0 = gic::sim::paper::q0();
+    let traj = gic::sim::paper::regulation(&arm);
+    let mut rec: Recording = gic::sim::simulate_arm(
+        &arm,
+        &controller,
+        &traj,
+        &q0,
+        &nalgebra::Vector6::zeros(),
+        &gic::sim::SimConfig {
+            duration: 0.05,
+            ..config
+        },
+    )
+    .unwrap();
+    assert!(rec.lyapunov_residual().is_finite());
+    rec.samples[1].lyapunov = f64::NAN;
+    assert!(rec.lyapunov_residual().is_nan());
 }

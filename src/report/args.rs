@@ -182,6 +182,10 @@ where
         "-h" | "--help" => Ok(Command::Help(HELP_MAIN)),
         "help" => match rest.first().map(String::as_str) {
             None => Ok(Command::Help(HELP_MAIN)),
+            Some(_) if rest.len() > 1 => Err(UsageError(format!(
+                "unexpected argument '{}' after 'help {}'",
+                rest[1], rest[0]
+            ))),
             Some("reproduce") => Ok(Command::Help(HELP_REPRODUCE)),
             Some("sweep") => Ok(Command::Help(HELP_SWEEP)),
             Some("sensitivity") => Ok(Command::Help(HELP_SENSITIVITY)),
@@ -363,6 +367,13 @@ fn parse_sweep(rest: &[String]) -> Result<Command, UsageError> {
                     if opts.duration > 600.0 {
                         return Err(UsageError(format!(
                             "invalid value '{value}' for '--duration': at most 600 s"
+                        )));
+                    }
+                    // The recorder samples every 10 ms: a run must end on a sample.
+                    let samples = opts.duration / 0.01;
+                    if (samples - samples.round()).abs() > 1e-9 * samples.max(1.0) {
+                        return Err(UsageError(format!(
+                            "invalid value '{value}' for '--duration': must be a multiple of 0.01 s"
                         )));
                     }
                 }

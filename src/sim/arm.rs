@@ -61,10 +61,14 @@ impl Recording {
         self.samples
             .iter()
             .map(|s| (s.lyapunov - first.lyapunov + s.dissipated).abs())
-            .fold(
-                0.0,
-                |a: f64, r| if r.is_nan() { f64::NAN } else { a.max(r) },
-            )
+            // f64::max drops NaN, so carry it explicitly once seen.
+            .fold(0.0, |a: f64, r| {
+                if a.is_nan() || r.is_nan() {
+                    f64::NAN
+                } else {
+                    a.max(r)
+                }
+            })
     }
 }
 
