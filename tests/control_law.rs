@@ -208,7 +208,15 @@ proptest! {
         let sv = j.singular_values();
         let kappa = sv.max() / sv.min();
         match step {
-            Ok(s) => prop_assert!(kappa <= 216.0 / s.conditioning * (1.0 + 1e-12), "κ = {kappa}, c = {}", s.conditioning),
+            Ok(s) => {
+                prop_assert!(kappa <= 216.0 / s.conditioning * (1.0 + 1e-12), "κ = {kappa}, c = {}", s.conditioning);
+                // Pin the measure itself: |det J_b| / (‖J_b‖²_F / 6)³ from the
+                // singular values (independent of the LU), and c ≤ 1 (AM–GM).
+                let f = sv.iter().map(|x| x * x).sum::<f64>() / 6.0;
+                let want = sv.iter().product::<f64>() / (f * f * f);
+                prop_assert!((s.conditioning - want).abs() <= 1e-9 * want, "c = {}, want {want}", s.conditioning);
+                prop_assert!(s.conditioning <= 1.0 + 1e-12);
+            }
             Err(ControlError::IllConditionedJacobian { conditioning, .. }) => prop_assert!(conditioning == 0.0),
             Err(e) => prop_assert!(false, "{e}"),
         }
