@@ -45,6 +45,25 @@ proptest! {
         prop_assert_eq!(so3::rotation_from_matrix(&noisy).map(|x| *x.matrix()), Ok(noisy));
     }
 
+    /// The documented tolerance (‖MᵀM − I‖_F ≤ 1e−6) accepts rotations
+    /// stored in f32 or printed with 8 significant digits, and sits between
+    /// the uniform scalings 1 + 2e−7 (deviation 6.9e−7, accepted) and
+    /// 1 + 1e−6 (deviation 3.5e−6, rejected).
+    #[test]
+    fn tolerance_accepts_f32_and_printed_rotations(psi in rotvec()) {
+        let r = *so3::exp(&psi).matrix();
+        let f32_stored = r.map(|x| x as f32 as f64);
+        prop_assert!(so3::rotation_from_matrix(&f32_stored).is_ok());
+        let printed = r.map(|x| format!("{x:.7e}").parse::<f64>().unwrap());
+        prop_assert!(so3::rotation_from_matrix(&printed).is_ok());
+        prop_assert!(so3::rotation_from_matrix(&(r * (1.0 + 2e-7))).is_ok());
+        let rejected = matches!(
+            so3::rotation_from_matrix(&(r * (1.0 + 1e-6))),
+            Err(GeometryError::NotOrthogonal { .. })
+        );
+        prop_assert!(rejected);
+    }
+
     /// A NaN or ±∞ in any entry is rejected as non-finite.
     #[test]
     fn rejects_non_finite(psi in rotvec(), i in 0usize..9, which in 0usize..3) {

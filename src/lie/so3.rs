@@ -15,7 +15,9 @@ use super::{series, GeometryError};
 ///
 /// Chosen so that rotations that have passed through single precision
 /// (`f32` rounding gives `‖RᵀR − I‖_F` up to about 5e−7) or were printed
-/// with 7 or more significant digits are accepted, while anything that is
+/// with 8 or more significant digits are accepted (test:
+/// `lie_constructors::tolerance_accepts_f32_and_printed_rotations`; 7 digits
+/// usually pass but can exceed it), while anything that is
 /// not a rotation up to storage noise (a scaled, sheared or mis-assembled
 /// matrix, which deviates by ≫ 1e−6) is rejected. A matrix at this
 /// tolerance is within about `1e−6/2` (Frobenius) of its nearest rotation, so
