@@ -81,7 +81,7 @@ pub struct Step {
 /// The default `c ≥ 2.16e−8` guarantees `κ₂ ≤ 1e10`, so the two LU solves
 /// for `q̇_r`, `q̈_r` keep a relative accuracy of about `κ₂·u ≈ 1e−6` or
 /// better even in the worst case. The bound is pessimistic (on the UR5e by a
-/// factor of 250 to 1e6, median about 700, over random joint states), so in
+/// factor of about 240 to 1e6, median about 700, over random joint states), so in
 /// practice the refusal comes at `κ₂` of a few million: for the paper's
 /// start pose `q0` with the wrist angle `q₅` moved towards zero, at
 /// `|q₅| ≈ 8e−7` rad (`κ₂ ≈ 6e6`).
@@ -206,11 +206,24 @@ impl Controller {
         qd: &Vector6<f64>,
         desired: &Desired,
     ) -> Result<Kinematics, ControlError> {
-        if !(all_finite6(q) && all_finite6(qd) && desired.is_finite()) {
-            return Err(ControlError::NonFiniteInput);
-        }
-        let (g, jb) = arm.kinematics(q);
+        Self::check_inputs(q, qd, desired)?;
+        let trig = JointTrig::new(q);
+        let (g, jb) = arm.kinematics_at(&trig);
         Ok(Self::errors(&g, &jb, qd, desired))
+    }
+
+    /// Refuse non-finite joint states or desired motion.
+    #[inline(always)]
+    fn check_inputs(
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<(), ControlError> {
+        if all_finite6(q) && all_finite6(qd) && desired.is_finite() {
+            Ok(())
+        } else {
+            Err(ControlError::NonFiniteInput)
+        }
     }
 
     fn errors(g: &Pose, jb: &Matrix6<f64>, qd: &Vector6<f64>, desired: &Desired) -> Kinematics {
@@ -258,10 +271,8 @@ impl Controller {
         qd: &Vector6<f64>,
         desired: &Desired,
     ) -> Result<Step, ControlError> {
-        if !(all_finite6(q) && all_finite6(qd) && desired.is_finite()) {
-            return Err(ControlError::NonFiniteInput);
-        }
         // One set of joint sines/cosines and one kinematic pass for g, J_b, J̇_b.
+        Self::check_inputs(q, qd, desired)?;
         let trig = JointTrig::new(q);
         let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
         let k = Self::errors(&g, &jb, qd, desired);
@@ -324,11 +335,9 @@ impl Controller {
         qd: &Vector6<f64>,
         desired: &Desired,
     ) -> Result<f64, ControlError> {
-        if !(all_finite6(q) && all_finite6(qd) && desired.is_finite()) {
-            return Err(ControlError::NonFiniteInput);
-        }
         // One set of joint sines/cosines for J_b and the kinetic energy, and
         // the potential from the configuration error already formed.
+        Self::check_inputs(q, qd, desired)?;
         let trig = JointTrig::new(q);
         let (g, jb) = arm.kinematics_at(&trig);
         let k = Self::errors(&g, &jb, qd, desired);

@@ -264,17 +264,9 @@ impl<const N: usize> SerialArm<N> {
                 n: body.h.cross(&a),
             };
         }
-        let mut tau = SVector::<f64, N>::zeros();
-        let mut acc = Force::ZERO;
-        for k in (0..N).rev() {
-            acc = acc.add(&f[k]);
-            tau[k] = acc.n.z;
-            if k > 0 {
-                let (c, s) = cs[k];
-                acc = self.geom[k - 1].force_prev(c, s, &acc);
-            }
-        }
-        tau
+        // Link 1's moment about ẑ, (h × gẑ)_z, is exactly 0, as `backward`
+        // assumes; with q̈ = 0 its armature and I_zz terms vanish too.
+        self.backward(cs, &f, &SVector::zeros())
     }
 
     /// The Slotine–Li pass (proofs-notes/dynamics.md):
