@@ -1,5 +1,7 @@
 use core::fmt;
 
+use crate::lie::GeometryError;
+
 /// Which gain matrix a [`ControlError::BadGain`] refers to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Gain {
@@ -33,8 +35,29 @@ pub enum ControlError {
         gain: Gain,
     },
     /// A joint value, a joint velocity or a field of the desired state is
-    /// NaN or infinite.
+    /// NaN or infinite. Command the last good torque or stop (nothing can be
+    /// computed from a non-finite state).
     NonFiniteInput,
+    /// The desired rotation is not a rotation within the checked
+    /// constructors' tolerance (`‖R_dᵀR_d − I‖_F ≤`
+    /// [`ORTHOGONALITY_TOLERANCE`](crate::so3::ORTHOGONALITY_TOLERANCE),
+    /// `det R_d > 0`). It is rejected, not used: build the target with
+    /// [`so3::rotation_from_matrix`](crate::so3::rotation_from_matrix) or
+    /// [`so3::project_to_rotation`](crate::so3::project_to_rotation), and hold
+    /// the previous target meanwhile.
+    InvalidTarget(GeometryError),
+    /// A limit of [`Limits`](super::Limits) or a setting of
+    /// [`SafeController`](super::SafeController) is out of range. Carries
+    /// the setting, the joint (0-based, `None` for a scalar setting) and the
+    /// value. Fix the configuration; nothing is commanded.
+    BadLimit {
+        /// Which setting.
+        what: LimitField,
+        /// Joint index, 0-based, for per-joint limits.
+        joint: Option<usize>,
+        /// The rejected value.
+        value: f64,
+    },
     /// The body Jacobian is singular or too badly conditioned to solve with.
     ///
     /// `conditioning = |det J_b| / (‖J_b‖²_F / 6)³ ∈ [0, 1]` is the measure
@@ -54,6 +77,42 @@ pub enum ControlError {
     NonFiniteTorque,
 }
 
+/// Which setting a [`ControlError::BadLimit`] refers to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LimitField {
+    /// A joint torque limit (N·m), finite and > 0.
+    Torque,
+    /// A joint-speed limit (rad/s), finite and > 0.
+    JointSpeed,
+    /// A torque-rate limit (N·m/s), finite and > 0.
+    TorqueRate,
+    /// The control period (s), finite and > 0.
+    Period,
+    /// The saturation energy `P₀` (J) or elastic wrench bound, finite and > 0.
+    Saturation,
+    /// The constant stiffness scale, in `(0, 1]`.
+    StiffnessScale,
+    /// The sampled-loop margin, in `(0, 2)`.
+    SamplingMargin,
+    /// The feed-forward blend thresholds, `0 < c_off < c_on ≤ 1`.
+    Blend,
+}
+
+impl fmt::Display for LimitField {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Torque => "torque limit (N·m, finite, > 0)",
+            Self::JointSpeed => "joint-speed limit (rad/s, finite, > 0)",
+            Self::TorqueRate => "torque-rate limit (N·m/s, finite, > 0)",
+            Self::Period => "control period (s, finite, > 0)",
+            Self::Saturation => "saturation energy or elastic wrench bound (finite, > 0)",
+            Self::StiffnessScale => "stiffness scale (in (0, 1])",
+            Self::SamplingMargin => "sampled-loop margin (in (0, 2))",
+            Self::Blend => "feed-forward blend thresholds (0 < off < on ≤ 1)",
+        })
+    }
+}
+
 impl fmt::Display for ControlError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -61,6 +120,11 @@ impl fmt::Display for ControlError {
                 write!(f, "gain {gain} is not a finite symmetric positive definite matrix")
             }
             Self::NonFiniteInput => write!(f, "an input (q, q̇ or the desired state) is NaN or infinite"),
+            Self::InvalidTarget(e) => write!(f, "desired rotation rejected: {e}"),
+            Self::BadLimit { what, joint, value } => match joint {
+                Some(j) => write!(f, "bad {what} at joint index {j} (0-based): {value}"),
+                None => write!(f, "bad {what}: {value}"),
+            },
             Self::IllConditionedJacobian {
                 conditioning,
                 det,

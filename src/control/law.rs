@@ -10,6 +10,7 @@ use super::lu::Lu6;
 use super::potential::{ConfigError, Potential};
 use super::velocity::{acceleration_star, ad_inv};
 use crate::lie::se3::Pose;
+use crate::lie::so3;
 use crate::robot::{JointTrig, SerialArm};
 
 /// The desired motion at one instant: `g_d`, its body twist `V_d` and the
@@ -34,7 +35,16 @@ impl Desired {
         }
     }
 
-    fn is_finite(&self) -> bool {
+    /// Whether `V_d = V̇_d = 0` exactly (regulation): then `q̇_r = q̈_r = 0`
+    /// and the law needs no `J_b⁻¹`.
+    pub fn is_at_rest(&self) -> bool {
+        self.velocity
+            .iter()
+            .chain(self.acceleration.iter())
+            .all(|x| *x == 0.0)
+    }
+
+    pub(crate) fn is_finite(&self) -> bool {
         self.pose.rotation().matrix().iter().all(|x| x.is_finite())
             && self.pose.translation().iter().all(|x| x.is_finite())
             && self.velocity.iter().all(|x| x.is_finite())
@@ -107,7 +117,7 @@ pub struct Controller {
 
 /// Finite, symmetric to rounding, and Cholesky-factorable; returns the
 /// symmetrised matrix.
-fn spd<const N: usize>(
+pub(crate) fn spd<const N: usize>(
     k: &SMatrix<f64, N, N>,
     gain: Gain,
 ) -> Result<SMatrix<f64, N, N>, ControlError> {
@@ -126,15 +136,25 @@ fn spd<const N: usize>(
     }
 }
 
-fn all_finite6(v: &Vector6<f64>) -> bool {
+pub(crate) fn all_finite6(v: &Vector6<f64>) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-/// Per-step quantities shared by the torque and the Lyapunov function.
-struct Kinematics {
-    err: ConfigError,
-    e_v: Vector6<f64>,
-    v_star: Vector6<f64>,
+/// Per-step quantities shared by the torque, the Lyapunov function and the
+/// safety layer.
+pub(crate) struct Kinematics {
+    pub(crate) err: ConfigError,
+    pub(crate) e_v: Vector6<f64>,
+    pub(crate) v_star: Vector6<f64>,
+}
+
+/// One checked kinematic pass: the joint trigonometry, `J_b`, `J̇_b` and the
+/// errors, computed once per step.
+pub(crate) struct Pass {
+    pub(crate) trig: JointTrig<6>,
+    pub(crate) jb: Matrix6<f64>,
+    pub(crate) jdot: Matrix6<f64>,
+    pub(crate) k: Kinematics,
 }
 
 impl Controller {
@@ -212,21 +232,42 @@ impl Controller {
         Ok(Self::errors(&g, &jb, qd, desired))
     }
 
-    /// Refuse non-finite joint states or desired motion.
+    /// Refuse non-finite joint states or desired motion, and a desired
+    /// rotation that the checked constructor would reject.
     #[inline(always)]
-    fn check_inputs(
+    pub(crate) fn check_inputs(
         q: &Vector6<f64>,
         qd: &Vector6<f64>,
         desired: &Desired,
     ) -> Result<(), ControlError> {
-        if all_finite6(q) && all_finite6(qd) && desired.is_finite() {
-            Ok(())
-        } else {
-            Err(ControlError::NonFiniteInput)
+        if !(all_finite6(q) && all_finite6(qd) && desired.is_finite()) {
+            return Err(ControlError::NonFiniteInput);
         }
+        so3::rotation_from_matrix(desired.pose.rotation().matrix())
+            .map(drop)
+            .map_err(ControlError::InvalidTarget)
     }
 
-    fn errors(g: &Pose, jb: &Matrix6<f64>, qd: &Vector6<f64>, desired: &Desired) -> Kinematics {
+    /// Checked inputs, then one kinematic pass for `g`, `J_b`, `J̇_b` and the errors.
+    pub(crate) fn pass(
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<Pass, ControlError> {
+        Self::check_inputs(q, qd, desired)?;
+        let trig = JointTrig::new(q);
+        let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
+        let k = Self::errors(&g, &jb, qd, desired);
+        Ok(Pass { trig, jb, jdot, k })
+    }
+
+    pub(crate) fn errors(
+        g: &Pose,
+        jb: &Matrix6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Kinematics {
         let err = ConfigError::new(g, &desired.pose);
         let v_star = ad_inv(&err.r_de, &err.p_de, &desired.velocity);
         let e_v = jb * qd - v_star;
@@ -248,7 +289,7 @@ impl Controller {
     }
 
     /// `|det J_b|/(‖J_b‖²_F/6)³` from the LU determinant.
-    fn conditioning(jb: &Matrix6<f64>, det: f64) -> f64 {
+    pub(crate) fn conditioning(jb: &Matrix6<f64>, det: f64) -> f64 {
         let f = jb.norm_squared() / 6.0;
         det.abs() / (f * f * f)
     }
@@ -261,9 +302,16 @@ impl Controller {
     /// `τ = M q̈_r + C(q, q̇) q̇_r + G − J_bᵀ(f_G + K_d e_V)` in one recursive
     /// pass. Allocates nothing.
     ///
-    /// Errors: [`ControlError::NonFiniteInput`],
-    /// [`ControlError::IllConditionedJacobian`] (unless the fallback ran),
-    /// [`ControlError::NonFiniteTorque`]. Never returns a NaN torque.
+    /// Regulation (`V_d = V̇_d = 0`, [`Desired::is_at_rest`]) needs no
+    /// `J_b⁻¹`: `q̇_r = q̈_r = 0` and the step is never refused for
+    /// conditioning, even at an exactly singular `J_b`.
+    ///
+    /// Errors: [`ControlError::NonFiniteInput`], [`ControlError::InvalidTarget`],
+    /// [`ControlError::IllConditionedJacobian`] (moving targets only, unless
+    /// the fallback ran), [`ControlError::NonFiniteTorque`]. Never returns a
+    /// NaN torque. On an error, command the passive law
+    /// `G − J_bᵀ(f_G + K_d e_V)` of [`SafeController`](super::SafeController),
+    /// which never refuses a finite state.
     pub fn step(
         &self,
         arm: &SerialArm<6>,
@@ -272,10 +320,7 @@ impl Controller {
         desired: &Desired,
     ) -> Result<Step, ControlError> {
         // One set of joint sines/cosines and one kinematic pass for g, J_b, J̇_b.
-        Self::check_inputs(q, qd, desired)?;
-        let trig = JointTrig::new(q);
-        let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
-        let k = Self::errors(&g, &jb, qd, desired);
+        let Pass { trig, jb, jdot, k } = Self::pass(arm, q, qd, desired)?;
         let f_g = self.potential.force_de(&k.err);
         let elastic = f_g + self.kd * k.e_v;
         let lu = Lu6::new(&jb);
@@ -300,14 +345,16 @@ impl Controller {
                 return finite(out);
             }
         }
-        self.check_conditioning(conditioning, det)?;
-        let qd_r = lu.solve(&k.v_star);
-        let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
-        let qdd_r = lu.solve(&(vdot_star - jdot * qd_r));
-        out.tau = arm.inverse_dynamics_ref_at(&trig, qd, &qd_r, &qdd_r) - jb.tr_mul(&elastic);
-        out.vdot_star = vdot_star;
-        out.qd_r = qd_r;
-        out.qdd_r = qdd_r;
+        if !desired.is_at_rest() {
+            self.check_conditioning(conditioning, det)?;
+            let qd_r = lu.solve(&k.v_star);
+            let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
+            out.qdd_r = lu.solve(&(vdot_star - jdot * qd_r));
+            out.vdot_star = vdot_star;
+            out.qd_r = qd_r;
+        }
+        out.tau =
+            arm.inverse_dynamics_ref_at(&trig, qd, &out.qd_r, &out.qdd_r) - jb.tr_mul(&elastic);
         finite(out)
     }
 
@@ -327,7 +374,8 @@ impl Controller {
     /// `½ q̇_eᵀ M q̇_e`, `q̇_e = J_b⁻¹ e_V = q̇ − q̇_r`.
     ///
     /// Errors as [`Controller::step`] (the fallback does not apply: `M̃`
-    /// needs `J_b⁻¹`).
+    /// needs `J_b⁻¹`). In regulation `q̇_e = q̇` and no solve is needed, so
+    /// it is never refused for conditioning.
     pub fn lyapunov(
         &self,
         arm: &SerialArm<6>,
@@ -335,22 +383,44 @@ impl Controller {
         qd: &Vector6<f64>,
         desired: &Desired,
     ) -> Result<f64, ControlError> {
+        let (kinetic, k) = self.kinetic_and_errors(arm, q, qd, desired)?;
+        finite_value(kinetic + self.potential.energy_de(&k.err))
+    }
+
+    /// `½ e_Vᵀ M̃ e_V = ½ q̇_eᵀ M q̇_e` (J), the kinetic part of
+    /// [`Controller::lyapunov`]; errors as there.
+    pub(crate) fn kinetic_energy(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        self.kinetic_and_errors(arm, q, qd, desired).map(|(t, _)| t)
+    }
+
+    fn kinetic_and_errors(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<(f64, Kinematics), ControlError> {
         // One set of joint sines/cosines for J_b and the kinetic energy, and
         // the potential from the configuration error already formed.
         Self::check_inputs(q, qd, desired)?;
         let trig = JointTrig::new(q);
         let (g, jb) = arm.kinematics_at(&trig);
         let k = Self::errors(&g, &jb, qd, desired);
-        let lu = Lu6::new(&jb);
-        let det = lu.determinant();
-        self.check_conditioning(Self::conditioning(&jb, det), det)?;
-        let qd_e = lu.solve(&k.e_v);
-        let v = arm.kinetic_energy_at(&trig, &qd_e) + self.potential.energy_de(&k.err);
-        if v.is_finite() {
-            Ok(v)
+        let qd_e = if desired.is_at_rest() {
+            *qd
         } else {
-            Err(ControlError::NonFiniteTorque)
-        }
+            let lu = Lu6::new(&jb);
+            let det = lu.determinant();
+            self.check_conditioning(Self::conditioning(&jb, det), det)?;
+            lu.solve(&k.e_v)
+        };
+        Ok((arm.kinetic_energy_at(&trig, &qd_e), k))
     }
 
     /// `e_Vᵀ K_d e_V`: the closed loop's predicted `V̇ = −e_Vᵀ K_d e_V`

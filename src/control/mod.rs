@@ -30,9 +30,15 @@ mod error;
 mod law;
 mod lu;
 mod potential;
+mod safety;
 mod velocity;
 
-pub use error::{ControlError, Gain};
+pub use error::{ControlError, Gain, LimitField};
 pub use law::{Controller, Desired, Step, DEFAULT_MIN_CONDITIONING};
 pub use potential::{f_g1, f_g2, f_g2_exact, p_1, p_2, psi_1, psi_2, psi_so3, Potential};
+pub use safety::{
+    conditioning, sampled_stability_limit, Limits, SafeController, SafeStep, DEFAULT_BLEND_OFF,
+    DEFAULT_BLEND_ON, DEFAULT_ELASTIC_SHARE, DEFAULT_SAMPLING_MARGIN, SPEED_GUARD_ONSET,
+    SPEED_GUARD_SHARE,
+};
 pub use velocity::{desired_acceleration_star, desired_velocity_star, velocity_error};

@@ -213,6 +213,22 @@ impl Potential {
         }
     }
 
+    /// `(P, f_G)` from one configuration error, with one logarithm; the
+    /// force is bit-identical to [`Potential::force_de`].
+    pub(crate) fn energy_and_force_de(&self, c: &ConfigError) -> (f64, Vector6<f64>) {
+        match self {
+            Self::LieGroup { kp, kr } => (p_1_de(c, kp, kr), f_g1_de(c, kp, kr)),
+            Self::LieAlgebra { k_xi } => {
+                let xi = c.xi();
+                (p_2_xi(&xi, k_xi), f_g2_xi(&xi, k_xi))
+            }
+            Self::LieAlgebraExact { k_xi } => {
+                let xi = c.xi();
+                (p_2_xi(&xi, k_xi), f_g2_exact_xi(&xi, k_xi))
+            }
+        }
+    }
+
     pub(crate) fn rate_de(&self, c: &ConfigError, e_v: &Vector6<f64>) -> f64 {
         match self {
             Self::LieGroup { kp, kr } => f_g1_de(c, kp, kr).dot(e_v),

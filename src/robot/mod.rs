@@ -203,6 +203,16 @@ impl<const N: usize> SerialArm<N> {
         self
     }
 
+    /// The arm's characteristic length `ℓ = Σᵢ √(aᵢ² + dᵢ²)` (m): the
+    /// length of the DH chain's common normals and offsets, an upper bound on
+    /// the flange's distance from the base origin (1.312 m for the UR5e).
+    /// Scales the translation rows of `J_b` to make conditioning measures
+    /// dimensionless. Positive for any arm whose links are not all at the
+    /// origin.
+    pub fn characteristic_length(&self) -> f64 {
+        self.links.iter().map(|l| libm::hypot(l.a, l.d)).sum()
+    }
+
     /// Whether pose and Jacobian use the UR5e closed forms of [`ur5e`].
     pub fn uses_closed_form(&self) -> bool {
         self.closed_form.is_some()

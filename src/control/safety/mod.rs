@@ -1,0 +1,510 @@
+//! The safety layer: a [`SafeController`] wraps a [`Controller`] and keeps
+//! every torque within the actuator limits, crosses singularities smoothly,
+//! keeps the sampled loop stable, and returns a torque for every finite
+//! state.
+//!
+//! One step, in order (each stage reported in [`SafeStep`]):
+//!
+//! 1. **Elastic wrench** from the saturated potential `c φ(P)`
+//!    (`φ(P) = P` up to `P₀`, `2√(P₀P) − P₀` beyond): the nominal `f_G` near the goal, a bounded pull beyond
+//!    `P₀`; always the exact gradient of one fixed potential (GIC-1, GIC-2*).
+//! 2. **Feed-forward weight** `w`: 1 in regulation (`V_d = V̇_d = 0`, no
+//!    `J_b⁻¹` needed, never refused); otherwise a C¹ fade to 0 as the
+//!    dimensionless [`conditioning`] drops from [`DEFAULT_BLEND_ON`] to
+//!    [`DEFAULT_BLEND_OFF`], times a C¹ fade as the reference joint speed
+//!    `q̇_r` nears the speed limit. With `w = 0` the law is the passive
+//!    `τ = G − J_bᵀ(f_G + K_d e_V)`.
+//! 3. **Damping**: the joint-speed guard (passive joint damping, C¹ in `q̇`,
+//!    from [`SPEED_GUARD_ONSET`] of each limit) and the scale `s ∈ (0, 1]` of
+//!    `K_d`, chosen so that `period · λ_max(M⁻¹(s J_bᵀK_dJ_b + B)) ≤ margin`
+//!    (default [`DEFAULT_SAMPLING_MARGIN`] = 1, the bound for a loop with a
+//!    one-sample delay; 2 is the zero-order-hold stability limit).
+//! 4. **Torque limits**: the feed-forward is scaled down first, then the
+//!    damping; the elastic and gravity torques are never scaled. Only if
+//!    they alone exceed a limit is the torque clamped (flagged
+//!    [`SafeStep::clamped`]).
+//! 5. **Torque rate** (optional, [`Limits::with_torque_rate`]): the change
+//!    from the previous step is bounded, then the torque limits re-applied.
+//!
+//! Stages 1–4 keep the energy argument exact: in regulation,
+//! `V_sat = ½q̇ᵀMq̇ + c φ(P)` obeys `V̇_sat = −SafeStep::dissipation ≤ 0`
+//! under continuous control (`proofs-notes/safety.md` §5); clamping and
+//! the rate limit are the only stages outside it, and both are flagged.
+//!
+//! ```
+//! use gic::control::{Controller, Desired, Limits, Potential, SafeController};
+//! use gic::robot::SerialArm;
+//! use nalgebra::{Matrix3, Matrix6, Vector6};
+//!
+//! let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+//! let k = Matrix3::identity() * 100.0;
+//! let gic2 = Controller::new(Potential::lie_algebra(k, k), Matrix6::identity() * 50.0)?;
+//! // UR's direct_torque interface runs at 500 Hz.
+//! let mut safe = SafeController::new(gic2, Limits::ur5e(), 0.002)?;
+//! // Exactly singular wrist (q5 = 0), half a turn from the target: still a torque.
+//! let q = Vector6::new(0.2, -0.5, 0.4, 0.6, 0.0, 0.2);
+//! let target = Desired::at_rest(arm.forward_kinematics(&Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 3.3)));
+//! let step = safe.step(&arm, &q, &Vector6::repeat(4.0), &target)?;
+//! assert!(step.tau.iter().zip(Limits::ur5e().torque().iter()).all(|(t, l)| t.abs() <= *l));
+//! // What a robot that compensates gravity itself (UR direct_torque) expects:
+//! let command = step.gravity_compensated();
+//! assert_eq!(command, step.tau - step.gravity);
+//! # Ok::<(), gic::control::ControlError>(())
+//! ```
+
+mod elastic;
+mod limits;
+mod sampled;
+mod saturation;
+mod singularity;
+mod speed;
+
+use nalgebra::{Matrix6, Vector6};
+
+use super::error::{ControlError, LimitField};
+use super::law::{Controller, Desired, Pass};
+use super::lu::Lu6;
+use super::velocity::acceleration_star;
+use crate::lie::se3::Pose;
+use crate::robot::SerialArm;
+
+pub use limits::Limits;
+pub use sampled::sampled_stability_limit;
+pub use singularity::{conditioning, DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON};
+pub use speed::SPEED_GUARD_ONSET;
+
+/// Default sampled-loop margin: `period · λ_max(M⁻¹D) ≤ 1` for the applied
+/// joint-space damping `D`. Half the zero-order-hold limit of 2, which is
+/// also the limit with a one-sample delay, and leaves room for a plant
+/// whose inertia is up to 2× lighter than the model.
+pub const DEFAULT_SAMPLING_MARGIN: f64 = 1.0;
+
+/// Share of the sampled-loop margin that the joint-speed guard may use; the
+/// rest is left to `K_d`.
+pub const SPEED_GUARD_SHARE: f64 = 0.5;
+
+/// Default elastic wrench bound, as a fraction of the smallest torque limit:
+/// `‖f_sat‖ ≤ 0.75 · minᵢ τ_limit,i` (N and N·m alike) for GIC-1 and GIC-2
+/// (21 for the UR5e). A joint whose Jacobian column has norm `‖J_i‖` then
+/// sees at most `0.75·‖J_i‖·min τ_limit` from the elastic wrench: on the
+/// UR5e's wrists `‖J_i‖ ≈ 1.0–1.1`, which leaves a quarter of their 28 N·m
+/// for gravity and damping.
+pub const DEFAULT_ELASTIC_SHARE: f64 = 0.75;
+
+/// What one safe step commanded, and why.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SafeStep {
+    /// The full joint torque `τ` (N·m), `|τᵢ| ≤ limitᵢ`.
+    pub tau: Vector6<f64>,
+    /// The model's gravity torque `G(q)` (N·m).
+    pub gravity: Vector6<f64>,
+    /// Weight of the feed-forward `M q̈_r + C q̇_r`: 1 nominal, 0 the passive
+    /// law. Includes the singularity blend, the reference-speed fade and any
+    /// torque-limit scaling.
+    pub feedforward_weight: f64,
+    /// Scale of `K_d` actually applied: 1 means the full `K_d`.
+    pub damping_scale: f64,
+    /// Whether the torque limits acted (feed-forward or damping scaled down,
+    /// or a clamp), or the torque-rate limit acted.
+    pub saturated: bool,
+    /// Whether a joint had to be clamped because its gravity and elastic
+    /// torque alone exceeded the limit, or the elastic wrench overflowed and
+    /// was dropped. Outside the energy argument.
+    pub clamped: bool,
+    /// Whether the torque-rate limit acted.
+    pub rate_limited: bool,
+    /// `φ'(P) ∈ [0, 1]`: 1 inside the quadratic region of the saturated
+    /// potential, smaller where the elastic wrench is bounded.
+    pub elastic_scale: f64,
+    /// The dimensionless [`conditioning`] of `J_b` (0 at a singularity).
+    pub conditioning: f64,
+    /// The singularity part of the feed-forward weight, before speed fade
+    /// and torque limits (1 in regulation).
+    pub singularity_weight: f64,
+    /// Joint damping of the speed guard actually applied (N·m·s/rad).
+    pub joint_damping: Vector6<f64>,
+    /// `period · u`, `u ≥ λ_max(M⁻¹D)` for the applied damping `D`: below
+    /// the margin by construction; the loop is stable below 2.
+    pub sampled_rate: f64,
+    /// Velocity error `e_V = V − V*_d` (body frame).
+    pub e_v: Vector6<f64>,
+    /// The applied elastic wrench `c φ'(P) f_G` (body frame; N, N·m).
+    pub f_g: Vector6<f64>,
+    /// The saturated potential `c φ(P)` (J).
+    pub potential: f64,
+    /// Power dissipated by the applied damping (W):
+    /// `e_Vᵀ(s K_d)e_V + q̇ᵀB q̇`; in regulation `V̇_sat = −dissipation`.
+    pub dissipation: f64,
+}
+
+impl SafeStep {
+    /// `τ − G(q)`: the command for a robot that compensates gravity itself,
+    /// such as UR's `direct_torque` interface (REFERENCE §7).
+    pub fn gravity_compensated(&self) -> Vector6<f64> {
+        self.tau - self.gravity
+    }
+
+    /// Whether no limit, blend or damping adjustment acted: then `tau` is
+    /// bit for bit [`Controller::torque`].
+    pub fn is_nominal(&self) -> bool {
+        self.feedforward_weight == 1.0
+            && self.damping_scale == 1.0
+            && !self.saturated
+            && self.elastic_scale == 1.0
+            && self.joint_damping == Vector6::zeros()
+    }
+}
+
+/// A [`Controller`] with actuator limits, a smooth singularity blend, a
+/// joint-speed guard and a sampled-loop damping bound (see the
+/// [module docs](self) for the order of the stages).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SafeController {
+    controller: Controller,
+    limits: Limits,
+    period: f64,
+    kd_factor: Matrix6<f64>,
+    saturation_energy: f64,
+    stiffness_scale: f64,
+    margin: f64,
+    blend_off: f64,
+    blend_on: f64,
+    previous: Option<Vector6<f64>>,
+}
+
+fn bad(what: LimitField, value: f64) -> ControlError {
+    ControlError::BadLimit {
+        what,
+        joint: None,
+        value,
+    }
+}
+
+impl SafeController {
+    /// # Construction
+    ///
+    /// A safety layer around `controller` for a loop of period `period_s`
+    /// (s; 0.002 for UR's 500 Hz, 0.001 for 1 kHz), with the defaults:
+    /// elastic wrench bound [`DEFAULT_ELASTIC_SHARE`] of the smallest torque
+    /// limit, stiffness scale 1, margin [`DEFAULT_SAMPLING_MARGIN`], blend
+    /// [`DEFAULT_BLEND_OFF`]–[`DEFAULT_BLEND_ON`].
+    ///
+    /// # Errors
+    /// [`ControlError::BadLimit`] (`Period`) unless `period_s` is finite and > 0.
+    pub fn new(
+        controller: Controller,
+        limits: Limits,
+        period_s: f64,
+    ) -> Result<Self, ControlError> {
+        if !(period_s.is_finite() && period_s > 0.0) {
+            return Err(bad(LimitField::Period, period_s));
+        }
+        // K_d was checked positive definite by Controller::new.
+        let kd_factor = nalgebra::Cholesky::new(*controller.kd())
+            .ok_or(ControlError::BadGain {
+                gain: super::Gain::Kd,
+            })?
+            .unpack();
+        let bound = DEFAULT_ELASTIC_SHARE * limits.torque().min();
+        Ok(Self {
+            saturation_energy: elastic::energy_for_wrench_bound(controller.potential(), bound),
+            controller,
+            limits,
+            period: period_s,
+            kd_factor,
+            stiffness_scale: 1.0,
+            margin: DEFAULT_SAMPLING_MARGIN,
+            blend_off: DEFAULT_BLEND_OFF,
+            blend_on: DEFAULT_BLEND_ON,
+            previous: None,
+        })
+    }
+
+    /// Bound the elastic wrench: `‖f_sat‖ ≤ bound` (N and N·m alike) for
+    /// GIC-1 and GIC-2 (GIC-2* carries an extra `‖𝓑_ξ‖`), by setting the
+    /// saturation energy `P₀ = bound²/(2κ)` ([`Self::saturation_energy`]).
+    /// `f64::INFINITY` turns the saturation off.
+    ///
+    /// # Errors
+    /// [`ControlError::BadLimit`] (`Saturation`) unless `bound > 0` (NaN rejected).
+    pub fn with_elastic_bound(mut self, bound: f64) -> Result<Self, ControlError> {
+        if bound.is_nan() || bound <= 0.0 {
+            return Err(bad(LimitField::Saturation, bound));
+        }
+        self.saturation_energy =
+            elastic::energy_for_wrench_bound(self.controller.potential(), bound);
+        Ok(self)
+    }
+
+    /// Scale the potential's stiffness by the constant `c ∈ (0, 1]`: for a
+    /// loop whose period is too long for the stiffness itself
+    /// (`period² λ_max(M⁻¹K) ≳ 2·margin`, where no damping stabilises it).
+    /// The potential is then `c φ(P)`, still one fixed potential.
+    ///
+    /// # Errors
+    /// [`ControlError::BadLimit`] (`StiffnessScale`) outside `(0, 1]`.
+    pub fn with_stiffness_scale(mut self, c: f64) -> Result<Self, ControlError> {
+        if !(c > 0.0 && c <= 1.0) {
+            return Err(bad(LimitField::StiffnessScale, c));
+        }
+        self.stiffness_scale = c;
+        Ok(self)
+    }
+
+    /// Replace [`DEFAULT_SAMPLING_MARGIN`].
+    ///
+    /// # Errors
+    /// [`ControlError::BadLimit`] (`SamplingMargin`) outside `(0, 2)`.
+    pub fn with_sampling_margin(mut self, margin: f64) -> Result<Self, ControlError> {
+        if !(margin > 0.0 && margin < 2.0) {
+            return Err(bad(LimitField::SamplingMargin, margin));
+        }
+        self.margin = margin;
+        Ok(self)
+    }
+
+    /// Replace the feed-forward blend thresholds of [`conditioning`]: weight 0
+    /// at or below `off`, 1 at or above `on`.
+    ///
+    /// # Errors
+    /// [`ControlError::BadLimit`] (`Blend`) unless `0 < off < on ≤ 1`.
+    pub fn with_blend(mut self, off: f64, on: f64) -> Result<Self, ControlError> {
+        if !(off > 0.0 && off < on && on <= 1.0) {
+            return Err(bad(LimitField::Blend, if off > 0.0 { on } else { off }));
+        }
+        self.blend_off = off;
+        self.blend_on = on;
+        Ok(self)
+    }
+
+    /// # Accessors
+    ///
+    /// The wrapped controller.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+
+    /// The limits.
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
+    /// The control period (s).
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
+    /// The saturation energy `P₀` (J) of `φ`.
+    pub fn saturation_energy(&self) -> f64 {
+        self.saturation_energy
+    }
+
+    /// The constant stiffness scale `c`.
+    pub fn stiffness_scale(&self) -> f64 {
+        self.stiffness_scale
+    }
+
+    /// Forget the previous torque (the torque-rate limit starts afresh).
+    pub fn reset(&mut self) {
+        self.previous = None;
+    }
+
+    /// # Evaluation
+    ///
+    /// One step of the layer at `(q, q̇)` (rad, rad/s) for `desired`; keeps the
+    /// torque for the next step's rate limit. See [`Self::evaluate`].
+    ///
+    /// # Errors
+    /// As [`Self::evaluate`].
+    pub fn step(
+        &mut self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<SafeStep, ControlError> {
+        let out = self.evaluate(arm, q, qd, desired, self.previous.as_ref())?;
+        self.previous = Some(out.tau);
+        Ok(out)
+    }
+
+    /// The step without state: `previous` is the torque commanded one period
+    /// earlier (for the torque-rate limit; `None` at the first step).
+    /// Allocates nothing.
+    ///
+    /// Total on finite input: for every finite `q`, `q̇` and desired state
+    /// (singular configurations, speeds past the limits, far targets) the
+    /// result is `Ok` with a finite `tau` within the limits.
+    ///
+    /// # Errors
+    /// - [`ControlError::NonFiniteInput`]: a NaN or infinite input. Nothing
+    ///   can be computed; command the previous torque for at most one more
+    ///   period, then stop the arm (UR: leave `direct_torque`).
+    /// - [`ControlError::InvalidTarget`]: the desired rotation is not
+    ///   orthogonal within the checked constructors' tolerance. Keep the
+    ///   previous target and build the new one with a checked constructor.
+    pub fn evaluate(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+        previous: Option<&Vector6<f64>>,
+    ) -> Result<SafeStep, ControlError> {
+        let Pass { trig, jb, jdot, k } = Controller::pass(arm, q, qd, desired)?;
+        let (p, f_nominal) = self.controller.potential().energy_and_force_de(&k.err);
+        let el = elastic::saturate(p, &f_nominal, self.saturation_energy, self.stiffness_scale);
+
+        // Feed-forward: none needed in regulation; else blended on conditioning.
+        let lu = Lu6::new(&jb);
+        let length = arm.characteristic_length();
+        let length = if length.is_finite() && length > 0.0 {
+            length
+        } else {
+            1.0
+        };
+        let cond = conditioning(&jb, lu.determinant(), length);
+        let mut qd_r = Vector6::zeros();
+        let mut qdd_r = Vector6::zeros();
+        let (sing_w, w) = if desired.is_at_rest() {
+            (1.0, 1.0)
+        } else {
+            let sw = singularity::blend_weight(cond, self.blend_off, self.blend_on);
+            if sw > 0.0 {
+                qd_r = lu.solve(&k.v_star);
+                let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
+                qdd_r = lu.solve(&(vdot_star - jdot * qd_r));
+                let speed_w = qd_r
+                    .iter()
+                    .zip(self.limits.joint_speed().iter())
+                    .fold(1.0, |acc, (v, l)| acc * (1.0 - speed::engagement(*v, *l)));
+                (sw, sw * speed_w)
+            } else {
+                (0.0, 0.0)
+            }
+        };
+        if w == 0.0 {
+            qd_r = Vector6::zeros();
+            qdd_r = Vector6::zeros();
+        }
+
+        // Damping: speed guard first, K_d scaled into the rest of the margin.
+        let m = arm.mass_matrix_at(&trig);
+        let (s, b, rate_bound) = self.damping(&m, &jb, qd);
+
+        let damp_task = (self.controller.kd() * k.e_v) * s;
+        let guard = b.component_mul(qd);
+        let id = if w == 1.0 {
+            arm.inverse_dynamics_ref_at(&trig, qd, &qd_r, &qdd_r)
+        } else {
+            arm.inverse_dynamics_ref_at(&trig, qd, &(qd_r * w), &(qdd_r * w))
+        };
+        let full = id - jb.tr_mul(&(el.force + damp_task)) - guard;
+        let gravity = arm.gravity_at(&trig);
+        let limit = self.limits.torque();
+        let within = full.iter().zip(limit.iter()).all(|(t, l)| t.abs() <= *l);
+
+        let (mut tau, ff_scale, d_scale, clamped) = if within && !el.dropped {
+            (full, 1.0, 1.0, false)
+        } else {
+            let statics = gravity - jb.tr_mul(&el.force);
+            let damping = -jb.tr_mul(&damp_task) - guard;
+            let feedforward = if w == 0.0 {
+                Vector6::zeros()
+            } else {
+                id - gravity
+            };
+            let e = saturation::enforce(&statics, &damping, &feedforward, limit);
+            (e.tau, e.feedforward, e.damping, e.clamped || el.dropped)
+        };
+        let mut rate_limited = false;
+        if let (Some(rate), Some(prev)) = (self.limits.torque_rate(), previous) {
+            (tau, rate_limited) = saturation::limit_rate(&tau, prev, rate, self.period, limit);
+        }
+        let dissipation = if d_scale == 0.0 {
+            0.0
+        } else {
+            d_scale
+                * (s * k.e_v.dot(&(self.controller.kd() * k.e_v)) + b.dot(&qd.component_mul(qd)))
+        };
+        Ok(SafeStep {
+            tau,
+            gravity,
+            feedforward_weight: w * ff_scale,
+            damping_scale: s * d_scale,
+            saturated: ff_scale < 1.0 || d_scale < 1.0 || clamped || rate_limited,
+            clamped,
+            rate_limited,
+            elastic_scale: el.scale,
+            conditioning: cond,
+            singularity_weight: sing_w,
+            joint_damping: b * d_scale,
+            sampled_rate: rate_bound * d_scale,
+            e_v: k.e_v,
+            f_g: el.force,
+            potential: el.potential,
+            dissipation,
+        })
+    }
+
+    /// `(s, B, period·u)`: the `K_d` scale, the speed guard's joint damping
+    /// (N·m·s/rad) and the resulting bound on `period · λ_max(M⁻¹D)`.
+    fn damping(
+        &self,
+        m: &Matrix6<f64>,
+        jb: &Matrix6<f64>,
+        qd: &Vector6<f64>,
+    ) -> (f64, Vector6<f64>, f64) {
+        let h = self.period;
+        let Some(linv) = sampled::lower_inverse(m) else {
+            // No usable inertia: no damping can be certified stable.
+            return (0.0, Vector6::zeros(), 0.0);
+        };
+        let speed = self.limits.joint_speed();
+        let rho = qd.zip_map(speed, speed::engagement);
+        let total: f64 = rho.sum();
+        let mut b = Vector6::zeros();
+        let mut guard_rate = 0.0;
+        if total > 0.0 {
+            // Each engaged joint alone may use the guard's share; together no more.
+            let share = SPEED_GUARD_SHARE * self.margin / total.max(1.0);
+            for i in 0..6 {
+                let minv_ii = linv.column(i).norm_squared();
+                b[i] = rho[i] * share / (h * minv_ii);
+            }
+            guard_rate = SPEED_GUARD_SHARE * self.margin * total.min(1.0);
+        }
+        let u = h * sampled::damping_rate_bound(&linv, jb, &self.kd_factor);
+        let room = self.margin - guard_rate;
+        let s = if u <= room { 1.0 } else { room / u };
+        (s, b, s * u + guard_rate)
+    }
+
+    /// The saturated potential `c φ(P(g, g_d))` (J) of this layer.
+    pub fn potential_energy(&self, g: &Pose, g_d: &Pose) -> f64 {
+        let c = super::potential::ConfigError::new(g, g_d);
+        let (p, f) = self.controller.potential().energy_and_force_de(&c);
+        elastic::saturate(p, &f, self.saturation_energy, self.stiffness_scale).potential
+    }
+
+    /// `V_sat = ½ q̇_eᵀ M q̇_e + c φ(P)` (J), `q̇_e = q̇ − q̇_r` (`q̇_e = q̇` in
+    /// regulation, where no solve is needed and nothing is refused).
+    ///
+    /// # Errors
+    /// As [`Controller::lyapunov`] for moving targets.
+    pub fn lyapunov(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        let kinetic = self.controller.kinetic_energy(arm, q, qd, desired)?;
+        let v = kinetic + self.potential_energy(&arm.forward_kinematics(q), &desired.pose);
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(ControlError::NonFiniteTorque)
+        }
+    }
+}

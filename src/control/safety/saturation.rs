@@ -1,0 +1,110 @@
+//! Torque-limit enforcement, in a fixed order: the feed-forward is scaled
+//! first, then the damping, then (last resort, flagged) the torque is
+//! clamped; the elastic wrench is never scaled here (it is bounded by the
+//! saturated potential instead). Derivation: `proofs-notes/safety.md` §3.
+
+use nalgebra::Vector6;
+
+/// What [`enforce`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Enforced {
+    /// The torque, `|τᵢ| ≤ limitᵢ`.
+    pub tau: Vector6<f64>,
+    /// Factor applied to the feed-forward torque, in `[0, 1]`.
+    pub feedforward: f64,
+    /// Factor applied to the damping torque, in `[0, 1]`.
+    pub damping: f64,
+    /// Some joint's elastic + gravity torque alone exceeded its limit and was
+    /// clamped (the energy argument does not cover this step).
+    pub clamped: bool,
+}
+
+/// The largest `λ ∈ [0, 1]` with `|aᵢ + λbᵢ| ≤ Lᵢ` on every joint, and
+/// whether every joint allows `λ = 0` (`|aᵢ| ≤ Lᵢ`). Joints that do not
+/// are left out (they are clamped later); a non-finite `bᵢ` forces 0.
+fn largest_scale(a: &Vector6<f64>, b: &Vector6<f64>, limit: &Vector6<f64>) -> (f64, bool) {
+    let mut lambda: f64 = 1.0;
+    let mut feasible = true;
+    for i in 0..6 {
+        let (ai, bi, li) = (a[i], b[i], limit[i]);
+        if ai.is_nan() || ai.abs() > li {
+            feasible = false;
+            continue;
+        }
+        if !bi.is_finite() {
+            lambda = 0.0;
+        } else if bi > 0.0 {
+            lambda = lambda.min((li - ai) / bi);
+        } else if bi < 0.0 {
+            lambda = lambda.min((li + ai) / -bi);
+        }
+    }
+    (lambda.clamp(0.0, 1.0), feasible)
+}
+
+/// `a + λb`, without touching `b` when `λ = 0` (it may be non-finite).
+fn combine(a: &Vector6<f64>, lambda: f64, b: &Vector6<f64>) -> Vector6<f64> {
+    if lambda > 0.0 {
+        a + b * lambda
+    } else {
+        *a
+    }
+}
+
+fn clamp_to(tau: &Vector6<f64>, limit: &Vector6<f64>) -> Vector6<f64> {
+    tau.zip_map(limit, |t, l| t.clamp(-l, l))
+}
+
+/// Torque within `limit` from its parts: `static` = gravity + elastic,
+/// `damping`, `feedforward` (each a joint torque, N·m).
+pub(crate) fn enforce(
+    statics: &Vector6<f64>,
+    damping: &Vector6<f64>,
+    feedforward: &Vector6<f64>,
+    limit: &Vector6<f64>,
+) -> Enforced {
+    let passive = statics + damping;
+    if passive.iter().all(|x| x.is_finite()) {
+        let (ff, feasible) = largest_scale(&passive, feedforward, limit);
+        if feasible {
+            return Enforced {
+                tau: clamp_to(&combine(&passive, ff, feedforward), limit),
+                feedforward: ff,
+                damping: 1.0,
+                clamped: false,
+            };
+        }
+    }
+    let (d, feasible) = largest_scale(statics, damping, limit);
+    Enforced {
+        tau: clamp_to(&combine(statics, d, damping), limit),
+        feedforward: 0.0,
+        damping: d,
+        clamped: !feasible,
+    }
+}
+
+/// Moves `tau` by at most `rate·period` per joint from `previous`, then
+/// back within `limit`; returns whether the rate bound acted.
+pub(crate) fn limit_rate(
+    tau: &Vector6<f64>,
+    previous: &Vector6<f64>,
+    rate: &Vector6<f64>,
+    period: f64,
+    limit: &Vector6<f64>,
+) -> (Vector6<f64>, bool) {
+    let mut out = *tau;
+    let mut acted = false;
+    for i in 0..6 {
+        let step = rate[i] * period;
+        let p = if previous[i].is_finite() {
+            previous[i]
+        } else {
+            0.0
+        };
+        let t = tau[i].clamp(p - step, p + step);
+        acted |= t != tau[i];
+        out[i] = t;
+    }
+    (clamp_to(&out, limit), acted)
+}

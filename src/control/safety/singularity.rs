@@ -1,0 +1,51 @@
+//! The conditioning measure and the feed-forward blend.
+//!
+//! Only the feed-forward terms `M q̈_r + C q̇_r` need `J_b⁻¹`. Near a
+//! singularity their weight fades, C¹ in the state, to the passive law
+//! `τ = G − J_bᵀ(f_G + K_d e_V)`, which needs no inverse.
+
+use nalgebra::Matrix6;
+
+use super::speed::smoothstep;
+
+/// Default full-feed-forward threshold of [`conditioning`]: the weight is 1
+/// for `c ≥ 3e−3`.
+///
+/// On the UR5e `c ≈ 0.0146·|q₅|` near the wrist singularity at the paper's
+/// start pose, whose own `c` is 7.27e−3 (the whole paper tracking case stays
+/// there), and the authors' hard switch `|det J_b| < 0.01` falls at
+/// `c ≈ 3.2e−3`: the fade starts about where their switch acts, and the
+/// paper's cases stay nominal. `κ₂(J_s) ≤ 216/c` is then at most 7.2e4.
+pub const DEFAULT_BLEND_ON: f64 = 3e-3;
+/// Default zero-feed-forward threshold of [`conditioning`]: the weight is 0
+/// for `c ≤ 3e−4` (on the UR5e, `|q₅| ≲ 0.02` rad near the wrist
+/// singularity). Every solve with `J_b` then has `κ₂(J_s) ≤ 7.2e5`.
+pub const DEFAULT_BLEND_OFF: f64 = 3e-4;
+
+/// The dimensionless conditioning measure of the safety layer:
+/// `c = |det J_s| / (‖J_s‖²_F / 6)³ ∈ [0, 1]` of the length-scaled Jacobian
+/// `J_s = diag(I₃/ℓ, I₃) J_b`, `ℓ` the arm's characteristic length
+/// ([`SerialArm::characteristic_length`](crate::robot::SerialArm::characteristic_length)).
+///
+/// Scaling the translation rows by `1/ℓ` makes the measure independent of
+/// the arm's size and of the unit of length (an arm scaled by `k` has
+/// `J_v` scaled by `k` and `ℓ` too), unlike `|det J_b|` (m³). As for the
+/// plain controller's measure, `κ₂(J_s) ≤ 216/c`.
+///
+/// `det` is `det J_b`, from the step's LU.
+pub fn conditioning(jb: &Matrix6<f64>, det: f64, length: f64) -> f64 {
+    let inv = 1.0 / length;
+    let v = jb.fixed_rows::<3>(0).norm_squared() * inv * inv;
+    let w = jb.fixed_rows::<3>(3).norm_squared();
+    let f = (v + w) / 6.0;
+    det.abs() * inv * inv * inv / (f * f * f)
+}
+
+/// The singularity part of the feed-forward weight: `S((c − off)/(on − off))`
+/// with the C¹ smoothstep `S`, so 0 for `c ≤ off`, 1 for `c ≥ on`; 0 for NaN.
+pub(crate) fn blend_weight(c: f64, off: f64, on: f64) -> f64 {
+    if c.is_nan() {
+        return 0.0;
+    }
+    smoothstep((c - off) / (on - off))
+}
