@@ -232,11 +232,20 @@ fn gic1() -> Controller {
 }
 
 /// At exactly singular configurations (wrist q5 = 0, elbow q3 = 0) and near
-/// them, every entry point returns a typed error carrying the measure.
+/// them, a moving target needs `J_b⁻¹`: every entry point that solves
+/// returns a typed error carrying the measure. Regulation (`V_d = V̇_d = 0`)
+/// needs no solve and is accepted at the same states, with the exact
+/// `q̇_r = q̈_r = 0`.
 #[test]
 fn singular_jacobian_is_an_error_not_a_nan() {
     let arm = arm();
-    let d = Desired::at_rest(arm.forward_kinematics(&Vector6::new(0.1, -1.0, 1.0, 0.3, 0.8, 0.2)));
+    let rest =
+        Desired::at_rest(arm.forward_kinematics(&Vector6::new(0.1, -1.0, 1.0, 0.3, 0.8, 0.2)));
+    let d = Desired {
+        velocity: Vector6::new(0.1, -0.2, 0.1, 0.2, 0.1, -0.3),
+        acceleration: Vector6::new(0.0, 0.1, 0.0, -0.1, 0.0, 0.2),
+        ..rest
+    };
     let qd = Vector6::new(0.1, 0.2, -0.3, 0.4, 0.1, -0.2);
     for q in [
         Vector6::new(0.1, -1.0, 1.0, 0.3, 0.0, 0.2),
@@ -269,6 +278,11 @@ fn singular_jacobian_is_an_error_not_a_nan() {
             ));
             // No solve needed: the dissipation rate is still defined.
             assert!(c.dissipation_rate(&arm, &q, &qd, &d).unwrap().is_finite());
+            // Regulation: accepted, finite, with zero reference motion.
+            let s = c.step(&arm, &q, &qd, &rest).unwrap();
+            assert!(s.tau.iter().all(|t| t.is_finite()) && !s.fallback);
+            assert_eq!((s.qd_r, s.qdd_r), (Vector6::zeros(), Vector6::zeros()));
+            assert!(c.lyapunov(&arm, &q, &qd, &rest).unwrap().is_finite());
         }
     }
 }
@@ -465,16 +479,18 @@ fn published_gic2_is_not_dissipative_on_the_paper_case() {
 }
 
 /// The default threshold acts where its documentation says: at the paper's
-/// `q0` with `q₅` moved towards the wrist singularity, steps are accepted at
-/// `q₅ = 2e−6` and refused at `q₅ = 4e−7` (the measure is linear in `q₅`,
-/// about `0.026 q₅`, so the switch is near `8e−7`).
+/// `q0` with `q₅` moved towards the wrist singularity, steps toward a moving
+/// target are accepted at `q₅ = 2e−6` and refused at `q₅ = 4e−7` (the
+/// measure is linear in `q₅`, about `0.026 q₅`, so the switch is near `8e−7`).
 #[test]
 fn default_threshold_acts_where_documented() {
     let arm = arm();
     let c = gic1();
     let at = |q5: f64| {
         let q = Vector6::new(0.2, -0.5, 0.4, 0.6, q5, 0.2);
-        (q, Desired::at_rest(arm.forward_kinematics(&q)))
+        let mut d = Desired::at_rest(arm.forward_kinematics(&q));
+        d.velocity[5] = 0.1;
+        (q, d)
     };
     let (q, d) = at(2e-6);
     let s = c.step(&arm, &q, &Vector6::zeros(), &d).unwrap();

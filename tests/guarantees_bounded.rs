@@ -15,12 +15,20 @@
 use std::path::{Path, PathBuf};
 
 fn sources() -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let path = e.unwrap().path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else {
+                out.push(path);
+            }
+        }
+    }
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut out = Vec::new();
     for dir in ["lie", "robot", "control"] {
-        for e in std::fs::read_dir(root.join(dir)).unwrap() {
-            out.push(e.unwrap().path());
-        }
+        walk(&root.join(dir), &mut out);
     }
     out.sort();
     out

@@ -327,23 +327,34 @@ fn core_uses_libm_for_elementary_functions() {
     ];
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut scanned = 0;
-    for dir in ["lie", "robot", "control"] {
-        for entry in std::fs::read_dir(root.join(dir)).unwrap() {
-            let path = entry.unwrap().path();
-            let text = std::fs::read_to_string(&path).unwrap();
-            for (n, line) in text.lines().enumerate() {
-                let code = line.split("//").next().unwrap();
-                for f in forbidden {
-                    assert!(
-                        !code.contains(f),
-                        "{}:{}: `{f}` uses the platform math library under std",
-                        path.display(),
-                        n + 1
-                    );
-                }
+    fn walk(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let path = e.unwrap().path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else {
+                out.push(path);
             }
-            scanned += 1;
         }
     }
-    assert!(scanned >= 12, "only {scanned} files scanned");
+    let mut files = Vec::new();
+    for dir in ["lie", "robot", "control"] {
+        walk(&root.join(dir), &mut files);
+    }
+    for path in files {
+        let text = std::fs::read_to_string(&path).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap();
+            for f in forbidden {
+                assert!(
+                    !code.contains(f),
+                    "{}:{}: `{f}` uses the platform math library under std",
+                    path.display(),
+                    n + 1
+                );
+            }
+        }
+        scanned += 1;
+    }
+    assert!(scanned >= 19, "only {scanned} files scanned");
 }

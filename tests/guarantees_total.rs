@@ -739,12 +739,18 @@ proptest! {
                 prop_assert!(det.is_nan() || conditioning.is_nan() || (det == 0.0) == (conditioning == 0.0));
             }
             Err(ControlError::NonFiniteTorque) => prop_assert!(finite_in),
+            Err(ControlError::InvalidTarget(_)) => {
+                prop_assert!(finite_in && gic::so3::rotation_from_matrix(d.pose.rotation().matrix()).is_err());
+            }
             Err(e) => prop_assert!(false, "undocumented {:?}", e),
         }
         for r in [v, dr, lr] {
             match r {
                 Ok(x) => prop_assert!(finite_in && x.is_finite(), "Ok({}) for finite_in = {}", x, finite_in),
                 Err(ControlError::NonFiniteInput) => prop_assert!(!finite_in),
+                Err(ControlError::InvalidTarget(_)) => {
+                    prop_assert!(finite_in && gic::so3::rotation_from_matrix(d.pose.rotation().matrix()).is_err());
+                }
                 Err(ControlError::IllConditionedJacobian { .. } | ControlError::NonFiniteTorque) => prop_assert!(finite_in),
                 Err(e) => prop_assert!(false, "undocumented {:?}", e),
             }
