@@ -163,7 +163,7 @@ pub struct SafeController {
     controller: Controller,
     limits: Limits,
     period: f64,
-    kd_factor: Matrix6<f64>,
+    kd_factor: sampled::KdFactor,
     saturation_energy: f64,
     stiffness_scale: f64,
     margin: f64,
@@ -200,11 +200,9 @@ impl SafeController {
             return Err(bad(LimitField::Period, period_s));
         }
         // K_d was checked positive definite by Controller::new.
-        let kd_factor = nalgebra::Cholesky::new(*controller.kd())
-            .ok_or(ControlError::BadGain {
-                gain: super::Gain::Kd,
-            })?
-            .unpack();
+        let kd_factor = sampled::KdFactor::new(controller.kd()).ok_or(ControlError::BadGain {
+            gain: super::Gain::Kd,
+        })?;
         let bound = DEFAULT_ELASTIC_SHARE * limits.torque().min();
         Ok(Self {
             saturation_energy: elastic::energy_for_wrench_bound(controller.potential(), bound),

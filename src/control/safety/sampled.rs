@@ -59,27 +59,124 @@ pub fn sampled_stability_limit(
 }
 
 /// `L⁻¹` for `M = LLᵀ` (lower Cholesky factor), or `None` if `M` is not
-/// numerically positive definite or has a non-finite entry.
+/// numerically positive definite or has a non-finite entry. Fixed trip
+/// counts, no allocation.
 pub(crate) fn lower_inverse(m: &Matrix6<f64>) -> Option<Matrix6<f64>> {
-    if !m.iter().all(|x| x.is_finite()) {
-        return None;
+    let mut l = Matrix6::<f64>::zeros();
+    for j in 0..6 {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= l[(j, k)] * l[(j, k)];
+        }
+        // Also refuses NaN.
+        if !(d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        let ljj = libm::sqrt(d);
+        l[(j, j)] = ljj;
+        let inv = 1.0 / ljj;
+        for i in (j + 1)..6 {
+            let mut x = m[(i, j)];
+            for k in 0..j {
+                x -= l[(i, k)] * l[(j, k)];
+            }
+            l[(i, j)] = x * inv;
+        }
     }
-    let l = nalgebra::Cholesky::new(*m)?.unpack();
-    let linv = l.solve_lower_triangular(&Matrix6::identity())?;
+    // Forward substitution, column by column of the identity.
+    let mut linv = Matrix6::<f64>::zeros();
+    for c in 0..6 {
+        linv[(c, c)] = 1.0 / l[(c, c)];
+        for i in (c + 1)..6 {
+            let mut x = 0.0;
+            for k in c..i {
+                x -= l[(i, k)] * linv[(k, c)];
+            }
+            linv[(i, c)] = x / l[(i, i)];
+        }
+    }
     linv.iter().all(|x| x.is_finite()).then_some(linv)
 }
 
 /// `u = (Σᵢ λᵢ⁴)^{1/4} ≥ λ_max(M⁻¹J_bᵀK_dJ_b)`, from `L⁻¹` and the lower
-/// Cholesky factor `L_k` of `K_d`: the eigenvalues are those of `YYᵀ`,
-/// `Y = L⁻¹J_bᵀL_k`, and `u = ‖(YYᵀ)²‖_F^{1/2}`. Over-estimates by at most
-/// `6^{1/4} ≈ 1.57`, and by under 2 % on the UR5e, where one or two modes
-/// dominate (`proofs-notes/safety.md` §4).
+/// Cholesky factor `L_k` of `K_d`: the eigenvalues are those of `G = YYᵀ`,
+/// `Y = L⁻¹J_bᵀL_k`, and `Σλᵢ⁴ = ‖G²‖²_F = Σᵢⱼ(gᵢ·gⱼ)²` over the rows `gᵢ`
+/// of the symmetric `G`. Over-estimates by at most `6^{1/4} ≈ 1.57`, and by
+/// under 2 % on the UR5e, where one or two modes dominate
+/// (`proofs-notes/safety.md` §4). `kd_factor` is `None` for a diagonal
+/// `K_d`, whose factor `sqrt_kd_diag` is applied as a column scaling.
 pub(crate) fn damping_rate_bound(
     linv: &Matrix6<f64>,
     jb: &Matrix6<f64>,
-    kd_factor: &Matrix6<f64>,
+    kd_factor: &KdFactor,
 ) -> f64 {
-    let y = linv * (jb.transpose() * kd_factor);
-    let g = y * y.transpose();
-    libm::sqrt((g * g).norm())
+    let x = match kd_factor {
+        KdFactor::Diagonal(d) => {
+            let mut x = jb.transpose();
+            for c in 0..6 {
+                for r in 0..6 {
+                    x[(r, c)] *= d[c];
+                }
+            }
+            x
+        }
+        KdFactor::Full(l) => jb.transpose() * l,
+    };
+    // Y = L⁻¹X with L⁻¹ lower triangular.
+    let mut y = Matrix6::<f64>::zeros();
+    for c in 0..6 {
+        for r in 0..6 {
+            let mut acc = 0.0;
+            for k in 0..=r {
+                acc += linv[(r, k)] * x[(k, c)];
+            }
+            y[(r, c)] = acc;
+        }
+    }
+    // G = YYᵀ, symmetric.
+    let mut g = Matrix6::<f64>::zeros();
+    for i in 0..6 {
+        for j in 0..=i {
+            let v = y.row(i).dot(&y.row(j));
+            g[(i, j)] = v;
+            g[(j, i)] = v;
+        }
+    }
+    let mut sum = 0.0;
+    for i in 0..6 {
+        let gi = g.column(i);
+        sum += gi.dot(&gi) * gi.dot(&gi);
+        for j in 0..i {
+            let v = gi.dot(&g.column(j));
+            sum += 2.0 * v * v;
+        }
+    }
+    libm::sqrt(libm::sqrt(sum))
+}
+
+/// The factor `L_k` of `K_d = L_kL_kᵀ`: a diagonal `√K_d` when `K_d` is
+/// diagonal (the usual case, and cheaper), else the lower Cholesky factor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+// One per controller, never moved on the step path: size is irrelevant.
+#[allow(clippy::large_enum_variant)]
+pub(crate) enum KdFactor {
+    /// `√diag(K_d)`.
+    Diagonal(Vector6<f64>),
+    /// Lower Cholesky factor.
+    Full(Matrix6<f64>),
+}
+
+impl KdFactor {
+    /// `None` if `kd` is not numerically positive definite.
+    pub(crate) fn new(kd: &Matrix6<f64>) -> Option<Self> {
+        let off_diagonal_zero = (0..6).all(|i| (0..6).all(|j| i == j || kd[(i, j)] == 0.0));
+        if off_diagonal_zero {
+            let d = kd.diagonal();
+            if d.iter().all(|x| *x > 0.0 && x.is_finite()) {
+                return Some(Self::Diagonal(d.map(libm::sqrt)));
+            }
+            return None;
+        }
+        Some(Self::Full(nalgebra::Cholesky::new(*kd)?.unpack()))
+    }
 }
