@@ -29,8 +29,9 @@ use gic::robot::{
 use gic::se3::{self, Pose};
 use gic::sim::integrate::{dopri5, rk4, rk4_step, Dopri5Options};
 use gic::sim::{
-    paper, simulate_arm, simulate_rigid_body, ConstantPose, ControlTiming, FreeMotion, Integrator,
-    PaperCubic, Recording, RigidBody, RigidBodyGic, SimConfig, SimError, Trajectory, WrenchLaw,
+    paper, simulate_arm, simulate_rigid_body, ConstantPose, ControlTiming, Divergence, FreeMotion,
+    Integrator, PaperCubic, Recording, RigidBody, RigidBodyGic, SimConfig, SimError, Trajectory,
+    WrenchLaw, DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE,
 };
 use gic::so3;
 use guarantees_common::*;
@@ -978,7 +979,16 @@ fn invalid_config() -> impl Strategy<Value = SimConfig> {
     })
 }
 
-fn check_recording(r: &Result<Recording, SimError>, cfg: &SimConfig) -> Result<(), TestCaseError> {
+/// A run of `simulate_arm` from `q0` (default plant: divergence bounds
+/// 50 rad/s, 1e5 N·m): `Ok` exactly for a valid configuration, with every
+/// sample finite and within the bounds; every error is one the documented
+/// rules allow, named, at a time inside the run.
+fn check_recording(
+    r: &Result<Recording, SimError>,
+    cfg: &SimConfig,
+    q0: &SVector<f64, 6>,
+) -> Result<(), TestCaseError> {
+    let in_run = |t: f64| (0.0..=cfg.duration * (1.0 + 1e-12)).contains(&t);
     match r {
         Ok(rec) => {
             prop_assert!(config_is_valid(cfg));
@@ -990,11 +1000,65 @@ fn check_recording(r: &Result<Recording, SimError>, cfg: &SimConfig) -> Result<(
                 prop_assert!(
                     all_finite(s.tau.iter()) && all_finite(s.q.iter()) && all_finite(s.qd.iter())
                 );
+                prop_assert!(
+                    s.qd.amax() <= DEFAULT_MAX_JOINT_SPEED && s.tau.amax() <= DEFAULT_MAX_TORQUE
+                );
+                prop_assert_eq!(s.applied, s.tau);
             }
             let _ = rec.lyapunov_residual();
         }
         Err(SimError::InvalidConfig(_)) => prop_assert!(!config_is_valid(cfg)),
-        Err(_) => prop_assert!(config_is_valid(cfg)),
+        Err(e) => {
+            prop_assert!(config_is_valid(cfg), "{:?}", e);
+            prop_assert!(e.time().is_some_and(in_run), "{:?}", e);
+            match *e {
+                SimError::Diverged {
+                    quantity,
+                    joint,
+                    value,
+                    bound,
+                    ..
+                } => {
+                    let want = match quantity {
+                        Divergence::JointSpeed => DEFAULT_MAX_JOINT_SPEED,
+                        Divergence::Torque => DEFAULT_MAX_TORQUE,
+                    };
+                    prop_assert_eq!(bound, want);
+                    prop_assert!(joint < 6 && !(value.abs() <= bound), "{:?}", e);
+                }
+                // q̇ is checked before the controller runs, and the integrators
+                // never hand a non-finite q to the right-hand side: only a
+                // non-finite q₀ reaches the controller's input check.
+                SimError::Control {
+                    t,
+                    error: ControlError::NonFiniteInput,
+                } => {
+                    prop_assert!(t == 0.0 && !all_finite(q0.iter()), "{:?}", e);
+                }
+                SimError::Control {
+                    error:
+                        ControlError::IllConditionedJacobian { .. } | ControlError::NonFiniteTorque,
+                    ..
+                } => {}
+                // Finite τ within the bound on a preset arm: forward dynamics
+                // can only refuse a non-finite stage state.
+                SimError::Robot {
+                    error: RobotError::NonFinite { .. } | RobotError::Overflow,
+                    ..
+                } => {}
+                SimError::StepSizeTooSmall { .. } | SimError::MaxStepsExceeded { .. } => {
+                    prop_assert!(
+                        matches!(cfg.integrator, Integrator::DormandPrince { .. }),
+                        "{:?}",
+                        e
+                    )
+                }
+                SimError::NonFinite { .. } => {
+                    prop_assert!(matches!(cfg.integrator, Integrator::Rk4 { .. }), "{:?}", e)
+                }
+                _ => prop_assert!(false, "undocumented {:?}", e),
+            }
+        }
     }
     Ok(())
 }
@@ -1018,7 +1082,7 @@ proptest! {
         if cheap {
             let arm = SerialArm::ur5e();
             let r = simulate_arm(&arm, &c, &paper::regulation(&arm), &q0, &qd0, &cfg);
-            check_recording(&r, &cfg)?;
+            check_recording(&r, &cfg, &q0)?;
         }
     }
 
@@ -1028,7 +1092,7 @@ proptest! {
         let arm = SerialArm::ur5e().with_armature(&SVector::repeat(0.1));
         let r = simulate_arm(&arm, &c, &paper::tracking_trajectory(&arm), &paper::q0(), &SVector::zeros(), &cfg);
         prop_assert!(!matches!(r, Err(SimError::InvalidConfig(_))), "{:?}", r.err());
-        check_recording(&r, &cfg)?;
+        check_recording(&r, &cfg, &paper::q0())?;
         let body = RigidBody::new(Matrix6::identity()).unwrap();
         let rb = simulate_rigid_body(&body, &FreeMotion { body }, &Pose::identity(), &Vector6::repeat(0.1), &cfg);
         prop_assert!(rb.is_ok(), "{:?}", rb.err());
@@ -1240,13 +1304,27 @@ fn paper_setup_and_error_displays() {
             steps: usize::MAX,
         }),
         Box::new(SimError::NonFinite { t: f64::INFINITY }),
-        Box::new(SimError::Control(ControlError::NonFiniteInput)),
-        Box::new(SimError::Robot(RobotError::Overflow)),
+        Box::new(SimError::Control {
+            t: f64::NAN,
+            error: ControlError::NonFiniteInput,
+        }),
+        Box::new(SimError::Robot {
+            t: -0.0,
+            error: RobotError::Overflow,
+        }),
+        Box::new(SimError::Diverged {
+            t: f64::INFINITY,
+            quantity: Divergence::Torque,
+            joint: usize::MAX,
+            value: f64::NAN,
+            bound: f64::INFINITY,
+        }),
     ];
     for e in &errors {
         assert!(!e.to_string().is_empty());
     }
     assert!(errors[22].source().is_some() && errors[23].source().is_some());
+    assert!(errors[24].source().is_none());
     let _ = Rotation3::<f64>::identity();
 }
 

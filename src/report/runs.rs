@@ -6,7 +6,10 @@ use super::metrics::Point;
 use gic::control::Controller;
 use gic::robot::SerialArm;
 use gic::se3::Pose;
-use gic::sim::{paper, simulate_arm, ControlTiming, Integrator, Recording, SimConfig, Trajectory};
+use gic::sim::{
+    paper, simulate_arm, simulate_arm_on, ControlTiming, Divergence, Integrator, Plant, Recording,
+    SimConfig, SimError, Trajectory,
+};
 use gic::so3;
 use nalgebra::{Vector3, Vector6};
 
@@ -160,10 +163,12 @@ pub enum Ending {
 /// Runs a time-invariant case (constant desired pose) in chunks of `chunk`
 /// seconds under a zero-order hold of `settings.period`, continuing each
 /// chunk from the last state and stopping early once a joint speed exceeds
-/// `max_speed` [rad/s]. Because the integrator restarts at every hold
-/// interval anyway and the chunk length is a multiple of the hold period,
-/// chunking does not change the trajectory; it only stops a diverging run
-/// before it spends the integrator's step budget.
+/// `max_speed` [rad/s]: the plant's speed bound is `max_speed` (no torque
+/// bound), and the simulator's [`SimError::Diverged`] becomes
+/// [`Ending::Diverged`] with its time. Because the integrator restarts at
+/// every hold interval anyway and the chunk length is a multiple of the hold
+/// period, chunking does not change the trajectory beyond rounding (the
+/// adaptive step hint restarts at each chunk).
 #[allow(clippy::too_many_arguments)]
 pub fn run_held_until(
     arm: &SerialArm<6>,
@@ -181,13 +186,23 @@ pub fn run_held_until(
         duration: chunk,
         ..config(settings, Some(settings.period), chunk, sample_period)
     };
+    let plant = Plant {
+        max_joint_speed: max_speed,
+        max_torque: f64::INFINITY,
+        ..Plant::new(arm)
+    };
     let n_chunks = (duration / chunk).round().max(1.0) as usize;
     let (mut q, mut qd) = (*q0, *qd0);
     let mut out: Vec<Point> = Vec::new();
     for k in 0..n_chunks {
         let t0 = k as f64 * chunk;
-        let rec = match simulate_arm(arm, controller, trajectory, &q, &qd, &cfg) {
+        let rec = match simulate_arm_on(&plant, arm, controller, trajectory, &q, &qd, &cfg) {
             Ok(r) => r,
+            Err(SimError::Diverged {
+                t,
+                quantity: Divergence::JointSpeed,
+                ..
+            }) => return (out, Ending::Diverged(t0 + t)),
             Err(e) => return (out, Ending::Failed(t0, e.to_string())),
         };
         let offset = out.last().map_or(0.0, |p| p.dissipated);
@@ -196,9 +211,6 @@ pub fn run_held_until(
             p.t = t0 + s.t;
             p.dissipated += offset;
             out.push(p);
-            if !s.qd.iter().all(|v| v.is_finite() && v.abs() <= max_speed) {
-                return (out, Ending::Diverged(t0 + s.t));
-            }
         }
         match rec.samples.last() {
             Some(last) => {

@@ -28,13 +28,17 @@ pub mod integrate;
 pub mod paper;
 
 mod arm;
+mod controller;
 mod driver;
 mod error;
+mod plant;
 mod rigid_body;
 mod trajectory;
 
-pub use arm::{simulate_arm, Recording, Sample};
-pub use error::SimError;
+pub use arm::{simulate_arm, simulate_arm_on, Recording, Sample};
+pub use controller::ArmController;
+pub use error::{Divergence, SimError};
+pub use plant::{Plant, DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE};
 pub use rigid_body::{
     simulate_rigid_body, FreeMotion, RigidBody, RigidBodyGic, RigidBodyRecording, RigidBodySample,
     WrenchLaw,

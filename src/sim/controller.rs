@@ -1,0 +1,79 @@
+//! The interface between a control law and the arm simulator.
+
+use nalgebra::Vector6;
+
+use crate::control::{ControlError, Controller, Desired};
+use crate::robot::SerialArm;
+
+/// A joint-torque control law the arm simulator can run
+/// ([`simulate_arm`](super::simulate_arm), [`simulate_arm_on`](super::simulate_arm_on)).
+///
+/// `arm` is always the controller's *model* of the robot, which need not be
+/// the plant the simulator integrates (see [`Plant`](super::Plant)).
+///
+/// Implemented for [`Controller`] (the GIC law): `command` is
+/// [`Controller::torque`] and ignores `previous`; `lyapunov` and
+/// `dissipation_rate` are the methods of the same name.
+pub trait ArmController {
+    /// Joint torque τ (N·m) at (q, q̇) for `desired`. `previous` is the torque commanded at the previous control instant (None at the first), for laws with a torque-rate limit.
+    fn command(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+        previous: Option<&Vector6<f64>>,
+    ) -> Result<Vector6<f64>, ControlError>;
+    /// The law's Lyapunov function V at this state (J).
+    fn lyapunov(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError>;
+    /// The power the law dissipates at this state (W), e.g. e_VᵀK_d e_V, integrated into `Sample::dissipated`.
+    fn dissipation_rate(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError>;
+}
+
+impl ArmController for Controller {
+    /// [`Controller::torque`]; `previous` is ignored (the law has no rate limit).
+    fn command(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+        _previous: Option<&Vector6<f64>>,
+    ) -> Result<Vector6<f64>, ControlError> {
+        Controller::torque(self, arm, q, qd, desired)
+    }
+
+    /// [`Controller::lyapunov`].
+    fn lyapunov(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        Controller::lyapunov(self, arm, q, qd, desired)
+    }
+
+    /// [`Controller::dissipation_rate`].
+    fn dissipation_rate(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        Controller::dissipation_rate(self, arm, q, qd, desired)
+    }
+}
