@@ -29,9 +29,9 @@ use gic::robot::{
 use gic::se3::{self, Pose};
 use gic::sim::integrate::{dopri5, rk4, rk4_step, Dopri5Options};
 use gic::sim::{
-    paper, simulate_arm, simulate_rigid_body, ConstantPose, ControlTiming, Divergence, FreeMotion,
-    Integrator, PaperCubic, Recording, RigidBody, RigidBodyGic, SimConfig, SimError, Trajectory,
-    WrenchLaw, DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE,
+    paper, simulate_arm, simulate_arm_on, simulate_rigid_body, ConstantPose, ControlTiming,
+    Divergence, FreeMotion, Integrator, PaperCubic, Plant, Recording, RigidBody, RigidBodyGic,
+    SimConfig, SimError, Trajectory, WrenchLaw, DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE,
 };
 use gic::so3;
 use guarantees_common::*;
@@ -1107,6 +1107,82 @@ proptest! {
         let body = RigidBody::new(Matrix6::identity()).unwrap();
         let rb = simulate_rigid_body(&body, &FreeMotion { body }, &Pose::identity(), &Vector6::zeros(), &cfg);
         prop_assert!(matches!(rb, Err(SimError::InvalidConfig(_))));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Arbitrary plant fields on a short held run (seo2024 table as the plant
+    /// of an official-UR5e-with-armature model): `InvalidConfig` exactly when
+    /// the documented rule fails (a torque limit not finite > 0, a bound NaN
+    /// or ≤ 0); otherwise every sample's applied torque is
+    /// `Plant::applied_torque`, within ±limit, the state and command within
+    /// the bounds, and every error is a named one at a time inside the run.
+    #[test]
+    fn simulate_arm_on_arbitrary_plant(
+        limits in proptest::option::of(prop_oneof![4 => vec6(0.5..300.0f64), 1 => vec6(any_f64())]),
+        speed in prop_oneof![4 => 0.01..100.0f64, 1 => any_f64()],
+        torque in prop_oneof![4 => 10.0..1e6f64, 1 => any_f64()],
+        gravity_compensation in any::<bool>(),
+        qd0 in vec6(-2.0..2.0f64),
+        c in prop_oneof![controller(), (0usize..3).prop_map(|i| paper::controllers().unwrap()[i].1)],
+    ) {
+        let model = SerialArm::ur5e().with_armature(&SVector::repeat(0.1));
+        let truth = SerialArm::ur5e_seo2024();
+        let plant = Plant {
+            arm: &truth,
+            torque_limits: limits,
+            gravity_compensation,
+            max_joint_speed: speed,
+            max_torque: torque,
+        };
+        let valid = limits.is_none_or(|l| l.iter().all(|x| x.is_finite() && *x > 0.0))
+            && speed > 0.0
+            && torque > 0.0;
+        prop_assert_eq!(plant.validate().is_ok(), valid);
+        let cfg = SimConfig {
+            duration: 0.01,
+            sample_period: 0.005,
+            integrator: Integrator::DormandPrince { rtol: 1e-6, atol: 1e-8 },
+            timing: ControlTiming::ZeroOrderHold { period: 1e-3 },
+        };
+        let r = simulate_arm_on(&plant, &model, &c, &paper::regulation(&model), &paper::q0(), &qd0, &cfg);
+        match r {
+            Err(SimError::InvalidConfig(_)) => prop_assert!(!valid),
+            Ok(rec) => {
+                prop_assert!(valid);
+                prop_assert_eq!(rec.samples.len(), 3);
+                for s in &rec.samples {
+                    prop_assert_eq!(s.applied, plant.applied_torque(&model, &s.q, &s.tau));
+                    if let Some(l) = limits {
+                        prop_assert!((0..6).all(|j| s.applied[j].abs() <= l[j]));
+                    }
+                    prop_assert!(s.qd.amax() <= speed && s.tau.amax() <= torque);
+                }
+            }
+            Err(e) => {
+                prop_assert!(valid, "{:?}", e);
+                prop_assert!(e.time().is_some_and(|t| (0.0..=cfg.duration).contains(&t)), "{:?}", e);
+                match e {
+                    SimError::Diverged { quantity, joint, value, bound, .. } => {
+                        let want = match quantity {
+                            Divergence::JointSpeed => speed,
+                            Divergence::Torque => torque,
+                        };
+                        prop_assert_eq!(bound, want);
+                        prop_assert!(joint < 6 && !(value.abs() <= bound), "{:?}", e);
+                    }
+                    SimError::Control {
+                        error: ControlError::IllConditionedJacobian { .. } | ControlError::NonFiniteTorque,
+                        ..
+                    }
+                    | SimError::StepSizeTooSmall { .. }
+                    | SimError::MaxStepsExceeded { .. } => {}
+                    _ => prop_assert!(false, "undocumented {:?}", e),
+                }
+            }
+        }
     }
 }
 

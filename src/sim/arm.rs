@@ -130,14 +130,18 @@ pub fn simulate_arm(
 /// is held; see [`Plant::gravity_compensation`]). Allocates only the sample
 /// vector, once.
 ///
-/// **Divergence.** The state and the command are checked against
-/// `plant.max_joint_speed` and `plant.max_torque` at every interval boundary
-/// (so every recorded sample), and inside the integrator at every stage it
-/// evaluates (the speed always, the command under continuous control). The
-/// first excess ends the run with [`SimError::Diverged`] at the time of that
-/// evaluation, so the reported time is at most one control interval after
-/// the first boundary or stage that showed it. A stage of a step the
-/// integrator would have rejected counts too: the check is conservative.
+/// **Divergence.** The joint speeds are checked against
+/// `plant.max_joint_speed` at every interval boundary (so every recorded
+/// sample; before the controller runs) and in every integrator stage; the
+/// command against `plant.max_torque` (and for being finite) at every
+/// boundary and, under continuous control, in every stage. The first
+/// evaluation that sees an excess ends the run with [`SimError::Diverged`]
+/// at its time. So an excess that lasts to the next boundary is reported at
+/// most one interval (the hold period, or the recording period under
+/// continuous control) after it began, and a blow-up inside one interval is
+/// reported from the stage that first saw it, before the integrator spends
+/// its step budget. A stage of a step the integrator would have rejected
+/// counts too: the check is conservative.
 ///
 /// Errors: [`SimError::InvalidConfig`] for a bad `config` or `plant`;
 /// [`SimError::Diverged`]; [`SimError::Control`] and [`SimError::Robot`]
