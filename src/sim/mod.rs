@@ -1,5 +1,7 @@
 //! Closed-loop simulation (needs `std`): integrators, control timing,
-//! desired trajectories, the arm plant and a single rigid body on SE(3).
+//! desired trajectories, the arm plant ([`Plant`]: true dynamics, actuator
+//! limits, gravity compensation, divergence bounds) under any
+//! [`ArmController`], and a single rigid body on SE(3).
 //!
 //! See `proofs-notes/sim.md` for the derivations and the tests behind each
 //! claim.
@@ -21,6 +23,35 @@
 //! assert_eq!(rec.samples.len(), 11);
 //! // Continuous control: V(t) − V(0) + ∫e_VᵀK_d e_V stays at rounding level.
 //! assert!(rec.lyapunov_residual() < 1e-8 * rec.samples[0].lyapunov);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! The plant need not be the controller's model, its actuators can saturate
+//! and compensate gravity, and a run that blows up is an error, never `Ok`:
+//!
+//! ```
+//! use gic::robot::SerialArm;
+//! use gic::sim::{paper, simulate_arm, simulate_arm_on, Divergence, Plant, SimConfig, SimError};
+//! use nalgebra::Vector6;
+//!
+//! let model = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+//! let truth = SerialArm::ur5e_seo2024();
+//! let plant = Plant {
+//!     torque_limits: Some(Vector6::new(150.0, 150.0, 150.0, 28.0, 28.0, 28.0)),
+//!     gravity_compensation: true, // sent τ − G_model(q), applies τ − G_model + G_plant
+//!     ..Plant::new(&truth)
+//! };
+//! let [(_, gic1), _, _] = paper::controllers()?;
+//! let config = SimConfig { duration: 0.1, ..paper::sim_config() };
+//! let q0 = paper::q0();
+//! let rec = simulate_arm_on(&plant, &model, &gic1, &paper::regulation(&model), &q0, &Vector6::zeros(), &config)?;
+//! assert!(rec.samples.iter().all(|s| s.applied[5].abs() <= 28.0));
+//!
+//! // The official link table without armature cannot hold the paper's 1 ms loop.
+//! let bare = SerialArm::ur5e();
+//! let r = simulate_arm(&bare, &gic1, &paper::regulation(&bare), &q0, &Vector6::zeros(), &config);
+//! let Err(SimError::Diverged { t, quantity: Divergence::JointSpeed, joint: 5, .. }) = r else { panic!() };
+//! assert!(t < 3e-3);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
