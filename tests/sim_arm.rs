@@ -208,7 +208,8 @@ fn bad_configurations_are_refused() {
 #[test]
 fn singular_start_and_nan_are_typed_errors() {
     let arm = ur5e();
-    let tr = paper::regulation(&arm);
+    // A moving target needs J_b⁻¹ (the cubic's V̇_d(0) ≠ 0); regulation does not.
+    let tr = paper::tracking_trajectory(&arm);
     let c = gic1();
     let config = cfg(0.1, DP_TIGHT, ControlTiming::ZeroOrderHold { period: 1e-3 });
     // q₅ = 0 aligns wrist axes 4 and 6: J_b is singular.
@@ -229,6 +230,10 @@ fn singular_start_and_nan_are_typed_errors() {
     let rec = simulate_arm(&arm, &fb, &tr, &q_sing, &Vector6::zeros(), &config).unwrap();
     assert!(rec.samples[0].lyapunov.is_nan());
     assert!(rec.samples[0].tau.iter().all(|x| x.is_finite()));
+    // Regulation from the singular start runs without the fallback, V defined.
+    let rest = paper::regulation(&arm);
+    let rec = simulate_arm(&arm, &c, &rest, &q_sing, &Vector6::zeros(), &config).unwrap();
+    assert!(rec.samples.iter().all(|s| s.lyapunov.is_finite()));
     let mut q_nan = paper::q0();
     q_nan[2] = f64::NAN;
     let r = simulate_arm(&arm, &c, &tr, &q_nan, &Vector6::zeros(), &config);
