@@ -85,14 +85,14 @@ pub(crate) fn lower_inverse(m: &Matrix6<f64>) -> Option<Matrix6<f64>> {
     }
     // Forward substitution, column by column of the identity.
     let mut linv = Matrix6::<f64>::zeros();
-    for c in 0..6 {
-        linv[(c, c)] = 1.0 / l[(c, c)];
-        for i in (c + 1)..6 {
+    for j in 0..6 {
+        linv[(j, j)] = 1.0 / l[(j, j)];
+        for i in (j + 1)..6 {
             let mut x = 0.0;
-            for k in c..i {
-                x -= l[(i, k)] * linv[(k, c)];
+            for k in j..i {
+                x -= l[(i, k)] * linv[(k, j)];
             }
-            linv[(i, c)] = x / l[(i, i)];
+            linv[(i, j)] = x / l[(i, i)];
         }
     }
     linv.iter().all(|x| x.is_finite()).then_some(linv)
@@ -124,13 +124,13 @@ pub(crate) fn damping_rate_bound(
     };
     // Y = L⁻¹X with L⁻¹ lower triangular.
     let mut y = Matrix6::<f64>::zeros();
-    for c in 0..6 {
-        for r in 0..6 {
+    for j in 0..6 {
+        for i in 0..6 {
             let mut acc = 0.0;
-            for k in 0..=r {
-                acc += linv[(r, k)] * x[(k, c)];
+            for k in 0..=i {
+                acc += linv[(i, k)] * x[(k, j)];
             }
-            y[(r, c)] = acc;
+            y[(i, j)] = acc;
         }
     }
     // G = YYᵀ, symmetric.
