@@ -123,6 +123,8 @@ pub struct SerialArm<const N: usize> {
     pub(crate) body: [Inertia; N],
     pub(crate) armature: SVector<f64, N>,
     pub(crate) closed_form: Option<ur5e::Ur5eGeometry>,
+    /// `Σ √(aᵢ² + dᵢ²)`, see [`SerialArm::characteristic_length`].
+    length: f64,
 }
 
 impl<const N: usize> SerialArm<N> {
@@ -149,12 +151,14 @@ impl<const N: usize> SerialArm<N> {
             geom[k].body_in_joint_frame(l.mass, &l.com, &ic)
         });
         let closed_form = ur5e::Ur5eGeometry::detect(&links);
+        let length = links.iter().map(|l| libm::hypot(l.a, l.d)).sum();
         Self {
             links,
             geom,
             body,
             armature: SVector::zeros(),
             closed_form,
+            length,
         }
     }
 
@@ -210,7 +214,7 @@ impl<const N: usize> SerialArm<N> {
     /// dimensionless. Positive for any arm whose links are not all at the
     /// origin.
     pub fn characteristic_length(&self) -> f64 {
-        self.links.iter().map(|l| libm::hypot(l.a, l.d)).sum()
+        self.length
     }
 
     /// Whether pose and Jacobian use the UR5e closed forms of [`ur5e`].
