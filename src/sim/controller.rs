@@ -2,7 +2,7 @@
 
 use nalgebra::Vector6;
 
-use crate::control::{ControlError, Controller, Desired};
+use crate::control::{ControlError, Controller, Desired, SafeController};
 use crate::robot::SerialArm;
 
 /// A joint-torque control law the arm simulator can run
@@ -75,5 +75,45 @@ impl ArmController for Controller {
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         Controller::dissipation_rate(self, arm, q, qd, desired)
+    }
+}
+
+impl ArmController for SafeController {
+    /// [`SafeController::evaluate`]'s torque, with `previous` for the
+    /// torque-rate limit.
+    fn command(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+        previous: Option<&Vector6<f64>>,
+    ) -> Result<Vector6<f64>, ControlError> {
+        self.evaluate(arm, q, qd, desired, previous).map(|s| s.tau)
+    }
+
+    /// [`SafeController::lyapunov`]: `½q̇_eᵀMq̇_e + cφ(P)`.
+    fn lyapunov(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        SafeController::lyapunov(self, arm, q, qd, desired)
+    }
+
+    /// [`SafeStep::dissipation`](crate::control::SafeStep::dissipation) of
+    /// the step at this state (no previous torque): the power of the damping
+    /// the layer applies.
+    fn dissipation_rate(
+        &self,
+        arm: &SerialArm<6>,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        self.evaluate(arm, q, qd, desired, None)
+            .map(|s| s.dissipation)
     }
 }

@@ -43,7 +43,7 @@ pub use rigid_body::{
     simulate_rigid_body, FreeMotion, RigidBody, RigidBodyGic, RigidBodyRecording, RigidBodySample,
     WrenchLaw,
 };
-pub use trajectory::{ConstantPose, PaperCubic, Trajectory};
+pub use trajectory::{ConstantPose, JointPath, PaperCubic, Trajectory};
 
 /// Which integrator advances the state.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -5,6 +5,7 @@ use nalgebra::{Rotation3, Vector3, Vector6};
 
 use super::SimError;
 use crate::control::Desired;
+use crate::robot::SerialArm;
 use crate::{se3::Pose, so3};
 
 /// A desired motion: pose `g_d(t)`, body velocity `V_d(t)` (with
@@ -122,6 +123,83 @@ impl Trajectory for PaperCubic {
             pose: Pose::new(r, self.p0 + dp * s),
             velocity: Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z),
             acceleration: Vector6::new(vd.x, vd.y, vd.z, wd.x, wd.y, wd.z),
+        }
+    }
+}
+
+/// A joint-space path `q(t) = q_a + s(t)(q_b − q_a)` with the paper's cubic
+/// `s(t) = 3τ² − 2τ³`, `τ = t/T` (held at the ends), seen through the arm's
+/// kinematics: `g_d = FK(q(t))`, `V_d = J_b(q) q̇`, `V̇_d = J_b q̈ + J̇_b q̇`
+/// (body frame). Used to drive a target through a singularity.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointPath {
+    arm: SerialArm<6>,
+    start: Vector6<f64>,
+    end: Vector6<f64>,
+    duration: f64,
+}
+
+impl JointPath {
+    /// The path from `start` to `end` (rad) over `duration` (s) on `arm`.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidConfig`] for a non-finite joint value or a duration
+    /// that is not finite and > 0.
+    pub fn new(
+        arm: &SerialArm<6>,
+        start: Vector6<f64>,
+        end: Vector6<f64>,
+        duration: f64,
+    ) -> Result<Self, SimError> {
+        if !(duration.is_finite() && duration > 0.0) {
+            return Err(SimError::InvalidConfig(
+                "joint path duration must be finite and > 0",
+            ));
+        }
+        if !start.iter().chain(end.iter()).all(|x| x.is_finite()) {
+            return Err(SimError::InvalidConfig(
+                "joint path end points must be finite",
+            ));
+        }
+        Ok(Self {
+            arm: arm.clone(),
+            start,
+            end,
+            duration,
+        })
+    }
+
+    /// `(q, q̇, q̈)` of the path at time `t` (s).
+    pub fn joints(&self, t: f64) -> (Vector6<f64>, Vector6<f64>, Vector6<f64>) {
+        let big_t = self.duration;
+        let (s, sd, sdd) = if t.is_nan() {
+            (f64::NAN, f64::NAN, f64::NAN)
+        } else if t <= 0.0 {
+            (0.0, 0.0, 0.0)
+        } else if t >= big_t {
+            (1.0, 0.0, 0.0)
+        } else {
+            let u = t / big_t;
+            (
+                u * u * (3.0 - 2.0 * u),
+                6.0 * u * (1.0 - u) / big_t,
+                (6.0 - 12.0 * u) / (big_t * big_t),
+            )
+        };
+        let d = self.end - self.start;
+        (self.start + d * s, d * sd, d * sdd)
+    }
+}
+
+impl Trajectory for JointPath {
+    fn desired(&self, t: f64) -> Desired {
+        let (q, qd, qdd) = self.joints(t);
+        let (g, j) = self.arm.kinematics(&q);
+        let jdot = self.arm.body_jacobian_dot(&q, &qd);
+        Desired {
+            pose: g,
+            velocity: j * qd,
+            acceleration: j * qdd + jdot * qd,
         }
     }
 }

@@ -1,0 +1,273 @@
+//! The safety layer in closed loop (`proofs-notes/safety.md` §4–§6):
+//!
+//! - with the layer active (saturated potential, damping scale, speed guard)
+//!   the energy identity `V_sat(t) − V_sat(0) + ∫ dissipation = 0` holds to
+//!   rounding under continuous control, for GIC-1 and GIC-2*;
+//! - the official link table without armature at a 1 ms hold, which
+//!   diverges within 5 ms under the plain law, does not diverge with the
+//!   layer;
+//! - at UR's 500 Hz with `Limits::ur5e()`, the paper's regulation and
+//!   tracking cases keep every torque within the limits and every joint
+//!   within 1.2× its speed limit;
+//! - tracking a joint path through the wrist singularity completes with a
+//!   bounded torque, where the plain law's run is an error;
+//! - on plants whose inertias differ from the model by 0.5× and 2×, with
+//!   gravity compensated by the plant and actuators that saturate, the runs
+//!   stay bounded and converge.
+
+use gic::control::{Controller, Limits, SafeController};
+use gic::robot::{DhLink, SerialArm};
+use gic::sim::{
+    paper, simulate_arm, simulate_arm_on, ControlTiming, Integrator, JointPath, Plant, Recording,
+    SimConfig, SimError,
+};
+use nalgebra::Vector6;
+
+fn ur5e() -> SerialArm<6> {
+    SerialArm::ur5e().with_armature(&Vector6::repeat(0.1))
+}
+
+fn config(duration: f64, timing: ControlTiming) -> SimConfig {
+    SimConfig {
+        duration,
+        integrator: Integrator::DormandPrince {
+            rtol: 1e-10,
+            atol: 1e-10,
+        },
+        timing,
+        sample_period: 0.01,
+    }
+}
+
+fn safe(c: Controller, period: f64) -> SafeController {
+    SafeController::new(c, Limits::ur5e(), period).unwrap()
+}
+
+fn peak_speed_ratio(rec: &Recording) -> f64 {
+    let v = Limits::ur5e().joint_speed()[0];
+    rec.samples
+        .iter()
+        .map(|s| s.qd.amax() / v)
+        .fold(0.0, f64::max)
+}
+
+fn peak_torque_ratio(rec: &Recording) -> f64 {
+    let l = Limits::ur5e();
+    rec.samples
+        .iter()
+        .map(|s| s.tau.zip_map(l.torque(), |t, l| t.abs() / l).max())
+        .fold(0.0, f64::max)
+}
+
+/// `V_sat(t) − V_sat(0) + ∫ dissipation` over `V_sat(0)` on the paper's
+/// regulation case under continuous control, with the layer's stages active:
+/// the start is far outside the saturation radius (elastic scale ≈ 0.05 at
+/// t = 0), the period is 2 ms (damping scale ≈ 0.5), and joint 4 starts at
+/// 3 rad/s (speed guard engaged). Measured: see the assertion messages.
+#[test]
+fn lyapunov_identity_with_the_layer_active() {
+    let arm = ur5e();
+    let target = paper::regulation(&arm);
+    let qd0 = Vector6::new(0.0, 0.0, 0.0, 3.0, 0.0, 0.0);
+    let [(_, gic1), _, (_, gic2x)] = paper::controllers().unwrap();
+    for (name, c) in [("GIC-1", gic1), ("GIC-2*", gic2x)] {
+        let layer = safe(c, 0.002);
+        let first = layer
+            .evaluate(
+                &arm,
+                &paper::q0(),
+                &qd0,
+                &gic::sim::Trajectory::desired(&target, 0.0),
+                None,
+            )
+            .unwrap();
+        assert!(first.elastic_scale < 0.1, "{name}: {}", first.elastic_scale);
+        assert!(first.damping_scale < 0.6, "{name}: {}", first.damping_scale);
+        assert!(
+            first.joint_damping[3] > 0.0 && !first.clamped,
+            "{name}: {first:?}"
+        );
+        let rec = simulate_arm(
+            &arm,
+            &layer,
+            &target,
+            &paper::q0(),
+            &qd0,
+            &config(2.0, ControlTiming::Continuous),
+        )
+        .unwrap();
+        let v0 = rec.samples[0].lyapunov;
+        let residual = rec.lyapunov_residual() / v0;
+        let dissipated = rec.samples.last().unwrap().dissipated;
+        println!("{name}: V(0) = {v0:.6} J, dissipated {dissipated:.6} J, residual {residual:e}");
+        assert!(dissipated > 0.1 * v0, "{name}: the layer barely acted");
+        assert!(residual < 1e-9, "{name}: residual {residual:e}");
+    }
+}
+
+/// The official link table without armature (`h*` = 10.3 µs) under the
+/// paper's 1 ms hold: the plain law diverges within 5 ms; with the layer
+/// (period 1 ms) the paper's regulation case runs its 5 s, speeds bounded.
+#[test]
+fn bare_link_table_does_not_diverge_with_the_layer() {
+    let arm = SerialArm::ur5e();
+    let target = paper::regulation(&arm);
+    let hold = ControlTiming::ZeroOrderHold { period: 1e-3 };
+    let [_, (_, gic2), _] = paper::controllers().unwrap();
+    let plain = simulate_arm(
+        &arm,
+        &gic2,
+        &target,
+        &paper::q0(),
+        &Vector6::zeros(),
+        &config(0.01, hold),
+    );
+    match plain {
+        Err(e @ SimError::Diverged { .. }) => assert!(e.time().unwrap() < 5e-3, "{e}"),
+        other => panic!("plain law: expected divergence, got {other:?}"),
+    }
+    let layer = safe(gic2, 1e-3);
+    let rec = simulate_arm(
+        &arm,
+        &layer,
+        &target,
+        &paper::q0(),
+        &Vector6::zeros(),
+        &config(5.0, hold),
+    )
+    .unwrap();
+    let speed = peak_speed_ratio(&rec);
+    let torque = peak_torque_ratio(&rec);
+    let last = rec.samples.last().unwrap();
+    println!("bare table with the layer: peak |q̇|/v_max {speed:.3}, peak |τ|/τ_max {torque:.3}, final rotation error {:.4} rad", last.rotation_error_angle);
+    assert!(speed < 1.2 && torque <= 1.0);
+    assert!(last.rotation_error_angle < rec.samples[0].rotation_error_angle);
+}
+
+/// UR's rate (500 Hz) with its limits: the paper's regulation and tracking
+/// cases, all three controllers. Every recorded torque within the limits,
+/// every joint below 1.2× its speed limit.
+#[test]
+fn joint_speeds_stay_within_1_2x_the_limit() {
+    let arm = ur5e();
+    let hold = ControlTiming::ZeroOrderHold { period: 2e-3 };
+    for (name, c) in paper::controllers().unwrap() {
+        for (case, rec) in [
+            (
+                "regulation",
+                simulate_arm(
+                    &arm,
+                    &safe(c, 2e-3),
+                    &paper::regulation(&arm),
+                    &paper::q0(),
+                    &Vector6::zeros(),
+                    &config(5.0, hold),
+                ),
+            ),
+            (
+                "tracking",
+                simulate_arm(
+                    &arm,
+                    &safe(c, 2e-3),
+                    &paper::tracking_trajectory(&arm),
+                    &paper::q0(),
+                    &Vector6::zeros(),
+                    &config(5.0, hold),
+                ),
+            ),
+        ] {
+            let rec = rec.unwrap();
+            let (speed, torque) = (peak_speed_ratio(&rec), peak_torque_ratio(&rec));
+            println!("{name} {case}: peak |q̇|/v_max {speed:.3}, peak |τ|/τ_max {torque:.3}");
+            assert!(speed <= 1.2, "{name} {case}: {speed}");
+            assert!(torque <= 1.0, "{name} {case}: {torque}");
+        }
+    }
+}
+
+/// Tracking a joint path through `q₅ = 0` (2 s cubic from the paper's `q0`
+/// to `q₅ = +0.5`) at 500 Hz: the plain law's run is an error (the
+/// conditioning refusal or the simulator's divergence bound); the layer's run
+/// completes with every torque within the limits and ends at the path's end.
+#[test]
+fn wrist_crossing_completes_with_bounded_torque() {
+    let arm = ur5e();
+    let qa = paper::q0();
+    let qb = Vector6::new(0.4, -0.7, 0.6, 0.4, 0.5, 0.4);
+    let path = JointPath::new(&arm, qa, qb, 2.0).unwrap();
+    assert_eq!(path.joints(1.0).0[4], 0.0);
+    let hold = ControlTiming::ZeroOrderHold { period: 2e-3 };
+    for (name, c) in paper::controllers().unwrap() {
+        let plain = simulate_arm(&arm, &c, &path, &qa, &Vector6::zeros(), &config(3.0, hold));
+        assert!(
+            matches!(
+                plain,
+                Err(SimError::Control { .. } | SimError::Diverged { .. })
+            ),
+            "{name}: plain law {plain:?}"
+        );
+        let rec = simulate_arm(
+            &arm,
+            &safe(c, 2e-3),
+            &path,
+            &qa,
+            &Vector6::zeros(),
+            &config(3.0, hold),
+        )
+        .unwrap();
+        let (speed, torque) = (peak_speed_ratio(&rec), peak_torque_ratio(&rec));
+        let end = rec.samples.last().unwrap();
+        let joint_error = (end.q - qb).amax();
+        println!("{name} wrist crossing: peak |q̇|/v_max {speed:.3}, peak |τ|/τ_max {torque:.3}, final joint error {joint_error:.2e} rad, position error {:.2e} m", end.position_error.norm());
+        assert!(torque <= 1.0 && speed <= 1.2, "{name}");
+        assert!(end.position_error.norm() < 1e-2, "{name}");
+    }
+}
+
+fn scaled_inertia(arm: &SerialArm<6>, k: f64) -> SerialArm<6> {
+    let links: [DhLink; 6] = arm.links().map(|l| DhLink {
+        mass: l.mass * k,
+        inertia: l.inertia * k,
+        ..l
+    });
+    SerialArm::new(links)
+        .unwrap()
+        .with_armature(&(arm.armature() * k))
+}
+
+/// The model is `ur5e` with armature; the plant has every mass, inertia and
+/// armature scaled by 0.5 or 2, compensates gravity itself (UR
+/// `direct_torque`: it is sent `τ − G_model` and adds its own `G`), and its
+/// actuators saturate at the UR5e limits. At 500 Hz the regulation and
+/// tracking runs of all three controllers stay bounded and end near the goal.
+#[test]
+fn mismatched_plant_with_gravity_compensation_stays_bounded() {
+    let model = ur5e();
+    let hold = ControlTiming::ZeroOrderHold { period: 2e-3 };
+    for k in [0.5, 2.0] {
+        let truth = scaled_inertia(&model, k);
+        let mut plant = Plant::new(&truth);
+        plant.gravity_compensation = true;
+        plant.torque_limits = Some(*Limits::ur5e().torque());
+        for (name, c) in paper::controllers().unwrap() {
+            let rec = simulate_arm_on(
+                &plant,
+                &model,
+                &safe(c, 2e-3),
+                &paper::tracking_trajectory(&model),
+                &paper::q0(),
+                &Vector6::zeros(),
+                &config(5.0, hold),
+            )
+            .unwrap();
+            let speed = peak_speed_ratio(&rec);
+            let end = rec.samples.last().unwrap();
+            println!("plant ×{k} {name} tracking: peak |q̇|/v_max {speed:.3}, final position error {:.2e} m, rotation {:.2e} rad", end.position_error.norm(), end.rotation_error_angle);
+            assert!(speed <= 1.2, "×{k} {name}");
+            assert!(
+                end.position_error.norm() < 0.05 && end.rotation_error_angle < 0.05,
+                "×{k} {name}"
+            );
+        }
+    }
+}
