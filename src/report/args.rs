@@ -70,6 +70,13 @@ pub struct SensitivityOpts {
     pub out: PathBuf,
 }
 
+/// `gic safety` options.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SafetyOpts {
+    /// Output folder.
+    pub out: PathBuf,
+}
+
 /// A parsed command line.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Command {
@@ -81,6 +88,8 @@ pub enum Command {
     Sweep(SweepOpts),
     /// Hold-period and tolerance sensitivity.
     Sensitivity(SensitivityOpts),
+    /// The safety layer against the plain laws.
+    Safety(SafetyOpts),
 }
 
 /// Default seed of `gic sweep` (fixed so the committed picture is reproducible).
@@ -96,6 +105,7 @@ Commands:
   reproduce    run the paper's regulation and tracking cases on both UR5e models
   sweep        convergence time against initial rotation error, per controller
   sensitivity  hold period / tolerance sensitivity and the sampled-loop stability limit
+  safety       the safety layer against the plain laws at 500 Hz with the UR5e limits
   help         print this message (or `gic help <COMMAND>`)
 
 Run `gic <COMMAND> --help` for the options of a command.
@@ -168,6 +178,30 @@ Options:
 Writes DIR/sensitivity.md (also printed).
 ";
 
+/// Help of `gic safety`.
+pub const HELP_SAFETY: &str = "\
+gic safety — the safety layer against the plain laws at UR's 500 Hz
+
+On the ur5e model (official link table plus 0.1 kg m^2 armature per joint)
+with the paper's gains, torque held for 2 ms (UR's direct_torque rate) and
+each hold integrated by Dormand-Prince 5(4) (rtol 1e-10, atol 1e-12), runs
+three cases for gic1, gic2 and gic2-exact, each once with the plain law and
+once wrapped in SafeController with the UR5e limits (torque 150/150/150/28/28/28
+N m, speed pi rad/s): the paper's regulation case (5 s), its tracking case
+(5 s), and a joint path through the wrist singularity q5 = 0 at t = 1 s (3 s).
+A plain run that fails (refused or diverged) is a result, not an error.
+
+Usage: gic safety [OPTIONS]
+
+Options:
+  --out DIR        output folder (default: results)
+  -h, --help       print this message
+
+Writes DIR/safety.md (also printed), DIR/safety.json and DIR/safety_*.svg.
+Exit status 0 if every safe run completed with every torque within the
+limits, 1 otherwise (the failing run named on stderr), 2 for usage errors.
+";
+
 /// Parses the arguments after the program name.
 pub fn parse<I, S>(args: I) -> Result<Command, UsageError>
 where
@@ -189,16 +223,18 @@ where
             Some("reproduce") => Ok(Command::Help(HELP_REPRODUCE)),
             Some("sweep") => Ok(Command::Help(HELP_SWEEP)),
             Some("sensitivity") => Ok(Command::Help(HELP_SENSITIVITY)),
+            Some("safety") => Ok(Command::Help(HELP_SAFETY)),
             Some(other) => Err(UsageError(format!("unknown command '{other}'"))),
         },
         "reproduce" => parse_reproduce(rest),
         "sweep" => parse_sweep(rest),
         "sensitivity" => parse_sensitivity(rest),
+        "safety" => parse_safety(rest),
         other if other.starts_with('-') => Err(UsageError(format!(
             "unexpected option '{other}' before a command (try `gic --help`)"
         ))),
         other => Err(UsageError(format!(
-            "unknown command '{other}' (expected reproduce, sweep, sensitivity or help)"
+            "unknown command '{other}' (expected reproduce, sweep, sensitivity, safety or help)"
         ))),
     }
 }
@@ -403,6 +439,23 @@ fn parse_sensitivity(rest: &[String]) -> Result<Command, UsageError> {
     Ok(Command::Sensitivity(opts))
 }
 
+fn parse_safety(rest: &[String]) -> Result<Command, UsageError> {
+    let mut opts = SafetyOpts {
+        out: PathBuf::from("results"),
+    };
+    let mut flags = Flags {
+        cmd: "safety",
+        args: rest.iter(),
+    };
+    while let Some(item) = flags.next_item(&["--out"])? {
+        match item {
+            Item::Help => return Ok(Command::Help(HELP_SAFETY)),
+            Item::Flag(_, value) => opts.out = parse_out(&value)?,
+        }
+    }
+    Ok(Command::Safety(opts))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -451,6 +504,33 @@ mod tests {
             p(&["help", "sensitivity"]).unwrap(),
             Command::Help(HELP_SENSITIVITY)
         );
+        assert_eq!(
+            p(&["safety", "--help"]).unwrap(),
+            Command::Help(HELP_SAFETY)
+        );
+        assert_eq!(p(&["help", "safety"]).unwrap(), Command::Help(HELP_SAFETY));
+        assert!(HELP_MAIN.contains("\n  safety "));
+    }
+
+    #[test]
+    fn safety_takes_only_an_output_folder() {
+        assert_eq!(
+            p(&["safety"]).unwrap(),
+            Command::Safety(SafetyOpts {
+                out: PathBuf::from("results")
+            })
+        );
+        assert_eq!(
+            p(&["safety", "--out=x/y"]).unwrap(),
+            Command::Safety(SafetyOpts {
+                out: PathBuf::from("x/y")
+            })
+        );
+        let e = |a: &[&str]| p(a).unwrap_err().0;
+        assert!(e(&["safety", "--period", "0.001"]).contains("unknown option '--period'"));
+        assert!(e(&["safety", "--out"]).contains("needs a value"));
+        assert!(e(&["safety", "--out", ""]).contains("expected a folder path"));
+        assert!(e(&["safety", "now"]).contains("unexpected argument 'now'"));
     }
 
     #[test]

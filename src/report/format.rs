@@ -123,7 +123,8 @@ pub fn markdown_tables(runs: &[RunSummary]) -> String {
     out
 }
 
-fn json_number(x: f64) -> String {
+/// A JSON number; `null` for a non-finite value.
+pub fn json_number(x: f64) -> String {
     if x.is_finite() {
         // Debug formatting round-trips and is valid JSON for finite values.
         format!("{x:?}")
@@ -132,7 +133,8 @@ fn json_number(x: f64) -> String {
     }
 }
 
-fn json_string(s: &str) -> String {
+/// A JSON string literal, escaped.
+pub fn json_string(s: &str) -> String {
     let mut out = String::with_capacity(s.len() + 2);
     out.push('"');
     for ch in s.chars() {

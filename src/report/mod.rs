@@ -1,5 +1,6 @@
 //! Binary-only support for `gic` (std): argument parsing, metrics, text and
-//! SVG outputs, and the runs behind `reproduce`, `sweep` and `sensitivity`.
+//! SVG outputs, and the runs behind `reproduce`, `sweep`, `sensitivity` and
+//! `safety`.
 //! Nothing here is part of the library or its `no_std` core.
 
 pub mod args;
@@ -10,6 +11,7 @@ pub mod plot;
 pub mod prng;
 pub mod reproduce;
 pub mod runs;
+pub mod safety;
 pub mod sensitivity;
 pub mod so2;
 pub mod sweep;
@@ -46,6 +48,7 @@ pub fn main_with(args: impl IntoIterator<Item = String>) -> ExitCode {
         args::Command::Reproduce(o) => reproduce::run(&o).map(drop),
         args::Command::Sweep(o) => sweep::run(&o).map(drop),
         args::Command::Sensitivity(o) => sensitivity::run(&o).map(drop),
+        args::Command::Safety(o) => safety::run(&o).map(drop),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

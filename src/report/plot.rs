@@ -16,6 +16,11 @@ pub enum Style {
     Gic2Exact,
     /// Desired trajectory: black, dotted.
     Reference,
+    /// The `i`-th curve of a family (joints of a group, quantities of one
+    /// run): solid, colour `i` of a fixed palette (wraps after 6).
+    Palette(u8),
+    /// A bound drawn as a line (torque or speed limit): grey, dashed, thin.
+    Limit,
 }
 
 impl Style {
@@ -34,26 +39,40 @@ impl Style {
             Style::Gic2 => RGBColor(31, 119, 180),
             Style::Gic2Exact => RGBColor(0, 128, 0),
             Style::Reference => BLACK,
+            Style::Palette(i) => PALETTE[usize::from(i) % PALETTE.len()],
+            Style::Limit => RGBColor(110, 110, 110),
         }
     }
 
     fn width(self) -> u32 {
         match self {
-            Style::Gic1 | Style::Gic2 | Style::Gic2Exact => 2,
-            Style::Reference => 1,
+            Style::Gic1 | Style::Gic2 | Style::Gic2Exact | Style::Palette(_) => 2,
+            Style::Reference | Style::Limit => 1,
         }
     }
 
     /// Dash length and gap in pixels; `None` for solid.
     fn dashes(self) -> Option<(i32, i32)> {
         match self {
-            Style::Gic1 => None,
+            Style::Gic1 | Style::Palette(_) => None,
             Style::Gic2 => Some((7, 4)),
             Style::Gic2Exact => Some((14, 3)),
             Style::Reference => Some((2, 3)),
+            Style::Limit => Some((9, 5)),
         }
     }
 }
+
+/// Colours of [`Style::Palette`]: purple, orange, teal, brown, pink, olive
+/// (apart from the controllers' red, blue and green).
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(128, 128, 0),
+];
 
 /// One curve, possibly broken into several polyline segments.
 #[derive(Debug, Clone)]
@@ -90,6 +109,9 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Corner of the legend box.
     pub legend: Legend,
+    /// Fixed vertical range; `None`: the data's range, padded. Curves are
+    /// not clipped here: pass them through [`clip_y`] first.
+    pub y_range: Option<(f64, f64)>,
 }
 
 /// Where a panel's legend goes (pick an empty corner).
@@ -146,7 +168,64 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     } else {
         padded_range(x0, x1)
     };
-    (x, padded_range(y0, y1))
+    let y = match panel.y_range {
+        Some((lo, hi)) if lo.is_finite() && hi.is_finite() && lo < hi => (lo, hi),
+        _ => padded_range(y0, y1),
+    };
+    (x, y)
+}
+
+/// The parts of the polyline `points` with `lo ≤ y ≤ hi`, each piece ending
+/// where the curve crosses a bound (linear interpolation), so that a curve
+/// leaving a fixed [`Panel::y_range`] stops at its edge instead of being
+/// drawn outside the chart. A non-finite point breaks the curve.
+pub fn clip_y(points: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut open = false; // the last piece ends at the previous point
+    let inside = |y: f64| (lo..=hi).contains(&y);
+    if let [p] = points {
+        if finite(p) && inside(p.1) {
+            out.push(vec![*p]);
+        }
+        return out;
+    }
+    for w in points.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        if !(finite(&a) && finite(&b)) {
+            open = false;
+            continue;
+        }
+        let dy = b.1 - a.1;
+        let (t0, t1) = if dy == 0.0 {
+            if inside(a.1) {
+                (0.0, 1.0)
+            } else {
+                (1.0, 0.0)
+            }
+        } else {
+            let (s0, s1) = ((lo - a.1) / dy, (hi - a.1) / dy);
+            (s0.min(s1).max(0.0), s0.max(s1).min(1.0))
+        };
+        if t0 > t1 {
+            open = false;
+            continue;
+        }
+        let at = |t: f64| {
+            if t == 0.0 {
+                a
+            } else if t == 1.0 {
+                b
+            } else {
+                (a.0 + t * (b.0 - a.0), (a.1 + t * dy).clamp(lo, hi))
+            }
+        };
+        match out.last_mut() {
+            Some(piece) if open && t0 == 0.0 => piece.push(at(t1)),
+            _ => out.push(vec![at(t0), at(t1)]),
+        }
+        open = t1 == 1.0;
+    }
+    out
 }
 
 /// Draws `panels` in a grid of `columns` columns, each panel `size` pixels,
@@ -262,6 +341,7 @@ mod tests {
                 ),
             ],
             legend: Legend::default(),
+            y_range: None,
         };
         write_svg(&path, &[panel.clone(), panel], 2, (400, 300)).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
@@ -272,5 +352,45 @@ mod tests {
         // Red solid polyline present, all-NaN reference produced no curve.
         assert!(svg.contains("stroke=\"#D62728\""));
         assert!(!svg.contains(">\nref\n<"));
+    }
+
+    #[test]
+    fn clip_y_cuts_curves_at_the_bounds() {
+        let zigzag = [(0.0, 0.0), (1.0, 2.0), (2.0, 0.0), (3.0, -2.0), (4.0, 0.0)];
+        assert_eq!(
+            clip_y(&zigzag, -1.0, 1.0),
+            vec![
+                vec![(0.0, 0.0), (0.5, 1.0)],
+                vec![(1.5, 1.0), (2.0, 0.0), (2.5, -1.0)],
+                vec![(3.5, -1.0), (4.0, 0.0)],
+            ]
+        );
+        // Inside throughout: one piece, unchanged.
+        let inside = [(0.0, 0.1), (1.0, -0.2), (2.0, 0.3)];
+        assert_eq!(clip_y(&inside, -1.0, 1.0), vec![inside.to_vec()]);
+        // A jump across the whole range keeps the part inside it.
+        assert_eq!(
+            clip_y(&[(0.0, -3.0), (1.0, 3.0)], -1.0, 1.0),
+            vec![vec![(1.0 / 3.0, -1.0), (2.0 / 3.0, 1.0)]]
+        );
+        // Outside throughout, flat outside, NaN breaks, single points.
+        assert!(clip_y(&[(0.0, 5.0), (1.0, 6.0), (2.0, 5.0)], -1.0, 1.0).is_empty());
+        assert_eq!(
+            clip_y(
+                &[
+                    (0.0, 0.0),
+                    (1.0, 0.0),
+                    (2.0, f64::NAN),
+                    (3.0, 0.5),
+                    (4.0, 0.5)
+                ],
+                -1.0,
+                1.0
+            ),
+            vec![vec![(0.0, 0.0), (1.0, 0.0)], vec![(3.0, 0.5), (4.0, 0.5)]]
+        );
+        assert_eq!(clip_y(&[(1.0, 0.0)], -1.0, 1.0), vec![vec![(1.0, 0.0)]]);
+        assert!(clip_y(&[(1.0, 2.0)], -1.0, 1.0).is_empty());
+        assert!(clip_y(&[], -1.0, 1.0).is_empty());
     }
 }

@@ -57,6 +57,7 @@ fn xyz_panels(scenario: &str, model: &str, outcomes: &[&Outcome]) -> Vec<Panel> 
                 } else {
                     Legend::UpperRight
                 },
+                y_range: None,
             }
         })
         .collect()
@@ -87,6 +88,7 @@ fn error_panel(
             })
             .collect(),
         legend: Legend::default(),
+        y_range: None,
     }
 }
 

@@ -49,6 +49,7 @@ pub fn panels(n: usize) -> Vec<Panel> {
                 Series::line("Ψ₂ = ½‖log R‖² (GIC-2)", Style::Gic2, col(2)),
             ],
             legend: Legend::UpperMiddle,
+            y_range: None,
         },
         Panel {
             title: "Elastic forces on SO(2), unit gains".into(),
@@ -59,6 +60,7 @@ pub fn panels(n: usize) -> Vec<Panel> {
                 Series::line("f_G2 = vee(log R) (GIC-2)", Style::Gic2, col(4)),
             ],
             legend: Legend::UpperLeft,
+            y_range: None,
         },
     ]
 }

@@ -167,6 +167,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
             y_label: "convergence time [s]".into(),
             series,
             legend: Legend::UpperLeft,
+            y_range: None,
         }
     };
     let path = out.path("sweep.svg");
