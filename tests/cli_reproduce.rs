@@ -172,18 +172,32 @@ fn reproduce_at_paper_settings() {
         }
     }
 
-    // Plots: SVG with labelled axes.
-    for stem in [
-        "regulation_ur5e-seo2024_xyz",
-        "tracking_ur5e_xyz",
-        "regulation_ur5e_psi_se3",
-        "tracking_ur5e-seo2024_rotation_error",
-        "so2",
-    ] {
-        let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
-        assert!(svg.starts_with("<svg"), "{stem}");
-        assert!(svg.contains("GIC-1") && svg.contains("GIC-2"), "{stem}");
-        assert!(svg.contains("[s]") || svg.contains("[rad]"), "{stem}");
+    // Plots: every SVG written (3 per scenario × model, and so2), each
+    // non-empty, SVG, with the controllers' legend and labelled axes.
+    let svgs: BTreeSet<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.ends_with(".svg"))
+        .collect();
+    let mut want: BTreeSet<String> = ["so2.svg".to_string()].into_iter().collect();
+    for s in ["regulation", "tracking"] {
+        for m in ["ur5e-seo2024", "ur5e"] {
+            for kind in ["xyz", "psi_se3", "rotation_error"] {
+                want.insert(format!("{s}_{m}_{kind}.svg"));
+            }
+        }
+    }
+    assert_eq!(svgs, want);
+    for name in &svgs {
+        let svg = std::fs::read_to_string(dir.join(name)).unwrap();
+        assert!(!svg.is_empty(), "{name}");
+        assert!(
+            svg.starts_with("<svg") || svg.starts_with("<?xml"),
+            "{name}"
+        );
+        assert!(svg.trim_end().ends_with("</svg>"), "{name}");
+        assert!(svg.contains("GIC-1") && svg.contains("GIC-2"), "{name}");
+        assert!(svg.contains("[s]") || svg.contains("[rad]"), "{name}");
     }
     assert_no_staging_left(&dir);
     std::fs::remove_dir_all(&dir).unwrap();

@@ -714,11 +714,14 @@ fn joint_series(
 }
 
 /// A vertical line at the time a run stopped, spanning `±clip`.
-fn stop_marker(o: Option<&Outcome>, clip: f64, unit: &str) -> Option<Series> {
+fn stop_marker(o: Option<&Outcome>, clip: f64) -> Option<Series> {
     let stop = o?.trace.stop.as_ref()?;
     let label = match (stop.kind, stop.crossing) {
-        ("diverged_torque" | "diverged_joint_speed", Some((j, v))) => {
-            format!("stopped: J{} at {} {unit}", j + 1, sig4(v))
+        ("diverged_torque", Some((j, v))) => {
+            format!("stopped: J{} command {} N·m", j + 1, sig4(v))
+        }
+        ("diverged_joint_speed", Some((j, v))) => {
+            format!("stopped: J{} speed {} rad/s", j + 1, sig4(v))
         }
         (kind, _) => format!("stopped: {kind}"),
     };
@@ -739,7 +742,7 @@ fn torque_panels(case: &str, outcomes: &[Outcome]) -> Vec<Panel> {
             let o = find(outcomes, case, PLOTTED, safe);
             let mut series = joint_series(o, joints.clone(), 2.0 * limit, |s| s.tau);
             series.push(limit_lines(format!("limit ±{limit} N·m"), limit, t_end));
-            series.extend(stop_marker(o, 2.0 * limit, "N·m"));
+            series.extend(stop_marker(o, 2.0 * limit));
             panels.push(Panel {
                 title: format!("{}: {group}", run_title(case, o, safe)),
                 x_label: "time t [s]".into(),
@@ -764,7 +767,7 @@ fn speed_panels(case: &str, outcomes: &[Outcome]) -> Vec<Panel> {
             let o = find(outcomes, case, PLOTTED, safe);
             let mut series = joint_series(o, 0..6, 3.0 * v, |s| s.qd);
             series.push(limit_lines("limit ±π rad/s".into(), v, t_end));
-            series.extend(stop_marker(o, 3.0 * v, "rad/s"));
+            series.extend(stop_marker(o, 3.0 * v));
             Panel {
                 title: run_title(case, o, safe),
                 x_label: "time t [s]".into(),
@@ -800,7 +803,13 @@ fn weight_panels(case: &str, outcomes: &[Outcome]) -> Vec<Panel> {
             .collect()
     };
     let mut cond = Vec::new();
+    let mut c_max = gic::control::DEFAULT_BLEND_ON;
     if let Some(o) = find(outcomes, case, PLOTTED, true) {
+        c_max = o
+            .steps
+            .iter()
+            .map(|st| st.conditioning)
+            .fold(c_max, f64::max);
         cond.push(Series::line(
             format!("{} safe", controller_label(PLOTTED)),
             Style::of_controller(PLOTTED),
@@ -849,8 +858,9 @@ fn weight_panels(case: &str, outcomes: &[Outcome]) -> Vec<Panel> {
             x_label: "time t [s]".into(),
             y_label: "c(J_b) [–]".into(),
             series: cond,
-            legend: Legend::UpperMiddle,
-            y_range: None,
+            // Headroom above the curve for the legend.
+            legend: Legend::UpperRight,
+            y_range: Some((-0.03 * c_max, 1.5 * c_max)),
         },
     ]
 }
@@ -862,19 +872,21 @@ pub fn run(opts: &SafetyOpts) -> Result<String, Failure> {
     let mut out = Staging::new(&opts.out).map_err(Failure::Usage)?;
     let s = settings();
     let l = Limits::ur5e();
+    let torques: Vec<String> = l.torque().iter().map(|x| format!("{x}")).collect();
     let header = format!(
-        "# Safety layer against the plain laws\n\n\
-         gic safety: {} cases × {} controllers × plain/safe on the {MODEL} model (official UR5e link table + {} kg·m² armature per joint), \
-         the paper's gains, from q0 at rest.\n\
-         Timing: torque computed every {} ms and held (UR's 500 Hz direct_torque rate); adaptive Dormand–Prince 5(4), rtol {:e}, atol {:e}, \
-         restarted at every hold interval; every command recorded.\n\
-         Plant: ideal actuators (a plain command beyond the limits is applied as commanded); the simulator's divergence bounds \
-         are {} rad/s and {} N·m.\n\
-         safe = SafeController::new(law, Limits::ur5e(), {PERIOD}) with its defaults. Limits: torque {:?} N·m (J1–J3 base, shoulder, \
-         elbow; J4–J6 wrists 1–3), speed π rad/s on every joint.\n\
-         Columns: peak τ/τ_max = maxᵢ |τᵢ|/limitᵢ over joints and commands; peak q̇/π = maxᵢ |q̇ᵢ|/π; final errors at the end; \
-         convergence time as in `reproduce` (rotation < {} rad and position < {} mm from then on); min w (feed-forward weight), \
-         min s (scale of K_d), saturated steps (the torque limits acted) and clamped steps from SafeStep recomputed at every command.\n",
+        "# Safety layer against the plain laws (`gic safety`)\n\n\
+         - Runs: {} cases × {} controllers × plain/safe on the {MODEL} model (official UR5e link table + {} kg·m² \
+         armature per joint), the paper's gains, from q0 at rest.\n\
+         - Timing: torque computed every {} ms and held (UR's 500 Hz direct_torque rate); adaptive Dormand–Prince 5(4), \
+         rtol {:e}, atol {:e}, restarted at every hold interval; every command recorded.\n\
+         - Plant: ideal actuators (a plain command beyond the limits is applied as commanded); the simulator stops a run \
+         past {} rad/s or a {:e} N·m command.\n\
+         - safe: `SafeController::new(law, Limits::ur5e(), {PERIOD})` with its defaults. Limits: torque {} N·m (J1–J3 base, \
+         shoulder, elbow; J4–J6 wrists 1–3), speed π rad/s on every joint.\n\
+         - Columns: peak τ/τ_max = maxᵢ |τᵢ|/limitᵢ over joints and commands, and where; peak q̇/π = maxᵢ |q̇ᵢ|/π, and where; \
+         final errors at the end; convergence time as in `reproduce` (rotation < {} rad and position < {} mm from then on); \
+         from `SafeStep` recomputed at every command: min w (feed-forward weight), min s (scale of K_d), saturated steps \
+         (the torque limits acted) and clamped steps.\n",
         CASES.len(),
         CONTROLLERS.len(),
         runs::ARMATURE,
@@ -883,7 +895,7 @@ pub fn run(opts: &SafetyOpts) -> Result<String, Failure> {
         s.atol,
         gic::sim::DEFAULT_MAX_JOINT_SPEED,
         gic::sim::DEFAULT_MAX_TORQUE,
-        l.torque().as_slice(),
+        torques.join(", "),
         metrics::ROT_TOL,
         metrics::POS_TOL * 1e3,
     );
@@ -932,13 +944,19 @@ pub fn run(opts: &SafetyOpts) -> Result<String, Failure> {
         start.elapsed().as_secs_f64()
     );
 
+    verdict(&rows).map(|()| md).map_err(Failure::Run)
+}
+
+/// `Ok` if every safe run completed with every command within the limits;
+/// else one line naming each that did not (plain runs never fail it).
+pub fn verdict(rows: &[Row]) -> Result<(), String> {
     let bad: Vec<String> = rows
         .iter()
         .filter(|r| r.safe && !r.safe_and_sound())
         .map(|r| {
             let what = match (&r.stop, r.torque) {
                 (Some(s), _) => format!("stopped at t = {:.4} s ({}: {})", s.t, s.kind, s.detail),
-                (None, Some(p)) if !(p.ratio <= 1.0) => format!(
+                (None, Some(p)) if p.ratio > 1.0 || p.ratio.is_nan() => format!(
                     "peak torque {}× the limit at J{}, t = {:.3} s",
                     sig4(p.ratio),
                     p.joint + 1,
@@ -947,17 +965,17 @@ pub fn run(opts: &SafetyOpts) -> Result<String, Failure> {
                 (None, None) => "no samples".into(),
                 _ => format!("{} inconsistent recomputed steps", r.inconsistent),
             };
-            format!("{} {}: {what}", r.case, controller_label(r.controller))
+            format!("{} {} safe: {what}", r.case, controller_label(r.controller))
         })
         .collect();
     if bad.is_empty() {
-        Ok(md)
+        Ok(())
     } else {
-        Err(Failure::Run(format!(
+        Err(format!(
             "{} safe run(s) failed: {}",
             bad.len(),
             bad.join("; ")
-        )))
+        ))
     }
 }
 
@@ -1006,5 +1024,59 @@ mod tests {
             error: ControlError::NonFiniteInput,
         };
         assert_eq!(stop(0.5, &e).kind, "controller_error");
+    }
+
+    fn row(safe: bool, ratio: f64, stop: Option<Stop>) -> Row {
+        Row {
+            case: "tracking",
+            controller: "gic2",
+            safe,
+            stop,
+            samples: 3,
+            torque: Some(Peak {
+                ratio,
+                joint: 3,
+                t: 0.5,
+            }),
+            speed: None,
+            final_position_error: 0.0,
+            final_rotation_error: 0.0,
+            convergence_time: None,
+            min_feedforward_weight: None,
+            min_damping_scale: None,
+            saturated_steps: None,
+            clamped_steps: None,
+            inconsistent: 0,
+        }
+    }
+
+    #[test]
+    fn verdict_fails_only_on_safe_runs() {
+        let refused = Stop {
+            kind: "ill_conditioned_jacobian",
+            t: 1.0,
+            detail: "too ill-conditioned".into(),
+            crossing: None,
+        };
+        // Plain runs beyond the limits or stopped are results, not failures.
+        assert!(verdict(&[
+            row(false, 5.0, None),
+            row(false, 0.1, Some(refused.clone()))
+        ])
+        .is_ok());
+        assert!(verdict(&[row(true, 1.0, None)]).is_ok());
+        let e =
+            verdict(&[row(true, 1.0 + 1e-12, None), row(true, 0.5, Some(refused))]).unwrap_err();
+        assert!(
+            e.starts_with("2 safe run(s) failed: tracking GIC-2 safe: peak torque"),
+            "{e}"
+        );
+        assert!(e.contains("J4"), "{e}");
+        assert!(
+            e.contains("stopped at t = 1.0000 s (ill_conditioned_jacobian"),
+            "{e}"
+        );
+        assert!(!e.contains('\n'));
+        assert!(verdict(&[row(true, f64::NAN, None)]).is_err());
     }
 }
