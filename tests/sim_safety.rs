@@ -84,7 +84,7 @@ fn lyapunov_identity_with_the_layer_active() {
         assert!(first.elastic_scale < 0.1, "{name}: {}", first.elastic_scale);
         assert!(first.damping_scale < 0.6, "{name}: {}", first.damping_scale);
         assert!(
-            first.joint_damping[3] > 0.0 && !first.clamped,
+            first.guard_torque[3] < 0.0 && !first.clamped,
             "{name}: {first:?}"
         );
         let rec = simulate_arm(

@@ -30,7 +30,7 @@ mod error;
 mod law;
 mod lu;
 mod potential;
-mod safety;
+pub mod safety;
 mod velocity;
 
 pub use error::{ControlError, Gain, LimitField};

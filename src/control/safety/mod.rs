@@ -14,9 +14,10 @@
 //!    [`DEFAULT_BLEND_OFF`], times a C¹ fade as the reference joint speed
 //!    `q̇_r` nears the speed limit. With `w = 0` the law is the passive
 //!    `τ = G − J_bᵀ(f_G + K_d e_V)`.
-//! 3. **Damping**: the joint-speed guard (passive joint damping, C¹ in `q̇`,
-//!    from [`SPEED_GUARD_ONSET`] of each limit) and the scale `s ∈ (0, 1]` of
-//!    `K_d`, chosen so that `period · λ_max(M⁻¹(s J_bᵀK_dJ_b + B)) ≤ margin`
+//! 3. **Damping**: the joint-speed guard (a passive joint torque `−ψ(q̇)`,
+//!    C² in `q̇`, from [`SPEED_GUARD_ONSET`] of each limit) and the scale
+//!    `s ∈ (0, 1]` of `K_d`, chosen so that
+//!    `period · λ_max(M⁻¹(s J_bᵀK_dJ_b + diag ψ')) ≤ margin`
 //!    (default [`DEFAULT_SAMPLING_MARGIN`] = 1, the bound for a loop with a
 //!    one-sample delay; 2 is the zero-order-hold stability limit).
 //! 4. **Torque limits**: the feed-forward is scaled down first, then the
@@ -121,10 +122,12 @@ pub struct SafeStep {
     /// The singularity part of the feed-forward weight, before speed fade
     /// and torque limits (1 in regulation).
     pub singularity_weight: f64,
-    /// Joint damping of the speed guard actually applied (N·m·s/rad).
-    pub joint_damping: Vector6<f64>,
-    /// `period · u`, `u ≥ λ_max(M⁻¹D)` for the applied damping `D`: below
-    /// the margin by construction; the loop is stable below 2.
+    /// The speed guard's joint torque actually applied (N·m): `−ψᵢ(q̇ᵢ)`,
+    /// zero while `|q̇ᵢ| ≤` [`SPEED_GUARD_ONSET`]`·limitᵢ`, opposing `q̇ᵢ`.
+    pub guard_torque: Vector6<f64>,
+    /// `period · u`, `u ≥ λ_max(M⁻¹D)` for the applied incremental damping
+    /// `D = sJ_bᵀK_dJ_b + diag(ψᵢ')`: below the margin by construction; the
+    /// loop is stable below 2.
     pub sampled_rate: f64,
     /// Velocity error `e_V = V − V*_d` (body frame).
     pub e_v: Vector6<f64>,
@@ -133,7 +136,7 @@ pub struct SafeStep {
     /// The saturated potential `c φ(P)` (J).
     pub potential: f64,
     /// Power dissipated by the applied damping (W):
-    /// `e_Vᵀ(s K_d)e_V + q̇ᵀB q̇`; in regulation `V̇_sat = −dissipation`.
+    /// `e_Vᵀ(s K_d)e_V + Σᵢ q̇ᵢψᵢ(q̇ᵢ)`; in regulation `V̇_sat = −dissipation`.
     pub dissipation: f64,
 }
 
@@ -151,7 +154,7 @@ impl SafeStep {
             && self.damping_scale == 1.0
             && !self.saturated
             && self.elastic_scale == 1.0
-            && self.joint_damping == Vector6::zeros()
+            && self.guard_torque == Vector6::zeros()
     }
 }
 
@@ -388,10 +391,9 @@ impl SafeController {
 
         // Damping: speed guard first, K_d scaled into the rest of the margin.
         let m = arm.mass_matrix_at(&trig);
-        let (s, b, rate_bound) = self.damping(&m, &jb, qd);
+        let (s, guard, rate_bound) = self.damping(&m, &jb, qd);
 
         let damp_task = (self.controller.kd() * k.e_v) * s;
-        let guard = b.component_mul(qd);
         let id = if w == 1.0 {
             arm.inverse_dynamics_ref_at(&trig, qd, &qd_r, &qdd_r)
         } else {
@@ -422,8 +424,7 @@ impl SafeController {
         let dissipation = if d_scale == 0.0 {
             0.0
         } else {
-            d_scale
-                * (s * k.e_v.dot(&(self.controller.kd() * k.e_v)) + b.dot(&qd.component_mul(qd)))
+            d_scale * (s * k.e_v.dot(&(self.controller.kd() * k.e_v)) + guard.dot(qd))
         };
         Ok(SafeStep {
             tau,
@@ -436,7 +437,7 @@ impl SafeController {
             elastic_scale: el.scale,
             conditioning: cond,
             singularity_weight: sing_w,
-            joint_damping: b * d_scale,
+            guard_torque: -guard * d_scale,
             sampled_rate: rate_bound * d_scale,
             e_v: k.e_v,
             f_g: el.force,
@@ -445,8 +446,9 @@ impl SafeController {
         })
     }
 
-    /// `(s, B, period·u)`: the `K_d` scale, the speed guard's joint damping
-    /// (N·m·s/rad) and the resulting bound on `period · λ_max(M⁻¹D)`.
+    /// `(s, ψ, period·u)`: the `K_d` scale, the speed guard's torque `ψ(q̇)`
+    /// (N·m, applied as `−ψ`; slopes `ψᵢ' = bᵢρᵢ`) and the resulting bound
+    /// on `period · λ_max` of the incremental damping.
     fn damping(
         &self,
         m: &Matrix6<f64>,
@@ -461,21 +463,24 @@ impl SafeController {
         let speed = self.limits.joint_speed();
         let rho = qd.zip_map(speed, speed::engagement);
         let total: f64 = rho.sum();
-        let mut b = Vector6::zeros();
+        let mut psi = Vector6::zeros();
         let mut guard_rate = 0.0;
         if total > 0.0 {
-            // Each engaged joint alone may use the guard's share; together no more.
+            // Each engaged joint alone may use the guard's share; together no
+            // more. The slope ψ' = bρ is what the sampled loop sees.
             let share = SPEED_GUARD_SHARE * self.margin / total.max(1.0);
             for i in 0..6 {
-                let minv_ii = linv.column(i).norm_squared();
-                b[i] = rho[i] * share / (h * minv_ii);
+                if rho[i] > 0.0 {
+                    let b = share / (h * linv.column(i).norm_squared());
+                    psi[i] = b * speed::guard_profile(qd[i], speed[i]);
+                }
             }
             guard_rate = SPEED_GUARD_SHARE * self.margin * total.min(1.0);
         }
         let u = h * sampled::damping_rate_bound(&linv, jb, &self.kd_factor);
         let room = self.margin - guard_rate;
         let s = if u <= room { 1.0 } else { room / u };
-        (s, b, s * u + guard_rate)
+        (s, psi, s * u + guard_rate)
     }
 
     /// The saturated potential `c φ(P(g, g_d))` (J) of this layer.

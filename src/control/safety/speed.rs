@@ -1,5 +1,12 @@
-//! The joint-speed guard: passive joint damping that ramps in, C¹ in `q̇`,
-//! as a joint approaches its speed limit.
+//! The joint-speed guard: a passive joint torque `−ψᵢ(q̇ᵢ)` that ramps in,
+//! C², as a joint approaches its speed limit.
+//!
+//! The guard is shaped by its slope, not by a gain: `ψ'(q̇) = b·ρ(|q̇|/v)`
+//! with `ρ` the C¹ ramp below, so the incremental damping the sampled loop
+//! sees is at most `b` (a gain `b·ρ(|q̇|)` times `q̇` would have the slope
+//! `b(ρ + rρ')`, up to 7.25 b, and chatters under a zero-order hold).
+//! `ψ(q̇) = b·v·sign(q̇)·Φ(|q̇|/v)`, `Φ(r) = ∫₀ʳ ρ`: zero up to the onset,
+//! `0.1 b v` at the limit, then growing with slope `b`.
 
 /// Fraction of the speed limit at which the guard starts to act.
 pub const SPEED_GUARD_ONSET: f64 = 0.8;
@@ -15,8 +22,29 @@ pub(crate) fn smoothstep(x: f64) -> f64 {
     }
 }
 
-/// The guard's engagement `ρ ∈ [0, 1]` at `|q̇| = speed` for limit `limit`:
-/// 0 up to [`SPEED_GUARD_ONSET`]·limit, 1 from the limit on, C¹ between.
+/// The ramp `ρ ∈ [0, 1]` at `|q̇| = speed` for limit `limit`: 0 up to
+/// [`SPEED_GUARD_ONSET`]·limit, 1 from the limit on, C¹ between.
 pub(crate) fn engagement(speed: f64, limit: f64) -> f64 {
     smoothstep((speed.abs() / limit - SPEED_GUARD_ONSET) / (1.0 - SPEED_GUARD_ONSET))
+}
+
+/// `ψ(q̇)/b` (rad/s) for limit `v`: `v·sign(q̇)·Φ(|q̇|/v)` with
+/// `Φ(r) = w(x³ − x⁴/2)`, `x = (r − onset)/w`, `w = 1 − onset` on the ramp
+/// (the integral of the smoothstep), `w/2 + (r − 1)` beyond the limit.
+pub(crate) fn guard_profile(qd: f64, limit: f64) -> f64 {
+    let width = 1.0 - SPEED_GUARD_ONSET;
+    let r = qd.abs() / limit;
+    let phi = if r <= SPEED_GUARD_ONSET {
+        0.0
+    } else if r >= 1.0 {
+        0.5 * width + (r - 1.0)
+    } else {
+        let x = (r - SPEED_GUARD_ONSET) / width;
+        width * x * x * x * (1.0 - 0.5 * x)
+    };
+    if qd < 0.0 {
+        -limit * phi
+    } else {
+        limit * phi
+    }
 }
