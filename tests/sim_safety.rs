@@ -298,3 +298,44 @@ fn mismatched_plant_with_gravity_compensation_stays_bounded() {
         }
     }
 }
+
+/// No chatter at 500 Hz: on the paper's tracking case, where the speed guard
+/// and the reference-speed fade act on wrist 1 (its reference reaches 1.36×
+/// the speed limit), no joint's held torque alternates from one 2 ms period
+/// to the next by more than 0.25 N·m (measured at most 0.06 N·m; the largest
+/// one-way change, 3.4 N·m, is where the cubic's acceleration steps). A
+/// guard whose incremental damping exceeded the sampled bound alternated
+/// wrist 1 between −10.5 and +6.6 N·m from one period to the next.
+#[test]
+fn no_chatter_at_500_hz() {
+    let arm = ur5e();
+    let hold = ControlTiming::ZeroOrderHold { period: 2e-3 };
+    let mut cfg = config(3.0, hold);
+    cfg.sample_period = 2e-3;
+    for (name, c) in paper::controllers().unwrap() {
+        let rec = simulate_arm(
+            &arm,
+            &safe(c, 2e-3),
+            &paper::tracking_trajectory(&arm),
+            &paper::q0(),
+            &Vector6::zeros(),
+            &cfg,
+        )
+        .unwrap();
+        let mut worst: f64 = 0.0;
+        let mut second: f64 = 0.0;
+        for w in rec.samples.windows(3) {
+            let d1 = w[1].tau - w[0].tau;
+            let d2 = w[2].tau - w[1].tau;
+            worst = worst.max(d1.amax());
+            // A sign flip of the increment on the same joint is chatter.
+            for i in 0..6 {
+                if d1[i] * d2[i] < 0.0 {
+                    second = second.max(d1[i].abs().min(d2[i].abs()));
+                }
+            }
+        }
+        println!("{name}: largest change between periods {worst:.3} N·m, largest alternating change {second:.4} N·m");
+        assert!(second < 0.25, "{name}: alternating change {second} N·m");
+    }
+}
