@@ -339,3 +339,71 @@ fn no_chatter_at_500_hz() {
         assert!(second < 0.25, "{name}: alternating change {second} N·m");
     }
 }
+
+/// The stiffness scale fixed at construction (`SafeController::for_arm`):
+/// on the bare link table, near the goal (quadratic region of the potential),
+/// `new` (stiffness scale 1) leaves runs that leave the simulator's speed
+/// bound within the first periods (measured: GIC-1 at 1, 2 and 4 ms, GIC-2
+/// and GIC-2* at 2 and 4 ms), because the damping the sampled loop allows is
+/// too weak for the stiffness (Jury `β > α/2`); with `for_arm` every run
+/// completes its 2 s and ends within 0.02 m and 0.005 rad of the goal
+/// (measured at most 0.0173 m and 3.2e−3 rad).
+#[test]
+fn stiffness_scale_for_arm_keeps_the_bare_table_stable() {
+    let arm = SerialArm::ur5e();
+    let q0 = paper::q0();
+    let offset = Vector6::new(0.02, -0.02, 0.02, 0.03, -0.03, 0.05);
+    let target = gic::sim::ConstantPose::new(arm.forward_kinematics(&(q0 + offset)));
+    for h in [1e-3, 2e-3, 4e-3] {
+        let mut cfg = config(2.0, ControlTiming::ZeroOrderHold { period: h });
+        cfg.integrator = Integrator::DormandPrince {
+            rtol: 1e-9,
+            atol: 1e-9,
+        };
+        cfg.sample_period = 0.02;
+        for (name, c) in paper::controllers().unwrap() {
+            let plain_scale = safe(c, h);
+            let fitted = SafeController::for_arm(c, Limits::ur5e(), h, &arm).unwrap();
+            let unfitted = simulate_arm(&arm, &plain_scale, &target, &q0, &Vector6::zeros(), &cfg);
+            let expect_divergence = name == "gic1" || h > 1.5e-3;
+            assert_eq!(
+                matches!(unfitted, Err(SimError::Diverged { .. })),
+                expect_divergence,
+                "h = {h} {name}: {unfitted:?}"
+            );
+            assert_eq!(
+                fitted.stiffness_scale() < 1.0,
+                expect_divergence,
+                "h = {h} {name}"
+            );
+            let rec = simulate_arm(&arm, &fitted, &target, &q0, &Vector6::zeros(), &cfg).unwrap();
+            let end = rec.samples.last().unwrap();
+            println!(
+                "h = {h} {name}: c = {:.3}, final {:.2e} m, {:.2e} rad",
+                fitted.stiffness_scale(),
+                end.position_error.norm(),
+                end.rotation_error_angle
+            );
+            assert!(
+                end.position_error.norm() < 0.02 && end.rotation_error_angle < 5e-3,
+                "h = {h} {name}"
+            );
+            let step = fitted
+                .evaluate(
+                    &arm,
+                    &end.q,
+                    &end.qd,
+                    &gic::sim::Trajectory::desired(&target, 2.0),
+                    None,
+                )
+                .unwrap();
+            if !step.saturated {
+                assert!(
+                    step.stiffness_margin >= 2.0 * (1.0 - 1e-12),
+                    "h = {h} {name}: {}",
+                    step.stiffness_margin
+                );
+            }
+        }
+    }
+}

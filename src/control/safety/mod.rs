@@ -138,6 +138,12 @@ pub struct SafeStep {
     /// Power dissipated by the applied damping (W):
     /// `e_Vᵀ(s K_d)e_V + Σᵢ q̇ᵢψᵢ(q̇ᵢ)`; in regulation `V̇_sat = −dissipation`.
     pub dissipation: f64,
+    /// `s_applied·λ_min(K_d) / (c·κ·period/2)`: the sampled loop's stiffness
+    /// check. The Jury condition `β > α/2` of a spring-damper mode reads
+    /// `s·d > c·k·period/2`; above 1 it holds for the stiffest mode `κ`
+    /// with the weakest damping `λ_min(K_d)` (`proofs-notes/safety.md` §4).
+    /// [`SafeController::for_arm`] fixes `c` so that it stays ≥ 2.
+    pub stiffness_margin: f64,
 }
 
 impl SafeStep {
@@ -170,6 +176,9 @@ pub struct SafeController {
     saturation_energy: f64,
     stiffness_scale: f64,
     margin: f64,
+    /// `κ`, the potential's stiffness bound, and `λ_min(K_d)`.
+    stiffness: f64,
+    kd_min: f64,
     blend_off: f64,
     blend_on: f64,
     previous: Option<Vector6<f64>>,
@@ -213,6 +222,10 @@ impl SafeController {
             limits,
             period: period_s,
             kd_factor,
+            stiffness: elastic::stiffness_bound(controller.potential()),
+            kd_min: nalgebra::SymmetricEigen::new(*controller.kd())
+                .eigenvalues
+                .min(),
             stiffness_scale: 1.0,
             margin: DEFAULT_SAMPLING_MARGIN,
             blend_off: DEFAULT_BLEND_OFF,
@@ -303,6 +316,59 @@ impl SafeController {
     /// The constant stiffness scale `c`.
     pub fn stiffness_scale(&self) -> f64 {
         self.stiffness_scale
+    }
+
+    /// [`SafeController::new`] with the stiffness scale fixed for `arm`:
+    /// the smallest damping scale the sampled-loop bound can choose,
+    /// `s_min`, is found over a grid of 5⁵ configurations (`q₂ … q₆` each in
+    /// `{−π, −π/2, 0, π/2, 3π/4}`, with the speed guard's share taken), and
+    /// `c = min(1, s_min·λ_min(K_d)/(κ·period))` keeps the Jury condition of
+    /// the stiffest mode with a factor 2 ([`SafeStep::stiffness_margin`]
+    /// ≥ 2 wherever the damping is not reduced by the torque limits). With
+    /// the paper's gains, `c = 1` on `ur5e` with armature and on
+    /// `ur5e-seo2024` at 1, 2 and 4 ms; on the bare link table (wrist 3:
+    /// 2.6e−4 kg·m²) `c` = 0.64 (GIC-1) and 1 (GIC-2, GIC-2*) at 1 ms, 0.16
+    /// and 0.32 at 2 ms, 0.040 and 0.080 at 4 ms. Costs about 1.5 ms, once.
+    ///
+    /// # Errors
+    /// As [`SafeController::new`].
+    pub fn for_arm(
+        controller: Controller,
+        limits: Limits,
+        period_s: f64,
+        arm: &SerialArm<6>,
+    ) -> Result<Self, ControlError> {
+        let mut safe = Self::new(controller, limits, period_s)?;
+        let values = [
+            -core::f64::consts::PI,
+            -core::f64::consts::FRAC_PI_2,
+            0.0,
+            core::f64::consts::FRAC_PI_2,
+            0.75 * core::f64::consts::PI,
+        ];
+        let room = safe.margin * (1.0 - SPEED_GUARD_SHARE);
+        let mut s_min: f64 = 1.0;
+        for i in 0..3125 {
+            let mut q = Vector6::zeros();
+            let mut code = i;
+            for k in 1..6 {
+                q[k] = values[code % 5];
+                code /= 5;
+            }
+            let trig = crate::robot::JointTrig::new(&q);
+            let (_, jb) = arm.kinematics_at(&trig);
+            if let Some(linv) = sampled::lower_inverse(&arm.mass_matrix_at(&trig)) {
+                let u = period_s * sampled::damping_rate_bound(&linv, &jb, &safe.kd_factor);
+                if u > room {
+                    s_min = s_min.min(room / u);
+                }
+            }
+        }
+        let c = s_min * safe.kd_min / (safe.stiffness * period_s);
+        if c < 1.0 {
+            safe.stiffness_scale = c;
+        }
+        Ok(safe)
     }
 
     /// Forget the previous torque (the torque-rate limit starts afresh).
@@ -443,6 +509,8 @@ impl SafeController {
             f_g: el.force,
             potential: el.potential,
             dissipation,
+            stiffness_margin: s * d_scale * self.kd_min
+                / (self.stiffness_scale * self.stiffness * 0.5 * self.period),
         })
     }
 

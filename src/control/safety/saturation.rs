@@ -1,6 +1,6 @@
-//! Torque-limit enforcement, in a fixed order: the feed-forward is scaled
-//! first, then the damping, then (last resort, flagged) the torque is
-//! clamped; the elastic wrench is never scaled here (it is bounded by the
+//! Torque-limit enforcement, in a fixed order of priority: the feed-forward
+//! gives way first, then the damping, then (last resort, flagged) the torque
+//! is clamped; the elastic wrench is never scaled here (it is bounded by the
 //! saturated potential instead). Derivation: `proofs-notes/safety.md` §3.
 
 use nalgebra::Vector6;
@@ -55,30 +55,28 @@ fn clamp_to(tau: &Vector6<f64>, limit: &Vector6<f64>) -> Vector6<f64> {
     tau.zip_map(limit, |t, l| t.clamp(-l, l))
 }
 
-/// Torque within `limit` from its parts: `static` = gravity + elastic,
+/// Torque within `limit` from its parts: `statics` = gravity + elastic,
 /// `damping`, `feedforward` (each a joint torque, N·m).
+///
+/// The damping keeps the largest factor `λ_d` the statics leave room for;
+/// the feed-forward then gets the largest `λ_f` the damped torque leaves.
+/// Both factors are continuous in the parts wherever the statics are
+/// strictly within the limits (a two-stage rule that dropped the
+/// feed-forward whenever `statics + damping` left the limits jumped there).
 pub(crate) fn enforce(
     statics: &Vector6<f64>,
     damping: &Vector6<f64>,
     feedforward: &Vector6<f64>,
     limit: &Vector6<f64>,
 ) -> Enforced {
-    let passive = statics + damping;
-    if passive.iter().all(|x| x.is_finite()) {
-        let (ff, feasible) = largest_scale(&passive, feedforward, limit);
-        if feasible {
-            return Enforced {
-                tau: clamp_to(&combine(&passive, ff, feedforward), limit),
-                feedforward: ff,
-                damping: 1.0,
-                clamped: false,
-            };
-        }
-    }
     let (d, feasible) = largest_scale(statics, damping, limit);
+    // Clamping here moves feasible joints by at most an ulp; infeasible ones
+    // (flagged) sit on their limit, so the feed-forward cannot push them out.
+    let passive = clamp_to(&combine(statics, d, damping), limit);
+    let (ff, _) = largest_scale(&passive, feedforward, limit);
     Enforced {
-        tau: clamp_to(&combine(statics, d, damping), limit),
-        feedforward: 0.0,
+        tau: clamp_to(&combine(&passive, ff, feedforward), limit),
+        feedforward: ff,
         damping: d,
         clamped: !feasible,
     }
