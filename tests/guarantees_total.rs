@@ -1024,7 +1024,11 @@ fn check_recording(
                         Divergence::Torque => DEFAULT_MAX_TORQUE,
                     };
                     prop_assert_eq!(bound, want);
-                    prop_assert!(joint < 6 && !(value.abs() <= bound), "{:?}", e);
+                    prop_assert!(
+                        joint < 6 && (!value.is_finite() || value.abs() > bound),
+                        "{:?}",
+                        e
+                    );
                 }
                 // q̇ is checked before the controller runs, and the integrators
                 // never hand a non-finite q to the right-hand side: only a
@@ -1171,7 +1175,7 @@ proptest! {
                             Divergence::Torque => torque,
                         };
                         prop_assert_eq!(bound, want);
-                        prop_assert!(joint < 6 && !(value.abs() <= bound), "{:?}", e);
+                        prop_assert!(joint < 6 && (!value.is_finite() || value.abs() > bound), "{:?}", e);
                     }
                     SimError::Control {
                         error: ControlError::IllConditionedJacobian { .. } | ControlError::NonFiniteTorque,

@@ -240,12 +240,16 @@ fn bad_plant_fields_are_invalid_config() {
     assert_eq!((DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE), (50.0, 1e5));
 }
 
+/// One `command` call: the `previous` it was given, the command it returned,
+/// and the link-1 mass of the arm it was given.
+type Call = (Option<Vector6<f64>>, Vector6<f64>, f64);
+
 /// Logs what the simulator hands the law, and optionally limits the torque
 /// rate against `previous` (as Franka's example does: 1 N·m per 1 ms tick).
 struct Logged<'a> {
     inner: &'a Controller,
     max_step: Option<f64>,
-    calls: RefCell<Vec<(Option<Vector6<f64>>, Vector6<f64>, f64)>>,
+    calls: RefCell<Vec<Call>>,
 }
 
 impl ArmController for Logged<'_> {

@@ -89,8 +89,9 @@ impl<'a> Plant<'a> {
                 ));
             }
         }
-        // `> 0.0` is false for NaN; +∞ passes.
-        if !(self.max_joint_speed > 0.0) || !(self.max_torque > 0.0) {
+        // NaN and ≤ 0 are refused; +∞ passes.
+        let positive = |x: f64| x > 0.0;
+        if !positive(self.max_joint_speed) || !positive(self.max_torque) {
             return Err(SimError::InvalidConfig(
                 "plant max_joint_speed and max_torque must be > 0 (+inf for no bound)",
             ));
