@@ -523,14 +523,16 @@ fn sim_error_time_display_and_source() {
     assert!(cases[4].source().is_some());
     assert!(cases[0].source().is_none() && cases[5].source().is_none());
 
-    // Times from real runs: a controller error mid-run carries its time.
+    // Times from real runs: a controller error carries its time.
     let arm = ur5e();
     let [(_, c), _, _] = controllers();
+    // q₅ = 0: J_b singular. A moving target (the cubic's V̇_d(0) ≠ 0) needs
+    // J_b⁻¹, so the law refuses it at once (regulation would not need it).
     let q_sing = Vector6::new(0.2, -0.5, 0.4, 0.6, 0.0, 0.2);
     let r = simulate_arm(
         &arm,
         &c,
-        &paper::regulation(&arm),
+        &paper::tracking_trajectory(&arm),
         &q_sing,
         &Vector6::zeros(),
         &SimConfig {
@@ -538,9 +540,14 @@ fn sim_error_time_display_and_source() {
             ..config(0.02)
         },
     );
-    assert_eq!(
-        r.as_ref().err().and_then(SimError::time),
-        Some(0.0),
+    assert!(
+        matches!(
+            r,
+            Err(SimError::Control {
+                t: 0.0,
+                error: ControlError::IllConditionedJacobian { .. }
+            })
+        ),
         "{r:?}"
     );
 }
