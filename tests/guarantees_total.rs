@@ -728,7 +728,8 @@ proptest! {
                 prop_assert!(finite_in);
                 // "Never returns a NaN torque": every Ok torque is finite.
                 prop_assert!(all_finite(s.tau.iter()));
-                if !s.fallback {
+                // Regulation needs no J_b⁻¹ and is never refused.
+                if !s.fallback && !d.is_at_rest() {
                     prop_assert!(s.conditioning > 0.0);
                 }
             }
