@@ -13,12 +13,15 @@
 //! `[π − 1e−3, π − 1e−7)` instead. Pieces: `gic1`, `gic2`, `gic2_exact`,
 //! `lyapunov`, `f_g1`, `f_g2`, `f_g2_exact`, `rnea`, `inverse_dynamics_ref`, `fk_and_body_jacobian`,
 //! `kinematics_and_derivative`, `mass_matrix`, `coriolis_matrix`, `gravity`,
-//! `fk`, `body_jacobian`.
+//! `fk`, `body_jacobian`, and the safety layer's `safe_gic1`, `safe_gic2`,
+//! `safe_gic2_exact` (`SafeController::evaluate`, `Limits::ur5e()`, 1 ms).
 
 use std::f64::consts::PI;
 use std::hint::black_box;
 
-use gic::control::{f_g1, f_g2, f_g2_exact, Controller, Desired, Potential};
+use gic::control::{
+    f_g1, f_g2, f_g2_exact, Controller, Desired, Limits, Potential, SafeController,
+};
 use gic::robot::SerialArm;
 use gic::se3::{self, Pose};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
@@ -109,7 +112,16 @@ fn main() {
         c.torque(&arm, &s.q, &s.qd, &s.desired)
             .map_or(f64::NAN, |t| t[0])
     };
+    let safe = |c: Controller| SafeController::new(c, Limits::ur5e(), 1e-3).expect("valid limits");
+    let (safe1, safe2, safe2x) = (safe(gic1), safe(gic2), safe(gic2x));
+    let safe_torque = |c: &SafeController, s: &State| {
+        c.evaluate(&arm, &s.q, &s.qd, &s.desired, None)
+            .map_or(f64::NAN, |t| t.tau[0])
+    };
     let f: Box<dyn Fn(&State) -> f64> = match what.as_str() {
+        "safe_gic1" => Box::new(|s| safe_torque(&safe1, s)),
+        "safe_gic2" => Box::new(|s| safe_torque(&safe2, s)),
+        "safe_gic2_exact" => Box::new(|s| safe_torque(&safe2x, s)),
         "gic1" => Box::new(|s| torque(&gic1, s)),
         "gic2" => Box::new(|s| torque(&gic2, s)),
         "gic2_exact" => Box::new(|s| torque(&gic2x, s)),

@@ -60,42 +60,44 @@ pub fn sampled_stability_limit(
 
 /// `L⁻¹` for `M = LLᵀ` (lower Cholesky factor), or `None` if `M` is not
 /// numerically positive definite or has a non-finite entry. Fixed trip
-/// counts, no allocation.
+/// counts, no allocation; row-major arrays so the loops unroll.
 pub(crate) fn lower_inverse(m: &Matrix6<f64>) -> Option<Matrix6<f64>> {
-    let mut l = Matrix6::<f64>::zeros();
+    let mut l = [[0.0f64; 6]; 6];
+    let mut inv_diag = [0.0f64; 6];
     for j in 0..6 {
         let mut d = m[(j, j)];
         for k in 0..j {
-            d -= l[(j, k)] * l[(j, k)];
+            d -= l[j][k] * l[j][k];
         }
         // Also refuses NaN.
         if !(d > 0.0 && d.is_finite()) {
             return None;
         }
         let ljj = libm::sqrt(d);
-        l[(j, j)] = ljj;
-        let inv = 1.0 / ljj;
+        l[j][j] = ljj;
+        inv_diag[j] = 1.0 / ljj;
         for i in (j + 1)..6 {
             let mut x = m[(i, j)];
             for k in 0..j {
-                x -= l[(i, k)] * l[(j, k)];
+                x -= l[i][k] * l[j][k];
             }
-            l[(i, j)] = x * inv;
+            l[i][j] = x * inv_diag[j];
         }
     }
-    // Forward substitution, column by column of the identity.
-    let mut linv = Matrix6::<f64>::zeros();
-    for j in 0..6 {
-        linv[(j, j)] = 1.0 / l[(j, j)];
-        for i in (j + 1)..6 {
-            let mut x = 0.0;
+    // Forward substitution against the identity, row by row.
+    let mut x = [[0.0f64; 6]; 6];
+    for i in 0..6 {
+        for j in 0..i {
+            let mut acc = 0.0;
             for k in j..i {
-                x -= l[(i, k)] * linv[(k, j)];
+                acc -= l[i][k] * x[k][j];
             }
-            linv[(i, j)] = x / l[(i, i)];
+            x[i][j] = acc * inv_diag[i];
         }
+        x[i][i] = inv_diag[i];
     }
-    linv.iter().all(|x| x.is_finite()).then_some(linv)
+    let linv = Matrix6::from_fn(|i, j| x[i][j]);
+    linv.iter().all(|v| v.is_finite()).then_some(linv)
 }
 
 /// `u = (Σᵢ λᵢ⁴)^{1/4} ≥ λ_max(M⁻¹J_bᵀK_dJ_b)`, from `L⁻¹` and the lower
@@ -103,52 +105,61 @@ pub(crate) fn lower_inverse(m: &Matrix6<f64>) -> Option<Matrix6<f64>> {
 /// `Y = L⁻¹J_bᵀL_k`, and `Σλᵢ⁴ = ‖G²‖²_F = Σᵢⱼ(gᵢ·gⱼ)²` over the rows `gᵢ`
 /// of the symmetric `G`. Over-estimates by at most `6^{1/4} ≈ 1.57`, and by
 /// under 2 % on the UR5e, where one or two modes dominate
-/// (`proofs-notes/safety.md` §4). `kd_factor` is `None` for a diagonal
-/// `K_d`, whose factor `sqrt_kd_diag` is applied as a column scaling.
+/// (`proofs-notes/safety.md` §4).
 pub(crate) fn damping_rate_bound(
     linv: &Matrix6<f64>,
     jb: &Matrix6<f64>,
     kd_factor: &KdFactor,
 ) -> f64 {
-    let x = match kd_factor {
+    // X = J_bᵀ L_k, row-major.
+    let mut x = [[0.0f64; 6]; 6];
+    match kd_factor {
         KdFactor::Diagonal(d) => {
-            let mut x = jb.transpose();
-            for c in 0..6 {
-                for r in 0..6 {
-                    x[(r, c)] *= d[c];
+            for i in 0..6 {
+                for j in 0..6 {
+                    x[i][j] = jb[(j, i)] * d[j];
                 }
             }
-            x
         }
-        KdFactor::Full(l) => jb.transpose() * l,
-    };
-    // Y = L⁻¹X with L⁻¹ lower triangular.
-    let mut y = Matrix6::<f64>::zeros();
-    for j in 0..6 {
-        for i in 0..6 {
-            let mut acc = 0.0;
-            for k in 0..=i {
-                acc += linv[(i, k)] * x[(k, j)];
+        KdFactor::Full(lk) => {
+            let p = jb.transpose() * lk;
+            for i in 0..6 {
+                for j in 0..6 {
+                    x[i][j] = p[(i, j)];
+                }
             }
-            y[(i, j)] = acc;
         }
     }
-    // G = YYᵀ, symmetric.
-    let mut g = Matrix6::<f64>::zeros();
+    // Y = L⁻¹X with L⁻¹ lower triangular.
+    let mut y = [[0.0f64; 6]; 6];
+    for i in 0..6 {
+        for k in 0..=i {
+            let a = linv[(i, k)];
+            for j in 0..6 {
+                y[i][j] += a * x[k][j];
+            }
+        }
+    }
+    // G = YYᵀ (symmetric), then Σᵢⱼ (gᵢ·gⱼ)².
+    let mut g = [[0.0f64; 6]; 6];
     for i in 0..6 {
         for j in 0..=i {
-            let v = y.row(i).dot(&y.row(j));
-            g[(i, j)] = v;
-            g[(j, i)] = v;
+            let mut acc = 0.0;
+            for k in 0..6 {
+                acc += y[i][k] * y[j][k];
+            }
+            g[i][j] = acc;
+            g[j][i] = acc;
         }
     }
     let mut sum = 0.0;
     for i in 0..6 {
-        let gi = g.column(i);
-        sum += gi.dot(&gi) * gi.dot(&gi);
-        for j in 0..i {
-            let v = gi.dot(&g.column(j));
-            sum += 2.0 * v * v;
+        for j in 0..=i {
+            let mut acc = 0.0;
+            for k in 0..6 {
+                acc += g[i][k] * g[j][k];
+            }
+            sum += if i == j { acc * acc } else { 2.0 * acc * acc };
         }
     }
     libm::sqrt(libm::sqrt(sum))
