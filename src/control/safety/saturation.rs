@@ -27,13 +27,16 @@ fn largest_scale(a: &Vector6<f64>, b: &Vector6<f64>, limit: &Vector6<f64>) -> (f
     let mut feasible = true;
     for i in 0..6 {
         let (ai, bi, li) = (a[i], b[i], limit[i]);
+        // Before the infeasible-joint skip: a non-finite entry anywhere
+        // would make `a + λb` non-finite on that joint for any λ > 0.
+        if !bi.is_finite() {
+            lambda = 0.0;
+        }
         if ai.is_nan() || ai.abs() > li {
             feasible = false;
             continue;
         }
-        if !bi.is_finite() {
-            lambda = 0.0;
-        } else if bi > 0.0 {
+        if bi > 0.0 {
             lambda = lambda.min((li - ai) / bi);
         } else if bi < 0.0 {
             lambda = lambda.min((li + ai) / -bi);
