@@ -17,6 +17,12 @@ pub(crate) fn smoothstep(x: f64) -> f64 {
 
 /// The guard's engagement `ρ ∈ [0, 1]` at `|q̇| = speed` for limit `limit`:
 /// 0 up to [`SPEED_GUARD_ONSET`]·limit, 1 from the limit on, C¹ between.
+/// A NaN speed (a reference speed `J_b⁻¹V*_d` that overflowed) counts as
+/// past the limit.
 pub(crate) fn engagement(speed: f64, limit: f64) -> f64 {
-    smoothstep((speed.abs() / limit - SPEED_GUARD_ONSET) / (1.0 - SPEED_GUARD_ONSET))
+    let x = (speed.abs() / limit - SPEED_GUARD_ONSET) / (1.0 - SPEED_GUARD_ONSET);
+    if x.is_nan() {
+        return 1.0;
+    }
+    smoothstep(x)
 }
