@@ -462,6 +462,99 @@ proptest! {
     }
 }
 
+/// Claim 1 beyond the generated ranges: a grid of finite but absurd
+/// inputs — `q` up to `±f64::MAX`, `q̇` and `V_d`, `V̇_d` up to `f64::MAX`,
+/// targets up to `f64::MAX` m away, a half-turn target, a torque-rate
+/// limit with `previous = 1e300` — still gives `Ok`, a finite `τ` within
+/// the limits, weights and scales in `[0, 1]`, and a `dissipation` that is
+/// ≥ 0 and not NaN. (`e_v` may overflow here: it is `J_b q̇ − V*_d`.)
+/// This grid found two bugs in the layer, both fixed on this branch: an
+/// `Ok` with `tau = [NaN; 6]` (a non-finite damping entry on a joint
+/// already past its limit kept the damping scale > 0) and a NaN
+/// `feedforward_weight` (an overflowed `q̇_r`).
+#[test]
+fn total_on_extreme_finite_input() {
+    let arm = arm();
+    let limits = Limits::ur5e()
+        .with_torque_rate(Vector6::repeat(1000.0))
+        .unwrap();
+    let big = f64::MAX;
+    let joints = [
+        paper::q0(),
+        with(&paper::q0(), 4, 0.0),
+        with(&paper::q0(), 2, 0.0),
+        shoulder_q(),
+        Vector6::repeat(1e300),
+        Vector6::repeat(big),
+        Vector6::new(big, -big, big, -big, big, -big),
+    ];
+    let half_turn = so3::exp(&(Vector3::new(1.0, 2.0, -2.0) * (PI / 3.0)));
+    let mut n = 0;
+    for (name, c) in controllers() {
+        let safe = SafeController::new(c, limits, 1e-3).unwrap();
+        for q in joints {
+            let r0 = *arm.forward_kinematics(&paper::q0()).rotation();
+            for rot in [r0, r0 * half_turn] {
+                for qdm in [0.0, 1.0, 1e150, 1e300, big] {
+                    for dist in [0.0, 1e3, 1e10, 1e100, 1e200, 1e300, big] {
+                        for vm in [0.0, 1.0, 1e150, 1e300, big] {
+                            for am in [0.0, 1e300, big] {
+                                let qd = Vector6::new(1.0, -1.0, 0.5, -0.5, 1.0, 0.3) * qdm;
+                                let d = Desired {
+                                    pose: Pose::new(rot, Vector3::new(dist, -dist, dist)),
+                                    velocity: Vector6::new(1.0, 0.5, -1.0, 0.2, 1.0, -0.7) * vm,
+                                    acceleration: Vector6::new(-1.0, 0.5, 1.0, 0.2, -1.0, 0.7) * am,
+                                };
+                                let tag = format!(
+                                    "{name} q {:e} q̇ {qdm:e} dist {dist:e} V {vm:e} V̇ {am:e}",
+                                    q[0]
+                                );
+                                let s = safe
+                                    .evaluate(&arm, &q, &qd, &d, Some(&Vector6::repeat(1e300)))
+                                    .unwrap_or_else(|e| panic!("{tag}: {e:?}"));
+                                for i in 0..6 {
+                                    assert!(
+                                        s.tau[i].is_finite()
+                                            && s.tau[i].abs() <= limits.torque()[i],
+                                        "{tag}: {s:?}"
+                                    );
+                                }
+                                for x in [
+                                    s.feedforward_weight,
+                                    s.damping_scale,
+                                    s.elastic_scale,
+                                    s.singularity_weight,
+                                ] {
+                                    assert!(in_unit(x), "{tag}: {s:?}");
+                                }
+                                assert!(s.gravity.iter().all(|x| x.is_finite()), "{tag}");
+                                assert!(
+                                    s.f_g.iter().all(|x| x.is_finite()) && s.potential.is_finite(),
+                                    "{tag}"
+                                );
+                                assert!(
+                                    s.conditioning.is_finite() && s.sampled_rate.is_finite(),
+                                    "{tag}"
+                                );
+                                assert!(
+                                    s.joint_damping.iter().all(|b| b.is_finite() && *b >= 0.0),
+                                    "{tag}"
+                                );
+                                assert!(
+                                    !s.dissipation.is_nan() && s.dissipation >= 0.0,
+                                    "{tag}: {s:?}"
+                                );
+                                n += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(n, 3 * 7 * 2 * 5 * 7 * 5 * 3);
+}
+
 /// The generator really reaches the exact singularities: every shoulder
 /// configuration it builds has conditioning at rounding level.
 #[test]
@@ -1101,6 +1194,82 @@ fn singularity_sweeps_with_ur5e_limits() {
     assert!(
         saturated_sweeps >= 1,
         "the torque-limit stage was not exercised"
+    );
+}
+
+/// Known defect, left in place (see the branch report): the torque-limit
+/// stage is discontinuous where the passive torque (gravity + elastic +
+/// full damping) crosses a joint's limit while the feed-forward pulls that
+/// joint back inside. Just inside, the full torque fits and is applied;
+/// just outside, `enforce` finds the passive part infeasible and drops the
+/// whole feed-forward before scaling the damping. Found by a random scan
+/// (5 such jumps of 1.4–5.4 N·m in 90 000 saturated states, each still
+/// there at Δq = 5e−9). This state: GIC-2, UR5e limits, 1 kHz, moving
+/// target; moving `q₂` by 5e−9 rad changes τ₁ by 5.4 N·m and the
+/// feed-forward weight from 1 to 0. A lexicographic fix (largest damping
+/// scale, then the largest feed-forward scale that fits) was tried and
+/// moves the jumps to where the binding joint's feed-forward changes sign,
+/// so this needs a design decision (a strictly convex choice of the two
+/// scales), not a patch.
+#[test]
+#[ignore = "known discontinuity of the torque-limit stage; see the doc comment"]
+fn torque_limit_stage_is_continuous() {
+    let arm = arm();
+    let [_, (_, c), _] = controllers();
+    let safe = SafeController::new(c, Limits::ur5e(), 1e-3).unwrap();
+    let q = Vector6::new(
+        0.8680807647738924,
+        -2.562369076110498,
+        -2.403840143812404,
+        -2.3455556078828197,
+        2.1716744168179725,
+        0.3254871829217454,
+    );
+    let qd = Vector6::new(
+        -1.009763499556668,
+        0.0021977449308693275,
+        0.3745976134656559,
+        -1.0124849356334433,
+        -0.35362656626319033,
+        -0.7779457273120618,
+    );
+    let off = Vector6::new(
+        -0.001591138289076288,
+        -0.14970070166281954,
+        0.27916051835236094,
+        -0.02070644880943264,
+        0.09854860735237804,
+        -0.061592001951366555,
+    );
+    let d = Desired {
+        pose: arm.forward_kinematics(&q) * se3::exp(&off),
+        velocity: Vector6::new(
+            0.3373181542426318,
+            0.4644163182982831,
+            -0.2683720887437727,
+            0.3133266243346866,
+            0.19149065486411665,
+            -0.48245686302073176,
+        ),
+        acceleration: Vector6::new(
+            0.20875134765604864,
+            0.40449510471236927,
+            0.4033056211428402,
+            -0.07084596577333246,
+            -0.37230805962259805,
+            -0.11000653655544268,
+        ),
+    };
+    let inside = with(&q, 1, -2.5622425261104977);
+    let outside = with(&inside, 1, inside[1] - 5e-9);
+    let a = safe.evaluate(&arm, &inside, &qd, &d, None).unwrap();
+    let b = safe.evaluate(&arm, &outside, &qd, &d, None).unwrap();
+    let jump = (a.tau - b.tau).norm();
+    assert!(
+        jump <= 1e-3,
+        "Δq₂ = 5e−9 moved τ by {jump} N·m (feed-forward weight {} → {})",
+        a.feedforward_weight,
+        b.feedforward_weight
     );
 }
 
