@@ -1,31 +1,37 @@
 //! No allocation in a control step: a counting global allocator around the
 //! system one, and many `torque` (and `step`, `lyapunov`) calls for all
-//! three controllers, including the error and fallback paths.
+//! three controllers, including the error and fallback paths, and many
+//! `SafeController::step` and `evaluate` calls (saturated, rate-limited,
+//! blended, singular and error paths).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-use gic::control::{Controller, Desired, Potential};
+use gic::control::{Controller, Desired, Limits, Potential, SafeController};
 use gic::robot::SerialArm;
 use gic::se3;
 use nalgebra::{Matrix3, Matrix6, Vector6};
 
 /// Forwards to `System` and counts every allocation and reallocation made
-/// by a thread that has switched counting on (the test harness's own
-/// threads allocate concurrently and are not under test).
+/// by a thread that has switched counting on, per thread (the test
+/// harness's own threads, and the other test of this file, allocate
+/// concurrently and are not under test).
 struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
 thread_local! {
     static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
 }
 
 fn count() {
     if COUNTING.with(Cell::get) {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        COUNT.with(|c| c.set(c.get() + 1));
     }
+}
+
+/// Allocations counted on this thread so far.
+fn allocations() -> usize {
+    COUNT.with(Cell::get)
 }
 
 // SAFETY: each method forwards its arguments unchanged to `System`, which
@@ -52,6 +58,95 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 #[test]
+fn safe_step_allocates_nothing() {
+    let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+    let k = Matrix3::identity() * 100.0;
+    let kd = Matrix6::identity() * 50.0;
+    let controllers = [
+        Controller::new(Potential::lie_group(k, k), kd).unwrap(),
+        Controller::new(Potential::lie_algebra(k, k), kd).unwrap(),
+        Controller::new(Potential::lie_algebra_exact(k, k), kd).unwrap(),
+    ];
+    let rate = Limits::ur5e()
+        .with_torque_rate(Vector6::repeat(1000.0))
+        .unwrap();
+    // 1 kHz and 500 Hz, with and without a torque-rate limit.
+    let mut layers: Vec<SafeController> = Vec::new();
+    for c in controllers {
+        for (limits, period) in [(Limits::ur5e(), 1e-3), (rate, 2e-3)] {
+            layers.push(SafeController::new(c, limits, period).unwrap());
+        }
+    }
+    let q0 = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+    let target = arm.forward_kinematics(&Vector6::new(0.3, -0.6, 0.5, 0.5, -0.6, 0.1));
+    let twist = Vector6::new(0.1, -0.2, 0.05, 0.3, 0.1, -0.2);
+
+    COUNTING.with(|c| c.set(true));
+    let before = allocations();
+    let (mut ok, mut err, mut saturated, mut sum) = (0usize, 0usize, 0usize, 0.0);
+    for i in 0..3000 {
+        let s = i as f64 * 1e-3;
+        // Moving joints and target; every 50th step exactly at the wrist
+        // singularity, every 7th at rest (regulation), every 13th fast
+        // (past the speed limits and into the torque limits), every 97th
+        // with a NaN, to run every path.
+        let mut q = q0 + Vector6::new(s.sin(), s.cos() - 1.0, 0.5 * s, s, 0.3 * s.sin(), s);
+        if i % 50 == 0 {
+            q[4] = 0.0;
+        }
+        let mut qd = Vector6::new(s.cos(), -s, 0.2, 0.1 * s, -0.3, 0.4);
+        if i % 13 == 0 {
+            qd *= 8.0;
+        }
+        let mut d = Desired {
+            pose: target * se3::exp(&(twist * s)),
+            velocity: twist,
+            acceleration: twist * 0.1,
+        };
+        if i % 7 == 0 {
+            d = Desired::at_rest(d.pose);
+        }
+        if i % 97 == 0 {
+            d.velocity[2] = f64::NAN;
+        }
+        for safe in layers.iter_mut() {
+            match safe.step(&arm, &q, &qd, &d) {
+                Ok(st) => {
+                    ok += 1;
+                    saturated += usize::from(st.saturated);
+                    sum += st.tau[0] + st.feedforward_weight;
+                }
+                Err(_) => err += 1,
+            }
+            if let Ok(st) = safe.evaluate(&arm, &q, &qd, &d, None) {
+                sum += st.tau[1];
+            }
+            if let Ok(st) = safe.evaluate(&arm, &q, &qd, &d, Some(&Vector6::repeat(5.0))) {
+                sum += st.tau[2];
+            }
+        }
+    }
+    let after = allocations();
+    COUNTING.with(|c| c.set(false));
+    assert!(sum.is_finite());
+    // The counter itself must work: one deliberate allocation is seen.
+    COUNTING.with(|c| c.set(true));
+    let boxed = std::hint::black_box(Box::new(1.0f64));
+    COUNTING.with(|c| c.set(false));
+    assert_eq!(allocations() - after, 1);
+    drop(boxed);
+    assert!(
+        ok > 10_000 && err > 100 && saturated > 1000,
+        "ok {ok}, err {err}, saturated {saturated}: every path must run"
+    );
+    assert_eq!(
+        after - before,
+        0,
+        "allocations during {ok} + {err} safe steps"
+    );
+}
+
+#[test]
 fn control_step_allocates_nothing() {
     let arm = SerialArm::ur5e();
     let k = Matrix3::identity() * 100.0;
@@ -67,7 +162,7 @@ fn control_step_allocates_nothing() {
     let twist = Vector6::new(0.1, -0.2, 0.05, 0.3, 0.1, -0.2);
 
     COUNTING.with(|c| c.set(true));
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     let (mut ok, mut err, mut sum) = (0usize, 0usize, 0.0);
     for i in 0..3000 {
         let s = i as f64 * 1e-3;
@@ -102,14 +197,14 @@ fn control_step_allocates_nothing() {
             }
         }
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations();
     COUNTING.with(|c| c.set(false));
     assert!(sum.is_finite());
     // The counter itself must work: one deliberate allocation is seen.
     COUNTING.with(|c| c.set(true));
     let boxed = std::hint::black_box(Box::new(1.0f64));
     COUNTING.with(|c| c.set(false));
-    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - after, 1);
+    assert_eq!(allocations() - after, 1);
     drop(boxed);
     assert!(
         ok > 10_000 && err > 100,
