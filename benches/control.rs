@@ -1,5 +1,8 @@
 //! Criterion group `control`: full GIC steps on `SerialArm::ur5e()` tracking
-//! a moving target (feed-forward live), the elastic forces alone, and `V`.
+//! a moving target (feed-forward live), the same steps through the safety
+//! layer (`safe_*`: `SafeController::step` with `Limits::ur5e()` at 1 ms, on
+//! the same pools, so `safe_gic1_step / gic1_step` is the layer's cost),
+//! the elastic forces alone, and `V`.
 //! Inputs cycle through a pool of random states (random errors; separate
 //! near-identity and near-π pools for the steps and the forces, to show the
 //! cost does not depend on the data).
@@ -8,7 +11,9 @@
 //! --measurement-time 2` for a quick look).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use gic::control::{f_g1, f_g2, f_g2_exact, Controller, Desired, Potential};
+use gic::control::{
+    f_g1, f_g2, f_g2_exact, Controller, Desired, Limits, Potential, SafeController,
+};
 use gic::robot::SerialArm;
 use gic::se3::{self, Pose};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
@@ -137,6 +142,25 @@ fn bench(c: &mut Criterion) {
                     let s = &set[i % POOL];
                     i += 1;
                     controller.torque(
+                        &arm,
+                        black_box(&s.q),
+                        black_box(&s.qd),
+                        black_box(&s.desired),
+                    )
+                })
+            });
+        }
+        for (name, controller) in &ctl {
+            let mut safe = SafeController::new(*controller, Limits::ur5e(), 1e-3).unwrap();
+            assert!(set
+                .iter()
+                .all(|s| safe.step(&arm, &s.q, &s.qd, &s.desired).is_ok()));
+            let mut i = 0;
+            group.bench_function(format!("safe_{name}{suffix}"), |b| {
+                b.iter(|| {
+                    let s = &set[i % POOL];
+                    i += 1;
+                    safe.step(
                         &arm,
                         black_box(&s.q),
                         black_box(&s.qd),
