@@ -13,7 +13,9 @@
 //!    (in `[0, 1]`), `joint_damping` (≥ 0), `sampled_rate`, `e_v`, `f_g`,
 //!    `potential`. `dissipation` is ≥ 0 and never NaN, and finite whenever
 //!    `|q̇ᵢ| ≤ 1e6` and `|V_d|, |V̇_d| ≤ 1e3` (with `q̇` or `e_V` near 1e300
-//!    the true power `e_VᵀK_d e_V` itself exceeds `f64::MAX`).
+//!    the true power `e_VᵀK_d e_V` itself exceeds `f64::MAX`). Beyond the
+//!    generated ranges, [`total_on_extreme_finite_input`] runs a grid up to
+//!    `f64::MAX`.
 //! 2. **Err only for bad input.** A NaN or infinity anywhere in `q`, `q̇`,
 //!    `V_d`, `V̇_d` or the target pose gives `NonFiniteInput`; a target
 //!    rotation `1.05·R` gives `InvalidTarget(NotOrthogonal)` and `−R`
@@ -31,6 +33,11 @@
 //!    singularities, by the layer and by the plain controller.
 //! 5. **Smooth through singularities** (bounds and measured values at
 //!    [`singularity_sweeps_are_smooth`]); the authors' hard switch is not.
+//!    With the UR5e's own torque limits the torque stays continuous on the
+//!    same sweeps but gets steep where a wrist torque limit binds
+//!    ([`singularity_sweeps_with_ur5e_limits`]). Elsewhere the torque-limit
+//!    stage has a real discontinuity, reproduced by the ignored
+//!    [`torque_limit_stage_is_continuous`].
 //! 6. **Saturated elastic wrench**: `‖f_g‖ ≤ bound`, `elastic_scale = 1`
 //!    inside the radius, and `f_g` is the exact gradient of `potential` for
 //!    GIC-1 and GIC-2*, inside and outside the radius.
@@ -94,7 +101,7 @@ fn unit3(v: &Vector3<f64>) -> Vector3<f64> {
 
 /// `(a₂, a₃, d₅)` of the UR5e table.
 fn geometry() -> (f64, f64, f64) {
-    let l = SerialArm::ur5e().links().clone();
+    let l = *SerialArm::ur5e().links();
     (l[1].a, l[2].a, l[4].d)
 }
 
@@ -582,15 +589,9 @@ fn shoulder_singularity_is_the_wrist_centre_over_the_base_axis() {
     // The wrist centre o₅ = o₄ + d₅ z₄ from the generic DH chain of the first
     // four links: its horizontal part is parallel to the (horizontal)
     // shoulder axis z₁, so moving it along z₁ reaches the base z axis.
-    let links = SerialArm::ur5e().links().clone();
-    let first4 = SerialArm::<4>::new([
-        links[0].clone(),
-        links[1].clone(),
-        links[2].clone(),
-        links[3].clone(),
-    ])
-    .unwrap();
-    let first1 = SerialArm::<1>::new([links[0].clone()]).unwrap();
+    let links = *SerialArm::ur5e().links();
+    let first4 = SerialArm::<4>::new([links[0], links[1], links[2], links[3]]).unwrap();
+    let first1 = SerialArm::<1>::new([links[0]]).unwrap();
     let mut worst: f64 = 0.0;
     for _ in 0..500 {
         let q = shoulder_singular(
@@ -901,6 +902,12 @@ fn regulation_is_never_refused_nor_blended() {
 
 // ------------------------------------------- 5: smooth through singularities
 
+/// What a sweep evaluates at each point: `(τ, w, singularity weight)`.
+type SweepFn<'a> = dyn Fn(&Vector6<f64>) -> (Vector6<f64>, f64, f64) + 'a;
+
+/// `(name, q_s, swept joint, q̇, desired)`.
+type SweepCase = (&'static str, Vector6<f64>, usize, Vector6<f64>, Desired);
+
 /// Largest `‖Δτ‖/Δq`, largest `|Δw|/Δq` and largest single `‖Δτ‖` on a grid
 /// of `n` points over `q_j ∈ q_s ± half`, and the weights at the ends and at
 /// the singular point itself.
@@ -912,13 +919,7 @@ struct Sweep {
     centre: (f64, f64),
 }
 
-fn sweep(
-    q_s: &Vector6<f64>,
-    j: usize,
-    half: f64,
-    n: usize,
-    f: &dyn Fn(&Vector6<f64>) -> (Vector6<f64>, f64, f64),
-) -> Sweep {
+fn sweep(q_s: &Vector6<f64>, j: usize, half: f64, n: usize, f: &SweepFn) -> Sweep {
     assert!(n % 2 == 1);
     let dq = 2.0 * half / (n - 1) as f64;
     let mut out = Sweep {
@@ -960,7 +961,7 @@ fn sweep(
 /// moving with `V_d = (0.23, −0.01, −0.26, 0.04, 0.1, 0.17)`
 /// (`|V_d| = 0.401`), `V̇_d` fixed, for `q̇ = 0` and
 /// `q̇ = 0.3·(0.5, −0.4, 0.3, 0.6, −0.5, 0.4)` (`|q̇| = 0.34`).
-fn sweep_cases() -> Vec<(&'static str, Vector6<f64>, usize, Vector6<f64>, Desired)> {
+fn sweep_cases() -> Vec<SweepCase> {
     let arm = arm();
     let v = Vector6::new(0.23, -0.01, -0.26, 0.04, 0.1, 0.17);
     let mut out = Vec::new();
