@@ -1008,7 +1008,7 @@ fn sweep_cases() -> Vec<SweepCase> {
 /// weights (`feedforward_weight`, `singularity_weight`) are 1 at both ends
 /// and 0 at the singular point. The authors' switch
 /// (`with_singularity_fallback(0.01)`) on the same sweeps jumps: its largest
-/// single step stays ≥ 0.5 N·m on the fine grid (measured 1.0–2.4 N·m) and
+/// single step stays ≥ 0.5 N·m on the fine grid (measured 1.06–3.0 N·m) and
 /// its quotient grows ≥ 5× with the grid (measured ≈ 10×).
 #[test]
 fn singularity_sweeps_are_smooth() {
