@@ -503,7 +503,12 @@ impl SafeController {
             elastic_scale: el.scale,
             conditioning: cond,
             singularity_weight: sing_w,
-            guard_torque: -guard * d_scale,
+            // ψ may overflow at absurd speeds, where the damping scale is 0.
+            guard_torque: if d_scale == 0.0 {
+                Vector6::zeros()
+            } else {
+                -guard * d_scale
+            },
             sampled_rate: rate_bound * d_scale,
             e_v: k.e_v,
             f_g: el.force,

@@ -1,7 +1,8 @@
-//! Torque-limit enforcement, in a fixed order of priority: the feed-forward
-//! gives way first, then the damping, then (last resort, flagged) the torque
-//! is clamped; the elastic wrench is never scaled here (it is bounded by the
-//! saturated potential instead). Derivation: `proofs-notes/safety.md` §3.
+//! Torque-limit enforcement: the damping and feed-forward torques are scaled
+//! down together; only if gravity and the elastic torque alone exceed a
+//! limit is the torque clamped (last resort, flagged). The elastic wrench is
+//! never scaled here (the saturated potential bounds it instead).
+//! Derivation: `proofs-notes/safety.md` §3.
 
 use nalgebra::Vector6;
 
@@ -27,13 +28,16 @@ fn largest_scale(a: &Vector6<f64>, b: &Vector6<f64>, limit: &Vector6<f64>) -> (f
     let mut feasible = true;
     for i in 0..6 {
         let (ai, bi, li) = (a[i], b[i], limit[i]);
+        // Before the infeasible-joint skip: a non-finite entry anywhere
+        // would make `a + λb` non-finite on that joint for any λ > 0.
+        if !bi.is_finite() {
+            lambda = 0.0;
+        }
         if ai.is_nan() || ai.abs() > li {
             feasible = false;
             continue;
         }
-        if !bi.is_finite() {
-            lambda = 0.0;
-        } else if bi > 0.0 {
+        if bi > 0.0 {
             lambda = lambda.min((li - ai) / bi);
         } else if bi < 0.0 {
             lambda = lambda.min((li + ai) / -bi);
@@ -58,26 +62,25 @@ fn clamp_to(tau: &Vector6<f64>, limit: &Vector6<f64>) -> Vector6<f64> {
 /// Torque within `limit` from its parts: `statics` = gravity + elastic,
 /// `damping`, `feedforward` (each a joint torque, N·m).
 ///
-/// The damping keeps the largest factor `λ_d` the statics leave room for;
-/// the feed-forward then gets the largest `λ_f` the damped torque leaves.
-/// Both factors are continuous in the parts wherever the statics are
-/// strictly within the limits (a two-stage rule that dropped the
-/// feed-forward whenever `statics + damping` left the limits jumped there).
+/// Damping and feed-forward are scaled together, by the largest `λ ∈ [0, 1]`
+/// that keeps every joint whose statics fit within its limit. `λ` is
+/// continuous in the parts wherever the statics are strictly within the
+/// limits. A priority order (feed-forward first, then damping) is not: the
+/// second stage starts on the limit of the binding joint, and the room it
+/// leaves jumps from 0 to `2L/|fᵢ|` where that joint's feed-forward changes
+/// sign (`control_safety::torque_limit_stage_is_continuous`).
 pub(crate) fn enforce(
     statics: &Vector6<f64>,
     damping: &Vector6<f64>,
     feedforward: &Vector6<f64>,
     limit: &Vector6<f64>,
 ) -> Enforced {
-    let (d, feasible) = largest_scale(statics, damping, limit);
-    // Clamping here moves feasible joints by at most an ulp; infeasible ones
-    // (flagged) sit on their limit, so the feed-forward cannot push them out.
-    let passive = clamp_to(&combine(statics, d, damping), limit);
-    let (ff, _) = largest_scale(&passive, feedforward, limit);
+    let active = damping + feedforward;
+    let (lambda, feasible) = largest_scale(statics, &active, limit);
     Enforced {
-        tau: clamp_to(&combine(&passive, ff, feedforward), limit),
-        feedforward: ff,
-        damping: d,
+        tau: clamp_to(&combine(statics, lambda, &active), limit),
+        feedforward: lambda,
+        damping: lambda,
         clamped: !feasible,
     }
 }
