@@ -249,6 +249,8 @@ impl Controller {
     }
 
     /// Checked inputs, then one kinematic pass for `g`, `J_b`, `J̇_b` and the errors.
+    // Inlined: returning the ~0.8 kB struct by value otherwise costs a memcpy.
+    #[inline(always)]
     pub(crate) fn pass(
         arm: &SerialArm<6>,
         q: &Vector6<f64>,

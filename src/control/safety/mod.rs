@@ -357,8 +357,8 @@ impl SafeController {
             }
             let trig = crate::robot::JointTrig::new(&q);
             let (_, jb) = arm.kinematics_at(&trig);
-            if let Some(linv) = sampled::lower_inverse(&arm.mass_matrix_at(&trig)) {
-                let u = period_s * sampled::damping_rate_bound(&linv, &jb, &safe.kd_factor);
+            if let Some(chol) = sampled::Cholesky6::new(&arm.mass_matrix_at(&trig)) {
+                let u = period_s * sampled::damping_rate_bound(&chol, &jb, &safe.kd_factor);
                 if u > room {
                     s_min = s_min.min(room / u);
                 }
@@ -529,7 +529,7 @@ impl SafeController {
         qd: &Vector6<f64>,
     ) -> (f64, Vector6<f64>, f64) {
         let h = self.period;
-        let Some(linv) = sampled::lower_inverse(m) else {
+        let Some(chol) = sampled::Cholesky6::new(m) else {
             // No usable inertia: no damping can be certified stable.
             return (0.0, Vector6::zeros(), 0.0);
         };
@@ -544,13 +544,13 @@ impl SafeController {
             let share = SPEED_GUARD_SHARE * self.margin / total.max(1.0);
             for i in 0..6 {
                 if rho[i] > 0.0 {
-                    let b = share / (h * linv.column(i).norm_squared());
+                    let b = share / (h * chol.inverse_diagonal(i));
                     psi[i] = b * speed::guard_profile(qd[i], speed[i]);
                 }
             }
             guard_rate = SPEED_GUARD_SHARE * self.margin * total.min(1.0);
         }
-        let u = h * sampled::damping_rate_bound(&linv, jb, &self.kd_factor);
+        let u = h * sampled::damping_rate_bound(&chol, jb, &self.kd_factor);
         let room = self.margin - guard_rate;
         let s = if u <= room { 1.0 } else { room / u };
         (s, psi, s * u + guard_rate)

@@ -2,6 +2,9 @@
 //! damping `D` on inertia `M` is stable only if `h·λ_max(M⁻¹D) < 2`
 //! (`< 1` with a one-sample delay). Derivation: `proofs-notes/safety.md` §4.
 
+// Triangular recursions walk several arrays in step; index loops say so.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{Matrix6, SymmetricEigen, Vector6};
 
 use crate::control::law::all_finite6;
@@ -47,7 +50,9 @@ pub fn sampled_stability_limit(
     let kd = crate::control::law::spd(kd, Gain::Kd)?;
     let m = arm.mass_matrix(q);
     let jb = arm.body_jacobian(q);
-    let linv = lower_inverse(&m).ok_or(ControlError::NonFiniteTorque)?;
+    let linv = Cholesky6::new(&m)
+        .ok_or(ControlError::NonFiniteTorque)?
+        .lower_inverse();
     let s = linv * jb.transpose() * kd * jb * linv.transpose();
     let s = (s + s.transpose()) * 0.5;
     let lmax = SymmetricEigen::new(s).eigenvalues.max();
@@ -58,59 +63,95 @@ pub fn sampled_stability_limit(
     })
 }
 
-/// `L⁻¹` for `M = LLᵀ` (lower Cholesky factor), or `None` if `M` is not
-/// numerically positive definite or has a non-finite entry. Fixed trip
-/// counts, no allocation; row-major arrays so the loops unroll.
-pub(crate) fn lower_inverse(m: &Matrix6<f64>) -> Option<Matrix6<f64>> {
-    let mut l = [[0.0f64; 6]; 6];
-    let mut inv_diag = [0.0f64; 6];
-    for j in 0..6 {
-        let mut d = m[(j, j)];
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
-        }
-        // Also refuses NaN.
-        if !(d > 0.0 && d.is_finite()) {
-            return None;
-        }
-        let ljj = libm::sqrt(d);
-        l[j][j] = ljj;
-        inv_diag[j] = 1.0 / ljj;
-        for i in (j + 1)..6 {
-            let mut x = m[(i, j)];
-            for k in 0..j {
-                x -= l[i][k] * l[j][k];
-            }
-            l[i][j] = x * inv_diag[j];
-        }
-    }
-    // Forward substitution against the identity, row by row.
-    let mut x = [[0.0f64; 6]; 6];
-    for i in 0..6 {
-        for j in 0..i {
-            let mut acc = 0.0;
-            for k in j..i {
-                acc -= l[i][k] * x[k][j];
-            }
-            x[i][j] = acc * inv_diag[i];
-        }
-        x[i][i] = inv_diag[i];
-    }
-    let linv = Matrix6::from_fn(|i, j| x[i][j]);
-    linv.iter().all(|v| v.is_finite()).then_some(linv)
+/// The lower Cholesky factor `L` of `M = LLᵀ`, row-major, with the
+/// reciprocals of its diagonal. Fixed trip counts, no allocation.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Cholesky6 {
+    l: [[f64; 6]; 6],
+    inv_diag: [f64; 6],
 }
 
-/// `u = (Σᵢ λᵢ⁴)^{1/4} ≥ λ_max(M⁻¹J_bᵀK_dJ_b)`, from `L⁻¹` and the lower
-/// Cholesky factor `L_k` of `K_d`: the eigenvalues are those of `G = YYᵀ`,
+impl Cholesky6 {
+    /// `None` if `M` is not numerically positive definite or has a
+    /// non-finite entry.
+    pub(crate) fn new(m: &Matrix6<f64>) -> Option<Self> {
+        let mut l = [[0.0f64; 6]; 6];
+        let mut inv_diag = [0.0f64; 6];
+        for j in 0..6 {
+            let mut d = m[(j, j)];
+            for k in 0..j {
+                d -= l[j][k] * l[j][k];
+            }
+            // Also refuses NaN.
+            if !(d > 0.0 && d.is_finite()) {
+                return None;
+            }
+            let ljj = libm::sqrt(d);
+            l[j][j] = ljj;
+            inv_diag[j] = 1.0 / ljj;
+            for i in (j + 1)..6 {
+                let mut x = m[(i, j)];
+                for k in 0..j {
+                    x -= l[i][k] * l[j][k];
+                }
+                if !x.is_finite() {
+                    return None;
+                }
+                l[i][j] = x * inv_diag[j];
+            }
+        }
+        Some(Self { l, inv_diag })
+    }
+
+    /// `Y = L⁻¹X` by forward substitution, column by column.
+    fn solve_lower(&self, x: &[[f64; 6]; 6]) -> [[f64; 6]; 6] {
+        let mut y = [[0.0f64; 6]; 6];
+        for i in 0..6 {
+            for j in 0..6 {
+                let mut acc = x[i][j];
+                for k in 0..i {
+                    acc -= self.l[i][k] * y[k][j];
+                }
+                y[i][j] = acc * self.inv_diag[i];
+            }
+        }
+        y
+    }
+
+    /// `(M⁻¹)ᵢᵢ = ‖L⁻¹eᵢ‖²`.
+    pub(crate) fn inverse_diagonal(&self, i: usize) -> f64 {
+        let mut z = [0.0f64; 6];
+        z[i] = self.inv_diag[i];
+        let mut sum = z[i] * z[i];
+        for k in (i + 1)..6 {
+            let mut acc = 0.0;
+            for j in i..k {
+                acc -= self.l[k][j] * z[j];
+            }
+            z[k] = acc * self.inv_diag[k];
+            sum += z[k] * z[k];
+        }
+        sum
+    }
+
+    /// `L⁻¹` as a matrix (for [`sampled_stability_limit`]).
+    fn lower_inverse(&self) -> Matrix6<f64> {
+        let mut id = [[0.0f64; 6]; 6];
+        for i in 0..6 {
+            id[i][i] = 1.0;
+        }
+        let x = self.solve_lower(&id);
+        Matrix6::from_fn(|i, j| x[i][j])
+    }
+}
+
+/// `u = (Σᵢ λᵢ⁴)^{1/4} ≥ λ_max(M⁻¹J_bᵀK_dJ_b)`, from `M = LLᵀ` and the
+/// factor `L_k` of `K_d`: the eigenvalues are those of `G = YYᵀ`,
 /// `Y = L⁻¹J_bᵀL_k`, and `Σλᵢ⁴ = ‖G²‖²_F = Σᵢⱼ(gᵢ·gⱼ)²` over the rows `gᵢ`
 /// of the symmetric `G`. Over-estimates by at most `6^{1/4} ≈ 1.57`, and by
 /// under 2 % on the UR5e, where one or two modes dominate
 /// (`proofs-notes/safety.md` §4).
-pub(crate) fn damping_rate_bound(
-    linv: &Matrix6<f64>,
-    jb: &Matrix6<f64>,
-    kd_factor: &KdFactor,
-) -> f64 {
+pub(crate) fn damping_rate_bound(chol: &Cholesky6, jb: &Matrix6<f64>, kd_factor: &KdFactor) -> f64 {
     // X = J_bᵀ L_k, row-major.
     let mut x = [[0.0f64; 6]; 6];
     match kd_factor {
@@ -130,16 +171,7 @@ pub(crate) fn damping_rate_bound(
             }
         }
     }
-    // Y = L⁻¹X with L⁻¹ lower triangular.
-    let mut y = [[0.0f64; 6]; 6];
-    for i in 0..6 {
-        for k in 0..=i {
-            let a = linv[(i, k)];
-            for j in 0..6 {
-                y[i][j] += a * x[k][j];
-            }
-        }
-    }
+    let y = chol.solve_lower(&x);
     // G = YYᵀ (symmetric), then Σᵢⱼ (gᵢ·gⱼ)².
     let mut g = [[0.0f64; 6]; 6];
     for i in 0..6 {
