@@ -249,7 +249,7 @@ impl Controller {
     }
 
     /// Checked inputs, then one kinematic pass for `g`, `J_b`, `J̇_b` and the errors.
-    // Inlined: returning the ~0.8 kB struct by value otherwise costs a memcpy.
+    // Inlined: returning the ~0.8 kB struct by value otherwise costs a copy.
     #[inline(always)]
     pub(crate) fn pass(
         arm: &SerialArm<6>,
@@ -321,8 +321,12 @@ impl Controller {
         qd: &Vector6<f64>,
         desired: &Desired,
     ) -> Result<Step, ControlError> {
-        // One set of joint sines/cosines and one kinematic pass for g, J_b, J̇_b.
-        let Pass { trig, jb, jdot, k } = Self::pass(arm, q, qd, desired)?;
+        // One set of joint sines/cosines and one kinematic pass for g, J_b, J̇_b
+        // (written out rather than through `pass`: the struct move costs a copy).
+        Self::check_inputs(q, qd, desired)?;
+        let trig = JointTrig::new(q);
+        let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
+        let k = Self::errors(&g, &jb, qd, desired);
         let f_g = self.potential.force_de(&k.err);
         let elastic = f_g + self.kd * k.e_v;
         let lu = Lu6::new(&jb);
