@@ -30,6 +30,7 @@ impl fmt::Display for Gain {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ControlError {
     /// A gain is not symmetric positive definite (or has a non-finite entry).
+    /// Fix the gain; no controller is built.
     BadGain {
         /// The offending gain.
         gain: Gain,
@@ -58,7 +59,10 @@ pub enum ControlError {
         /// The rejected value.
         value: f64,
     },
-    /// The body Jacobian is singular or too badly conditioned to solve with.
+    /// The body Jacobian is singular or too badly conditioned to solve with
+    /// (moving targets only: regulation needs no solve). Command the passive
+    /// law `G − J_bᵀ(f_G + K_d e_V)` instead — [`SafeController`](super::SafeController)
+    /// blends to it smoothly and never returns this error.
     ///
     /// `conditioning = |det J_b| / (‖J_b‖²_F / 6)³ ∈ [0, 1]` is the measure
     /// compared against `threshold`; the 2-norm condition number obeys
@@ -73,7 +77,9 @@ pub enum ControlError {
     },
     /// All inputs were finite but the torque overflowed (velocities or gains
     /// of absurd size). Also returned by `lyapunov`, `dissipation_rate` and
-    /// `lyapunov_rate` when their value overflows.
+    /// `lyapunov_rate` when their value overflows. Stop the arm; the
+    /// [`SafeController`](super::SafeController) instead returns a torque
+    /// within the limits for every finite state.
     NonFiniteTorque,
 }
 
