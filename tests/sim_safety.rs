@@ -265,8 +265,9 @@ fn scaled_inertia(arm: &SerialArm<6>, k: f64) -> SerialArm<6> {
 /// The model is `ur5e` with armature; the plant has every mass, inertia and
 /// armature scaled by 0.5 or 2, compensates gravity itself (UR
 /// `direct_torque`: it is sent `τ − G_model` and adds its own `G`), and its
-/// actuators saturate at the UR5e limits. At 500 Hz the regulation and
-/// tracking runs of all three controllers stay bounded and end near the goal.
+/// actuators saturate at the UR5e limits. At 500 Hz the tracking runs of all
+/// three controllers stay within 1.2× the speed limits and end near the goal;
+/// the regulation runs stay within them and lose energy.
 #[test]
 fn mismatched_plant_with_gravity_compensation_stays_bounded() {
     let model = ur5e();
@@ -293,6 +294,29 @@ fn mismatched_plant_with_gravity_compensation_stays_bounded() {
             assert!(speed <= 1.2, "×{k} {name}");
             assert!(
                 end.position_error.norm() < 0.05 && end.rotation_error_angle < 0.05,
+                "×{k} {name}"
+            );
+            // Regulation from π − 0.01: bounded, and the energy goes down.
+            let rec = simulate_arm_on(
+                &plant,
+                &model,
+                &safe(c, 2e-3),
+                &paper::regulation(&model),
+                &paper::q0(),
+                &Vector6::zeros(),
+                &config(5.0, hold),
+            )
+            .unwrap();
+            let speed = peak_speed_ratio(&rec);
+            let (first, end) = (&rec.samples[0], rec.samples.last().unwrap());
+            println!(
+                "plant ×{k} {name} regulation: peak |q̇|/v_max {speed:.3}, V_sat {:.3} → {:.3} J, rotation {:.3} → {:.3} rad",
+                first.lyapunov, end.lyapunov, first.rotation_error_angle, end.rotation_error_angle
+            );
+            assert!(speed <= 1.2, "×{k} {name}");
+            assert!(end.lyapunov < first.lyapunov, "×{k} {name}");
+            assert!(
+                end.rotation_error_angle <= first.rotation_error_angle,
                 "×{k} {name}"
             );
         }
