@@ -20,12 +20,17 @@
 //!    `period · λ_max(M⁻¹(s J_bᵀK_dJ_b + diag ψ')) ≤ margin`
 //!    (default [`DEFAULT_SAMPLING_MARGIN`] = 1, the bound for a loop with a
 //!    one-sample delay; 2 is the zero-order-hold stability limit).
-//! 4. **Torque limits**: the feed-forward is scaled down first, then the
-//!    damping; the elastic and gravity torques are never scaled. Only if
+//! 4. **Torque limits**: the damping and feed-forward torques are scaled
+//!    down together, by the largest factor that fits (continuous in the
+//!    state); the elastic and gravity torques are never scaled. Only if
 //!    they alone exceed a limit is the torque clamped (flagged
 //!    [`SafeStep::clamped`]).
 //! 5. **Torque rate** (optional, [`Limits::with_torque_rate`]): the change
 //!    from the previous step is bounded, then the torque limits re-applied.
+//!
+//! For an arm whose sampled loop cannot be stabilised by damping alone (a
+//! light link at a long period), [`SafeController::for_arm`] also fixes a
+//! constant stiffness scale; [`SafeStep::stiffness_margin`] reports the check.
 //!
 //! Stages 1–4 keep the energy argument exact: in regulation,
 //! `V_sat = ½q̇ᵀMq̇ + c φ(P)` obeys `V̇_sat = −SafeStep::dissipation ≤ 0`
