@@ -5,12 +5,12 @@
 //! bound was crossed, never `Ok`; with the authors' fallback the wrist run
 //! completes with bounded speeds.
 
-use gic::control::{ControlError, Controller, Desired};
+use gic::control::{ControlError, Controller};
 use gic::robot::SerialArm;
 use gic::se3::{self, Pose};
 use gic::sim::{
-    paper, simulate_arm, simulate_arm_on, ControlTiming, Divergence, Integrator, Plant, Recording,
-    SimConfig, SimError, Trajectory, DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE,
+    paper, simulate_arm, simulate_arm_on, ControlTiming, Divergence, Integrator, JointPath, Plant,
+    Recording, SimConfig, SimError, Trajectory, DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE,
 };
 use gic::so3;
 use nalgebra::Vector6;
@@ -321,56 +321,17 @@ fn official_ur5e_without_armature_diverges_under_the_paper_hold() {
     }
 }
 
-/// A joint-space path through the wrist singularity: `q(t) = q_a + s(t)(q_b
-/// − q_a)` with the paper's cubic `s` over 2 s, `q₅` from −0.5 to +0.5
-/// (zero at t = 1 s, where `q̇₅ = 0.75` rad/s). Desired pose `FK(q(t))`, body
-/// twist `J_b q̇`, acceleration `J_b q̈ + J̇_b q̇`.
-struct ThroughWristSingularity {
-    arm: SerialArm<6>,
-    qa: Vector6<f64>,
-    qb: Vector6<f64>,
-}
-
-const PATH_TIME: f64 = 2.0;
-
-impl ThroughWristSingularity {
-    fn new(arm: &SerialArm<6>) -> Self {
-        Self {
-            arm: arm.clone(),
-            qa: paper::q0(),
-            qb: Vector6::new(0.4, -0.7, 0.6, 0.4, 0.5, 0.4),
-        }
-    }
-
-    fn joints(&self, t: f64) -> (Vector6<f64>, Vector6<f64>, Vector6<f64>) {
-        let (s, sd, sdd) = if t <= 0.0 {
-            (0.0, 0.0, 0.0)
-        } else if t >= PATH_TIME {
-            (1.0, 0.0, 0.0)
-        } else {
-            let u = t / PATH_TIME;
-            (
-                u * u * (3.0 - 2.0 * u),
-                6.0 * u * (1.0 - u) / PATH_TIME,
-                (6.0 - 12.0 * u) / (PATH_TIME * PATH_TIME),
-            )
-        };
-        let d = self.qb - self.qa;
-        (self.qa + d * s, d * sd, d * sdd)
-    }
-}
-
-impl Trajectory for ThroughWristSingularity {
-    fn desired(&self, t: f64) -> Desired {
-        let (q, qd, qdd) = self.joints(t);
-        let (g, j) = self.arm.kinematics(&q);
-        let jdot = self.arm.body_jacobian_dot(&q, &qd);
-        Desired {
-            pose: g,
-            velocity: j * qd,
-            acceleration: j * qdd + jdot * qd,
-        }
-    }
+/// A joint-space path through the wrist singularity (`gic::sim::JointPath`):
+/// the paper's cubic over 2 s from `q0` to `(0.4, −0.7, 0.6, 0.4, 0.5, 0.4)`,
+/// `q₅` from −0.5 to +0.5 (zero at t = 1 s, where `q̇₅ = 0.75` rad/s).
+fn through_wrist_singularity(arm: &SerialArm<6>) -> JointPath {
+    JointPath::new(
+        arm,
+        paper::q0(),
+        Vector6::new(0.4, -0.7, 0.6, 0.4, 0.5, 0.4),
+        2.0,
+    )
+    .unwrap()
 }
 
 fn peaks(rec: &Recording) -> (f64, f64) {
@@ -384,7 +345,7 @@ fn peaks(rec: &Recording) -> (f64, f64) {
 #[test]
 fn wrist_singularity_path_is_consistent() {
     let arm = ur5e();
-    let tr = ThroughWristSingularity::new(&arm);
+    let tr = through_wrist_singularity(&arm);
     assert_eq!(tr.joints(1.0).0[4], 0.0);
     assert!(arm.body_jacobian(&tr.joints(1.0).0).determinant().abs() < 1e-15);
     let h = 1e-4;
@@ -414,7 +375,7 @@ fn wrist_singularity_path_is_consistent() {
 #[test]
 fn wrist_singularity_run_is_an_error_not_ok() {
     let arm = ur5e();
-    let tr = ThroughWristSingularity::new(&arm);
+    let tr = through_wrist_singularity(&arm);
     let q0 = tr.joints(0.0).0;
     let [(_, gic1), (_, gic2), _] = paper::controllers().unwrap();
     let loose = Integrator::DormandPrince {
@@ -490,7 +451,7 @@ fn wrist_singularity_run_is_an_error_not_ok() {
 #[test]
 fn wrist_singularity_with_fallback_stays_bounded() {
     let arm = ur5e();
-    let tr = ThroughWristSingularity::new(&arm);
+    let tr = through_wrist_singularity(&arm);
     let q0 = tr.joints(0.0).0;
     let [(_, gic1), (_, gic2), _] = paper::controllers().unwrap();
     for (name, c) in [("gic1", gic1), ("gic2", gic2)] {
