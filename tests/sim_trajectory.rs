@@ -2,7 +2,7 @@
 //! differences of the pose itself.
 
 use gic::se3::{self, Pose};
-use gic::sim::{ConstantPose, PaperCubic, SimError, Trajectory};
+use gic::sim::{ConstantPose, JointPath, PaperCubic, SimError, Trajectory};
 use gic::so3;
 use nalgebra::{Vector3, Vector6};
 use proptest::prelude::*;
@@ -158,5 +158,44 @@ proptest! {
         prop_assert!((d.velocity - fd_v).norm() < 1e-6 * d.velocity.norm().max(1.0));
         let fd_a = group_acceleration(&tr, t, 1e-4 * big_t);
         prop_assert!((d.acceleration - fd_a).norm() < 1e-4 * d.acceleration.norm().max(1.0));
+    }
+}
+
+/// `JointPath`: its end points and durations are checked, it holds its end
+/// points outside `[0, T]`, and its twist and acceleration are the pose's
+/// derivatives (central differences of the pose along random paths).
+#[test]
+fn joint_path_is_checked_and_consistent() {
+    let arm = gic::robot::SerialArm::ur5e();
+    let a = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+    let b = Vector6::new(0.4, -0.7, 0.6, 0.4, 0.5, 0.4);
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            JointPath::new(&arm, a, b, bad),
+            Err(SimError::InvalidConfig(_))
+        ));
+    }
+    let mut nan = a;
+    nan[3] = f64::NAN;
+    assert!(matches!(
+        JointPath::new(&arm, nan, b, 2.0),
+        Err(SimError::InvalidConfig(_))
+    ));
+    let path = JointPath::new(&arm, a, b, 2.0).unwrap();
+    assert_eq!(path.joints(-1.0), (a, Vector6::zeros(), Vector6::zeros()));
+    assert_eq!(path.joints(3.0), (b, Vector6::zeros(), Vector6::zeros()));
+    assert_eq!(path.desired(2.5).pose, arm.forward_kinematics(&b));
+    for t in [0.3, 0.9, 1.4, 1.9] {
+        let d = path.desired(t);
+        let fd_v = group_velocity(&path, t, 1e-4);
+        assert!(
+            (d.velocity - fd_v).norm() < 1e-6 * d.velocity.norm().max(1.0),
+            "{t}"
+        );
+        let fd_a = group_acceleration(&path, t, 1e-4);
+        assert!(
+            (d.acceleration - fd_a).norm() < 1e-4 * d.acceleration.norm().max(1.0),
+            "{t}"
+        );
     }
 }
