@@ -171,43 +171,47 @@ fn bare_link_table_does_not_diverge_with_the_layer() {
     assert!(speed <= 1.2, "{speed}");
 }
 
-/// UR's rate (500 Hz) with its limits: the paper's regulation and tracking
-/// cases, all three controllers. Every recorded torque within the limits,
-/// every joint below 1.2× its speed limit.
+/// UR's rate (500 Hz) and the paper's 1 kHz, with the UR5e's limits: the
+/// paper's regulation and tracking cases, all three controllers. Every
+/// recorded torque within the limits, every joint below 1.2× its speed
+/// limit (measured at most 0.95×, on wrist 1 in tracking).
 #[test]
 fn joint_speeds_stay_within_1_2x_the_limit() {
     let arm = ur5e();
-    let hold = ControlTiming::ZeroOrderHold { period: 2e-3 };
-    for (name, c) in paper::controllers().unwrap() {
-        for (case, rec) in [
-            (
-                "regulation",
-                simulate_arm(
-                    &arm,
-                    &safe(c, 2e-3),
-                    &paper::regulation(&arm),
-                    &paper::q0(),
-                    &Vector6::zeros(),
-                    &config(5.0, hold),
+    for period in [2e-3, 1e-3] {
+        let hold = ControlTiming::ZeroOrderHold { period };
+        for (name, c) in paper::controllers().unwrap() {
+            let layer = safe(c, period);
+            for (case, rec) in [
+                (
+                    "regulation",
+                    simulate_arm(
+                        &arm,
+                        &layer,
+                        &paper::regulation(&arm),
+                        &paper::q0(),
+                        &Vector6::zeros(),
+                        &config(5.0, hold),
+                    ),
                 ),
-            ),
-            (
-                "tracking",
-                simulate_arm(
-                    &arm,
-                    &safe(c, 2e-3),
-                    &paper::tracking_trajectory(&arm),
-                    &paper::q0(),
-                    &Vector6::zeros(),
-                    &config(5.0, hold),
+                (
+                    "tracking",
+                    simulate_arm(
+                        &arm,
+                        &layer,
+                        &paper::tracking_trajectory(&arm),
+                        &paper::q0(),
+                        &Vector6::zeros(),
+                        &config(5.0, hold),
+                    ),
                 ),
-            ),
-        ] {
-            let rec = rec.unwrap();
-            let (speed, torque) = (peak_speed_ratio(&rec), peak_torque_ratio(&rec));
-            println!("{name} {case}: peak |q̇|/v_max {speed:.3}, peak |τ|/τ_max {torque:.3}");
-            assert!(speed <= 1.2, "{name} {case}: {speed}");
-            assert!(torque <= 1.0, "{name} {case}: {torque}");
+            ] {
+                let rec = rec.unwrap();
+                let (speed, torque) = (peak_speed_ratio(&rec), peak_torque_ratio(&rec));
+                println!("{period} s {name} {case}: peak |q̇|/v_max {speed:.3}, peak |τ|/τ_max {torque:.3}");
+                assert!(speed <= 1.2, "{period} {name} {case}: {speed}");
+                assert!(torque <= 1.0, "{period} {name} {case}: {torque}");
+            }
         }
     }
 }
