@@ -1,5 +1,7 @@
 use core::fmt;
 
+use crate::lie::GeometryError;
+
 /// Which part of a link table a [`ModelError`] refers to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LinkField {
@@ -15,7 +17,9 @@ pub enum LinkField {
     Armature,
 }
 
-/// Why a user link table was rejected by [`SerialArm::new`](super::SerialArm::new).
+/// Why a user link table was rejected by [`SerialArm::new`](super::SerialArm::new)
+/// (or an armature, tool or payload by the checked `try_with_armature`,
+/// `try_with_tool`, `with_payload`).
 ///
 /// `link` is the 0-based index of the offending link (joint `link + 1` in
 /// the 1-based DH numbering).
@@ -63,6 +67,84 @@ pub enum ModelError {
         /// The rejected value.
         value: f64,
     },
+    /// The tool pose given to
+    /// [`SerialArm::try_with_tool`](super::SerialArm::try_with_tool) is not
+    /// a rigid transformation: a NaN or infinite entry in `R` or `p`
+    /// ([`GeometryError::NonFinite`]), `‖RᵀR − I‖_F > 1e−6`
+    /// ([`GeometryError::NotOrthogonal`], with the deviation) or `det R < 0`
+    /// ([`GeometryError::Reflection`], with the determinant).
+    InvalidTool {
+        /// What is wrong with the pose.
+        reason: GeometryError,
+    },
+    /// The payload given to
+    /// [`SerialArm::with_payload`](super::SerialArm::with_payload) is not a
+    /// physical rigid body.
+    InvalidPayload {
+        /// What is wrong with it.
+        reason: PayloadDefect,
+    },
+}
+
+/// Why a payload was rejected (inside [`ModelError::InvalidPayload`]).
+///
+/// The checks mirror [`SerialArm::new`](super::SerialArm::new)'s on links,
+/// except that a payload may be massless (`m = 0`, then its inertia must be
+/// zero) or a point mass or thin rod (a singular inertia): the inertia
+/// need only be positive *semi*definite.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PayloadDefect {
+    /// A NaN or infinite entry in the mass ([`LinkField::Mass`]), the centre
+    /// of mass ([`LinkField::Com`]) or the inertia ([`LinkField::Inertia`]).
+    NonFinite {
+        /// Which input holds the bad entry.
+        field: LinkField,
+    },
+    /// The mass is negative (−0.0 counts as 0 and is accepted).
+    NegativeMass {
+        /// The rejected mass.
+        mass: f64,
+    },
+    /// The inertia is not symmetric (beyond `1e−12·‖I‖`).
+    NonSymmetricInertia {
+        /// Largest entry of `|I − Iᵀ|`.
+        asymmetry: f64,
+    },
+    /// A principal minor of the inertia is negative (beyond rounding,
+    /// `1e−12·(tr I)ᵏ` for a `k × k` minor): the tensor is not positive
+    /// semidefinite.
+    NotPositiveSemidefinite {
+        /// The failing principal minor.
+        minor: f64,
+    },
+    /// The principal moments violate the triangle inequality
+    /// `I₁ + I₂ ≥ I₃` that any physical mass distribution satisfies.
+    TriangleInequality,
+    /// The mass is zero but the inertia is not: no mass distribution has that.
+    InertiaWithoutMass,
+}
+
+impl fmt::Display for PayloadDefect {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::NonFinite { field } => write!(f, "non-finite entry in {field:?}"),
+            Self::NegativeMass { mass } => {
+                write!(f, "mass must be non-negative, got {mass}")
+            }
+            Self::NonSymmetricInertia { asymmetry } => write!(
+                f,
+                "inertia is not symmetric (max |I − Iᵀ| = {asymmetry:e})"
+            ),
+            Self::NotPositiveSemidefinite { minor } => write!(
+                f,
+                "inertia is not positive semidefinite (principal minor {minor:e})"
+            ),
+            Self::TriangleInequality => {
+                write!(f, "principal moments violate the triangle inequality")
+            }
+            Self::InertiaWithoutMass => write!(f, "zero mass with a non-zero inertia"),
+        }
+    }
 }
 
 impl fmt::Display for ModelError {
@@ -96,6 +178,8 @@ impl fmt::Display for ModelError {
                     "joint {link}: armature must be non-negative, got {value}"
                 )
             }
+            Self::InvalidTool { reason } => write!(f, "tool pose: {reason}"),
+            Self::InvalidPayload { reason } => write!(f, "payload: {reason}"),
         }
     }
 }

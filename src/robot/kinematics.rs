@@ -1,5 +1,7 @@
-//! Forward kinematics, the body Jacobian `J_b` of the flange and its time
-//! derivative, by the generic DH chain or the UR5e closed forms.
+//! Forward kinematics, the body Jacobian `J_b` of the controlled frame (the
+//! flange, or the tool centre point when a tool is set) and its time
+//! derivative, by the generic DH chain or the UR5e closed forms; the tool
+//! transform `g · T`, `Ad_{T⁻¹} J` is applied last (`super::tool`).
 
 use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, Vector3};
 
@@ -70,7 +72,9 @@ fn set_col<const N: usize>(j: &mut SMatrix<f64, 6, N>, k: usize, m: &Motion) {
 }
 
 impl<const N: usize> SerialArm<N> {
-    /// Base-to-flange pose `T_{0N}(q) = A₁(q₁) ⋯ A_N(q_N)`, as a [`Pose`].
+    /// Base-to-flange pose `T_{0N}(q) = A₁(q₁) ⋯ A_N(q_N)`, as a [`Pose`];
+    /// with a tool `T` ([`SerialArm::with_tool`]), the TCP's pose
+    /// `T_{0N}(q) · T`.
     ///
     /// Uses the UR5e closed form when [`SerialArm::uses_closed_form`].
     /// Non-finite `q` gives a pose with NaN entries.
@@ -80,12 +84,17 @@ impl<const N: usize> SerialArm<N> {
             Some(g) => g.fk_cs(&to6(&cs)),
             None => self.chain_fk(&cs),
         };
-        Pose::new(Rotation3::from_matrix_unchecked(r), p)
+        let flange = Pose::new(Rotation3::from_matrix_unchecked(r), p);
+        match &self.tool {
+            None => flange,
+            Some(t) => t.pose_of(&flange),
+        }
     }
 
     /// Body Jacobian `J_b(q)` of the flange: column `i` is joint `i`'s unit
     /// twist seen in the flange frame, rows `[v; ω]`, so that the flange's
-    /// body twist is `V = J_b q̇` (`ġ = g V̂`).
+    /// body twist is `V = J_b q̇` (`ġ = g V̂`). With a tool `T`, the TCP's:
+    /// `J_tcp = Ad_{T⁻¹} J_b`, rows `[v; ω]` of the TCP in the TCP frame.
     ///
     /// `J_b` does not depend on `q₁` (turning the whole arm about the base
     /// axis changes no relative pose), so `q₁` is not read.
@@ -93,16 +102,22 @@ impl<const N: usize> SerialArm<N> {
         self.jacobian_at(&trig_dyn(q))
     }
 
-    /// `J_b` from `(cos, sin)` pairs; entry 0 may be a placeholder.
+    /// `J_b` (of the TCP, with a tool) from `(cos, sin)` pairs; entry 0 may
+    /// be a placeholder.
     fn jacobian_at(&self, cs: &[(f64, f64); N]) -> SMatrix<f64, 6, N> {
-        match &self.closed_form {
+        let j = match &self.closed_form {
             Some(g) => widen(&g.jacobian_cs(&to6(cs))),
             None => self.chain_kinematics(cs).2,
+        };
+        match &self.tool {
+            None => j,
+            Some(t) => t.jacobian(&j),
         }
     }
 
     /// Pose and body Jacobian together, sharing the trigonometry and the
-    /// chain products (what a controller needs every step).
+    /// chain products (what a controller needs every step); of the TCP when
+    /// a tool is set.
     pub fn kinematics(&self, q: &SVector<f64, N>) -> (Pose, SMatrix<f64, 6, N>) {
         self.kinematics_at(&JointTrig::new(q))
     }
@@ -140,11 +155,17 @@ impl<const N: usize> SerialArm<N> {
             }
             None => self.chain_kinematics(cs),
         };
-        (Pose::new(Rotation3::from_matrix_unchecked(r), p), j)
+        let flange = Pose::new(Rotation3::from_matrix_unchecked(r), p);
+        match &self.tool {
+            None => (flange, j),
+            Some(t) => (t.pose_of(&flange), t.jacobian(&j)),
+        }
     }
 
     /// `J̇_b(q, q̇)`, the time derivative of [`SerialArm::body_jacobian`] along
     /// `q̇`: column `i` is `ad_{J_i} Σ_{j>i} J_j q̇_j` (see proofs-notes/dynamics.md).
+    /// With a tool, of `J_tcp` (the same formula on its columns, equal to
+    /// `Ad_{T⁻¹} J̇_b`).
     pub fn body_jacobian_dot(
         &self,
         q: &SVector<f64, N>,

@@ -7,6 +7,13 @@
 //! COM are expressed in its own DH frame `{i}`. The flange is frame `{N}`.
 //! Gravity is `(0, 0, −9.81)` m/s² in the base frame `{0}`.
 //!
+//! # Tool and payload
+//! [`SerialArm::with_tool`] makes the tool centre point `g_flange · T` the
+//! controlled frame of every kinematics method (`J_tcp = Ad_{T⁻¹} J_b`);
+//! [`SerialArm::with_payload`] adds a rigid body, given in the flange frame,
+//! to the last link's inertia, so every dynamics method includes it. Without
+//! them every output is bit for bit the bare arm's. See [`tool`].
+//!
 //! # Methods
 //! Kinematics: [`SerialArm::forward_kinematics`], [`SerialArm::body_jacobian`],
 //! [`SerialArm::body_jacobian_dot`] and the combined passes
@@ -70,13 +77,17 @@ mod dynamics;
 mod error;
 mod kinematics;
 pub(crate) mod spatial;
+pub mod tool;
 pub mod ur5e;
 
 use nalgebra::{Matrix3, SVector, Vector3};
 
-pub use error::{LinkField, ModelError, RobotError, StateInput};
+pub use error::{LinkField, ModelError, PayloadDefect, RobotError, StateInput};
 pub use kinematics::JointTrig;
 use spatial::{DhGeom, Inertia};
+pub use tool::Payload;
+use tool::ToolFrame;
+pub use ur5e::{DhParameter, NearMiss};
 
 /// Gravitational acceleration, m/s², acting along `−ẑ₀`.
 pub const GRAVITY: f64 = 9.81;
@@ -115,7 +126,8 @@ impl DhLink {
     }
 }
 
-/// A serial arm of `N` revolute joints (see the [module docs](self)).
+/// A serial arm of `N` revolute joints (see the [module docs](self)),
+/// optionally with a tool frame and a payload ([`tool`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SerialArm<const N: usize> {
     links: [DhLink; N],
@@ -125,10 +137,20 @@ pub struct SerialArm<const N: usize> {
     pub(crate) closed_form: Option<ur5e::Ur5eGeometry>,
     /// `Σ √(aᵢ² + dᵢ²)`, see [`SerialArm::characteristic_length`].
     length: f64,
+    /// The TCP in the flange frame; `None` (the flange) costs nothing.
+    pub(crate) tool: Option<ToolFrame>,
+    /// The payload already folded into `body[N − 1]`, kept for the accessor.
+    payload: Option<Payload>,
 }
 
 impl<const N: usize> SerialArm<N> {
     /// A checked arm from a user link table.
+    ///
+    /// The UR5e closed forms are used when the table has their pattern
+    /// exactly ([`SerialArm::uses_closed_form`]); a table that misses it
+    /// only by rounding (an `α` within 1e−6 of `π/2` but not equal, say)
+    /// gets the generic chain, and [`SerialArm::closed_form_near_miss`]
+    /// names the offending entry.
     ///
     /// # Errors
     /// [`ModelError`] for a non-finite entry, a non-positive mass, a
@@ -144,12 +166,7 @@ impl<const N: usize> SerialArm<N> {
     /// Builds without validation (the presets are validated by tests).
     fn from_table(links: [DhLink; N]) -> Self {
         let geom = core::array::from_fn(|k| DhGeom::new(links[k].a, links[k].d, links[k].alpha));
-        let body = core::array::from_fn(|k| {
-            let l = &links[k];
-            // Symmetrise so the recursions see an exactly symmetric tensor.
-            let ic = (l.inertia + l.inertia.transpose()) * 0.5;
-            geom[k].body_in_joint_frame(l.mass, &l.com, &ic)
-        });
+        let body = core::array::from_fn(|k| link_body(&geom[k], &links[k]));
         let closed_form = ur5e::Ur5eGeometry::detect(&links);
         let length = links.iter().map(|l| libm::hypot(l.a, l.d)).sum();
         Self {
@@ -159,6 +176,8 @@ impl<const N: usize> SerialArm<N> {
             armature: SVector::zeros(),
             closed_form,
             length,
+            tool: None,
+            payload: None,
         }
     }
 
@@ -190,7 +209,7 @@ impl<const N: usize> SerialArm<N> {
         Ok(self.with_armature(arm))
     }
 
-    /// The link table.
+    /// The link table (without any payload: see [`SerialArm::payload`]).
     pub fn links(&self) -> &[DhLink; N] {
         &self.links
     }
@@ -210,16 +229,47 @@ impl<const N: usize> SerialArm<N> {
     /// The arm's characteristic length `ℓ = Σᵢ √(aᵢ² + dᵢ²)` (m): the
     /// length of the DH chain's common normals and offsets, an upper bound on
     /// the flange's distance from the base origin (1.312 m for the UR5e).
-    /// Scales the translation rows of `J_b` to make conditioning measures
-    /// dimensionless. Positive for any arm whose links are not all at the
-    /// origin.
+    /// With a tool `T = (R_T, p_T)` it is `Σᵢ √(aᵢ² + dᵢ²) + |p_T|`, an upper
+    /// bound on the TCP's distance. Scales the translation rows of `J_b` to
+    /// make conditioning measures dimensionless. Positive for any arm whose
+    /// links are not all at the origin.
     pub fn characteristic_length(&self) -> f64 {
-        self.length
+        match &self.tool {
+            None => self.length,
+            Some(t) => self.length + t.pose.translation().norm(),
+        }
     }
 
     /// Whether pose and Jacobian use the UR5e closed forms of [`ur5e`].
     pub fn uses_closed_form(&self) -> bool {
         self.closed_form.is_some()
+    }
+
+    /// A table that misses the UR5e closed forms' pattern only by rounding:
+    /// `Some` when the fast path is not in use although every constrained
+    /// entry (the six `α`, `a₁, a₄, a₅, a₆` and `d₂, d₃`) is within
+    /// [`ur5e::NEAR_MISS_TOLERANCE`] (1e−6) of its pattern value, naming the
+    /// first entry that is not exact (link, parameter, value, pattern value).
+    /// Snap that entry to the pattern value to get the fast path. `None`
+    /// when the fast path is in use, when the table is far from the
+    /// pattern, and after [`SerialArm::without_closed_form`] on an exact
+    /// table (the path was switched off on purpose).
+    ///
+    /// ```
+    /// use gic::robot::{DhParameter, SerialArm};
+    /// let mut t = *SerialArm::ur5e().links();
+    /// t[3].alpha = 1.5707963; // π/2 misrounded to 8 digits
+    /// let arm = SerialArm::new(t).unwrap();
+    /// assert!(!arm.uses_closed_form());
+    /// let miss = arm.closed_form_near_miss().unwrap();
+    /// assert_eq!((miss.link, miss.parameter), (3, DhParameter::Alpha));
+    /// assert!(SerialArm::ur5e().closed_form_near_miss().is_none());
+    /// ```
+    pub fn closed_form_near_miss(&self) -> Option<NearMiss> {
+        match self.closed_form {
+            Some(_) => None,
+            None => ur5e::Ur5eGeometry::near_miss(&self.links),
+        }
     }
 
     /// Checks that `q` and `q̇` are finite.
@@ -240,6 +290,13 @@ pub(crate) fn check_finite<const N: usize>(
         Some(joint) => Err(RobotError::NonFinite { input, joint }),
         None => Ok(()),
     }
+}
+
+/// Link `k`'s inertia in joint frame `J_k` about `O_{k−1}` (no payload).
+pub(crate) fn link_body(g: &DhGeom, l: &DhLink) -> Inertia {
+    // Symmetrise so the recursions see an exactly symmetric tensor.
+    let ic = (l.inertia + l.inertia.transpose()) * 0.5;
+    g.body_in_joint_frame(l.mass, &l.com, &ic)
 }
 
 fn validate_link(k: usize, l: &DhLink) -> Result<(), ModelError> {
@@ -279,10 +336,17 @@ fn validate_link(k: usize, l: &DhLink) -> Result<(), ModelError> {
             return Err(ModelError::NotPositiveDefinite { link: k, minor });
         }
     }
-    // Triangle inequality on the principal moments, `λ_i + λ_j ≥ λ_k`, is
-    // `tr I / 2 ≥ λ_max`, i.e. `(tr I / 2)·𝟙 − I` (the tensor Σ m x xᵀ of a
-    // real mass distribution) is positive semidefinite: test all its
-    // principal minors, with a relative tolerance for thin rods.
+    if !satisfies_triangle_inequality(i) {
+        return Err(ModelError::TriangleInequality { link: k });
+    }
+    Ok(())
+}
+
+/// Triangle inequality on the principal moments, `λ_i + λ_j ≥ λ_k`, is
+/// `tr I / 2 ≥ λ_max`, i.e. `(tr I / 2)·𝟙 − I` (the tensor Σ m x xᵀ of a
+/// real mass distribution) is positive semidefinite: test all its
+/// principal minors, with a relative tolerance for thin rods.
+pub(crate) fn satisfies_triangle_inequality(i: &Matrix3<f64>) -> bool {
     let t = i.trace();
     let p = Matrix3::identity() * (0.5 * t) - i;
     let minor2 = |a: usize, b: usize| p[(a, a)] * p[(b, b)] - p[(a, b)] * p[(b, a)];
@@ -293,10 +357,7 @@ fn validate_link(k: usize, l: &DhLink) -> Result<(), ModelError> {
         .iter()
         .any(|&(a, b)| minor2(a, b) < -eps * t * t);
     let bad3 = p.determinant() < -eps * t * t * t;
-    if bad1 || bad2 || bad3 {
-        return Err(ModelError::TriangleInequality { link: k });
-    }
-    Ok(())
+    !(bad1 || bad2 || bad3)
 }
 
 impl SerialArm<6> {

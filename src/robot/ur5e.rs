@@ -20,6 +20,14 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use super::DhLink;
 
+/// The pattern: `α`, and which `a` and `d` are zero.
+const ALPHA: [f64; 6] = {
+    use core::f64::consts::FRAC_PI_2 as H;
+    [H, 0.0, 0.0, H, -H, 0.0]
+};
+const A_ZERO: [bool; 6] = [true, false, false, true, true, true];
+const D_ZERO: [bool; 6] = [false, true, true, false, false, false];
+
 /// The six lengths that fix a UR5e-pattern arm's kinematics (m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ur5eGeometry {
@@ -35,6 +43,39 @@ pub struct Ur5eGeometry {
     pub d5: f64,
     /// `d₆`, wrist 3 to flange.
     pub d6: f64,
+}
+
+/// How far (rad for `α`, m for `a` and `d`) an entry of a link table may
+/// lie from the UR5e pattern and still count as a near miss
+/// ([`Ur5eGeometry::near_miss`]): 1e−6, far above any rounding of the
+/// pattern values (`f64(π/2)` is within 1e−16 of π/2) and far below any
+/// deliberate geometry (a micrometre, a microradian).
+pub const NEAR_MISS_TOLERANCE: f64 = 1e-6;
+
+/// One of a link's three Denavit–Hartenberg parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DhParameter {
+    /// Link length `a`.
+    A,
+    /// Link offset `d`.
+    D,
+    /// Link twist `α`.
+    Alpha,
+}
+
+/// A link table that misses the UR5e pattern only by rounding, so the
+/// closed-form fast path was not taken: the first entry that differs from
+/// its pattern value (links in order, `α` before `a` before `d`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NearMiss {
+    /// 0-based link index.
+    pub link: usize,
+    /// Which parameter of that link.
+    pub parameter: DhParameter,
+    /// The table's value.
+    pub value: f64,
+    /// The pattern's value (`0` or `±f64(π/2)`).
+    pub expected: f64,
 }
 
 /// Sines and cosines the closed forms share.
@@ -93,16 +134,12 @@ impl Ur5eGeometry {
     /// The geometry if `links` has the UR5e pattern (exact `α` values
     /// `±π/2`, `0` and exact zeros elsewhere), else `None`.
     pub fn detect<const N: usize>(links: &[DhLink; N]) -> Option<Self> {
-        use core::f64::consts::FRAC_PI_2 as H;
         if N != 6 {
             return None;
         }
-        let alpha = [H, 0.0, 0.0, H, -H, 0.0];
-        let a_zero = [true, false, false, true, true, true];
-        let d_zero = [false, true, true, false, false, false];
         for k in 0..6 {
             let l = &links[k];
-            if l.alpha != alpha[k] || (a_zero[k] && l.a != 0.0) || (d_zero[k] && l.d != 0.0) {
+            if l.alpha != ALPHA[k] || (A_ZERO[k] && l.a != 0.0) || (D_ZERO[k] && l.d != 0.0) {
                 return None;
             }
         }
@@ -114,6 +151,44 @@ impl Ur5eGeometry {
             d5: links[4].d,
             d6: links[5].d,
         })
+    }
+
+    /// The first entry of a 6-link table that keeps [`Ur5eGeometry::detect`]
+    /// from finding the pattern although every constrained entry is within
+    /// [`NEAR_MISS_TOLERANCE`] of its pattern value; `None` if the table has
+    /// the pattern exactly, if some entry is farther off (or NaN), or if
+    /// `N ≠ 6`.
+    pub fn near_miss<const N: usize>(links: &[DhLink; N]) -> Option<NearMiss> {
+        if N != 6 {
+            return None;
+        }
+        let mut first = None;
+        for k in 0..6 {
+            let l = &links[k];
+            let row = [
+                (DhParameter::Alpha, l.alpha, ALPHA[k], true),
+                (DhParameter::A, l.a, 0.0, A_ZERO[k]),
+                (DhParameter::D, l.d, 0.0, D_ZERO[k]),
+            ];
+            for (parameter, value, expected, constrained) in row {
+                if !constrained || value == expected {
+                    continue;
+                }
+                let off = (value - expected).abs();
+                if off.is_nan() || off > NEAR_MISS_TOLERANCE {
+                    return None;
+                }
+                if first.is_none() {
+                    first = Some(NearMiss {
+                        link: k,
+                        parameter,
+                        value,
+                        expected,
+                    });
+                }
+            }
+        }
+        first
     }
 
     /// Flange pose `(R₀₆, p₀₆)` at joint angles `q`.
