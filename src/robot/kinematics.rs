@@ -6,6 +6,7 @@
 use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, Vector3};
 
 use super::spatial::Motion;
+use super::tool::ToolFrame;
 use super::SerialArm;
 use crate::se3::Pose;
 
@@ -79,16 +80,28 @@ impl<const N: usize> SerialArm<N> {
     /// Uses the UR5e closed form when [`SerialArm::uses_closed_form`].
     /// Non-finite `q` gives a pose with NaN entries.
     pub fn forward_kinematics(&self, q: &SVector<f64, N>) -> Pose {
-        let cs = trig(q);
-        let (r, p) = match &self.closed_form {
-            Some(g) => g.fk_cs(&to6(&cs)),
-            None => self.chain_fk(&cs),
-        };
-        let flange = Pose::new(Rotation3::from_matrix_unchecked(r), p);
-        match &self.tool {
-            None => flange,
-            Some(t) => t.pose_of(&flange),
+        if let Some(t) = &self.tool {
+            return self.tcp_fk(t, q);
         }
+        self.flange_fk(&trig(q))
+    }
+
+    /// [`SerialArm::forward_kinematics`] with a tool, out of line so that
+    /// the tool-less path keeps its code.
+    #[cold]
+    #[inline(never)]
+    fn tcp_fk(&self, t: &ToolFrame, q: &SVector<f64, N>) -> Pose {
+        t.pose_of(&self.flange_fk(&trig(q)))
+    }
+
+    /// The flange's pose from `(cos, sin)` pairs.
+    #[inline(always)]
+    fn flange_fk(&self, cs: &[(f64, f64); N]) -> Pose {
+        let (r, p) = match &self.closed_form {
+            Some(g) => g.fk_cs(&to6(cs)),
+            None => self.chain_fk(cs),
+        };
+        Pose::new(Rotation3::from_matrix_unchecked(r), p)
     }
 
     /// Body Jacobian `J_b(q)` of the flange: column `i` is joint `i`'s unit
@@ -105,13 +118,28 @@ impl<const N: usize> SerialArm<N> {
     /// `J_b` (of the TCP, with a tool) from `(cos, sin)` pairs; entry 0 may
     /// be a placeholder.
     fn jacobian_at(&self, cs: &[(f64, f64); N]) -> SMatrix<f64, 6, N> {
-        let j = match &self.closed_form {
+        // The tool is checked first and handled out of line, so the
+        // tool-less arm runs the flange code unchanged (no copy, no spill).
+        if let Some(t) = &self.tool {
+            return self.tcp_jacobian_at(t, cs);
+        }
+        self.flange_jacobian_at(cs)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn tcp_jacobian_at(&self, t: &ToolFrame, cs: &[(f64, f64); N]) -> SMatrix<f64, 6, N> {
+        let mut j = self.flange_jacobian_at(cs);
+        t.apply(&mut j);
+        j
+    }
+
+    /// The flange's `J_b` from `(cos, sin)` pairs.
+    #[inline(always)]
+    fn flange_jacobian_at(&self, cs: &[(f64, f64); N]) -> SMatrix<f64, 6, N> {
+        match &self.closed_form {
             Some(g) => widen(&g.jacobian_cs(&to6(cs))),
             None => self.chain_kinematics(cs).2,
-        };
-        match &self.tool {
-            None => j,
-            Some(t) => t.jacobian(&j),
         }
     }
 
@@ -145,9 +173,31 @@ impl<const N: usize> SerialArm<N> {
     }
 
     /// [`SerialArm::kinematics`] on precomputed [`JointTrig`].
-    #[inline]
+    // Out of line, as the optimiser chose before tools existed: inlined into
+    // its callers it costs 25–35 instructions more per call.
+    #[inline(never)]
     pub fn kinematics_at(&self, t: &JointTrig<N>) -> (Pose, SMatrix<f64, 6, N>) {
-        let cs = &t.cs;
+        if let Some(tool) = &self.tool {
+            return self.tcp_kinematics_at(tool, &t.cs);
+        }
+        self.flange_kinematics_at(&t.cs)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn tcp_kinematics_at(
+        &self,
+        tool: &ToolFrame,
+        cs: &[(f64, f64); N],
+    ) -> (Pose, SMatrix<f64, 6, N>) {
+        let (pose, mut j) = self.flange_kinematics_at(cs);
+        tool.apply(&mut j);
+        (tool.pose_of(&pose), j)
+    }
+
+    /// The flange's pose and `J_b` from `(cos, sin)` pairs.
+    #[inline(always)]
+    fn flange_kinematics_at(&self, cs: &[(f64, f64); N]) -> (Pose, SMatrix<f64, 6, N>) {
         let (r, p, j) = match &self.closed_form {
             Some(g) => {
                 let (r, p, j6) = g.kinematics_cs(&to6(cs));
@@ -155,11 +205,7 @@ impl<const N: usize> SerialArm<N> {
             }
             None => self.chain_kinematics(cs),
         };
-        let flange = Pose::new(Rotation3::from_matrix_unchecked(r), p);
-        match &self.tool {
-            None => (flange, j),
-            Some(t) => (t.pose_of(&flange), t.jacobian(&j)),
-        }
+        (Pose::new(Rotation3::from_matrix_unchecked(r), p), j)
     }
 
     /// `J̇_b(q, q̇)`, the time derivative of [`SerialArm::body_jacobian`] along

@@ -135,8 +135,9 @@ pub struct SerialArm<const N: usize> {
     pub(crate) body: [Inertia; N],
     pub(crate) armature: SVector<f64, N>,
     pub(crate) closed_form: Option<ur5e::Ur5eGeometry>,
-    /// `Σ √(aᵢ² + dᵢ²)`, see [`SerialArm::characteristic_length`].
-    length: f64,
+    /// `Σ √(aᵢ² + dᵢ²)` (`+ |p_T|` with a tool), see
+    /// [`SerialArm::characteristic_length`].
+    pub(crate) length: f64,
     /// The TCP in the flange frame; `None` (the flange) costs nothing.
     pub(crate) tool: Option<ToolFrame>,
     /// The payload already folded into `body[N − 1]`, kept for the accessor.
@@ -168,7 +169,7 @@ impl<const N: usize> SerialArm<N> {
         let geom = core::array::from_fn(|k| DhGeom::new(links[k].a, links[k].d, links[k].alpha));
         let body = core::array::from_fn(|k| link_body(&geom[k], &links[k]));
         let closed_form = ur5e::Ur5eGeometry::detect(&links);
-        let length = links.iter().map(|l| libm::hypot(l.a, l.d)).sum();
+        let length = chain_length(&links);
         Self {
             links,
             geom,
@@ -234,10 +235,7 @@ impl<const N: usize> SerialArm<N> {
     /// make conditioning measures dimensionless. Positive for any arm whose
     /// links are not all at the origin.
     pub fn characteristic_length(&self) -> f64 {
-        match &self.tool {
-            None => self.length,
-            Some(t) => self.length + t.pose.translation().norm(),
-        }
+        self.length
     }
 
     /// Whether pose and Jacobian use the UR5e closed forms of [`ur5e`].
@@ -290,6 +288,11 @@ pub(crate) fn check_finite<const N: usize>(
         Some(joint) => Err(RobotError::NonFinite { input, joint }),
         None => Ok(()),
     }
+}
+
+/// `Σᵢ √(aᵢ² + dᵢ²)`.
+pub(crate) fn chain_length<const N: usize>(links: &[DhLink; N]) -> f64 {
+    links.iter().map(|l| libm::hypot(l.a, l.d)).sum()
 }
 
 /// Link `k`'s inertia in joint frame `J_k` about `O_{k−1}` (no payload).

@@ -58,21 +58,26 @@ impl ToolFrame {
     }
 
     /// `g_flange · T`.
-    #[inline(always)]
+    #[inline]
     pub fn pose_of(&self, flange: &Pose) -> Pose {
         flange * &self.pose
     }
 
-    /// `Ad_{T⁻¹} J` for a `6 × N` body Jacobian (or its derivative).
-    #[inline(always)]
-    pub fn jacobian<const N: usize>(&self, j: &SMatrix<f64, 6, N>) -> SMatrix<f64, 6, N> {
-        let jv = j.fixed_rows::<3>(0);
-        let jw = j.fixed_rows::<3>(3);
-        let mut out = SMatrix::<f64, 6, N>::zeros();
-        out.fixed_rows_mut::<3>(0)
-            .copy_from(&(self.rt * jv - self.rt_phat * jw));
-        out.fixed_rows_mut::<3>(3).copy_from(&(self.rt * jw));
-        out
+    /// `J ← Ad_{T⁻¹} J` for a `6 × N` body Jacobian (or its derivative),
+    /// column by column: `v' = R_Tᵀ v − R_Tᵀ p̂_T ω`, `ω' = R_Tᵀ ω`.
+    #[inline]
+    pub fn apply<const N: usize>(&self, j: &mut SMatrix<f64, 6, N>) {
+        let (r, a) = (&self.rt, &self.rt_phat);
+        for k in 0..N {
+            let v = [j[(0, k)], j[(1, k)], j[(2, k)]];
+            let w = [j[(3, k)], j[(4, k)], j[(5, k)]];
+            for i in 0..3 {
+                let rv = r[(i, 0)] * v[0] + r[(i, 1)] * v[1] + r[(i, 2)] * v[2];
+                let aw = a[(i, 0)] * w[0] + a[(i, 1)] * w[1] + a[(i, 2)] * w[2];
+                j[(i, k)] = rv - aw;
+                j[(3 + i, k)] = r[(i, 0)] * w[0] + r[(i, 1)] * w[1] + r[(i, 2)] * w[2];
+            }
+        }
     }
 }
 
@@ -103,11 +108,14 @@ impl<const N: usize> SerialArm<N> {
     /// massless). [`SerialArm::characteristic_length`] grows by `|p_T|`.
     /// The pose is taken as given; [`SerialArm::try_with_tool`] checks it.
     pub fn with_tool(mut self, tool: Pose) -> Self {
-        self.tool = if tool == Pose::identity() {
-            None
+        let bare = super::chain_length(self.links());
+        if tool == Pose::identity() {
+            self.tool = None;
+            self.length = bare;
         } else {
-            Some(ToolFrame::new(tool))
-        };
+            self.tool = Some(ToolFrame::new(tool));
+            self.length = bare + tool.translation().norm();
+        }
         self
     }
 
