@@ -58,7 +58,11 @@ fn payload() -> impl Strategy<Value = (f64, Vector3<f64>, Matrix3<f64>)> {
         any::<bool>(),
     )
         .prop_map(|(m, c, r, (l1, l2, l3, e), point)| {
-            let s = if point || m == 0.0 { 0.0 } else { 10f64.powf(e) };
+            let s = if point || m == 0.0 {
+                0.0
+            } else {
+                10f64.powf(e)
+            };
             let i = with_eigenvalues(&r, [l1 * s, l2 * s, l3 * s]);
             (m, c, (i + i.transpose()) * 0.5)
         })

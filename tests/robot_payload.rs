@@ -102,7 +102,10 @@ fn check_identities<const N: usize>(
     let scale = (m * qdd).amax() + (c * qd).amax() + g.amax();
     let tau = arm.inverse_dynamics(q, qd, qdd);
     let err = (tau - (m * qdd + c * qd + g)).amax();
-    prop_assert!(err <= 1e-12 * scale.max(1.0), "RNEA vs M q̈ + C q̇ + G: {err:e}");
+    prop_assert!(
+        err <= 1e-12 * scale.max(1.0),
+        "RNEA vs M q̈ + C q̇ + G: {err:e}"
+    );
     let taur = arm.inverse_dynamics_ref(q, qd, qdd, qd);
     let err = (taur - (m * qd + c * qdd + g)).amax();
     prop_assert!(err <= 1e-12 * scale.max(1.0), "Slotine–Li: {err:e}");
@@ -262,7 +265,11 @@ proptest! {
 #[test]
 fn payload_bookkeeping() {
     let bare = ur5e();
-    let (m, c, i) = (1.2, Vector3::new(0.0, 0.01, 0.06), Matrix3::identity() * 1e-3);
+    let (m, c, i) = (
+        1.2,
+        Vector3::new(0.0, 0.01, 0.06),
+        Matrix3::identity() * 1e-3,
+    );
     let a = bare.clone().with_payload(m, c, i).unwrap();
     let p = a.payload().unwrap();
     assert_eq!((p.mass, p.com, p.inertia), (m, c, i));
@@ -277,12 +284,13 @@ fn payload_bookkeeping() {
         .with_payload(m, c, i)
         .unwrap();
     assert_eq!(b, a);
-    let tool_first = bare.clone().with_tool(tool()).with_payload(m, c, i).unwrap();
-    assert_eq!(tool_first, a.clone().with_tool(tool()));
-    let none = bare
+    let tool_first = bare
         .clone()
-        .with_payload(0.0, c, Matrix3::zeros())
+        .with_tool(tool())
+        .with_payload(m, c, i)
         .unwrap();
+    assert_eq!(tool_first, a.clone().with_tool(tool()));
+    let none = bare.clone().with_payload(0.0, c, Matrix3::zeros()).unwrap();
     assert_eq!(none.mass_matrix(&q), bare.mass_matrix(&q));
     assert_eq!(none.gravity(&q), bare.gravity(&q));
     // Heavier payload, larger gravity load on the shoulder.
@@ -304,7 +312,10 @@ fn payload_validation_names_the_bad_input() {
     let nf = |field| Some(PayloadDefect::NonFinite { field });
     assert_eq!(err(f64::NAN, c, i), nf(LinkField::Mass));
     assert_eq!(err(f64::INFINITY, c, i), nf(LinkField::Mass));
-    assert_eq!(err(1.0, Vector3::new(0.0, f64::NAN, 0.0), i), nf(LinkField::Com));
+    assert_eq!(
+        err(1.0, Vector3::new(0.0, f64::NAN, 0.0), i),
+        nf(LinkField::Com)
+    );
     let mut bad = i;
     bad[(1, 2)] = f64::NEG_INFINITY;
     assert_eq!(err(1.0, c, bad), nf(LinkField::Inertia));
@@ -329,7 +340,11 @@ fn payload_validation_names_the_bad_input() {
         Some(PayloadDefect::NotPositiveSemidefinite { minor }) if minor < 0.0
     ));
     assert_eq!(
-        err(1.0, c, Matrix3::from_diagonal(&Vector3::new(1e-3, 1e-3, 3e-3))),
+        err(
+            1.0,
+            c,
+            Matrix3::from_diagonal(&Vector3::new(1e-3, 1e-3, 3e-3))
+        ),
         Some(PayloadDefect::TriangleInequality)
     );
     assert_eq!(err(0.0, c, i), Some(PayloadDefect::InertiaWithoutMass));

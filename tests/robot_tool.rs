@@ -169,16 +169,24 @@ proptest! {
 fn no_tool_is_bit_identical() {
     let bare = SerialArm::ur5e();
     assert_eq!(bare.tool(), None);
-    let reset = bare.clone().with_tool(tools()[2]).with_tool(Pose::identity());
+    let reset = bare
+        .clone()
+        .with_tool(tools()[2])
+        .with_tool(Pose::identity());
     assert_eq!(reset, bare);
     assert_eq!(reset.tool(), None);
     assert_eq!(reset.characteristic_length(), bare.characteristic_length());
     let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
     let qd = Vector6::new(0.1, 0.0, -0.2, 0.3, 0.0, 0.1);
     // The flange pose at the golden state, as published (REFERENCE §3).
-    let g = bare.forward_kinematics(&Vector6::new(0.0, -FRAC_PI_2, FRAC_PI_2, 0.0, FRAC_PI_2, 0.0));
+    let g = bare.forward_kinematics(&Vector6::new(
+        0.0, -FRAC_PI_2, FRAC_PI_2, 0.0, FRAC_PI_2, 0.0,
+    ));
     assert!((g.translation() - Vector3::new(-0.4918, -0.1333, 0.4878)).amax() < 1e-15);
-    assert_eq!(reset.kinematics_and_derivative(&q, &qd), bare.kinematics_and_derivative(&q, &qd));
+    assert_eq!(
+        reset.kinematics_and_derivative(&q, &qd),
+        bare.kinematics_and_derivative(&q, &qd)
+    );
 }
 
 /// The characteristic length grows by `|p_T|`, so it stays an upper bound
@@ -226,7 +234,10 @@ fn try_with_tool_rejects_bad_poses() {
     match arm.clone().try_with_tool(scaled) {
         Err(ModelError::InvalidTool {
             reason: GeometryError::NotOrthogonal { deviation },
-        }) => assert!((deviation - 0.0201 * 3f64.sqrt()).abs() < 1e-12, "{deviation}"),
+        }) => assert!(
+            (deviation - 0.0201 * 3f64.sqrt()).abs() < 1e-12,
+            "{deviation}"
+        ),
         other => panic!("{other:?}"),
     }
     let mirror = Pose::new(

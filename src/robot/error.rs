@@ -131,10 +131,9 @@ impl fmt::Display for PayloadDefect {
             Self::NegativeMass { mass } => {
                 write!(f, "mass must be non-negative, got {mass}")
             }
-            Self::NonSymmetricInertia { asymmetry } => write!(
-                f,
-                "inertia is not symmetric (max |I − Iᵀ| = {asymmetry:e})"
-            ),
+            Self::NonSymmetricInertia { asymmetry } => {
+                write!(f, "inertia is not symmetric (max |I − Iᵀ| = {asymmetry:e})")
+            }
             Self::NotPositiveSemidefinite { minor } => write!(
                 f,
                 "inertia is not positive semidefinite (principal minor {minor:e})"

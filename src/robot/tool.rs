@@ -184,11 +184,7 @@ impl<const N: usize> SerialArm<N> {
             self.body[last] = super::link_body(g, &self.links()[last])
                 .add(&g.body_in_joint_frame(mass, &com, &inertia));
         }
-        self.payload = Some(Payload {
-            mass,
-            com,
-            inertia,
-        });
+        self.payload = Some(Payload { mass, com, inertia });
         Ok(self)
     }
 
@@ -226,7 +222,11 @@ fn validate_payload(
     // ones, which suffice only for definiteness) is ≥ 0 up to rounding,
     // which scales with the minor's degree.
     let eps = 1e-12;
-    let (t1, t2, t3) = (eps * scale, eps * scale * scale, eps * scale * scale * scale);
+    let (t1, t2, t3) = (
+        eps * scale,
+        eps * scale * scale,
+        eps * scale * scale * scale,
+    );
     let minor2 = |a: usize, b: usize| i[(a, a)] * i[(b, b)] - i[(a, b)] * i[(b, a)];
     let minors = [
         (i[(0, 0)], t1),
