@@ -18,6 +18,11 @@ use proptest::prelude::*;
 mod robot_common;
 use robot_common::joints;
 
+/// π/2 typed to 8 digits: the misrounding this report exists for (and
+/// clippy's `approx_constant` would flag in code that meant π/2).
+#[allow(clippy::approx_constant)]
+const MISROUNDED_HALF_PI: f64 = 1.5707963;
+
 fn velocities() -> impl Strategy<Value = Vector6<f64>> {
     prop::array::uniform6(-2.0f64..2.0).prop_map(Vector6::from)
 }
@@ -270,7 +275,7 @@ fn closed_form_near_miss_names_link_and_parameter() {
     }
     // α₄ = π/2 typed to 8 digits.
     let mut t = good;
-    t[3].alpha = 1.5707963;
+    t[3].alpha = MISROUNDED_HALF_PI;
     let arm = SerialArm::new(t).unwrap();
     assert!(!arm.uses_closed_form());
     assert_eq!(
@@ -278,7 +283,7 @@ fn closed_form_near_miss_names_link_and_parameter() {
         Some(NearMiss {
             link: 3,
             parameter: DhParameter::Alpha,
-            value: 1.5707963,
+            value: MISROUNDED_HALF_PI,
             expected: FRAC_PI_2,
         })
     );
@@ -304,7 +309,7 @@ fn closed_form_near_miss_names_link_and_parameter() {
     t[3].alpha = FRAC_PI_2 + 2.0 * NEAR_MISS_TOLERANCE;
     assert_eq!(SerialArm::new(t).unwrap().closed_form_near_miss(), None);
     let mut t = good;
-    t[0].alpha = 1.5707963;
+    t[0].alpha = MISROUNDED_HALF_PI;
     t[1].d = 0.01;
     assert_eq!(SerialArm::new(t).unwrap().closed_form_near_miss(), None);
     // NaN is never near (SerialArm::new rejects it; the detector is total).
@@ -322,7 +327,7 @@ fn closed_form_near_miss_names_link_and_parameter() {
     // The generic fallback of a near miss is the closed form to the size of
     // the miss.
     let mut t = good;
-    t[3].alpha = 1.5707963;
+    t[3].alpha = MISROUNDED_HALF_PI;
     let near = SerialArm::new(t).unwrap();
     let q = SVector::<f64, 6>::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
     let d = (near.body_jacobian(&q) - SerialArm::ur5e().body_jacobian(&q)).amax();
