@@ -148,7 +148,8 @@ fn unsafe_forbidden_and_core_is_no_std() {
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs")).unwrap();
     assert!(lib.contains("#![forbid(unsafe_code)]"));
     let main =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/main.rs")).unwrap();
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("cli/src/main.rs"))
+            .unwrap();
     assert!(main.contains("#![forbid(unsafe_code)]"));
     assert!(lib.contains("#![cfg_attr(not(feature = \"std\"), no_std)]"));
     let mut std_items = 0;

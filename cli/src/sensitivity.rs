@@ -9,16 +9,16 @@
 //! `D = J_bᵀ K_d J_b`, and the first condition becomes
 //! `h < 2 / λ_max(M⁻¹ D)`.
 
-use super::args::{SensitivityOpts, SimSettings};
+use super::args::{Law, Model, SensitivityOpts, SimSettings};
 use super::format::{controller_label, sig4, CONTROLLERS};
 use super::metrics;
 use super::outdir::Staging;
 use super::runs;
 use super::runs::Ending;
 use super::Failure;
+use gic::nalgebra::{Matrix6, SymmetricEigen, Vector6};
 use gic::robot::SerialArm;
 use gic::sim::{paper, ConstantPose};
-use nalgebra::{Matrix6, SymmetricEigen, Vector6};
 use rayon::prelude::*;
 use std::fmt::Write;
 use std::time::Instant;
@@ -44,12 +44,12 @@ pub fn predicted_limit(arm: &SerialArm<6>, q: &Vector6<f64>, kd: &Matrix6<f64>) 
 /// being compensated) with a 1e−4 rad/s nudge on every joint, and the run
 /// counts as diverging if a joint speed passes 1 rad/s within 2000 holds.
 /// Staying at `q₀` keeps the test at the configuration the prediction uses.
-fn diverges(model: &str, h: f64) -> bool {
+fn diverges(model: Model, h: f64) -> bool {
     let settings = SimSettings {
         period: h,
         ..SimSettings::default()
     };
-    let Ok(ctrl) = runs::controller("gic2") else {
+    let Ok(ctrl) = runs::controller(Law::Gic2) else {
         return true;
     };
     let arm = runs::arm(model);
@@ -72,7 +72,7 @@ fn diverges(model: &str, h: f64) -> bool {
 
 /// Bisection (in log h) for the smallest diverging hold period in
 /// `[lo, hi]`, given `lo` stable and `hi` diverging; 12 halvings.
-fn measured_limit(model: &str, mut lo: f64, mut hi: f64) -> Option<f64> {
+fn measured_limit(model: Model, mut lo: f64, mut hi: f64) -> Option<f64> {
     if diverges(model, lo) || !diverges(model, hi) {
         return None;
     }
@@ -97,18 +97,22 @@ struct Setting {
 /// Runs the study; returns the report.
 pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
     let start = Instant::now();
-    let mut out = Staging::new(&opts.out).map_err(Failure::Usage)?;
+    let out_dir = &opts.out.out;
+    let mut out = Staging::new(out_dir).map_err(Failure::Usage)?;
     let kd = paper::gains().kd;
+    // Runs the study needs (the settings it probes for divergence are results).
+    let mut failed: Vec<String> = Vec::new();
+    let mut total = 0usize;
     let mut md = String::from("# Sensitivity of the reproduction\n\n");
 
     // 1. The official link table without armature under the paper's 1 ms hold.
     println!("gic sensitivity: 1/4 official UR5e links without armature, 1 ms hold");
-    let bare_vs_armature: Vec<String> = ["ur5e-bare", "ur5e"]
+    let bare_vs_armature: Vec<(String, bool)> = [Model::Ur5eBare, Model::Ur5e]
         .par_iter()
-        .map(|m| {
+        .map(|&m| {
             let arm = runs::arm(m);
-            let Ok(ctrl) = runs::controller("gic2") else {
-                return "no controller".to_string();
+            let Ok(ctrl) = runs::controller(Law::Gic2) else {
+                return ("no controller".to_string(), false);
             };
             let traj = runs::scenario("regulation", &arm);
             let (pts, ending) = runs::run_held_until(
@@ -124,7 +128,8 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
                 1e-3,
                 100.0,
             );
-            match ending {
+            let completed = ending == Ending::Completed;
+            let text = match ending {
                 Ending::Diverged(t) => {
                     format!("diverged: a joint speed passed 100 rad/s at t = {t:.3} s")
                 }
@@ -143,30 +148,39 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
                         sig4(peak)
                     )
                 }
-            }
+            };
+            (text, completed)
         })
         .collect();
+    // With armature the 1 ms hold is inside the stability limit: it must complete.
+    total += 1;
+    if !bare_vs_armature[1].1 {
+        failed.push(format!(
+            "sensitivity 1: GIC-2 regulation on ur5e at 1 ms did not complete: {}",
+            bare_vs_armature[1].0
+        ));
+    }
     let _ = writeln!(
         md,
         "## 1. Official link inertias, 1 ms hold, K_d = 50 I (GIC-2 regulation, first 1 s)\n\n\
          | model | outcome |\n|---|---|\n| ur5e without armature | {} |\n| ur5e + {} kg·m² armature | {} |\n",
-        bare_vs_armature[0],
+        bare_vs_armature[0].0,
         runs::ARMATURE,
-        bare_vs_armature[1]
+        bare_vs_armature[1].0
     );
 
     // 2. Predicted against measured stability limit of the hold period.
     println!("gic sensitivity: 2/4 stability limit of the hold period (bisection)");
-    let models = ["ur5e-bare", "ur5e", "ur5e-seo2024"];
+    let models = [Model::Ur5eBare, Model::Ur5e, Model::Ur5eSeo2024];
     let q0 = paper::q0();
     let predicted: Vec<Option<f64>> = models
         .iter()
-        .map(|m| predicted_limit(&runs::arm(m), &q0, &kd))
+        .map(|m| predicted_limit(&runs::arm(*m), &q0, &kd))
         .collect();
     let measured: Vec<Option<f64>> = models
         .par_iter()
         .zip(predicted.par_iter())
-        .map(|(m, p)| p.and_then(|p| measured_limit(m, 0.3 * p, 3.0 * p)))
+        .map(|(m, p)| p.and_then(|p| measured_limit(*m, 0.3 * p, 3.0 * p)))
         .collect();
     md.push_str(
         "## 2. Stability limit of the hold period h\n\n\
@@ -183,19 +197,36 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
         paper::DURATION,
         runs::SAMPLE_PERIOD,
     );
-    for (i, m) in models.iter().enumerate() {
+    for (i, &m) in models.iter().enumerate() {
         let arm = runs::arm(m);
         let wrist = 2.0 * arm.mass_matrix(&q0)[(5, 5)] / kd[(5, 5)];
-        let along = if *m == "ur5e-bare" {
+        total += 2;
+        if predicted[i].is_none() {
+            failed.push(format!(
+                "sensitivity 2: no predicted limit for {m} (M not positive definite)"
+            ));
+        } else if measured[i].is_none() {
+            failed.push(format!(
+                "sensitivity 2: the bisection for {m} did not bracket the limit within 0.3–3 × the prediction"
+            ));
+        }
+        let along = if m == Model::Ur5eBare {
             None
         } else {
-            runs::run_scenario("regulation", m, "gic2", &cfg_1ms)
-                .ok()
-                .map(|pts| {
+            total += 1;
+            match runs::run_scenario("regulation", m, Law::Gic2, &cfg_1ms) {
+                Ok(pts) => Some(
                     pts.iter()
                         .filter_map(|p| predicted_limit(&arm, &Vector6::from(p.q), &kd))
-                        .fold(f64::INFINITY, f64::min)
-                })
+                        .fold(f64::INFINITY, f64::min),
+                ),
+                Err(e) => {
+                    failed.push(format!(
+                        "sensitivity 2: GIC-2 regulation on {m} at 1 ms failed: {e}"
+                    ));
+                    None
+                }
+            }
         };
         let ms = |x: Option<f64>| x.map_or("–".into(), |x| sig4(x * 1e3));
         let _ = writeln!(
@@ -233,7 +264,7 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
             atol,
         });
     }
-    let jobs: Vec<(usize, &str)> = (0..settings.len())
+    let jobs: Vec<(usize, Law)> = (0..settings.len())
         .flat_map(|i| CONTROLLERS.iter().map(move |c| (i, *c)))
         .collect();
     let results: Vec<Result<Vec<metrics::Point>, String>> = jobs
@@ -247,10 +278,10 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
             };
             if s.hold.is_none() {
                 let cfg = runs::config(&sim, None, paper::DURATION, runs::SAMPLE_PERIOD);
-                return runs::run_scenario("regulation", "ur5e-seo2024", c, &cfg);
+                return runs::run_scenario("regulation", Model::Ur5eSeo2024, *c, &cfg);
             }
-            let arm = runs::arm("ur5e-seo2024");
-            let ctrl = runs::controller(c)?;
+            let arm = runs::arm(Model::Ur5eSeo2024);
+            let ctrl = runs::controller(*c)?;
             let traj = runs::scenario("regulation", &arm);
             let (pts, ending) = runs::run_held_until(
                 &arm,
@@ -315,7 +346,21 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
             }
             Err(e) => format!("diverged: {e} | | | | "),
         };
-        let _ = writeln!(md, "| {label} | {} | {cells} |", controller_label(c));
+        let _ = writeln!(md, "| {label} | {} | {cells} |", controller_label(*c));
+        // A hold inside the published model's predicted limit must complete
+        // (the ones beyond it are probed for divergence).
+        let inside = settings[*i]
+            .hold
+            .is_none_or(|h| predicted[2].is_some_and(|p| h < p));
+        if inside {
+            total += 1;
+            if let Err(e) = r {
+                failed.push(format!(
+                    "sensitivity 3: {} regulation on ur5e-seo2024, {label}: {e}",
+                    controller_label(*c)
+                ));
+            }
+        }
     }
     md.push('\n');
 
@@ -323,7 +368,7 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
     println!("gic sensitivity: 4/4 initial rotation error π − ε");
     let eps = [1e-3, 5e-3, 9e-3, 1e-2, 1.1e-2, 2e-2, 1e-1];
     let axis = [1.0 / 3f64.sqrt(); 3];
-    let jobs4: Vec<(f64, &str)> = eps
+    let jobs4: Vec<(f64, Law)> = eps
         .iter()
         .flat_map(|e| CONTROLLERS.iter().map(move |c| (*e, *c)))
         .collect();
@@ -336,10 +381,15 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
     let res4: Vec<Result<metrics::Metrics, String>> = jobs4
         .par_iter()
         .map(|(e, c)| {
-            let arm = runs::arm("ur5e-seo2024");
+            let arm = runs::arm(Model::Ur5eSeo2024);
             let traj = runs::regulation_to(&arm, std::f64::consts::PI - e, axis);
-            runs::run("ur5e-seo2024", &runs::controller(c)?, traj.as_ref(), &cfg)
-                .map(|p| metrics::metrics(&p))
+            runs::run(
+                Model::Ur5eSeo2024,
+                &runs::controller(*c)?,
+                traj.as_ref(),
+                &cfg,
+            )
+            .map(|p| metrics::metrics(&p))
         })
         .collect();
     md.push_str(
@@ -357,17 +407,30 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
             ),
             Err(err) => format!("failed: {err} |"),
         };
-        let _ = writeln!(md, "| {e} | {} | {cells} |", controller_label(c));
+        let _ = writeln!(md, "| {e} | {} | {cells} |", controller_label(*c));
+        total += 1;
+        if let Err(err) = r {
+            failed.push(format!(
+                "sensitivity 4: {} regulation from π − {e} failed: {err}",
+                controller_label(*c)
+            ));
+        }
+    }
+    if !failed.is_empty() {
+        md.push_str("\nRuns the study needs that failed:\n\n");
+        for f in &failed {
+            let _ = writeln!(md, "- {f}");
+        }
     }
     super::write(&mut out, "sensitivity.md", md.as_bytes())?;
     out.commit().map_err(Failure::Io)?;
     print!("\n{md}");
     println!(
         "wrote sensitivity.md to {} in {:.1} s",
-        opts.out.display(),
+        out_dir.display(),
         start.elapsed().as_secs_f64()
     );
-    Ok(md)
+    super::check_runs(md, failed, total, out_dir)
 }
 
 #[cfg(test)]
@@ -381,7 +444,7 @@ mod tests {
         // generalized limit is at most the scalar one 2 M₆₆ / K_d.
         let kd = paper::gains().kd;
         let q = paper::q0();
-        for model in ["ur5e-bare", "ur5e", "ur5e-seo2024"] {
+        for model in [Model::Ur5eBare, Model::Ur5e, Model::Ur5eSeo2024] {
             let arm = runs::arm(model);
             let h = predicted_limit(&arm, &q, &kd).unwrap();
             let scalar = 2.0 * arm.mass_matrix(&q)[(5, 5)] / kd[(5, 5)];
@@ -389,7 +452,7 @@ mod tests {
             assert!(h > 0.0);
         }
         // REFERENCE §3: bare wrist 3 has 2.6e-4 kg·m², so h* ≈ 2·2.6e-4/50 ≈ 1e-5 s.
-        let bare = predicted_limit(&runs::arm("ur5e-bare"), &q, &kd).unwrap();
+        let bare = predicted_limit(&runs::arm(Model::Ur5eBare), &q, &kd).unwrap();
         assert!(bare < 1.1e-5 && bare > 2e-6, "{bare}");
     }
 }

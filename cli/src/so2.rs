@@ -5,8 +5,8 @@
 
 use super::plot::{Legend, Panel, Series, Style};
 use gic::control::{f_g1, f_g2, psi_1, psi_2};
+use gic::nalgebra::{Matrix3, Matrix6, Rotation3, Vector3};
 use gic::se3::Pose;
-use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3};
 use std::f64::consts::PI;
 
 /// One θ: `(θ, Ψ₁, Ψ₂, f_G1, f_G2)` with `R = Rot_z(θ)`, `g_d = I`, unit gains;

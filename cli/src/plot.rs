@@ -1,6 +1,8 @@
-//! SVG line plots on `plotters` (SVG backend only: text is emitted as SVG
-//! `<text>` elements, so no font is loaded at plot time).
+//! SVG plots on `plotters` (SVG backend only: text is emitted as SVG
+//! `<text>` elements, so no font is loaded at plot time): lines, point
+//! clouds and shaded bands.
 
+use super::args::Law;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::path::Path;
@@ -21,15 +23,17 @@ pub enum Style {
     Palette(u8),
     /// A bound drawn as a line (torque or speed limit): grey, dashed, thin.
     Limit,
+    /// A statistic over runs (a median): black, solid.
+    Statistic,
 }
 
 impl Style {
-    /// Style of a controller name (`gic1`, `gic2`, `gic2-exact`).
-    pub fn of_controller(name: &str) -> Style {
-        match name {
-            "gic1" => Style::Gic1,
-            "gic2" => Style::Gic2,
-            _ => Style::Gic2Exact,
+    /// Style of a controller.
+    pub fn of_controller(law: Law) -> Style {
+        match law {
+            Law::Gic1 => Style::Gic1,
+            Law::Gic2 => Style::Gic2,
+            Law::Gic2Exact => Style::Gic2Exact,
         }
     }
 
@@ -41,12 +45,15 @@ impl Style {
             Style::Reference => BLACK,
             Style::Palette(i) => PALETTE[usize::from(i) % PALETTE.len()],
             Style::Limit => RGBColor(110, 110, 110),
+            Style::Statistic => BLACK,
         }
     }
 
     fn width(self) -> u32 {
         match self {
-            Style::Gic1 | Style::Gic2 | Style::Gic2Exact | Style::Palette(_) => 2,
+            Style::Gic1 | Style::Gic2 | Style::Gic2Exact | Style::Palette(_) | Style::Statistic => {
+                2
+            }
             Style::Reference | Style::Limit => 1,
         }
     }
@@ -54,7 +61,7 @@ impl Style {
     /// Dash length and gap in pixels; `None` for solid.
     fn dashes(self) -> Option<(i32, i32)> {
         match self {
-            Style::Gic1 | Style::Palette(_) => None,
+            Style::Gic1 | Style::Palette(_) | Style::Statistic => None,
             Style::Gic2 => Some((7, 4)),
             Style::Gic2Exact => Some((14, 3)),
             Style::Reference => Some((2, 3)),
@@ -74,6 +81,19 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(128, 128, 0),
 ];
 
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Kind {
+    /// Polylines through the points of each segment, in the style's dashes.
+    #[default]
+    Line,
+    /// One small translucent dot per point (the style's colour).
+    Points,
+    /// A shaded area: `segments[0]` is the lower edge, `segments[1]` the
+    /// upper edge, both in increasing x (the style's colour, light).
+    Band,
+}
+
 /// One curve, possibly broken into several polyline segments.
 #[derive(Debug, Clone)]
 pub struct Series {
@@ -83,6 +103,8 @@ pub struct Series {
     pub style: Style,
     /// Polylines in data coordinates (non-finite points are dropped).
     pub segments: Vec<Vec<(f64, f64)>>,
+    /// Line, points or band.
+    pub kind: Kind,
 }
 
 impl Series {
@@ -92,6 +114,46 @@ impl Series {
             label: label.into(),
             style,
             segments: vec![points],
+            kind: Kind::Line,
+        }
+    }
+
+    /// A polyline broken into `segments` (a gap between consecutive ones).
+    pub fn broken(
+        label: impl Into<String>,
+        style: Style,
+        segments: Vec<Vec<(f64, f64)>>,
+    ) -> Series {
+        Series {
+            label: label.into(),
+            style,
+            segments,
+            kind: Kind::Line,
+        }
+    }
+
+    /// A cloud of points.
+    pub fn points(label: impl Into<String>, style: Style, points: Vec<(f64, f64)>) -> Series {
+        Series {
+            label: label.into(),
+            style,
+            segments: vec![points],
+            kind: Kind::Points,
+        }
+    }
+
+    /// The area between `lower` and `upper` (same x values, increasing).
+    pub fn band(
+        label: impl Into<String>,
+        style: Style,
+        lower: Vec<(f64, f64)>,
+        upper: Vec<(f64, f64)>,
+    ) -> Series {
+        Series {
+            label: label.into(),
+            style,
+            segments: vec![lower, upper],
+            kind: Kind::Band,
         }
     }
 }
@@ -274,29 +336,77 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
         .draw()
         .map_err(|e| e.to_string())?;
     for s in &panel.series {
-        let style = ShapeStyle::from(&s.style.color()).stroke_width(s.style.width());
-        let mut labelled = false;
-        for seg in &s.segments {
-            let pts: Vec<(f64, f64)> = seg.iter().copied().filter(finite).collect();
-            if pts.is_empty() {
-                continue;
+        let color = s.style.color();
+        let style = ShapeStyle::from(&color).stroke_width(s.style.width());
+        match s.kind {
+            Kind::Points => {
+                let pts: Vec<(f64, f64)> = s
+                    .segments
+                    .iter()
+                    .flatten()
+                    .copied()
+                    .filter(finite)
+                    .collect();
+                if pts.is_empty() {
+                    continue;
+                }
+                let dot = ShapeStyle::from(&color.mix(0.45)).filled();
+                let anno = chart
+                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 2, dot)))
+                    .map_err(|e| e.to_string())?;
+                if !s.label.is_empty() {
+                    anno.label(s.label.as_str()).legend(move |(x, y)| {
+                        Circle::new((x + 12, y), 3, ShapeStyle::from(&color.mix(0.6)).filled())
+                    });
+                }
             }
-            let anno = match s.style.dashes() {
-                None => chart
-                    .draw_series(LineSeries::new(pts, style))
-                    .map_err(|e| e.to_string())?,
-                Some((dash, gap)) => chart
-                    .draw_series(DashedLineSeries::new(pts, dash, gap, style))
-                    .map_err(|e| e.to_string())?,
-            };
-            if !labelled {
-                labelled = true;
-                let st = s.style;
-                anno.label(s.label.as_str()).legend(move |(x, y)| {
-                    let style = ShapeStyle::from(&st.color()).stroke_width(st.width());
-                    let (dash, gap) = st.dashes().unwrap_or((24, 0));
-                    DashedPathElement::new(vec![(x, y), (x + 24, y)], dash, gap, style)
-                });
+            Kind::Band => {
+                let (Some(lower), Some(upper)) = (s.segments.first(), s.segments.get(1)) else {
+                    continue;
+                };
+                let mut outline: Vec<(f64, f64)> = lower.iter().copied().filter(finite).collect();
+                outline.extend(upper.iter().rev().copied().filter(finite));
+                if outline.len() < 3 {
+                    continue;
+                }
+                let fill = ShapeStyle::from(&color.mix(0.18)).filled();
+                let anno = chart
+                    .draw_series(std::iter::once(Polygon::new(outline, fill)))
+                    .map_err(|e| e.to_string())?;
+                if !s.label.is_empty() {
+                    anno.label(s.label.as_str()).legend(move |(x, y)| {
+                        Rectangle::new(
+                            [(x, y - 5), (x + 24, y + 5)],
+                            ShapeStyle::from(&color.mix(0.25)).filled(),
+                        )
+                    });
+                }
+            }
+            Kind::Line => {
+                let mut labelled = false;
+                for seg in &s.segments {
+                    let pts: Vec<(f64, f64)> = seg.iter().copied().filter(finite).collect();
+                    if pts.is_empty() {
+                        continue;
+                    }
+                    let anno = match s.style.dashes() {
+                        None => chart
+                            .draw_series(LineSeries::new(pts, style))
+                            .map_err(|e| e.to_string())?,
+                        Some((dash, gap)) => chart
+                            .draw_series(DashedLineSeries::new(pts, dash, gap, style))
+                            .map_err(|e| e.to_string())?,
+                    };
+                    if !labelled && !s.label.is_empty() {
+                        labelled = true;
+                        let st = s.style;
+                        anno.label(s.label.as_str()).legend(move |(x, y)| {
+                            let style = ShapeStyle::from(&st.color()).stroke_width(st.width());
+                            let (dash, gap) = st.dashes().unwrap_or((24, 0));
+                            DashedPathElement::new(vec![(x, y), (x + 24, y)], dash, gap, style)
+                        });
+                    }
+                }
             }
         }
     }

@@ -1,12 +1,12 @@
 //! `gic sweep`: convergence time against the initial rotation error.
 
-use super::args::SweepOpts;
+use super::args::{Law, SweepOpts};
 use super::format::{controller_label, CONTROLLERS};
 use super::metrics::{convergence_time, POS_TOL, ROT_TOL};
 use super::outdir::Staging;
 use super::plot::{self, Legend, Panel, Series, Style};
 use super::runs;
-use super::sweep_stats::{self, SweepCase};
+use super::sweep_stats::{self, SweepCase, BINS};
 use super::Failure;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -16,7 +16,7 @@ use std::time::Instant;
 
 struct Row {
     case: SweepCase,
-    controller: &'static str,
+    controller: Law,
     /// (convergence time, rotation-only convergence time).
     result: Result<(Option<f64>, Option<f64>), String>,
 }
@@ -24,7 +24,8 @@ struct Row {
 /// Runs the sweep; returns the printed summary.
 pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
     let start = Instant::now();
-    let mut out = Staging::new(&opts.out).map_err(Failure::Usage)?;
+    let out_dir = &opts.out.out;
+    let mut out = Staging::new(out_dir).map_err(Failure::Usage)?;
     let cfg = runs::config(
         &opts.sim,
         Some(opts.sim.period),
@@ -43,7 +44,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
     print!("{header}");
     let controllers: Vec<_> = CONTROLLERS
         .iter()
-        .map(|c| runs::controller(c).map(|k| (*c, k)))
+        .map(|c| runs::controller(*c).map(|k| (*c, k)))
         .collect::<Result<_, _>>()
         .map_err(Failure::Run)?;
     let cases = sweep_stats::cases(opts.n, opts.seed);
@@ -62,7 +63,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
     } else {
         ProgressBar::hidden()
     };
-    let model = opts.model.as_str();
+    let model = opts.model;
     let arm = runs::arm(model);
     let rows: Vec<Row> = jobs
         .par_iter()
@@ -78,7 +79,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
             bar.inc(1);
             Row {
                 case: *case,
-                controller: name,
+                controller: *name,
                 result,
             }
         })
@@ -117,7 +118,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
     super::write(&mut out, "sweep.csv", csv.as_bytes())?;
 
     // (controller, θ₀, time) for either criterion; a failed run counts as never.
-    let pick = |rot: bool| -> Vec<(&str, f64, Option<f64>)> {
+    let pick = |rot: bool| -> Vec<(Law, f64, Option<f64>)> {
         rows.iter()
             .map(|r| {
                 let t = r
@@ -129,49 +130,15 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
             })
             .collect()
     };
-    let panel = |rot: bool| {
-        let data = pick(rot);
-        let series = CONTROLLERS
-            .iter()
-            .map(|c| {
-                // Break the curve where a run did not converge within the duration.
-                let mut segments = vec![Vec::new()];
-                for (_, th, t) in data.iter().filter(|d| d.0 == *c) {
-                    match t {
-                        Some(t) => segments.last_mut().map_or((), |s| s.push((*th, *t))),
-                        None => segments.push(Vec::new()),
-                    }
-                }
-                segments.retain(|s| !s.is_empty());
-                Series {
-                    label: controller_label(c).into(),
-                    style: Style::of_controller(c),
-                    segments,
-                }
-            })
-            .collect();
-        Panel {
-            title: if rot {
-                format!(
-                    "Rotation alone (error < {ROT_TOL} rad from then on), {model}, N = {}",
-                    opts.n
-                )
-            } else {
-                format!(
-                    "Rotation < {ROT_TOL} rad and position < {} mm from then on, {model}, N = {}",
-                    POS_TOL * 1e3,
-                    opts.n
-                )
-            },
-            x_label: "initial rotation error θ₀ [rad]".into(),
-            y_label: "convergence time [s]".into(),
-            series,
-            legend: Legend::UpperLeft,
-            y_range: None,
+    let criteria = [false, true].map(|rot| (rot, pick(rot)));
+    let mut panels = Vec::new();
+    for c in CONTROLLERS {
+        for (rot, data) in &criteria {
+            panels.push(sweep_panel(c, *rot, data, opts));
         }
-    };
+    }
     let path = out.path("sweep.svg");
-    plot::write_svg(&path, &[panel(false), panel(true)], 1, (900, 420)).map_err(Failure::Io)?;
+    plot::write_svg(&path, &panels, 2, (640, 340)).map_err(Failure::Io)?;
 
     let failed = rows.iter().filter(|r| r.result.is_err()).count();
     let mut summary = format!(
@@ -214,8 +181,92 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
     println!(
         "wrote {} files to {} in {:.1} s",
         files.len(),
-        opts.out.display(),
+        out_dir.display(),
         start.elapsed().as_secs_f64()
     );
-    Ok(summary)
+    let failures: Vec<String> = rows
+        .iter()
+        .filter_map(|r| {
+            r.result.as_ref().err().map(|e| {
+                format!(
+                    "sweep run {} (θ₀ = {:.4} rad, {}): {e}",
+                    r.case.index, r.case.theta0, r.controller
+                )
+            })
+        })
+        .collect();
+    super::check_runs(summary, failures, rows.len(), out_dir)
+}
+
+/// One panel of the sweep picture: every run of `law` as a point (θ₀,
+/// convergence time; a run that never converged on the line at the
+/// duration), and per θ₀ bin the median (a step) and the interquartile band.
+fn sweep_panel(law: Law, rot: bool, data: &[(Law, f64, Option<f64>)], opts: &SweepOpts) -> Panel {
+    let top = opts.duration;
+    let mine: Vec<(f64, Option<f64>)> = data
+        .iter()
+        .filter(|d| d.0 == law)
+        .map(|d| (d.1, d.2))
+        .collect();
+    let never = mine.iter().filter(|d| d.1.is_none()).count();
+    let at = |t: Option<f64>| t.map_or(top, |t| t.min(top));
+    let mut series = Vec::new();
+    let mut medians = Vec::new();
+    for (k, (lo, hi)) in sweep_stats::bins().into_iter().enumerate() {
+        let times: Vec<Option<f64>> = mine
+            .iter()
+            .filter(|(th, _)| *th >= lo && *th < hi)
+            .map(|d| d.1)
+            .collect();
+        let Some([q1, median, q3]) = sweep_stats::quartiles(&times) else {
+            continue;
+        };
+        series.push(Series::band(
+            if k == 0 {
+                "interquartile range per bin"
+            } else {
+                ""
+            },
+            Style::of_controller(law),
+            vec![(lo, at(q1)), (hi, at(q1))],
+            vec![(lo, at(q3)), (hi, at(q3))],
+        ));
+        medians.push(vec![(lo, at(median)), (hi, at(median))]);
+    }
+    series.push(Series::points(
+        format!("runs ({} of {} never converged)", never, mine.len()),
+        Style::of_controller(law),
+        mine.iter().map(|(th, t)| (*th, at(*t))).collect(),
+    ));
+    series.push(Series::broken(
+        format!("median per bin ({BINS} bins)"),
+        Style::Statistic,
+        medians,
+    ));
+    series.push(Series::line(
+        format!("never (within {top} s)"),
+        Style::Limit,
+        vec![(0.0, top), (std::f64::consts::PI, top)],
+    ));
+    let criterion = if rot {
+        format!("rotation alone (< {ROT_TOL} rad from then on)")
+    } else {
+        format!(
+            "rotation < {ROT_TOL} rad and position < {} mm from then on",
+            POS_TOL * 1e3
+        )
+    };
+    Panel {
+        title: format!(
+            "{}: {criterion}, {}, N = {}",
+            controller_label(law),
+            opts.model,
+            opts.n
+        ),
+        x_label: "initial rotation error θ₀ [rad]".into(),
+        y_label: "convergence time [s]".into(),
+        series,
+        legend: Legend::UpperLeft,
+        y_range: Some((0.0, top * 1.12)),
+    }
 }

@@ -21,21 +21,22 @@
 //! limit), which gives the feed-forward weight, the damping scale and the
 //! saturation and clamp flags of every command.
 
-use super::args::{SafetyOpts, SimSettings};
-use super::format::{controller_label, json_number, json_string, sig4, CONTROLLERS};
+use super::args::{Law, Model, SafetyOpts, SimSettings};
+use super::format::{controller_label, sig4, to_json_lines, CONTROLLERS};
 use super::metrics;
 use super::outdir::Staging;
-use super::plot::{self, clip_y, Legend, Panel, Series, Style};
+use super::plot::{self, clip_y, Kind, Legend, Panel, Series, Style};
 use super::runs;
 use super::Failure;
 use gic::control::{ControlError, Desired, Limits, SafeController, SafeStep};
+use gic::nalgebra::Vector6;
 use gic::robot::SerialArm;
 use gic::sim::{
     paper, simulate_arm, ArmController, Divergence, JointPath, Recording, Sample, SimConfig,
     SimError, Trajectory,
 };
-use nalgebra::Vector6;
 use rayon::prelude::*;
+use serde::Serialize;
 use std::fmt::Write;
 use std::time::Instant;
 
@@ -50,7 +51,7 @@ pub const CASES: [&str; 3] = ["regulation", "tracking", "wrist-crossing"];
 /// Duration of the wrist-crossing joint path [s]; the run lasts 1 s longer.
 pub const WRIST_PATH_DURATION: f64 = 2.0;
 /// Model of every run (official UR5e link table + armature).
-pub const MODEL: &str = "ur5e";
+pub const MODEL: Model = Model::Ur5e;
 
 /// End of the wrist-crossing joint path: from the paper's `q0` (q₅ = −0.5)
 /// to q₅ = +0.5, crossing q₅ = 0 at t = 1 s (`tests/sim_safety.rs`).
@@ -298,7 +299,7 @@ fn advance(
 
 struct Job {
     case: &'static str,
-    controller: &'static str,
+    controller: Law,
     safe: bool,
 }
 
@@ -397,8 +398,8 @@ fn peak(samples: &[Sample], limit: &Vector6<f64>, x: fn(&Sample) -> Vector6<f64>
 pub struct Row {
     /// Case name.
     pub case: &'static str,
-    /// Controller name.
-    pub controller: &'static str,
+    /// Controller.
+    pub controller: Law,
     /// Wrapped in the safety layer?
     pub safe: bool,
     /// Why the run stopped early, if it did.
@@ -588,73 +589,71 @@ pub fn markdown(rows: &[Row]) -> String {
     md
 }
 
-/// `safety.json`: one record per row; `null` where a value does not apply.
+/// One record of `safety.json`; `None` (null) where a value does not apply.
+#[derive(Debug, Serialize)]
+struct SafetyRecord<'a> {
+    case: &'a str,
+    controller: &'a str,
+    law: &'a str,
+    completed: bool,
+    failure_kind: Option<&'a str>,
+    failure_time: Option<f64>,
+    failure_detail: Option<&'a str>,
+    samples: usize,
+    peak_torque_ratio: Option<f64>,
+    peak_torque_joint: Option<usize>,
+    peak_torque_time: Option<f64>,
+    peak_speed_ratio: Option<f64>,
+    peak_speed_joint: Option<usize>,
+    peak_speed_time: Option<f64>,
+    final_position_error: f64,
+    final_rotation_error: f64,
+    convergence_time: Option<f64>,
+    min_feedforward_weight: Option<f64>,
+    min_damping_scale: Option<f64>,
+    saturated_steps: Option<usize>,
+    clamped_steps: Option<usize>,
+}
+
+/// `safety.json`: one record per row (joints 1-based); `null` where a value
+/// does not apply, and for a non-finite number.
 pub fn json(rows: &[Row]) -> String {
-    let num_or_null = |x: Option<f64>| x.map_or("null".into(), json_number);
-    let int_or_null = |x: Option<usize>| x.map_or("null".into(), |n| n.to_string());
-    let mut out = String::from("[\n");
-    for (i, r) in rows.iter().enumerate() {
-        let fields: [(&str, String); 21] = [
-            ("case", json_string(r.case)),
-            ("controller", json_string(r.controller)),
-            ("law", json_string(law(r.safe))),
-            ("completed", r.stop.is_none().to_string()),
-            (
-                "failure_kind",
-                r.stop
-                    .as_ref()
-                    .map_or("null".into(), |s| json_string(s.kind)),
-            ),
-            ("failure_time", num_or_null(r.stop.as_ref().map(|s| s.t))),
-            (
-                "failure_detail",
-                r.stop
-                    .as_ref()
-                    .map_or("null".into(), |s| json_string(&s.detail)),
-            ),
-            ("samples", r.samples.to_string()),
-            ("peak_torque_ratio", num_or_null(r.torque.map(|p| p.ratio))),
-            (
-                "peak_torque_joint",
-                int_or_null(r.torque.map(|p| p.joint + 1)),
-            ),
-            ("peak_torque_time", num_or_null(r.torque.map(|p| p.t))),
-            ("peak_speed_ratio", num_or_null(r.speed.map(|p| p.ratio))),
-            (
-                "peak_speed_joint",
-                int_or_null(r.speed.map(|p| p.joint + 1)),
-            ),
-            ("peak_speed_time", num_or_null(r.speed.map(|p| p.t))),
-            ("final_position_error", json_number(r.final_position_error)),
-            ("final_rotation_error", json_number(r.final_rotation_error)),
-            ("convergence_time", num_or_null(r.convergence_time)),
-            (
-                "min_feedforward_weight",
-                num_or_null(r.min_feedforward_weight),
-            ),
-            ("min_damping_scale", num_or_null(r.min_damping_scale)),
-            ("saturated_steps", int_or_null(r.saturated_steps)),
-            ("clamped_steps", int_or_null(r.clamped_steps)),
-        ];
-        out.push_str("  {");
-        for (j, (k, v)) in fields.iter().enumerate() {
-            let sep = if j == 0 { "" } else { ", " };
-            let _ = write!(out, "{sep}{}: {v}", json_string(k));
-        }
-        out.push('}');
-        out.push_str(if i + 1 < rows.len() { ",\n" } else { "\n" });
-    }
-    out.push_str("]\n");
-    out
+    let records: Vec<SafetyRecord<'_>> = rows
+        .iter()
+        .map(|r| SafetyRecord {
+            case: r.case,
+            controller: r.controller.name(),
+            law: law(r.safe),
+            completed: r.stop.is_none(),
+            failure_kind: r.stop.as_ref().map(|s| s.kind),
+            failure_time: r.stop.as_ref().map(|s| s.t),
+            failure_detail: r.stop.as_ref().map(|s| s.detail.as_str()),
+            samples: r.samples,
+            peak_torque_ratio: r.torque.map(|p| p.ratio),
+            peak_torque_joint: r.torque.map(|p| p.joint + 1),
+            peak_torque_time: r.torque.map(|p| p.t),
+            peak_speed_ratio: r.speed.map(|p| p.ratio),
+            peak_speed_joint: r.speed.map(|p| p.joint + 1),
+            peak_speed_time: r.speed.map(|p| p.t),
+            final_position_error: r.final_position_error,
+            final_rotation_error: r.final_rotation_error,
+            convergence_time: r.convergence_time,
+            min_feedforward_weight: r.min_feedforward_weight,
+            min_damping_scale: r.min_damping_scale,
+            saturated_steps: r.saturated_steps,
+            clamped_steps: r.clamped_steps,
+        })
+        .collect();
+    to_json_lines(&records)
 }
 
 /// Controller shown in the torque and speed plots.
-const PLOTTED: &str = "gic2";
+const PLOTTED: Law = Law::Gic2;
 
 fn find<'a>(
     outcomes: &'a [Outcome],
     case: &str,
-    controller: &str,
+    controller: Law,
     safe: bool,
 ) -> Option<&'a Outcome> {
     outcomes
@@ -671,6 +670,7 @@ fn limit_lines(label: String, level: f64, t_end: f64) -> Series {
             vec![(0.0, level), (t_end, level)],
             vec![(0.0, -level), (t_end, -level)],
         ],
+        kind: Kind::Line,
     }
 }
 
@@ -709,6 +709,7 @@ fn joint_series(
                 -clip,
                 clip,
             ),
+            kind: Kind::Line,
         })
         .collect()
 }
@@ -787,7 +788,7 @@ fn weight_panels(case: &str, outcomes: &[Outcome]) -> Vec<Panel> {
     let per_controller = |f: fn(&SafeStep) -> f64| -> Vec<Series> {
         CONTROLLERS
             .iter()
-            .filter_map(|c| find(outcomes, case, c, true))
+            .filter_map(|c| find(outcomes, case, *c, true))
             .map(|o| {
                 Series::line(
                     controller_label(o.job.controller),
@@ -835,6 +836,7 @@ fn weight_panels(case: &str, outcomes: &[Outcome]) -> Vec<Panel> {
         .iter()
         .map(|c| vec![(0.0, *c), (t_end, *c)])
         .collect(),
+        kind: Kind::Line,
     });
     vec![
         Panel {
@@ -869,7 +871,7 @@ fn weight_panels(case: &str, outcomes: &[Outcome]) -> Vec<Panel> {
 /// after writing every output if a safe run failed or exceeded a limit.
 pub fn run(opts: &SafetyOpts) -> Result<String, Failure> {
     let start = Instant::now();
-    let mut out = Staging::new(&opts.out).map_err(Failure::Usage)?;
+    let mut out = Staging::new(&opts.out.out).map_err(Failure::Usage)?;
     let s = settings();
     let l = Limits::ur5e();
     let torques: Vec<String> = l.torque().iter().map(|x| format!("{x}")).collect();
@@ -940,7 +942,7 @@ pub fn run(opts: &SafetyOpts) -> Result<String, Failure> {
     println!(
         "wrote {} files to {} in {:.1} s",
         files.len(),
-        opts.out.display(),
+        opts.out.out.display(),
         start.elapsed().as_secs_f64()
     );
 
@@ -1029,7 +1031,7 @@ mod tests {
     fn row(safe: bool, ratio: f64, stop: Option<Stop>) -> Row {
         Row {
             case: "tracking",
-            controller: "gic2",
+            controller: Law::Gic2,
             safe,
             stop,
             samples: 3,

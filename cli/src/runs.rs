@@ -1,9 +1,10 @@
 //! The simulations behind the subcommands: models, controllers, scenarios,
 //! and the reduction of a recording to report points.
 
-use super::args::SimSettings;
+use super::args::{Law, Model, SimSettings};
 use super::metrics::Point;
 use gic::control::Controller;
+use gic::nalgebra::{Vector3, Vector6};
 use gic::robot::SerialArm;
 use gic::se3::Pose;
 use gic::sim::{
@@ -11,7 +12,6 @@ use gic::sim::{
     SimConfig, SimError, Trajectory,
 };
 use gic::so3;
-use nalgebra::{Vector3, Vector6};
 
 /// Armature added to every joint of the official UR5e for the `ur5e` model
 /// [kg·m²] (REFERENCE §3).
@@ -20,24 +20,24 @@ pub const ARMATURE: f64 = 0.1;
 /// Recording (metric) period [s]: Table I samples every 10 ms.
 pub const SAMPLE_PERIOD: f64 = 0.01;
 
-/// The arm of a model name: `ur5e-seo2024` (the authors' parameters),
-/// `ur5e` (official links + armature) or `ur5e-bare` (official links only,
-/// used by the sensitivity study).
-pub fn arm(model: &str) -> SerialArm<6> {
+/// The arm of a model: `ur5e-seo2024` (the authors' parameters), `ur5e`
+/// (official links + armature) or `ur5e-bare` (official links only, used by
+/// the sensitivity study).
+pub fn arm(model: Model) -> SerialArm<6> {
     match model {
-        "ur5e-seo2024" => SerialArm::ur5e_seo2024(),
-        "ur5e-bare" => SerialArm::ur5e(),
-        _ => SerialArm::ur5e().with_armature(&Vector6::repeat(ARMATURE)),
+        Model::Ur5eSeo2024 => SerialArm::ur5e_seo2024(),
+        Model::Ur5eBare => SerialArm::ur5e(),
+        Model::Ur5e => SerialArm::ur5e().with_armature(&Vector6::repeat(ARMATURE)),
     }
 }
 
-/// The paper's controller of a name (`gic1`, `gic2`, `gic2-exact`).
-pub fn controller(name: &str) -> Result<Controller, String> {
+/// The paper's controller of a law, with the paper's gains.
+pub fn controller(law: Law) -> Result<Controller, String> {
     let all = paper::controllers().map_err(|e| format!("paper controllers: {e}"))?;
     all.iter()
-        .find(|(n, _)| *n == name)
+        .find(|(n, _)| *n == law.name())
         .map(|(_, c)| *c)
-        .ok_or_else(|| format!("unknown controller {name}"))
+        .ok_or_else(|| format!("unknown controller {law}"))
 }
 
 /// Describes the integrator and timing of a run for the output header.
@@ -119,8 +119,8 @@ pub fn regulation_to(arm: &SerialArm<6>, theta0: f64, axis: [f64; 3]) -> Box<dyn
 
 /// Runs `controller` on `model` along `trajectory` from the paper's start.
 pub fn run(
-    model: &str,
-    controller: &Controller,
+    model: Model,
+    controller: &dyn gic::sim::ArmController,
     trajectory: &dyn Trajectory,
     config: &SimConfig,
 ) -> Result<Vec<Point>, String> {
@@ -140,11 +140,11 @@ pub fn run(
 /// Runs a paper scenario.
 pub fn run_scenario(
     scenario_name: &str,
-    model: &str,
-    controller_name: &str,
+    model: Model,
+    law: Law,
     config: &SimConfig,
 ) -> Result<Vec<Point>, String> {
-    let c = controller(controller_name)?;
+    let c = controller(law)?;
     let traj = scenario(scenario_name, &arm(model));
     run(model, &c, traj.as_ref(), config)
 }

@@ -1,0 +1,690 @@
+//! The command line of `gic`, on clap (derive): one struct per subcommand,
+//! the shared simulation settings as a flattened [`SimSettings`], the model
+//! and controller choices as [`ValueEnum`]s, and the rules on values (the
+//! hold period divides 0.01 s, …) as `value_parser` functions, unit-tested
+//! below. Every usage mistake becomes one line on stderr ([`usage_line`]) and
+//! exit code 2.
+
+use clap::error::{ContextKind, ErrorKind};
+use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
+use std::error::Error as _;
+use std::fmt;
+use std::path::PathBuf;
+
+/// A command-line mistake: reported as one line on stderr, exit code 2.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UsageError(pub String);
+
+impl fmt::Display for UsageError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// A robot model, as the command line and scenario files name it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, ValueEnum)]
+pub enum Model {
+    /// The authors' parameters (Seo et al. 2024, REFERENCE §4).
+    #[value(name = "ur5e-seo2024")]
+    Ur5eSeo2024,
+    /// The official UR5e link table plus 0.1 kg m² armature per joint.
+    #[value(name = "ur5e")]
+    Ur5e,
+    /// The official link table without armature (diverges under the paper's 1 ms hold).
+    #[value(name = "ur5e-bare")]
+    Ur5eBare,
+}
+
+impl Model {
+    /// The name used on the command line, in scenario files and in outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::Ur5eSeo2024 => "ur5e-seo2024",
+            Model::Ur5e => "ur5e",
+            Model::Ur5eBare => "ur5e-bare",
+        }
+    }
+}
+
+impl fmt::Display for Model {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One of the three control laws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, ValueEnum)]
+pub enum Law {
+    /// GIC-1: potential on the Lie group.
+    #[value(name = "gic1")]
+    Gic1,
+    /// GIC-2 as published: potential on the Lie algebra, `f_G2 = K_ξ ξ`.
+    #[value(name = "gic2")]
+    Gic2,
+    /// GIC-2*: the exact gradient `𝓑_ξᵀ K_ξ ξ`.
+    #[value(name = "gic2-exact")]
+    Gic2Exact,
+}
+
+impl Law {
+    /// Every law, in table order.
+    pub const ALL: [Law; 3] = [Law::Gic1, Law::Gic2, Law::Gic2Exact];
+
+    /// The name used on the command line, in scenario files and in outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Law::Gic1 => "gic1",
+            Law::Gic2 => "gic2",
+            Law::Gic2Exact => "gic2-exact",
+        }
+    }
+}
+
+impl fmt::Display for Law {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Timing and integrator settings shared by every subcommand that simulates.
+#[derive(Debug, Clone, Copy, PartialEq, Args)]
+pub struct SimSettings {
+    /// Zero-order-hold period of the torque [s]; must divide 0.01 s (the metric sampling period).
+    #[arg(long, value_name = "SEC", default_value = "0.001", value_parser = parse_period, allow_hyphen_values = true)]
+    pub period: f64,
+    /// Relative tolerance of the Dormand–Prince integrator.
+    #[arg(long, value_name = "R", default_value = "1e-10", value_parser = parse_tolerance, allow_hyphen_values = true)]
+    pub rtol: f64,
+    /// Absolute tolerance of the Dormand–Prince integrator.
+    #[arg(long, value_name = "A", default_value = "1e-12", value_parser = parse_tolerance, allow_hyphen_values = true)]
+    pub atol: f64,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        SimSettings {
+            period: 1e-3,
+            rtol: 1e-10,
+            atol: 1e-12,
+        }
+    }
+}
+
+/// The output folder option, shared by every subcommand.
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct OutDir {
+    /// Output folder (created if needed; files are replaced only once every output is written).
+    #[arg(long, value_name = "DIR", default_value = "results", value_parser = parse_out)]
+    pub out: PathBuf,
+}
+
+/// `gic reproduce` options.
+#[derive(Debug, Clone, PartialEq, Args)]
+#[command(
+    after_help = "Writes DIR/table.md (also printed), DIR/summary.json, one CSV per run and SVG plots.\n\
+Exit status 0 if every run completed, 1 if a run failed (the others are still written, each failure named on stderr), 2 for usage errors."
+)]
+pub struct ReproduceOpts {
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub out: OutDir,
+    /// Hold period and tolerances.
+    #[command(flatten)]
+    pub sim: SimSettings,
+}
+
+/// `gic sweep` options.
+#[derive(Debug, Clone, PartialEq, Args)]
+#[command(
+    after_help = "Writes DIR/sweep.csv, DIR/sweep.svg and DIR/sweep_summary.md (also printed).\n\
+Exit status 0 if every run completed (converged or not), 1 if a simulation failed, 2 for usage errors."
+)]
+pub struct SweepOpts {
+    /// Number of initial rotation errors (1 to 100000).
+    #[arg(long, value_name = "N", default_value = "200", value_parser = parse_count, allow_hyphen_values = true)]
+    pub n: usize,
+    /// Seed of the rotation axes.
+    #[arg(long, value_name = "SEED", default_value_t = DEFAULT_SEED, value_parser = parse_seed, allow_hyphen_values = true)]
+    pub seed: u64,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub out: OutDir,
+    /// Robot model.
+    #[arg(long, value_name = "MODEL", value_enum, default_value_t = Model::Ur5eSeo2024)]
+    pub model: Model,
+    /// Simulated time per run [s]: a multiple of 0.01 s, at most 600 s.
+    #[arg(long, value_name = "SEC", default_value = "10", value_parser = parse_duration, allow_hyphen_values = true)]
+    pub duration: f64,
+    /// Hold period and tolerances.
+    #[command(flatten)]
+    pub sim: SimSettings,
+}
+
+/// `gic sensitivity` options.
+#[derive(Debug, Clone, PartialEq, Args)]
+#[command(after_help = "Writes DIR/sensitivity.md (also printed).\n\
+Exit status 0 if every run the study needs completed (the settings it probes for divergence are results), \
+1 if one failed, 2 for usage errors.")]
+pub struct SensitivityOpts {
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub out: OutDir,
+}
+
+/// `gic safety` options.
+#[derive(Debug, Clone, PartialEq, Args)]
+#[command(
+    after_help = "Writes DIR/safety.md (also printed), DIR/safety.json and DIR/safety_*.svg.\n\
+Exit status 0 if every safe run completed with every torque within the limits, \
+1 otherwise (the failing run named on stderr), 2 for usage errors."
+)]
+pub struct SafetyOpts {
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub out: OutDir,
+}
+
+/// `gic simulate` options.
+#[derive(Debug, Clone, PartialEq, Args)]
+#[command(
+    after_help = "The file format is documented in examples/scenarios/paper_regulation.toml.\n\
+Writes DIR/table.md (also printed), DIR/summary.json, one CSV per run and SVG plots, as `gic reproduce`.\n\
+Exit status 0 if every run completed, 1 if a run failed (the others are still written, each failure named on stderr), \
+2 for usage errors and invalid files (the message names the field and the line; nothing is written)."
+)]
+pub struct SimulateOpts {
+    /// The scenario file (TOML).
+    #[arg(value_name = "SCENARIO.toml")]
+    pub scenario: PathBuf,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub out: OutDir,
+}
+
+/// The subcommands.
+#[derive(Debug, Clone, PartialEq, Subcommand)]
+pub enum Command {
+    /// Run the paper's regulation and tracking cases on both UR5e models.
+    ///
+    /// Runs regulation (initial rotation error pi - 0.01) and the 2 s cubic tracking
+    /// case, 5 s each, for gic1, gic2 (published) and gic2-exact on the models
+    /// ur5e-seo2024 (the authors' parameters) and ur5e (official link table plus
+    /// 0.1 kg m^2 armature per joint). Torque is held for --period seconds
+    /// (zero-order hold); each hold interval is integrated by Dormand-Prince 5(4).
+    /// A companion run with continuous control gives the Lyapunov residual.
+    Reproduce(ReproduceOpts),
+    /// Convergence time against initial rotation error, per controller.
+    ///
+    /// For N initial rotation errors theta0 spread evenly over (0, pi), each about a
+    /// random axis (seeded), runs regulation to the paper's target position with
+    /// each controller and records the convergence time (rotation error < 0.01 rad
+    /// and position error < 1 mm from then on).
+    Sweep(SweepOpts),
+    /// Hold period / tolerance sensitivity and the sampled-loop stability limit.
+    ///
+    /// Shows that the official UR5e link table without armature diverges under the
+    /// paper's K_d = 50 I with a 1 ms hold, compares the predicted sampled-loop
+    /// stability limit h* = 2 / lambda_max(M^-1 J_b^T K_d J_b) with the measured one
+    /// for each model, and reruns the published-model regulation case at several
+    /// hold periods and integrator tolerances.
+    Sensitivity(SensitivityOpts),
+    /// The safety layer against the plain laws at 500 Hz with the UR5e limits.
+    ///
+    /// On the ur5e model (official link table plus 0.1 kg m^2 armature per joint)
+    /// with the paper's gains, torque held for 2 ms (UR's direct_torque rate) and
+    /// each hold integrated by Dormand-Prince 5(4) (rtol 1e-10, atol 1e-12), runs
+    /// three cases for gic1, gic2 and gic2-exact, each once with the plain law and
+    /// once wrapped in SafeController with the UR5e limits (torque 150/150/150/28/28/28
+    /// N m, speed pi rad/s): the paper's regulation case (5 s), its tracking case
+    /// (5 s), and a joint path through the wrist singularity q5 = 0 at t = 1 s (3 s).
+    /// A plain run that fails (refused or diverged) is a result, not an error.
+    Safety(SafetyOpts),
+    /// Run one scenario from a TOML file (robot, controllers, gains, start, target, trajectory, timing, safety layer).
+    ///
+    /// Runs every chosen controller on every chosen robot from the file's start
+    /// configuration to its target (or along its trajectory), with the torque held
+    /// for the file's hold period, plus a companion run with continuous control for
+    /// the Lyapunov residual, and writes the same outputs as `gic reproduce`.
+    Simulate(SimulateOpts),
+}
+
+/// Reproduce the comparison of geometric impedance controllers (Seo et al., ACC 2024), and run scenarios from files.
+#[derive(Debug, Clone, PartialEq, Parser)]
+#[command(
+    name = "gic",
+    version,
+    color = clap::ColorChoice::Never,
+    after_help = "Run `gic <COMMAND> --help` for the options of a command."
+)]
+pub struct Cli {
+    /// The subcommand; none prints the help.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// Default seed of `gic sweep` (fixed so the committed picture is reproducible).
+pub const DEFAULT_SEED: u64 = 2024;
+
+/// What the command line asks for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Parsed {
+    /// Run a subcommand.
+    Run(Command),
+    /// Print this text (help or version) on stdout and exit 0.
+    Print(String),
+}
+
+/// Parses the arguments after the program name.
+pub fn parse<I, S>(args: I) -> Result<Parsed, UsageError>
+where
+    I: IntoIterator<Item = S>,
+    S: Into<String>,
+{
+    let args: Vec<String> = args.into_iter().map(Into::into).collect();
+    let argv = std::iter::once("gic".to_string()).chain(args.iter().cloned());
+    match Cli::try_parse_from(argv) {
+        Ok(Cli {
+            command: Some(command),
+        }) => Ok(Parsed::Run(command)),
+        Ok(Cli { command: None }) => {
+            Ok(Parsed::Print(Cli::command().render_long_help().to_string()))
+        }
+        Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {
+            Ok(Parsed::Print(e.render().to_string()))
+        }
+        Err(e) => Err(UsageError(usage_line(&e, &args))),
+    }
+}
+
+/// The subcommand named in `args`, if any: the first argument that is one.
+fn subcommand(args: &[String]) -> Option<&str> {
+    let cmd = Cli::command();
+    args.iter()
+        .map(String::as_str)
+        .find(|a| a == &"help" || cmd.find_subcommand(a).is_some())
+}
+
+/// `--period <SEC>` → `--period`.
+fn bare_arg(arg: &str) -> String {
+    arg.split([' ', '=']).next().unwrap_or(arg).to_string()
+}
+
+/// One line for a clap error, naming the bad argument.
+pub fn usage_line(e: &clap::Error, args: &[String]) -> String {
+    let ctx = |k: ContextKind| e.get(k).map(|v| v.to_string());
+    let arg = ctx(ContextKind::InvalidArg).map(|a| bare_arg(&a));
+    let cmd = subcommand(args);
+    match e.kind() {
+        ErrorKind::UnknownArgument => {
+            let a = arg.unwrap_or_default();
+            match cmd {
+                Some("help") => {
+                    let rest: Vec<&str> = args
+                        .iter()
+                        .skip_while(|x| x.as_str() != "help")
+                        .skip(1)
+                        .take_while(|x| x.as_str() != a)
+                        .map(String::as_str)
+                        .collect();
+                    format!("unexpected argument '{a}' after 'help {}'", rest.join(" "))
+                }
+                Some(c) if a.starts_with('-') => {
+                    format!("unknown option '{a}' for `gic {c}` (see `gic {c} --help`)")
+                }
+                Some(c) => {
+                    format!("unexpected argument '{a}' for `gic {c}` (see `gic {c} --help`)")
+                }
+                None if a.starts_with('-') => {
+                    format!("unexpected option '{a}' before a command (try `gic --help`)")
+                }
+                None => format!("unexpected argument '{a}' (try `gic --help`)"),
+            }
+        }
+        ErrorKind::InvalidSubcommand => {
+            let bad = ctx(ContextKind::InvalidSubcommand).unwrap_or_default();
+            let after_help: Vec<&str> = args
+                .iter()
+                .skip_while(|x| x.as_str() != "help")
+                .skip(1)
+                .take_while(|x| **x != bad)
+                .map(String::as_str)
+                .collect();
+            if cmd == Some("help") && !after_help.is_empty() {
+                format!(
+                    "unexpected argument '{bad}' after 'help {}'",
+                    after_help.join(" ")
+                )
+            } else {
+                format!(
+                    "unknown command '{bad}' (expected reproduce, sweep, sensitivity, safety, simulate or help)"
+                )
+            }
+        }
+        ErrorKind::InvalidValue | ErrorKind::ValueValidation => {
+            let a = arg.unwrap_or_default();
+            let value = ctx(ContextKind::InvalidValue).unwrap_or_default();
+            if e.kind() == ErrorKind::InvalidValue && value.is_empty() {
+                return format!("option '{a}' needs a value");
+            }
+            let why = match (e.source(), e.get(ContextKind::ValidValue)) {
+                (Some(source), _) => source.to_string(),
+                (None, Some(valid)) => format!("expected one of {valid}"),
+                (None, None) => "not accepted".into(),
+            };
+            format!("invalid value '{value}' for '{a}': {why}")
+        }
+        ErrorKind::MissingRequiredArgument => {
+            let missing = ctx(ContextKind::InvalidArg).unwrap_or_default();
+            let c = cmd.unwrap_or("<COMMAND>");
+            format!("missing argument {missing} for `gic {c}` (see `gic {c} --help`)")
+        }
+        ErrorKind::ArgumentConflict => format!(
+            "option '{}' given twice or with a conflicting option",
+            arg.unwrap_or_default()
+        ),
+        _ => {
+            // Any other kind: the first line of clap's own message.
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("invalid command line");
+            first.trim_start_matches("error: ").to_string()
+        }
+    }
+}
+
+/// A finite number > 0.
+fn positive(value: &str, what: &str) -> Result<f64, String> {
+    match value.parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+        _ => Err(format!("expected {what}")),
+    }
+}
+
+/// The metric sampling period every hold period must tile [s].
+pub const SAMPLE_PERIOD: f64 = 0.01;
+
+/// Checks a hold period [s]: finite, > 0, and dividing [`SAMPLE_PERIOD`]
+/// (metrics are sampled every 10 ms, so the hold must tile that interval).
+pub fn check_period(period: f64) -> Result<f64, String> {
+    if !(period.is_finite() && period > 0.0) {
+        return Err("expected a positive number of seconds".into());
+    }
+    let per_sample = SAMPLE_PERIOD / period;
+    if per_sample < 0.5 || (per_sample - per_sample.round()).abs() > 1e-9 * per_sample {
+        return Err("must divide 0.01 s (e.g. 0.0005, 0.001, 0.002)".into());
+    }
+    Ok(period)
+}
+
+/// Checks a run length [s]: finite, > 0, at most 600 s and a multiple of
+/// [`SAMPLE_PERIOD`] (the recorder samples every 10 ms: a run ends on a sample).
+pub fn check_duration(duration: f64) -> Result<f64, String> {
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err("expected a positive number of seconds".into());
+    }
+    if duration > 600.0 {
+        return Err("at most 600 s".into());
+    }
+    let samples = duration / SAMPLE_PERIOD;
+    if (samples - samples.round()).abs() > 1e-9 * samples.max(1.0) {
+        return Err("must be a multiple of 0.01 s".into());
+    }
+    Ok(duration)
+}
+
+/// Checks an integrator tolerance: finite and > 0.
+pub fn check_tolerance(tol: f64) -> Result<f64, String> {
+    if tol.is_finite() && tol > 0.0 {
+        Ok(tol)
+    } else {
+        Err("expected a positive tolerance".into())
+    }
+}
+
+fn parse_period(value: &str) -> Result<f64, String> {
+    check_period(positive(value, "a positive number of seconds")?)
+}
+
+fn parse_tolerance(value: &str) -> Result<f64, String> {
+    check_tolerance(positive(value, "a positive tolerance")?)
+}
+
+fn parse_duration(value: &str) -> Result<f64, String> {
+    check_duration(positive(value, "a positive number of seconds")?)
+}
+
+fn parse_count(value: &str) -> Result<usize, String> {
+    match value.parse::<usize>() {
+        Ok(n) if (1..=100_000).contains(&n) => Ok(n),
+        _ => Err("expected an integer from 1 to 100000".into()),
+    }
+}
+
+fn parse_seed(value: &str) -> Result<u64, String> {
+    value
+        .parse::<u64>()
+        .map_err(|_| "expected a non-negative integer".into())
+}
+
+fn parse_out(value: &str) -> Result<PathBuf, String> {
+    if value.is_empty() {
+        Err("expected a folder path".into())
+    } else {
+        Ok(PathBuf::from(value))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn p(args: &[&str]) -> Result<Command, UsageError> {
+        match parse(args.iter().copied())? {
+            Parsed::Run(c) => Ok(c),
+            Parsed::Print(text) => panic!("printed {text}"),
+        }
+    }
+
+    fn printed(args: &[&str]) -> String {
+        match parse(args.iter().copied()) {
+            Ok(Parsed::Print(text)) => text,
+            other => panic!("{args:?}: {other:?}"),
+        }
+    }
+
+    fn e(args: &[&str]) -> String {
+        p(args).unwrap_err().0
+    }
+
+    #[test]
+    fn clap_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn defaults_and_values() {
+        match p(&["reproduce"]).unwrap() {
+            Command::Reproduce(o) => {
+                assert_eq!(o.out.out, PathBuf::from("results"));
+                assert_eq!(o.sim, SimSettings::default());
+            }
+            c => panic!("{c:?}"),
+        }
+        match p(&["reproduce", "--out=x", "--period", "0.002", "--rtol=1e-6"]).unwrap() {
+            Command::Reproduce(o) => {
+                assert_eq!(o.out.out, PathBuf::from("x"));
+                assert_eq!(o.sim.period, 0.002);
+                assert_eq!(o.sim.rtol, 1e-6);
+                assert_eq!(o.sim.atol, 1e-12);
+            }
+            c => panic!("{c:?}"),
+        }
+        match p(&["sweep", "--n", "7", "--seed", "9", "--model", "ur5e"]).unwrap() {
+            Command::Sweep(o) => {
+                assert_eq!((o.n, o.seed, o.model), (7, 9, Model::Ur5e));
+                assert_eq!(o.duration, 10.0);
+                assert_eq!(o.sim, SimSettings::default());
+            }
+            c => panic!("{c:?}"),
+        }
+        match p(&["sweep"]).unwrap() {
+            Command::Sweep(o) => {
+                assert_eq!(
+                    (o.n, o.seed, o.model),
+                    (200, DEFAULT_SEED, Model::Ur5eSeo2024)
+                )
+            }
+            c => panic!("{c:?}"),
+        }
+        match p(&["simulate", "a.toml", "--out", "o"]).unwrap() {
+            Command::Simulate(o) => {
+                assert_eq!(o.scenario, PathBuf::from("a.toml"));
+                assert_eq!(o.out.out, PathBuf::from("o"));
+            }
+            c => panic!("{c:?}"),
+        }
+    }
+
+    #[test]
+    fn value_enums_name_what_they_parse() {
+        for m in [Model::Ur5eSeo2024, Model::Ur5e, Model::Ur5eBare] {
+            assert_eq!(Model::from_str(m.name(), false), Ok(m));
+        }
+        for l in Law::ALL {
+            assert_eq!(Law::from_str(l.name(), false), Ok(l));
+        }
+        assert_eq!(Model::value_variants().len(), 3);
+        assert_eq!(Law::value_variants(), &Law::ALL);
+    }
+
+    #[test]
+    fn period_must_divide_the_sampling_period() {
+        for ok in [0.01, 0.005, 0.002, 0.001, 0.0005, 1e-5] {
+            assert_eq!(check_period(ok), Ok(ok), "{ok}");
+        }
+        for bad in [0.003, 0.02, 0.0015, 0.0, -0.001, f64::NAN, f64::INFINITY] {
+            assert!(check_period(bad).is_err(), "{bad}");
+        }
+        assert!(check_period(0.003)
+            .unwrap_err()
+            .contains("must divide 0.01"));
+        assert!(check_duration(0.015)
+            .unwrap_err()
+            .contains("multiple of 0.01 s"));
+        assert!(check_duration(601.0).unwrap_err().contains("at most 600"));
+        assert_eq!(check_duration(5.0), Ok(5.0));
+        assert!(check_tolerance(0.0).is_err());
+        assert_eq!(
+            parse_count("0").unwrap_err(),
+            "expected an integer from 1 to 100000"
+        );
+        assert!(parse_seed("-3").is_err());
+        assert!(parse_out("").is_err());
+    }
+
+    #[test]
+    fn help_and_version() {
+        for args in [&[][..], &["--help"], &["help"]] {
+            let t = printed(args);
+            assert!(t.contains("Commands:"), "{args:?}: {t}");
+            for c in ["reproduce", "sweep", "sensitivity", "safety", "simulate"] {
+                assert!(t.contains(&format!("\n  {c} ")), "{c}: {t}");
+            }
+        }
+        assert!(printed(&["reproduce", "--help"]).contains("--period <SEC>"));
+        assert!(printed(&["sweep", "-h"]).contains("--n <N>"));
+        assert!(printed(&["help", "sensitivity"]).contains("stability limit"));
+        assert!(printed(&["safety", "--help"]).contains("Usage: gic safety"));
+        assert!(printed(&["simulate", "--help"]).contains("SCENARIO.toml"));
+        assert_eq!(
+            printed(&["--version"]),
+            format!("gic {}\n", env!("CARGO_PKG_VERSION"))
+        );
+        // --help wins over the other flags.
+        assert!(printed(&["reproduce", "--out", "x", "--help"]).contains("Usage: gic reproduce"));
+    }
+
+    #[test]
+    fn safety_takes_only_an_output_folder() {
+        assert_eq!(
+            p(&["safety", "--out=x/y"]).unwrap(),
+            Command::Safety(SafetyOpts {
+                out: OutDir {
+                    out: PathBuf::from("x/y")
+                }
+            })
+        );
+        assert!(e(&["safety", "--period", "0.001"]).contains("unknown option '--period'"));
+        assert!(e(&["safety", "--out"]).contains("'--out' needs a value"));
+        assert!(e(&["safety", "--out", ""]).contains("expected a folder path"));
+        assert!(e(&["safety", "now"]).contains("unexpected argument 'now'"));
+    }
+
+    #[test]
+    fn errors_name_the_problem_in_one_line() {
+        let cases: [(&[&str], &str); 20] = [
+            (
+                &["reproduce", "--bogus"],
+                "unknown option '--bogus' for `gic reproduce`",
+            ),
+            (
+                &["reproduce", "--period", "-1"],
+                "invalid value '-1' for '--period'",
+            ),
+            (
+                &["reproduce", "--period", "nan"],
+                "invalid value 'nan' for '--period'",
+            ),
+            (
+                &["reproduce", "--period"],
+                "option '--period' needs a value",
+            ),
+            (&["reproduce", "--period", "0.003"], "must divide 0.01"),
+            (&["reproduce", "--period", "0.02"], "must divide 0.01"),
+            (
+                &["reproduce", "--rtol", "0"],
+                "invalid value '0' for '--rtol'",
+            ),
+            (&["sweep", "--n", "0"], "invalid value '0' for '--n'"),
+            (&["sweep", "--n", "abc"], "'--n'"),
+            (
+                &["sweep", "--seed", "-3"],
+                "invalid value '-3' for '--seed'",
+            ),
+            (
+                &["sweep", "--model", "kuka"],
+                "invalid value 'kuka' for '--model': expected one of",
+            ),
+            (
+                &["sweep", "--out", "x", "extra"],
+                "unexpected argument 'extra'",
+            ),
+            (&["sweep", "--duration", "0.015"], "multiple of 0.01 s"),
+            (&["frobnicate"], "unknown command 'frobnicate'"),
+            (
+                &["sensitivity", "--period", "0.001"],
+                "unknown option '--period'",
+            ),
+            (
+                &["help", "sweep", "--bogus"],
+                "unexpected argument '--bogus'",
+            ),
+            (&["--verbose"], "unexpected option '--verbose'"),
+            (&["simulate"], "missing argument"),
+            (&["reproduce", "--out", "a", "--out", "b"], "'--out'"),
+            (
+                &["simulate", "a.toml", "b.toml"],
+                "unexpected argument 'b.toml'",
+            ),
+        ];
+        for (args, needle) in cases {
+            let msg = e(args);
+            assert!(msg.contains(needle), "{args:?}: {msg}");
+            assert!(!msg.contains('\n'), "{args:?}: {msg}");
+        }
+        assert!(p(&["reproduce", "--period", "0.0005"]).is_ok());
+        assert!(p(&["reproduce", "--period", "1e-5"]).is_ok());
+        assert!(e(&["sweep", "--model", "kuka"]).contains("ur5e-seo2024, ur5e, ur5e-bare"));
+    }
+}
