@@ -70,12 +70,30 @@ pub fn parse(text: &str) -> Result<Scenario, String> {
     Ok(scenario)
 }
 
-/// `line N: path: message` from a toml error.
+/// `line N: path: message` from a toml error. A table's own rule names its
+/// key first (`hold_period: …`): the line is then that key's, not the
+/// table's.
 fn one_line(text: &str, path: &str, e: &toml::de::Error) -> String {
-    let line = e
-        .span()
-        .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
     let msg = e.message().lines().next().unwrap_or("invalid").trim();
+    let line = e.span().map(|s| {
+        let start = text[..s.start.min(text.len())].matches('\n').count();
+        let key = msg.split(':').next().unwrap_or("");
+        let is_key = !key.is_empty() && key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        // The value's lines: to the end of its span, or of its table.
+        let end = text[..s.end.min(text.len())].matches('\n').count();
+        let within = text
+            .lines()
+            .enumerate()
+            .skip(start)
+            .take_while(|(i, l)| *i <= end || !l.trim_start().starts_with('['))
+            .find(|(_, l)| {
+                is_key
+                    && l.trim_start()
+                        .strip_prefix(key)
+                        .is_some_and(|rest| rest.trim_start().starts_with('='))
+            });
+        within.map_or(start, |(i, _)| i) + 1
+    });
     let mut out = String::new();
     if let Some(l) = line {
         out.push_str(&format!("line {l}: "));
@@ -200,14 +218,40 @@ pub struct Robots(pub Vec<Model>);
 #[serde(try_from = "OneOrMany<Law>")]
 pub struct Controllers(pub Vec<Law>);
 
-/// A single value or a list.
-#[derive(Debug, Deserialize)]
-#[serde(untagged, expecting = "a name or a list of names")]
+/// A single value or a list (`robot = "ur5e"` or `robot = ["ur5e", …]`);
+/// the element's own error (an unknown name) comes through.
+#[derive(Debug)]
 pub enum OneOrMany<T> {
-    /// `robot = "ur5e"`.
+    /// One value.
     One(T),
-    /// `robot = ["ur5e", "ur5e-seo2024"]`.
+    /// A list.
     Many(Vec<T>),
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for V<T> {
+            type Value = OneOrMany<T>;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a name or a list of names")
+            }
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<Self::Value, E> {
+                T::deserialize(serde::de::value::StrDeserializer::<E>::new(s)).map(OneOrMany::One)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Self::Value, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = seq.next_element()? {
+                    v.push(x);
+                }
+                Ok(OneOrMany::Many(v))
+            }
+        }
+        d.deserialize_any(V(std::marker::PhantomData))
+    }
 }
 
 fn distinct<T: PartialEq + std::fmt::Display>(v: OneOrMany<T>) -> Result<Vec<T>, String> {
@@ -784,23 +828,23 @@ mod tests {
             ("name = \"t\"", "name = \"t\"\nq0 = [0, 0, 0, 0, 0]", "q0"),
             ("name = \"t\"", "name = \"t\"\nbogus = 1", "bogus"),
             (
-                "name = \"t\"",
-                "name = \"t\"\n[simulation]\nhold_period = 0.003",
+                "[target]",
+                "[simulation]\nhold_period = 0.003\n[target]",
                 "must divide 0.01",
             ),
             (
-                "name = \"t\"",
-                "name = \"t\"\n[simulation]\nduration = 0.015",
+                "[target]",
+                "[simulation]\nduration = 0.015\n[target]",
                 "multiple of 0.01",
             ),
             (
-                "name = \"t\"",
-                "name = \"t\"\n[safety]\ntorque = [1, 1, 1, 1, 1, -1]\nspeed = [1, 1, 1, 1, 1, 1]",
+                "[target]",
+                "[safety]\ntorque = [1, 1, 1, 1, 1, -1]\nspeed = [1, 1, 1, 1, 1, 1]\n[target]",
                 "joint 6",
             ),
             (
-                "name = \"t\"",
-                "name = \"t\"\n[trajectory]\nkind = \"spline\"\nduration = 1",
+                "[target]",
+                "[trajectory]\nkind = \"spline\"\nduration = 1\n[target]",
                 "unknown kind",
             ),
         ];

@@ -212,7 +212,8 @@ fn sweep_panel(law: Law, rot: bool, data: &[(Law, f64, Option<f64>)], opts: &Swe
     let at = |t: Option<f64>| t.map_or(top, |t| t.min(top));
     let mut series = Vec::new();
     let mut medians = Vec::new();
-    for (k, (lo, hi)) in sweep_stats::bins().into_iter().enumerate() {
+    let mut labelled = false;
+    for (lo, hi) in sweep_stats::bins() {
         let times: Vec<Option<f64>> = mine
             .iter()
             .filter(|(th, _)| *th >= lo && *th < hi)
@@ -222,15 +223,16 @@ fn sweep_panel(law: Law, rot: bool, data: &[(Law, f64, Option<f64>)], opts: &Swe
             continue;
         };
         series.push(Series::band(
-            if k == 0 {
-                "interquartile range per bin"
-            } else {
+            if labelled {
                 ""
+            } else {
+                "interquartile range per bin"
             },
             Style::of_controller(law),
             vec![(lo, at(q1)), (hi, at(q1))],
             vec![(lo, at(q3)), (hi, at(q3))],
         ));
+        labelled = true;
         medians.push(vec![(lo, at(median)), (hi, at(median))]);
     }
     series.push(Series::points(

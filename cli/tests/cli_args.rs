@@ -1,5 +1,6 @@
-//! The `gic` binary's command-line contract: help per subcommand, and one
-//! line on stderr with exit code 2 for every usage mistake.
+//! The `gic` binary's command-line contract: help per subcommand and
+//! `--version`, and one line on stderr with exit code 2 for every usage
+//! mistake, naming the bad argument.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -54,6 +55,19 @@ fn bad_arguments_exit_2_with_one_line() {
         "unexpected argument '--bogus'",
     );
     assert_usage_error(&["--verbose"], "unexpected option '--verbose'");
+    assert_usage_error(
+        &["sweep", "--seed", "-1"],
+        "invalid value '-1' for '--seed'",
+    );
+    assert_usage_error(
+        &["sweep", "--model", "kuka"],
+        "expected one of ur5e-seo2024, ur5e, ur5e-bare",
+    );
+    assert_usage_error(&["simulate"], "missing argument <SCENARIO.toml>");
+    assert_usage_error(
+        &["simulate", "/nonexistent/scenario.toml"],
+        "cannot read scenario /nonexistent/scenario.toml",
+    );
 }
 
 #[test]
@@ -82,10 +96,12 @@ fn help_for_each_subcommand() {
     for (args, needle) in [
         (&["--help"][..], "Commands:"),
         (&[][..], "Commands:"),
-        (&["help", "sweep"][..], "--seed S"),
-        (&["reproduce", "--help"][..], "--period SEC"),
-        (&["sweep", "-h"][..], "--n N"),
+        (&["help", "sweep"][..], "--seed <SEED>"),
+        (&["reproduce", "--help"][..], "--period <SEC>"),
+        (&["sweep", "-h"][..], "--n <N>"),
         (&["sensitivity", "--help"][..], "stability limit"),
+        (&["simulate", "--help"][..], "SCENARIO.toml"),
+        (&["--version"][..], "gic 0.1.0"),
     ] {
         let out = gic(args);
         assert_eq!(out.status.code(), Some(0), "{args:?}");

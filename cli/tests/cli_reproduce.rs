@@ -74,8 +74,17 @@ fn reproduce_at_paper_settings() {
     );
     assert!(stdout.contains("zero-order hold, period 1 ms"));
 
-    // summary.json: 12 records with exactly the keys.
+    // summary.json: 12 records with exactly the keys, byte for byte
+    // the committed snapshot (existing consumers parse it).
     let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let snapshot = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/results/summary.json"),
+    )
+    .unwrap();
+    assert_eq!(
+        text, snapshot,
+        "summary.json differs from docs/results/summary.json"
+    );
     let json: Value = serde_json::from_str(&text).expect("summary.json is valid JSON");
     let all = json.as_array().expect("an array");
     assert_eq!(all.len(), 12);
@@ -230,6 +239,14 @@ fn sweep_is_deterministic_and_complete() {
         let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
         let svg = std::fs::read_to_string(dir.join("sweep.svg")).unwrap();
         assert!(svg.contains("initial rotation error θ₀ [rad]"));
+        // Each run a point (4 runs × 2 criteria × 3 controllers), with the
+        // median and interquartile band per θ₀ bin, one panel per controller.
+        assert!(svg.matches("<circle").count() >= 24, "{svg}");
+        assert_eq!(svg.matches(">\ninterquartile range per bin\n<").count(), 6);
+        assert_eq!(svg.matches(">\nmedian per bin (10 bins)\n<").count(), 6);
+        for c in ["GIC-1", "GIC-2", "GIC-2*"] {
+            assert_eq!(svg.matches(&format!(">\n{c}: rotation")).count(), 2, "{c}");
+        }
         assert!(dir.join("sweep_summary.md").exists());
         assert_no_staging_left(&dir);
         std::fs::remove_dir_all(&dir).unwrap();
@@ -295,4 +312,92 @@ fn reproduce_with_loose_tolerance_runs_every_case() {
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A failed run makes `reproduce` exit 1 after writing everything else,
+/// naming each failure on stderr: at a 2 ms hold the published model is past
+/// its 1.35 ms stability limit and its six runs diverge; the UR5e with
+/// armature (limit 2.07 ms) completes.
+#[test]
+fn reproduce_exits_1_naming_each_failed_run() {
+    let dir = scratch("diverging");
+    let out = Command::new(env!("CARGO_BIN_EXE_gic"))
+        .args([
+            "reproduce",
+            "--period",
+            "0.002",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 7, "{err}");
+    for s in ["regulation", "tracking"] {
+        for c in ["gic1", "gic2", "gic2-exact"] {
+            let name =
+                format!("gic: error: {s}_ur5e-seo2024_{c}: the held-torque run failed: diverged");
+            assert_eq!(
+                lines.iter().filter(|l| l.starts_with(&name)).count(),
+                1,
+                "{name}\n{err}"
+            );
+        }
+    }
+    assert!(lines[6].contains("6 of 24 runs failed"), "{err}");
+    // Everything that succeeded was written.
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let all: Vec<Value> = serde_json::from_str::<Value>(&text)
+        .unwrap()
+        .as_array()
+        .unwrap()
+        .clone();
+    assert_eq!(all.len(), 12);
+    for r in &all {
+        let failed = r["model"] == "ur5e-seo2024";
+        assert_eq!(r["rms_x"].is_null(), failed, "{r}");
+        let csv = dir.join(format!(
+            "{}_{}_{}.csv",
+            r["scenario"].as_str().unwrap(),
+            r["model"].as_str().unwrap(),
+            r["controller"].as_str().unwrap()
+        ));
+        assert_eq!(csv.exists(), !failed, "{}", csv.display());
+    }
+    let table = std::fs::read_to_string(dir.join("table.md")).unwrap();
+    assert!(table.contains("Failed runs"), "{table}");
+    assert!(dir.join("so2.svg").exists());
+    assert_no_staging_left(&dir);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A sweep whose simulations fail exits 1 after writing its outputs.
+#[test]
+fn sweep_exits_1_when_a_simulation_fails() {
+    let dir = scratch("sweep-bare");
+    let out = Command::new(env!("CARGO_BIN_EXE_gic"))
+        .args([
+            "sweep",
+            "--n",
+            "2",
+            "--duration",
+            "0.1",
+            "--model",
+            "ur5e-bare",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.matches("gic: error: sweep run ").count(), 6, "{err}");
+    assert!(err.contains("6 of 6 runs failed"), "{err}");
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    assert_eq!(csv.matches(",failed: diverged").count(), 6, "{csv}");
+    assert!(dir.join("sweep.svg").exists() && dir.join("sweep_summary.md").exists());
+    assert_no_staging_left(&dir);
+    std::fs::remove_dir_all(&dir).unwrap();
 }

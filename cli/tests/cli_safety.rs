@@ -227,7 +227,7 @@ fn help_and_usage_errors() {
         assert!(out.stderr.is_empty());
         let text = String::from_utf8_lossy(&out.stdout);
         assert!(text.contains("Usage: gic safety"), "{args:?}: {text}");
-        assert!(text.contains("--out DIR"), "{text}");
+        assert!(text.contains("--out <DIR>"), "{text}");
     }
     let main = gic(&["--help"]);
     assert!(String::from_utf8_lossy(&main.stdout).contains("\n  safety "));
