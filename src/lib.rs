@@ -28,6 +28,7 @@
 //! package (`gic-cli`, in `cli/` of the repository), so depending on `gic`
 //! brings in nalgebra and libm only.
 #![cfg_attr(not(feature = "std"), no_std)]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 

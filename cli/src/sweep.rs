@@ -138,7 +138,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
         }
     }
     let path = out.path("sweep.svg");
-    plot::write_svg(&path, &panels, 2, (640, 340)).map_err(Failure::Io)?;
+    plot::write_svg(&path, &panels, 2, (640, 380)).map_err(Failure::Io)?;
 
     let failed = rows.iter().filter(|r| r.result.is_err()).count();
     let mut summary = format!(
@@ -236,7 +236,7 @@ fn sweep_panel(law: Law, rot: bool, data: &[(Law, f64, Option<f64>)], opts: &Swe
         medians.push(vec![(lo, at(median)), (hi, at(median))]);
     }
     series.push(Series::points(
-        format!("runs ({} of {} never converged)", never, mine.len()),
+        format!("runs (N = {}, {never} never converged)", mine.len()),
         Style::of_controller(law),
         mine.iter().map(|(th, t)| (*th, at(*t))).collect(),
     ));
@@ -251,24 +251,20 @@ fn sweep_panel(law: Law, rot: bool, data: &[(Law, f64, Option<f64>)], opts: &Swe
         vec![(0.0, top), (std::f64::consts::PI, top)],
     ));
     let criterion = if rot {
-        format!("rotation alone (< {ROT_TOL} rad from then on)")
+        format!("rotation < {ROT_TOL} rad (alone)")
     } else {
         format!(
-            "rotation < {ROT_TOL} rad and position < {} mm from then on",
+            "rotation < {ROT_TOL} rad and position < {} mm",
             POS_TOL * 1e3
         )
     };
     Panel {
-        title: format!(
-            "{}: {criterion}, {}, N = {}",
-            controller_label(law),
-            opts.model,
-            opts.n
-        ),
+        title: format!("{}, {}: {criterion}", controller_label(law), opts.model),
         x_label: "initial rotation error θ₀ [rad]".into(),
         y_label: "convergence time [s]".into(),
         series,
         legend: Legend::UpperLeft,
-        y_range: Some((0.0, top * 1.12)),
+        // Room above the "never" line for the legend.
+        y_range: Some((0.0, top * 1.5)),
     }
 }

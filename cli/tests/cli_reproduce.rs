@@ -245,7 +245,12 @@ fn sweep_is_deterministic_and_complete() {
         assert_eq!(svg.matches(">\ninterquartile range per bin\n<").count(), 6);
         assert_eq!(svg.matches(">\nmedian per bin (10 bins)\n<").count(), 6);
         for c in ["GIC-1", "GIC-2", "GIC-2*"] {
-            assert_eq!(svg.matches(&format!(">\n{c}: rotation")).count(), 2, "{c}");
+            assert_eq!(
+                svg.matches(&format!(">\n{c}, ur5e-seo2024: rotation"))
+                    .count(),
+                2,
+                "{c}"
+            );
         }
         assert!(dir.join("sweep_summary.md").exists());
         assert_no_staging_left(&dir);
