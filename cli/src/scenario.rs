@@ -528,7 +528,7 @@ impl TryFrom<RotationSpec> for TargetRotation {
                 finite(&axis)?;
                 let axis = Vector3::from(axis);
                 let norm = axis.norm();
-                if !(norm > 0.0 && norm.is_finite()) || !angle.is_finite() {
+                if !(norm > 0.0 && norm.is_finite() && angle.is_finite()) {
                     return Err(
                         "the axis must be a non-zero finite vector and the angle finite".into(),
                     );

@@ -1,0 +1,55 @@
+//! The declared MSRV is honoured: both packages declare `rust-version`
+//! 1.85, and every package in the resolved dependency graph (normal, build
+//! and dev dependencies, as locked in `Cargo.lock`) declares a
+//! `rust-version` of at most 1.85, or none. Only one toolchain exists on
+//! the machines this project runs on (no `cargo +1.85`), so this checks the
+//! declarations through `cargo metadata`, not by building with 1.85; the
+//! workspace's resolver 3 keeps new dependencies within the MSRV.
+
+use serde_json::Value;
+use std::process::Command;
+
+const MSRV: (u64, u64) = (1, 85);
+
+fn version(v: &str) -> (u64, u64) {
+    let mut it = v.split('.').map(|x| x.parse::<u64>().unwrap_or(0));
+    (it.next().unwrap_or(0), it.next().unwrap_or(0))
+}
+
+#[test]
+fn declared_rust_version_is_honoured_by_every_dependency() {
+    let out = Command::new(env!("CARGO"))
+        .args(["metadata", "--format-version", "1", "--locked"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run cargo metadata");
+    assert!(
+        out.status.success(),
+        "cargo metadata: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let meta: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let packages = meta["packages"].as_array().unwrap();
+    for name in ["gic", "gic-cli"] {
+        let p = packages
+            .iter()
+            .find(|p| p["name"] == name)
+            .unwrap_or_else(|| panic!("no package {name}"));
+        assert_eq!(p["rust_version"], "1.85", "{name}");
+    }
+    let mut checked = 0;
+    let mut too_new = Vec::new();
+    for p in packages {
+        if let Some(rv) = p["rust_version"].as_str() {
+            checked += 1;
+            if version(rv) > MSRV {
+                too_new.push(format!("{} {} needs {rv}", p["name"], p["version"]));
+            }
+        }
+    }
+    assert!(
+        checked > 20,
+        "only {checked} packages declare a rust-version"
+    );
+    assert!(too_new.is_empty(), "above the MSRV 1.85: {too_new:?}");
+}
