@@ -177,13 +177,14 @@ fn unsafe_forbidden_and_core_is_no_std() {
     assert_eq!(std_items, 4, "the four Error impls");
 }
 
-/// Every `file::test` that GUARANTEES.md cites exists: `tests/file.rs`
-/// defines `fn test` (a bare `::test` refers to the last file named).
+/// Every `file::test` that GUARANTEES.md cites exists: `tests/file.rs` (or
+/// the command line's `cli/tests/file.rs`) defines `fn test` (a bare
+/// `::test` refers to the last file named).
 #[test]
 fn guarantees_md_cites_existing_tests() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let md = std::fs::read_to_string(root.join("GUARANTEES.md")).unwrap();
-    let mut file: Option<String> = None;
+    let mut file: Option<(String, std::path::PathBuf)> = None;
     let mut cited = 0;
     for (i, span) in md.split('`').enumerate() {
         if i % 2 == 0 || !span.contains("::") || span.contains(' ') {
@@ -192,13 +193,17 @@ fn guarantees_md_cites_existing_tests() {
         let (head, test) = span.split_once("::").unwrap();
         let test = test.trim_end_matches("::*").trim_end_matches('*');
         if !head.is_empty() {
-            if !root.join("tests").join(format!("{head}.rs")).exists() {
+            let Some(path) = ["tests", "cli/tests"]
+                .iter()
+                .map(|d| root.join(d).join(format!("{head}.rs")))
+                .find(|p| p.exists())
+            else {
                 continue; // a library path such as `so3::log`
-            }
-            file = Some(head.to_owned());
+            };
+            file = Some((head.to_owned(), path));
         }
-        let Some(f) = &file else { continue };
-        let text = std::fs::read_to_string(root.join("tests").join(format!("{f}.rs"))).unwrap();
+        let Some((f, path)) = &file else { continue };
+        let text = std::fs::read_to_string(path).unwrap();
         if !test.is_empty() {
             assert!(
                 text.contains(&format!("fn {test}(")),
