@@ -1,15 +1,16 @@
 //! The declared MSRV is honoured: both packages declare `rust-version`
-//! 1.85, and every package in the resolved dependency graph (normal, build
+//! 1.89, and every package in the resolved dependency graph (normal, build
 //! and dev dependencies, as locked in `Cargo.lock`) declares a
-//! `rust-version` of at most 1.85, or none. Only one toolchain exists on
-//! the machines this project runs on (no `cargo +1.85`), so this checks the
-//! declarations through `cargo metadata`, not by building with 1.85; the
+//! `rust-version` of at most 1.89, or none. (1.85 was declared before this
+//! check existed; nalgebra 0.35.0 and its `wide`/`safe_arch` need 1.89.) Only one toolchain exists on
+//! the machines this project runs on (no `cargo +1.89`), so this checks the
+//! declarations through `cargo metadata`, not by building with 1.89; the
 //! workspace's resolver 3 keeps new dependencies within the MSRV.
 
 use serde_json::Value;
 use std::process::Command;
 
-const MSRV: (u64, u64) = (1, 85);
+const MSRV: (u64, u64) = (1, 89);
 
 fn version(v: &str) -> (u64, u64) {
     let mut it = v.split('.').map(|x| x.parse::<u64>().unwrap_or(0));
@@ -35,7 +36,7 @@ fn declared_rust_version_is_honoured_by_every_dependency() {
             .iter()
             .find(|p| p["name"] == name)
             .unwrap_or_else(|| panic!("no package {name}"));
-        assert_eq!(p["rust_version"], "1.85", "{name}");
+        assert_eq!(p["rust_version"], "1.89", "{name}");
     }
     let mut checked = 0;
     let mut too_new = Vec::new();
@@ -51,5 +52,5 @@ fn declared_rust_version_is_honoured_by_every_dependency() {
         checked > 20,
         "only {checked} packages declare a rust-version"
     );
-    assert!(too_new.is_empty(), "above the MSRV 1.85: {too_new:?}");
+    assert!(too_new.is_empty(), "above the MSRV 1.89: {too_new:?}");
 }
