@@ -6,6 +6,9 @@
 //! parsing, metrics, text, JSON and SVG outputs, and the runs behind each
 //! subcommand. The library `gic` depends on nothing here.
 #![forbid(unsafe_code)]
+// Units are written in brackets (`[s]`, `[rad]`, `[m]`) throughout these
+// docs, as in the tables; they are not links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 mod args;
 mod format;

@@ -1,6 +1,6 @@
 //! `gic simulate SCENARIO.toml`: one scenario from a file, on each of its
 //! robots with each of its controllers, written as `gic reproduce` writes
-//! its runs ([`reproduce::write_outputs`](super::reproduce::write_outputs)).
+//! its runs ([`reproduce::write_outputs`]).
 //!
 //! The file is read and checked completely before the output folder is
 //! touched: an invalid file leaves nothing behind.
