@@ -744,16 +744,18 @@ proptest! {
 
 /// Claim 3, random part. States: `q ∈ [−π, π]⁶` with `|sin q₃|, |sin q₅| ≥ 0.3`
 /// and conditioning ≥ 2·`DEFAULT_BLEND_ON` (away from all three
-/// singularities), `|q̇ᵢ| ≤ 0.3`, target `FK(q)·exp(ξ)` with `|ξᵢ| ≤ 0.05`
-/// (`P ≤ 0.75 J`, inside the saturation energy of 1.1 J for GIC-1 and 2.2 J
-/// for GIC-2), `|V_dᵢ|, |V̇_dᵢ| ≤ 0.1`; 1 kHz, `Limits::ur5e()`.
+/// singularities), `|q̇ᵢ| ≤ 0.3`, target `FK(q)·exp(ξ)` with `|ξᵢ| ≤ 0.03`
+/// (each part of the potential below its saturation energy: GIC-1's
+/// rotational part at most 0.27 J of its 0.55 J, the translational parts and
+/// GIC-2's at most 0.14 J of 1.1 J), `|V_dᵢ|, |V̇_dᵢ| ≤ 0.1`; 1 kHz,
+/// `Limits::ur5e()`.
 #[test]
 fn transparent_in_the_interior() {
     let arm = arm();
     let strategy = (
         vec6(-PI..PI),
         vec6(-0.3..0.3f64),
-        vec6(-0.05..0.05f64),
+        vec6(-0.03..0.03f64),
         vec6(-0.1..0.1f64),
         vec6(-0.1..0.1f64),
     );
@@ -1044,7 +1046,11 @@ fn singularity_sweeps_are_smooth() {
             };
             let coarse = sweep(&q_s, j, 0.5, 20_001, &f);
             let fine = sweep(&q_s, j, 0.5, 200_001, &f);
-            let tag = format!("{sname} {name} |q̇| = {:.2}", qd.norm());
+            let tag = format!(
+                "{sname} {name} |q̇| = {:.2}, wrist limit {}",
+                qd.norm(),
+                limits.torque()[3]
+            );
             eprintln!(
                 "{tag}: ‖Δτ‖/Δq {:.4e} → {:.4e}, |Δw|/Δq {:.4e} → {:.4e}",
                 coarse.torque_quotient,
@@ -1127,9 +1133,19 @@ fn singularity_sweeps_with_ur5e_limits() {
         _ => 800.0,
     };
     let mut saturated_sweeps = 0;
-    for (sname, q_s, j, qd, d) in sweep_cases() {
+    // The UR5e's limits, and the same with 5 N·m wrists so that the
+    // torque-limit stage acts on the sweeps.
+    let tight = Limits::new(
+        Vector6::new(150.0, 150.0, 150.0, 5.0, 5.0, 5.0),
+        *Limits::ur5e().joint_speed(),
+    )
+    .unwrap();
+    for (limits, (sname, q_s, j, qd, d)) in [Limits::ur5e(), tight]
+        .into_iter()
+        .flat_map(|l| sweep_cases().into_iter().map(move |c| (l, c)))
+    {
         for (name, c) in controllers() {
-            let safe = SafeController::new(c, Limits::ur5e(), 1e-3).unwrap();
+            let safe = SafeController::new(c, limits, 1e-3).unwrap();
             let any_saturated = Cell::new(false);
             let f = |q: &Vector6<f64>| {
                 let s = safe.evaluate(&arm, q, &qd, &d, None).unwrap();
@@ -1138,7 +1154,11 @@ fn singularity_sweeps_with_ur5e_limits() {
             };
             let coarse = sweep(&q_s, j, 0.5, 20_001, &f);
             let fine = sweep(&q_s, j, 0.5, 200_001, &f);
-            let tag = format!("{sname} {name} |q̇| = {:.2}", qd.norm());
+            let tag = format!(
+                "{sname} {name} |q̇| = {:.2}, wrist limit {}",
+                qd.norm(),
+                limits.torque()[3]
+            );
             assert_eq!(fine.centre, (0.0, 0.0), "{tag}");
             if !any_saturated.get() {
                 assert!(
@@ -1153,10 +1173,6 @@ fn singularity_sweeps_with_ur5e_limits() {
                 continue;
             }
             saturated_sweeps += 1;
-            assert!(
-                sname == "wrist" && qd != Vector6::zeros(),
-                "{tag}: torque limit acted"
-            );
             assert!(
                 fine.largest_step <= 0.5 * coarse.largest_step,
                 "{tag}: {} vs {}",
@@ -1271,9 +1287,9 @@ fn torque_limit_stage_is_continuous() {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(400))]
 
-    /// Claim 6, bound: GIC-1 and GIC-2 `‖f_g‖ ≤ 0.75·min(limit)` (default)
-    /// or `≤ F` (`with_elastic_bound(F)`); `elastic_scale = 1` inside the
-    /// radius (`P ≤ P₀`), where `f_g` is the nominal `f_G`.
+    /// Claim 6, bound: for GIC-1 and GIC-2 the force and the moment of `f_g`
+    /// are each `≤ 0.75·min(limit)` (default) or `≤ F` (`with_elastic_bound(F)`); `elastic_scale = 1` below the
+    /// saturation energy, and whenever it is 1, `f_g` is the nominal `f_G`.
     #[test]
     fn elastic_wrench_is_bounded(
         which in 0..2usize,
@@ -1301,16 +1317,24 @@ proptest! {
         }
         let d = Desired::at_rest(build_target(&arm, &q, &spec));
         let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
-        prop_assert!(s.f_g.norm() <= f_max * (1.0 + 1e-12), "‖f_g‖ {} > {f_max}", s.f_g.norm());
+        // Force and moment each within the bound (the potential is saturated
+        // part by part).
+        let (force, moment) = (s.f_g.fixed_rows::<3>(0).norm(), s.f_g.fixed_rows::<3>(3).norm());
+        prop_assert!(force <= f_max * (1.0 + 1e-12), "‖f‖ {force} > {f_max}");
+        prop_assert!(moment <= f_max * (1.0 + 1e-12), "‖m‖ {moment} > {f_max}");
         let p = c.potential_energy(&arm.forward_kinematics(&q), &d.pose);
         if p <= safe.saturation_energy() {
             prop_assert_eq!(s.elastic_scale, 1.0);
             let f = c.elastic_force(&arm.forward_kinematics(&q), &d.pose);
             prop_assert!((s.f_g - f).norm() <= 1e-12 * f.norm() + 1e-300);
             prop_assert!((s.potential - p).abs() <= 1e-12 * p);
-        } else {
-            let expect = (safe.saturation_energy() / p).sqrt();
-            prop_assert!((s.elastic_scale - expect).abs() <= 1e-12, "{} vs {expect}", s.elastic_scale);
+        }
+        // The scale is that of the most saturated part: in (0, 1], and 1
+        // exactly when the wrench is the nominal one.
+        prop_assert!(s.elastic_scale > 0.0 && s.elastic_scale <= 1.0);
+        if s.elastic_scale == 1.0 {
+            let f = c.elastic_force(&arm.forward_kinematics(&q), &d.pose);
+            prop_assert_eq!(s.f_g, f);
         }
     }
 
@@ -1346,8 +1370,8 @@ proptest! {
                 prop_assume!(p <= safe.saturation_energy());
                 prop_assert_eq!(s.elastic_scale, 1.0);
             } else {
-                prop_assume!(p > 1.5 * safe.saturation_energy());
-                prop_assert!(s.elastic_scale < 1.0);
+                // Outside: some part beyond its own saturation energy.
+                prop_assume!(s.elastic_scale < 0.9);
             }
             let t = 1e-6;
             let plus = safe.potential_energy(&(g * se3::exp(&(e * t))), &g_d);

@@ -5,9 +5,11 @@
 //!
 //! One step, in order (each stage reported in [`SafeStep`]):
 //!
-//! 1. **Elastic wrench** from the saturated potential `c φ(P)`
-//!    (`φ(P) = P` up to `P₀`, `2√(P₀P) − P₀` beyond): the nominal `f_G` near the goal, a bounded pull beyond
-//!    `P₀`; always the exact gradient of one fixed potential (GIC-1, GIC-2*).
+//! 1. **Elastic wrench** from the saturated potential
+//!    `c(φ_t(P_t) + φ_r(P_r))`, translation and rotation saturated apart
+//!    (`φ(P) = P` up to `P₀`, `2√(P₀P) − P₀` beyond): the nominal `f_G`
+//!    near the goal, a bounded pull beyond; always the exact gradient of one
+//!    fixed potential (GIC-1, GIC-2*).
 //! 2. **Feed-forward weight** `w`: 1 in regulation (`V_d = V̇_d = 0`, no
 //!    `J_b⁻¹` needed, never refused); otherwise a C¹ fade to 0 as the
 //!    dimensionless [`conditioning`] drops from [`DEFAULT_BLEND_ON`] to
@@ -33,7 +35,7 @@
 //! constant stiffness scale; [`SafeStep::stiffness_margin`] reports the check.
 //!
 //! Stages 1–4 keep the energy argument exact: in regulation,
-//! `V_sat = ½q̇ᵀMq̇ + c φ(P)` obeys `V̇_sat = −SafeStep::dissipation ≤ 0`
+//! `V_sat = ½q̇ᵀMq̇ + c(φ_t(P_t) + φ_r(P_r))` obeys `V̇_sat = −SafeStep::dissipation ≤ 0`
 //! under continuous control (`proofs-notes/safety.md` §5); clamping and
 //! the rate limit are the only stages outside it, and both are flagged.
 //!
@@ -90,11 +92,11 @@ pub const DEFAULT_SAMPLING_MARGIN: f64 = 1.0;
 pub const SPEED_GUARD_SHARE: f64 = 0.5;
 
 /// Default elastic wrench bound, as a fraction of the smallest torque limit:
-/// `‖f_sat‖ ≤ 0.75 · minᵢ τ_limit,i` (N and N·m alike) for GIC-1 and GIC-2
-/// (21 for the UR5e). A joint whose Jacobian column has norm `‖J_i‖` then
-/// sees at most `0.75·‖J_i‖·min τ_limit` from the elastic wrench: on the
-/// UR5e's wrists `‖J_i‖ ≈ 1.0–1.1`, which leaves a quarter of their 28 N·m
-/// for gravity and damping.
+/// for GIC-1 and GIC-2 the elastic force is at most `0.75 · minᵢ τ_limit,i`
+/// newtons and the elastic moment at most as many newton-metres (21 for the
+/// UR5e). A wrist joint, whose Jacobian column is a unit rotation with a
+/// lever of about 0.1 m, then sees at most about 21 + 0.1·21 ≈ 23 N·m of its
+/// 28 N·m from the elastic wrench.
 pub const DEFAULT_ELASTIC_SHARE: f64 = 0.75;
 
 /// What one safe step commanded, and why.
@@ -119,8 +121,10 @@ pub struct SafeStep {
     pub clamped: bool,
     /// Whether the torque-rate limit acted.
     pub rate_limited: bool,
-    /// `φ'(P) ∈ [0, 1]`: 1 inside the quadratic region of the saturated
-    /// potential, smaller where the elastic wrench is bounded.
+    /// The smaller of `φ_t'(P_t)`, `φ_r'(P_r)`, in `(0, 1]`: 1 while both
+    /// parts are inside the quadratic region of the saturated potential
+    /// (then `f_g` is the nominal `f_G` bit for bit), smaller where a part's
+    /// pull is bounded. 0 only where an overflowed wrench was dropped.
     pub elastic_scale: f64,
     /// The dimensionless [`conditioning`] of `J_b` (0 at a singularity).
     pub conditioning: f64,
@@ -138,7 +142,7 @@ pub struct SafeStep {
     pub e_v: Vector6<f64>,
     /// The applied elastic wrench `c φ'(P) f_G` (body frame; N, N·m).
     pub f_g: Vector6<f64>,
-    /// The saturated potential `c φ(P)` (J).
+    /// The saturated potential `c(φ_t(P_t) + φ_r(P_r))` (J).
     pub potential: f64,
     /// Power dissipated by the applied damping (W):
     /// `e_Vᵀ(s K_d)e_V + Σᵢ q̇ᵢψᵢ(q̇ᵢ)`; in regulation `V̇_sat = −dissipation`.
@@ -178,7 +182,7 @@ pub struct SafeController {
     limits: Limits,
     period: f64,
     kd_factor: sampled::KdFactor,
-    saturation_energy: f64,
+    saturation: elastic::Saturation,
     stiffness_scale: f64,
     margin: f64,
     /// `κ`, the potential's stiffness bound, and `λ_min(K_d)`.
@@ -222,7 +226,7 @@ impl SafeController {
         })?;
         let bound = DEFAULT_ELASTIC_SHARE * limits.torque().min();
         Ok(Self {
-            saturation_energy: elastic::energy_for_wrench_bound(controller.potential(), bound),
+            saturation: elastic::Saturation::for_bound(controller.potential(), bound),
             controller,
             limits,
             period: period_s,
@@ -239,10 +243,12 @@ impl SafeController {
         })
     }
 
-    /// Bound the elastic wrench: `‖f_sat‖ ≤ bound` (N and N·m alike) for
-    /// GIC-1 and GIC-2 (GIC-2* carries an extra `‖𝓑_ξ‖`), by setting the
-    /// saturation energy `P₀ = bound²/(2κ)` ([`Self::saturation_energy`]).
-    /// `f64::INFINITY` turns the saturation off.
+    /// Bound the elastic wrench of GIC-1 and GIC-2: its force part within
+    /// `bound` (N) and its moment part within `bound` (N·m), each from its
+    /// own part of the potential, saturated at `P₀ = bound²/(2κ_part)`; a
+    /// coupled `K_ξ` is saturated as a whole, `‖f_sat‖ ≤ bound`
+    /// ([`Self::saturation_energy`]). GIC-2*'s wrench carries an extra
+    /// `‖𝓑_ξ‖`. `f64::INFINITY` turns the saturation off.
     ///
     /// # Errors
     /// [`ControlError::BadLimit`] (`Saturation`) unless `bound > 0` (NaN rejected).
@@ -250,15 +256,15 @@ impl SafeController {
         if bound.is_nan() || bound <= 0.0 {
             return Err(bad(LimitField::Saturation, bound));
         }
-        self.saturation_energy =
-            elastic::energy_for_wrench_bound(self.controller.potential(), bound);
+        self.saturation = elastic::Saturation::for_bound(self.controller.potential(), bound);
         Ok(self)
     }
 
     /// Scale the potential's stiffness by the constant `c ∈ (0, 1]`: for a
     /// loop whose period is too long for the stiffness itself
     /// (`period² λ_max(M⁻¹K) ≳ 2·margin`, where no damping stabilises it).
-    /// The potential is then `c φ(P)`, still one fixed potential.
+    /// The potential is then `c` times the saturated one, still one fixed
+    /// potential.
     ///
     /// # Errors
     /// [`ControlError::BadLimit`] (`StiffnessScale`) outside `(0, 1]`.
@@ -313,9 +319,12 @@ impl SafeController {
         self.period
     }
 
-    /// The saturation energy `P₀` (J) of `φ`.
+    /// The saturation energy (J): while the potential is below it, the
+    /// layer leaves it (and the elastic wrench) unmodified. Where the
+    /// potential separates it is the smaller of the translational and
+    /// rotational parts' `P₀`; each part is saturated only beyond its own.
     pub fn saturation_energy(&self) -> f64 {
-        self.saturation_energy
+        self.saturation.energy()
     }
 
     /// The constant stiffness scale `c`.
@@ -425,7 +434,13 @@ impl SafeController {
     ) -> Result<SafeStep, ControlError> {
         let Pass { trig, jb, jdot, k } = Controller::pass(arm, q, qd, desired)?;
         let (p, f_nominal) = self.controller.potential().energy_and_force_de(&k.err);
-        let el = elastic::saturate(p, &f_nominal, self.saturation_energy, self.stiffness_scale);
+        let el = self.saturation.apply(
+            self.controller.potential(),
+            &k.err,
+            p,
+            &f_nominal,
+            self.stiffness_scale,
+        );
 
         // Feed-forward: none needed in regulation; else blended on conditioning.
         let lu = Lu6::new(&jb);
@@ -561,14 +576,16 @@ impl SafeController {
         (s, psi, s * u + guard_rate)
     }
 
-    /// The saturated potential `c φ(P(g, g_d))` (J) of this layer.
+    /// The saturated potential `c(φ_t(P_t) + φ_r(P_r))` at `(g, g_d)` (J) of this layer.
     pub fn potential_energy(&self, g: &Pose, g_d: &Pose) -> f64 {
         let c = super::potential::ConfigError::new(g, g_d);
         let (p, f) = self.controller.potential().energy_and_force_de(&c);
-        elastic::saturate(p, &f, self.saturation_energy, self.stiffness_scale).potential
+        self.saturation
+            .apply(self.controller.potential(), &c, p, &f, self.stiffness_scale)
+            .potential
     }
 
-    /// `V_sat = ½ q̇_eᵀ M q̇_e + c φ(P)` (J), `q̇_e = q̇ − q̇_r` (`q̇_e = q̇` in
+    /// `V_sat = ½ q̇_eᵀ M q̇_e + c(φ_t(P_t) + φ_r(P_r))` (J), `q̇_e = q̇ − q̇_r` (`q̇_e = q̇` in
     /// regulation, where no solve is needed and nothing is refused).
     ///
     /// # Errors
