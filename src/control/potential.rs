@@ -213,18 +213,19 @@ impl Potential {
         }
     }
 
-    /// `(P, f_G)` from one configuration error, with one logarithm; the
-    /// force is bit-identical to [`Potential::force_de`].
-    pub(crate) fn energy_and_force_de(&self, c: &ConfigError) -> (f64, Vector6<f64>) {
+    /// `(P, f_G, ξ)` from one configuration error, with one logarithm (`ξ`
+    /// is `log(g_de)` for the Lie-algebra potentials, zero for GIC-1, which
+    /// needs none); the force is bit-identical to [`Potential::force_de`].
+    pub(crate) fn energy_and_force_de(&self, c: &ConfigError) -> (f64, Vector6<f64>, Vector6<f64>) {
         match self {
-            Self::LieGroup { kp, kr } => (p_1_de(c, kp, kr), f_g1_de(c, kp, kr)),
+            Self::LieGroup { kp, kr } => (p_1_de(c, kp, kr), f_g1_de(c, kp, kr), Vector6::zeros()),
             Self::LieAlgebra { k_xi } => {
                 let xi = c.xi();
-                (p_2_xi(&xi, k_xi), f_g2_xi(&xi, k_xi))
+                (p_2_xi(&xi, k_xi), f_g2_xi(&xi, k_xi), xi)
             }
             Self::LieAlgebraExact { k_xi } => {
                 let xi = c.xi();
-                (p_2_xi(&xi, k_xi), f_g2_exact_xi(&xi, k_xi))
+                (p_2_xi(&xi, k_xi), f_g2_exact_xi(&xi, k_xi), xi)
             }
         }
     }

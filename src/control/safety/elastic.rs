@@ -117,13 +117,15 @@ impl Saturation {
     }
 
     /// The saturated potential and its gradient at the configuration error
-    /// `err`, from the nominal `(P, f_G)` of `potential` there, with the
+    /// `err` (with `ξ = log(g_de)` for the Lie-algebra potentials), from the
+    /// nominal `(P, f_G)` of `potential` there, with the
     /// constant stiffness scale `c ∈ (0, 1]`. Bit for bit `(P, f_G)` when no
     /// part is beyond its `P₀` and `c = 1`.
     pub(crate) fn apply(
         &self,
         potential: &Potential,
         err: &ConfigError,
+        xi: &Vector6<f64>,
         p: f64,
         f_g: &Vector6<f64>,
         c: f64,
@@ -160,8 +162,7 @@ impl Saturation {
                 Self::Split([p0t, p0r]),
                 Potential::LieAlgebra { k_xi } | Potential::LieAlgebraExact { k_xi },
             ) => {
-                let xi = err.xi();
-                let (b, psi) = (top(&xi), bottom(&xi));
+                let (b, psi) = (top(xi), bottom(xi));
                 let kb = k_xi.fixed_view::<3, 3>(0, 0);
                 let kpsi = k_xi.fixed_view::<3, 3>(3, 3);
                 let (gb, gpsi) = (kb * b, kpsi * psi);
@@ -173,7 +174,7 @@ impl Saturation {
                     let scaled = join(&(gb * st), &(gpsi * sr));
                     let force = match potential {
                         // f_G2* = 𝓑_ξᵀK_ξξ, linear in K_ξξ.
-                        Potential::LieAlgebraExact { .. } => se3::bernoulli(&xi).tr_mul(&scaled),
+                        Potential::LieAlgebraExact { .. } => se3::bernoulli(xi).tr_mul(&scaled),
                         _ => scaled,
                     };
                     (vt + vr, force, st.min(sr))

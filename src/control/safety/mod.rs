@@ -433,10 +433,11 @@ impl SafeController {
         previous: Option<&Vector6<f64>>,
     ) -> Result<SafeStep, ControlError> {
         let Pass { trig, jb, jdot, k } = Controller::pass(arm, q, qd, desired)?;
-        let (p, f_nominal) = self.controller.potential().energy_and_force_de(&k.err);
+        let (p, f_nominal, xi) = self.controller.potential().energy_and_force_de(&k.err);
         let el = self.saturation.apply(
             self.controller.potential(),
             &k.err,
+            &xi,
             p,
             &f_nominal,
             self.stiffness_scale,
@@ -579,9 +580,16 @@ impl SafeController {
     /// The saturated potential `c(φ_t(P_t) + φ_r(P_r))` at `(g, g_d)` (J) of this layer.
     pub fn potential_energy(&self, g: &Pose, g_d: &Pose) -> f64 {
         let c = super::potential::ConfigError::new(g, g_d);
-        let (p, f) = self.controller.potential().energy_and_force_de(&c);
+        let (p, f, xi) = self.controller.potential().energy_and_force_de(&c);
         self.saturation
-            .apply(self.controller.potential(), &c, p, &f, self.stiffness_scale)
+            .apply(
+                self.controller.potential(),
+                &c,
+                &xi,
+                p,
+                &f,
+                self.stiffness_scale,
+            )
             .potential
     }
 
