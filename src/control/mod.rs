@@ -31,6 +31,7 @@ mod law;
 mod lu;
 mod potential;
 pub mod safety;
+mod stiffness;
 mod velocity;
 
 pub use error::{ControlError, Gain, LimitField};
@@ -40,5 +41,9 @@ pub use safety::{
     conditioning, sampled_stability_limit, Limits, SafeController, SafeStep, DEFAULT_BLEND_OFF,
     DEFAULT_BLEND_ON, DEFAULT_ELASTIC_SHARE, DEFAULT_SAMPLING_MARGIN, SPEED_GUARD_ONSET,
     SPEED_GUARD_SHARE,
+};
+pub use stiffness::{
+    match_lie_algebra, match_lie_group, match_stiffness, MatchedGains, StiffnessError,
+    STIFFNESS_TOLERANCE,
 };
 pub use velocity::{desired_acceleration_star, desired_velocity_star, velocity_error};
