@@ -305,3 +305,77 @@ fn unrealizable_stiffness_is_rejected_with_the_reason() {
 fn sym3(m: &Matrix3<f64>) -> Matrix3<f64> {
     (m + m.transpose()) * 0.5
 }
+
+/// A special entry: huge, tiny, zero or non-finite.
+fn special() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        Just(0.0),
+        Just(1e-300),
+        Just(1e300),
+        Just(f64::MAX),
+        Just(-f64::MAX),
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(3000))]
+
+    /// Gain matching is total: on arbitrary matrices (symmetrised or not,
+    /// made SPD by `AAᵀ + cI` or not) it never panics; every `Ok` realizes
+    /// `K*` to 1e−12 relative and passes `Controller::new`; every error is
+    /// the one its checks name.
+    #[test]
+    fn gain_matching_is_total(
+        x in prop::collection::vec(-2.0..2.0f64, 36), make_spd in any::<bool>(),
+        block in any::<bool>(), c in 0.0..3.0f64,
+        scale in prop_oneof![Just(1.0), Just(1e-150), Just(1e150)],
+        poke in prop::option::weighted(0.2, (0..6usize, 0..6usize, special())),
+    ) {
+        let a = Matrix6::from_column_slice(&x);
+        let mut k = if make_spd { a * a.transpose() + Matrix6::identity() * c } else { a };
+        if block {
+            k.fixed_view_mut::<3, 3>(0, 3).fill(0.0);
+            k.fixed_view_mut::<3, 3>(3, 0).fill(0.0);
+        }
+        k *= scale;
+        if let Some((i, j, v)) = poke {
+            k[(i, j)] = v;
+        }
+        let finite = k.iter().all(|v| v.is_finite());
+        match match_lie_algebra(&k) {
+            Ok(k_xi) => {
+                prop_assert!(finite);
+                let pot = Potential::LieAlgebra { k_xi };
+                prop_assert!(rel(&pot.static_stiffness(), &k) <= 1e-12);
+                prop_assert!(Controller::new(pot, Matrix6::identity()).is_ok());
+            }
+            Err(StiffnessError::NonFinite) => prop_assert!(!finite),
+            Err(StiffnessError::Asymmetric { asymmetry }) => prop_assert!(finite && asymmetry > 1e-12),
+            Err(StiffnessError::NotPositiveDefinite) => prop_assert!(finite),
+            Err(other) => prop_assert!(false, "GIC-2 matching returned {:?}", other),
+        }
+        match match_stiffness(&k) {
+            Ok(m) => {
+                for pot in [m.gic1, m.gic2, m.gic2_exact] {
+                    prop_assert!(rel(&pot.static_stiffness(), &k) <= 1e-12);
+                    prop_assert!(Controller::new(pot, Matrix6::identity()).is_ok());
+                }
+            }
+            Err(e) => {
+                let gic2 = match_lie_algebra(&k);
+                if gic2.is_ok() {
+                    let gic1_only = matches!(
+                        e,
+                        StiffnessError::Coupled { .. } | StiffnessError::RotationUnrealizable { .. }
+                    );
+                    prop_assert!(gic1_only, "{:?}", e);
+                } else {
+                    prop_assert_eq!(Err(e), gic2.map(|_| ()));
+                }
+            }
+        }
+    }
+}

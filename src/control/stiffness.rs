@@ -99,8 +99,10 @@ impl fmt::Display for StiffnessError {
 
 impl core::error::Error for StiffnessError {}
 
+/// `½(K + Kᵀ)`, as `½K + ½Kᵀ` (no overflow for entries near `f64::MAX`;
+/// bit-identical to `K` when `K` is symmetric, subnormal entries aside).
 fn sym<const N: usize>(k: &nalgebra::SMatrix<f64, N, N>) -> nalgebra::SMatrix<f64, N, N> {
-    (k + k.transpose()) * 0.5
+    k * 0.5 + k.transpose() * 0.5
 }
 
 fn blkdiag(a: &Matrix3<f64>, b: &Matrix3<f64>) -> Matrix6<f64> {
