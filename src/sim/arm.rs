@@ -5,10 +5,11 @@ use nalgebra::{SVector, Vector3, Vector6};
 
 use super::controller::ArmController;
 use super::driver::{Schedule, Stepper};
+use super::environment::Environment;
 use super::plant::Plant;
 use super::trajectory::Trajectory;
 use super::{ControlTiming, SimConfig, SimError};
-use crate::control::{psi_1, psi_so3, Desired};
+use crate::control::{psi_1, psi_so3, velocity_error, Desired};
 use crate::robot::SerialArm;
 use crate::se3::Pose;
 use crate::so3;
@@ -49,6 +50,19 @@ pub struct Sample {
     /// `∫₀ᵗ e_VᵀK_d e_V ds`), integrated as an extra state of the same ODE
     /// (so it is accurate to the integrator's tolerance).
     pub dissipated: f64,
+    /// The environment's body wrench `F_ext = [f; m]` (N, N·m) at the
+    /// controlled frame at this instant ([`Plant::environment`]); zero
+    /// without an environment.
+    pub external: Vector6<f64>,
+    /// `∫₀ᵗ (V − V*_d)ᵀF_ext ds` (J): the work of the environment on the
+    /// velocity error, integrated as an extra state (zero without an
+    /// environment). `V*_d` is the desired twist seen from the actual frame
+    /// ([`desired_velocity_star`](crate::control::desired_velocity_star)),
+    /// on the plant's kinematics.
+    pub port_work_error: f64,
+    /// `∫₀ᵗ VᵀF_ext ds` (J): the work of the environment on the arm,
+    /// integrated as an extra state (zero without an environment).
+    pub port_work: f64,
 }
 
 /// Samples of an arm run at `t = 0, sample_period, …, duration`.
@@ -78,11 +92,36 @@ impl Recording {
                 }
             })
     }
+
+    /// `max_t |V(t) − V(0) + ∫₀ᵗ e_VᵀK_d e_V − ∫₀ᵗ (V − V*_d)ᵀF_ext|` over
+    /// the samples: the residual of the port identity, zero for an exactly
+    /// passive loop under continuous control (equal to
+    /// [`Recording::lyapunov_residual`] without an environment). NaN if any
+    /// sample's `V` is NaN.
+    pub fn port_residual(&self) -> f64 {
+        let Some(first) = self.samples.first() else {
+            return 0.0;
+        };
+        self.samples
+            .iter()
+            .map(|s| (s.lyapunov - first.lyapunov + s.dissipated - s.port_work_error).abs())
+            .fold(0.0, |a: f64, r| {
+                if a.is_nan() || r.is_nan() {
+                    f64::NAN
+                } else {
+                    a.max(r)
+                }
+            })
+    }
 }
 
-type State = SVector<f64, 13>;
+/// Without an environment: `(q, q̇, D)`; with one, `(q, q̇, D, W_e, W)`.
+/// Two sizes so that a run without an environment is bit-identical to one
+/// before the port existed (the adaptive error norm is an RMS over the
+/// state).
+type State<const N: usize> = SVector<f64, N>;
 
-fn split(y: &State) -> (Vector6<f64>, Vector6<f64>) {
+fn split<const N: usize>(y: &State<N>) -> (Vector6<f64>, Vector6<f64>) {
     (
         y.fixed_rows::<6>(0).into_owned(),
         y.fixed_rows::<6>(6).into_owned(),
@@ -156,10 +195,74 @@ pub fn simulate_arm_on(
     config: &SimConfig,
 ) -> Result<Recording, SimError> {
     plant.validate()?;
+    match plant.environment {
+        None => run::<13>(plant, None, model, controller, trajectory, q0, qd0, config),
+        Some(env) => run::<15>(
+            plant,
+            Some(env),
+            model,
+            controller,
+            trajectory,
+            q0,
+            qd0,
+            config,
+        ),
+    }
+}
+
+/// The environment's wrench at a state and what it does there.
+struct Port {
+    /// `F_ext`.
+    wrench: Vector6<f64>,
+    /// `J_bᵀF_ext`.
+    torque: Vector6<f64>,
+    /// `(V − V*_d)ᵀF_ext`.
+    power_error: f64,
+    /// `VᵀF_ext`.
+    power: f64,
+}
+
+fn port(
+    plant: &Plant,
+    env: &dyn Environment,
+    t: f64,
+    q: &Vector6<f64>,
+    qd: &Vector6<f64>,
+    desired: &Desired,
+) -> Result<Port, SimError> {
+    let g = plant.arm.forward_kinematics(q);
+    let jb = plant.arm.body_jacobian(q);
+    let v = jb * qd;
+    let wrench = env.wrench(t, &g, &v);
+    if !wrench.iter().all(|x| x.is_finite()) {
+        return Err(SimError::InvalidConfig(
+            "the environment returned a non-finite wrench",
+        ));
+    }
+    let e_v = velocity_error(&g, &v, &desired.pose, &desired.velocity);
+    Ok(Port {
+        torque: jb.transpose() * wrench,
+        power_error: e_v.dot(&wrench),
+        power: v.dot(&wrench),
+        wrench,
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run<const N: usize>(
+    plant: &Plant,
+    env: Option<&dyn Environment>,
+    model: &SerialArm<6>,
+    controller: &dyn ArmController,
+    trajectory: &dyn Trajectory,
+    q0: &Vector6<f64>,
+    qd0: &Vector6<f64>,
+    config: &SimConfig,
+) -> Result<Recording, SimError> {
     let sched = Schedule::new(config)?;
     let mut stepper = Stepper::new(config.integrator);
     let mut samples = Vec::with_capacity(sched.n_samples + 1);
-    let mut y = State::zeros();
+    let mut y = State::<N>::zeros();
     y.fixed_rows_mut::<6>(0).copy_from(q0);
     y.fixed_rows_mut::<6>(6).copy_from(qd0);
     let total = sched.n_samples * sched.per_sample;
@@ -178,9 +281,15 @@ pub fn simulate_arm_on(
         if i % sched.per_sample == 0 {
             let applied = plant.actuate(&q, &sent);
             let tau = Torques { tau, applied };
-            samples.push(record(
+            let mut sample = record(
                 plant.arm, model, controller, t, &q, &qd, &tau, &desired, y[12],
-            ));
+            );
+            if let Some(env) = env {
+                sample.external = port(plant, env, t, &q, &qd, &desired)?.wrench;
+                sample.port_work_error = y[13];
+                sample.port_work = y[14];
+            }
+            samples.push(sample);
         }
         if i == total {
             break;
@@ -191,7 +300,7 @@ pub fn simulate_arm_on(
         } else {
             None
         };
-        let mut rhs = |s: f64, y: &State| -> Result<State, SimError> {
+        let mut rhs = |s: f64, y: &State<N>| -> Result<State<N>, SimError> {
             let (q, qd) = split(y);
             plant.check_speed(s, &qd)?;
             let d = trajectory.desired(s);
@@ -205,12 +314,18 @@ pub fn simulate_arm_on(
                     plant.sent(model, &q, &tau)
                 }
             };
-            let applied = plant.actuate(&q, &sent);
+            let mut applied = plant.actuate(&q, &sent);
+            let mut out = State::<N>::zeros();
+            if let Some(env) = env {
+                let p = port(plant, env, s, &q, &qd, &d)?;
+                applied += p.torque;
+                out[13] = p.power_error;
+                out[14] = p.power;
+            }
             let qdd = plant
                 .arm
                 .forward_dynamics(&q, &qd, &applied)
                 .map_err(|error| SimError::Robot { t: s, error })?;
-            let mut out = State::zeros();
             out.fixed_rows_mut::<6>(0).copy_from(&qd);
             out.fixed_rows_mut::<6>(6).copy_from(&qdd);
             out[12] = controller
@@ -259,5 +374,8 @@ fn record(
             .lyapunov(model, q, qd, desired)
             .unwrap_or(f64::NAN),
         dissipated,
+        external: Vector6::zeros(),
+        port_work_error: 0.0,
+        port_work: 0.0,
     }
 }

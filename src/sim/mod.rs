@@ -61,6 +61,7 @@ pub mod paper;
 mod arm;
 mod controller;
 mod driver;
+mod environment;
 mod error;
 mod plant;
 mod rigid_body;
@@ -68,6 +69,7 @@ mod trajectory;
 
 pub use arm::{simulate_arm, simulate_arm_on, Recording, Sample};
 pub use controller::ArmController;
+pub use environment::{CompliantContact, Environment, Push, PushFrame, PushProfile, Wall};
 pub use error::{Divergence, SimError};
 pub use plant::{Plant, DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE};
 pub use rigid_body::{

@@ -1,0 +1,330 @@
+//! The interaction port: what the environment pushes on the controlled frame
+//! with, and three models of it ([`Push`], [`Wall`], [`CompliantContact`]).
+//!
+//! A wrench `F_ext = [f; m]` (N, N·m) is a **body** wrench at the controlled
+//! frame (the flange, or the TCP with a tool): `f` is the force at the
+//! frame's origin and `m` the moment about it, both in the frame's axes,
+//! translation first, as the body twist `V = [v; ω]`. It enters the joint
+//! dynamics as `τ_ext = J_bᵀ F_ext` (`M q̈ + C q̇ + G = τ + J_bᵀ F_ext`),
+//! and its power is `VᵀF_ext`. See [`Plant::environment`](super::Plant::environment).
+
+use core::f64::consts::TAU;
+use core::fmt::Debug;
+
+use nalgebra::{Vector3, Vector6};
+
+use super::error::SimError;
+use crate::se3::Pose;
+
+/// An environment acting on the controlled frame.
+pub trait Environment: Debug {
+    /// The body wrench `F_ext = [f; m]` (N, N·m) at time `t` when the
+    /// controlled frame is at `g` with body twist `v` (`[v; ω]`). Must be
+    /// finite for finite inputs; a non-finite value ends the run with
+    /// [`SimError::InvalidConfig`].
+    fn wrench(&self, t: f64, g: &Pose, v: &Vector6<f64>) -> Vector6<f64>;
+}
+
+fn finite3(v: &Vector3<f64>) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+fn finite_nonneg(x: f64) -> bool {
+    x.is_finite() && x >= 0.0
+}
+
+/// The frame a [`Push`]'s force and moment are given in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PushFrame {
+    /// Base-frame axes (a force fixed in space, e.g. a weight): converted to
+    /// the body wrench `[Rᵀf; Rᵀm]`.
+    Base,
+    /// The controlled frame's own axes (a force that turns with the tool).
+    Body,
+}
+
+/// How a [`Push`] varies in time: the wrench is `profile(t) · [f; m]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PushProfile {
+    /// `1` at all times.
+    Constant,
+    /// `1` on `start ≤ t < end`, else `0` (a step on and a step off).
+    Window {
+        /// Switch-on time (s), finite.
+        start: f64,
+        /// Switch-off time (s), finite, ≥ `start`.
+        end: f64,
+    },
+    /// A smooth bump on `[start, start + width]`:
+    /// `sin²(π (t − start)/width)`, `0` outside.
+    Bump {
+        /// Start (s), finite.
+        start: f64,
+        /// Width (s), finite and > 0.
+        width: f64,
+    },
+    /// `sin(2π·frequency·t + phase)`.
+    Sine {
+        /// Frequency (Hz), finite and ≥ 0.
+        frequency: f64,
+        /// Phase (rad), finite.
+        phase: f64,
+    },
+}
+
+impl PushProfile {
+    fn validate(&self) -> Result<(), SimError> {
+        let ok = match *self {
+            PushProfile::Constant => true,
+            PushProfile::Window { start, end } => {
+                start.is_finite() && end.is_finite() && end >= start
+            }
+            PushProfile::Bump { start, width } => {
+                start.is_finite() && width.is_finite() && width > 0.0
+            }
+            PushProfile::Sine { frequency, phase } => finite_nonneg(frequency) && phase.is_finite(),
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(SimError::InvalidConfig(
+                "push profile: times and phase finite, end ≥ start, width > 0, frequency ≥ 0",
+            ))
+        }
+    }
+
+    /// The factor at time `t`.
+    pub fn at(&self, t: f64) -> f64 {
+        match *self {
+            PushProfile::Constant => 1.0,
+            PushProfile::Window { start, end } => {
+                if t >= start && t < end {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            PushProfile::Bump { start, width } => {
+                let s = (t - start) / width;
+                if (0.0..=1.0).contains(&s) {
+                    let x = (core::f64::consts::PI * s).sin();
+                    x * x
+                } else {
+                    0.0
+                }
+            }
+            PushProfile::Sine { frequency, phase } => (TAU * frequency * t + phase).sin(),
+        }
+    }
+}
+
+/// A prescribed push: force `f` (N) at the controlled frame's origin and
+/// moment `m` (N·m) about it, in the base or body axes, scaled by a time
+/// profile. Independent of the motion, so it does no work on a still arm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Push {
+    force: Vector3<f64>,
+    moment: Vector3<f64>,
+    frame: PushFrame,
+    profile: PushProfile,
+}
+
+impl Push {
+    /// A push of `force` and `moment` in `frame`'s axes, scaled by `profile`.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidConfig`] if a component is not finite or the
+    /// profile is invalid (see [`PushProfile`]).
+    pub fn new(
+        force: Vector3<f64>,
+        moment: Vector3<f64>,
+        frame: PushFrame,
+        profile: PushProfile,
+    ) -> Result<Self, SimError> {
+        if !finite3(&force) || !finite3(&moment) {
+            return Err(SimError::InvalidConfig(
+                "push force and moment must be finite",
+            ));
+        }
+        profile.validate()?;
+        Ok(Self {
+            force,
+            moment,
+            frame,
+            profile,
+        })
+    }
+}
+
+impl Environment for Push {
+    fn wrench(&self, t: f64, g: &Pose, _v: &Vector6<f64>) -> Vector6<f64> {
+        let s = self.profile.at(t);
+        let (f, m) = match self.frame {
+            PushFrame::Body => (self.force, self.moment),
+            PushFrame::Base => {
+                let rt = g.rotation().inverse();
+                (rt * self.force, rt * self.moment)
+            }
+        };
+        let mut w = Vector6::zeros();
+        w.fixed_rows_mut::<3>(0).copy_from(&(f * s));
+        w.fixed_rows_mut::<3>(3).copy_from(&(m * s));
+        w
+    }
+}
+
+/// A stiff wall: the half-space behind a plane (base frame) that pushes the
+/// controlled frame's origin back out with a unilateral spring-damper.
+///
+/// With `n` the unit normal pointing into free space, `p₀` a point of the
+/// plane and `p` the frame's origin, the penetration is
+/// `δ = (p₀ − p)·n` and its rate `δ̇ = −n·ṗ` (`ṗ = R v`). The normal force is
+/// `λ = max(0, kδ + cδ̇)` while `δ > 0` and `0` otherwise: the damper acts
+/// only in contact and never pulls. The base-frame force `λn` acts at the
+/// origin, so the body wrench is `[λ Rᵀn; 0]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wall {
+    point: Vector3<f64>,
+    normal: Vector3<f64>,
+    stiffness: f64,
+    damping: f64,
+}
+
+impl Wall {
+    /// Largest accepted stiffness (N/m).
+    pub const MAX_STIFFNESS: f64 = 1e7;
+
+    /// A wall through `point` with free space on the side of `normal`
+    /// (normalized here), stiffness `stiffness` (N/m) and damping `damping`
+    /// (N·s/m).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidConfig`] if `point` or `normal` is not finite,
+    /// `‖normal‖` is not in `[1e−6, 1e6]`, or the stiffness is not in
+    /// `[0, MAX_STIFFNESS]` or the damping not finite and ≥ 0.
+    pub fn new(
+        point: Vector3<f64>,
+        normal: Vector3<f64>,
+        stiffness: f64,
+        damping: f64,
+    ) -> Result<Self, SimError> {
+        let n = normal.norm();
+        if !finite3(&point) || !finite3(&normal) || !(1e-6..=1e6).contains(&n) {
+            return Err(SimError::InvalidConfig(
+                "wall point and normal must be finite, the normal of length in [1e-6, 1e6]",
+            ));
+        }
+        if !finite_nonneg(stiffness) || stiffness > Self::MAX_STIFFNESS || !finite_nonneg(damping) {
+            return Err(SimError::InvalidConfig(
+                "wall stiffness must be in [0, 1e7] N/m and damping finite and >= 0",
+            ));
+        }
+        Ok(Self {
+            point,
+            normal: normal / n,
+            stiffness,
+            damping,
+        })
+    }
+
+    /// The penetration `δ = (p₀ − p)·n` of a point `p` (m); > 0 in contact.
+    pub fn penetration(&self, p: &Vector3<f64>) -> f64 {
+        (self.point - p).dot(&self.normal)
+    }
+
+    /// The normal force `λ ≥ 0` (N) at position `p` moving at `p_dot`
+    /// (base frame).
+    pub fn normal_force(&self, p: &Vector3<f64>, p_dot: &Vector3<f64>) -> f64 {
+        let delta = self.penetration(p);
+        if delta > 0.0 {
+            (self.stiffness * delta - self.damping * self.normal.dot(p_dot)).max(0.0)
+        } else {
+            0.0
+        }
+    }
+}
+
+impl Environment for Wall {
+    fn wrench(&self, _t: f64, g: &Pose, v: &Vector6<f64>) -> Vector6<f64> {
+        let r = g.rotation();
+        let p_dot = r * v.fixed_rows::<3>(0).into_owned();
+        let lambda = self.normal_force(g.translation(), &p_dot);
+        let mut w = Vector6::zeros();
+        if lambda > 0.0 {
+            w.fixed_rows_mut::<3>(0)
+                .copy_from(&(r.inverse() * (self.normal * lambda)));
+        }
+        w
+    }
+}
+
+/// A human-like compliant contact: a spring-damper (base frame) pulling the
+/// controlled frame's origin toward a moving point
+/// `p_h(t) = centre + amplitude ⊙ sin(2π·frequency·t)` (componentwise).
+///
+/// Force `f = k (p_h − p) + c (ṗ_h − ṗ)` at the origin (bilateral: a hand
+/// that holds the tool), body wrench `[Rᵀf; 0]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CompliantContact {
+    centre: Vector3<f64>,
+    amplitude: Vector3<f64>,
+    frequency: f64,
+    stiffness: f64,
+    damping: f64,
+}
+
+impl CompliantContact {
+    /// A hand at `centre` (m, base frame) moving with `amplitude` (m) at
+    /// `frequency` (Hz), stiffness `stiffness` (N/m), damping `damping`
+    /// (N·s/m).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidConfig`] if a vector is not finite or a scalar is
+    /// not finite and ≥ 0.
+    pub fn new(
+        centre: Vector3<f64>,
+        amplitude: Vector3<f64>,
+        frequency: f64,
+        stiffness: f64,
+        damping: f64,
+    ) -> Result<Self, SimError> {
+        if !finite3(&centre)
+            || !finite3(&amplitude)
+            || !finite_nonneg(frequency)
+            || !finite_nonneg(stiffness)
+            || !finite_nonneg(damping)
+        {
+            return Err(SimError::InvalidConfig(
+                "compliant contact: centre and amplitude finite; frequency, stiffness, damping finite and >= 0",
+            ));
+        }
+        Ok(Self {
+            centre,
+            amplitude,
+            frequency,
+            stiffness,
+            damping,
+        })
+    }
+
+    /// `(p_h(t), ṗ_h(t))`, base frame.
+    pub fn target(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let w = TAU * self.frequency;
+        (
+            self.centre + self.amplitude * (w * t).sin(),
+            self.amplitude * (w * (w * t).cos()),
+        )
+    }
+}
+
+impl Environment for CompliantContact {
+    fn wrench(&self, t: f64, g: &Pose, v: &Vector6<f64>) -> Vector6<f64> {
+        let r = g.rotation();
+        let p_dot = r * v.fixed_rows::<3>(0).into_owned();
+        let (ph, ph_dot) = self.target(t);
+        let f = (ph - g.translation()) * self.stiffness + (ph_dot - p_dot) * self.damping;
+        let mut w = Vector6::zeros();
+        w.fixed_rows_mut::<3>(0).copy_from(&(r.inverse() * f));
+        w
+    }
+}

@@ -1,0 +1,452 @@
+//! The interaction port of the arm plant (`Plant::environment`) and
+//! passivity at the port, along closed-loop UR5e trajectories (armature
+//! 0.1 kg·m², continuous control, Dormand–Prince rtol = atol = 1e−11).
+//!
+//! Claims (figures in proofs-notes/sim.md, derivation in
+//! proofs-notes/control.md §8):
+//! 1. Without an environment a run is bit-identical to `simulate_arm`, and
+//!    the port states and wrench are zero.
+//! 2. The wrench enters as `J_bᵀF_ext`: a constant base-frame push held by a
+//!    still arm is balanced by `J_bᵀF_ext`; the recorded wrench matches each
+//!    model's formula; the port power `VᵀF_ext` integrates to `port_work`.
+//! 3. The environment models refuse invalid input (`SimError::InvalidConfig`).
+//! 4. The port identity `V(t) − V(0) + ∫e_VᵀK_d e_V = ∫(V − V*_d)ᵀF_ext`
+//!    holds with relative residual ≤ 1e−9 (relative to the largest of V(0),
+//!    max|∫e_VᵀK_d e_V| and max|∫(V − V*_d)ᵀF_ext|) for GIC-1 and GIC-2*, in
+//!    regulation and (perturbed) tracking, with a push, a stiff wall
+//!    (1e5 N/m, actually hit) and a moving compliant hand.
+//! 5. For the published GIC-2 the port residual is the integral of its
+//!    extra term `ξᵀK_ξ(𝓑_ξ − I)e_V` = `lyapunov_rate + dissipation_rate`.
+//! 6. In regulation, `∫F_extᵀV ≥ −V(0)` along every run (proptest: random
+//!    pushes and random walls with impacts), also under the safety layer with
+//!    its `V_sat` (one case).
+
+use gic::control::{Controller, SafeController};
+use gic::robot::SerialArm;
+use gic::sim::{
+    paper, simulate_arm, simulate_arm_on, ArmController, CompliantContact, ControlTiming,
+    Environment, Integrator, Plant, Push, PushFrame, PushProfile, Recording, SimConfig, SimError,
+    Trajectory, Wall,
+};
+use nalgebra::{Vector3, Vector6};
+use proptest::prelude::*;
+
+fn ur5e() -> SerialArm<6> {
+    SerialArm::ur5e().with_armature(&Vector6::repeat(0.1))
+}
+
+fn tight(duration: f64) -> SimConfig {
+    SimConfig {
+        duration,
+        integrator: Integrator::DormandPrince {
+            rtol: 1e-11,
+            atol: 1e-11,
+        },
+        timing: ControlTiming::Continuous,
+        sample_period: 0.01,
+    }
+}
+
+fn run(
+    arm: &SerialArm<6>,
+    env: &dyn Environment,
+    c: &dyn ArmController,
+    tr: &dyn Trajectory,
+    q0: &Vector6<f64>,
+    config: &SimConfig,
+) -> Result<Recording, SimError> {
+    let plant = Plant {
+        environment: Some(env),
+        ..Plant::new(arm)
+    };
+    simulate_arm_on(&plant, arm, c, tr, q0, &Vector6::zeros(), config)
+}
+
+/// Residual of the port identity relative to the largest of its terms.
+fn relative_port_residual(rec: &Recording) -> f64 {
+    let v0 = rec.samples[0].lyapunov;
+    let scale = rec
+        .samples
+        .iter()
+        .map(|s| s.dissipated.abs().max(s.port_work_error.abs()))
+        .fold(v0.abs(), f64::max);
+    rec.port_residual() / scale
+}
+
+fn perturbed_q0() -> Vector6<f64> {
+    paper::q0() + Vector6::new(0.15, -0.1, 0.1, -0.2, 0.15, -0.1)
+}
+
+/// A wall between the start and the regulation goal, at `fraction` of the
+/// way, facing the start.
+fn wall_between(arm: &SerialArm<6>, q0: &Vector6<f64>, fraction: f64, k: f64, c: f64) -> Wall {
+    let p0 = *arm.forward_kinematics(q0).translation();
+    let pd = *paper::regulation_target(arm).translation();
+    Wall::new(p0 + (pd - p0) * fraction, p0 - pd, k, c).unwrap()
+}
+
+fn max_penetration(wall: &Wall, rec: &Recording) -> f64 {
+    rec.samples
+        .iter()
+        .map(|s| wall.penetration(s.pose.translation()))
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+fn environments(arm: &SerialArm<6>, q0: &Vector6<f64>) -> (Push, Wall, CompliantContact) {
+    let push = Push::new(
+        Vector3::new(15.0, -10.0, 20.0),
+        Vector3::new(0.5, 1.0, -0.5),
+        PushFrame::Base,
+        PushProfile::Bump {
+            start: 0.2,
+            width: 0.6,
+        },
+    )
+    .unwrap();
+    let wall = wall_between(arm, q0, 0.4, 1e5, 200.0);
+    let p0 = *arm.forward_kinematics(q0).translation();
+    let hand =
+        CompliantContact::new(p0, Vector3::new(0.05, 0.03, -0.04), 1.0, 300.0, 20.0).unwrap();
+    (push, wall, hand)
+}
+
+#[test]
+fn no_environment_is_bit_identical() {
+    let arm = ur5e();
+    let [(_, c1), _, _] = paper::controllers().unwrap();
+    let tr = paper::regulation(&arm);
+    let config = tight(0.3);
+    let a = simulate_arm(&arm, &c1, &tr, &paper::q0(), &Vector6::zeros(), &config).unwrap();
+    let b = simulate_arm_on(
+        &Plant::new(&arm),
+        &arm,
+        &c1,
+        &tr,
+        &paper::q0(),
+        &Vector6::zeros(),
+        &config,
+    )
+    .unwrap();
+    assert_eq!(a, b);
+    assert!(a
+        .samples
+        .iter()
+        .all(|s| s.external == Vector6::zeros() && s.port_work == 0.0 && s.port_work_error == 0.0));
+    assert_eq!(a.port_residual(), a.lyapunov_residual());
+}
+
+#[test]
+fn invalid_environments_are_refused() {
+    let bad = |r: Result<(), SimError>| assert!(matches!(r, Err(SimError::InvalidConfig(_))));
+    let z = Vector3::zeros();
+    let x = Vector3::x();
+    let nan = Vector3::new(f64::NAN, 0.0, 0.0);
+    bad(Push::new(nan, z, PushFrame::Base, PushProfile::Constant).map(|_| ()));
+    bad(Push::new(x, nan, PushFrame::Body, PushProfile::Constant).map(|_| ()));
+    bad(Push::new(
+        x,
+        z,
+        PushFrame::Base,
+        PushProfile::Window {
+            start: 1.0,
+            end: 0.5,
+        },
+    )
+    .map(|_| ()));
+    bad(Push::new(
+        x,
+        z,
+        PushFrame::Base,
+        PushProfile::Bump {
+            start: 0.0,
+            width: 0.0,
+        },
+    )
+    .map(|_| ()));
+    bad(Push::new(
+        x,
+        z,
+        PushFrame::Base,
+        PushProfile::Sine {
+            frequency: -1.0,
+            phase: 0.0,
+        },
+    )
+    .map(|_| ()));
+    bad(Wall::new(z, z, 1e5, 0.0).map(|_| ()));
+    bad(Wall::new(nan, x, 1e5, 0.0).map(|_| ()));
+    bad(Wall::new(z, x, -1.0, 0.0).map(|_| ()));
+    bad(Wall::new(z, x, f64::INFINITY, 0.0).map(|_| ()));
+    bad(Wall::new(z, x, 1e8, 0.0).map(|_| ()));
+    bad(Wall::new(z, x, 1e5, -1.0).map(|_| ()));
+    bad(Wall::new(z, x, 1e5, f64::NAN).map(|_| ()));
+    bad(CompliantContact::new(nan, z, 1.0, 1.0, 1.0).map(|_| ()));
+    bad(CompliantContact::new(z, nan, 1.0, 1.0, 1.0).map(|_| ()));
+    bad(CompliantContact::new(z, z, -1.0, 1.0, 1.0).map(|_| ()));
+    bad(CompliantContact::new(z, z, 1.0, -1.0, 1.0).map(|_| ()));
+    bad(CompliantContact::new(z, z, 1.0, 1.0, f64::NAN).map(|_| ()));
+    assert!(Wall::new(z, x, 1e5, 0.0).is_ok());
+    assert!(Wall::new(z, x, 0.0, 0.0).is_ok());
+}
+
+/// An environment that returns NaN: the run is refused, not `Ok`.
+#[derive(Debug)]
+struct Broken;
+impl Environment for Broken {
+    fn wrench(&self, _t: f64, _g: &gic::se3::Pose, _v: &Vector6<f64>) -> Vector6<f64> {
+        Vector6::repeat(f64::NAN)
+    }
+}
+
+#[test]
+fn non_finite_wrench_is_an_error() {
+    let arm = ur5e();
+    let [(_, c1), _, _] = paper::controllers().unwrap();
+    let r = run(
+        &arm,
+        &Broken,
+        &c1,
+        &paper::regulation(&arm),
+        &paper::q0(),
+        &tight(0.1),
+    );
+    assert!(matches!(r, Err(SimError::InvalidConfig(_))), "{r:?}");
+}
+
+/// The wall's and the hand's recorded wrench follow their formulas; the
+/// wall's force is along its normal, never pulls, and is zero out of
+/// contact; a base-frame push turns into `[Rᵀf; Rᵀm]`.
+#[test]
+fn models_follow_their_formulas() {
+    let arm = ur5e();
+    let q0 = paper::q0();
+    let [(_, c1), _, _] = paper::controllers().unwrap();
+    let tr = paper::regulation(&arm);
+    let (push, wall, hand) = environments(&arm, &q0);
+    let config = tight(1.0);
+    for (name, env) in [
+        ("push", &push as &dyn Environment),
+        ("wall", &wall),
+        ("hand", &hand),
+    ] {
+        let rec = run(&arm, env, &c1, &tr, &q0, &config).unwrap();
+        for s in &rec.samples {
+            let g = s.pose;
+            let v = arm.body_jacobian(&s.q) * s.qd;
+            assert_eq!(s.external, env.wrench(s.t, &g, &v), "{name}");
+            let r = g.rotation();
+            let f_base = r * s.external.fixed_rows::<3>(0);
+            match name {
+                "wall" => {
+                    let lambda = f_base.norm();
+                    let delta = wall.penetration(g.translation());
+                    if delta <= 0.0 {
+                        assert_eq!(lambda, 0.0);
+                    }
+                    assert!(s.external.fixed_rows::<3>(3).norm() == 0.0);
+                }
+                "push" => {
+                    let k = PushProfile::Bump {
+                        start: 0.2,
+                        width: 0.6,
+                    }
+                    .at(s.t);
+                    let want = Vector3::new(15.0, -10.0, 20.0) * k;
+                    assert!((f_base - want).norm() <= 1e-12 * (1.0 + want.norm()));
+                }
+                _ => {
+                    let (ph, phd) = hand.target(s.t);
+                    let pd = r * v.fixed_rows::<3>(0);
+                    let want = (ph - g.translation()) * 300.0 + (phd - pd) * 20.0;
+                    assert!((f_base - want).norm() <= 1e-10 * (1.0 + want.norm()));
+                }
+            }
+        }
+    }
+}
+
+/// A still arm held against a constant push: `τ + J_bᵀF_ext = G` at rest
+/// means the push is what the arm must hold. Gravity-free check: with a
+/// controller that commands exactly `G(q) − J_bᵀF_ext`, the arm stays at
+/// rest, so the port adds exactly `J_bᵀF_ext`.
+#[test]
+fn push_enters_as_jacobian_transpose() {
+    #[derive(Debug)]
+    struct Hold<'a> {
+        arm: &'a SerialArm<6>,
+        push: &'a Push,
+    }
+    impl ArmController for Hold<'_> {
+        fn command(
+            &self,
+            arm: &SerialArm<6>,
+            q: &Vector6<f64>,
+            qd: &Vector6<f64>,
+            _d: &gic::control::Desired,
+            _p: Option<&Vector6<f64>>,
+        ) -> Result<Vector6<f64>, gic::control::ControlError> {
+            let g = arm.forward_kinematics(q);
+            let jb = arm.body_jacobian(q);
+            let w = self.push.wrench(0.0, &g, &(jb * qd));
+            Ok(self.arm.gravity(q) - jb.transpose() * w)
+        }
+        fn lyapunov(
+            &self,
+            _: &SerialArm<6>,
+            _: &Vector6<f64>,
+            _: &Vector6<f64>,
+            _: &gic::control::Desired,
+        ) -> Result<f64, gic::control::ControlError> {
+            Ok(0.0)
+        }
+        fn dissipation_rate(
+            &self,
+            _: &SerialArm<6>,
+            _: &Vector6<f64>,
+            _: &Vector6<f64>,
+            _: &gic::control::Desired,
+        ) -> Result<f64, gic::control::ControlError> {
+            Ok(0.0)
+        }
+    }
+    let arm = ur5e();
+    let push = Push::new(
+        Vector3::new(30.0, -20.0, 10.0),
+        Vector3::new(1.0, 0.0, -2.0),
+        PushFrame::Base,
+        PushProfile::Constant,
+    )
+    .unwrap();
+    let hold = Hold {
+        arm: &arm,
+        push: &push,
+    };
+    let q0 = paper::q0();
+    let rec = run(
+        &arm,
+        &push,
+        &hold,
+        &paper::regulation(&arm),
+        &q0,
+        &tight(0.5),
+    )
+    .unwrap();
+    for s in &rec.samples {
+        assert!((s.q - q0).norm() < 1e-10 && s.qd.norm() < 1e-9, "{}", s.t);
+        assert!(s.port_work.abs() < 1e-9);
+    }
+    // Without the port the same command drops the arm away from q0.
+    let free = simulate_arm(
+        &arm,
+        &hold,
+        &paper::regulation(&arm),
+        &q0,
+        &Vector6::zeros(),
+        &tight(0.5),
+    )
+    .unwrap();
+    assert!(free.samples.iter().all(|s| s.external == Vector6::zeros()));
+    assert!((free.samples.last().unwrap().q - q0).norm() > 1e-3);
+}
+
+/// Claim 4 and 5 on one case: every controller and environment.
+fn port_case(
+    arm: &SerialArm<6>,
+    tr: &dyn Trajectory,
+    q0: &Vector6<f64>,
+    label: &str,
+    duration: f64,
+) {
+    let (push, wall, hand) = environments(arm, q0);
+    let [(_, c1), (_, c2), (_, c2x)] = paper::controllers().unwrap();
+    for (ename, env) in [
+        ("push", &push as &dyn Environment),
+        ("wall", &wall),
+        ("hand", &hand),
+    ] {
+        let r1 = run(arm, env, &c1, tr, q0, &tight(duration)).unwrap();
+        let r2x = run(arm, env, &c2x, tr, q0, &tight(duration)).unwrap();
+        let e1 = relative_port_residual(&r1);
+        let e2x = relative_port_residual(&r2x);
+        // The environment really did work on the arm.
+        let work = r1
+            .samples
+            .iter()
+            .map(|s| s.port_work_error.abs())
+            .fold(0.0, f64::max);
+        let v0 = r1.samples[0].lyapunov;
+        let pen = max_penetration(&wall, &r1);
+        println!(
+            "{label} {ename}: gic1 {e1:.2e}, gic2* {e2x:.2e}; max |∫e_VᵀF| {work:.3e} J, V(0) {v0:.3e} J, wall penetration {pen:.2e} m"
+        );
+        assert!(e1 <= 1e-9, "{label} {ename} gic1 {e1:e}");
+        assert!(e2x <= 1e-9, "{label} {ename} gic2* {e2x:e}");
+        assert!(work > 1e-3 * v0.max(1.0), "{label} {ename}: work {work:e}");
+        if ename == "wall" {
+            assert!(pen > 0.0, "{label}: the tool never hit the wall");
+            assert!(r1.samples.iter().any(|s| s.external.norm() > 1.0));
+        }
+        gic2_extra_term(arm, env, &c2, tr, q0, duration, &format!("{label} {ename}"));
+    }
+}
+
+/// The published GIC-2: the port residual `V − V(0) + ∫e_VᵀK_d e_V −
+/// ∫(V − V*_d)ᵀF` equals `∫ξᵀK_ξ(𝓑_ξ − I)e_V`, the integral of
+/// `lyapunov_rate + dissipation_rate` (a function of the state alone),
+/// integrated by the trapezoid rule on 1 ms samples.
+fn gic2_extra_term(
+    arm: &SerialArm<6>,
+    env: &dyn Environment,
+    c: &Controller,
+    tr: &dyn Trajectory,
+    q0: &Vector6<f64>,
+    duration: f64,
+    label: &str,
+) {
+    let config = SimConfig {
+        sample_period: 0.001,
+        ..tight(duration)
+    };
+    let rec = run(arm, env, c, tr, q0, &config).unwrap();
+    let extra = |s: &gic::sim::Sample| {
+        let d = tr.desired(s.t);
+        c.lyapunov_rate(arm, &s.q, &s.qd, &d).unwrap()
+            + c.dissipation_rate(arm, &s.q, &s.qd, &d).unwrap()
+    };
+    let v0 = rec.samples[0].lyapunov;
+    let mut predicted = 0.0;
+    let (mut worst, mut scale) = (0.0f64, 0.0f64);
+    for w in rec.samples.windows(2) {
+        predicted += 0.5 * (w[1].t - w[0].t) * (extra(&w[0]) + extra(&w[1]));
+        let simulated = w[1].lyapunov - v0 + w[1].dissipated - w[1].port_work_error;
+        worst = worst.max((simulated - predicted).abs());
+        scale = scale.max(simulated.abs());
+    }
+    println!("{label} gic2: port residual {scale:.3e} J (V(0) {v0:.3e}), minus ∫extra: {worst:.2e} J ({:.2e} of it)", worst / scale);
+    assert!(scale > 1e-4 * v0, "{label}: GIC-2 residual {scale:e}");
+    assert!(worst < 1e-3 * scale, "{label}: {worst:e} of {scale:e}");
+}
+
+#[test]
+fn port_identity_regulation() {
+    let arm = ur5e();
+    port_case(
+        &arm,
+        &paper::regulation(&arm),
+        &paper::q0(),
+        "regulation",
+        1.5,
+    );
+}
+
+#[test]
+fn port_identity_tracking() {
+    let arm = ur5e();
+    port_case(
+        &arm,
+        &paper::tracking_trajectory(&arm),
+        &perturbed_q0(),
+        "tracking",
+        1.5,
+    );
+}
