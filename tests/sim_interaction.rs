@@ -450,3 +450,116 @@ fn port_identity_tracking() {
         1.5,
     );
 }
+
+/// `min_t (∫₀ᵗ F_extᵀV + V(0))`: ≥ 0 for a passive loop in regulation.
+fn passivity_margin(rec: &Recording) -> f64 {
+    let v0 = rec.samples[0].lyapunov;
+    rec.samples
+        .iter()
+        .map(|s| s.port_work + v0)
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn unit(theta: f64, phi: f64) -> Vector3<f64> {
+    Vector3::new(
+        theta.sin() * phi.cos(),
+        theta.sin() * phi.sin(),
+        theta.cos(),
+    )
+}
+
+fn profile(kind: u8, a: f64, b: f64) -> PushProfile {
+    match kind {
+        0 => PushProfile::Constant,
+        1 => PushProfile::Window {
+            start: a,
+            end: a + b,
+        },
+        2 => PushProfile::Bump { start: a, width: b },
+        _ => PushProfile::Sine {
+            frequency: 5.0 * b,
+            phase: 6.0 * a,
+        },
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Claim 6: `∫F_extᵀV ≥ −V(0)` in regulation (GIC-1 and GIC-2*), under
+    /// a random push together with a random wall (stiffness up to 1e5 N/m,
+    /// placed between the start and the goal so that the tool hits it).
+    #[test]
+    fn passive_in_regulation(
+        gic2x in any::<bool>(),
+        force in 0.0f64..80.0, moment in 0.0f64..8.0,
+        th in 0.0f64..3.14, ph in 0.0f64..6.28, th2 in 0.0f64..3.14, ph2 in 0.0f64..6.28,
+        body in any::<bool>(), kind in 0u8..4, a in 0.0f64..0.5, b in 0.05f64..0.6,
+        fraction in 0.1f64..0.9, log_k in 3.0f64..5.0, damping in 0.0f64..500.0,
+    ) {
+        let arm = ur5e();
+        let q0 = paper::q0();
+        let [(_, c1), _, (_, c2x)] = paper::controllers().unwrap();
+        let c = if gic2x { c2x } else { c1 };
+        let frame = if body { PushFrame::Body } else { PushFrame::Base };
+        let push = Push::new(unit(th, ph) * force, unit(th2, ph2) * moment, frame, profile(kind, a, b)).unwrap();
+        let wall = wall_between(&arm, &q0, fraction, 10f64.powf(log_k), damping);
+        #[derive(Debug)]
+        struct Both<'a>(&'a Push, &'a Wall);
+        impl Environment for Both<'_> {
+            fn wrench(&self, t: f64, g: &gic::se3::Pose, v: &Vector6<f64>) -> Vector6<f64> {
+                self.0.wrench(t, g, v) + self.1.wrench(t, g, v)
+            }
+        }
+        let env = Both(&push, &wall);
+        let rec = run(&arm, &env, &c, &paper::regulation(&arm), &q0, &tight(1.0)).unwrap();
+        let v0 = rec.samples[0].lyapunov;
+        prop_assert!(max_penetration(&wall, &rec) > 0.0 || fraction > 0.6);
+        let margin = passivity_margin(&rec);
+        prop_assert!(margin >= -1e-9 * v0, "margin {margin:e}, V(0) {v0:e}");
+        // In regulation V*_d = 0, so both port integrals agree.
+        let worst = rec.samples.iter().map(|s| (s.port_work - s.port_work_error).abs()).fold(0.0, f64::max);
+        prop_assert!(worst <= 1e-12 * v0);
+        prop_assert!(relative_port_residual(&rec) <= 1e-9);
+    }
+}
+
+/// Claim 6 with the safety layer (`SafeController` in regulation, continuous
+/// control, against the 1e5 N/m wall): its `V_sat` satisfies
+/// `V_sat(t) − V_sat(0) + ∫dissipation ≤ ∫F_extᵀV` up to rounding, and
+/// `∫F_extᵀV ≥ −V_sat(0)`.
+#[test]
+fn passive_with_the_safety_layer() {
+    let arm = ur5e();
+    let q0 = paper::q0();
+    let wall = wall_between(&arm, &q0, 0.15, 1e5, 200.0);
+    for (name, c) in paper::controllers().unwrap() {
+        if name == "gic2" {
+            continue;
+        }
+        let safe =
+            SafeController::for_arm(c, gic::control::Limits::ur5e(), paper::CONTROL_PERIOD, &arm)
+                .unwrap();
+        let rec = run(
+            &arm,
+            &wall,
+            &safe,
+            &paper::regulation(&arm),
+            &q0,
+            &tight(3.0),
+        )
+        .unwrap();
+        let v0 = rec.samples[0].lyapunov;
+        let pen = max_penetration(&wall, &rec);
+        let excess = rec
+            .samples
+            .iter()
+            .map(|s| s.lyapunov - v0 + s.dissipated - s.port_work)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let margin = passivity_margin(&rec);
+        println!("safe {name}: V_sat(0) {v0:.3e} J, penetration {pen:.2e} m, max(V_sat − V_sat(0) + ∫diss − ∫FᵀV) {excess:.2e} J, min(∫FᵀV + V_sat(0)) {margin:.3e} J");
+        assert!(pen > 0.0);
+        assert!(excess <= 1e-9 * v0, "{name}: {excess:e}");
+        assert!(margin >= 0.0, "{name}: {margin:e}");
+    }
+}
