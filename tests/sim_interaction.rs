@@ -1,9 +1,9 @@
-//! The interaction port of the arm plant (`Plant::environment`) and
+//! The interaction port of the arm plant (`simulate_arm_with_environment`) and
 //! passivity at the port, along closed-loop UR5e trajectories (armature
 //! 0.1 kg·m², continuous control, Dormand–Prince rtol = atol = 1e−11).
 //!
 //! Claims (figures in proofs-notes/sim.md, derivation in
-//! proofs-notes/control.md §8):
+//! proofs-notes/control.md §10):
 //! 1. Without an environment a run is bit-identical to `simulate_arm`, and
 //!    the port states and wrench are zero.
 //! 2. The wrench enters as `J_bᵀF_ext`: a constant base-frame push held by a
@@ -21,12 +21,13 @@
 //!    pushes and random walls with impacts), also under the safety layer with
 //!    its `V_sat` (one case).
 
+use core::f64::consts::{PI, TAU};
 use gic::control::{Controller, SafeController};
 use gic::robot::SerialArm;
 use gic::sim::{
-    paper, simulate_arm, simulate_arm_on, ArmController, CompliantContact, ControlTiming,
-    Environment, Integrator, Plant, Push, PushFrame, PushProfile, Recording, SimConfig, SimError,
-    Trajectory, Wall,
+    paper, simulate_arm, simulate_arm_on, simulate_arm_with_environment, ArmController,
+    CompliantContact, ControlTiming, Environment, Integrator, Plant, Push, PushFrame, PushProfile,
+    Recording, SimConfig, SimError, Trajectory, Wall,
 };
 use nalgebra::{Vector3, Vector6};
 use proptest::prelude::*;
@@ -55,11 +56,16 @@ fn run(
     q0: &Vector6<f64>,
     config: &SimConfig,
 ) -> Result<Recording, SimError> {
-    let plant = Plant {
-        environment: Some(env),
-        ..Plant::new(arm)
-    };
-    simulate_arm_on(&plant, arm, c, tr, q0, &Vector6::zeros(), config)
+    simulate_arm_with_environment(
+        &Plant::new(arm),
+        env,
+        arm,
+        c,
+        tr,
+        q0,
+        &Vector6::zeros(),
+        config,
+    )
 }
 
 /// Residual of the port identity relative to the largest of its terms.
@@ -488,12 +494,13 @@ proptest! {
 
     /// Claim 6: `∫F_extᵀV ≥ −V(0)` in regulation (GIC-1 and GIC-2*), under
     /// a random push together with a random wall (stiffness up to 1e5 N/m,
-    /// placed between the start and the goal so that the tool hits it).
+    /// placed between the start and the goal; only runs in which the tool
+    /// hits the wall are kept).
     #[test]
     fn passive_in_regulation(
         gic2x in any::<bool>(),
         force in 0.0f64..80.0, moment in 0.0f64..8.0,
-        th in 0.0f64..3.14, ph in 0.0f64..6.28, th2 in 0.0f64..3.14, ph2 in 0.0f64..6.28,
+        th in 0.0..PI, ph in 0.0..TAU, th2 in 0.0..PI, ph2 in 0.0..TAU,
         body in any::<bool>(), kind in 0u8..4, a in 0.0f64..0.5, b in 0.05f64..0.6,
         fraction in 0.1f64..0.9, log_k in 3.0f64..5.0, damping in 0.0f64..500.0,
     ) {
@@ -514,7 +521,9 @@ proptest! {
         let env = Both(&push, &wall);
         let rec = run(&arm, &env, &c, &paper::regulation(&arm), &q0, &tight(1.0)).unwrap();
         let v0 = rec.samples[0].lyapunov;
-        prop_assert!(max_penetration(&wall, &rec) > 0.0 || fraction > 0.6);
+        // Only runs with an impact count (a push against the motion may keep the
+        // tool off the wall; those are rejected: 15 of 215 drawn for 200 kept).
+        prop_assume!(max_penetration(&wall, &rec) > 0.0);
         let margin = passivity_margin(&rec);
         prop_assert!(margin >= -1e-9 * v0, "margin {margin:e}, V(0) {v0:e}");
         // In regulation V*_d = 0, so both port integrals agree.

@@ -51,7 +51,7 @@ pub struct Sample {
     /// (so it is accurate to the integrator's tolerance).
     pub dissipated: f64,
     /// The environment's body wrench `F_ext = [f; m]` (N, N·m) at the
-    /// controlled frame at this instant ([`Plant::environment`]); zero
+    /// controlled frame at this instant ([`simulate_arm_with_environment`]); zero
     /// without an environment.
     pub external: Vector6<f64>,
     /// `∫₀ᵗ (V − V*_d)ᵀF_ext ds` (J): the work of the environment on the
@@ -116,8 +116,8 @@ impl Recording {
 }
 
 /// Without an environment: `(q, q̇, D)`; with one, `(q, q̇, D, W_e, W)`.
-/// Two sizes so that a run without an environment is bit-identical to one
-/// before the port existed (the adaptive error norm is an RMS over the
+/// Two sizes so that a free-space run is bit-identical to one before the
+/// port existed (the adaptive error norm is an RMS over the
 /// state).
 type State<const N: usize> = SVector<f64, N>;
 
@@ -161,7 +161,8 @@ pub fn simulate_arm(
 /// The state is `(q, q̇, D)` with
 /// `q̈ = plant.arm.forward_dynamics(q, q̇, τ_applied)`,
 /// `τ_applied = plant.applied_torque(model, q, τ)` and
-/// `Ḋ = controller.dissipation_rate(model, …)`. With
+/// `Ḋ = controller.dissipation_rate(model, …)` (free space; for an
+/// environment see [`simulate_arm_with_environment`]). With
 /// [`ControlTiming::Continuous`] the command `τ` is recomputed in every
 /// integrator stage (with `previous = None`); with
 /// [`ControlTiming::ZeroOrderHold`] once at each period start, given the
@@ -195,19 +196,47 @@ pub fn simulate_arm_on(
     config: &SimConfig,
 ) -> Result<Recording, SimError> {
     plant.validate()?;
-    match plant.environment {
-        None => run::<13>(plant, None, model, controller, trajectory, q0, qd0, config),
-        Some(env) => run::<15>(
-            plant,
-            Some(env),
-            model,
-            controller,
-            trajectory,
-            q0,
-            qd0,
-            config,
-        ),
-    }
+    run::<13>(plant, None, model, controller, trajectory, q0, qd0, config)
+}
+
+/// [`simulate_arm_on`] with an environment acting on the controlled frame
+/// (the interaction port; models in [`Push`](super::Push),
+/// [`Wall`](super::Wall), [`CompliantContact`](super::CompliantContact)).
+///
+/// The ODE integrates `M_p q̈ + C_p q̇ + G_p = τ_applied + J_bᵀF_ext` with
+/// `F_ext = environment.wrench(t, g, V)` at the controlled frame of
+/// `plant.arm` (`g = FK(q)`, `V = J_b q̇`; flange, or TCP with a tool). The
+/// external torque is added after the actuators: torque limits do not clip
+/// it. Besides `(q, q̇, D)` the state carries the port integrals
+/// `∫(V − V*_d)ᵀF_ext` and `∫VᵀF_ext` ([`Sample::port_work_error`],
+/// [`Sample::port_work`]), and every sample records the wrench
+/// ([`Sample::external`]). The environment is called in every integrator
+/// stage and at every recorded sample.
+///
+/// Errors as [`simulate_arm_on`], plus [`SimError::InvalidConfig`] if the
+/// environment returns a non-finite wrench.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_arm_with_environment(
+    plant: &Plant,
+    environment: &dyn Environment,
+    model: &SerialArm<6>,
+    controller: &dyn ArmController,
+    trajectory: &dyn Trajectory,
+    q0: &Vector6<f64>,
+    qd0: &Vector6<f64>,
+    config: &SimConfig,
+) -> Result<Recording, SimError> {
+    plant.validate()?;
+    run::<15>(
+        plant,
+        Some(environment),
+        model,
+        controller,
+        trajectory,
+        q0,
+        qd0,
+        config,
+    )
 }
 
 /// The environment's wrench at a state and what it does there.

@@ -67,7 +67,7 @@ mod plant;
 mod rigid_body;
 mod trajectory;
 
-pub use arm::{simulate_arm, simulate_arm_on, Recording, Sample};
+pub use arm::{simulate_arm, simulate_arm_on, simulate_arm_with_environment, Recording, Sample};
 pub use controller::ArmController;
 pub use environment::{CompliantContact, Environment, Push, PushFrame, PushProfile, Wall};
 pub use error::{Divergence, SimError};

@@ -3,7 +3,6 @@
 
 use nalgebra::Vector6;
 
-use super::environment::Environment;
 use super::error::{Divergence, SimError};
 use crate::robot::SerialArm;
 
@@ -40,14 +39,7 @@ pub const DEFAULT_MAX_TORQUE: f64 = 1e5;
 ///
 /// The divergence bounds act on the state and the command, not on the applied
 /// torque: see [`SimError::Diverged`].
-///
-/// **Interaction port.** With an [`environment`](Plant::environment), the
-/// ODE integrates `M_p q̈ + C_p q̇ + G_p = τ_applied + J_bᵀ F_ext` with
-/// `F_ext = environment.wrench(t, g, V)` at the controlled frame of
-/// `plant.arm` (`g = FK(q)`, `V = J_b q̇`).
-///
-/// Equality compares the environment by address.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plant<'a> {
     /// The true dynamics (may differ from the controller's model: other
     /// masses, a payload, armature).
@@ -68,24 +60,6 @@ pub struct Plant<'a> {
     /// `f64::INFINITY` turns it off (a non-finite command is still an
     /// error). Default [`DEFAULT_MAX_TORQUE`].
     pub max_torque: f64,
-    /// The environment acting on the controlled frame (default `None`: free
-    /// space, and the run is bit-identical to one without the port).
-    pub environment: Option<&'a dyn Environment>,
-}
-
-impl PartialEq for Plant<'_> {
-    fn eq(&self, other: &Self) -> bool {
-        let env = match (self.environment, other.environment) {
-            (None, None) => true,
-            (Some(a), Some(b)) => core::ptr::addr_eq(a, b),
-            _ => false,
-        };
-        env && self.arm == other.arm
-            && self.torque_limits == other.torque_limits
-            && self.gravity_compensation == other.gravity_compensation
-            && self.max_joint_speed == other.max_joint_speed
-            && self.max_torque == other.max_torque
-    }
 }
 
 impl<'a> Plant<'a> {
@@ -99,7 +73,6 @@ impl<'a> Plant<'a> {
             gravity_compensation: false,
             max_joint_speed: DEFAULT_MAX_JOINT_SPEED,
             max_torque: DEFAULT_MAX_TORQUE,
-            environment: None,
         }
     }
 
