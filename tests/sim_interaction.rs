@@ -14,7 +14,8 @@
 //!    holds with relative residual ≤ 1e−9 (relative to the largest of V(0),
 //!    max|∫e_VᵀK_d e_V| and max|∫(V − V*_d)ᵀF_ext|) for GIC-1 and GIC-2*, in
 //!    regulation and (perturbed) tracking, with a push, a stiff wall
-//!    (1e5 N/m, actually hit) and a moving compliant hand.
+//!    (1e5 N/m, actually hit) and a moving compliant hand; also with a tool
+//!    (the controlled frame is then the TCP).
 //! 5. For the published GIC-2 the port residual is the integral of its
 //!    extra term `ξᵀK_ξ(𝓑_ξ − I)e_V` = `lyapunov_rate + dissipation_rate`.
 //! 6. In regulation, `∫F_extᵀV ≥ −V(0)` along every run (proptest: random
@@ -570,5 +571,28 @@ fn passive_with_the_safety_layer() {
         assert!(pen > 0.0);
         assert!(excess <= 1e-9 * v0, "{name}: {excess:e}");
         assert!(margin >= 0.0, "{name}: {margin:e}");
+    }
+}
+
+/// With a tool the controlled frame is the TCP: the wall acts on the TCP's
+/// origin and the identity still holds (GIC-1, regulation, 1e5 N/m wall).
+#[test]
+fn port_identity_with_a_tool() {
+    let tool = gic::se3::Pose::new(
+        nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), 0.3),
+        Vector3::new(0.02, -0.01, 0.15),
+    );
+    let arm = ur5e().with_tool(tool);
+    let q0 = paper::q0();
+    let wall = wall_between(&arm, &q0, 0.4, 1e5, 200.0);
+    let [(_, c1), _, (_, c2x)] = paper::controllers().unwrap();
+    for c in [c1, c2x] {
+        let rec = run(&arm, &wall, &c, &paper::regulation(&arm), &q0, &tight(1.5)).unwrap();
+        let pen = max_penetration(&wall, &rec);
+        let e = relative_port_residual(&rec);
+        println!("tool: penetration {pen:.2e} m, relative port residual {e:.2e}");
+        assert!(pen > 0.0);
+        assert!(e <= 1e-9, "{e:e}");
+        assert!(passivity_margin(&rec) >= 0.0);
     }
 }
