@@ -8,32 +8,6 @@
 //! dynamics as `τ_ext = J_bᵀ F_ext` (`M q̈ + C q̇ + G = τ + J_bᵀ F_ext`),
 //! and its power is `VᵀF_ext`. See
 //! [`simulate_arm_with_environment`](super::simulate_arm_with_environment).
-//!
-//! ```
-//! use gic::robot::SerialArm;
-//! use gic::sim::{paper, simulate_arm_with_environment, ControlTiming, Integrator, Plant, SimConfig, Wall};
-//! use nalgebra::Vector6;
-//!
-//! let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
-//! let [(_, gic1), _, _] = paper::controllers()?;
-//! let p0 = *arm.forward_kinematics(&paper::q0()).translation();
-//! let pd = *paper::regulation_target(&arm).translation();
-//! // A 1e5 N/m wall 40 % of the way to the goal, facing the start.
-//! let wall = Wall::new(p0 + (pd - p0) * 0.4, p0 - pd, 1e5, 200.0)?;
-//! let config = SimConfig {
-//!     duration: 1.0,
-//!     integrator: Integrator::DormandPrince { rtol: 1e-11, atol: 1e-11 },
-//!     timing: ControlTiming::Continuous,
-//!     sample_period: 0.01,
-//! };
-//! let rec = simulate_arm_with_environment(&Plant::new(&arm), &wall, &arm, &gic1, &paper::regulation(&arm), &paper::q0(), &Vector6::zeros(), &config)?;
-//! assert!(rec.samples.iter().any(|s| s.external.norm() > 100.0)); // it hits the wall
-//! // V(t) − V(0) + ∫e_VᵀK_d e_V = ∫(V − V*_d)ᵀF_ext, to rounding.
-//! assert!(rec.port_residual() < 1e-9 * rec.samples[0].lyapunov);
-//! // Passive: the wall extracts at most V(0).
-//! assert!(rec.samples.iter().all(|s| s.port_work >= -rec.samples[0].lyapunov));
-//! # Ok::<(), Box<dyn std::error::Error>>(())
-//! ```
 
 use core::f64::consts::TAU;
 use core::fmt::Debug;
@@ -43,7 +17,34 @@ use nalgebra::{Vector3, Vector6};
 use super::error::SimError;
 use crate::se3::Pose;
 
-/// An environment acting on the controlled frame.
+/// An environment acting on the controlled frame, for
+/// [`simulate_arm_with_environment`](super::simulate_arm_with_environment).
+///
+/// ```
+/// use gic::robot::SerialArm;
+/// use gic::sim::{paper, simulate_arm_with_environment, ControlTiming, Integrator, Plant, SimConfig, Wall};
+/// use nalgebra::Vector6;
+///
+/// let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+/// let [(_, gic1), _, _] = paper::controllers()?;
+/// let p0 = *arm.forward_kinematics(&paper::q0()).translation();
+/// let pd = *paper::regulation_target(&arm).translation();
+/// // A 1e5 N/m wall 40 % of the way to the goal, facing the start.
+/// let wall = Wall::new(p0 + (pd - p0) * 0.4, p0 - pd, 1e5, 200.0)?;
+/// let config = SimConfig {
+///     duration: 1.0,
+///     integrator: Integrator::DormandPrince { rtol: 1e-11, atol: 1e-11 },
+///     timing: ControlTiming::Continuous,
+///     sample_period: 0.01,
+/// };
+/// let rec = simulate_arm_with_environment(&Plant::new(&arm), &wall, &arm, &gic1, &paper::regulation(&arm), &paper::q0(), &Vector6::zeros(), &config)?;
+/// assert!(rec.samples.iter().any(|s| s.external.norm() > 100.0)); // it hits the wall
+/// // V(t) − V(0) + ∫e_VᵀK_d e_V = ∫(V − V*_d)ᵀF_ext, to rounding.
+/// assert!(rec.port_residual() < 1e-9 * rec.samples[0].lyapunov);
+/// // Passive: the wall extracts at most V(0).
+/// assert!(rec.samples.iter().all(|s| s.port_work >= -rec.samples[0].lyapunov));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub trait Environment: Debug {
     /// The body wrench `F_ext = [f; m]` (N, N·m) at time `t` when the
     /// controlled frame is at `g` with body twist `v` (`[v; ω]`). Must be

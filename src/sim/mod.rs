@@ -1,7 +1,9 @@
 //! Closed-loop simulation (needs `std`): integrators, control timing,
 //! desired trajectories, the arm plant ([`Plant`]: true dynamics, actuator
 //! limits, gravity compensation, divergence bounds) under any
-//! [`ArmController`], and a single rigid body on SE(3).
+//! [`ArmController`], optionally in contact with an [`Environment`]
+//! ([`simulate_arm_with_environment`]: a [`Push`], a [`Wall`], a
+//! [`CompliantContact`]), and a single rigid body on SE(3).
 //!
 //! See `proofs-notes/sim.md` for the derivations and the tests behind each
 //! claim.
