@@ -3,7 +3,7 @@
 //! 0.1 kg·m², continuous control, Dormand–Prince rtol = atol = 1e−11).
 //!
 //! Claims (figures in proofs-notes/sim.md, derivation in
-//! proofs-notes/control.md §10):
+//! proofs-notes/control.md §11):
 //! 1. Without an environment a run is bit-identical to `simulate_arm`, and
 //!    the port states and wrench are zero.
 //! 2. The wrench enters as `J_bᵀF_ext`: a constant base-frame push held by a
