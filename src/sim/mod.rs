@@ -1,7 +1,9 @@
 //! Closed-loop simulation (needs `std`): integrators, control timing,
 //! desired trajectories, the arm plant ([`Plant`]: true dynamics, actuator
 //! limits, gravity compensation, divergence bounds) under any
-//! [`ArmController`], and a single rigid body on SE(3).
+//! [`ArmController`], optionally in contact with an [`Environment`]
+//! ([`simulate_arm_with_environment`]: a [`Push`], a [`Wall`], a
+//! [`CompliantContact`]), and a single rigid body on SE(3).
 //!
 //! See `proofs-notes/sim.md` for the derivations and the tests behind each
 //! claim.
@@ -61,13 +63,15 @@ pub mod paper;
 mod arm;
 mod controller;
 mod driver;
+mod environment;
 mod error;
 mod plant;
 mod rigid_body;
 mod trajectory;
 
-pub use arm::{simulate_arm, simulate_arm_on, Recording, Sample};
+pub use arm::{simulate_arm, simulate_arm_on, simulate_arm_with_environment, Recording, Sample};
 pub use controller::ArmController;
+pub use environment::{CompliantContact, Environment, Push, PushFrame, PushProfile, Wall};
 pub use error::{Divergence, SimError};
 pub use plant::{Plant, DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE};
 pub use rigid_body::{
