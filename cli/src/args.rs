@@ -186,6 +186,19 @@ pub struct SafetyOpts {
     pub out: OutDir,
 }
 
+/// `gic contact` options.
+#[derive(Debug, Clone, PartialEq, Args)]
+#[command(
+    after_help = "Writes DIR/contact.md (also printed), DIR/contact.json and DIR/contact_{force,penetration,lyapunov}.svg.\n\
+Exit status 0 if every run completed, 1 if a run failed (the others are still written, each failure named on stderr), \
+2 for usage errors."
+)]
+pub struct ContactOpts {
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub out: OutDir,
+}
+
 /// `gic simulate` options.
 #[derive(Debug, Clone, PartialEq, Args)]
 #[command(
@@ -241,6 +254,15 @@ pub enum Command {
     /// (5 s), and a joint path through the wrist singularity q5 = 0 at t = 1 s (3 s).
     /// A plain run that fails (refused or diverged) is a result, not an error.
     Safety(SafetyOpts),
+    /// The UR5e tool pushed into a stiff wall (1e5 N/m), safe at 500 Hz, with the port identity.
+    ///
+    /// The paper's regulation case on the ur5e model with a wall 3 cm beyond the
+    /// start toward the target, so the target lies behind it: for gic1, gic2 and
+    /// gic2-exact, a run with SafeController (UR5e limits, torque held for 2 ms)
+    /// gives the contact force, penetration and rebound, and a companion run of
+    /// the plain law with continuous control gives the residual of the port
+    /// identity V(t) - V(0) + int e_V^T K_d e_V = int (V - V*_d)^T F_ext.
+    Contact(ContactOpts),
     /// Run one scenario from a TOML file (robot, controllers, gains, start, target, trajectory, timing, safety layer).
     ///
     /// Runs every chosen controller on every chosen robot from the file's start
@@ -358,7 +380,7 @@ pub fn usage_line(e: &clap::Error, args: &[String]) -> String {
                 )
             } else {
                 format!(
-                    "unknown command '{bad}' (expected reproduce, sweep, sensitivity, safety, simulate or help)"
+                    "unknown command '{bad}' (expected reproduce, sweep, sensitivity, safety, contact, simulate or help)"
                 )
             }
         }
@@ -588,7 +610,14 @@ mod tests {
         for args in [&[][..], &["--help"], &["help"]] {
             let t = printed(args);
             assert!(t.contains("Commands:"), "{args:?}: {t}");
-            for c in ["reproduce", "sweep", "sensitivity", "safety", "simulate"] {
+            for c in [
+                "reproduce",
+                "sweep",
+                "sensitivity",
+                "safety",
+                "contact",
+                "simulate",
+            ] {
                 assert!(t.contains(&format!("\n  {c} ")), "{c}: {t}");
             }
         }

@@ -11,6 +11,7 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 mod args;
+mod contact;
 mod format;
 mod metrics;
 mod outdir;
@@ -69,6 +70,7 @@ fn main() -> ExitCode {
         Command::Sweep(o) => sweep::run(&o).map(drop),
         Command::Sensitivity(o) => sensitivity::run(&o).map(drop),
         Command::Safety(o) => safety::run(&o).map(drop),
+        Command::Contact(o) => contact::run(&o).map(drop),
         Command::Simulate(o) => simulate::run(&o).map(drop),
     };
     match result {

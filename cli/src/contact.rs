@@ -1,0 +1,489 @@
+//! `gic contact`: the UR5e tool pushed into a stiff wall (issue 13, item 4).
+//!
+//! Geometry: the paper's regulation case (target position and the rotation
+//! error π − 0.01, from `q0` at rest) with a wall in the way. With `p₀` the
+//! start position of the controlled frame and `p_d` the regulation target,
+//! the wall's plane passes through `p₀ + WALL_OFFSET·u`, `u = (p_d − p₀)/‖p_d −
+//! p₀‖`, with its normal `−u` (free space on the start's side): the target
+//! lies behind the wall, so the position error drives the tool into it and
+//! keeps it pressed there. Stiffness [`WALL_STIFFNESS`], damping
+//! [`WALL_DAMPING`].
+//!
+//! Two runs per controller, on the `ur5e` model (official link table +
+//! armature) with the paper's gains:
+//! - **safe**: `SafeController::new(law, Limits::ur5e(), 2 ms)`, torque held
+//!   for 2 ms (UR's 500 Hz), every command recorded. Contact force,
+//!   penetration and rebound come from this run.
+//! - **companion**: the plain law with continuous control (Dormand–Prince
+//!   rtol = atol = 1e−11), for the port identity
+//!   `V(t) − V(0) + ∫e_VᵀK_d e_V = ∫(V − V*_d)ᵀF_ext`; its relative residual
+//!   is the largest violation over the samples divided by the largest of
+//!   `V(0)`, `max|∫e_VᵀK_d e_V|` and `max|∫(V − V*_d)ᵀF_ext|`, as in
+//!   `tests/sim_interaction.rs`. It is at rounding level for GIC-1 and
+//!   GIC-2*; for the published GIC-2 it is the integral of its extra term.
+
+use super::args::{ContactOpts, Law, Model, SimSettings};
+use super::format::{controller_label, sig4, to_json_lines, CONTROLLERS};
+use super::outdir::Staging;
+use super::plot::{self, Legend, Panel, Series, Style};
+use super::runs;
+use super::Failure;
+use gic::control::{Limits, SafeController};
+use gic::nalgebra::{Vector3, Vector6};
+use gic::robot::SerialArm;
+use gic::sim::{
+    paper, simulate_arm_with_environment, ArmController, ControlTiming, Integrator, Plant,
+    Recording, SimConfig, Wall,
+};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::fmt::Write;
+use std::time::Instant;
+
+/// Control period of the safe runs [s] (500 Hz).
+pub const PERIOD: f64 = 0.002;
+/// Distance from the start position to the wall's plane, toward the target [m].
+pub const WALL_OFFSET: f64 = 0.03;
+/// Wall stiffness [N/m].
+pub const WALL_STIFFNESS: f64 = 1e5;
+/// Wall damping [N·s/m].
+pub const WALL_DAMPING: f64 = 200.0;
+/// Simulated time of every run [s].
+pub const DURATION: f64 = paper::DURATION;
+/// Recording period of the companion runs [s].
+pub const COMPANION_SAMPLE_PERIOD: f64 = 0.01;
+/// Tolerance of the companion runs (rtol = atol).
+pub const COMPANION_TOL: f64 = 1e-11;
+/// Model of every run.
+pub const MODEL: Model = Model::Ur5e;
+
+/// The wall of the scenario for `arm` (see the module docs).
+pub fn wall(arm: &SerialArm<6>) -> Result<Wall, String> {
+    let p0 = *arm.forward_kinematics(&paper::q0()).translation();
+    let pd = *paper::regulation_target(arm).translation();
+    let u = (pd - p0).normalize();
+    Wall::new(p0 + u * WALL_OFFSET, -u, WALL_STIFFNESS, WALL_DAMPING).map_err(|e| e.to_string())
+}
+
+fn settings() -> SimSettings {
+    SimSettings {
+        period: PERIOD,
+        ..SimSettings::default()
+    }
+}
+
+fn companion_config() -> SimConfig {
+    SimConfig {
+        duration: DURATION,
+        integrator: Integrator::DormandPrince {
+            rtol: COMPANION_TOL,
+            atol: COMPANION_TOL,
+        },
+        timing: ControlTiming::Continuous,
+        sample_period: COMPANION_SAMPLE_PERIOD,
+    }
+}
+
+fn simulate(
+    arm: &SerialArm<6>,
+    wall: &Wall,
+    law: &dyn ArmController,
+    config: &SimConfig,
+) -> Result<Recording, String> {
+    simulate_arm_with_environment(
+        &Plant::new(arm),
+        wall,
+        arm,
+        law,
+        &paper::regulation(arm),
+        &paper::q0(),
+        &Vector6::zeros(),
+        config,
+    )
+    .map_err(|e| e.to_string())
+}
+
+/// Residual of the port identity relative to the largest of its terms.
+pub fn relative_port_residual(rec: &Recording) -> f64 {
+    let Some(first) = rec.samples.first() else {
+        return f64::NAN;
+    };
+    let scale = rec
+        .samples
+        .iter()
+        .map(|s| s.dissipated.abs().max(s.port_work_error.abs()))
+        .fold(first.lyapunov.abs(), f64::max);
+    rec.port_residual() / scale
+}
+
+/// Magnitude of the contact force of a sample [N] (the wall's wrench is a
+/// pure force).
+fn force(s: &gic::sim::Sample) -> f64 {
+    s.external.fixed_rows::<3>(0).norm()
+}
+
+/// Contact statistics of one recording.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ContactStats {
+    /// Largest contact force [N].
+    pub peak_force: f64,
+    /// Time of the first sample in contact [s].
+    pub first_contact: Option<f64>,
+    /// Largest penetration [m].
+    pub max_penetration: f64,
+    /// Largest distance from the wall after the first contact [m] (0: never left).
+    pub max_separation: f64,
+    /// Transitions from contact to free space after the first contact.
+    pub contact_losses: usize,
+    /// Penetration at the last sample [m] (< 0: off the wall).
+    pub final_penetration: f64,
+}
+
+/// Contact statistics of `rec` against `wall`.
+pub fn stats(wall: &Wall, rec: &Recording) -> ContactStats {
+    let mut st = ContactStats {
+        final_penetration: f64::NAN,
+        max_penetration: f64::NEG_INFINITY,
+        ..ContactStats::default()
+    };
+    let mut in_contact = false;
+    for s in &rec.samples {
+        let d = wall.penetration(s.pose.translation());
+        st.peak_force = st.peak_force.max(force(s));
+        st.max_penetration = st.max_penetration.max(d);
+        if d > 0.0 {
+            if st.first_contact.is_none() {
+                st.first_contact = Some(s.t);
+            }
+            in_contact = true;
+        } else if st.first_contact.is_some() {
+            if in_contact {
+                st.contact_losses += 1;
+            }
+            in_contact = false;
+            st.max_separation = st.max_separation.max(-d);
+        }
+        st.final_penetration = d;
+    }
+    st
+}
+
+/// One record of `contact.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Record {
+    /// Controller name (`gic1`, `gic2`, `gic2-exact`).
+    pub controller: &'static str,
+    /// `completed` or the failure of the safe run.
+    pub safe_run: String,
+    /// Peak contact force of the safe run [N].
+    pub peak_contact_force: f64,
+    /// First contact of the safe run [s].
+    pub first_contact_time: Option<f64>,
+    /// Largest penetration of the safe run [m].
+    pub max_penetration: f64,
+    /// Largest separation after first contact, safe run [m].
+    pub max_separation_after_contact: f64,
+    /// Contact losses after first contact, safe run.
+    pub contact_losses: usize,
+    /// Final penetration of the safe run [m].
+    pub final_penetration: f64,
+    /// Safe run: `min_t (∫F_extᵀV + V_sat(0))` [J] (≥ 0: passive at the port).
+    pub passivity_margin: f64,
+    /// `completed` or the failure of the continuous companion run.
+    pub companion_run: String,
+    /// Relative residual of the port identity, continuous companion run.
+    pub port_residual: f64,
+    /// Peak contact force of the companion run [N].
+    pub companion_peak_contact_force: f64,
+    /// Final penetration of the companion run [m].
+    pub companion_final_penetration: f64,
+}
+
+struct Outcome {
+    law: Law,
+    safe: Result<Recording, String>,
+    companion: Result<Recording, String>,
+}
+
+fn execute(arm: &SerialArm<6>, wall: &Wall, law: Law) -> Result<Outcome, String> {
+    let c = runs::controller(law)?;
+    let safe_law = SafeController::new(c, Limits::ur5e(), PERIOD)
+        .map_err(|e| format!("{law}: safety layer: {e}"))?;
+    let safe_cfg = runs::config(&settings(), Some(PERIOD), DURATION, PERIOD);
+    let (safe, companion) = rayon::join(
+        || simulate(arm, wall, &safe_law, &safe_cfg),
+        || simulate(arm, wall, &c, &companion_config()),
+    );
+    Ok(Outcome {
+        law,
+        safe,
+        companion,
+    })
+}
+
+fn status(r: &Result<Recording, String>) -> String {
+    match r {
+        Ok(_) => "completed".into(),
+        Err(e) => format!("failed: {e}"),
+    }
+}
+
+fn record(wall: &Wall, o: &Outcome) -> Record {
+    let nan = ContactStats {
+        peak_force: f64::NAN,
+        max_penetration: f64::NAN,
+        max_separation: f64::NAN,
+        final_penetration: f64::NAN,
+        ..ContactStats::default()
+    };
+    let s = o.safe.as_ref().map_or(nan, |r| stats(wall, r));
+    let c = o.companion.as_ref().map_or(nan, |r| stats(wall, r));
+    let margin = o.safe.as_ref().map_or(f64::NAN, |r| {
+        let v0 = r.samples.first().map_or(f64::NAN, |s| s.lyapunov);
+        r.samples
+            .iter()
+            .map(|s| s.port_work + v0)
+            .fold(f64::INFINITY, f64::min)
+    });
+    Record {
+        controller: o.law.name(),
+        safe_run: status(&o.safe),
+        peak_contact_force: s.peak_force,
+        first_contact_time: s.first_contact,
+        max_penetration: s.max_penetration,
+        max_separation_after_contact: s.max_separation,
+        contact_losses: s.contact_losses,
+        final_penetration: s.final_penetration,
+        passivity_margin: margin,
+        companion_run: status(&o.companion),
+        port_residual: o
+            .companion
+            .as_ref()
+            .map_or(f64::NAN, relative_port_residual),
+        companion_peak_contact_force: c.peak_force,
+        companion_final_penetration: c.final_penetration,
+    }
+}
+
+/// The Markdown table of the records.
+pub fn markdown(records: &[Record]) -> String {
+    let mut md = String::from(
+        "| controller | safe run | peak contact force [N] | first contact [s] | max penetration [mm] | contact losses | max separation after contact [mm] | final penetration [mm] | passivity margin [J] | port residual (continuous, relative) | continuous: peak force [N] |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    let mm = |x: f64| sig4(x * 1e3);
+    for r in records {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2e} | {} |",
+            controller_label(
+                CONTROLLERS
+                    .iter()
+                    .copied()
+                    .find(|l| l.name() == r.controller)
+                    .unwrap_or(Law::Gic1)
+            ),
+            r.safe_run,
+            sig4(r.peak_contact_force),
+            r.first_contact_time
+                .map_or("never".into(), |t| format!("{t:.3}")),
+            mm(r.max_penetration),
+            r.contact_losses,
+            mm(r.max_separation_after_contact),
+            mm(r.final_penetration),
+            sig4(r.passivity_margin),
+            r.port_residual,
+            sig4(r.companion_peak_contact_force),
+        );
+    }
+    md
+}
+
+fn per_controller(
+    outcomes: &[Outcome],
+    f: &dyn Fn(&gic::sim::Sample) -> f64,
+    companion: bool,
+) -> Vec<Series> {
+    outcomes
+        .iter()
+        .filter_map(|o| {
+            let rec = if companion { &o.companion } else { &o.safe };
+            rec.as_ref().ok().map(|r| {
+                Series::line(
+                    controller_label(o.law),
+                    Style::of_controller(o.law),
+                    r.samples.iter().map(|s| (s.t, f(s))).collect(),
+                )
+            })
+        })
+        .collect()
+}
+
+fn panel(title: String, y_label: &str, series: Vec<Series>, legend: Legend) -> Panel {
+    Panel {
+        title,
+        x_label: "time t [s]".into(),
+        y_label: y_label.into(),
+        series,
+        legend,
+        y_range: None,
+    }
+}
+
+fn lyapunov_panels(outcomes: &[Outcome]) -> Vec<Panel> {
+    outcomes
+        .iter()
+        .filter_map(|o| {
+            let r = o.companion.as_ref().ok()?;
+            let v0 = r.samples.first()?.lyapunov;
+            let line = |label: &str, k: u8, f: &dyn Fn(&gic::sim::Sample) -> f64| {
+                Series::line(
+                    label,
+                    Style::Palette(k),
+                    r.samples.iter().map(|s| (s.t, f(s))).collect(),
+                )
+            };
+            Some(panel(
+                format!(
+                    "{}, continuous control: port identity terms",
+                    controller_label(o.law)
+                ),
+                "energy [J]",
+                vec![
+                    line("V", 0, &|s| s.lyapunov),
+                    line("∫e_VᵀK_d e_V", 1, &|s| s.dissipated),
+                    line("∫(V − V*_d)ᵀF_ext", 2, &|s| s.port_work_error),
+                    line(
+                        "V(0) − ∫e_VᵀK_d e_V + ∫(V − V*_d)ᵀF_ext",
+                        3,
+                        &|s| v0 - s.dissipated + s.port_work_error,
+                    ),
+                ],
+                Legend::UpperRight,
+            ))
+        })
+        .collect()
+}
+
+/// Runs the scenario; returns the report. Exits non-zero after writing every
+/// output if a run failed.
+pub fn run(opts: &ContactOpts) -> Result<String, Failure> {
+    let start = Instant::now();
+    let mut out = Staging::new(&opts.out.out).map_err(Failure::Usage)?;
+    let arm = runs::arm(MODEL);
+    let wall = wall(&arm).map_err(Failure::Run)?;
+    let p0 = *arm.forward_kinematics(&paper::q0()).translation();
+    let pd = *paper::regulation_target(&arm).translation();
+    let v = |x: Vector3<f64>| format!("({:.4}, {:.4}, {:.4})", x.x, x.y, x.z);
+    let s = settings();
+    let header = format!(
+        "# Contact with a stiff wall (`gic contact`)\n\n\
+         - Scenario: the paper's regulation case (target position, rotation error π − 0.01, from q0 at rest, {DURATION} s) \
+         on the {MODEL} model (official UR5e link table + {} kg·m² armature per joint), the paper's gains, with a wall in the way.\n\
+         - Wall: start position p0 = {} m, target p_d = {} m ({} mm away); the plane passes {} mm from p0 toward p_d, \
+         normal toward the start, stiffness {:e} N/m, damping {} N·s/m (unilateral: λ = max(0, kδ + cδ̇) while δ > 0).\n\
+         - safe run: `SafeController::new(law, Limits::ur5e(), {PERIOD})`, torque held for {} ms, Dormand–Prince 5(4) rtol {:e}, atol {:e}, \
+         every command recorded. Contact columns and the passivity margin min_t(∫F_extᵀV + V_sat(0)) are from this run.\n\
+         - Port residual: the plain law with continuous control (rtol = atol = {:e}), max over samples of \
+         |V(t) − V(0) + ∫e_VᵀK_d e_V − ∫(V − V*_d)ᵀF_ext| relative to the largest of V(0), max|∫e_VᵀK_d e_V| and max|∫(V − V*_d)ᵀF_ext|; \
+         rounding level for GIC-1 and GIC-2*, the integral of the extra term ξᵀK(𝓑 − I)e_V for the published GIC-2.\n\
+         - Rebound: contact losses (contact → free space after the first contact) and the largest distance from the wall after the first contact.\n",
+        runs::ARMATURE,
+        v(p0),
+        v(pd),
+        sig4((pd - p0).norm() * 1e3),
+        WALL_OFFSET * 1e3,
+        WALL_STIFFNESS,
+        WALL_DAMPING,
+        PERIOD * 1e3,
+        s.rtol,
+        s.atol,
+        COMPANION_TOL,
+    );
+    print!("{header}");
+    let outcomes: Vec<Outcome> = CONTROLLERS
+        .par_iter()
+        .map(|&law| execute(&arm, &wall, law))
+        .collect::<Result<_, _>>()
+        .map_err(Failure::Run)?;
+    let records: Vec<Record> = outcomes.iter().map(|o| record(&wall, o)).collect();
+    let table = markdown(&records);
+    let md = format!("{header}\n{table}");
+    super::write(&mut out, "contact.md", md.as_bytes())?;
+    super::write(&mut out, "contact.json", to_json_lines(&records).as_bytes())?;
+
+    let force_panels = vec![
+        panel(
+            "contact force, safe (500 Hz)".into(),
+            "‖F_ext‖ [N]",
+            per_controller(&outcomes, &force, false),
+            Legend::UpperRight,
+        ),
+        panel(
+            "contact force, plain, continuous control".into(),
+            "‖F_ext‖ [N]",
+            per_controller(&outcomes, &force, true),
+            Legend::UpperRight,
+        ),
+    ];
+    let pen = |s: &gic::sim::Sample| wall.penetration(s.pose.translation()) * 1e3;
+    let pen_panels = vec![
+        panel(
+            "penetration, safe (500 Hz)".into(),
+            "δ [mm] (< 0: off the wall)",
+            per_controller(&outcomes, &pen, false),
+            Legend::LowerRight,
+        ),
+        panel(
+            "penetration, plain, continuous control".into(),
+            "δ [mm] (< 0: off the wall)",
+            per_controller(&outcomes, &pen, true),
+            Legend::LowerRight,
+        ),
+    ];
+    for (name, panels, cols, size) in [
+        ("contact_force.svg", force_panels, 2, (640, 380)),
+        ("contact_penetration.svg", pen_panels, 2, (640, 380)),
+        (
+            "contact_lyapunov.svg",
+            lyapunov_panels(&outcomes),
+            3,
+            (560, 380),
+        ),
+    ] {
+        let path = out.path(name);
+        plot::write_svg(&path, &panels, cols, size).map_err(Failure::Io)?;
+    }
+    let files = out.commit().map_err(Failure::Io)?;
+    print!("\n{table}");
+    println!(
+        "wrote {} files to {} in {:.1} s",
+        files.len(),
+        opts.out.out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    let mut failed = Vec::new();
+    for o in &outcomes {
+        for (what, r) in [("safe", &o.safe), ("continuous companion", &o.companion)] {
+            if let Err(e) = r {
+                failed.push(format!("{} {what} run: {e}", o.law));
+            }
+        }
+    }
+    super::check_runs(md, failed, 2 * outcomes.len(), &opts.out.out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wall_lies_between_start_and_target() {
+        let arm = runs::arm(MODEL);
+        let w = wall(&arm).unwrap();
+        let p0 = *arm.forward_kinematics(&paper::q0()).translation();
+        let pd = *paper::regulation_target(&arm).translation();
+        assert!((w.penetration(&p0) + WALL_OFFSET).abs() < 1e-12);
+        assert!(w.penetration(&pd) > 0.0);
+    }
+}
