@@ -343,7 +343,13 @@ fn lyapunov_panels(outcomes: &[Outcome]) -> Vec<Panel> {
                     r.samples.iter().map(|s| (s.t, f(s))).collect(),
                 )
             };
-            Some(panel(
+            let top = r
+                .samples
+                .iter()
+                .map(|s| s.lyapunov.max(s.dissipated).max(s.port_work_error.abs()))
+                .filter(|x| x.is_finite())
+                .fold(v0.abs(), f64::max);
+            let mut p = panel(
                 format!(
                     "{}, continuous control: port identity terms",
                     controller_label(o.law)
@@ -360,7 +366,10 @@ fn lyapunov_panels(outcomes: &[Outcome]) -> Vec<Panel> {
                     ),
                 ],
                 Legend::UpperRight,
-            ))
+            );
+            // Headroom above the curves for the legend.
+            p.y_range = Some((-0.05 * top, 1.8 * top));
+            Some(p)
         })
         .collect()
 }
@@ -447,8 +456,8 @@ pub fn run(opts: &ContactOpts) -> Result<String, Failure> {
         (
             "contact_lyapunov.svg",
             lyapunov_panels(&outcomes),
-            3,
-            (560, 380),
+            1,
+            (900, 320),
         ),
     ] {
         let path = out.path(name);
