@@ -51,7 +51,7 @@ pub const WALL_DAMPING: f64 = 200.0;
 /// Simulated time of every run [s].
 pub const DURATION: f64 = paper::DURATION;
 /// Recording period of the companion runs [s].
-pub const COMPANION_SAMPLE_PERIOD: f64 = 0.01;
+pub const COMPANION_SAMPLE_PERIOD: f64 = PERIOD;
 /// Tolerance of the companion runs (rtol = atol).
 pub const COMPANION_TOL: f64 = 1e-11;
 /// Model of every run.
