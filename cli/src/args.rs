@@ -157,6 +157,9 @@ pub struct SweepOpts {
     /// Simulated time per run [s]: a multiple of 0.01 s, at most 600 s.
     #[arg(long, value_name = "SEC", default_value = "10", value_parser = parse_duration, allow_hyphen_values = true)]
     pub duration: f64,
+    /// Also run GIC-1 at gains matching GIC-2's static stiffness at the goal (K_p = 100 I, K_R = 50 I) and write DIR/sweep_matched.md.
+    #[arg(long)]
+    pub matched: bool,
     /// Hold period and tolerances.
     #[command(flatten)]
     pub sim: SimSettings,

@@ -14,11 +14,14 @@ use std::fmt::Write;
 use std::io::IsTerminal;
 use std::time::Instant;
 
+/// (convergence time, rotation-only convergence time), or why the run failed.
+type RunResult = Result<(Option<f64>, Option<f64>), String>;
+
 struct Row {
     case: SweepCase,
     controller: Law,
     /// (convergence time, rotation-only convergence time).
-    result: Result<(Option<f64>, Option<f64>), String>,
+    result: RunResult,
 }
 
 /// Runs the sweep; returns the printed summary.
@@ -176,14 +179,30 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
         "sweep_summary.md",
         format!("{header}\n{summary}").as_bytes(),
     )?;
+    let mut matched_failures = Vec::new();
+    let mut matched_report = String::new();
+    if opts.matched {
+        let (report, failures) = matched_study(opts, &cases, &cfg, &rows)?;
+        super::write(
+            &mut out,
+            "sweep_matched.md",
+            format!("{header}\n{report}").as_bytes(),
+        )?;
+        matched_report = report;
+        matched_failures = failures;
+    }
     let files = out.commit().map_err(Failure::Io)?;
     print!("\n{summary}");
+    if opts.matched {
+        print!("\n{matched_report}");
+    }
     println!(
         "wrote {} files to {} in {:.1} s",
         files.len(),
         out_dir.display(),
         start.elapsed().as_secs_f64()
     );
+    let total = rows.len() + if opts.matched { cases.len() } else { 0 };
     let failures: Vec<String> = rows
         .iter()
         .filter_map(|r| {
@@ -194,8 +213,134 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
                 )
             })
         })
+        .chain(matched_failures)
         .collect();
-    super::check_runs(summary, failures, rows.len(), out_dir)
+    super::check_runs(summary, failures, total, out_dir)
+}
+
+/// GIC-1 at the gains that give it GIC-2's static stiffness at the goal
+/// (`match_lie_group` of GIC-2's `K_static`: with the paper's 100 I gains,
+/// `blkdiag(100 I, 100 I)`, so `K_p = 100 I`, `K_R = 50 I`), same damping,
+/// on the same cases; returns the Markdown comparison with the equal-gain
+/// runs of `rows`, and one line per failed matched run.
+fn matched_study(
+    opts: &SweepOpts,
+    cases: &[SweepCase],
+    cfg: &gic::sim::SimConfig,
+    rows: &[Row],
+) -> Result<(String, Vec<String>), Failure> {
+    use gic::control::{match_lie_group, Controller, Potential};
+    let gic1 = runs::controller(Law::Gic1).map_err(Failure::Run)?;
+    let gic2 = runs::controller(Law::Gic2).map_err(Failure::Run)?;
+    let k_star = gic2.static_stiffness();
+    let (kp, kr) = match_lie_group(&k_star).map_err(|e| Failure::Run(e.to_string()))?;
+    let matched = Controller::new(Potential::lie_group(kp, kr), *gic1.kd())
+        .map_err(|e| Failure::Run(format!("matched GIC-1: {e}")))?;
+    let realized = matched.static_stiffness();
+    let arm = runs::arm(opts.model);
+    let results: Vec<(f64, RunResult)> = cases
+        .par_iter()
+        .map(|case| {
+            let traj = runs::regulation_to(&arm, case.theta0, case.axis);
+            let r = runs::run(opts.model, &matched, traj.as_ref(), cfg).map(|pts| {
+                (
+                    convergence_time(&pts, ROT_TOL, POS_TOL),
+                    convergence_time(&pts, ROT_TOL, f64::INFINITY),
+                )
+            });
+            (case.theta0, r)
+        })
+        .collect();
+    let diag = |m: &gic::nalgebra::Matrix6<f64>| {
+        (0..6)
+            .map(|i| format!("{}", m[(i, i)]))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut md = format!(
+        "Matched static stiffness: GIC-2's K_static at the goal is diag({}) (body frame, translation first); \
+         GIC-1 at the paper's gains has diag({}). GIC-1 (matched) uses K_p = diag({}, {}, {}), K_R = diag({}, {}, {}) \
+         (`match_lie_group`), K_d unchanged, realizing diag({}) (off-diagonal max {:e}).\n",
+        diag(&k_star),
+        diag(&gic1.static_stiffness()),
+        kp[(0, 0)],
+        kp[(1, 1)],
+        kp[(2, 2)],
+        kr[(0, 0)],
+        kr[(1, 1)],
+        kr[(2, 2)],
+        diag(&realized),
+        (realized - gic::nalgebra::Matrix6::from_diagonal(&realized.diagonal())).amax(),
+    );
+    let time = |law: Law, rot: bool, lo: f64, hi: f64| -> Vec<Option<f64>> {
+        rows.iter()
+            .filter(|r| r.controller == law && r.case.theta0 >= lo && r.case.theta0 < hi)
+            .map(|r| {
+                r.result
+                    .as_ref()
+                    .ok()
+                    .and_then(|(f, o)| if rot { *o } else { *f })
+            })
+            .collect()
+    };
+    let matched_time = |rot: bool, lo: f64, hi: f64| -> Vec<Option<f64>> {
+        results
+            .iter()
+            .filter(|(th, _)| *th >= lo && *th < hi)
+            .map(|(_, r)| r.as_ref().ok().and_then(|(f, o)| if rot { *o } else { *f }))
+            .collect()
+    };
+    let cell = |times: &[Option<f64>]| match sweep_stats::median_worst(times) {
+        Some((m, w)) => format!(
+            "{} / {} ({}/{})",
+            sweep_stats::show(m),
+            sweep_stats::show(w),
+            times.iter().filter(|t| t.is_some()).count(),
+            times.len()
+        ),
+        None => "–".into(),
+    };
+    for rot in [false, true] {
+        let _ = writeln!(
+            md,
+            "\n{} — median / worst convergence time [s] (converged/runs within {} s):\n",
+            if rot {
+                format!("Rotation alone (rotation error < {ROT_TOL} rad from then on)")
+            } else {
+                format!(
+                    "Rotation error < {ROT_TOL} rad and position error < {} mm from then on",
+                    POS_TOL * 1e3
+                )
+            },
+            opts.duration
+        );
+        md.push_str(
+            "| θ₀ band [rad] | GIC-1 (paper gains) | GIC-1 (matched to GIC-2) | GIC-2 | GIC-2* |\n|---|---:|---:|---:|---:|\n",
+        );
+        for (lo, hi, name) in sweep_stats::BANDS {
+            let _ = writeln!(
+                md,
+                "| {name} | {} | {} | {} | {} |",
+                cell(&time(Law::Gic1, rot, lo, hi)),
+                cell(&matched_time(rot, lo, hi)),
+                cell(&time(Law::Gic2, rot, lo, hi)),
+                cell(&time(Law::Gic2Exact, rot, lo, hi)),
+            );
+        }
+    }
+    let failures = results
+        .iter()
+        .zip(cases)
+        .filter_map(|((_, r), case)| {
+            r.as_ref().err().map(|e| {
+                format!(
+                    "sweep run {} (θ₀ = {:.4} rad, gic1 matched): {e}",
+                    case.index, case.theta0
+                )
+            })
+        })
+        .collect();
+    Ok((md, failures))
 }
 
 /// One panel of the sweep picture: every run of `law` as a point (θ₀,

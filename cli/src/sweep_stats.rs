@@ -123,7 +123,7 @@ pub fn quartiles(times: &[Option<f64>]) -> Option<[Option<f64>; 3]> {
     Some([q(0.25), q(0.5), q(0.75)])
 }
 
-fn show(t: Option<f64>) -> String {
+pub fn show(t: Option<f64>) -> String {
     t.map_or("never".into(), |t| format!("{t:.2}"))
 }
 

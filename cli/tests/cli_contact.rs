@@ -101,3 +101,53 @@ fn contact_help_and_usage_errors() {
         assert!(out.stdout.is_empty());
     }
 }
+
+/// `gic sweep --matched`: the extra study writes `sweep_matched.md` with
+/// GIC-1 at GIC-2's static stiffness, and leaves the sweep's own outputs
+/// unchanged.
+#[test]
+fn sweep_matched_adds_a_study_and_keeps_the_sweep() {
+    let plain = scratch("sweep-plain");
+    let matched = scratch("sweep-matched");
+    let common = ["--n", "4", "--duration", "2"];
+    let run = |dir: &PathBuf, extra: &[&str]| {
+        let mut args = vec!["sweep", "--out", dir.to_str().unwrap()];
+        args.extend_from_slice(&common);
+        args.extend_from_slice(extra);
+        let out = gic(&args);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out
+    };
+    run(&plain, &[]);
+    let out = run(&matched, &["--matched"]);
+    assert!(!plain.join("sweep_matched.md").exists());
+    for f in ["sweep_summary.md", "sweep.csv"] {
+        assert_eq!(
+            std::fs::read(plain.join(f)).unwrap(),
+            std::fs::read(matched.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let md = std::fs::read_to_string(matched.join("sweep_matched.md")).unwrap();
+    assert!(
+        md.contains("GIC-2's K_static at the goal is diag(100, 100, 100, 100, 100, 100)"),
+        "{md}"
+    );
+    assert!(
+        md.contains("K_p = diag(100, 100, 100), K_R = diag(50, 50, 50)"),
+        "{md}"
+    );
+    assert!(
+        md.contains("realizing diag(100, 100, 100, 100, 100, 100)"),
+        "{md}"
+    );
+    assert!(md.contains("| GIC-1 (matched to GIC-2) |"), "{md}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("GIC-1 (matched to GIC-2)"));
+    let _ = std::fs::remove_dir_all(&plain);
+    let _ = std::fs::remove_dir_all(&matched);
+}
