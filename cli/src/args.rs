@@ -103,11 +103,14 @@ pub struct SimSettings {
 }
 
 impl Default for SimSettings {
+    /// The paper's setup as the library states it (`gic::sim::paper`): one
+    /// source for the hold period and the tolerances.
     fn default() -> Self {
+        use gic::sim::paper::{ATOL, CONTROL_PERIOD, RTOL};
         SimSettings {
-            period: 1e-3,
-            rtol: 1e-10,
-            atol: 1e-12,
+            period: CONTROL_PERIOD,
+            rtol: RTOL,
+            atol: ATOL,
         }
     }
 }

@@ -110,15 +110,22 @@ pub fn controllers_with_fallback() -> Result<[(&'static str, Controller); 3], Co
     ])
 }
 
+/// Relative tolerance of the reproduction's Dormand–Prince integration
+/// (tighter than the authors' solver defaults; `gic reproduce` uses it too).
+pub const RTOL: f64 = 1e-10;
+
+/// Absolute tolerance of the reproduction's Dormand–Prince integration.
+pub const ATOL: f64 = 1e-12;
+
 /// The authors' timing: 5 s, torque held over 1 ms, samples every 10 ms,
-/// each period integrated adaptively (here Dormand–Prince at `rtol = 1e−8`,
-/// `atol = 1e−10`, tighter than their solver's defaults).
+/// each period integrated adaptively (here Dormand–Prince at [`RTOL`],
+/// [`ATOL`]).
 pub fn sim_config() -> SimConfig {
     SimConfig {
         duration: DURATION,
         integrator: Integrator::DormandPrince {
-            rtol: 1e-8,
-            atol: 1e-10,
+            rtol: RTOL,
+            atol: ATOL,
         },
         timing: ControlTiming::ZeroOrderHold {
             period: CONTROL_PERIOD,
