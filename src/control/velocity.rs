@@ -6,15 +6,15 @@ use nalgebra::{Matrix3, Vector3, Vector6};
 use super::potential::ConfigError;
 use crate::lie::se3::Pose;
 
-fn top(v: &Vector6<f64>) -> Vector3<f64> {
+pub(crate) fn top(v: &Vector6<f64>) -> Vector3<f64> {
     Vector3::new(v[0], v[1], v[2])
 }
 
-fn bottom(v: &Vector6<f64>) -> Vector3<f64> {
+pub(crate) fn bottom(v: &Vector6<f64>) -> Vector3<f64> {
     Vector3::new(v[3], v[4], v[5])
 }
 
-fn join(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
+pub(crate) fn join(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }
 

@@ -15,9 +15,10 @@
 //! `r₀ = √(2P₀/k)` is the constant `√(2kP₀)`.
 //! Derivation: `proofs-notes/safety.md` §2.
 
-use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector6};
 
 use crate::control::potential::ConfigError;
+use crate::control::velocity::{bottom, join, top};
 use crate::control::Potential;
 use crate::lie::se3;
 
@@ -72,18 +73,6 @@ fn phi(p: f64, p0: f64) -> (f64, f64) {
     } else {
         (2.0 * libm::sqrt(p0 * p) - p0, libm::sqrt(p0 / p))
     }
-}
-
-fn top(v: &Vector6<f64>) -> Vector3<f64> {
-    Vector3::new(v[0], v[1], v[2])
-}
-
-fn bottom(v: &Vector6<f64>) -> Vector3<f64> {
-    Vector3::new(v[3], v[4], v[5])
-}
-
-fn join(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
-    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }
 
 impl Saturation {
