@@ -13,6 +13,14 @@ pub enum Gain {
     KXi,
     /// Damping `K_d`.
     Kd,
+    /// Null-space posture stiffness `K_n` of a [`Posture`](super::Posture)
+    /// (must be symmetric positive semidefinite).
+    Kn,
+    /// Null-space damping `D_n` of a [`Posture`](super::Posture) (must be
+    /// symmetric positive semidefinite).
+    Dn,
+    /// The posture `q_n` of a [`Posture`](super::Posture) (must be finite).
+    Qn,
 }
 
 impl fmt::Display for Gain {
@@ -22,6 +30,9 @@ impl fmt::Display for Gain {
             Self::KR => "K_R",
             Self::KXi => "K_ξ",
             Self::Kd => "K_d",
+            Self::Kn => "K_n",
+            Self::Dn => "D_n",
+            Self::Qn => "q_n",
         })
     }
 }
@@ -67,6 +78,14 @@ pub enum ControlError {
     /// `conditioning = |det J_b| / (‖J_b‖²_F / 6)³ ∈ [0, 1]` is the measure
     /// compared against `threshold`; the 2-norm condition number obeys
     /// `κ₂(J_b) ≤ 216 / conditioning` (see [`Controller`](super::Controller)).
+    ///
+    /// For a redundant arm (`N > 6`) the same measure is taken of the
+    /// mass-weighted Jacobian `J_w = J_b L⁻ᵀ` (`M = LLᵀ`):
+    /// `det = √det(J_bM⁻¹J_bᵀ)`, `conditioning = det / (tr(J_bM⁻¹J_bᵀ)/6)³`,
+    /// `κ₂(J_w) ≤ 216 / conditioning`; a `J_bM⁻¹J_bᵀ` that fails its
+    /// Cholesky factorisation reports `conditioning = det = 0`. For `N > 6`
+    /// this error is also returned in regulation whenever a null-space
+    /// torque is to be projected (it needs `(J_bM⁻¹J_bᵀ)⁻¹`).
     IllConditionedJacobian {
         /// The measured `|det J_b| / (‖J_b‖²_F / 6)³` (may be 0 or NaN).
         conditioning: f64,
@@ -122,6 +141,13 @@ impl fmt::Display for LimitField {
 impl fmt::Display for ControlError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            Self::BadGain { gain: Gain::Qn } => write!(f, "posture q_n has a NaN or infinite entry"),
+            Self::BadGain {
+                gain: gain @ (Gain::Kn | Gain::Dn),
+            } => write!(
+                f,
+                "gain {gain} is not a finite symmetric positive semidefinite matrix"
+            ),
             Self::BadGain { gain } => {
                 write!(f, "gain {gain} is not a finite symmetric positive definite matrix")
             }

@@ -1,13 +1,22 @@
 //! The control law (paper eq. control_law) for the three potentials, the
-//! Lyapunov function (paper eq. lyapunov) and its predicted rate.
+//! Lyapunov function (paper eq. lyapunov) and its predicted rate, for any
+//! `SerialArm<N>`, `N ≥ 6`.
+//!
+//! `N = 6` runs the code it always ran (one LU of the square `J_b`): the
+//! generic functions branch on the compile-time constant `N == 6`, so the
+//! other branch is not even compiled for it. `N > 6` uses the dynamically
+//! consistent inverse and a null-space posture task ([`super::redundant`]).
+//! `N < 6` is rejected at compile time (a `const` assertion in every
+//! generic method: the task would be under-actuated).
 
 use core::cmp::Ordering;
 
-use nalgebra::{Matrix6, SMatrix, Vector6};
+use nalgebra::{Matrix6, SMatrix, SVector, Vector6};
 
 use super::error::{ControlError, Gain};
 use super::lu::Lu6;
 use super::potential::{ConfigError, Potential};
+use super::redundant::{Consistent, Posture, DEFAULT_NULL_SPACE_DAMPING};
 use super::velocity::{acceleration_star, ad_inv};
 use crate::lie::se3::Pose;
 use crate::lie::so3;
@@ -53,11 +62,16 @@ impl Desired {
 }
 
 /// Everything one control step computes, for callers that want more than
-/// the torque (simulators, loggers, tests).
+/// the torque (simulators, loggers, tests). Joint-space fields have `N`
+/// entries, task-space (body-frame) fields six.
+///
+/// For a redundant arm (`N > 6`), `J_b⁻¹` below reads `J̄ =
+/// M⁻¹J_bᵀ(J_bM⁻¹J_bᵀ)⁻¹`, and `det`, `conditioning` are those of the
+/// mass-weighted Jacobian (see [`ControlError::IllConditionedJacobian`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Step {
-    /// Joint torque `τ`.
-    pub tau: Vector6<f64>,
+pub struct Step<const N: usize = 6> {
+    /// Joint torque `τ` (N·m), including the null-space torque for `N > 6`.
+    pub tau: SVector<f64, N>,
     /// Velocity error `e_V = V − V*_d`.
     pub e_v: Vector6<f64>,
     /// Elastic wrench `f_G`.
@@ -67,12 +81,13 @@ pub struct Step {
     /// `V̇*_d = Ad_{g_ed} V̇_d − ad_{e_V} V*_d` (zero when the fallback ran).
     pub vdot_star: Vector6<f64>,
     /// Reference joint velocity `q̇_r = J_b⁻¹ V*_d` (zero when the fallback ran).
-    pub qd_r: Vector6<f64>,
+    pub qd_r: SVector<f64, N>,
     /// Reference joint acceleration `q̈_r = J_b⁻¹(V̇*_d − J̇_b q̇_r)` (zero when the fallback ran).
-    pub qdd_r: Vector6<f64>,
-    /// `det J_b`.
+    pub qdd_r: SVector<f64, N>,
+    /// `det J_b` (`N = 6`); `√det(J_bM⁻¹J_bᵀ)` (`N > 6`).
     pub det: f64,
-    /// `|det J_b| / (‖J_b‖²_F / 6)³`, the conditioning measure.
+    /// `|det J_b| / (‖J_b‖²_F / 6)³`, the conditioning measure (`N = 6`);
+    /// the same of the mass-weighted Jacobian (`N > 6`).
     pub conditioning: f64,
     /// Whether the authors' singularity fallback produced `tau`.
     pub fallback: bool,
@@ -107,12 +122,28 @@ pub const DEFAULT_MIN_CONDITIONING: f64 = 2.16e-8;
 /// the threshold, or not a number, the step returns
 /// [`ControlError::IllConditionedJacobian`]. The authors' fallback is an
 /// explicit opt-in ([`Controller::with_singularity_fallback`]).
+///
+/// Any `SerialArm<N>` with `N ≥ 6`: for `N > 6` the task part uses the
+/// dynamically consistent inverse and the null space carries a posture task
+/// (`*_with_posture`, or damping only, [`DEFAULT_NULL_SPACE_DAMPING`]); see
+/// [`Controller::step`] and `proofs-notes/control.md` §12.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Controller {
     potential: Potential,
     kd: Matrix6<f64>,
     min_conditioning: f64,
     fallback_det: Option<f64>,
+    null_damping: f64,
+}
+
+/// Rejects `N < 6` at compile time.
+struct AtLeastSix<const N: usize>;
+
+impl<const N: usize> AtLeastSix<N> {
+    const OK: () = assert!(
+        N >= 6,
+        "gic::control::Controller needs N >= 6 joints (a 6-dimensional task)"
+    );
 }
 
 /// Finite, symmetric to rounding, and Cholesky-factorable; returns the
@@ -137,6 +168,10 @@ pub(crate) fn spd<const N: usize>(
 }
 
 pub(crate) fn all_finite6(v: &Vector6<f64>) -> bool {
+    all_finite(v)
+}
+
+pub(crate) fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
@@ -180,7 +215,22 @@ impl Controller {
             kd: spd(&kd, Gain::Kd)?,
             min_conditioning: DEFAULT_MIN_CONDITIONING,
             fallback_det: None,
+            null_damping: DEFAULT_NULL_SPACE_DAMPING,
         })
+    }
+
+    /// Replace [`DEFAULT_NULL_SPACE_DAMPING`] (N·m·s/rad): the plain methods
+    /// (`step`, `torque`, `lyapunov`, …) of a redundant arm apply the
+    /// posture [`Posture::damping`]`(d·I)`. A negative or NaN `d` is taken
+    /// as 0 (no null-space torque). No effect for `N = 6`.
+    pub fn with_null_space_damping(mut self, d: f64) -> Self {
+        self.null_damping = if d >= 0.0 { d } else { 0.0 };
+        self
+    }
+
+    /// The null-space damping of the plain methods (N·m·s/rad).
+    pub fn null_space_damping(&self) -> f64 {
+        self.null_damping
     }
 
     /// Opt in to the authors' singularity fallback (REFERENCE §5): when
@@ -220,10 +270,10 @@ impl Controller {
         self.potential.force(g, g_d)
     }
 
-    fn kinematics(
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+    fn kinematics<const N: usize>(
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<Kinematics, ControlError> {
         Self::check_inputs(q, qd, desired)?;
@@ -235,12 +285,12 @@ impl Controller {
     /// Refuse non-finite joint states or desired motion, and a desired
     /// rotation that the checked constructor would reject.
     #[inline(always)]
-    pub(crate) fn check_inputs(
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+    pub(crate) fn check_inputs<const N: usize>(
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<(), ControlError> {
-        if !(all_finite6(q) && all_finite6(qd) && desired.is_finite()) {
+        if !(all_finite(q) && all_finite(qd) && desired.is_finite()) {
             return Err(ControlError::NonFiniteInput);
         }
         so3::rotation_from_matrix(desired.pose.rotation().matrix())
@@ -264,10 +314,10 @@ impl Controller {
         Ok(Pass { trig, jb, jdot, k })
     }
 
-    pub(crate) fn errors(
+    pub(crate) fn errors<const N: usize>(
         g: &Pose,
-        jb: &Matrix6<f64>,
-        qd: &Vector6<f64>,
+        jb: &SMatrix<f64, 6, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Kinematics {
         let err = ConfigError::new(g, &desired.pose);
@@ -291,7 +341,7 @@ impl Controller {
     }
 
     /// `|det J_b|/(‖J_b‖²_F/6)³` from the LU determinant.
-    pub(crate) fn conditioning(jb: &Matrix6<f64>, det: f64) -> f64 {
+    pub(crate) fn conditioning<const N: usize>(jb: &SMatrix<f64, 6, N>, det: f64) -> f64 {
         let f = jb.norm_squared() / 6.0;
         det.abs() / (f * f * f)
     }
@@ -308,19 +358,66 @@ impl Controller {
     /// `J_b⁻¹`: `q̇_r = q̈_r = 0` and the step is never refused for
     /// conditioning, even at an exactly singular `J_b`.
     ///
+    /// **Redundant arms (`N > 6`).** `J_b⁻¹` becomes the dynamically
+    /// consistent inverse `J̄ = M⁻¹J_bᵀΛ`, `Λ = (J_bM⁻¹J_bᵀ)⁻¹` (REFERENCE
+    /// §8; Cholesky of `M` and of `J_bM⁻¹J_bᵀ`, fixed-size), and the
+    /// null-space torque of the default posture task
+    /// [`Posture::damping`]`(d·I)` ([`Controller::with_null_space_damping`])
+    /// is added: `τ = M q̈_r + C q̇_r + G − J_bᵀ(f_G + K_d e_V) + (I −
+    /// J_bᵀJ̄ᵀ)τ₀`, `τ₀ = −d q̇`. The projector needs `Λ` in regulation too,
+    /// so a step that projects a non-zero `τ₀` is refused
+    /// ([`ControlError::IllConditionedJacobian`]) below the conditioning
+    /// threshold of the mass-weighted Jacobian; with `d = 0` regulation is
+    /// never refused. The authors' fallback, when enabled, compares
+    /// Yoshikawa's manipulability `√det(J_bJ_bᵀ)` (`= |det J_b|` for `N = 6`)
+    /// with its threshold and then applies no null-space torque.
+    /// See [`Controller::step_with_posture`] for a posture stiffness.
+    ///
     /// Errors: [`ControlError::NonFiniteInput`], [`ControlError::InvalidTarget`],
     /// [`ControlError::IllConditionedJacobian`] (moving targets only, unless
-    /// the fallback ran), [`ControlError::NonFiniteTorque`]. Never returns a
+    /// the fallback ran; for `N > 6` also when projecting), [`ControlError::NonFiniteTorque`]. Never returns a
     /// NaN torque. On an error, command the passive law
     /// `G − J_bᵀ(f_G + K_d e_V)` of [`SafeController`](super::SafeController),
     /// which never refuses a finite state.
-    pub fn step(
+    pub fn step<const N: usize>(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
-    ) -> Result<Step, ControlError> {
+    ) -> Result<Step<N>, ControlError> {
+        self.step_impl(arm, q, qd, desired, None)
+    }
+
+    /// [`Controller::step`] with a null-space posture task: for `N > 6`
+    /// the added joint torque is `(I − J_bᵀJ̄ᵀ)τ₀`,
+    /// `τ₀ = −K_n(q − q_n) − D_n q̇`, which the task does not see
+    /// (`J_bM⁻¹(I − J_bᵀJ̄ᵀ) = 0`: the operational-space acceleration is the
+    /// same with and without it). For `N = 6` the null space is empty and
+    /// `posture` is ignored: the result is bit for bit [`Controller::step`].
+    ///
+    /// Errors as [`Controller::step`].
+    pub fn step_with_posture<const N: usize>(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        posture: &Posture<N>,
+    ) -> Result<Step<N>, ControlError> {
+        self.step_impl(arm, q, qd, desired, Some(posture))
+    }
+
+    #[inline(always)]
+    fn step_impl<const N: usize>(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        posture: Option<&Posture<N>>,
+    ) -> Result<Step<N>, ControlError> {
+        let () = AtLeastSix::<N>::OK;
         // One set of joint sines/cosines and one kinematic pass for g, J_b, J̇_b
         // (written out rather than through `pass`: the struct move costs a copy).
         Self::check_inputs(q, qd, desired)?;
@@ -329,17 +426,20 @@ impl Controller {
         let k = Self::errors(&g, &jb, qd, desired);
         let f_g = self.potential.force_de(&k.err);
         let elastic = f_g + self.kd * k.e_v;
+        if N != 6 {
+            return self.redundant_step(arm, &trig, q, qd, desired, &jb, &jdot, &k, f_g, posture);
+        }
         let lu = Lu6::new(&jb);
         let det = lu.determinant();
         let conditioning = Self::conditioning(&jb, det);
         let mut out = Step {
-            tau: Vector6::zeros(),
+            tau: SVector::zeros(),
             e_v: k.e_v,
             f_g,
             v_star: k.v_star,
             vdot_star: Vector6::zeros(),
-            qd_r: Vector6::zeros(),
-            qdd_r: Vector6::zeros(),
+            qd_r: SVector::zeros(),
+            qdd_r: SVector::zeros(),
             det,
             conditioning,
             fallback: false,
@@ -364,54 +464,165 @@ impl Controller {
         finite(out)
     }
 
-    /// The joint torque of [`Controller::step`] (paper eq. control_law).
-    pub fn torque(
+    /// The `N > 6` step: `J̄` for the task, `(I − J_bᵀJ̄ᵀ)τ₀` in the null space.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn redundant_step<const N: usize>(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        trig: &JointTrig<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
-    ) -> Result<Vector6<f64>, ControlError> {
+        jb: &SMatrix<f64, 6, N>,
+        jdot: &SMatrix<f64, 6, N>,
+        k: &Kinematics,
+        f_g: Vector6<f64>,
+        posture: Option<&Posture<N>>,
+    ) -> Result<Step<N>, ControlError> {
+        let elastic = f_g + self.kd * k.e_v;
+        let c =
+            Consistent::new(&arm.mass_matrix_at(trig), jb).ok_or(ControlError::NonFiniteTorque)?;
+        let mut out = Step {
+            tau: SVector::zeros(),
+            e_v: k.e_v,
+            f_g,
+            v_star: k.v_star,
+            vdot_star: Vector6::zeros(),
+            qd_r: SVector::zeros(),
+            qdd_r: SVector::zeros(),
+            det: c.det,
+            conditioning: c.conditioning,
+            fallback: false,
+        };
+        if let Some(threshold) = self.fallback_det {
+            if manipulability(jb) < threshold {
+                out.tau = arm.gravity_at(trig) - jb.tr_mul(&elastic);
+                out.fallback = true;
+                return finite(out);
+            }
+        }
+        let tau0 = self.null_torque(q, qd, posture);
+        let project = tau0.iter().any(|x| *x != 0.0);
+        let moving = !desired.is_at_rest();
+        if moving || project {
+            self.check_conditioning(c.conditioning, c.det)?;
+        }
+        if moving {
+            let qd_r = c.jbar(&k.v_star);
+            let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
+            out.qdd_r = c.jbar(&(vdot_star - jdot * qd_r));
+            out.vdot_star = vdot_star;
+            out.qd_r = qd_r;
+        }
+        out.tau =
+            arm.inverse_dynamics_ref_at(trig, qd, &out.qd_r, &out.qdd_r) - jb.tr_mul(&elastic);
+        if project {
+            out.tau += c.project_torque(jb, &tau0);
+        }
+        finite(out)
+    }
+
+    /// `τ₀` of `posture`, or of the default damping `−d q̇`.
+    #[inline(always)]
+    fn null_torque<const N: usize>(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        posture: Option<&Posture<N>>,
+    ) -> SVector<f64, N> {
+        match posture {
+            Some(p) => p.torque(q, qd),
+            None => -(qd * self.null_damping),
+        }
+    }
+
+    /// The joint torque of [`Controller::step`] (paper eq. control_law).
+    pub fn torque<const N: usize>(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+    ) -> Result<SVector<f64, N>, ControlError> {
         self.step(arm, q, qd, desired).map(|s| s.tau)
+    }
+
+    /// The joint torque of [`Controller::step_with_posture`].
+    pub fn torque_with_posture<const N: usize>(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        posture: &Posture<N>,
+    ) -> Result<SVector<f64, N>, ControlError> {
+        self.step_with_posture(arm, q, qd, desired, posture)
+            .map(|s| s.tau)
     }
 
     /// The Lyapunov function `V = ½ e_Vᵀ M̃ e_V + P` (paper eqs. lyapunov,
     /// kinetic_energy), its kinetic part evaluated as the equal
     /// `½ q̇_eᵀ M q̇_e`, `q̇_e = J_b⁻¹ e_V = q̇ − q̇_r`.
     ///
+    /// For `N > 6`: `W = ½ q̇_eᵀ M q̇_e + P` with `q̇_e = q̇ − q̇_r`,
+    /// `q̇_r = J̄ V*_d` (the default posture has no stiffness, hence no
+    /// energy; see [`Controller::lyapunov_with_posture`]).
+    ///
     /// Errors as [`Controller::step`] (the fallback does not apply: `M̃`
     /// needs `J_b⁻¹`). In regulation `q̇_e = q̇` and no solve is needed, so
     /// it is never refused for conditioning.
-    pub fn lyapunov(
+    pub fn lyapunov<const N: usize>(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         let (kinetic, k) = self.kinetic_and_errors(arm, q, qd, desired)?;
         finite_value(kinetic + self.potential.energy_de(&k.err))
     }
 
+    /// The extended Lyapunov function of a redundant arm with a posture
+    /// task (`proofs-notes/control.md` §12):
+    /// `W = ½ q̇_eᵀ M q̇_e + P + ½(q − q_n)ᵀK_n(q − q_n)` (J),
+    /// `q̇_e = q̇ − J̄ V*_d`. For `N = 6` the posture is ignored and this is
+    /// [`Controller::lyapunov`].
+    ///
+    /// Errors as [`Controller::lyapunov`].
+    pub fn lyapunov_with_posture<const N: usize>(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        posture: &Posture<N>,
+    ) -> Result<f64, ControlError> {
+        let (kinetic, k) = self.kinetic_and_errors(arm, q, qd, desired)?;
+        let null = if N == 6 { 0.0 } else { posture.energy(q) };
+        finite_value(kinetic + self.potential.energy_de(&k.err) + null)
+    }
+
     /// `½ e_Vᵀ M̃ e_V = ½ q̇_eᵀ M q̇_e` (J), the kinetic part of
     /// [`Controller::lyapunov`]; errors as there.
-    pub(crate) fn kinetic_energy(
+    pub(crate) fn kinetic_energy<const N: usize>(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         self.kinetic_and_errors(arm, q, qd, desired).map(|(t, _)| t)
     }
 
-    fn kinetic_and_errors(
+    fn kinetic_and_errors<const N: usize>(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<(f64, Kinematics), ControlError> {
+        let () = AtLeastSix::<N>::OK;
         // One set of joint sines/cosines for J_b and the kinetic energy, and
         // the potential from the configuration error already formed.
         Self::check_inputs(q, qd, desired)?;
@@ -420,11 +631,16 @@ impl Controller {
         let k = Self::errors(&g, &jb, qd, desired);
         let qd_e = if desired.is_at_rest() {
             *qd
-        } else {
+        } else if N == 6 {
             let lu = Lu6::new(&jb);
             let det = lu.determinant();
             self.check_conditioning(Self::conditioning(&jb, det), det)?;
             lu.solve(&k.e_v)
+        } else {
+            let c = Consistent::new(&arm.mass_matrix_at(&trig), &jb)
+                .ok_or(ControlError::NonFiniteTorque)?;
+            self.check_conditioning(c.conditioning, c.det)?;
+            qd - c.jbar(&k.v_star)
         };
         Ok((arm.kinetic_energy_at(&trig, &qd_e), k))
     }
@@ -432,17 +648,95 @@ impl Controller {
     /// `e_Vᵀ K_d e_V`: the closed loop's predicted `V̇ = −e_Vᵀ K_d e_V`
     /// (paper eq. dissipative). Needs no solve, so it works at singularities.
     ///
+    /// For `N > 6` it is `−Ẇ` of the extended balance
+    /// (`proofs-notes/control.md` §12) with the default posture
+    /// `τ₀ = −d q̇`: `e_VᵀK_d e_V − νᵀτ₀ − νᵀ(Ṁ q̇_r − J̇_bᵀΛV*_d)`,
+    /// `ν = (I − J̄J_b) q̇`; see [`Controller::dissipation_rate_with_posture`].
+    ///
     /// Errors: [`ControlError::NonFiniteInput`]; [`ControlError::NonFiniteTorque`]
-    /// if finite but huge inputs overflow (never an `Ok` that is not finite).
-    pub fn dissipation_rate(
+    /// if finite but huge inputs overflow (never an `Ok` that is not finite);
+    /// for `N > 6`, [`ControlError::IllConditionedJacobian`] when `ν` or
+    /// `q̇_r` is needed and `J_bM⁻¹J_bᵀ` is below the threshold.
+    pub fn dissipation_rate<const N: usize>(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<f64, ControlError> {
-        let k = Self::kinematics(arm, q, qd, desired)?;
-        finite_value(k.e_v.dot(&(self.kd * k.e_v)))
+        let () = AtLeastSix::<N>::OK;
+        if N == 6 {
+            let k = Self::kinematics(arm, q, qd, desired)?;
+            return finite_value(k.e_v.dot(&(self.kd * k.e_v)));
+        }
+        self.redundant_dissipation(arm, q, qd, desired, None)
+            .and_then(|(_, d)| finite_value(d))
+    }
+
+    /// The power the closed loop dissipates, `−Ẇ` of the extended Lyapunov
+    /// function ([`Controller::lyapunov_with_posture`]) under continuous
+    /// control, without the published GIC-2's potential defect:
+    ///
+    /// `e_VᵀK_d e_V − νᵀτ₀ − q̇ᵀK_n(q − q_n) − νᵀ(Ṁ q̇_r − J̇_bᵀΛV*_d)` (W),
+    ///
+    /// `ν = (I − J̄J_b) q̇` the self-motion velocity, `τ₀ = −K_n(q − q_n) −
+    /// D_n q̇`, `Ṁ = C + Cᵀ`; the last term is zero in regulation
+    /// (`V*_d = 0`). So `W(t) − W(0) + ∫ dissipation = 0` for GIC-1 and
+    /// GIC-2* (`proofs-notes/control.md` §12). Its sign is not guaranteed:
+    /// `νᵀD_nq̇ ≥ 0` for `D_n ∝ M` (then `νᵀMq̇ = νᵀMν`), not for a general
+    /// `D_n`; `(J̄J_b q̇)ᵀK_n(q − q_n)` has no sign. For `N = 6` the posture
+    /// is ignored and this is [`Controller::dissipation_rate`].
+    ///
+    /// Errors as [`Controller::dissipation_rate`].
+    pub fn dissipation_rate_with_posture<const N: usize>(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        posture: &Posture<N>,
+    ) -> Result<f64, ControlError> {
+        if N == 6 {
+            return self.dissipation_rate(arm, q, qd, desired);
+        }
+        self.redundant_dissipation(arm, q, qd, desired, Some(posture))
+            .and_then(|(_, d)| finite_value(d))
+    }
+
+    /// `(errors, dissipation)` of [`Controller::dissipation_rate_with_posture`], `N > 6`.
+    fn redundant_dissipation<const N: usize>(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        posture: Option<&Posture<N>>,
+    ) -> Result<(Kinematics, f64), ControlError> {
+        Self::check_inputs(q, qd, desired)?;
+        let trig = JointTrig::new(q);
+        let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
+        let k = Self::errors(&g, &jb, qd, desired);
+        let mut d = k.e_v.dot(&(self.kd * k.e_v));
+        let tau0 = self.null_torque(q, qd, posture);
+        if let Some(p) = posture {
+            d -= qd.dot(&(p.k_n() * (q - p.q_n())));
+        }
+        let moving = !desired.is_at_rest();
+        if moving || tau0.iter().any(|x| *x != 0.0) {
+            let c = Consistent::new(&arm.mass_matrix_at(&trig), &jb)
+                .ok_or(ControlError::NonFiniteTorque)?;
+            self.check_conditioning(c.conditioning, c.det)?;
+            let nu = c.self_motion(&jb, qd);
+            d -= nu.dot(&tau0);
+            if moving {
+                let y = c.lambda(&k.v_star);
+                let qd_r = c.jbar(&k.v_star);
+                let cm = arm.coriolis_matrix_at(&trig, qd);
+                let mdot_qd_r = cm * qd_r + cm.tr_mul(&qd_r);
+                d -= nu.dot(&(mdot_qd_r - jdot.tr_mul(&y)));
+            }
+        }
+        Ok((k, d))
     }
 
     /// The exact `V̇` of the closed loop under continuous control (no external
@@ -450,19 +744,62 @@ impl Controller {
     /// `−e_Vᵀ K_d e_V` for GIC-1 and GIC-2*; for GIC-2 it carries the extra
     /// `ξᵀK_ξ(𝓑_ξ − I) e_V` of its inexact gradient.
     ///
+    /// For `N > 6`: `Ẇ = (Ṗ − f_Gᵀe_V) −` [`Controller::dissipation_rate`]
+    /// (default posture), exact in regulation and tracking.
+    ///
     /// Errors as [`Controller::dissipation_rate`].
-    pub fn lyapunov_rate(
+    pub fn lyapunov_rate<const N: usize>(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<f64, ControlError> {
-        let k = Self::kinematics(arm, q, qd, desired)?;
+        self.lyapunov_rate_impl(arm, q, qd, desired, None)
+    }
+
+    /// `Ẇ` of [`Controller::lyapunov_with_posture`] under continuous control:
+    /// `(Ṗ − f_Gᵀe_V) −` [`Controller::dissipation_rate_with_posture`]; for
+    /// `N = 6` [`Controller::lyapunov_rate`].
+    ///
+    /// Errors as [`Controller::dissipation_rate`].
+    pub fn lyapunov_rate_with_posture<const N: usize>(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        posture: &Posture<N>,
+    ) -> Result<f64, ControlError> {
+        self.lyapunov_rate_impl(arm, q, qd, desired, Some(posture))
+    }
+
+    fn lyapunov_rate_impl<const N: usize>(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        posture: Option<&Posture<N>>,
+    ) -> Result<f64, ControlError> {
+        let () = AtLeastSix::<N>::OK;
+        if N == 6 {
+            let k = Self::kinematics(arm, q, qd, desired)?;
+            let f_g = self.potential.force_de(&k.err);
+            let p_dot = self.potential.rate_de(&k.err, &k.e_v);
+            return finite_value(p_dot - f_g.dot(&k.e_v) - k.e_v.dot(&(self.kd * k.e_v)));
+        }
+        let (k, d) = self.redundant_dissipation(arm, q, qd, desired, posture)?;
         let f_g = self.potential.force_de(&k.err);
         let p_dot = self.potential.rate_de(&k.err, &k.e_v);
-        finite_value(p_dot - f_g.dot(&k.e_v) - k.e_v.dot(&(self.kd * k.e_v)))
+        finite_value(p_dot - f_g.dot(&k.e_v) - d)
     }
+}
+
+/// Yoshikawa's manipulability `√det(J_bJ_bᵀ)` (`|det J_b|` for `N = 6`).
+fn manipulability<const N: usize>(jb: &SMatrix<f64, 6, N>) -> f64 {
+    let jjt: Matrix6<f64> = jb * jb.transpose();
+    libm::sqrt(Lu6::new(&jjt).determinant().abs())
 }
 
 /// `Ok(v)` if finite; finite inputs that overflow give
@@ -475,8 +812,8 @@ fn finite_value(v: f64) -> Result<f64, ControlError> {
     }
 }
 
-fn finite(s: Step) -> Result<Step, ControlError> {
-    if all_finite6(&s.tau) {
+fn finite<const N: usize>(s: Step<N>) -> Result<Step<N>, ControlError> {
+    if all_finite(&s.tau) {
         Ok(s)
     } else {
         Err(ControlError::NonFiniteTorque)

@@ -6,7 +6,9 @@
 // Row and column indices mirror the textbook elimination; iterators would hide it.
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::{Matrix6, Vector6};
+#[cfg(test)]
+use nalgebra::Matrix6;
+use nalgebra::{SMatrix, SVector, Vector6};
 
 /// `P J = L U`, `L` unit lower triangular (stored below the diagonal), `U`
 /// upper triangular (on and above it), rows kept in pivot order. The
@@ -21,7 +23,9 @@ pub(crate) struct Lu6 {
 }
 
 impl Lu6 {
-    pub(crate) fn new(m: &Matrix6<f64>) -> Self {
+    /// From the first six columns of `m` (all of them for the square `J_b`
+    /// of a 6-joint arm; the control step calls it only with `N = 6`).
+    pub(crate) fn new<const N: usize>(m: &SMatrix<f64, 6, N>) -> Self {
         let mut lu = Self {
             a: [[0.0; 6]; 6],
             inv_diag: [0.0; 6],
@@ -88,8 +92,10 @@ impl Lu6 {
         self.det
     }
 
-    /// `J⁻¹ b`; meaningful only when the determinant is non-zero.
-    pub(crate) fn solve(&self, b: &Vector6<f64>) -> Vector6<f64> {
+    /// `J⁻¹ b`; meaningful only when the determinant is non-zero. Returned
+    /// as an `N`-vector (`N = 6` on the control path; entries past the
+    /// sixth are zero).
+    pub(crate) fn solve<const N: usize>(&self, b: &Vector6<f64>) -> SVector<f64, N> {
         let a = &self.a;
         let mut y = [0.0; 6];
         for i in 0..6 {
@@ -106,7 +112,7 @@ impl Lu6 {
             }
             y[i] = s * self.inv_diag[i];
         }
-        Vector6::from(y)
+        SVector::<f64, N>::from_fn(|i, _| if i < 6 { y[i] } else { 0.0 })
     }
 }
 
@@ -130,7 +136,7 @@ mod tests {
             let theirs = m.lu();
             let d = theirs.determinant();
             prop_assert!((ours.determinant() - d).abs() <= 1e-12 * (1.0 + d.abs()));
-            let x = ours.solve(&b);
+            let x: Vector6<f64> = ours.solve(&b);
             let cond = m.norm() * m.try_inverse().unwrap().norm();
             prop_assume!(cond < 1e8);
             prop_assert!((m * x - b).amax() <= 1e-14 * cond * (1.0 + x.amax() * m.amax()));

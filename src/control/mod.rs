@@ -30,6 +30,7 @@ mod error;
 mod law;
 mod lu;
 mod potential;
+mod redundant;
 pub mod safety;
 mod stiffness;
 mod velocity;
@@ -37,6 +38,7 @@ mod velocity;
 pub use error::{ControlError, Gain, LimitField};
 pub use law::{Controller, Desired, Step, DEFAULT_MIN_CONDITIONING};
 pub use potential::{f_g1, f_g2, f_g2_exact, p_1, p_2, psi_1, psi_2, psi_so3, Potential};
+pub use redundant::{dynamically_consistent_inverse, Posture, DEFAULT_NULL_SPACE_DAMPING};
 pub use safety::{
     conditioning, sampled_stability_limit, Limits, SafeController, SafeStep, DEFAULT_BLEND_OFF,
     DEFAULT_BLEND_ON, DEFAULT_ELASTIC_SHARE, DEFAULT_SAMPLING_MARGIN, SPEED_GUARD_ONSET,

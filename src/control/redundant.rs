@@ -1,0 +1,256 @@
+//! Redundant arms (`N > 6`): the dynamically consistent inverse
+//! `J̄ = M⁻¹J_bᵀ(J_bM⁻¹J_bᵀ)⁻¹` (REFERENCE §8), the null-space torque
+//! `(I − J_bᵀJ̄ᵀ)τ₀` of a posture task `τ₀ = −K_n(q − q_n) − D_n q̇`, and the
+//! terms of the extended Lyapunov function. Derivations:
+//! `proofs-notes/control.md` §12.
+//!
+//! Everything is fixed-size (`SMatrix`), so nothing allocates: one Cholesky
+//! of `M` (`N × N`) and one of `Λ⁻¹ = J_bM⁻¹J_bᵀ` (6 × 6) per step. `J̄` is
+//! never formed: `J̄ x = (M⁻¹J_bᵀ)(Λ x)` and `J̄ᵀ y = Λ(M⁻¹J_bᵀ)ᵀ y`.
+
+use nalgebra::{Cholesky, Const, Matrix6, SMatrix, SVector, Vector6};
+
+use super::error::{ControlError, Gain};
+use crate::robot::{JointTrig, SerialArm};
+
+/// Default null-space damping of [`Controller`](super::Controller) (N·m·s/rad):
+/// the plain methods apply the posture [`Posture::damping`]`(d·I)` with this
+/// `d`, i.e. damping only, no posture stiffness.
+///
+/// Why 1 N·m·s/rad: it removes the self-motion that the task leaves
+/// undamped (without it a redundant arm drifts along its self-motion
+/// manifold), on a time scale `I/d` of 0.1–1 s for the joint inertias of
+/// 7-joint arms (0.1–1 kg·m² with armature), and it costs nothing in the
+/// sampled loop: at 1 kHz `h·d/I_min ≤ 1e−3/0.1 = 0.01`, far inside the
+/// margin of 1 (`proofs-notes/safety.md` §4). For `N = 6` the null space
+/// is empty and the value is not used.
+pub const DEFAULT_NULL_SPACE_DAMPING: f64 = 1.0;
+
+/// A posture task for the null space of a redundant arm: `q_n` (rad), the
+/// stiffness `K_n` (N·m/rad) and the damping `D_n` (N·m·s/rad), giving the
+/// joint torque `τ₀ = −K_n(q − q_n) − D_n q̇`, applied through the projector
+/// `I − J_bᵀJ̄ᵀ` so that it does not reach the task
+/// (`J_bM⁻¹(I − J_bᵀJ̄ᵀ) = 0`). Ignored for `N = 6` (the null space is
+/// empty).
+///
+/// ```
+/// use gic::control::Posture;
+/// use nalgebra::{SMatrix, SVector};
+///
+/// let k = SMatrix::<f64, 7, 7>::identity() * 10.0;
+/// let d = SMatrix::<f64, 7, 7>::identity() * 2.0;
+/// let p = Posture::new(SVector::<f64, 7>::zeros(), k, d)?;
+/// assert_eq!(p.k_n()[(0, 0)], 10.0);
+/// assert!(Posture::new(SVector::<f64, 7>::zeros(), -k, d).is_err());
+/// assert_eq!(Posture::damping(d).k_n(), &SMatrix::<f64, 7, 7>::zeros());
+/// # Ok::<(), gic::control::ControlError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Posture<const N: usize> {
+    q_n: SVector<f64, N>,
+    k_n: SMatrix<f64, N, N>,
+    d_n: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> Posture<N> {
+    /// A checked posture task.
+    ///
+    /// # Errors
+    /// [`ControlError::BadGain`] naming the field: [`Gain::Qn`] for a
+    /// non-finite `q_n`; [`Gain::Kn`], [`Gain::Dn`] unless the matrix is
+    /// finite, symmetric (to `1e−12` relative; it is then symmetrised) and
+    /// positive semidefinite to rounding (`K + 1e−12·max|K|·I` has a
+    /// Cholesky factor, so no eigenvalue is below about `−1e−12·max|K|`;
+    /// zero is allowed: no stiffness, or no damping).
+    pub fn new(
+        q_n: SVector<f64, N>,
+        k_n: SMatrix<f64, N, N>,
+        d_n: SMatrix<f64, N, N>,
+    ) -> Result<Self, ControlError> {
+        if !q_n.iter().all(|x| x.is_finite()) {
+            return Err(ControlError::BadGain { gain: Gain::Qn });
+        }
+        Ok(Self {
+            q_n,
+            k_n: psd(&k_n, Gain::Kn)?,
+            d_n: psd(&d_n, Gain::Dn)?,
+        })
+    }
+
+    /// Damping only: `τ₀ = −D_n q̇` (`K_n = 0`, `q_n` irrelevant). `D_n` is
+    /// taken as given; use [`Posture::new`] to check it.
+    pub fn damping(d_n: SMatrix<f64, N, N>) -> Self {
+        Self {
+            q_n: SVector::zeros(),
+            k_n: SMatrix::zeros(),
+            d_n,
+        }
+    }
+
+    /// The posture `q_n` (rad).
+    pub fn q_n(&self) -> &SVector<f64, N> {
+        &self.q_n
+    }
+
+    /// The stiffness `K_n` (N·m/rad).
+    pub fn k_n(&self) -> &SMatrix<f64, N, N> {
+        &self.k_n
+    }
+
+    /// The damping `D_n` (N·m·s/rad).
+    pub fn d_n(&self) -> &SMatrix<f64, N, N> {
+        &self.d_n
+    }
+
+    /// `τ₀ = −K_n(q − q_n) − D_n q̇` (N·m).
+    pub fn torque(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        -(self.k_n * (q - self.q_n)) - self.d_n * qd
+    }
+
+    /// `½(q − q_n)ᵀK_n(q − q_n)` (J).
+    pub fn energy(&self, q: &SVector<f64, N>) -> f64 {
+        let e = q - self.q_n;
+        0.5 * e.dot(&(self.k_n * e))
+    }
+}
+
+/// Finite, symmetric to rounding, positive semidefinite; symmetrised.
+fn psd<const N: usize>(
+    k: &SMatrix<f64, N, N>,
+    gain: Gain,
+) -> Result<SMatrix<f64, N, N>, ControlError> {
+    let bad = ControlError::BadGain { gain };
+    if !k.iter().all(|x| x.is_finite()) {
+        return Err(bad);
+    }
+    let scale = k.amax();
+    if (k - k.transpose()).amax() > 1e-12 * scale {
+        return Err(bad);
+    }
+    let sym = (k + k.transpose()) * 0.5;
+    if scale == 0.0 {
+        return Ok(sym);
+    }
+    // Semidefinite to rounding: K + 1e−12·max|K|·I must factor.
+    let shifted = sym + SMatrix::<f64, N, N>::identity() * (1e-12 * scale);
+    match Cholesky::new(shifted) {
+        Some(_) => Ok(sym),
+        None => Err(bad),
+    }
+}
+
+/// The joint-space pieces of the dynamically consistent inverse at one `q`:
+/// `M⁻¹J_bᵀ` and the Cholesky factor of `Λ⁻¹ = J_bM⁻¹J_bᵀ`.
+pub(crate) struct Consistent<const N: usize> {
+    /// `M⁻¹J_bᵀ` (`N × 6`).
+    minv_jt: SMatrix<f64, N, 6>,
+    /// Cholesky of `J_bM⁻¹J_bᵀ`; `None` if it is not positive definite.
+    lambda_inv: Option<Cholesky<f64, Const<6>>>,
+    /// `√det(J_bM⁻¹J_bᵀ)`, the product of the mass-weighted Jacobian's
+    /// singular values (0 when the factorisation failed).
+    pub(crate) det: f64,
+    /// `√det(A)/(tr A/6)³`, `A = J_bM⁻¹J_bᵀ` (0 when the factorisation failed).
+    pub(crate) conditioning: f64,
+}
+
+impl<const N: usize> Consistent<N> {
+    /// From `M` and `J_b`; `None` if `M` is not positive definite.
+    pub(crate) fn new(m: &SMatrix<f64, N, N>, jb: &SMatrix<f64, 6, N>) -> Option<Self> {
+        let chol_m = Cholesky::new(*m)?;
+        let minv_jt = chol_m.solve(&jb.transpose());
+        let a = jb * minv_jt;
+        let a: Matrix6<f64> = (a + a.transpose()) * 0.5;
+        let trace = a.trace();
+        let lambda_inv = Cholesky::new(a);
+        let (det, conditioning) = match &lambda_inv {
+            Some(c) => {
+                let det = c.l_dirty().diagonal().product();
+                let f = trace / 6.0;
+                (det, det / (f * f * f))
+            }
+            None => (0.0, 0.0),
+        };
+        Some(Self {
+            minv_jt,
+            lambda_inv,
+            det,
+            conditioning,
+        })
+    }
+
+    /// `Λ x = (J_bM⁻¹J_bᵀ)⁻¹ x`; zero if not factored (callers check first).
+    pub(crate) fn lambda(&self, x: &Vector6<f64>) -> Vector6<f64> {
+        match &self.lambda_inv {
+            Some(c) => c.solve(x),
+            None => Vector6::zeros(),
+        }
+    }
+
+    /// `J̄ x = M⁻¹J_bᵀ Λ x`.
+    pub(crate) fn jbar(&self, x: &Vector6<f64>) -> SVector<f64, N> {
+        self.minv_jt * self.lambda(x)
+    }
+
+    /// `(I − J_bᵀJ̄ᵀ) τ₀ = τ₀ − J_bᵀ Λ (M⁻¹J_bᵀ)ᵀ τ₀`, the null-space torque.
+    pub(crate) fn project_torque(
+        &self,
+        jb: &SMatrix<f64, 6, N>,
+        tau0: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        tau0 - jb.tr_mul(&self.lambda(&self.minv_jt.tr_mul(tau0)))
+    }
+
+    /// `ν = (I − J̄J_b) q̇ = q̇ − J̄ V`, `V = J_b q̇`: the self-motion part of
+    /// the joint velocity.
+    pub(crate) fn self_motion(
+        &self,
+        jb: &SMatrix<f64, 6, N>,
+        qd: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        qd - self.jbar(&(jb * qd))
+    }
+}
+
+/// `J̄ = M⁻¹J_bᵀ(J_bM⁻¹J_bᵀ)⁻¹` (`N × 6`) at `q`, the dynamically
+/// consistent inverse of the body Jacobian (REFERENCE §8): `J_b J̄ = I₆`,
+/// and `J̄` is the `M`-weighted pseudo-inverse (the `q̇` of least kinetic
+/// energy among those with `J_b q̇ = V`). For `N = 6` it is `J_b⁻¹`. For
+/// analysis and tests; the control step never forms it.
+///
+/// ```
+/// use gic::control::dynamically_consistent_inverse;
+/// use gic::robot::SerialArm;
+/// use nalgebra::{Matrix6, Vector6};
+///
+/// let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+/// let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+/// let jbar = dynamically_consistent_inverse(&arm, &q)?;
+/// assert!((arm.body_jacobian(&q) * jbar - Matrix6::identity()).amax() < 1e-12);
+/// # Ok::<(), gic::control::ControlError>(())
+/// ```
+///
+/// # Errors
+/// [`ControlError::NonFiniteInput`] for a non-finite `q`;
+/// [`ControlError::NonFiniteTorque`] if `M` is not positive definite
+/// numerically; [`ControlError::IllConditionedJacobian`] (threshold 0) if
+/// `J_bM⁻¹J_bᵀ` is not.
+pub fn dynamically_consistent_inverse<const N: usize>(
+    arm: &SerialArm<N>,
+    q: &SVector<f64, N>,
+) -> Result<SMatrix<f64, N, 6>, ControlError> {
+    if !q.iter().all(|x| x.is_finite()) {
+        return Err(ControlError::NonFiniteInput);
+    }
+    let trig = JointTrig::new(q);
+    let (_, jb) = arm.kinematics_at(&trig);
+    let c =
+        Consistent::new(&arm.mass_matrix_at(&trig), &jb).ok_or(ControlError::NonFiniteTorque)?;
+    match &c.lambda_inv {
+        Some(l) => Ok(l.solve(&c.minv_jt.transpose()).transpose()),
+        None => Err(ControlError::IllConditionedJacobian {
+            conditioning: c.conditioning,
+            det: c.det,
+            threshold: 0.0,
+        }),
+    }
+}
