@@ -216,3 +216,86 @@ fn control_step_allocates_nothing() {
         "allocations during {ok} + {err} control steps"
     );
 }
+
+#[path = "control_common/redundant.rs"]
+mod redundant;
+
+/// The redundant path (`N = 7`: Cholesky of `M` and of `J_bM⁻¹J_bᵀ`, the
+/// null-space projection) allocates nothing either: `step`, `torque`,
+/// `step_with_posture`, `lyapunov(_with_posture)`,
+/// `dissipation_rate(_with_posture)` and `lyapunov_rate(_with_posture)`,
+/// moving and resting targets, the fallback and the error paths.
+#[test]
+fn redundant_step_allocates_nothing() {
+    use gic::control::Posture;
+    use nalgebra::{SMatrix, SVector};
+    let arm = redundant::iiwa_like();
+    let k = Matrix3::identity() * 100.0;
+    let kd = Matrix6::identity() * 50.0;
+    let controllers = [
+        Controller::new(Potential::lie_group(k, k), kd).unwrap(),
+        Controller::new(Potential::lie_algebra(k, k), kd).unwrap(),
+        Controller::new(Potential::lie_algebra_exact(k, k), kd)
+            .unwrap()
+            .with_singularity_fallback(0.01),
+    ];
+    let posture = Posture::new(
+        redundant::q_home(),
+        SMatrix::<f64, 7, 7>::identity() * 10.0,
+        SMatrix::<f64, 7, 7>::identity() * 2.0,
+    )
+    .unwrap();
+    let q0 = redundant::q_home();
+    let target = arm.forward_kinematics(&(q0 + SVector::<f64, 7>::repeat(0.1)));
+    let twist = Vector6::new(0.1, -0.2, 0.05, 0.3, 0.1, -0.2);
+
+    COUNTING.with(|c| c.set(true));
+    let before = allocations();
+    let (mut ok, mut err, mut sum) = (0usize, 0usize, 0.0);
+    for i in 0..2000 {
+        let s = i as f64 * 1e-3;
+        let q = q0 + SVector::<f64, 7>::from_fn(|j, _| (s * (j + 1) as f64).sin());
+        let qd = SVector::<f64, 7>::from_fn(|j, _| (s + j as f64).cos());
+        let mut d = Desired {
+            pose: target * se3::exp(&(twist * s)),
+            velocity: twist,
+            acceleration: twist * 0.1,
+        };
+        if i % 5 == 0 {
+            d = Desired::at_rest(d.pose);
+        }
+        if i % 97 == 0 {
+            d.velocity[2] = f64::NAN;
+        }
+        for c in &controllers {
+            match c.torque(&arm, &q, &qd, &d) {
+                Ok(tau) => {
+                    ok += 1;
+                    sum += tau[0];
+                }
+                Err(_) => err += 1,
+            }
+            for r in [
+                c.step_with_posture(&arm, &q, &qd, &d, &posture)
+                    .map(|s| s.tau[1]),
+                c.step(&arm, &q, &qd, &d).map(|s| s.qd_r[2]),
+                c.lyapunov(&arm, &q, &qd, &d),
+                c.lyapunov_with_posture(&arm, &q, &qd, &d, &posture),
+                c.dissipation_rate(&arm, &q, &qd, &d),
+                c.dissipation_rate_with_posture(&arm, &q, &qd, &d, &posture),
+                c.lyapunov_rate(&arm, &q, &qd, &d),
+                c.lyapunov_rate_with_posture(&arm, &q, &qd, &d, &posture),
+            ] {
+                match r {
+                    Ok(x) => sum += x,
+                    Err(_) => err += 1,
+                }
+            }
+        }
+    }
+    let after = allocations();
+    COUNTING.with(|c| c.set(false));
+    assert!(sum.is_finite());
+    assert!(ok > 5000 && err > 10, "ok {ok}, err {err}");
+    assert_eq!(after - before, 0, "allocations during {ok} redundant steps");
+}

@@ -62,3 +62,4 @@ pub fn flow(g: &Pose, xi: &Vector6<f64>, t: f64) -> Pose {
 pub fn pose_dist(a: &Pose, b: &Pose) -> f64 {
     (a.to_homogeneous() - b.to_homogeneous()).amax()
 }
+pub mod redundant;

@@ -1,0 +1,508 @@
+//! Redundant arms (`N = 7`): the dynamically consistent inverse, the
+//! null-space posture task and the extended Lyapunov balance
+//! (`proofs-notes/control.md` §12), on a 7-joint standard-DH arm
+//! (`control_common/redundant.rs`, iiwa-like) until the library has a Panda.
+
+mod control_common;
+
+use control_common::redundant::{iiwa_like, q_home};
+use control_common::{blkdiag, flow};
+use gic::control::{
+    dynamically_consistent_inverse, ControlError, Controller, Desired, Gain, Posture, Potential,
+    DEFAULT_NULL_SPACE_DAMPING,
+};
+use gic::robot::SerialArm;
+use gic::se3::{self, Pose};
+use nalgebra::{DMatrix, Matrix3, Matrix6, SMatrix, SVector, Vector6};
+
+type V7 = SVector<f64, 7>;
+type M7 = SMatrix<f64, 7, 7>;
+
+/// SplitMix64, uniform in `[−r, r)`.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self, r: f64) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        r * ((z >> 11) as f64 / (1u64 << 52) as f64 - 1.0)
+    }
+    fn vec<const N: usize>(&mut self, r: f64) -> SVector<f64, N> {
+        SVector::<f64, N>::from_fn(|_, _| self.next(r))
+    }
+    /// `A Aᵀ + 0.2 I`, entries of `A` in `[−1, 1]`, times `scale`.
+    fn spd<const N: usize>(&mut self, scale: f64) -> SMatrix<f64, N, N> {
+        let a = SMatrix::<f64, N, N>::from_fn(|_, _| self.next(1.0));
+        (a * a.transpose() + SMatrix::<f64, N, N>::identity() * 0.2) * scale
+    }
+}
+
+/// A target moving along `g_d(t) = g₀ e^{tY₁} e^{tY₂}` (as in `control_law.rs`).
+struct Motion {
+    g0: Pose,
+    y1: Vector6<f64>,
+    y2: Vector6<f64>,
+}
+
+impl Motion {
+    fn at(&self, t: f64) -> Desired {
+        let back = se3::adjoint(&se3::exp(&(self.y2 * -t)));
+        Desired {
+            pose: flow(&flow(&self.g0, &self.y1, t), &self.y2, t),
+            velocity: back * self.y1 + self.y2,
+            acceleration: -(se3::ad(&self.y2) * back * self.y1),
+        }
+    }
+}
+
+fn controllers(rng: &mut Rng) -> [(&'static str, Controller); 3] {
+    let kp = rng.spd::<3>(60.0);
+    let kr = rng.spd::<3>(40.0);
+    let k_xi = blkdiag(&kp, &kr);
+    let kd = rng.spd::<6>(20.0);
+    [
+        (
+            "GIC-1",
+            Controller::new(Potential::lie_group(kp, kr), kd).unwrap(),
+        ),
+        (
+            "GIC-2",
+            Controller::new(Potential::LieAlgebra { k_xi }, kd).unwrap(),
+        ),
+        (
+            "GIC-2*",
+            Controller::new(Potential::LieAlgebraExact { k_xi }, kd).unwrap(),
+        ),
+    ]
+}
+
+/// A random state near `q_home`, and a moving target near the current pose.
+fn state(arm: &SerialArm<7>, rng: &mut Rng) -> (V7, V7, Motion) {
+    let q = q_home() + rng.vec::<7>(0.8);
+    let qd = rng.vec::<7>(1.0);
+    let off = rng.vec::<6>(0.3);
+    let motion = Motion {
+        g0: arm.forward_kinematics(&q) * se3::exp(&off),
+        y1: rng.vec::<6>(0.4),
+        y2: rng.vec::<6>(0.4),
+    };
+    (q, qd, motion)
+}
+
+fn posture(rng: &mut Rng, stiff: bool) -> Posture<7> {
+    let k = if stiff {
+        rng.spd::<7>(5.0)
+    } else {
+        M7::zeros()
+    };
+    Posture::new(q_home() + rng.vec::<7>(0.5), k, rng.spd::<7>(1.0)).unwrap()
+}
+
+/// `J̄` independently: `M = LLᵀ`, `J_w = J_b L⁻ᵀ`, `J̄ = L⁻ᵀ J_w⁺` with the
+/// SVD pseudo-inverse (dynamic matrices, nothing shared with the library).
+fn jbar_by_svd(arm: &SerialArm<7>, q: &V7) -> SMatrix<f64, 7, 6> {
+    let m = DMatrix::from_column_slice(7, 7, arm.mass_matrix(q).as_slice());
+    let j = DMatrix::from_column_slice(6, 7, arm.body_jacobian(q).as_slice());
+    let l = m.cholesky().unwrap().l();
+    let l_inv_t = l.try_inverse().unwrap().transpose();
+    let jw = &j * &l_inv_t;
+    let pinv = jw.pseudo_inverse(1e-14).unwrap();
+    let jbar = l_inv_t * pinv;
+    SMatrix::<f64, 7, 6>::from_column_slice(jbar.as_slice())
+}
+
+/// (b) `J_b J̄ = I`, `J̄` equals the SVD-built weighted pseudo-inverse, and
+/// the step's `q̇_r`, `q̈_r` are `J̄V*_d`, `J̄(V̇*_d − J̇_b q̇_r)`.
+#[test]
+fn jbar_is_the_mass_weighted_pseudo_inverse() {
+    let arm = iiwa_like();
+    let mut rng = Rng(11);
+    let (mut worst_id, mut worst_svd, mut worst_ref) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..300 {
+        let (q, qd, motion) = state(&arm, &mut rng);
+        let jbar = dynamically_consistent_inverse(&arm, &q).unwrap();
+        let (jb, jdot) = arm.jacobian_and_derivative(&q, &qd);
+        worst_id = worst_id.max((jb * jbar - Matrix6::identity()).amax());
+        let svd = jbar_by_svd(&arm, &q);
+        worst_svd = worst_svd.max((jbar - svd).amax() / svd.amax());
+        let c = controllers(&mut rng)[0].1;
+        let s = c.step(&arm, &q, &qd, &motion.at(0.2)).unwrap();
+        let qd_r = svd * s.v_star;
+        let qdd_r = svd * (s.vdot_star - jdot * qd_r);
+        worst_ref = worst_ref
+            .max((s.qd_r - qd_r).amax() / (1.0 + qd_r.amax()))
+            .max((s.qdd_r - qdd_r).amax() / (1.0 + qdd_r.amax()));
+    }
+    println!("J J̄ − I: {worst_id:e}; J̄ vs SVD: {worst_svd:e}; q̇_r, q̈_r: {worst_ref:e}");
+    assert!(worst_id <= 1e-12, "{worst_id:e}");
+    assert!(worst_svd <= 1e-11, "{worst_svd:e}");
+    assert!(worst_ref <= 1e-11, "{worst_ref:e}");
+    // For N = 6 it is J_b⁻¹.
+    let ur = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+    let q6 = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+    let inv = ur.body_jacobian(&q6).try_inverse().unwrap();
+    let d = dynamically_consistent_inverse(&ur, &q6).unwrap();
+    assert!((d - inv).amax() <= 1e-12 * inv.amax());
+}
+
+/// (a) The operational-space acceleration does not see the null-space
+/// torque: `J_bM⁻¹(I − J_bᵀJ̄ᵀ)τ₀ ≈ 0` for random `τ₀`, and the closed-loop
+/// task acceleration `J_b q̈ + J̇_b q̇` with a posture task equals the one
+/// without any null-space torque.
+#[test]
+fn null_space_torque_does_not_reach_the_task() {
+    let arm = iiwa_like();
+    let mut rng = Rng(12);
+    let (mut worst_proj, mut worst_acc, mut moved) = (0.0f64, 0.0f64, 0.0f64);
+    for i in 0..300 {
+        let (q, qd, motion) = state(&arm, &mut rng);
+        let m = arm.mass_matrix(&q);
+        let minv = m.try_inverse().unwrap();
+        let (jb, jdot) = arm.jacobian_and_derivative(&q, &qd);
+        let jbar = dynamically_consistent_inverse(&arm, &q).unwrap();
+        let tau0 = rng.vec::<7>(50.0);
+        let null = tau0 - jb.transpose() * (jbar.transpose() * tau0);
+        let seen = jb * minv * null;
+        worst_proj = worst_proj.max(seen.amax() / ((jb * minv).amax() * tau0.amax()));
+
+        let d = if i % 3 == 0 {
+            Desired::at_rest(motion.at(0.0).pose)
+        } else {
+            motion.at(0.1)
+        };
+        let p = posture(&mut rng, true);
+        for (name, c) in controllers(&mut rng) {
+            let bare = c.with_null_space_damping(0.0);
+            let t0 = bare.torque(&arm, &q, &qd, &d).unwrap();
+            let tp = c.torque_with_posture(&arm, &q, &qd, &d, &p).unwrap();
+            let td = c.torque(&arm, &q, &qd, &d).unwrap();
+            let acc = |tau: &V7| jb * arm.forward_dynamics(&q, &qd, tau).unwrap() + jdot * qd;
+            let a0 = acc(&t0);
+            for (what, t) in [("posture", tp), ("default damping", td)] {
+                let a = acc(&t);
+                // Relative to the task acceleration and to what the
+                // null-space torque would do unprojected.
+                let scale = a0.amax() + (jb * minv).amax() * (t - t0).amax();
+                let rel = (a - a0).amax() / scale;
+                worst_acc = worst_acc.max(rel);
+                assert!(
+                    rel <= 1e-12,
+                    "{name}, {what}: task acceleration moved by {rel:e}"
+                );
+                moved = moved.max((t - t0).amax());
+            }
+        }
+    }
+    println!("J M⁻¹ N τ₀: {worst_proj:e}; task acceleration: {worst_acc:e} (null torques up to {moved:.1} N·m)");
+    assert!(worst_proj <= 1e-13, "{worst_proj:e}");
+    assert!(moved > 1.0, "the posture torque must be non-trivial");
+}
+
+/// The brief's balance written out from `J̄` (regulation, continuous control):
+/// `Ẇ = (Ṗ − f_Gᵀe_V) − e_VᵀK_d e_V + νᵀτ₀ + q̇ᵀK_n(q − q_n)`, `ν = (I − J̄J_b)q̇`.
+fn balance_from_jbar(
+    arm: &SerialArm<7>,
+    c: &Controller,
+    q: &V7,
+    qd: &V7,
+    d: &Desired,
+    p: &Posture<7>,
+) -> f64 {
+    let jb = arm.body_jacobian(q);
+    let jbar = dynamically_consistent_inverse(arm, q).unwrap();
+    let g = arm.forward_kinematics(q);
+    let e = jb * qd; // regulation: e_V = V
+    let nu = qd - jbar * (jb * qd);
+    let tau0 = p.torque(q, qd);
+    let defect = c.potential().rate(&g, &d.pose, &e) - c.elastic_force(&g, &d.pose).dot(&e);
+    defect - e.dot(&(c.kd() * e)) + nu.dot(&tau0) + qd.dot(&(p.k_n() * (q - p.q_n())))
+}
+
+/// (c) The power balance: `lyapunov_rate_with_posture` equals a central
+/// finite difference of `W = lyapunov_with_posture` along the closed-loop
+/// vector field `q̈ = M⁻¹(τ − Cq̇ − G)` (and, with a moving target, along
+/// the target's motion), for GIC-1, GIC-2 and GIC-2*, with and without
+/// `K_n`, in regulation and tracking; in regulation it also equals the
+/// balance written out from `J̄` (the brief's formula), and
+/// `dissipation_rate_with_posture = (Ṗ − f_Gᵀe_V) − lyapunov_rate_with_posture`.
+#[test]
+fn power_balance_matches_finite_differences() {
+    let arm = iiwa_like();
+    let mut rng = Rng(13);
+    let mut worst = [0.0f64; 2]; // regulation, tracking
+    let mut worst_formula = 0.0f64;
+    for i in 0..200 {
+        let (q, qd, motion) = state(&arm, &mut rng);
+        let tracking = i % 2 == 1;
+        let at = |t: f64| {
+            if tracking {
+                motion.at(0.3 + t)
+            } else {
+                Desired::at_rest(motion.g0)
+            }
+        };
+        let p = posture(&mut rng, i % 4 < 2);
+        let default = Posture::damping(M7::identity() * DEFAULT_NULL_SPACE_DAMPING);
+        for (name, c) in controllers(&mut rng) {
+            for (which, p) in [("posture", &p), ("default", &default)] {
+                let d = at(0.0);
+                let tau = c.torque_with_posture(&arm, &q, &qd, &d, p).unwrap();
+                let qdd = arm.forward_dynamics(&q, &qd, &tau).unwrap();
+                let w = |s: f64| {
+                    c.lyapunov_with_posture(
+                        &arm,
+                        &(q + qd * s + qdd * (0.5 * s * s)),
+                        &(qd + qdd * s),
+                        &at(s),
+                        p,
+                    )
+                    .unwrap()
+                };
+                // Fourth-order central difference.
+                let h = 1e-4;
+                let fd = (8.0 * (w(h) - w(-h)) - (w(2.0 * h) - w(-2.0 * h))) / (12.0 * h);
+                let rate = c.lyapunov_rate_with_posture(&arm, &q, &qd, &d, p).unwrap();
+                let diss = c
+                    .dissipation_rate_with_posture(&arm, &q, &qd, &d, p)
+                    .unwrap();
+                let e = c.step(&arm, &q, &qd, &d).unwrap().e_v;
+                let scale = e.dot(&(c.kd() * e)) + diss.abs() + tau.amax() * qd.amax() + w(0.0);
+                let rel = (rate - fd).abs() / scale;
+                worst[usize::from(tracking)] = worst[usize::from(tracking)].max(rel);
+                assert!(
+                    rel <= 1e-9,
+                    "{name}, {which}, tracking {tracking}: Ẇ {rate} vs FD {fd} ({rel:e})"
+                );
+                let g = arm.forward_kinematics(&q);
+                let defect =
+                    c.potential().rate(&g, &d.pose, &e) - c.elastic_force(&g, &d.pose).dot(&e);
+                assert!((defect - rate - diss).abs() <= 1e-12 * scale);
+                if name != "GIC-2" {
+                    assert!(defect.abs() <= 1e-10 * scale, "{name}: defect {defect}");
+                }
+                if p == &default {
+                    // The plain methods use the default posture.
+                    assert_eq!(c.lyapunov_rate(&arm, &q, &qd, &d).unwrap(), rate);
+                    assert_eq!(c.dissipation_rate(&arm, &q, &qd, &d).unwrap(), diss);
+                    assert_eq!(c.torque(&arm, &q, &qd, &d).unwrap(), tau);
+                }
+                if !tracking {
+                    let formula = balance_from_jbar(&arm, &c, &q, &qd, &d, p);
+                    let r = (formula - rate).abs() / scale;
+                    worst_formula = worst_formula.max(r);
+                    assert!(r <= 1e-11, "{name}: formula {formula} vs {rate}");
+                }
+            }
+        }
+    }
+    println!(
+        "Ẇ vs FD: regulation {:e}, tracking {:e}; vs the J̄ formula {worst_formula:e}",
+        worst[0], worst[1]
+    );
+}
+
+/// One RK4 step of `(q, q̇, ∫dissipation)` under `c` with posture `p`.
+fn rk4(
+    arm: &SerialArm<7>,
+    c: &Controller,
+    p: &Posture<7>,
+    d: &Desired,
+    x: &(V7, V7, f64),
+    h: f64,
+) -> (V7, V7, f64) {
+    let f = |q: &V7, qd: &V7| {
+        let tau = c.torque_with_posture(arm, q, qd, d, p).unwrap();
+        let qdd = arm.forward_dynamics(q, qd, &tau).unwrap();
+        let diss = c.dissipation_rate_with_posture(arm, q, qd, d, p).unwrap();
+        (*qd, qdd, diss)
+    };
+    let (q, qd, e) = x;
+    let k1 = f(q, qd);
+    let k2 = f(&(q + k1.0 * (0.5 * h)), &(qd + k1.1 * (0.5 * h)));
+    let k3 = f(&(q + k2.0 * (0.5 * h)), &(qd + k2.1 * (0.5 * h)));
+    let k4 = f(&(q + k3.0 * h), &(qd + k3.1 * h));
+    let w = h / 6.0;
+    (
+        q + (k1.0 + k2.0 * 2.0 + k3.0 * 2.0 + k4.0) * w,
+        qd + (k1.1 + k2.1 * 2.0 + k3.1 * 2.0 + k4.1) * w,
+        e + (k1.2 + 2.0 * k2.2 + 2.0 * k3.2 + k4.2) * w,
+    )
+}
+
+/// Along a simulated regulation trajectory (hand-written RK4 on the model,
+/// 2 s, step 5e−5 s), `W(t) − W(0) + ∫₀ᵗ dissipation` stays at the
+/// integrator's rounding, for GIC-1 and GIC-2* with a posture stiffness
+/// and with the default damping only.
+#[test]
+fn lyapunov_identity_along_a_regulation_trajectory() {
+    let arm = iiwa_like();
+    let k = Matrix3::identity() * 100.0;
+    let kd = Matrix6::identity() * 50.0;
+    let q0 = q_home();
+    let target = Desired::at_rest(
+        arm.forward_kinematics(&(q0 + V7::from([0.2, -0.15, 0.1, 0.2, -0.1, 0.15, 0.1]))),
+    );
+    let qd0 = V7::from([0.2, -0.1, 0.3, 0.0, -0.2, 0.1, 0.4]);
+    let stiff = Posture::new(
+        q0 + V7::repeat(0.05),
+        M7::identity() * 5.0,
+        M7::identity() * 2.0,
+    )
+    .unwrap();
+    let damping = Posture::damping(M7::identity() * DEFAULT_NULL_SPACE_DAMPING);
+    for (name, c) in [
+        (
+            "GIC-1",
+            Controller::new(Potential::lie_group(k, k), kd).unwrap(),
+        ),
+        (
+            "GIC-2*",
+            Controller::new(Potential::lie_algebra_exact(k, k), kd).unwrap(),
+        ),
+    ] {
+        for (which, p) in [("K_n = 5", &stiff), ("damping only", &damping)] {
+            let steps: usize = std::env::var("GIC_RK4_STEPS")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(40_000);
+            let h = 2.0 / steps as f64;
+            let mut x = (q0, qd0, 0.0);
+            let w0 = c
+                .lyapunov_with_posture(&arm, &x.0, &x.1, &target, p)
+                .unwrap();
+            let mut worst = 0.0f64;
+            for _ in 0..steps {
+                x = rk4(&arm, &c, p, &target, &x, h);
+                let w = c
+                    .lyapunov_with_posture(&arm, &x.0, &x.1, &target, p)
+                    .unwrap();
+                worst = worst.max((w - w0 + x.2).abs());
+            }
+            let w_end = c
+                .lyapunov_with_posture(&arm, &x.0, &x.1, &target, p)
+                .unwrap();
+            println!(
+                "{name}, {which}: W(0) = {w0:.6} J, W(2 s) = {w_end:.3e} J, ∫dissipation = {:.6} J, max |W − W(0) + ∫| = {worst:.2e} J ({:.2e} of W(0))",
+                x.2,
+                worst / w0
+            );
+            assert!(
+                worst <= 1e-9 * w0,
+                "{name}, {which}: residual {worst:e} of W(0) = {w0}"
+            );
+        }
+    }
+}
+
+/// (d) For `N = 6` the posture is ignored: every `*_with_posture` method is
+/// bit for bit the plain one (the plain ones are held to main's bits by
+/// `control_bits.rs`).
+#[test]
+fn six_joints_ignore_the_posture() {
+    let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+    let mut rng = Rng(14);
+    for _ in 0..200 {
+        let q = rng.vec::<6>(3.0);
+        let qd = rng.vec::<6>(1.0);
+        let off = rng.vec::<6>(0.3);
+        let motion = Motion {
+            g0: arm.forward_kinematics(&q) * se3::exp(&off),
+            y1: rng.vec::<6>(0.4),
+            y2: rng.vec::<6>(0.4),
+        };
+        let p = Posture::new(rng.vec::<6>(1.0), rng.spd::<6>(5.0), rng.spd::<6>(1.0)).unwrap();
+        for (_, c) in controllers(&mut rng) {
+            for d in [motion.at(0.1), Desired::at_rest(motion.g0)] {
+                assert_eq!(
+                    c.step(&arm, &q, &qd, &d),
+                    c.step_with_posture(&arm, &q, &qd, &d, &p)
+                );
+                assert_eq!(
+                    c.torque(&arm, &q, &qd, &d),
+                    c.torque_with_posture(&arm, &q, &qd, &d, &p)
+                );
+                assert_eq!(
+                    c.lyapunov(&arm, &q, &qd, &d),
+                    c.lyapunov_with_posture(&arm, &q, &qd, &d, &p)
+                );
+                assert_eq!(
+                    c.dissipation_rate(&arm, &q, &qd, &d),
+                    c.dissipation_rate_with_posture(&arm, &q, &qd, &d, &p)
+                );
+                assert_eq!(
+                    c.lyapunov_rate(&arm, &q, &qd, &d),
+                    c.lyapunov_rate_with_posture(&arm, &q, &qd, &d, &p)
+                );
+                let plain = c.with_null_space_damping(7.0);
+                assert_eq!(plain.step(&arm, &q, &qd, &d), c.step(&arm, &q, &qd, &d));
+            }
+        }
+    }
+}
+
+/// The posture's checked constructor names the field; the default
+/// damping and its setter.
+#[test]
+fn posture_is_checked_and_the_default_is_damping_only() {
+    let z = V7::zeros();
+    let i = M7::identity();
+    let bad = |g| Err(ControlError::BadGain { gain: g });
+    let mut nan = z;
+    nan[3] = f64::NAN;
+    assert_eq!(Posture::new(nan, i, i), bad(Gain::Qn));
+    let mut asym = i;
+    asym[(0, 1)] = 0.5;
+    assert_eq!(Posture::new(z, asym, i), bad(Gain::Kn));
+    assert_eq!(Posture::new(z, i, asym), bad(Gain::Dn));
+    assert_eq!(Posture::new(z, -i, i), bad(Gain::Kn));
+    let mut indefinite = i;
+    indefinite[(6, 6)] = -1e-6;
+    assert_eq!(Posture::new(z, i, indefinite), bad(Gain::Dn));
+    let mut inf = i;
+    inf[(2, 2)] = f64::INFINITY;
+    assert_eq!(Posture::new(z, inf, i), bad(Gain::Kn));
+    // Semidefinite (zero, rank-deficient) is fine.
+    let mut rank1 = M7::zeros();
+    rank1[(0, 0)] = 3.0;
+    assert!(Posture::new(z, M7::zeros(), rank1).is_ok());
+    assert!(ControlError::BadGain { gain: Gain::Kn }
+        .to_string()
+        .contains("semidefinite"));
+    assert!(ControlError::BadGain { gain: Gain::Qn }
+        .to_string()
+        .contains("q_n"));
+
+    let k = Matrix3::identity() * 100.0;
+    let c = Controller::new(Potential::lie_group(k, k), Matrix6::identity() * 50.0).unwrap();
+    assert_eq!(c.null_space_damping(), DEFAULT_NULL_SPACE_DAMPING);
+    assert_eq!(c.with_null_space_damping(-1.0).null_space_damping(), 0.0);
+    assert_eq!(
+        c.with_null_space_damping(f64::NAN).null_space_damping(),
+        0.0
+    );
+    // The plain step is the step with Posture::damping(d·I), and in
+    // regulation with d = 0 it is never refused, even at a singular J_b.
+    let arm = iiwa_like();
+    let q = q_home();
+    let qd = V7::from([0.3, -0.2, 0.1, 0.4, -0.1, 0.2, 0.5]);
+    let d = Desired::at_rest(arm.forward_kinematics(&(q + V7::repeat(0.1))));
+    let p = Posture::damping(M7::identity() * DEFAULT_NULL_SPACE_DAMPING);
+    let a = c.torque(&arm, &q, &qd, &d).unwrap();
+    let b = c.torque_with_posture(&arm, &q, &qd, &d, &p).unwrap();
+    assert!((a - b).amax() <= 1e-13 * a.amax(), "{a} vs {b}");
+    let mut straight = V7::zeros();
+    straight[0] = 0.3; // every other joint at 0: the iiwa's singular stretched pose
+    assert!(c
+        .with_null_space_damping(0.0)
+        .torque(&arm, &straight, &qd, &d)
+        .is_ok());
+    match c.torque(&arm, &straight, &qd, &d) {
+        Err(ControlError::IllConditionedJacobian { conditioning, .. }) => {
+            assert!(conditioning < 1e-8, "{conditioning}")
+        }
+        other => panic!("projecting at a singularity must be refused: {other:?}"),
+    }
+}
