@@ -7,6 +7,13 @@
 //! near-identity and near-π pools for the steps and the forces, to show the
 //! cost does not depend on the data).
 //!
+//! `redundant7_gic1_step` is a GIC-1 step of a 7-joint arm (the
+//! iiwa-like DH table of `tests/control_common/redundant.rs`, armature
+//! 0.1 kg·m²: dynamically consistent inverse and the default null-space
+//! damping), on a pool of random states near its home posture with moving
+//! targets; it stands in for the Panda until the library loads one (swap
+//! the arm, keep the name's role).
+//!
 //! Run: `cargo bench --bench control` (add `-- --warm-up-time 1
 //! --measurement-time 2` for a quick look).
 
@@ -19,6 +26,9 @@ use gic::se3::{self, Pose};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use std::f64::consts::PI;
+
+#[path = "../tests/control_common/redundant.rs"]
+mod redundant;
 
 const POOL: usize = 256;
 
@@ -170,6 +180,34 @@ fn bench(c: &mut Criterion) {
             });
         }
     }
+    // A redundant arm: 7 joints, J̄ = M⁻¹J_bᵀ(J_bM⁻¹J_bᵀ)⁻¹, null-space damping.
+    let arm7 = redundant::iiwa_like();
+    let pool7: Vec<_> = (0..POOL)
+        .map(|_| {
+            let q =
+                redundant::q_home() + nalgebra::SVector::<f64, 7>::from_fn(|_, _| 0.8 * rng.next());
+            let qd = nalgebra::SVector::<f64, 7>::from_fn(|_, _| rng.next());
+            let pose = arm7.forward_kinematics(&q) * se3::exp(&rng.vec6(0.5)).inverse();
+            let desired = Desired {
+                pose,
+                velocity: rng.vec6(0.5),
+                acceleration: rng.vec6(0.5),
+            };
+            (q, qd, desired)
+        })
+        .collect();
+    let gic1 = ctl[0].1;
+    assert!(pool7
+        .iter()
+        .all(|(q, qd, d)| gic1.torque(&arm7, q, qd, d).is_ok()));
+    let mut i = 0;
+    group.bench_function("redundant7_gic1_step", |b| {
+        b.iter(|| {
+            let (q, qd, d) = &pool7[i % POOL];
+            i += 1;
+            gic1.torque(&arm7, black_box(q), black_box(qd), black_box(d))
+        })
+    });
     let pairs = [
         ("", pose_pairs(&mut rng, 0.0, 3.1)),
         ("_near_identity", pose_pairs(&mut rng, 1e-9, 1e-4)),
