@@ -167,10 +167,6 @@ pub(crate) fn spd<const N: usize>(
     }
 }
 
-pub(crate) fn all_finite6(v: &Vector6<f64>) -> bool {
-    all_finite(v)
-}
-
 pub(crate) fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
     v.iter().all(|x| x.is_finite())
 }
@@ -185,10 +181,10 @@ pub(crate) struct Kinematics {
 
 /// One checked kinematic pass: the joint trigonometry, `J_b`, `J̇_b` and the
 /// errors, computed once per step.
-pub(crate) struct Pass {
-    pub(crate) trig: JointTrig<6>,
-    pub(crate) jb: Matrix6<f64>,
-    pub(crate) jdot: Matrix6<f64>,
+pub(crate) struct Pass<const N: usize> {
+    pub(crate) trig: JointTrig<N>,
+    pub(crate) jb: SMatrix<f64, 6, N>,
+    pub(crate) jdot: SMatrix<f64, 6, N>,
     pub(crate) k: Kinematics,
 }
 
@@ -301,12 +297,12 @@ impl Controller {
     /// Checked inputs, then one kinematic pass for `g`, `J_b`, `J̇_b` and the errors.
     // Inlined: returning the ~0.8 kB struct by value otherwise costs a copy.
     #[inline(always)]
-    pub(crate) fn pass(
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+    pub(crate) fn pass<const N: usize>(
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
-    ) -> Result<Pass, ControlError> {
+    ) -> Result<Pass<N>, ControlError> {
         Self::check_inputs(q, qd, desired)?;
         let trig = JointTrig::new(q);
         let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
@@ -797,7 +793,7 @@ impl Controller {
 }
 
 /// Yoshikawa's manipulability `√det(J_bJ_bᵀ)` (`|det J_b|` for `N = 6`).
-fn manipulability<const N: usize>(jb: &SMatrix<f64, 6, N>) -> f64 {
+pub(crate) fn manipulability<const N: usize>(jb: &SMatrix<f64, 6, N>) -> f64 {
     let jjt: Matrix6<f64> = jb * jb.transpose();
     libm::sqrt(Lu6::new(&jjt).determinant().abs())
 }

@@ -178,6 +178,11 @@ impl<const N: usize> Consistent<N> {
         })
     }
 
+    /// Whether `Λ⁻¹` factored (positive definite to rounding).
+    pub(crate) fn is_factored(&self) -> bool {
+        self.lambda_inv.is_some()
+    }
+
     /// `Λ x = (J_bM⁻¹J_bᵀ)⁻¹ x`; zero if not factored (callers check first).
     pub(crate) fn lambda(&self, x: &Vector6<f64>) -> Vector6<f64> {
         match &self.lambda_inv {

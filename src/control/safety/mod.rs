@@ -67,11 +67,12 @@ mod saturation;
 mod singularity;
 mod speed;
 
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::{SMatrix, SVector, Vector6};
 
 use super::error::{ControlError, LimitField};
-use super::law::{Controller, Desired, Pass};
+use super::law::{manipulability, Controller, Desired, Pass};
 use super::lu::Lu6;
+use super::redundant::Consistent;
 use super::velocity::acceleration_star;
 use crate::lie::se3::Pose;
 use crate::robot::SerialArm;
@@ -99,13 +100,20 @@ pub const SPEED_GUARD_SHARE: f64 = 0.5;
 /// 28 N·m from the elastic wrench.
 pub const DEFAULT_ELASTIC_SHARE: f64 = 0.75;
 
-/// What one safe step commanded, and why.
+/// Share of the sampled-loop margin the null-space damping of a redundant
+/// arm may use (`N > 6`): its rate `period·d·tr(M⁻¹) ≥ period·λ_max(M⁻¹·d(I
+/// − J_bᵀJ̄ᵀ))` is capped at this share by lowering `d`; the rest is left
+/// to the speed guard and `K_d`.
+pub const NULL_SPACE_SHARE: f64 = 0.25;
+
+/// What one safe step commanded, and why. Joint-space fields have `N`
+/// entries (6 by default), task-space fields six.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SafeStep {
+pub struct SafeStep<const N: usize = 6> {
     /// The full joint torque `τ` (N·m), `|τᵢ| ≤ limitᵢ`.
-    pub tau: Vector6<f64>,
+    pub tau: SVector<f64, N>,
     /// The model's gravity torque `G(q)` (N·m).
-    pub gravity: Vector6<f64>,
+    pub gravity: SVector<f64, N>,
     /// Weight of the feed-forward `M q̈_r + C q̇_r`: 1 nominal, 0 the passive
     /// law. Includes the singularity blend, the reference-speed fade and any
     /// torque-limit scaling.
@@ -133,7 +141,7 @@ pub struct SafeStep {
     pub singularity_weight: f64,
     /// The speed guard's joint torque actually applied (N·m): `−ψᵢ(q̇ᵢ)`,
     /// zero while `|q̇ᵢ| ≤` [`SPEED_GUARD_ONSET`]`·limitᵢ`, opposing `q̇ᵢ`.
-    pub guard_torque: Vector6<f64>,
+    pub guard_torque: SVector<f64, N>,
     /// `period · u`, `u ≥ λ_max(M⁻¹D)` for the applied incremental damping
     /// `D = sJ_bᵀK_dJ_b + diag(ψᵢ')`: below the margin by construction; the
     /// loop is stable below 2.
@@ -146,6 +154,8 @@ pub struct SafeStep {
     pub potential: f64,
     /// Power dissipated by the applied damping (W):
     /// `e_Vᵀ(s K_d)e_V + Σᵢ q̇ᵢψᵢ(q̇ᵢ)`; in regulation `V̇_sat = −dissipation`.
+    /// For `N > 6` it also includes `−q̇ᵀτ_null`, the power of the applied
+    /// null-space torque (not sign-definite, `proofs-notes/control.md` §12).
     pub dissipation: f64,
     /// `s_applied·λ_min(K_d) / (c·κ·period/2)`: the sampled loop's stiffness
     /// check. The Jury condition `β > α/2` of a spring-damper mode reads
@@ -155,10 +165,10 @@ pub struct SafeStep {
     pub stiffness_margin: f64,
 }
 
-impl SafeStep {
+impl<const N: usize> SafeStep<N> {
     /// `τ − G(q)`: the command for a robot that compensates gravity itself,
     /// such as UR's `direct_torque` interface (REFERENCE §7).
-    pub fn gravity_compensated(&self) -> Vector6<f64> {
+    pub fn gravity_compensated(&self) -> SVector<f64, N> {
         self.tau - self.gravity
     }
 
@@ -169,17 +179,29 @@ impl SafeStep {
             && self.damping_scale == 1.0
             && !self.saturated
             && self.elastic_scale == 1.0
-            && self.guard_torque == Vector6::zeros()
+            && self.guard_torque == SVector::<f64, N>::zeros()
     }
 }
 
 /// A [`Controller`] with actuator limits, a smooth singularity blend, a
 /// joint-speed guard and a sampled-loop damping bound (see the
-/// [module docs](self) for the order of the stages).
+/// [module docs](self) for the order of the stages), for an `N`-joint arm
+/// (`N ≥ 6`, 6 by default; `N` comes from the [`Limits`]).
+///
+/// **Redundant arms (`N > 6`).** The feed-forward uses the dynamically
+/// consistent inverse `J̄` ([`Controller::step`]); the conditioning of the
+/// blend is [`conditioning`] with Yoshikawa's `√det(J_bJ_bᵀ)` for `det`
+/// (the same measure as for `N = 6`); the controller's null-space damping
+/// `τ₀ = −d q̇` ([`Controller::with_null_space_damping`]) is applied as
+/// `(I − J_bᵀJ̄ᵀ)τ₀`, weighted by the singularity blend (in regulation too:
+/// the projector needs `(J_bM⁻¹J_bᵀ)⁻¹`), with `d` capped so that its
+/// sampled-loop rate stays within [`NULL_SPACE_SHARE`] of the margin, and
+/// scaled together with the feed-forward by the torque-limit stage. A
+/// posture stiffness (`Posture`) is not supported by the layer.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SafeController {
+pub struct SafeController<const N: usize = 6> {
     controller: Controller,
-    limits: Limits,
+    limits: Limits<N>,
     period: f64,
     kd_factor: sampled::KdFactor,
     saturation: elastic::Saturation,
@@ -190,7 +212,17 @@ pub struct SafeController {
     kd_min: f64,
     blend_off: f64,
     blend_on: f64,
-    previous: Option<Vector6<f64>>,
+    previous: Option<SVector<f64, N>>,
+}
+
+/// Rejects `N < 6` at compile time.
+struct AtLeastSix<const N: usize>;
+
+impl<const N: usize> AtLeastSix<N> {
+    const OK: () = assert!(
+        N >= 6,
+        "gic::control::SafeController needs N >= 6 joints (a 6-dimensional task)"
+    );
 }
 
 fn bad(what: LimitField, value: f64) -> ControlError {
@@ -201,7 +233,7 @@ fn bad(what: LimitField, value: f64) -> ControlError {
     }
 }
 
-impl SafeController {
+impl<const N: usize> SafeController<N> {
     /// # Construction
     ///
     /// A safety layer around `controller` for a loop of period `period_s`
@@ -214,9 +246,10 @@ impl SafeController {
     /// [`ControlError::BadLimit`] (`Period`) unless `period_s` is finite and > 0.
     pub fn new(
         controller: Controller,
-        limits: Limits,
+        limits: Limits<N>,
         period_s: f64,
     ) -> Result<Self, ControlError> {
+        let () = AtLeastSix::<N>::OK;
         if !(period_s.is_finite() && period_s > 0.0) {
             return Err(bad(LimitField::Period, period_s));
         }
@@ -310,7 +343,7 @@ impl SafeController {
     }
 
     /// The limits.
-    pub fn limits(&self) -> &Limits {
+    pub fn limits(&self) -> &Limits<N> {
         &self.limits
     }
 
@@ -344,13 +377,17 @@ impl SafeController {
     /// 2.6e−4 kg·m²) `c` = 0.64 (GIC-1) and 1 (GIC-2, GIC-2*) at 1 ms, 0.16
     /// and 0.32 at 2 ms, 0.040 and 0.080 at 4 ms. Costs about 1.5 ms, once.
     ///
+    /// For `N > 6` the same 3125 configurations set `q₂ … q₆`, and each
+    /// further joint `k` (0-based) takes the grid value `(i + k) mod 5` of
+    /// configuration `i`: a sample of the `5^{N−1}` grid, not all of it.
+    ///
     /// # Errors
     /// As [`SafeController::new`].
     pub fn for_arm(
         controller: Controller,
-        limits: Limits,
+        limits: Limits<N>,
         period_s: f64,
-        arm: &SerialArm<6>,
+        arm: &SerialArm<N>,
     ) -> Result<Self, ControlError> {
         let mut safe = Self::new(controller, limits, period_s)?;
         let values = [
@@ -363,15 +400,19 @@ impl SafeController {
         let room = safe.margin * (1.0 - SPEED_GUARD_SHARE);
         let mut s_min: f64 = 1.0;
         for i in 0..3125 {
-            let mut q = Vector6::zeros();
+            let mut q = SVector::<f64, N>::zeros();
             let mut code = i;
-            for k in 1..6 {
-                q[k] = values[code % 5];
-                code /= 5;
+            for k in 1..N {
+                if k < 6 {
+                    q[k] = values[code % 5];
+                    code /= 5;
+                } else {
+                    q[k] = values[(i + k) % 5];
+                }
             }
             let trig = crate::robot::JointTrig::new(&q);
             let (_, jb) = arm.kinematics_at(&trig);
-            if let Some(chol) = sampled::Cholesky6::new(&arm.mass_matrix_at(&trig)) {
+            if let Some(chol) = sampled::JointCholesky::new(&arm.mass_matrix_at(&trig)) {
                 let u = period_s * sampled::damping_rate_bound(&chol, &jb, &safe.kd_factor);
                 if u > room {
                     s_min = s_min.min(room / u);
@@ -399,11 +440,11 @@ impl SafeController {
     /// As [`Self::evaluate`].
     pub fn step(
         &mut self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
-    ) -> Result<SafeStep, ControlError> {
+    ) -> Result<SafeStep<N>, ControlError> {
         let out = self.evaluate(arm, q, qd, desired, self.previous.as_ref())?;
         self.previous = Some(out.tau);
         Ok(out)
@@ -426,13 +467,21 @@ impl SafeController {
     ///   previous target and build the new one with a checked constructor.
     pub fn evaluate(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
-        previous: Option<&Vector6<f64>>,
-    ) -> Result<SafeStep, ControlError> {
-        let Pass { trig, jb, jdot, k } = Controller::pass(arm, q, qd, desired)?;
+        previous: Option<&SVector<f64, N>>,
+    ) -> Result<SafeStep<N>, ControlError> {
+        if N != 6 {
+            return self.evaluate_redundant(arm, q, qd, desired, previous);
+        }
+        // The kinematic pass written out (as in `Controller::step`): moving
+        // the generic `Pass` struct costs copies.
+        Controller::check_inputs(q, qd, desired)?;
+        let trig = crate::robot::JointTrig::new(q);
+        let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
+        let k = Controller::errors(&g, &jb, qd, desired);
         let (p, f_nominal, xi) = self.controller.potential().energy_and_force_de(&k.err);
         let el = self.saturation.apply(
             self.controller.potential(),
@@ -452,8 +501,8 @@ impl SafeController {
             1.0
         };
         let cond = conditioning(&jb, lu.determinant(), length);
-        let mut qd_r = Vector6::zeros();
-        let mut qdd_r = Vector6::zeros();
+        let mut qd_r = SVector::<f64, N>::zeros();
+        let mut qdd_r = SVector::<f64, N>::zeros();
         let (sing_w, w) = if desired.is_at_rest() {
             (1.0, 1.0)
         } else {
@@ -472,8 +521,8 @@ impl SafeController {
             }
         };
         if w == 0.0 {
-            qd_r = Vector6::zeros();
-            qdd_r = Vector6::zeros();
+            qd_r = SVector::zeros();
+            qdd_r = SVector::zeros();
         }
 
         // Damping: speed guard first, K_d scaled into the rest of the margin.
@@ -497,7 +546,7 @@ impl SafeController {
             let statics = gravity - jb.tr_mul(&el.force);
             let damping = -jb.tr_mul(&damp_task) - guard;
             let feedforward = if w == 0.0 {
-                Vector6::zeros()
+                SVector::<f64, N>::zeros()
             } else {
                 id - gravity
             };
@@ -526,7 +575,117 @@ impl SafeController {
             singularity_weight: sing_w,
             // ψ may overflow at absurd speeds, where the damping scale is 0.
             guard_torque: if d_scale == 0.0 {
-                Vector6::zeros()
+                SVector::<f64, N>::zeros()
+            } else {
+                -guard * d_scale
+            },
+            sampled_rate: rate_bound * d_scale,
+            e_v: k.e_v,
+            f_g: el.force,
+            potential: el.potential,
+            dissipation,
+            stiffness_margin: s * d_scale * self.kd_min
+                / (self.stiffness_scale * self.stiffness * 0.5 * self.period),
+        })
+    }
+
+    /// The `N > 6` stage sequence.
+    #[inline(never)]
+    fn evaluate_redundant(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        previous: Option<&SVector<f64, N>>,
+    ) -> Result<SafeStep<N>, ControlError> {
+        let Pass { trig, jb, jdot, k } = Controller::pass(arm, q, qd, desired)?;
+        let (p, f_nominal, xi) = self.controller.potential().energy_and_force_de(&k.err);
+        let el = self.saturation.apply(
+            self.controller.potential(),
+            &k.err,
+            &xi,
+            p,
+            &f_nominal,
+            self.stiffness_scale,
+        );
+
+        // Feed-forward: none needed in regulation; else blended on conditioning.
+        let length = arm.characteristic_length();
+        let length = if length.is_finite() && length > 0.0 {
+            length
+        } else {
+            1.0
+        };
+        let mut qd_r = SVector::<f64, N>::zeros();
+        let mut qdd_r = SVector::<f64, N>::zeros();
+        // M and the dynamically consistent inverse before the blend: the
+        // null-space projector needs them in regulation too.
+        let m = arm.mass_matrix_at(&trig);
+        let consistent = Consistent::new(&m, &jb);
+        let cond = conditioning(&jb, manipulability(&jb), length);
+        let (sing_w, w) = match &consistent {
+            Some(c) if c.is_factored() => {
+                self.feedforward(cond, desired, &k, &jdot, &mut qd_r, &mut qdd_r, |x| {
+                    c.jbar(x)
+                })
+            }
+            // No usable Λ: no feed-forward and no projection.
+            _ => (0.0, 0.0),
+        };
+        if w == 0.0 {
+            qd_r = SVector::zeros();
+            qdd_r = SVector::zeros();
+        }
+
+        // Damping: speed guard first, K_d scaled into the rest of the margin.
+        let (s, guard, rate_bound, null) =
+            self.redundant_damping(&m, &jb, qd, consistent.as_ref(), cond);
+
+        let damp_task = (self.controller.kd() * k.e_v) * s;
+        let id = if w == 1.0 {
+            arm.inverse_dynamics_ref_at(&trig, qd, &qd_r, &qdd_r)
+        } else {
+            arm.inverse_dynamics_ref_at(&trig, qd, &(qd_r * w), &(qdd_r * w))
+        };
+        let full = id - jb.tr_mul(&(el.force + damp_task)) - guard + null;
+        let gravity = arm.gravity_at(&trig);
+        let limit = self.limits.torque();
+        let within = full.iter().zip(limit.iter()).all(|(t, l)| t.abs() <= *l);
+
+        let (mut tau, ff_scale, d_scale, clamped) = if within && !el.dropped {
+            (full, 1.0, 1.0, false)
+        } else {
+            let statics = gravity - jb.tr_mul(&el.force);
+            let damping = -jb.tr_mul(&damp_task) - guard;
+            // The null-space torque is scaled with the feed-forward.
+            let feedforward = if w == 0.0 { null } else { id - gravity + null };
+            let e = saturation::enforce(&statics, &damping, &feedforward, limit);
+            (e.tau, e.feedforward, e.damping, e.clamped || el.dropped)
+        };
+        let mut rate_limited = false;
+        if let (Some(rate), Some(prev)) = (self.limits.torque_rate(), previous) {
+            (tau, rate_limited) = saturation::limit_rate(&tau, prev, rate, self.period, limit);
+        }
+        let dissipation = if d_scale == 0.0 {
+            0.0
+        } else {
+            d_scale * (s * k.e_v.dot(&(self.controller.kd() * k.e_v)) + guard.dot(qd))
+        } - ff_scale * null.dot(qd);
+        Ok(SafeStep {
+            tau,
+            gravity,
+            feedforward_weight: w * ff_scale,
+            damping_scale: s * d_scale,
+            saturated: ff_scale < 1.0 || d_scale < 1.0 || clamped || rate_limited,
+            clamped,
+            rate_limited,
+            elastic_scale: el.scale,
+            conditioning: cond,
+            singularity_weight: sing_w,
+            // ψ may overflow at absurd speeds, where the damping scale is 0.
+            guard_torque: if d_scale == 0.0 {
+                SVector::<f64, N>::zeros()
             } else {
                 -guard * d_scale
             },
@@ -545,25 +704,25 @@ impl SafeController {
     /// on `period · λ_max` of the incremental damping.
     fn damping(
         &self,
-        m: &Matrix6<f64>,
-        jb: &Matrix6<f64>,
-        qd: &Vector6<f64>,
-    ) -> (f64, Vector6<f64>, f64) {
+        m: &SMatrix<f64, N, N>,
+        jb: &SMatrix<f64, 6, N>,
+        qd: &SVector<f64, N>,
+    ) -> (f64, SVector<f64, N>, f64) {
         let h = self.period;
-        let Some(chol) = sampled::Cholesky6::new(m) else {
+        let Some(chol) = sampled::JointCholesky::new(m) else {
             // No usable inertia: no damping can be certified stable.
-            return (0.0, Vector6::zeros(), 0.0);
+            return (0.0, SVector::zeros(), 0.0);
         };
         let speed = self.limits.joint_speed();
         let rho = qd.zip_map(speed, speed::engagement);
         let total: f64 = rho.sum();
-        let mut psi = Vector6::zeros();
+        let mut psi = SVector::<f64, N>::zeros();
         let mut guard_rate = 0.0;
         if total > 0.0 {
             // Each engaged joint alone may use the guard's share; together no
             // more. The slope ψ' = bρ is what the sampled loop sees.
             let share = SPEED_GUARD_SHARE * self.margin / total.max(1.0);
-            for i in 0..6 {
+            for i in 0..N {
                 if rho[i] > 0.0 {
                     let b = share / (h * chol.inverse_diagonal(i));
                     psi[i] = b * speed::guard_profile(qd[i], speed[i]);
@@ -575,6 +734,112 @@ impl SafeController {
         let room = self.margin - guard_rate;
         let s = if u <= room { 1.0 } else { room / u };
         (s, psi, s * u + guard_rate)
+    }
+
+    #[inline(always)]
+    fn damping_with(
+        &self,
+        chol: &sampled::JointCholesky<N>,
+        jb: &SMatrix<f64, 6, N>,
+        qd: &SVector<f64, N>,
+        reserved: f64,
+        h: f64,
+    ) -> (f64, SVector<f64, N>, f64) {
+        let speed = self.limits.joint_speed();
+        let rho = qd.zip_map(speed, speed::engagement);
+        let total: f64 = rho.sum();
+        let mut psi = SVector::<f64, N>::zeros();
+        let mut guard_rate = 0.0;
+        if total > 0.0 {
+            // Each engaged joint alone may use the guard's share; together no
+            // more. The slope ψ' = bρ is what the sampled loop sees.
+            let share = SPEED_GUARD_SHARE * self.margin / total.max(1.0);
+            for i in 0..N {
+                if rho[i] > 0.0 {
+                    let b = share / (h * chol.inverse_diagonal(i));
+                    psi[i] = b * speed::guard_profile(qd[i], speed[i]);
+                }
+            }
+            guard_rate = SPEED_GUARD_SHARE * self.margin * total.min(1.0);
+        }
+        let u = h * sampled::damping_rate_bound(chol, jb, &self.kd_factor);
+        let room = self.margin - guard_rate - reserved;
+        let s = if u <= room { 1.0 } else { room / u };
+        (s, psi, s * u + guard_rate + reserved)
+    }
+
+    /// Weights of the feed-forward `(singularity, total)`, filling `q̇_r`,
+    /// `q̈_r` from `solve` (`J_b⁻¹`, or `J̄` for `N > 6`) when it is used.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn feedforward(
+        &self,
+        cond: f64,
+        desired: &Desired,
+        k: &super::law::Kinematics,
+        jdot: &SMatrix<f64, 6, N>,
+        qd_r: &mut SVector<f64, N>,
+        qdd_r: &mut SVector<f64, N>,
+        solve: impl Fn(&Vector6<f64>) -> SVector<f64, N>,
+    ) -> (f64, f64) {
+        if desired.is_at_rest() {
+            (1.0, 1.0)
+        } else {
+            let sw = singularity::blend_weight(cond, self.blend_off, self.blend_on);
+            if sw > 0.0 {
+                *qd_r = solve(&k.v_star);
+                let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
+                *qdd_r = solve(&(vdot_star - jdot * *qd_r));
+                let speed_w = qd_r
+                    .iter()
+                    .zip(self.limits.joint_speed().iter())
+                    .fold(1.0, |acc, (v, l)| acc * (1.0 - speed::engagement(*v, *l)));
+                (sw, sw * speed_w)
+            } else {
+                (0.0, 0.0)
+            }
+        }
+    }
+
+    /// `N > 6`: the damping stage as [`Self::damping`] with the null-space
+    /// damping's share reserved, and the null-space torque
+    /// `w_sing · (I − J_bᵀJ̄ᵀ)(−d_eff q̇)` (`w_sing` the blend weight of
+    /// `cond`, in regulation too; `d_eff` capped at [`NULL_SPACE_SHARE`]).
+    #[inline(never)]
+    fn redundant_damping(
+        &self,
+        m: &SMatrix<f64, N, N>,
+        jb: &SMatrix<f64, 6, N>,
+        qd: &SVector<f64, N>,
+        consistent: Option<&Consistent<N>>,
+        cond: f64,
+    ) -> (f64, SVector<f64, N>, f64, SVector<f64, N>) {
+        let h = self.period;
+        let Some(chol) = sampled::JointCholesky::new(m) else {
+            return (0.0, SVector::zeros(), 0.0, SVector::zeros());
+        };
+        let d = self.controller.null_space_damping();
+        let weight = singularity::blend_weight(cond, self.blend_off, self.blend_on);
+        let (reserved, null) = match consistent {
+            Some(c) if c.is_factored() && d > 0.0 && weight > 0.0 => {
+                // λ_max(M⁻¹(I − J_bᵀJ̄ᵀ)) ≤ λ_max(M⁻¹) ≤ tr M⁻¹.
+                let mut trace = 0.0;
+                for i in 0..N {
+                    trace += chol.inverse_diagonal(i);
+                }
+                let cap = NULL_SPACE_SHARE * self.margin;
+                let u = h * d * weight * trace;
+                let d_eff = if u <= cap { d } else { d * cap / u };
+                let tau0 = -(qd * d_eff);
+                (
+                    h * d_eff * weight * trace,
+                    c.project_torque(jb, &tau0) * weight,
+                )
+            }
+            _ => (0.0, SVector::zeros()),
+        };
+        let (s, guard, rate) = self.damping_with(&chol, jb, qd, reserved, h);
+        (s, guard, rate, null)
     }
 
     /// The saturated potential `c(φ_t(P_t) + φ_r(P_r))` at `(g, g_d)` (J) of this layer.
@@ -600,9 +865,9 @@ impl SafeController {
     /// As [`Controller::lyapunov`] for moving targets.
     pub fn lyapunov(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         let kinetic = self.controller.kinetic_energy(arm, q, qd, desired)?;

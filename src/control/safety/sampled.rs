@@ -5,9 +5,9 @@
 // Triangular recursions walk several arrays in step; index loops say so.
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::{Matrix6, SymmetricEigen, Vector6};
+use nalgebra::{Matrix6, SMatrix, SVector, SymmetricEigen, Vector6};
 
-use crate::control::law::all_finite6;
+use crate::control::law::all_finite;
 use crate::control::{ControlError, Gain};
 use crate::robot::SerialArm;
 
@@ -39,21 +39,34 @@ use crate::robot::SerialArm;
 /// positive definite; [`ControlError::NonFiniteTorque`] if the mass matrix
 /// is not positive definite numerically (a model with absurd parameters).
 /// Returns `+∞` if `λ_max ≤ 0` (never for a positive definite `K_d`).
-pub fn sampled_stability_limit(
-    arm: &SerialArm<6>,
-    q: &Vector6<f64>,
+///
+/// For a redundant arm (`N > 6`) the non-zero eigenvalues are computed as
+/// those of the 6 × 6 `L_kᵀ(J_bM⁻¹J_bᵀ)L_k` (`K_d = L_kL_kᵀ`), which has
+/// the same non-zero spectrum.
+pub fn sampled_stability_limit<const N: usize>(
+    arm: &SerialArm<N>,
+    q: &SVector<f64, N>,
     kd: &Matrix6<f64>,
 ) -> Result<f64, ControlError> {
-    if !all_finite6(q) {
+    if !all_finite(q) {
         return Err(ControlError::NonFiniteInput);
     }
     let kd = crate::control::law::spd(kd, Gain::Kd)?;
     let m = arm.mass_matrix(q);
     let jb = arm.body_jacobian(q);
-    let linv = Cholesky6::new(&m)
-        .ok_or(ControlError::NonFiniteTorque)?
-        .lower_inverse();
-    let s = linv * jb.transpose() * kd * jb * linv.transpose();
+    let chol = JointCholesky::new(&m).ok_or(ControlError::NonFiniteTorque)?;
+    let s: Matrix6<f64> = if N == 6 {
+        let linv = chol.lower_inverse();
+        let s = linv * jb.transpose() * kd * jb * linv.transpose();
+        Matrix6::from_fn(|i, j| s[(i, j)])
+    } else {
+        let mchol = nalgebra::Cholesky::new(m).ok_or(ControlError::NonFiniteTorque)?;
+        let a = jb * mchol.solve(&jb.transpose());
+        let lk = nalgebra::Cholesky::new(kd)
+            .ok_or(ControlError::BadGain { gain: Gain::Kd })?
+            .unpack();
+        lk.transpose() * a * lk
+    };
     let s = (s + s.transpose()) * 0.5;
     let lmax = SymmetricEigen::new(s).eigenvalues.max();
     Ok(if lmax > 0.0 {
@@ -63,21 +76,21 @@ pub fn sampled_stability_limit(
     })
 }
 
-/// The lower Cholesky factor `L` of `M = LLᵀ`, row-major, with the
+/// The lower Cholesky factor `L` of `M = LLᵀ` (`N × N`), row-major, with the
 /// reciprocals of its diagonal. Fixed trip counts, no allocation.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Cholesky6 {
-    l: [[f64; 6]; 6],
-    inv_diag: [f64; 6],
+pub(crate) struct JointCholesky<const N: usize> {
+    l: [[f64; N]; N],
+    inv_diag: [f64; N],
 }
 
-impl Cholesky6 {
+impl<const N: usize> JointCholesky<N> {
     /// `None` if `M` is not numerically positive definite or has a
     /// non-finite entry.
-    pub(crate) fn new(m: &Matrix6<f64>) -> Option<Self> {
-        let mut l = [[0.0f64; 6]; 6];
-        let mut inv_diag = [0.0f64; 6];
-        for j in 0..6 {
+    pub(crate) fn new(m: &SMatrix<f64, N, N>) -> Option<Self> {
+        let mut l = [[0.0f64; N]; N];
+        let mut inv_diag = [0.0f64; N];
+        for j in 0..N {
             let mut d = m[(j, j)];
             for k in 0..j {
                 d -= l[j][k] * l[j][k];
@@ -89,7 +102,7 @@ impl Cholesky6 {
             let ljj = libm::sqrt(d);
             l[j][j] = ljj;
             inv_diag[j] = 1.0 / ljj;
-            for i in (j + 1)..6 {
+            for i in (j + 1)..N {
                 let mut x = m[(i, j)];
                 for k in 0..j {
                     x -= l[i][k] * l[j][k];
@@ -103,11 +116,11 @@ impl Cholesky6 {
         Some(Self { l, inv_diag })
     }
 
-    /// `Y = L⁻¹X` by forward substitution, column by column.
-    fn solve_lower(&self, x: &[[f64; 6]; 6]) -> [[f64; 6]; 6] {
-        let mut y = [[0.0f64; 6]; 6];
-        for i in 0..6 {
-            for j in 0..6 {
+    /// `Y = L⁻¹X` by forward substitution, column by column (`X` is `N × K`).
+    fn solve_lower<const K: usize>(&self, x: &[[f64; K]; N]) -> [[f64; K]; N] {
+        let mut y = [[0.0f64; K]; N];
+        for i in 0..N {
+            for j in 0..K {
                 let mut acc = x[i][j];
                 for k in 0..i {
                     acc -= self.l[i][k] * y[k][j];
@@ -120,10 +133,10 @@ impl Cholesky6 {
 
     /// `(M⁻¹)ᵢᵢ = ‖L⁻¹eᵢ‖²`.
     pub(crate) fn inverse_diagonal(&self, i: usize) -> f64 {
-        let mut z = [0.0f64; 6];
+        let mut z = [0.0f64; N];
         z[i] = self.inv_diag[i];
         let mut sum = z[i] * z[i];
-        for k in (i + 1)..6 {
+        for k in (i + 1)..N {
             let mut acc = 0.0;
             for j in i..k {
                 acc -= self.l[k][j] * z[j];
@@ -135,13 +148,13 @@ impl Cholesky6 {
     }
 
     /// `L⁻¹` as a matrix (for [`sampled_stability_limit`]).
-    fn lower_inverse(&self) -> Matrix6<f64> {
-        let mut id = [[0.0f64; 6]; 6];
-        for i in 0..6 {
+    fn lower_inverse(&self) -> SMatrix<f64, N, N> {
+        let mut id = [[0.0f64; N]; N];
+        for i in 0..N {
             id[i][i] = 1.0;
         }
         let x = self.solve_lower(&id);
-        Matrix6::from_fn(|i, j| x[i][j])
+        SMatrix::<f64, N, N>::from_fn(|i, j| x[i][j])
     }
 }
 
@@ -151,12 +164,18 @@ impl Cholesky6 {
 /// of the symmetric `G`. Over-estimates by at most `6^{1/4} ≈ 1.57`, and by
 /// under 2 % on the UR5e, where one or two modes dominate
 /// (`proofs-notes/safety.md` §4).
-pub(crate) fn damping_rate_bound(chol: &Cholesky6, jb: &Matrix6<f64>, kd_factor: &KdFactor) -> f64 {
+///
+/// For `N > 6` the same with `N × N` `G` (the rows `gᵢ` run over joints).
+pub(crate) fn damping_rate_bound<const N: usize>(
+    chol: &JointCholesky<N>,
+    jb: &SMatrix<f64, 6, N>,
+    kd_factor: &KdFactor,
+) -> f64 {
     // X = J_bᵀ L_k, row-major.
-    let mut x = [[0.0f64; 6]; 6];
+    let mut x = [[0.0f64; 6]; N];
     match kd_factor {
         KdFactor::Diagonal(d) => {
-            for i in 0..6 {
+            for i in 0..N {
                 for j in 0..6 {
                     x[i][j] = jb[(j, i)] * d[j];
                 }
@@ -164,7 +183,7 @@ pub(crate) fn damping_rate_bound(chol: &Cholesky6, jb: &Matrix6<f64>, kd_factor:
         }
         KdFactor::Full(lk) => {
             let p = jb.transpose() * lk;
-            for i in 0..6 {
+            for i in 0..N {
                 for j in 0..6 {
                     x[i][j] = p[(i, j)];
                 }
@@ -173,8 +192,8 @@ pub(crate) fn damping_rate_bound(chol: &Cholesky6, jb: &Matrix6<f64>, kd_factor:
     }
     let y = chol.solve_lower(&x);
     // G = YYᵀ (symmetric), then Σᵢⱼ (gᵢ·gⱼ)².
-    let mut g = [[0.0f64; 6]; 6];
-    for i in 0..6 {
+    let mut g = [[0.0f64; N]; N];
+    for i in 0..N {
         for j in 0..=i {
             let mut acc = 0.0;
             for k in 0..6 {
@@ -185,10 +204,10 @@ pub(crate) fn damping_rate_bound(chol: &Cholesky6, jb: &Matrix6<f64>, kd_factor:
         }
     }
     let mut sum = 0.0;
-    for i in 0..6 {
+    for i in 0..N {
         for j in 0..=i {
             let mut acc = 0.0;
-            for k in 0..6 {
+            for k in 0..N {
                 acc += g[i][k] * g[j][k];
             }
             sum += if i == j { acc * acc } else { 2.0 * acc * acc };

@@ -4,13 +4,13 @@
 //! never scaled here (the saturated potential bounds it instead).
 //! Derivation: `proofs-notes/safety.md` §3.
 
-use nalgebra::Vector6;
+use nalgebra::SVector;
 
 /// What [`enforce`] did.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Enforced {
+pub(crate) struct Enforced<const N: usize> {
     /// The torque, `|τᵢ| ≤ limitᵢ`.
-    pub tau: Vector6<f64>,
+    pub tau: SVector<f64, N>,
     /// Factor applied to the feed-forward torque, in `[0, 1]`.
     pub feedforward: f64,
     /// Factor applied to the damping torque, in `[0, 1]`.
@@ -23,10 +23,14 @@ pub(crate) struct Enforced {
 /// The largest `λ ∈ [0, 1]` with `|aᵢ + λbᵢ| ≤ Lᵢ` on every joint, and
 /// whether every joint allows `λ = 0` (`|aᵢ| ≤ Lᵢ`). Joints that do not
 /// are left out (they are clamped later); a non-finite `bᵢ` forces 0.
-fn largest_scale(a: &Vector6<f64>, b: &Vector6<f64>, limit: &Vector6<f64>) -> (f64, bool) {
+fn largest_scale<const N: usize>(
+    a: &SVector<f64, N>,
+    b: &SVector<f64, N>,
+    limit: &SVector<f64, N>,
+) -> (f64, bool) {
     let mut lambda: f64 = 1.0;
     let mut feasible = true;
-    for i in 0..6 {
+    for i in 0..N {
         let (ai, bi, li) = (a[i], b[i], limit[i]);
         // Before the infeasible-joint skip: a non-finite entry anywhere
         // would make `a + λb` non-finite on that joint for any λ > 0.
@@ -47,7 +51,11 @@ fn largest_scale(a: &Vector6<f64>, b: &Vector6<f64>, limit: &Vector6<f64>) -> (f
 }
 
 /// `a + λb`, without touching `b` when `λ = 0` (it may be non-finite).
-fn combine(a: &Vector6<f64>, lambda: f64, b: &Vector6<f64>) -> Vector6<f64> {
+fn combine<const N: usize>(
+    a: &SVector<f64, N>,
+    lambda: f64,
+    b: &SVector<f64, N>,
+) -> SVector<f64, N> {
     if lambda > 0.0 {
         a + b * lambda
     } else {
@@ -55,7 +63,7 @@ fn combine(a: &Vector6<f64>, lambda: f64, b: &Vector6<f64>) -> Vector6<f64> {
     }
 }
 
-fn clamp_to(tau: &Vector6<f64>, limit: &Vector6<f64>) -> Vector6<f64> {
+fn clamp_to<const N: usize>(tau: &SVector<f64, N>, limit: &SVector<f64, N>) -> SVector<f64, N> {
     tau.zip_map(limit, |t, l| t.clamp(-l, l))
 }
 
@@ -69,12 +77,12 @@ fn clamp_to(tau: &Vector6<f64>, limit: &Vector6<f64>) -> Vector6<f64> {
 /// second stage starts on the limit of the binding joint, and the room it
 /// leaves jumps from 0 to `2L/|fᵢ|` where that joint's feed-forward changes
 /// sign (`control_safety::torque_limit_stage_is_continuous`).
-pub(crate) fn enforce(
-    statics: &Vector6<f64>,
-    damping: &Vector6<f64>,
-    feedforward: &Vector6<f64>,
-    limit: &Vector6<f64>,
-) -> Enforced {
+pub(crate) fn enforce<const N: usize>(
+    statics: &SVector<f64, N>,
+    damping: &SVector<f64, N>,
+    feedforward: &SVector<f64, N>,
+    limit: &SVector<f64, N>,
+) -> Enforced<N> {
     let active = damping + feedforward;
     let (lambda, feasible) = largest_scale(statics, &active, limit);
     Enforced {
@@ -87,16 +95,16 @@ pub(crate) fn enforce(
 
 /// Moves `tau` by at most `rate·period` per joint from `previous`, then
 /// back within `limit`; returns whether the rate bound acted.
-pub(crate) fn limit_rate(
-    tau: &Vector6<f64>,
-    previous: &Vector6<f64>,
-    rate: &Vector6<f64>,
+pub(crate) fn limit_rate<const N: usize>(
+    tau: &SVector<f64, N>,
+    previous: &SVector<f64, N>,
+    rate: &SVector<f64, N>,
     period: f64,
-    limit: &Vector6<f64>,
-) -> (Vector6<f64>, bool) {
+    limit: &SVector<f64, N>,
+) -> (SVector<f64, N>, bool) {
     let mut out = *tau;
     let mut acted = false;
-    for i in 0..6 {
+    for i in 0..N {
         let step = rate[i] * period;
         let p = if previous[i].is_finite() {
             previous[i]

@@ -4,7 +4,7 @@
 //! singularity their weight fades, C¹ in the state, to the passive law
 //! `τ = G − J_bᵀ(f_G + K_d e_V)`, which needs no inverse.
 
-use nalgebra::Matrix6;
+use nalgebra::SMatrix;
 
 use super::speed::smoothstep;
 
@@ -33,7 +33,13 @@ pub const DEFAULT_BLEND_OFF: f64 = 3e-4;
 /// plain controller's measure, `κ₂(J_s) ≤ 216/c`.
 ///
 /// `det` is `det J_b`, from the step's LU.
-pub fn conditioning(jb: &Matrix6<f64>, det: f64, length: f64) -> f64 {
+///
+/// For a redundant arm (`N > 6`, `J_b` is `6 × N`) pass `det = √det(J_bJ_bᵀ)`
+/// (Yoshikawa's manipulability): the measure is then
+/// `√det(J_sJ_sᵀ)/(‖J_s‖²_F/6)³`, which for `N = 6` is the formula above
+/// (`√det(J_sJ_sᵀ) = |det J_s|`), still in `[0, 1]` with
+/// `κ₂(J_s) ≤ 216/c` (AM–GM on the six singular values of `J_s`).
+pub fn conditioning<const N: usize>(jb: &SMatrix<f64, 6, N>, det: f64, length: f64) -> f64 {
     let inv = 1.0 / length;
     let v = jb.fixed_rows::<3>(0).norm_squared() * inv * inv;
     let w = jb.fixed_rows::<3>(3).norm_squared();
