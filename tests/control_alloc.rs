@@ -224,7 +224,8 @@ mod redundant;
 /// null-space projection) allocates nothing either: `step`, `torque`,
 /// `step_with_posture`, `lyapunov(_with_posture)`,
 /// `dissipation_rate(_with_posture)` and `lyapunov_rate(_with_posture)`,
-/// moving and resting targets, the fallback and the error paths.
+/// moving and resting targets, the fallback and the error paths; and
+/// `SafeController<7>::step` (torque-rate limit, speeds past the limits).
 #[test]
 fn redundant_step_allocates_nothing() {
     use gic::control::Posture;
@@ -245,6 +246,24 @@ fn redundant_step_allocates_nothing() {
         SMatrix::<f64, 7, 7>::identity() * 2.0,
     )
     .unwrap();
+    let limits = gic::control::Limits::new(
+        SVector::<f64, 7>::repeat(100.0),
+        SVector::<f64, 7>::repeat(2.0),
+    )
+    .unwrap();
+    let mut layers: Vec<SafeController<7>> = controllers
+        .iter()
+        .map(|c| {
+            SafeController::new(
+                *c,
+                limits
+                    .with_torque_rate(SVector::<f64, 7>::repeat(1000.0))
+                    .unwrap(),
+                1e-3,
+            )
+            .unwrap()
+        })
+        .collect();
     let q0 = redundant::q_home();
     let target = arm.forward_kinematics(&(q0 + SVector::<f64, 7>::repeat(0.1)));
     let twist = Vector6::new(0.1, -0.2, 0.05, 0.3, 0.1, -0.2);
@@ -266,6 +285,15 @@ fn redundant_step_allocates_nothing() {
         }
         if i % 97 == 0 {
             d.velocity[2] = f64::NAN;
+        }
+        for safe in layers.iter_mut() {
+            match safe.step(&arm, &q, &(qd * 3.0), &d) {
+                Ok(st) => sum += st.tau[0],
+                Err(_) => err += 1,
+            }
+            if let Ok(v) = safe.lyapunov(&arm, &q, &qd, &d) {
+                sum += v;
+            }
         }
         for c in &controllers {
             match c.torque(&arm, &q, &qd, &d) {

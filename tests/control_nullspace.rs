@@ -506,3 +506,192 @@ fn posture_is_checked_and_the_default_is_damping_only() {
         other => panic!("projecting at a singularity must be refused: {other:?}"),
     }
 }
+
+// ---------------------------------------------------------------------------
+// The safety layer on a redundant arm.
+
+use gic::control::{sampled_stability_limit, Limits, SafeController};
+
+/// iiwa-7-like limits: torque 176, 176, 110, 110, 110, 40, 40 N·m, speeds
+/// 1.71, 1.71, 1.75, 2.27, 2.44, 3.13, 3.13 rad/s.
+fn limits7() -> Limits<7> {
+    Limits::new(
+        V7::from([176.0, 176.0, 110.0, 110.0, 110.0, 40.0, 40.0]),
+        V7::from([1.71, 1.71, 1.75, 2.27, 2.44, 3.13, 3.13]),
+    )
+    .unwrap()
+}
+
+fn layers7() -> Vec<(&'static str, SafeController<7>)> {
+    let k = Matrix3::identity() * 100.0;
+    let kd = Matrix6::identity() * 50.0;
+    let rate = limits7().with_torque_rate(V7::repeat(1000.0)).unwrap();
+    let mut out = Vec::new();
+    for (name, p) in [
+        ("GIC-1", Potential::lie_group(k, k)),
+        ("GIC-2", Potential::lie_algebra(k, k)),
+        ("GIC-2*", Potential::lie_algebra_exact(k, k)),
+    ] {
+        let c = Controller::new(p, kd).unwrap();
+        out.push((name, SafeController::new(c, limits7(), 1e-3).unwrap()));
+        out.push((name, SafeController::new(c, rate, 2e-3).unwrap()));
+        out.push((
+            name,
+            SafeController::new(c.with_null_space_damping(50.0), limits7(), 1e-3).unwrap(),
+        ));
+    }
+    out
+}
+
+/// Every finite state gives a finite torque within the limits, on the
+/// 7-joint arm: random states, the stretched singular pose, speeds past the
+/// limits, far targets, moving and resting.
+#[test]
+fn safe_redundant_torque_is_total_and_within_limits() {
+    let arm = iiwa_like();
+    let layers = layers7();
+    let mut rng = Rng(21);
+    let limit = *limits7().torque();
+    let (mut n, mut saturated, mut blended) = (0usize, 0usize, 0usize);
+    for i in 0..3000 {
+        let mut q = q_home() + rng.vec::<7>(2.0);
+        if i % 5 == 0 {
+            q = V7::zeros();
+            q[0] = rng.next(3.0);
+            q[3] = rng.next(1e-3) * (i % 3) as f64;
+        }
+        let qd = rng.vec::<7>(if i % 4 == 0 { 8.0 } else { 1.0 });
+        let err = rng.vec::<6>(if i % 3 == 0 { 3.0 } else { 0.4 });
+        let pose = arm.forward_kinematics(&q) * se3::exp(&err).inverse();
+        let d = if i % 2 == 0 {
+            Desired::at_rest(pose)
+        } else {
+            Desired {
+                pose,
+                velocity: rng.vec::<6>(1.0),
+                acceleration: rng.vec::<6>(1.0),
+            }
+        };
+        let (_, layer) = &layers[i % layers.len()];
+        let prev = rng.vec::<7>(30.0);
+        let s = layer
+            .evaluate(
+                &arm,
+                &q,
+                &qd,
+                &d,
+                if i % 2 == 0 { Some(&prev) } else { None },
+            )
+            .unwrap_or_else(|e| panic!("state {i}: {e}"));
+        assert!(s.tau.iter().all(|t| t.is_finite()));
+        for j in 0..7 {
+            assert!(
+                s.tau[j].abs() <= limit[j],
+                "joint {j}: {} > {}",
+                s.tau[j],
+                limit[j]
+            );
+        }
+        assert!(
+            s.sampled_rate <= 1.0 + 1e-12,
+            "sampled rate {}",
+            s.sampled_rate
+        );
+        n += 1;
+        saturated += usize::from(s.saturated);
+        blended += usize::from(s.singularity_weight < 1.0);
+    }
+    println!("{n} safe steps, {saturated} saturated, {blended} blended");
+    assert!(saturated > 100 && blended > 100, "{saturated}, {blended}");
+}
+
+/// In regulation, under continuous control and within the limits,
+/// `V̇_sat = −SafeStep::dissipation` (the applied null-space torque's power
+/// included): `SafeController::lyapunov` differentiated along the closed
+/// loop, GIC-1 and GIC-2*. And a nominal step (no limit, blend or cap acting) is
+/// `Controller::torque` to rounding.
+#[test]
+fn safe_redundant_energy_balance_in_regulation() {
+    let arm = iiwa_like();
+    let mut rng = Rng(22);
+    let mut worst = 0.0f64;
+    let mut nominal = 0usize;
+    // GIC-2's published force is not the gradient of its potential: no balance.
+    for (name, layer) in layers7()
+        .into_iter()
+        .filter(|(n, l)| *n != "GIC-2" && l.limits().torque_rate().is_none())
+    {
+        for _ in 0..300 {
+            let q = q_home() + rng.vec::<7>(0.8);
+            let qd = rng.vec::<7>(0.8);
+            let err = rng.vec::<6>(0.2);
+            let d = Desired::at_rest(arm.forward_kinematics(&q) * se3::exp(&err).inverse());
+            let s = layer.evaluate(&arm, &q, &qd, &d, None).unwrap();
+            if s.saturated || s.clamped {
+                continue;
+            }
+            let qdd = arm.forward_dynamics(&q, &qd, &s.tau).unwrap();
+            let v = |t: f64| {
+                layer
+                    .lyapunov(
+                        &arm,
+                        &(q + qd * t + qdd * (0.5 * t * t)),
+                        &(qd + qdd * t),
+                        &d,
+                    )
+                    .unwrap()
+            };
+            let h = 1e-4;
+            let fd = (8.0 * (v(h) - v(-h)) - (v(2.0 * h) - v(-2.0 * h))) / (12.0 * h);
+            let scale = s.dissipation.abs() + s.tau.amax() * qd.amax() + v(0.0);
+            let rel = (fd + s.dissipation).abs() / scale;
+            worst = worst.max(rel);
+            assert!(
+                rel <= 1e-9,
+                "{name}: dV/dt {fd} vs −dissipation {}",
+                -s.dissipation
+            );
+            // The null-space torque is weighted by the blend of `conditioning`
+            // in regulation too.
+            if s.is_nominal() && s.conditioning >= gic::control::DEFAULT_BLEND_ON {
+                let t = layer.controller().torque(&arm, &q, &qd, &d).unwrap();
+                let cap = layer.controller().null_space_damping() * 1e-3 * 7.0 / 0.1;
+                if cap < 0.25 {
+                    nominal += 1;
+                    assert!(
+                        (t - s.tau).amax() <= 1e-12 * t.amax(),
+                        "{name}: {t} vs {}",
+                        s.tau
+                    );
+                }
+            }
+        }
+    }
+    println!("V̇_sat + dissipation: {worst:e}; {nominal} nominal steps equal Controller::torque");
+    assert!(nominal > 100, "{nominal}");
+}
+
+/// `sampled_stability_limit` for `N = 7` (through the 6 × 6 spectrum)
+/// against the `N × N` eigenvalues by nalgebra, and `for_arm` runs.
+#[test]
+fn sampled_limit_and_for_arm_on_seven_joints() {
+    let arm = iiwa_like();
+    let kd = Matrix6::identity() * 50.0;
+    let mut rng = Rng(23);
+    for _ in 0..50 {
+        let q = q_home() + rng.vec::<7>(1.0);
+        let h = sampled_stability_limit(&arm, &q, &kd).unwrap();
+        let m = DMatrix::from_column_slice(7, 7, arm.mass_matrix(&q).as_slice());
+        let j = DMatrix::from_column_slice(6, 7, arm.body_jacobian(&q).as_slice());
+        let kdd = DMatrix::from_column_slice(6, 6, kd.as_slice());
+        let linv = m.cholesky().unwrap().l().try_inverse().unwrap();
+        let s = &linv * j.transpose() * kdd * &j * linv.transpose();
+        let s = (&s + s.transpose()) * 0.5;
+        let lmax = s.symmetric_eigenvalues().max();
+        assert!((h - 2.0 / lmax).abs() <= 1e-10 * h, "{h} vs {}", 2.0 / lmax);
+    }
+    let k = Matrix3::identity() * 100.0;
+    let c = Controller::new(Potential::lie_group(k, k), kd).unwrap();
+    let safe = SafeController::for_arm(c, limits7(), 1e-3, &arm).unwrap();
+    assert!(safe.stiffness_scale() > 0.0 && safe.stiffness_scale() <= 1.0);
+}
