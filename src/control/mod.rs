@@ -41,8 +41,8 @@ pub use potential::{f_g1, f_g2, f_g2_exact, p_1, p_2, psi_1, psi_2, psi_so3, Pot
 pub use redundant::{dynamically_consistent_inverse, Posture, DEFAULT_NULL_SPACE_DAMPING};
 pub use safety::{
     conditioning, sampled_stability_limit, Limits, SafeController, SafeStep, DEFAULT_BLEND_OFF,
-    DEFAULT_BLEND_ON, DEFAULT_ELASTIC_SHARE, DEFAULT_SAMPLING_MARGIN, SPEED_GUARD_ONSET,
-    SPEED_GUARD_SHARE,
+    DEFAULT_BLEND_ON, DEFAULT_ELASTIC_SHARE, DEFAULT_SAMPLING_MARGIN, NULL_SPACE_SHARE,
+    SPEED_GUARD_ONSET, SPEED_GUARD_SHARE,
 };
 pub use stiffness::{
     match_lie_algebra, match_lie_group, match_stiffness, MatchedGains, StiffnessError,

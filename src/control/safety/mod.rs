@@ -3,6 +3,10 @@
 //! keeps the sampled loop stable, and returns a torque for every finite
 //! state.
 //!
+//! Any arm with `N ≥ 6` joints: joint-space pieces (limits, speed guard,
+//! `M`'s Cholesky, the damping-rate bound) are `N`-sized, task-space pieces
+//! 6; for `N > 6` see [`SafeController`] and `proofs-notes/safety.md` §7.
+//!
 //! One step, in order (each stage reported in [`SafeStep`]):
 //!
 //! 1. **Elastic wrench** from the saturated potential
