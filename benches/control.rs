@@ -12,7 +12,8 @@
 //! 0.1 kg·m²: dynamically consistent inverse and the default null-space
 //! damping), on a pool of random states near its home posture with moving
 //! targets; it stands in for the Panda until the library loads one (swap
-//! the arm, keep the name's role).
+//! the arm, keep the name's role). `redundant7_safe_gic1_step` is the same
+//! through `SafeController<7>` (iiwa-like limits, 1 ms).
 //!
 //! Run: `cargo bench --bench control` (add `-- --warm-up-time 1
 //! --measurement-time 2` for a quick look).
@@ -206,6 +207,21 @@ fn bench(c: &mut Criterion) {
             let (q, qd, d) = &pool7[i % POOL];
             i += 1;
             gic1.torque(&arm7, black_box(q), black_box(qd), black_box(d))
+        })
+    });
+    // The same through the safety layer (iiwa-like limits, 1 ms).
+    let limits7 = Limits::new(
+        nalgebra::SVector::<f64, 7>::from([176.0, 176.0, 110.0, 110.0, 110.0, 40.0, 40.0]),
+        nalgebra::SVector::<f64, 7>::from([1.71, 1.71, 1.75, 2.27, 2.44, 3.13, 3.13]),
+    )
+    .unwrap();
+    let mut safe7 = SafeController::new(gic1, limits7, 1e-3).unwrap();
+    let mut i = 0;
+    group.bench_function("redundant7_safe_gic1_step", |b| {
+        b.iter(|| {
+            let (q, qd, d) = &pool7[i % POOL];
+            i += 1;
+            safe7.step(&arm7, black_box(q), black_box(qd), black_box(d))
         })
     });
     let pairs = [
