@@ -695,3 +695,79 @@ fn sampled_limit_and_for_arm_on_seven_joints() {
     let safe = SafeController::for_arm(c, limits7(), 1e-3, &arm).unwrap();
     assert!(safe.stiffness_scale() > 0.0 && safe.stiffness_scale() <= 1.0);
 }
+
+/// No panic on the redundant path for hostile input, and every `Ok` is
+/// finite: special values (NaN, ±Inf, ±1e300, `f64::MAX`, subnormals, 0) in
+/// `q`, `q̇`, the desired motion and an unchecked `Posture::damping`, for
+/// every `Controller` and `SafeController<7>` method, `Posture::new` and
+/// `dynamically_consistent_inverse`.
+#[test]
+fn redundant_methods_are_total() {
+    let arm = iiwa_like();
+    let specials = [
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1e300,
+        -1e300,
+        f64::MAX,
+        5e-324,
+        0.0,
+        -0.0,
+        1e-8,
+        3.0,
+    ];
+    let k = Matrix3::identity() * 100.0;
+    let c = Controller::new(
+        Potential::lie_algebra_exact(k, k),
+        Matrix6::identity() * 50.0,
+    )
+    .unwrap()
+    .with_singularity_fallback(0.01);
+    let safe = SafeController::new(c, limits7(), 1e-3).unwrap();
+    let mut rng = Rng(31);
+    let mut oks = 0usize;
+    for i in 0..4000 {
+        let mut q = q_home() + rng.vec::<7>(1.0);
+        let mut qd = rng.vec::<7>(1.0);
+        let mut d = Desired {
+            pose: arm.forward_kinematics(&q) * se3::exp(&rng.vec::<6>(0.5)),
+            velocity: rng.vec::<6>(0.5),
+            acceleration: rng.vec::<6>(0.5),
+        };
+        let x = specials[i % specials.len()];
+        match (i / specials.len()) % 5 {
+            0 => q[i % 7] = x,
+            1 => qd[i % 7] = x,
+            2 => d.velocity[i % 6] = x,
+            3 => d.acceleration[i % 6] = x,
+            _ => {}
+        }
+        let mut dn = M7::identity();
+        dn[(i % 7, (i / 7) % 7)] = x;
+        let p = Posture::damping(dn);
+        let _ = Posture::new(q, dn, dn);
+        if let Ok(j) = dynamically_consistent_inverse(&arm, &q) {
+            assert!(j.iter().all(|v| v.is_finite()));
+        }
+        for r in [
+            c.torque(&arm, &q, &qd, &d).map(|t| t.amax()),
+            c.torque_with_posture(&arm, &q, &qd, &d, &p)
+                .map(|t| t.amax()),
+            c.lyapunov(&arm, &q, &qd, &d),
+            c.lyapunov_with_posture(&arm, &q, &qd, &d, &p),
+            c.dissipation_rate(&arm, &q, &qd, &d),
+            c.dissipation_rate_with_posture(&arm, &q, &qd, &d, &p),
+            c.lyapunov_rate(&arm, &q, &qd, &d),
+            c.lyapunov_rate_with_posture(&arm, &q, &qd, &d, &p),
+            safe.evaluate(&arm, &q, &qd, &d, None).map(|s| s.tau.amax()),
+            safe.lyapunov(&arm, &q, &qd, &d),
+        ] {
+            if let Ok(v) = r {
+                assert!(v.is_finite(), "state {i}: {v}");
+                oks += 1;
+            }
+        }
+    }
+    assert!(oks > 10_000, "{oks}");
+}
