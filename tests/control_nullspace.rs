@@ -750,23 +750,30 @@ fn redundant_methods_are_total() {
         if let Ok(j) = dynamically_consistent_inverse(&arm, &q) {
             assert!(j.iter().all(|v| v.is_finite()));
         }
-        for r in [
-            c.torque(&arm, &q, &qd, &d).map(|t| t.amax()),
+        // A vector's value is NaN unless every entry is finite.
+        let all = |t: &V7| {
+            if t.iter().all(|x| x.is_finite()) {
+                t.amax()
+            } else {
+                f64::NAN
+            }
+        };
+        let results = [
+            c.torque(&arm, &q, &qd, &d).map(|t| all(&t)),
             c.torque_with_posture(&arm, &q, &qd, &d, &p)
-                .map(|t| t.amax()),
+                .map(|t| all(&t)),
             c.lyapunov(&arm, &q, &qd, &d),
             c.lyapunov_with_posture(&arm, &q, &qd, &d, &p),
             c.dissipation_rate(&arm, &q, &qd, &d),
             c.dissipation_rate_with_posture(&arm, &q, &qd, &d, &p),
             c.lyapunov_rate(&arm, &q, &qd, &d),
             c.lyapunov_rate_with_posture(&arm, &q, &qd, &d, &p),
-            safe.evaluate(&arm, &q, &qd, &d, None).map(|s| s.tau.amax()),
+            safe.evaluate(&arm, &q, &qd, &d, None).map(|s| all(&s.tau)),
             safe.lyapunov(&arm, &q, &qd, &d),
-        ] {
-            if let Ok(v) = r {
-                assert!(v.is_finite(), "state {i}: {v}");
-                oks += 1;
-            }
+        ];
+        for v in results.into_iter().flatten() {
+            assert!(v.is_finite(), "state {i}: {v}");
+            oks += 1;
         }
     }
     assert!(oks > 10_000, "{oks}");
