@@ -13,10 +13,10 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use super::error::{RobotError, StateInput};
-use super::kinematics::{trig_dyn as trig, JointTrig};
-use super::spatial::{Force, Inertia, Motion};
+use super::kinematics::JointTrig;
+use super::spatial::{Force, Inertia, Motion, Step};
 
-use super::{check_finite, SerialArm, GRAVITY};
+use super::{check_finite, Geometry, SerialArm, GRAVITY};
 
 impl<const N: usize> SerialArm<N> {
     /// Inverse dynamics, paper eq. robot_dynamics with `T_e = 0`:
@@ -28,7 +28,7 @@ impl<const N: usize> SerialArm<N> {
         qd: &SVector<f64, N>,
         qdd: &SVector<f64, N>,
     ) -> SVector<f64, N> {
-        self.rnea(&trig(q), qd, qdd, GRAVITY)
+        self.rnea(&self.dyn_trig(q), qd, qdd, GRAVITY)
     }
 
     /// `τ_r = M(q) q̈_r + C(q, q̇) q̇_r + G(q)` in one O(N) recursive pass
@@ -46,13 +46,13 @@ impl<const N: usize> SerialArm<N> {
         qd_ref: &SVector<f64, N>,
         qdd_ref: &SVector<f64, N>,
     ) -> SVector<f64, N> {
-        self.slotine_li(&trig(q), qd, qd_ref, qdd_ref, GRAVITY)
+        self.slotine_li(&self.dyn_trig(q), qd, qd_ref, qdd_ref, GRAVITY)
     }
 
     /// Joint-space inertia `M(q)` (composite rigid bodies, armature on the
     /// diagonal). Symmetric positive definite for a valid model.
     pub fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-        self.crba(&trig(q))
+        self.crba(&self.dyn_trig(q))
     }
 
     /// The Christoffel-consistent Coriolis matrix `C(q, q̇)`:
@@ -65,18 +65,18 @@ impl<const N: usize> SerialArm<N> {
     /// for `i ≤ j` and `C_ji = Ṡ_iᵀ I^C_j S_j + S_iᵀ(½İ^C_j S_j − ½ S_j ×* h^C_j)`
     /// (proofs-notes/dynamics.md).
     pub fn coriolis_matrix(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-        self.coriolis(&trig(q), qd)
+        self.coriolis(&self.dyn_trig(q), qd)
     }
 
     /// Gravity torque `G(q) = ∂U/∂q`.
     pub fn gravity(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
-        self.gravity_pass(&trig(q))
+        self.gravity_pass(&self.dyn_trig(q))
     }
 
     /// Kinetic energy `T = ½ Σ V_iᵀ M_i V_i + ½ Σ I_a,i q̇_i²` from the body
     /// twists (equal to `½ q̇ᵀ M(q) q̇`).
     pub fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
-        self.kinetic(&trig(q), qd)
+        self.kinetic(&self.dyn_trig(q), qd)
     }
 
     /// [`SerialArm::kinetic_energy`] on precomputed [`JointTrig`].
@@ -86,12 +86,24 @@ impl<const N: usize> SerialArm<N> {
 
     /// `½ Σ V_iᵀ M_i V_i + ½ Σ I_a,i q̇_i²`; joint 1's trigonometry is not read.
     fn kinetic(&self, cs: &[(f64, f64); N], qd: &SVector<f64, N>) -> f64 {
+        match &self.geom {
+            Geometry::Dh(geo) => self.kinetic_in(geo, cs, qd),
+            Geometry::General(ch) => self.kinetic_in(&ch.steps, cs, qd),
+        }
+    }
+
+    fn kinetic_in<G: Step>(
+        &self,
+        geom: &[G; N],
+        cs: &[(f64, f64); N],
+        qd: &SVector<f64, N>,
+    ) -> f64 {
         let mut v = Motion::ZERO;
         let mut t = 0.0;
         for k in 0..N {
             if k > 0 {
                 let (c, s) = cs[k];
-                v = self.geom[k - 1].motion_next(c, s, &v);
+                v = geom[k - 1].motion_next(c, s, &v);
             }
             v.w.z += qd[k];
             t += v.dot(&self.body[k].mul(&v)) + self.armature[k] * qd[k] * qd[k];
@@ -102,17 +114,34 @@ impl<const N: usize> SerialArm<N> {
     /// Potential energy `U = Σ m_i g z_i` of the link centres of mass
     /// (zero at base height).
     pub fn potential_energy(&self, q: &SVector<f64, N>) -> f64 {
-        let cs = trig(q);
+        let cs = self.dyn_trig(q);
+        match &self.geom {
+            // J_1 shares the base's vertical and origin.
+            Geometry::Dh(geo) => self.potential_in(geo, &cs, Vector3::new(0.0, 0.0, 1.0), 0.0),
+            // The vertical in J_1 from the base rotation and q₁; J_1's
+            // origin is at the base placement's height.
+            Geometry::General(ch) => {
+                self.potential_in(&ch.steps, &cs, ch.gravity_j1(&cs, 1.0), ch.base.p.z)
+            }
+        }
+    }
+
+    /// `U` from the world vertical `up` in `J_1` and `J_1`'s height `z`.
+    fn potential_in<G: Step>(
+        &self,
+        geom: &[G; N],
+        cs: &[(f64, f64); N],
+        mut up: Vector3<f64>,
+        mut z: f64,
+    ) -> f64 {
         // The world vertical `up` seen in joint frame J_k, and the height
-        // `z` of J_k's origin; J_1 shares the base's vertical.
-        let mut up = Vector3::new(0.0, 0.0, 1.0);
-        let mut z = 0.0;
+        // `z` of J_k's origin.
         let mut u = 0.0;
         for k in 0..N {
             if k > 0 {
                 let (c, s) = cs[k];
-                let g = &self.geom[k - 1];
-                z += up.x * g.a + up.z * g.d;
+                let g = &geom[k - 1];
+                z += g.rise(&up);
                 up = g.jrot_t(c, s, &up);
             }
             u += self.body[k].m * z + up.dot(&self.body[k].h);
@@ -139,7 +168,7 @@ impl<const N: usize> SerialArm<N> {
         check_finite(q, StateInput::Position)?;
         check_finite(qd, StateInput::Velocity)?;
         check_finite(tau, StateInput::Torque)?;
-        let cs = trig(q);
+        let cs = self.dyn_trig(q);
         let m = self.crba(&cs);
         let bias = self.rnea(&cs, qd, &SVector::zeros(), GRAVITY);
         let chol = nalgebra::Cholesky::new(m).ok_or(RobotError::SingularMassMatrix)?;
@@ -188,6 +217,7 @@ impl<const N: usize> SerialArm<N> {
     }
 
     /// RNEA on precomputed trigonometry; `g` is the gravity magnitude.
+    #[inline(always)]
     pub(crate) fn rnea(
         &self,
         cs: &[(f64, f64); N],
@@ -195,20 +225,39 @@ impl<const N: usize> SerialArm<N> {
         qdd: &SVector<f64, N>,
         g: f64,
     ) -> SVector<f64, N> {
+        match &self.geom {
+            Geometry::Dh(geo) => self.rnea_in(geo, cs, qd, qdd, Vector3::new(0.0, 0.0, g)),
+            Geometry::General(ch) => self.rnea_in(&ch.steps, cs, qd, qdd, ch.gravity_j1(cs, g)),
+        }
+    }
+
+    /// RNEA with `g1` the upward base acceleration (gravity) in `J_1`.
+    fn rnea_in<G: Step>(
+        &self,
+        geom: &[G; N],
+        cs: &[(f64, f64); N],
+        qd: &SVector<f64, N>,
+        qdd: &SVector<f64, N>,
+        g1: Vector3<f64>,
+    ) -> SVector<f64, N> {
         if N == 0 {
             return SVector::zeros();
         }
-        // Link 1 (see `backward`): V₁ = q̇₁ẑ, A₁ = [gẑ; q̈₁ẑ] (ad_0 S = 0).
+        // Link 1 (see `backward`): V₁ = q̇₁ẑ, A₁ = [g₁; q̈₁ẑ] (ad_0 S = 0).
         let mut v = Motion::ZERO;
         v.w.z = qd[0];
         let mut a = Motion {
-            v: Vector3::new(0.0, 0.0, g),
+            v: g1,
             w: Vector3::new(0.0, 0.0, qdd[0]),
         };
         let mut f = [Force::ZERO; N];
+        if !G::VERTICAL_BASE {
+            let body = &self.body[0];
+            f[0] = body.mul(&a).add(&v.ad_star(&body.mul(&v)));
+        }
         for k in 1..N {
             let (c, s) = cs[k];
-            let geo = &self.geom[k - 1];
+            let geo = &geom[k - 1];
             v = geo.motion_next(c, s, &v);
             a = geo.motion_next(c, s, &a);
             // a += ad_V S q̇ with S = [0; ẑ]; ad_{V_parent} S = ad_V S.
@@ -218,7 +267,7 @@ impl<const N: usize> SerialArm<N> {
             let body = &self.body[k];
             f[k] = body.mul(&a).add(&v.ad_star(&body.mul(&v)));
         }
-        self.backward(cs, &f, qdd)
+        self.backward(geom, cs, &f, qdd)
     }
 
     /// Backward pass: accumulate link wrenches towards the base; `τ_k` is
@@ -228,10 +277,13 @@ impl<const N: usize> SerialArm<N> {
     /// about the base's vertical with `V₁ = q̇₁ẑ`, `V_r,1 = q̇_r,1 ẑ` and
     /// `A₁ = [gẑ; q̈₁ẑ]`, so of its wrench only the ẑ moment reaches any
     /// torque, and every term of that moment but `I_zz q̈₁` vanishes exactly
-    /// (`(h × gẑ)_z = 0`, `(q̇₁ẑ × n)_z = 0`, `ad_{ẑ}ẑ = 0`).
+    /// (`(h × gẑ)_z = 0`, `(q̇₁ẑ × n)_z = 0`, `ad_{ẑ}ẑ = 0`). With a general
+    /// base placement (`!G::VERTICAL_BASE`) gravity in `J_1` is not vertical
+    /// and `f[0]` is formed and added like every other link's.
     #[inline(always)]
-    fn backward(
+    fn backward<G: Step>(
         &self,
+        geom: &[G; N],
         cs: &[(f64, f64); N],
         f: &[Force; N],
         qdd: &SVector<f64, N>,
@@ -242,20 +294,38 @@ impl<const N: usize> SerialArm<N> {
             acc = acc.add(&f[k]);
             tau[k] = acc.n.z + self.armature[k] * qdd[k];
             let (c, s) = cs[k];
-            acc = self.geom[k - 1].force_prev(c, s, &acc);
+            acc = geom[k - 1].force_prev(c, s, &acc);
         }
-        tau[0] = (acc.n.z + self.body[0].i[(2, 2)] * qdd[0]) + self.armature[0] * qdd[0];
+        tau[0] = if G::VERTICAL_BASE {
+            (acc.n.z + self.body[0].i[(2, 2)] * qdd[0]) + self.armature[0] * qdd[0]
+        } else {
+            acc.add(&f[0]).n.z + self.armature[0] * qdd[0]
+        };
         tau
     }
 
     /// Gravity only: base acceleration carried outwards, `F_k = M_k A_k`.
+    #[inline(always)]
     pub(crate) fn gravity_pass(&self, cs: &[(f64, f64); N]) -> SVector<f64, N> {
-        let mut a = Vector3::new(0.0, 0.0, GRAVITY);
+        match &self.geom {
+            Geometry::Dh(geo) => self.gravity_in(geo, cs, Vector3::new(0.0, 0.0, GRAVITY)),
+            Geometry::General(ch) => self.gravity_in(&ch.steps, cs, ch.gravity_j1(cs, GRAVITY)),
+        }
+    }
+
+    /// Gravity with `g1` the upward base acceleration in `J_1`.
+    fn gravity_in<G: Step>(
+        &self,
+        geom: &[G; N],
+        cs: &[(f64, f64); N],
+        g1: Vector3<f64>,
+    ) -> SVector<f64, N> {
+        let mut a = g1;
         let mut f = [Force::ZERO; N];
         for k in 0..N {
             if k > 0 {
                 let (c, s) = cs[k];
-                a = self.geom[k - 1].jrot_t(c, s, &a);
+                a = geom[k - 1].jrot_t(c, s, &a);
             }
             // M [a; 0] = [m a; h × a].
             let body = &self.body[k];
@@ -266,13 +336,14 @@ impl<const N: usize> SerialArm<N> {
         }
         // Link 1's moment about ẑ, (h × gẑ)_z, is exactly 0, as `backward`
         // assumes; with q̈ = 0 its armature and I_zz terms vanish too.
-        self.backward(cs, &f, &SVector::zeros())
+        self.backward(geom, cs, &f, &SVector::zeros())
     }
 
     /// The Slotine–Li pass (proofs-notes/dynamics.md):
     /// `V_r,i = X_i V_r,i−1 + S_i q̇_r,i`,
     /// `A_r,i = X_i A_r,i−1 + S_i q̈_r,i + q̇_i ad_{V_r,i} S_i`,
     /// `F_i = M_i A_r,i + ½(M_i ad_{V_i} V_r,i − ad_{V_i}ᵀ M_i V_r,i − ad_{V_r,i}ᵀ M_i V_i)`.
+    #[inline(always)]
     pub(crate) fn slotine_li(
         &self,
         cs: &[(f64, f64); N],
@@ -280,6 +351,27 @@ impl<const N: usize> SerialArm<N> {
         qdr: &SVector<f64, N>,
         qddr: &SVector<f64, N>,
         g: f64,
+    ) -> SVector<f64, N> {
+        match &self.geom {
+            Geometry::Dh(geo) => {
+                self.slotine_li_in(geo, cs, qd, qdr, qddr, Vector3::new(0.0, 0.0, g))
+            }
+            Geometry::General(ch) => {
+                self.slotine_li_in(&ch.steps, cs, qd, qdr, qddr, ch.gravity_j1(cs, g))
+            }
+        }
+    }
+
+    /// Slotine–Li with `g1` the upward base acceleration in `J_1`.
+    #[allow(clippy::too_many_arguments)]
+    fn slotine_li_in<G: Step>(
+        &self,
+        geom: &[G; N],
+        cs: &[(f64, f64); N],
+        qd: &SVector<f64, N>,
+        qdr: &SVector<f64, N>,
+        qddr: &SVector<f64, N>,
+        g1: Vector3<f64>,
     ) -> SVector<f64, N> {
         if N == 0 {
             return SVector::zeros();
@@ -290,13 +382,19 @@ impl<const N: usize> SerialArm<N> {
         let mut vr = Motion::ZERO;
         vr.w.z = qdr[0];
         let mut ar = Motion {
-            v: Vector3::new(0.0, 0.0, g),
+            v: g1,
             w: Vector3::new(0.0, 0.0, qddr[0]),
         };
         let mut f = [Force::ZERO; N];
+        if !G::VERTICAL_BASE {
+            let body = &self.body[0];
+            let lin = ar.add(&v.ad(&vr).scale(0.5));
+            let skew = v.ad_star(&body.mul(&vr)).add(&vr.ad_star(&body.mul(&v)));
+            f[0] = body.mul(&lin).add(&skew.scale(0.5));
+        }
         for k in 1..N {
             let (c, s) = cs[k];
-            let geo = &self.geom[k - 1];
+            let geo = &geom[k - 1];
             v = geo.motion_next(c, s, &v);
             vr = geo.motion_next(c, s, &vr);
             ar = geo.motion_next(c, s, &ar);
@@ -311,14 +409,22 @@ impl<const N: usize> SerialArm<N> {
             let skew = v.ad_star(&body.mul(&vr)).add(&vr.ad_star(&body.mul(&v)));
             f[k] = body.mul(&lin).add(&skew.scale(0.5));
         }
-        self.backward(cs, &f, qddr)
+        self.backward(geom, cs, &f, qddr)
     }
 
     /// Composite-rigid-body mass matrix. The composite of links `k..N` is
     /// carried into `J_k`, where joint `k`'s axis is `ẑ` through the origin;
     /// its unit wrench `[ẑ × h; I ẑ]` is moved down the chain, and its
     /// moment's `ẑ` component in each ancestor's joint frame is `M_jk`.
+    #[inline(always)]
     pub(crate) fn crba(&self, cs: &[(f64, f64); N]) -> SMatrix<f64, N, N> {
+        match &self.geom {
+            Geometry::Dh(geo) => self.crba_in(geo, cs),
+            Geometry::General(ch) => self.crba_in(&ch.steps, cs),
+        }
+    }
+
+    fn crba_in<G: Step>(&self, geom: &[G; N], cs: &[(f64, f64); N]) -> SMatrix<f64, N, N> {
         let mut m = SMatrix::<f64, N, N>::zeros();
         let mut comp = Inertia::ZERO;
         for k in (0..N).rev() {
@@ -330,20 +436,33 @@ impl<const N: usize> SerialArm<N> {
             m[(k, k)] = f.n.z + self.armature[k];
             for j in (0..k).rev() {
                 let (c, s) = cs[j + 1];
-                f = self.geom[j].force_prev(c, s, &f);
+                f = geom[j].force_prev(c, s, &f);
                 m[(j, k)] = f.n.z;
                 m[(k, j)] = f.n.z;
             }
             if k > 0 {
                 let (c, s) = cs[k];
-                comp = self.geom[k - 1].inertia_prev(c, s, &comp);
+                comp = geom[k - 1].inertia_prev(c, s, &comp);
             }
         }
         m
     }
 
+    #[inline(always)]
     pub(crate) fn coriolis(
         &self,
+        cs: &[(f64, f64); N],
+        qd: &SVector<f64, N>,
+    ) -> SMatrix<f64, N, N> {
+        match &self.geom {
+            Geometry::Dh(geo) => self.coriolis_in(geo, cs, qd),
+            Geometry::General(ch) => self.coriolis_in(&ch.steps, cs, qd),
+        }
+    }
+
+    fn coriolis_in<G: Step>(
+        &self,
+        geom: &[G; N],
         cs: &[(f64, f64); N],
         qd: &SVector<f64, N>,
     ) -> SMatrix<f64, N, N> {
@@ -354,7 +473,7 @@ impl<const N: usize> SerialArm<N> {
         for k in 0..N {
             if k > 0 {
                 let (c, s) = cs[k];
-                prev = self.geom[k - 1].motion_next(c, s, &prev);
+                prev = geom[k - 1].motion_next(c, s, &prev);
             }
             sdot[k] = axis_rate(&prev);
             prev.w.z += qd[k];
@@ -393,7 +512,7 @@ impl<const N: usize> SerialArm<N> {
             cmat[(k, k)] = f1.n.z;
             for a in (0..k).rev() {
                 let (c, s) = cs[a + 1];
-                let g = &self.geom[a];
+                let g = &geom[a];
                 f1 = g.force_prev(c, s, &f1);
                 f2 = g.force_prev(c, s, &f2);
                 f3 = g.force_prev(c, s, &f3);
@@ -402,7 +521,7 @@ impl<const N: usize> SerialArm<N> {
             }
             if k > 0 {
                 let (c, s) = cs[k];
-                let g = &self.geom[k - 1];
+                let g = &geom[k - 1];
                 comp = g.inertia_prev(c, s, &comp);
                 rate = g.inertia_prev(c, s, &rate);
                 mom = g.force_prev(c, s, &mom);

@@ -5,9 +5,9 @@
 
 use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, Vector3};
 
-use super::spatial::Motion;
+use super::spatial::{Motion, Placement, Step};
 use super::tool::ToolFrame;
-use super::SerialArm;
+use super::{Geometry, SerialArm};
 use crate::se3::Pose;
 
 /// `(cos q_k, sin q_k)` for every joint.
@@ -231,46 +231,82 @@ impl<const N: usize> SerialArm<N> {
         (j, jd)
     }
 
-    /// Generic chain: world rotation and origin of the flange frame.
-    pub(crate) fn chain_fk(&self, cs: &[(f64, f64); N]) -> (Matrix3<f64>, Vector3<f64>) {
-        let mut r = Matrix3::identity();
-        let mut p = Vector3::zeros();
-        for (k, g) in self.geom.iter().enumerate() {
-            let (c, s) = cs[k];
-            p += r * g.offset(c, s);
-            r *= link_rotation(g.ca, g.sa, c, s);
+    /// The trigonometry the dynamics read: all joints but `q₁` for a DH
+    /// arm (`J_1`'s `ẑ` is vertical, see [`trig_dyn`]), every joint for a
+    /// general base placement (gravity in `J_1` depends on `q₁`).
+    #[inline(always)]
+    pub(crate) fn dyn_trig(&self, q: &SVector<f64, N>) -> [(f64, f64); N] {
+        match &self.geom {
+            Geometry::Dh(_) => trig_dyn(q),
+            Geometry::General(_) => trig(q),
         }
-        (r, p)
+    }
+
+    /// Generic chain: world rotation and origin of the flange frame.
+    #[inline(always)]
+    pub(crate) fn chain_fk(&self, cs: &[(f64, f64); N]) -> (Matrix3<f64>, Vector3<f64>) {
+        match &self.geom {
+            Geometry::Dh(geo) => chain_fk_in(geo, cs, Matrix3::identity(), Vector3::zeros()),
+            Geometry::General(ch) => chain_fk_in(&ch.steps, cs, ch.base.r, ch.base.p),
+        }
     }
 
     /// Generic chain: pose and `J_b` from world axes, column
     /// `i = [R_Nᵀ(ẑ_{i−1} × (p_N − o_{i−1})); R_Nᵀ ẑ_{i−1}]`.
+    #[inline(always)]
     pub(crate) fn chain_kinematics(
         &self,
         cs: &[(f64, f64); N],
     ) -> (Matrix3<f64>, Vector3<f64>, SMatrix<f64, 6, N>) {
-        let mut z = [Vector3::zeros(); N];
-        let mut o = [Vector3::zeros(); N];
-        let mut r = Matrix3::identity();
-        let mut p = Vector3::zeros();
-        for (k, g) in self.geom.iter().enumerate() {
-            z[k] = r.column(2).into_owned();
-            o[k] = p;
-            let (c, s) = cs[k];
-            p += r * g.offset(c, s);
-            r *= link_rotation(g.ca, g.sa, c, s);
+        match &self.geom {
+            Geometry::Dh(geo) => chain_kinematics_in(geo, cs, &Placement::IDENTITY),
+            Geometry::General(ch) => chain_kinematics_in(&ch.steps, cs, &ch.base),
         }
-        let mut j = SMatrix::<f64, 6, N>::zeros();
-        let rt = r.transpose();
-        for k in 0..N {
-            let m = Motion {
-                v: rt * z[k].cross(&(p - o[k])),
-                w: rt * z[k],
-            };
-            set_col(&mut j, k, &m);
-        }
-        (r, p, j)
     }
+}
+
+/// The chain's tip pose, starting from the base placement `(r, p)`.
+fn chain_fk_in<G: Step, const N: usize>(
+    geom: &[G; N],
+    cs: &[(f64, f64); N],
+    mut r: Matrix3<f64>,
+    mut p: Vector3<f64>,
+) -> (Matrix3<f64>, Vector3<f64>) {
+    for (k, g) in geom.iter().enumerate() {
+        let (c, s) = cs[k];
+        p += r * g.offset(c, s);
+        r *= g.rotation(c, s);
+    }
+    (r, p)
+}
+
+/// The chain's tip pose and `J_b`, starting from the base placement.
+fn chain_kinematics_in<G: Step, const N: usize>(
+    geom: &[G; N],
+    cs: &[(f64, f64); N],
+    base: &Placement,
+) -> (Matrix3<f64>, Vector3<f64>, SMatrix<f64, 6, N>) {
+    let mut z = [Vector3::zeros(); N];
+    let mut o = [Vector3::zeros(); N];
+    let mut r = base.r;
+    let mut p = base.p;
+    for (k, g) in geom.iter().enumerate() {
+        z[k] = r.column(2).into_owned();
+        o[k] = p;
+        let (c, s) = cs[k];
+        p += r * g.offset(c, s);
+        r *= g.rotation(c, s);
+    }
+    let mut j = SMatrix::<f64, 6, N>::zeros();
+    let rt = r.transpose();
+    for k in 0..N {
+        let m = Motion {
+            v: rt * z[k].cross(&(p - o[k])),
+            w: rt * z[k],
+        };
+        set_col(&mut j, k, &m);
+    }
+    (r, p, j)
 }
 
 /// `J̇_b` from `J_b` and `q̇`: `J̇_i = ad_{J_i} W_i`, `W_i = Σ_{j>i} J_j q̇_j`.

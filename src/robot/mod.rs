@@ -75,6 +75,7 @@
 
 mod dynamics;
 mod error;
+mod general;
 mod kinematics;
 pub(crate) mod spatial;
 pub mod tool;
@@ -83,6 +84,8 @@ pub mod ur5e;
 use nalgebra::{Matrix3, SVector, Vector3};
 
 pub use error::{LinkField, ModelError, PayloadDefect, RobotError, StateInput};
+use general::GeneralChain;
+pub use general::JointLimit;
 pub use kinematics::JointTrig;
 use spatial::{DhGeom, Inertia};
 pub use tool::Payload;
@@ -130,8 +133,9 @@ impl DhLink {
 /// optionally with a tool frame and a payload ([`tool`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SerialArm<const N: usize> {
+    /// The DH table; all zeros for an arm on the general model.
     links: [DhLink; N],
-    pub(crate) geom: [DhGeom; N],
+    pub(crate) geom: Geometry<N>,
     pub(crate) body: [Inertia; N],
     pub(crate) armature: SVector<f64, N>,
     pub(crate) closed_form: Option<ur5e::Ur5eGeometry>,
@@ -142,6 +146,19 @@ pub struct SerialArm<const N: usize> {
     pub(crate) tool: Option<ToolFrame>,
     /// The payload already folded into `body[N − 1]`, kept for the accessor.
     payload: Option<Payload>,
+    /// Joint limits from a URDF file.
+    limits: Option<[JointLimit; N]>,
+}
+
+/// The constant geometry, chosen once at construction; every public call
+/// matches it once and runs recursions monomorphised for it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Geometry<const N: usize> {
+    /// Standard DH: `R_i = Rx(α_i)` (exact for `α ∈ {0, ±π/2}`),
+    /// `p_i = (a_i, 0, d_i)`, identity base placement.
+    Dh([DhGeom; N]),
+    /// Any rigid placements and a base placement (`general`).
+    General(GeneralChain<N>),
 }
 
 impl<const N: usize> SerialArm<N> {
@@ -172,13 +189,14 @@ impl<const N: usize> SerialArm<N> {
         let length = chain_length(&links);
         Self {
             links,
-            geom,
+            geom: Geometry::Dh(geom),
             body,
             armature: SVector::zeros(),
             closed_form,
             length,
             tool: None,
             payload: None,
+            limits: None,
         }
     }
 
@@ -211,8 +229,38 @@ impl<const N: usize> SerialArm<N> {
     }
 
     /// The link table (without any payload: see [`SerialArm::payload`]).
+    ///
+    /// An arm on the general joint model ([`SerialArm::from_urdf`]) has no
+    /// DH table: this returns a table of zeros (all `a`, `d`, `α`, masses,
+    /// centres of mass and inertias 0) for it, never a made-up geometry.
+    /// [`SerialArm::dh_links`] says which case holds.
     pub fn links(&self) -> &[DhLink; N] {
         &self.links
+    }
+
+    /// The DH table, or `None` for an arm on the general joint model (one
+    /// loaded by [`SerialArm::from_urdf`]).
+    pub fn dh_links(&self) -> Option<&[DhLink; N]> {
+        match self.geom {
+            Geometry::Dh(_) => Some(&self.links),
+            Geometry::General(_) => None,
+        }
+    }
+
+    /// `ℓ` without a tool: `Σᵢ √(aᵢ² + dᵢ²)` or `|p_B| + Σᵢ |pᵢ|`.
+    pub(crate) fn bare_length(&self) -> f64 {
+        match &self.geom {
+            Geometry::Dh(_) => chain_length(&self.links),
+            Geometry::General(ch) => ch.length(),
+        }
+    }
+
+    /// Link `k`'s inertia in `J_k` without any payload.
+    pub(crate) fn bare_body(&self, k: usize) -> Inertia {
+        match &self.geom {
+            Geometry::Dh(g) => link_body(&g[k], &self.links[k]),
+            Geometry::General(ch) => ch.bare[k],
+        }
     }
 
     /// The joint armature added to `M`'s diagonal.
@@ -234,6 +282,11 @@ impl<const N: usize> SerialArm<N> {
     /// bound on the TCP's distance. Scales the translation rows of `J_b` to
     /// make conditioning measures dimensionless. Positive for any arm whose
     /// links are not all at the origin.
+    ///
+    /// For an arm on the general joint model ([`SerialArm::from_urdf`]) it
+    /// is `|p_B| + Σᵢ |pᵢ|` (`+ |p_T|` with a tool), the lengths of the base
+    /// placement's and every link step's offsets: again an upper bound on
+    /// the tip's (TCP's) distance from the base origin.
     pub fn characteristic_length(&self) -> f64 {
         self.length
     }
@@ -264,9 +317,9 @@ impl<const N: usize> SerialArm<N> {
     /// assert!(SerialArm::ur5e().closed_form_near_miss().is_none());
     /// ```
     pub fn closed_form_near_miss(&self) -> Option<NearMiss> {
-        match self.closed_form {
-            Some(_) => None,
-            None => ur5e::Ur5eGeometry::near_miss(&self.links),
+        match (&self.closed_form, &self.geom) {
+            (None, Geometry::Dh(_)) => ur5e::Ur5eGeometry::near_miss(&self.links),
+            _ => None,
         }
     }
 

@@ -359,3 +359,184 @@ impl DhGeom {
         Vector3::new(self.a * c, self.a * s, self.d)
     }
 }
+
+/// What the recursions need of one link's constant step `J_i → J_{i+1}`
+/// (pre-rotation): the rotation `R_i` and offset `p_i` (the child frame's
+/// origin in `J_i`), with the next joint's `Rz(θ')` appended. Implemented by
+/// [`DhGeom`] (`R = Rx(α)`, `p = (a, 0, d)`, exact twists) and by
+/// [`Placement`] (any rigid placement); the recursions are generic over it
+/// and monomorphised, so the DH path compiles to the code it had before.
+pub(crate) trait Step: Copy {
+    /// `J_1`'s `ẑ` is the base vertical and the base placement the
+    /// identity (standard DH): the recursions may skip link 1's wrench
+    /// and `q₁`'s trigonometry. `false` for a general base placement.
+    const VERTICAL_BASE: bool;
+    /// `R Rz(θ') x`: `J_{i+1}` → `J_i` coordinates.
+    fn jrot(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64>;
+    /// `(R Rz(θ'))ᵀ x`: `J_i` → `J_{i+1}` coordinates.
+    fn jrot_t(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64>;
+    /// A `J_i` twist re-expressed in `J_{i+1}`.
+    fn motion_next(&self, c: f64, s: f64, x: &Motion) -> Motion;
+    /// A `J_{i+1}` wrench re-expressed in `J_i`.
+    fn force_prev(&self, c: f64, s: f64, x: &Force) -> Force;
+    /// A `J_{i+1}` inertia re-expressed in `J_i` about its origin.
+    fn inertia_prev(&self, c: f64, s: f64, x: &Inertia) -> Inertia;
+    /// `Rz(θ) p`: the child origin in the parent (pre-rotation) frame.
+    fn offset(&self, c: f64, s: f64) -> Vector3<f64>;
+    /// `Rz(θ) R`: the child frame's axes in the parent (pre-rotation) frame.
+    fn rotation(&self, c: f64, s: f64) -> Matrix3<f64>;
+    /// `u · p` (the height gained along the step when `u` is the vertical).
+    fn rise(&self, u: &Vector3<f64>) -> f64;
+    /// A body (mass `m`, COM `c`, inertia `I_c` about the COM, both in the
+    /// step's child frame) in `J_i` about its origin.
+    fn body_in_joint_frame(&self, m: f64, c: &Vector3<f64>, ic: &Matrix3<f64>) -> Inertia;
+}
+
+impl Step for DhGeom {
+    const VERTICAL_BASE: bool = true;
+    #[inline(always)]
+    fn jrot(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
+        DhGeom::jrot(self, c, s, x)
+    }
+    #[inline(always)]
+    fn jrot_t(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
+        DhGeom::jrot_t(self, c, s, x)
+    }
+    #[inline(always)]
+    fn motion_next(&self, c: f64, s: f64, x: &Motion) -> Motion {
+        DhGeom::motion_next(self, c, s, x)
+    }
+    #[inline(always)]
+    fn force_prev(&self, c: f64, s: f64, x: &Force) -> Force {
+        DhGeom::force_prev(self, c, s, x)
+    }
+    #[inline(always)]
+    fn inertia_prev(&self, c: f64, s: f64, x: &Inertia) -> Inertia {
+        DhGeom::inertia_prev(self, c, s, x)
+    }
+    #[inline(always)]
+    fn offset(&self, c: f64, s: f64) -> Vector3<f64> {
+        DhGeom::offset(self, c, s)
+    }
+    #[inline(always)]
+    fn rotation(&self, c: f64, s: f64) -> Matrix3<f64> {
+        super::kinematics::link_rotation(self.ca, self.sa, c, s)
+    }
+    #[inline(always)]
+    fn rise(&self, u: &Vector3<f64>) -> f64 {
+        u.x * self.a + u.z * self.d
+    }
+    fn body_in_joint_frame(&self, m: f64, c: &Vector3<f64>, ic: &Matrix3<f64>) -> Inertia {
+        DhGeom::body_in_joint_frame(self, m, c, ic)
+    }
+}
+
+/// A general constant rigid placement `x ↦ R x + p` (child frame → parent
+/// frame): one link's step `J_i → J_{i+1}` (pre-rotation), or the base
+/// placement (base frame ← `J_1` pre-rotation). `R` is a rotation matrix
+/// (orthonormal to rounding), `p` in metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Placement {
+    pub r: Matrix3<f64>,
+    pub p: Vector3<f64>,
+}
+
+/// `Rz(θ) x` for `(c, s) = (cos θ, sin θ)`.
+#[inline(always)]
+fn rz(c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(c * x.x - s * x.y, s * x.x + c * x.y, x.z)
+}
+
+/// `Rz(θ)ᵀ x`.
+#[inline(always)]
+pub(crate) fn rz_t(c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(c * x.x + s * x.y, -s * x.x + c * x.y, x.z)
+}
+
+impl Placement {
+    pub const IDENTITY: Self = Self {
+        r: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        p: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    /// `self ∘ o`: first `o`, then `self` (`x ↦ R (R_o x + p_o) + p`).
+    pub fn then(&self, o: &Self) -> Self {
+        Self {
+            r: self.r * o.r,
+            p: self.r * o.p + self.p,
+        }
+    }
+}
+
+impl Step for Placement {
+    const VERTICAL_BASE: bool = false;
+    #[inline(always)]
+    fn jrot(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
+        self.r * rz(c, s, x)
+    }
+    #[inline(always)]
+    fn jrot_t(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
+        rz_t(c, s, &self.r.tr_mul(x))
+    }
+    #[inline(always)]
+    fn motion_next(&self, c: f64, s: f64, x: &Motion) -> Motion {
+        Motion {
+            v: self.jrot_t(c, s, &(x.v + x.w.cross(&self.p))),
+            w: self.jrot_t(c, s, &x.w),
+        }
+    }
+    #[inline(always)]
+    fn force_prev(&self, c: f64, s: f64, x: &Force) -> Force {
+        let f = self.jrot(c, s, &x.f);
+        Force {
+            n: self.jrot(c, s, &x.n) + self.p.cross(&f),
+            f,
+        }
+    }
+    #[inline(always)]
+    fn inertia_prev(&self, c: f64, s: f64, x: &Inertia) -> Inertia {
+        // Rz(θ') I Rz(θ')ᵀ, then R (·) Rᵀ, symmetrised.
+        let rzm = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
+        let rot = self.r * rzm;
+        let rirt = rot * x.i * rot.transpose();
+        let rirt = (rirt + rirt.transpose()) * 0.5;
+        let ha = rot * x.h;
+        Inertia {
+            m: x.m,
+            h: ha + self.p * x.m,
+            i: rirt + shift(&ha, &self.p, x.m),
+        }
+    }
+    #[inline(always)]
+    fn offset(&self, c: f64, s: f64) -> Vector3<f64> {
+        rz(c, s, &self.p)
+    }
+    #[inline(always)]
+    fn rotation(&self, c: f64, s: f64) -> Matrix3<f64> {
+        Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0) * self.r
+    }
+    #[inline(always)]
+    fn rise(&self, u: &Vector3<f64>) -> f64 {
+        u.dot(&self.p)
+    }
+    fn body_in_joint_frame(&self, m: f64, c: &Vector3<f64>, ic: &Matrix3<f64>) -> Inertia {
+        let rirt = self.r * ic * self.r.transpose();
+        Inertia::from_com(
+            m,
+            &(self.r * c + self.p),
+            &((rirt + rirt.transpose()) * 0.5),
+        )
+    }
+}
+
+/// Parallel-axis shift of a body with first moment `h` (about the child
+/// origin, parent axes) and mass `m` to the parent origin, the child
+/// origin at `p`: `2(h·p)𝟙 − h pᵀ − p hᵀ + m(|p|²𝟙 − p pᵀ)`.
+#[inline(always)]
+fn shift(h: &Vector3<f64>, p: &Vector3<f64>, m: f64) -> Matrix3<f64> {
+    let hp = h * p.transpose();
+    Matrix3::identity() * (2.0 * h.dot(p) + m * p.norm_squared())
+        - hp
+        - hp.transpose()
+        - p * p.transpose() * m
+}

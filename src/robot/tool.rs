@@ -33,7 +33,8 @@
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
 use super::error::{LinkField, ModelError, PayloadDefect};
-use super::SerialArm;
+use super::spatial::Step;
+use super::{Geometry, SerialArm};
 use crate::lie::so3;
 use crate::se3::Pose;
 
@@ -108,7 +109,7 @@ impl<const N: usize> SerialArm<N> {
     /// massless). [`SerialArm::characteristic_length`] grows by `|p_T|`.
     /// The pose is taken as given; [`SerialArm::try_with_tool`] checks it.
     pub fn with_tool(mut self, tool: Pose) -> Self {
-        let bare = super::chain_length(self.links());
+        let bare = self.bare_length();
         if tool == Pose::identity() {
             self.tool = None;
             self.length = bare;
@@ -180,9 +181,11 @@ impl<const N: usize> SerialArm<N> {
             .map_err(|reason| ModelError::InvalidPayload { reason })?;
         let inertia = (inertia + inertia.transpose()) * 0.5;
         if let Some(last) = N.checked_sub(1) {
-            let g = &self.geom[last];
-            self.body[last] = super::link_body(g, &self.links()[last])
-                .add(&g.body_in_joint_frame(mass, &com, &inertia));
+            let added = match &self.geom {
+                Geometry::Dh(g) => g[last].body_in_joint_frame(mass, &com, &inertia),
+                Geometry::General(ch) => ch.steps[last].body_in_joint_frame(mass, &com, &inertia),
+            };
+            self.body[last] = self.bare_body(last).add(&added);
         }
         self.payload = Some(Payload { mass, com, inertia });
         Ok(self)
