@@ -30,6 +30,9 @@ fn sources() -> Vec<PathBuf> {
     for dir in ["lie", "robot", "control"] {
         walk(&root.join(dir), &mut out);
     }
+    // The URDF loader (feature `urdf`) runs once, at model construction,
+    // not in a control step: it allocates and walks the file's elements.
+    out.retain(|p| !p.ends_with("robot/urdf.rs"));
     out.sort();
     out
 }
@@ -174,7 +177,7 @@ fn unsafe_forbidden_and_core_is_no_std() {
             }
         }
     }
-    assert_eq!(std_items, 4, "the four Error impls");
+    assert_eq!(std_items, 5, "the five Error impls");
 }
 
 /// Every `file::test` that GUARANTEES.md cites exists: `tests/file.rs` (or

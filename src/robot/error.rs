@@ -215,6 +215,9 @@ pub enum RobotError {
     SingularMassMatrix,
     /// Finite inputs so large that the result overflowed to a non-finite value.
     Overflow,
+    /// A URDF file was rejected by
+    /// [`SerialArm::from_urdf`](super::SerialArm::from_urdf).
+    Urdf(UrdfError),
 }
 
 impl fmt::Display for RobotError {
@@ -225,9 +228,198 @@ impl fmt::Display for RobotError {
             }
             Self::SingularMassMatrix => write!(f, "mass matrix is not positive definite"),
             Self::Overflow => write!(f, "result overflowed: inputs too large"),
+            Self::Urdf(e) => write!(f, "{e}"),
         }
     }
 }
 
 #[cfg(feature = "std")]
 impl std::error::Error for RobotError {}
+
+/// A link, joint or parser message carried by a [`UrdfError`], stored
+/// inline (the error stays `Copy` and needs no allocation): up to 64 bytes,
+/// longer names cut at a character boundary.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct UrdfName {
+    buf: [u8; 64],
+    len: u8,
+}
+
+impl UrdfName {
+    /// `s`, cut to at most 64 bytes at a character boundary.
+    pub fn new(s: &str) -> Self {
+        let mut len = s.len().min(64);
+        while !s.is_char_boundary(len) {
+            len -= 1;
+        }
+        let mut buf = [0; 64];
+        buf[..len].copy_from_slice(&s.as_bytes()[..len]);
+        Self {
+            buf,
+            len: len as u8,
+        }
+    }
+
+    /// The stored text.
+    pub fn as_str(&self) -> &str {
+        core::str::from_utf8(&self.buf[..usize::from(self.len)]).unwrap_or("")
+    }
+}
+
+impl fmt::Debug for UrdfName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:?}", self.as_str())
+    }
+}
+
+impl fmt::Display for UrdfName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// What a [`UrdfError`]'s name refers to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UrdfSubject {
+    /// Nothing named (the name is empty).
+    None,
+    /// A `<link>`.
+    Link,
+    /// A `<joint>`.
+    Joint,
+    /// The XML parser's message.
+    Parser,
+}
+
+/// Why a URDF file was rejected (inside [`UrdfError`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum UrdfErrorKind {
+    /// Not well-formed XML; the name holds the parser's message.
+    Xml,
+    /// The root element is not `<robot>`.
+    NotRobot,
+    /// A required attribute is missing (`element` / `attribute`).
+    MissingAttribute {
+        /// The element, e.g. `"joint"`, `"mass"`, `"inertia"`.
+        element: &'static str,
+        /// The attribute, e.g. `"name"`, `"value"`, `"ixx"`.
+        attribute: &'static str,
+    },
+    /// Two `<link>`s or two `<joint>`s share the name.
+    DuplicateName,
+    /// No `<link>` has the name (the base or tip requested, or a joint's
+    /// parent or child).
+    MissingLink,
+    /// The link is the child of more than one joint: the file is not a tree.
+    MultipleParents,
+    /// The tip link (named) is not below the base link.
+    BrokenChain,
+    /// A joint on the chain has a type the model does not support
+    /// (`prismatic`, `planar` or `floating`): only revolute, continuous and
+    /// fixed joints can be on the chain.
+    UnsupportedJoint {
+        /// The joint's type attribute.
+        joint_type: &'static str,
+    },
+    /// A joint's type is none of URDF's six.
+    UnknownJointType,
+    /// The chain has `found` moving joints, the arm type `expected`.
+    WrongJointCount {
+        /// Revolute and continuous joints found on the chain.
+        found: usize,
+        /// The `N` asked for.
+        expected: usize,
+    },
+    /// A joint axis of zero length (or with a NaN entry).
+    ZeroAxis,
+    /// A number or number list (`xyz`, `rpy`, …) does not parse, or has the
+    /// wrong count.
+    Malformed {
+        /// The attribute.
+        attribute: &'static str,
+    },
+    /// A number is NaN or infinite.
+    NonFinite {
+        /// The attribute.
+        attribute: &'static str,
+    },
+    /// A link's mass is negative.
+    NegativeMass {
+        /// The rejected mass (kg).
+        mass: f64,
+    },
+    /// A link's inertia is not positive definite (positive semidefinite
+    /// for a massless link); carries the failing principal minor.
+    NotPositiveDefinite {
+        /// The failing principal minor.
+        minor: f64,
+    },
+    /// A link's principal moments violate the triangle inequality.
+    TriangleInequality,
+}
+
+/// A rejected URDF file: what is wrong, where (the 1-based line of the
+/// offending element; of `<robot>` for a requested link that is missing),
+/// and which link or joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UrdfError {
+    /// What is wrong.
+    pub kind: UrdfErrorKind,
+    /// 1-based line number in the file.
+    pub line: u32,
+    /// What [`UrdfError::name`] names.
+    pub subject: UrdfSubject,
+    /// The link's or joint's name (or the parser's message).
+    pub name: UrdfName,
+}
+
+impl fmt::Display for UrdfErrorKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::Xml => write!(f, "XML syntax error"),
+            Self::NotRobot => write!(f, "the root element is not <robot>"),
+            Self::MissingAttribute { element, attribute } => {
+                write!(f, "<{element}> lacks the attribute `{attribute}`")
+            }
+            Self::DuplicateName => write!(f, "the name is used twice"),
+            Self::MissingLink => write!(f, "no <link> has this name"),
+            Self::MultipleParents => write!(f, "the link is the child of two joints"),
+            Self::BrokenChain => write!(f, "the tip link is not below the base link"),
+            Self::UnsupportedJoint { joint_type } => write!(
+                f,
+                "{joint_type} joints are unsupported on the chain (only revolute, continuous, fixed)"
+            ),
+            Self::UnknownJointType => write!(f, "unknown joint type"),
+            Self::WrongJointCount { found, expected } => write!(
+                f,
+                "found {found} moving joints on the chain, the arm type has {expected}"
+            ),
+            Self::ZeroAxis => write!(f, "the joint axis has zero length or a NaN entry"),
+            Self::Malformed { attribute } => write!(f, "malformed number(s) in `{attribute}`"),
+            Self::NonFinite { attribute } => write!(f, "NaN or infinite number in `{attribute}`"),
+            Self::NegativeMass { mass } => write!(f, "negative mass {mass}"),
+            Self::NotPositiveDefinite { minor } => {
+                write!(f, "inertia is not positive definite (principal minor {minor:e})")
+            }
+            Self::TriangleInequality => {
+                write!(f, "principal moments violate the triangle inequality")
+            }
+        }
+    }
+}
+
+impl fmt::Display for UrdfError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "URDF line {}: ", self.line)?;
+        match self.subject {
+            UrdfSubject::None => {}
+            UrdfSubject::Link => write!(f, "link `{}`: ", self.name)?,
+            UrdfSubject::Joint => write!(f, "joint `{}`: ", self.name)?,
+            UrdfSubject::Parser => return write!(f, "{}: {}", self.kind, self.name),
+        }
+        write!(f, "{}", self.kind)
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for UrdfError {}

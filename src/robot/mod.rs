@@ -80,10 +80,15 @@ mod kinematics;
 pub(crate) mod spatial;
 pub mod tool;
 pub mod ur5e;
+#[cfg(feature = "urdf")]
+mod urdf;
 
 use nalgebra::{Matrix3, SVector, Vector3};
 
-pub use error::{LinkField, ModelError, PayloadDefect, RobotError, StateInput};
+pub use error::{
+    LinkField, ModelError, PayloadDefect, RobotError, StateInput, UrdfError, UrdfErrorKind,
+    UrdfName, UrdfSubject,
+};
 use general::GeneralChain;
 pub use general::JointLimit;
 pub use kinematics::JointTrig;
@@ -91,6 +96,8 @@ use spatial::{DhGeom, Inertia};
 pub use tool::Payload;
 use tool::ToolFrame;
 pub use ur5e::{DhParameter, NearMiss};
+#[cfg(feature = "urdf")]
+pub use urdf::moving_joint_count;
 
 /// Gravitational acceleration, m/s², acting along `−ẑ₀`.
 pub const GRAVITY: f64 = 9.81;
