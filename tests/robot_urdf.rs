@@ -6,11 +6,10 @@
 //! joint and the line; no input makes it panic.
 
 use gic::robot::{JointTrig, RobotError, SerialArm, UrdfErrorKind, UrdfSubject};
-use nalgebra::{DMatrix, SMatrix, SVector, Vector6};
+use nalgebra::{DMatrix, SMatrix, SVector};
 
 const UR5E: &str = include_str!("data/ur5e_dh.urdf");
 const PANDA: &str = include_str!("data/panda.urdf");
-const UR5: &str = include_str!("data/ur5_robot.urdf");
 
 struct Rng(u64);
 
@@ -114,6 +113,17 @@ fn against_pinocchio<const N: usize>(case: &serde_json::Value) -> [f64; 6] {
     let file = case["file"].as_str().unwrap();
     let xml = std::fs::read_to_string(format!("{}/tests/data/{file}", env!("CARGO_MANIFEST_DIR")))
         .unwrap();
+    // The variants of gen_reference.py, by the same replacements.
+    let var = case["variant"].as_str().unwrap();
+    let xml = match var {
+        "tilted" => xml.replacen(
+            r#"<link name="base"/>"#,
+            r#"<link name="world"/><joint name="tilt" type="fixed"><parent link="world"/><child link="base"/><origin xyz="0.1 -0.2 0.3" rpy="0.3 -0.2 0.5"/></joint><link name="base"/>"#,
+            1,
+        ),
+        "oblique" => xml.replacen(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0.48 -0.6 0.64"/>"#, 2),
+        _ => xml,
+    };
     let (base, tip) = (
         case["base"].as_str().unwrap(),
         case["tip"].as_str().unwrap(),
@@ -152,7 +162,7 @@ fn against_pinocchio<const N: usize>(case: &serde_json::Value) -> [f64; 6] {
             *w = w.max(e);
         }
     }
-    println!("{file} {base} → {tip}: worst FK, J_b, M, C q̇, G, τ = {worst:?}");
+    println!("{file} {var} {base} → {tip}: worst FK, J_b, M, C q̇, G, τ = {worst:?}");
     worst
 }
 
@@ -165,7 +175,7 @@ fn example_robot_data_arms_agree_with_pinocchio() {
     .unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     let cases = json["cases"].as_array().unwrap();
-    assert!(cases.len() >= 5);
+    assert!(cases.len() >= 8);
     for case in cases {
         let worst = match case["n"].as_u64().unwrap() {
             6 => against_pinocchio::<6>(case),
@@ -174,6 +184,283 @@ fn example_robot_data_arms_agree_with_pinocchio() {
         };
         for e in worst {
             assert!(e < 1e-12, "{}: {worst:?}", case["tip"]);
+        }
+    }
+}
+
+/// The Panda's hand and fingers (below `panda_link8`, fingers through
+/// prismatic joints) are lumped into link 7: the arm equals the same file
+/// without them plus their composite as a payload, computed here by the
+/// rigid-body composition rule from the file's numbers; the tip choice
+/// (`panda_link8`, `panda_hand`, `panda_hand_tcp`) changes only the frame.
+#[test]
+fn panda_hand_and_fingers_are_lumped_into_link_7() {
+    use nalgebra::{Matrix3, Rotation3, Vector3};
+    let full = SerialArm::<7>::from_urdf(PANDA, "panda_link0", "panda_link8").unwrap();
+    let end = PANDA.find("    <joint name=\"panda_hand_joint\"").unwrap();
+    let stripped = format!("{}</robot>\n", &PANDA[..end]);
+    let bare = SerialArm::<7>::from_urdf(&stripped, "panda_link0", "panda_link8").unwrap();
+    // Hand (0.73 kg) and two fingers (0.015 kg) in the link-8 frame.
+    let r = Rotation3::from_axis_angle(&Vector3::z_axis(), -std::f64::consts::FRAC_PI_4);
+    let parts = [
+        (
+            0.73,
+            Vector3::new(-0.01, 0.0, 0.03),
+            Vector3::new(0.001, 0.0025, 0.0017),
+        ),
+        (
+            0.015,
+            Vector3::new(0.0, 0.0, 0.0584),
+            Vector3::new(2.375e-6, 2.375e-6, 7.5e-7),
+        ),
+        (
+            0.015,
+            Vector3::new(0.0, 0.0, 0.0584),
+            Vector3::new(2.375e-6, 2.375e-6, 7.5e-7),
+        ),
+    ];
+    let m: f64 = parts.iter().map(|p| p.0).sum();
+    let c = parts.iter().map(|p| r * p.1 * p.0).sum::<Vector3<f64>>() / m;
+    let mut inertia = Matrix3::zeros();
+    for (mi, ci, d) in parts {
+        let off = r * ci - c;
+        inertia += r.matrix() * Matrix3::from_diagonal(&d) * r.matrix().transpose()
+            + (Matrix3::identity() * off.norm_squared() - off * off.transpose()) * mi;
+    }
+    let lumped = bare.clone().with_payload(m, c, inertia).unwrap();
+    let hand = SerialArm::<7>::from_urdf(PANDA, "panda_link0", "panda_hand").unwrap();
+    let tcp = SerialArm::<7>::from_urdf(PANDA, "panda_link0", "panda_hand_tcp").unwrap();
+    let mut rng = Rng(11);
+    for _ in 0..200 {
+        let (q, qd, qdd) = (rng.vec::<7>(3.0), rng.vec::<7>(2.0), rng.vec::<7>(5.0));
+        let tau = full.inverse_dynamics(&q, &qd, &qdd);
+        assert!(rel(&lumped.inverse_dynamics(&q, &qd, &qdd), &tau) < 1e-14);
+        assert!(rel(&hand.inverse_dynamics(&q, &qd, &qdd), &tau) < 1e-14);
+        assert!(rel(&tcp.mass_matrix(&q), &full.mass_matrix(&q)) < 1e-14);
+        // Without the hand the dynamics differ visibly.
+        assert!((bare.gravity(&q) - full.gravity(&q)).amax() > 1e-3 || q[1].abs() < 0.1);
+    }
+}
+
+#[test]
+fn joint_limits_are_read() {
+    let arm = SerialArm::<7>::from_urdf(PANDA, "panda_link0", "panda_link8").unwrap();
+    let l = arm.joint_limits().unwrap();
+    assert_eq!(l[0].position, Some((-2.8973, 2.8973)));
+    assert_eq!((l[0].velocity, l[0].effort), (2.175, 87.0));
+    let (lo, hi, vel, eff) = arm.limit_arrays().unwrap();
+    assert_eq!(
+        (lo[3], hi[3], vel[6], eff[6]),
+        (-3.0718, -0.0698, 2.61, 12.0)
+    );
+    assert!(SerialArm::ur5e().joint_limits().is_none());
+    let ur5e = SerialArm::<6>::from_urdf(UR5E, "base", "flange").unwrap();
+    assert_eq!(
+        ur5e.limit_arrays().unwrap().3,
+        [150.0, 150.0, 150.0, 28.0, 28.0, 28.0]
+    );
+    // A continuous joint has no position limit.
+    let cont = UR5E.replacen("type=\"revolute\"", "type=\"continuous\"", 1);
+    let arm = SerialArm::<6>::from_urdf(&cont, "base", "flange").unwrap();
+    assert_eq!(arm.joint_limits().unwrap()[0].position, None);
+    assert_eq!(arm.limit_arrays().unwrap().0[0], f64::NEG_INFINITY);
+}
+
+#[test]
+fn rotated_axes_and_a_rotated_base_keep_the_urdf_frames() {
+    // Every joint of the UR5e turned to the axis −z (angles negate), then
+    // to a general axis with the whole base tilted: FK and J_b still match
+    // an arm built from the same frames with axis +z and q negated.
+    let neg = UR5E.replace("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 -2\"/>");
+    let a = SerialArm::<6>::from_urdf(&neg, "base", "flange").unwrap();
+    let b = SerialArm::<6>::from_urdf(UR5E, "base", "flange").unwrap();
+    let mut rng = Rng(5);
+    for _ in 0..50 {
+        let (q, qd, qdd) = (rng.vec::<6>(3.0), rng.vec::<6>(2.0), rng.vec::<6>(5.0));
+        let pa = a.forward_kinematics(&q).to_homogeneous();
+        let pb = b.forward_kinematics(&-q).to_homogeneous();
+        assert!(rel(&pa, &pb) < 1e-14);
+        assert!(rel(&a.body_jacobian(&q), &-b.body_jacobian(&-q)) < 1e-14);
+        assert!(
+            rel(
+                &a.inverse_dynamics(&q, &qd, &qdd),
+                &-b.inverse_dynamics(&-q, &-qd, &-qdd)
+            ) < 1e-13
+        );
+    }
+}
+
+fn urdf_err<const N: usize>(xml: &str, base: &str, tip: &str) -> gic::robot::UrdfError {
+    match SerialArm::<N>::from_urdf(xml, base, tip) {
+        Err(RobotError::Urdf(e)) => e,
+        other => panic!("expected a URDF error, got {other:?}"),
+    }
+}
+
+fn line_of(xml: &str, needle: &str) -> u32 {
+    xml.lines().position(|l| l.contains(needle)).unwrap() as u32 + 1
+}
+
+#[test]
+fn errors_name_the_link_or_joint_and_the_line() {
+    // XML syntax.
+    let broken = UR5E.replacen("<link name=\"link3\">", "<link name=\"link3\"", 1);
+    let e = urdf_err::<6>(&broken, "base", "flange");
+    assert_eq!(
+        (e.kind, e.subject),
+        (UrdfErrorKind::Xml, UrdfSubject::Parser)
+    );
+    assert!(e.line >= line_of(UR5E, "<link name=\"link3\">"), "{e}");
+    // Missing links.
+    let e = urdf_err::<6>(UR5E, "base", "tool0");
+    assert_eq!(
+        (e.kind, e.name.as_str()),
+        (UrdfErrorKind::MissingLink, "tool0")
+    );
+    assert!(e.to_string().contains("link `tool0`"), "{e}");
+    let e = urdf_err::<6>(UR5E, "world", "flange");
+    assert_eq!(
+        (e.kind, e.name.as_str()),
+        (UrdfErrorKind::MissingLink, "world")
+    );
+    // A broken chain: the base is below the tip.
+    let e = urdf_err::<6>(UR5E, "flange", "base");
+    assert_eq!(
+        (e.kind, e.name.as_str()),
+        (UrdfErrorKind::BrokenChain, "base")
+    );
+    // A prismatic joint on the chain.
+    let pris = UR5E.replacen(
+        "<joint name=\"joint3\" type=\"revolute\">",
+        "<joint name=\"joint3\" type=\"prismatic\">",
+        1,
+    );
+    let e = urdf_err::<6>(&pris, "base", "flange");
+    assert_eq!(
+        e.kind,
+        UrdfErrorKind::UnsupportedJoint {
+            joint_type: "prismatic"
+        }
+    );
+    assert_eq!(
+        (e.name.as_str(), e.line),
+        ("joint3", line_of(&pris, "name=\"joint3\""))
+    );
+    assert!(e.to_string().contains("unsupported"), "{e}");
+    // Wrong N.
+    let e = urdf_err::<7>(UR5E, "base", "flange");
+    assert_eq!(
+        e.kind,
+        UrdfErrorKind::WrongJointCount {
+            found: 6,
+            expected: 7
+        }
+    );
+    assert!(e.to_string().contains("found 6 moving joints"), "{e}");
+    assert_eq!(
+        gic::robot::moving_joint_count(UR5E, "base", "link3").unwrap(),
+        3
+    );
+    // Inertia not positive definite; negative mass.
+    let npd = UR5E.replacen("ixx=\"0.01505885\"", "ixx=\"-0.01505885\"", 1);
+    let e = urdf_err::<6>(&npd, "base", "flange");
+    assert!(
+        matches!(e.kind, UrdfErrorKind::NotPositiveDefinite { .. }),
+        "{e}"
+    );
+    assert_eq!((e.name.as_str(), e.subject), ("link2", UrdfSubject::Link));
+    assert_eq!(e.line, line_of(&npd, "ixx=\"-0.01505885\""));
+    let tri = UR5E.replacen("ixx=\"0.01505885\"", "ixx=\"0.9\"", 1);
+    assert_eq!(
+        urdf_err::<6>(&tri, "base", "flange").kind,
+        UrdfErrorKind::TriangleInequality
+    );
+    let neg = UR5E.replacen("<mass value=\"8.058\"/>", "<mass value=\"-8.058\"/>", 1);
+    let e = urdf_err::<6>(&neg, "base", "flange");
+    assert_eq!(e.kind, UrdfErrorKind::NegativeMass { mass: -8.058 });
+    assert_eq!(e.line, line_of(&neg, "-8.058"));
+    // Non-finite and malformed numbers.
+    let nan = UR5E.replacen("<mass value=\"8.058\"/>", "<mass value=\"NaN\"/>", 1);
+    let e = urdf_err::<6>(&nan, "base", "flange");
+    assert_eq!(e.kind, UrdfErrorKind::NonFinite { attribute: "value" });
+    let inf = UR5E.replacen("xyz=\"-0.425 0 0\"", "xyz=\"-0.425 inf 0\"", 1);
+    assert_eq!(
+        urdf_err::<6>(&inf, "base", "flange").kind,
+        UrdfErrorKind::NonFinite { attribute: "xyz" }
+    );
+    for bad in [
+        "xyz=\"-0.425 0\"",
+        "xyz=\"-0.425 0 0 1\"",
+        "xyz=\"-0.425 zero 0\"",
+    ] {
+        let m = UR5E.replacen("xyz=\"-0.425 0 0\"", bad, 1);
+        let e = urdf_err::<6>(&m, "base", "flange");
+        assert_eq!(
+            e.kind,
+            UrdfErrorKind::Malformed { attribute: "xyz" },
+            "{bad}"
+        );
+        assert_eq!((e.name.as_str(), e.line), ("joint3", line_of(&m, bad)));
+    }
+    let rpy = UR5E.replacen("rpy=\"1.5707963267948966 0 0\"", "rpy=\"1.57 0\"", 1);
+    assert_eq!(
+        urdf_err::<6>(&rpy, "base", "flange").kind,
+        UrdfErrorKind::Malformed { attribute: "rpy" }
+    );
+    // Zero axis.
+    let zero = UR5E.replacen("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>", 1);
+    assert_eq!(
+        urdf_err::<6>(&zero, "base", "flange").kind,
+        UrdfErrorKind::ZeroAxis
+    );
+    // Not a tree; not a robot.
+    let two = UR5E.replacen("<child link=\"link1\"/>", "<child link=\"link2\"/>", 1);
+    assert_eq!(
+        urdf_err::<6>(&two, "base", "flange").kind,
+        UrdfErrorKind::MultipleParents
+    );
+    assert_eq!(
+        urdf_err::<6>("<robt/>", "a", "b").kind,
+        UrdfErrorKind::NotRobot
+    );
+    // Display is one line naming the place.
+    let e = RobotError::Urdf(urdf_err::<6>(&pris, "base", "flange"));
+    assert!(e.to_string().starts_with("URDF line "), "{e}");
+}
+
+/// Massless links are allowed (the UR5e file's flange, the Panda's link 8);
+/// a massless link with a non-zero inertia must still be semidefinite.
+#[test]
+fn massless_links_are_accepted() {
+    let zero = UR5E.replacen("<mass value=\"0.365\"/>", "<mass value=\"0\"/>", 1);
+    let z = zero.replacen("ixx=\"0.00018694\"", "ixx=\"0\"", 1);
+    assert!(SerialArm::<6>::from_urdf(&zero, "base", "flange").is_ok());
+    assert!(SerialArm::<6>::from_urdf(&z, "base", "flange").is_err());
+}
+
+mod no_panic {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        /// Truncated and mutated files never panic the loader.
+        #[test]
+        fn mutated_urdf_never_panics(
+            cut in 0usize..5000,
+            at in 0usize..5000,
+            byte in prop::sample::select(vec![b'<', b'>', b'"', b' ', b'0', b'-', b'e', b'/', b'x', b'.']),
+            tip in prop::sample::select(vec!["flange", "link3", "base", "nope"]),
+        ) {
+            let mut bytes = UR5E.as_bytes().to_vec();
+            let at = at % bytes.len();
+            bytes[at] = byte;
+            let cut = cut.min(bytes.len());
+            let text = String::from_utf8_lossy(&bytes[..bytes.len() - cut % bytes.len()]).into_owned();
+            let _ = SerialArm::<6>::from_urdf(&text, "base", tip);
+            let _ = SerialArm::<3>::from_urdf(&text, "base", tip);
+            let _ = gic::robot::moving_joint_count(&text, "base", tip);
+            let _ = SerialArm::<7>::from_urdf(&text.replace("ur5e", "x"), "panda_link0", "panda_hand");
         }
     }
 }

@@ -23,18 +23,43 @@ import pinocchio as pin
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
-# (file, base link, tip link); the base is the file's root link.
+# Variants of ur5e_dh.urdf, made by the same text replacements in
+# tests/robot_urdf.rs: "tilted" hangs it from a new root link "world"
+# through a fixed joint with a general rotation (gravity is then not along
+# J_1's axis); "oblique" turns the first two joint axes to (0.48, -0.6, 0.64).
+TILT = (
+    '<link name="base"/>',
+    '<link name="world"/><joint name="tilt" type="fixed"><parent link="world"/>'
+    '<child link="base"/><origin xyz="0.1 -0.2 0.3" rpy="0.3 -0.2 0.5"/></joint>'
+    '<link name="base"/>',
+)
+OBLIQUE = ('<axis xyz="0 0 1"/>', '<axis xyz="0.48 -0.6 0.64"/>')
+
+
+def variant(text, name):
+    if name == "tilted":
+        return text.replace(TILT[0], TILT[1], 1)
+    if name == "oblique":
+        return text.replace(OBLIQUE[0], OBLIQUE[1], 2)
+    return text
+
+
+# (file, base link, tip link, variant); the base is the file's root link.
 CASES = [
-    ("panda.urdf", "panda_link0", "panda_link8"),
-    ("panda.urdf", "panda_link0", "panda_hand_tcp"),
-    ("ur5_robot.urdf", "world", "tool0"),
-    ("ur3_robot.urdf", "world", "tool0"),
-    ("ur10_robot.urdf", "world", "tool0"),
+    ("ur5e_dh.urdf", "base", "flange", ""),
+    ("ur5e_dh.urdf", "world", "flange", "tilted"),
+    ("ur5e_dh.urdf", "base", "flange", "oblique"),
+    ("panda.urdf", "panda_link0", "panda_link8", ""),
+    ("panda.urdf", "panda_link0", "panda_hand_tcp", ""),
+    ("ur5_robot.urdf", "world", "tool0", ""),
+    ("ur3_robot.urdf", "world", "tool0", ""),
+    ("ur10_robot.urdf", "world", "tool0", ""),
 ]
 
 
-def load(file):
-    model = pin.buildModelFromUrdf(os.path.join(HERE, file))
+def load(file, var):
+    with open(os.path.join(HERE, file)) as f:
+        model = pin.buildModelFromXML(variant(f.read(), var))
     lock = [model.getJointId(n) for n in model.names if "finger" in n]
     if lock:
         model = pin.buildReducedModel(model, lock, pin.neutral(model))
@@ -44,8 +69,8 @@ def load(file):
 def main():
     rng = np.random.default_rng(20261215)
     out = {"pinocchio": pin.__version__, "cases": []}
-    for file, base, tip in CASES:
-        model = load(file)
+    for file, base, tip, var in CASES:
+        model = load(file, var)
         data = model.createData()
         fb, ft = model.getFrameId(base), model.getFrameId(tip)
         n = model.nv
@@ -78,7 +103,7 @@ def main():
                 }
             )
         out["cases"].append(
-            {"file": file, "base": base, "tip": tip, "n": n, "states": states}
+            {"file": file, "variant": var, "base": base, "tip": tip, "n": n, "states": states}
         )
     json.dump(out, sys.stdout, separators=(",", ":"))
     sys.stdout.write("\n")
