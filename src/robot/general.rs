@@ -65,6 +65,7 @@ impl<const N: usize> GeneralChain<N> {
 impl<const N: usize> SerialArm<N> {
     /// An arm on the general joint model from its base placement, steps
     /// and link inertias (in `J_i` about its origin), taken as validated.
+    #[cfg_attr(not(feature = "urdf"), allow(dead_code))]
     pub(crate) fn from_general(
         base: Placement,
         steps: [Placement; N],

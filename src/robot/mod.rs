@@ -164,7 +164,9 @@ pub(crate) enum Geometry<const N: usize> {
     /// Standard DH: `R_i = Rx(α_i)` (exact for `α ∈ {0, ±π/2}`),
     /// `p_i = (a_i, 0, d_i)`, identity base placement.
     Dh([DhGeom; N]),
-    /// Any rigid placements and a base placement (`general`).
+    /// Any rigid placements and a base placement (`general`); built only
+    /// by the URDF loader.
+    #[cfg_attr(not(feature = "urdf"), allow(dead_code))]
     General(GeneralChain<N>),
 }
 

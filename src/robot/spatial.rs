@@ -460,6 +460,7 @@ impl Placement {
     };
 
     /// `self ∘ o`: first `o`, then `self` (`x ↦ R (R_o x + p_o) + p`).
+    #[cfg_attr(not(feature = "urdf"), allow(dead_code))]
     pub fn then(&self, o: &Self) -> Self {
         Self {
             r: self.r * o.r,

@@ -425,7 +425,7 @@ impl<'a, 'i> Model<'a, 'i> {
 fn check_inertia(i: &Matrix3<f64>, massive: bool) -> Result<(), UrdfErrorKind> {
     let minor2 = |a: usize, b: usize| i[(a, a)] * i[(b, b)] - i[(a, b)] * i[(b, a)];
     let minors = [i[(0, 0)], minor2(0, 1), i.determinant()];
-    let t = i.trace().abs();
+    let t = libm::fabs(i.trace());
     for (k, &minor) in minors.iter().enumerate() {
         let bad = if massive {
             minor <= 0.0
@@ -553,9 +553,10 @@ fn axis_rotation(a: &Vector3<f64>) -> Matrix3<f64> {
         (0.0, -1.0, 0.0) => cols([0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]),
         _ => {
             // The basis vector least aligned with a.
-            let e = if a.x.abs() <= a.y.abs() && a.x.abs() <= a.z.abs() {
+            let (x, y, z) = (libm::fabs(a.x), libm::fabs(a.y), libm::fabs(a.z));
+            let e = if x <= y && x <= z {
                 Vector3::x()
-            } else if a.y.abs() <= a.z.abs() {
+            } else if y <= z {
                 Vector3::y()
             } else {
                 Vector3::z()
