@@ -16,7 +16,7 @@ use super::error::{RobotError, StateInput};
 use super::kinematics::JointTrig;
 use super::spatial::{Force, Inertia, Motion, Step};
 
-use super::{check_finite, Geometry, SerialArm, GRAVITY};
+use super::{check_finite, out_of_line, Geometry, SerialArm, GRAVITY};
 
 impl<const N: usize> SerialArm<N> {
     /// Inverse dynamics, paper eq. robot_dynamics with `T_e = 0`:
@@ -88,7 +88,7 @@ impl<const N: usize> SerialArm<N> {
     fn kinetic(&self, cs: &[(f64, f64); N], qd: &SVector<f64, N>) -> f64 {
         match &self.geom {
             Geometry::Dh(geo) => self.kinetic_in(geo, cs, qd),
-            Geometry::General(ch) => self.kinetic_in(&ch.steps, cs, qd),
+            Geometry::General(ch) => out_of_line(|| self.kinetic_in(&ch.steps, cs, qd)),
         }
     }
 
@@ -120,9 +120,9 @@ impl<const N: usize> SerialArm<N> {
             Geometry::Dh(geo) => self.potential_in(geo, &cs, Vector3::new(0.0, 0.0, 1.0), 0.0),
             // The vertical in J_1 from the base rotation and q₁; J_1's
             // origin is at the base placement's height.
-            Geometry::General(ch) => {
+            Geometry::General(ch) => out_of_line(|| {
                 self.potential_in(&ch.steps, &cs, ch.gravity_j1(&cs, 1.0), ch.base.p.z)
-            }
+            }),
         }
     }
 
@@ -227,7 +227,9 @@ impl<const N: usize> SerialArm<N> {
     ) -> SVector<f64, N> {
         match &self.geom {
             Geometry::Dh(geo) => self.rnea_in(geo, cs, qd, qdd, Vector3::new(0.0, 0.0, g)),
-            Geometry::General(ch) => self.rnea_in(&ch.steps, cs, qd, qdd, ch.gravity_j1(cs, g)),
+            Geometry::General(ch) => {
+                out_of_line(|| self.rnea_in(&ch.steps, cs, qd, qdd, ch.gravity_j1(cs, g)))
+            }
         }
     }
 
@@ -309,7 +311,9 @@ impl<const N: usize> SerialArm<N> {
     pub(crate) fn gravity_pass(&self, cs: &[(f64, f64); N]) -> SVector<f64, N> {
         match &self.geom {
             Geometry::Dh(geo) => self.gravity_in(geo, cs, Vector3::new(0.0, 0.0, GRAVITY)),
-            Geometry::General(ch) => self.gravity_in(&ch.steps, cs, ch.gravity_j1(cs, GRAVITY)),
+            Geometry::General(ch) => {
+                out_of_line(|| self.gravity_in(&ch.steps, cs, ch.gravity_j1(cs, GRAVITY)))
+            }
         }
     }
 
@@ -356,9 +360,9 @@ impl<const N: usize> SerialArm<N> {
             Geometry::Dh(geo) => {
                 self.slotine_li_in(geo, cs, qd, qdr, qddr, Vector3::new(0.0, 0.0, g))
             }
-            Geometry::General(ch) => {
+            Geometry::General(ch) => out_of_line(|| {
                 self.slotine_li_in(&ch.steps, cs, qd, qdr, qddr, ch.gravity_j1(cs, g))
-            }
+            }),
         }
     }
 
@@ -420,7 +424,7 @@ impl<const N: usize> SerialArm<N> {
     pub(crate) fn crba(&self, cs: &[(f64, f64); N]) -> SMatrix<f64, N, N> {
         match &self.geom {
             Geometry::Dh(geo) => self.crba_in(geo, cs),
-            Geometry::General(ch) => self.crba_in(&ch.steps, cs),
+            Geometry::General(ch) => out_of_line(|| self.crba_in(&ch.steps, cs)),
         }
     }
 
@@ -456,7 +460,7 @@ impl<const N: usize> SerialArm<N> {
     ) -> SMatrix<f64, N, N> {
         match &self.geom {
             Geometry::Dh(geo) => self.coriolis_in(geo, cs, qd),
-            Geometry::General(ch) => self.coriolis_in(&ch.steps, cs, qd),
+            Geometry::General(ch) => out_of_line(|| self.coriolis_in(&ch.steps, cs, qd)),
         }
     }
 

@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, Vector3};
 
 use super::spatial::{Motion, Placement, Step};
 use super::tool::ToolFrame;
-use super::{Geometry, SerialArm};
+use super::{out_of_line, Geometry, SerialArm};
 use crate::se3::Pose;
 
 /// `(cos q_k, sin q_k)` for every joint.
@@ -247,7 +247,9 @@ impl<const N: usize> SerialArm<N> {
     pub(crate) fn chain_fk(&self, cs: &[(f64, f64); N]) -> (Matrix3<f64>, Vector3<f64>) {
         match &self.geom {
             Geometry::Dh(geo) => chain_fk_in(geo, cs, Matrix3::identity(), Vector3::zeros()),
-            Geometry::General(ch) => chain_fk_in(&ch.steps, cs, ch.base.r, ch.base.p),
+            Geometry::General(ch) => {
+                out_of_line(|| chain_fk_in(&ch.steps, cs, ch.base.r, ch.base.p))
+            }
         }
     }
 
@@ -260,7 +262,7 @@ impl<const N: usize> SerialArm<N> {
     ) -> (Matrix3<f64>, Vector3<f64>, SMatrix<f64, 6, N>) {
         match &self.geom {
             Geometry::Dh(geo) => chain_kinematics_in(geo, cs, &Placement::IDENTITY),
-            Geometry::General(ch) => chain_kinematics_in(&ch.steps, cs, &ch.base),
+            Geometry::General(ch) => out_of_line(|| chain_kinematics_in(&ch.steps, cs, &ch.base)),
         }
     }
 }

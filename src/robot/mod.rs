@@ -342,6 +342,15 @@ impl<const N: usize> SerialArm<N> {
     }
 }
 
+/// Runs `f` in a function of its own: the general-geometry arms of the
+/// per-call dispatch go through it, so that the DH path's callers compile
+/// to the code they had before the general model existed (inlined beside
+/// it, the general recursions cost the DH path up to 2% in instructions).
+#[inline(never)]
+pub(crate) fn out_of_line<R>(f: impl FnOnce() -> R) -> R {
+    f()
+}
+
 pub(crate) fn check_finite<const N: usize>(
     x: &SVector<f64, N>,
     input: StateInput,
