@@ -24,9 +24,11 @@
 //! ```
 //!
 //! Features: `std` (default) adds the simulator [`sim`] and the
-//! `std::error::Error` impls. The `gic` command-line program is a separate
-//! package (`gic-cli`, in `cli/` of the repository), so depending on `gic`
-//! brings in nalgebra and libm only.
+//! `std::error::Error` impls; `urdf` (default) adds the URDF loader
+//! [`robot::SerialArm::from_urdf`] (the `roxmltree` parser; `no_std` with
+//! `alloc`). The `gic` command-line program is a separate package
+//! (`gic-cli`, in `cli/` of the repository), so depending on `gic` brings
+//! in nalgebra, libm and roxmltree only.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![cfg_attr(docsrs, feature(doc_cfg))]
 #![forbid(unsafe_code)]

@@ -493,6 +493,8 @@ fn drive_arm<const N: usize>(
         Err(RobotError::SingularMassMatrix) => {
             prop_assert!(!well_scaled, "well-scaled model, M not SPD")
         }
+        // Only the URDF loader returns it.
+        Err(RobotError::Urdf(e)) => prop_assert!(false, "forward_dynamics: {}", e),
     }
     // Finite q: pose and J_b finite. Moderate velocities (≤ 1e100): every
     // dynamics output finite. (For tables of physical scale: presets and

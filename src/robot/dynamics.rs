@@ -9,6 +9,13 @@
 //! `Rx(α_i) Rz(q_{i+1})` and the offset `p_i = (a_i, 0, d_i)`. Twists are
 //! `[v; ω]` of the link at `J_i`'s origin, wrenches are about that origin;
 //! gravity enters as an upward base acceleration `[0, 0, 9.81; 0]`.
+//!
+//! On the general joint model (`super::general`) the step is any rigid
+//! placement `(R_i, p_i)` and a base placement `B` precedes `J_1`; the
+//! recursions are generic over `spatial::Step` and the upward base
+//! acceleration in `J_1` is `9.81 · Rz(q₁)ᵀ R_Bᵀ ẑ`, so there link 1's
+//! wrench is formed and `q₁`'s trigonometry read (the DH shortcuts below
+//! assume `J_1`'s `ẑ` vertical; `Step::VERTICAL_BASE` selects them).
 
 use nalgebra::{SMatrix, SVector, Vector3};
 

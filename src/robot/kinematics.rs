@@ -243,7 +243,7 @@ impl<const N: usize> SerialArm<N> {
     }
 
     /// Generic chain: world rotation and origin of the flange frame.
-    #[inline(always)]
+    #[inline(never)]
     pub(crate) fn chain_fk(&self, cs: &[(f64, f64); N]) -> (Matrix3<f64>, Vector3<f64>) {
         match &self.geom {
             Geometry::Dh(geo) => chain_fk_in(geo, cs, Matrix3::identity(), Vector3::zeros()),
@@ -255,7 +255,7 @@ impl<const N: usize> SerialArm<N> {
 
     /// Generic chain: pose and `J_b` from world axes, column
     /// `i = [R_Nᵀ(ẑ_{i−1} × (p_N − o_{i−1})); R_Nᵀ ẑ_{i−1}]`.
-    #[inline(always)]
+    #[inline(never)]
     pub(crate) fn chain_kinematics(
         &self,
         cs: &[(f64, f64); N],

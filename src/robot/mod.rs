@@ -7,6 +7,20 @@
 //! COM are expressed in its own DH frame `{i}`. The flange is frame `{N}`.
 //! Gravity is `(0, 0, −9.81)` m/s² in the base frame `{0}`.
 //!
+//! # General joint model and URDF
+//! An arm loaded by [`SerialArm::from_urdf`] (feature `urdf`) uses the
+//! general model: each link's constant step between joint frames is any
+//! rigid placement `(R_i, p_i)`, a constant base placement `B` leads from
+//! the base frame to joint 1, and every joint turns about its frame's `ẑ`
+//! (a URDF axis `a` is folded into the placements by a constant rotation
+//! `R_a`, `R_a ẑ = a`). Pose and `J_b` are then those of the tip link's URDF
+//! frame in the base link's URDF frame; gravity is `(0, 0, −9.81)` m/s² in
+//! the base link's frame. Such an arm has no DH table
+//! ([`SerialArm::dh_links`] is `None`), never uses the closed forms, and
+//! carries the file's [`JointLimit`]s. The DH path keeps its exact twists
+//! and its code: both geometries run the same recursions, monomorphised
+//! (proofs-notes/dynamics.md §12).
+//!
 //! # Tool and payload
 //! [`SerialArm::with_tool`] makes the tool centre point `g_flange · T` the
 //! controlled frame of every kinematics method (`J_tcp = Ad_{T⁻¹} J_b`);
