@@ -249,8 +249,11 @@ impl UrdfName {
     /// `s`, cut to at most 64 bytes at a character boundary.
     pub fn new(s: &str) -> Self {
         let mut len = s.len().min(64);
-        while !s.is_char_boundary(len) {
-            len -= 1;
+        // A UTF-8 character has at most 4 bytes: at most 3 steps back.
+        for _ in 0..4 {
+            if !s.is_char_boundary(len) {
+                len -= 1;
+            }
         }
         let mut buf = [0; 64];
         buf[..len].copy_from_slice(&s.as_bytes()[..len]);
