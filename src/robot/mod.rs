@@ -95,7 +95,8 @@ pub(crate) mod spatial;
 pub mod tool;
 pub mod ur5e;
 #[cfg(feature = "urdf")]
-mod urdf;
+#[cfg_attr(docsrs, doc(cfg(feature = "urdf")))]
+pub mod urdf;
 
 use nalgebra::{Matrix3, SVector, Vector3};
 

@@ -616,7 +616,7 @@ fn limit(j: &Joint<'_, '_>) -> Res<JointLimit> {
 
 impl<const N: usize> SerialArm<N> {
     /// Loads the chain from `base_link` to `tip_link` of a URDF file (see
-    /// the [module docs](self) for what is read, the frames and the lumping
+    /// the [module docs](crate::robot::urdf) for what is read, the frames and the lumping
     /// of side branches). The arm uses the general joint model (never the
     /// UR5e closed forms); its kinematics and dynamics allocate nothing.
     ///
