@@ -464,3 +464,38 @@ mod no_panic {
         }
     }
 }
+
+/// Tool, armature and the characteristic length work on a URDF arm as on
+/// the DH arm it describes.
+#[test]
+fn tool_armature_and_length_on_a_urdf_arm() {
+    use gic::se3::Pose;
+    use nalgebra::{Rotation3, Vector3};
+    let tool = Pose::new(
+        Rotation3::from_euler_angles(0.1, -0.2, 0.3),
+        Vector3::new(0.01, 0.02, 0.15),
+    );
+    let arm = SerialArm::<6>::from_urdf(UR5E, "base", "flange").unwrap();
+    assert!(
+        (arm.characteristic_length() - SerialArm::ur5e().characteristic_length()).abs() < 1e-15
+    );
+    let a = SerialArm::ur5e()
+        .with_tool(tool)
+        .with_armature(&SVector::repeat(0.1));
+    let b = arm.with_tool(tool).with_armature(&SVector::repeat(0.1));
+    assert!((a.characteristic_length() - b.characteristic_length()).abs() < 1e-15);
+    assert!(b.links().iter().all(|l| l.mass == 0.0 && l.a == 0.0));
+    let mut rng = Rng(3);
+    for _ in 0..50 {
+        let (q, qd, qdd) = (rng.vec::<6>(3.0), rng.vec::<6>(2.0), rng.vec::<6>(5.0));
+        let (pa, ja, jda) = a.kinematics_and_derivative(&q, &qd);
+        let (pb, jb, jdb) = b.kinematics_and_derivative(&q, &qd);
+        assert!(rel(&pa.to_homogeneous(), &pb.to_homogeneous()) < 1e-14);
+        assert!(rel(&ja, &jb) < 1e-14 && rel(&jda, &jdb) < 1e-14);
+        let (ta, tb) = (
+            a.forward_dynamics(&q, &qd, &qdd).unwrap(),
+            b.forward_dynamics(&q, &qd, &qdd).unwrap(),
+        );
+        assert!(rel(&ta, &tb) < 1e-12);
+    }
+}

@@ -100,9 +100,21 @@ impl<const N: usize> SerialArm<N> {
     }
 
     /// The joint limits as plain arrays `(lower, upper, velocity, effort)`
-    /// (rad, rad, rad/s, N·m), the form the safety layer's position, speed
-    /// and torque bounds take; a continuous joint's position bounds are
-    /// `(−∞, +∞)`. `None` without URDF limits.
+    /// (rad, rad, rad/s, N·m); a continuous joint's position bounds are
+    /// `(−∞, +∞)`, a missing velocity or effort `+∞`. `None` without URDF
+    /// limits. For the safety layer (6 joints), `effort` and `velocity` are
+    /// `Limits::new`'s torque and joint-speed bounds:
+    ///
+    /// ```
+    /// use gic::control::Limits;
+    /// use gic::robot::SerialArm;
+    /// use nalgebra::Vector6;
+    /// let xml = include_str!("../../tests/data/ur5e_dh.urdf");
+    /// let arm = SerialArm::<6>::from_urdf(xml, "base", "flange").unwrap();
+    /// let (_lower, _upper, velocity, effort) = arm.limit_arrays().unwrap();
+    /// let limits = Limits::new(Vector6::from(effort), Vector6::from(velocity)).unwrap();
+    /// assert_eq!(limits.torque()[3], 28.0);
+    /// ```
     #[allow(clippy::type_complexity)]
     pub fn limit_arrays(&self) -> Option<([f64; N], [f64; N], [f64; N], [f64; N])> {
         let l = self.limits.as_ref()?;
