@@ -224,7 +224,6 @@ impl<const N: usize> SerialArm<N> {
     }
 
     /// RNEA on precomputed trigonometry; `g` is the gravity magnitude.
-    #[inline(always)]
     pub(crate) fn rnea(
         &self,
         cs: &[(f64, f64); N],
@@ -314,7 +313,6 @@ impl<const N: usize> SerialArm<N> {
     }
 
     /// Gravity only: base acceleration carried outwards, `F_k = M_k A_k`.
-    #[inline(always)]
     pub(crate) fn gravity_pass(&self, cs: &[(f64, f64); N]) -> SVector<f64, N> {
         match &self.geom {
             Geometry::Dh(geo) => self.gravity_in(geo, cs, Vector3::new(0.0, 0.0, GRAVITY)),
@@ -354,7 +352,6 @@ impl<const N: usize> SerialArm<N> {
     /// `V_r,i = X_i V_r,i−1 + S_i q̇_r,i`,
     /// `A_r,i = X_i A_r,i−1 + S_i q̈_r,i + q̇_i ad_{V_r,i} S_i`,
     /// `F_i = M_i A_r,i + ½(M_i ad_{V_i} V_r,i − ad_{V_i}ᵀ M_i V_r,i − ad_{V_r,i}ᵀ M_i V_i)`.
-    #[inline(always)]
     pub(crate) fn slotine_li(
         &self,
         cs: &[(f64, f64); N],
@@ -427,7 +424,6 @@ impl<const N: usize> SerialArm<N> {
     /// carried into `J_k`, where joint `k`'s axis is `ẑ` through the origin;
     /// its unit wrench `[ẑ × h; I ẑ]` is moved down the chain, and its
     /// moment's `ẑ` component in each ancestor's joint frame is `M_jk`.
-    #[inline(always)]
     pub(crate) fn crba(&self, cs: &[(f64, f64); N]) -> SMatrix<f64, N, N> {
         match &self.geom {
             Geometry::Dh(geo) => self.crba_in(geo, cs),
@@ -459,7 +455,6 @@ impl<const N: usize> SerialArm<N> {
         m
     }
 
-    #[inline(always)]
     pub(crate) fn coriolis(
         &self,
         cs: &[(f64, f64); N],
