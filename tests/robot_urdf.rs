@@ -444,6 +444,29 @@ mod no_panic {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(300))]
+        /// A loaded Panda's methods are finite for finite joints, and its
+        /// `J_b` does not read `q₁` even with the general model.
+        #[test]
+        fn loaded_panda_is_total(
+            q in prop::array::uniform7(-1e3f64..1e3),
+            qd in prop::array::uniform7(-50f64..50.0),
+            q1 in -1e3f64..1e3,
+        ) {
+            let arm = SerialArm::<7>::from_urdf(PANDA, "panda_link0", "panda_hand_tcp").unwrap();
+            let (q, qd) = (SVector::<f64, 7>::from(q), SVector::<f64, 7>::from(qd));
+            let (pose, j, jd) = arm.kinematics_and_derivative(&q, &qd);
+            prop_assert!(pose.to_homogeneous().iter().all(|x| x.is_finite()));
+            prop_assert!(j.iter().chain(jd.iter()).all(|x| x.is_finite()));
+            let tau = arm.inverse_dynamics(&q, &qd, &qd);
+            let m = arm.mass_matrix(&q);
+            let c = arm.coriolis_matrix(&q, &qd);
+            prop_assert!(tau.iter().chain(m.iter()).chain(c.iter()).all(|x| x.is_finite()));
+            prop_assert!(arm.forward_dynamics(&q, &qd, &tau).is_ok());
+            let mut q2 = q;
+            q2[0] = q1;
+            prop_assert_eq!(arm.body_jacobian(&q2), arm.body_jacobian(&q));
+        }
+
         /// Truncated and mutated files never panic the loader.
         #[test]
         fn mutated_urdf_never_panics(
