@@ -496,12 +496,24 @@ impl Step for Placement {
     }
     #[inline(always)]
     fn inertia_prev(&self, c: f64, s: f64, x: &Inertia) -> Inertia {
-        // Rz(θ') I Rz(θ')ᵀ, then R (·) Rᵀ, symmetrised.
-        let rzm = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
-        let rot = self.r * rzm;
-        let rirt = rot * x.i * rot.transpose();
+        // Rz(θ') I Rz(θ')ᵀ by double angles, then R (·) Rᵀ, symmetrised.
+        let i = &x.i;
+        let (xx, xy, xz, yy, yz, zz) = (
+            i[(0, 0)],
+            i[(0, 1)],
+            i[(0, 2)],
+            i[(1, 1)],
+            i[(1, 2)],
+            i[(2, 2)],
+        );
+        let (c2, s2) = (c * c - s * s, 2.0 * c * s);
+        let (mean, half) = (0.5 * (xx + yy), 0.5 * (xx - yy));
+        let (hc, hs) = (half * c2 - xy * s2, half * s2 + xy * c2);
+        let (txz, tyz) = (c * xz - s * yz, s * xz + c * yz);
+        let t = Matrix3::new(mean + hc, hs, txz, hs, mean - hc, tyz, txz, tyz, zz);
+        let rirt = self.r * t * self.r.transpose();
         let rirt = (rirt + rirt.transpose()) * 0.5;
-        let ha = rot * x.h;
+        let ha = self.jrot(c, s, &x.h);
         Inertia {
             m: x.m,
             h: ha + self.p * x.m,
