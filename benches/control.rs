@@ -7,13 +7,17 @@
 //! near-identity and near-π pools for the steps and the forces, to show the
 //! cost does not depend on the data).
 //!
-//! `redundant7_gic1_step` is a GIC-1 step of a 7-joint arm (the
-//! iiwa-like DH table of `tests/control_common/redundant.rs`, armature
+//! `ur5e_urdf_gic1_step` is `gic1_step` on the UR5e loaded from
+//! `tests/data/ur5e_dh.urdf` (the generic joint model, no closed forms), on
+//! the same pool: `ur5e_urdf_gic1_step / gic1_step` is the generic path's
+//! cost.
+//!
+//! `panda_gic1_step` is a GIC-1 step of the Franka Panda loaded from
+//! `tests/data/panda.urdf` (`panda_link0` to `panda_link8`, armature
 //! 0.1 kg·m²: dynamically consistent inverse and the default null-space
-//! damping), on a pool of random states near its home posture with moving
-//! targets; it stands in for the Panda until the library loads one (swap
-//! the arm, keep the name's role). `redundant7_safe_gic1_step` is the same
-//! through `SafeController<7>` (iiwa-like limits, 1 ms).
+//! damping), on a pool of random states within ±0.8 rad of the ready pose
+//! with moving targets. `panda_safe_gic1_step` is the same through
+//! `SafeController<7>` (the URDF's effort and velocity limits, 1 ms).
 //!
 //! Run: `cargo bench --bench control` (add `-- --warm-up-time 1
 //! --measurement-time 2` for a quick look).
@@ -27,9 +31,6 @@ use gic::se3::{self, Pose};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use std::f64::consts::PI;
-
-#[path = "../tests/control_common/redundant.rs"]
-mod redundant;
 
 const POOL: usize = 256;
 
@@ -141,6 +142,26 @@ fn bench(c: &mut Criterion) {
         ("_near_identity", &pool_near_identity),
         ("_near_pi", &pool_near_pi),
     ];
+    let urdf_arm =
+        SerialArm::<6>::from_urdf(include_str!("../tests/data/ur5e_dh.urdf"), "base", "flange")
+            .unwrap();
+    let gic1 = ctl[0].1;
+    assert!(pool
+        .iter()
+        .all(|s| gic1.torque(&urdf_arm, &s.q, &s.qd, &s.desired).is_ok()));
+    let mut i = 0;
+    group.bench_function("ur5e_urdf_gic1_step", |b| {
+        b.iter(|| {
+            let s = &pool[i % POOL];
+            i += 1;
+            gic1.torque(
+                &urdf_arm,
+                black_box(&s.q),
+                black_box(&s.qd),
+                black_box(&s.desired),
+            )
+        })
+    });
     for (suffix, set) in pools {
         for (name, controller) in &ctl {
             // Every state takes the full path (no early refusal in the timing).
@@ -182,11 +203,25 @@ fn bench(c: &mut Criterion) {
         }
     }
     // A redundant arm: 7 joints, J̄ = M⁻¹J_bᵀ(J_bM⁻¹J_bᵀ)⁻¹, null-space damping.
-    let arm7 = redundant::iiwa_like();
+    let arm7 = SerialArm::<7>::from_urdf(
+        include_str!("../tests/data/panda.urdf"),
+        "panda_link0",
+        "panda_link8",
+    )
+    .unwrap()
+    .with_armature(&nalgebra::SVector::<f64, 7>::repeat(0.1));
+    let ready = nalgebra::SVector::<f64, 7>::from([
+        0.0,
+        -PI / 4.0,
+        0.0,
+        -3.0 * PI / 4.0,
+        0.0,
+        PI / 2.0,
+        PI / 4.0,
+    ]);
     let pool7: Vec<_> = (0..POOL)
         .map(|_| {
-            let q =
-                redundant::q_home() + nalgebra::SVector::<f64, 7>::from_fn(|_, _| 0.8 * rng.next());
+            let q = ready + nalgebra::SVector::<f64, 7>::from_fn(|_, _| 0.8 * rng.next());
             let qd = nalgebra::SVector::<f64, 7>::from_fn(|_, _| rng.next());
             let pose = arm7.forward_kinematics(&q) * se3::exp(&rng.vec6(0.5)).inverse();
             let desired = Desired {
@@ -197,27 +232,23 @@ fn bench(c: &mut Criterion) {
             (q, qd, desired)
         })
         .collect();
-    let gic1 = ctl[0].1;
     assert!(pool7
         .iter()
         .all(|(q, qd, d)| gic1.torque(&arm7, q, qd, d).is_ok()));
     let mut i = 0;
-    group.bench_function("redundant7_gic1_step", |b| {
+    group.bench_function("panda_gic1_step", |b| {
         b.iter(|| {
             let (q, qd, d) = &pool7[i % POOL];
             i += 1;
             gic1.torque(&arm7, black_box(q), black_box(qd), black_box(d))
         })
     });
-    // The same through the safety layer (iiwa-like limits, 1 ms).
-    let limits7 = Limits::new(
-        nalgebra::SVector::<f64, 7>::from([176.0, 176.0, 110.0, 110.0, 110.0, 40.0, 40.0]),
-        nalgebra::SVector::<f64, 7>::from([1.71, 1.71, 1.75, 2.27, 2.44, 3.13, 3.13]),
-    )
-    .unwrap();
+    // The same through the safety layer (the URDF's limits, 1 ms).
+    let (_, _, velocity, effort) = arm7.limit_arrays().unwrap();
+    let limits7 = Limits::new(effort.into(), velocity.into()).unwrap();
     let mut safe7 = SafeController::new(gic1, limits7, 1e-3).unwrap();
     let mut i = 0;
-    group.bench_function("redundant7_safe_gic1_step", |b| {
+    group.bench_function("panda_safe_gic1_step", |b| {
         b.iter(|| {
             let (q, qd, d) = &pool7[i % POOL];
             i += 1;

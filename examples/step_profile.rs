@@ -14,7 +14,11 @@
 //! `lyapunov`, `f_g1`, `f_g2`, `f_g2_exact`, `rnea`, `inverse_dynamics_ref`, `fk_and_body_jacobian`,
 //! `kinematics_and_derivative`, `mass_matrix`, `coriolis_matrix`, `gravity`,
 //! `fk`, `body_jacobian`, and the safety layer's `safe_gic1`, `safe_gic2`,
-//! `safe_gic2_exact` (`SafeController::evaluate`, `Limits::ur5e()`, 1 ms).
+//! `safe_gic2_exact` (`SafeController::evaluate`, `Limits::ur5e()`, 1 ms),
+//! `ur5e_urdf_gic1` (the GIC-1 step of the UR5e loaded from
+//! `tests/data/ur5e_dh.urdf`, on the generic path) and `panda_gic1` (the
+//! GIC-1 step of the Panda from `tests/data/panda.urdf`, base `panda_link0`
+//! to `panda_link8`, 0.1 kg·m² armature, on its own pool of 7-joint states).
 
 use std::f64::consts::PI;
 use std::hint::black_box;
@@ -24,7 +28,7 @@ use gic::control::{
 };
 use gic::robot::SerialArm;
 use gic::se3::{self, Pose};
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector6};
 
 const POOL: usize = 256;
 
@@ -76,6 +80,61 @@ fn pool(arm: &SerialArm<6>, angle: Option<(f64, f64)>) -> Vec<State> {
     out
 }
 
+/// A 7-joint state of the Panda pool.
+struct State7 {
+    q: SVector<f64, 7>,
+    qd: SVector<f64, 7>,
+    desired: Desired,
+}
+
+/// 256 Panda states around the ready pose (`±0.5` rad), desired poses
+/// within `exp(±0.5)` of the flange, random desired twists.
+fn pool7(arm: &SerialArm<7>) -> Vec<State7> {
+    let mut x = 0x7eed_u64;
+    let mut next = |r: f64| {
+        x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = x;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        r * ((z >> 11) as f64 / (1u64 << 52) as f64 - 1.0)
+    };
+    let ready = SVector::<f64, 7>::from([
+        0.0,
+        -PI / 4.0,
+        0.0,
+        -3.0 * PI / 4.0,
+        0.0,
+        PI / 2.0,
+        PI / 4.0,
+    ]);
+    (0..POOL)
+        .map(|_| {
+            let q = ready + SVector::<f64, 7>::from_fn(|_, _| next(0.5));
+            let err = Vector6::from_fn(|_, _| next(0.5));
+            State7 {
+                q,
+                qd: SVector::<f64, 7>::from_fn(|_, _| next(1.0)),
+                desired: Desired {
+                    pose: arm.forward_kinematics(&q) * se3::exp(&err).inverse(),
+                    velocity: Vector6::from_fn(|_, _| next(0.5)),
+                    acceleration: Vector6::from_fn(|_, _| next(0.5)),
+                },
+            }
+        })
+        .collect()
+}
+
+/// The measured region for the Panda pool.
+#[inline(never)]
+fn measured7(f: &dyn Fn(&State7) -> f64, states: &[State7], n: usize) -> f64 {
+    let mut acc = 0.0;
+    for i in 0..n {
+        acc += f(black_box(&states[i % POOL]));
+    }
+    acc
+}
+
 /// The measured region: callgrind collects inside this function only.
 #[inline(never)]
 fn measured(f: &dyn Fn(&State) -> f64, states: &[State], n: usize) -> f64 {
@@ -118,7 +177,30 @@ fn main() {
         c.evaluate(&arm, &s.q, &s.qd, &s.desired, None)
             .map_or(f64::NAN, |t| t.tau[0])
     };
+    if what == "panda_gic1" {
+        let panda = SerialArm::<7>::from_urdf(
+            include_str!("../tests/data/panda.urdf"),
+            "panda_link0",
+            "panda_link8",
+        )
+        .expect("the committed Panda URDF loads")
+        .with_armature(&SVector::<f64, 7>::repeat(0.1));
+        let states7 = pool7(&panda);
+        let f = |s: &State7| {
+            gic1.torque(&panda, &s.q, &s.qd, &s.desired)
+                .map_or(f64::NAN, |t| t[0])
+        };
+        println!("{what} x{n}: checksum {}", measured7(&f, &states7, n));
+        return;
+    }
+    let urdf_arm =
+        SerialArm::<6>::from_urdf(include_str!("../tests/data/ur5e_dh.urdf"), "base", "flange")
+            .expect("the committed UR5e URDF loads");
     let f: Box<dyn Fn(&State) -> f64> = match what.as_str() {
+        "ur5e_urdf_gic1" => Box::new(|s| {
+            gic1.torque(&urdf_arm, &s.q, &s.qd, &s.desired)
+                .map_or(f64::NAN, |t| t[0])
+        }),
         "safe_gic1" => Box::new(|s| safe_torque(&safe1, s)),
         "safe_gic2" => Box::new(|s| safe_torque(&safe2, s)),
         "safe_gic2_exact" => Box::new(|s| safe_torque(&safe2x, s)),

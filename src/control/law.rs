@@ -461,8 +461,10 @@ impl Controller {
     }
 
     /// The `N > 6` step: `J̄` for the task, `(I − J_bᵀJ̄ᵀ)τ₀` in the null space.
+    // Inlined (the `N = 6` instances never contain it): returning `Step<N>`
+    // from a separate function costs a copy of ~0.4 kB.
     #[allow(clippy::too_many_arguments)]
-    #[inline(never)]
+    #[inline(always)]
     fn redundant_step<const N: usize>(
         &self,
         arm: &SerialArm<N>,

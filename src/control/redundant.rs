@@ -139,11 +139,16 @@ fn psd<const N: usize>(
     }
 }
 
-/// The joint-space pieces of the dynamically consistent inverse at one `q`:
-/// `M⁻¹J_bᵀ` and the Cholesky factor of `Λ⁻¹ = J_bM⁻¹J_bᵀ`.
+/// The joint-space pieces of the dynamically consistent inverse at one `q`,
+/// from the Cholesky factor `M = L Lᵀ`: `X = L⁻¹J_bᵀ` (one forward
+/// substitution with six right-hand sides), so that `Λ⁻¹ = J_bM⁻¹J_bᵀ =
+/// XᵀX` and `M⁻¹J_bᵀ y = L⁻ᵀ(X y)` (one back substitution per vector: the
+/// step needs two or three such vectors, cheaper than forming `M⁻¹J_bᵀ`).
 pub(crate) struct Consistent<const N: usize> {
-    /// `M⁻¹J_bᵀ` (`N × 6`).
-    minv_jt: SMatrix<f64, N, 6>,
+    /// `L`, lower triangular, `M = L Lᵀ`.
+    l: SMatrix<f64, N, N>,
+    /// `X = L⁻¹J_bᵀ` (`N × 6`).
+    x: SMatrix<f64, N, 6>,
     /// Cholesky of `J_bM⁻¹J_bᵀ`; `None` if it is not positive definite.
     lambda_inv: Option<Cholesky<f64, Const<6>>>,
     /// `√det(J_bM⁻¹J_bᵀ)`, the product of the mass-weighted Jacobian's
@@ -155,11 +160,18 @@ pub(crate) struct Consistent<const N: usize> {
 
 impl<const N: usize> Consistent<N> {
     /// From `M` and `J_b`; `None` if `M` is not positive definite.
+    // Inlined into its one caller per step: the struct is ~1 kB.
+    #[inline(always)]
     pub(crate) fn new(m: &SMatrix<f64, N, N>, jb: &SMatrix<f64, 6, N>) -> Option<Self> {
-        let chol_m = Cholesky::new(*m)?;
-        let minv_jt = chol_m.solve(&jb.transpose());
-        let a = jb * minv_jt;
-        let a: Matrix6<f64> = (a + a.transpose()) * 0.5;
+        let mut l = *m;
+        if !cholesky_in_place(&mut l) {
+            return None;
+        }
+        let mut x = jb.transpose();
+        for c in 0..6 {
+            forward_substitute(&l, &mut x, c);
+        }
+        let a: Matrix6<f64> = x.tr_mul(&x);
         let trace = a.trace();
         let lambda_inv = Cholesky::new(a);
         let (det, conditioning) = match &lambda_inv {
@@ -171,7 +183,8 @@ impl<const N: usize> Consistent<N> {
             None => (0.0, 0.0),
         };
         Some(Self {
-            minv_jt,
+            l,
+            x,
             lambda_inv,
             det,
             conditioning,
@@ -191,9 +204,30 @@ impl<const N: usize> Consistent<N> {
         }
     }
 
+    /// `M⁻¹J_bᵀ y = L⁻ᵀ(X y)`.
+    fn minv_jt(&self, y: &Vector6<f64>) -> SVector<f64, N> {
+        let mut v = self.x * y;
+        back_substitute(&self.l, &mut v);
+        v
+    }
+
+    /// `(M⁻¹J_bᵀ)ᵀ τ = Xᵀ(L⁻¹τ)`.
+    fn minv_jt_tr(&self, tau: &SVector<f64, N>) -> Vector6<f64> {
+        let mut v = SMatrix::<f64, N, 1>::from_column_slice(tau.as_slice());
+        forward_substitute(&self.l, &mut v, 0);
+        self.x.tr_mul(&v)
+    }
+
     /// `J̄ x = M⁻¹J_bᵀ Λ x`.
     pub(crate) fn jbar(&self, x: &Vector6<f64>) -> SVector<f64, N> {
-        self.minv_jt * self.lambda(x)
+        self.minv_jt(&self.lambda(x))
+    }
+
+    /// `J̄` as a matrix (`N × 6`), for analysis.
+    fn jbar_matrix(&self) -> SMatrix<f64, N, 6> {
+        SMatrix::<f64, N, 6>::from_columns(&core::array::from_fn::<_, 6, _>(|k| {
+            self.jbar(&Vector6::ith(k, 1.0))
+        }))
     }
 
     /// `(I − J_bᵀJ̄ᵀ) τ₀ = τ₀ − J_bᵀ Λ (M⁻¹J_bᵀ)ᵀ τ₀`, the null-space torque.
@@ -202,7 +236,7 @@ impl<const N: usize> Consistent<N> {
         jb: &SMatrix<f64, 6, N>,
         tau0: &SVector<f64, N>,
     ) -> SVector<f64, N> {
-        tau0 - jb.tr_mul(&self.lambda(&self.minv_jt.tr_mul(tau0)))
+        tau0 - jb.tr_mul(&self.lambda(&self.minv_jt_tr(tau0)))
     }
 
     /// `ν = (I − J̄J_b) q̇ = q̇ − J̄ V`, `V = J_b q̇`: the self-motion part of
@@ -213,6 +247,60 @@ impl<const N: usize> Consistent<N> {
         qd: &SVector<f64, N>,
     ) -> SVector<f64, N> {
         qd - self.jbar(&(jb * qd))
+    }
+}
+
+/// `M = L Lᵀ` in place: the lower triangle of `a` becomes `L` (the strict
+/// upper triangle is left as it was and never read). `false` if a pivot is
+/// not positive (or NaN): `M` is not positive definite to rounding.
+fn cholesky_in_place<const N: usize>(a: &mut SMatrix<f64, N, N>) -> bool {
+    for j in 0..N {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = libm::sqrt(d);
+        a[(j, j)] = d;
+        for i in (j + 1)..N {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / d;
+        }
+    }
+    true
+}
+
+/// Column `c` of `b` ← `L⁻¹ b_c` (forward substitution; `L`'s diagonal is
+/// positive).
+#[inline(always)]
+fn forward_substitute<const N: usize, const C: usize>(
+    l: &SMatrix<f64, N, N>,
+    b: &mut SMatrix<f64, N, C>,
+    c: usize,
+) {
+    for i in 0..N {
+        let mut s = b[(i, c)];
+        for k in 0..i {
+            s -= l[(i, k)] * b[(k, c)];
+        }
+        b[(i, c)] = s / l[(i, i)];
+    }
+}
+
+/// `v ← L⁻ᵀ v` (back substitution with `Lᵀ`).
+#[inline(always)]
+fn back_substitute<const N: usize>(l: &SMatrix<f64, N, N>, v: &mut SVector<f64, N>) {
+    for i in (0..N).rev() {
+        let mut s = v[i];
+        for k in (i + 1)..N {
+            s -= l[(k, i)] * v[k];
+        }
+        v[i] = s / l[(i, i)];
     }
 }
 
@@ -251,7 +339,7 @@ pub fn dynamically_consistent_inverse<const N: usize>(
     let c =
         Consistent::new(&arm.mass_matrix_at(&trig), &jb).ok_or(ControlError::NonFiniteTorque)?;
     match &c.lambda_inv {
-        Some(l) => Ok(l.solve(&c.minv_jt.transpose()).transpose()),
+        Some(_) => Ok(c.jbar_matrix()),
         None => Err(ControlError::IllConditionedJacobian {
             conditioning: c.conditioning,
             det: c.det,

@@ -17,7 +17,7 @@
 
 use nalgebra::{SVector, Vector3};
 
-use super::spatial::{rz_t, Inertia, Placement};
+use super::spatial::{rz_t, ChainStep, Inertia, Placement};
 use super::{DhLink, Geometry, SerialArm};
 
 /// One joint's limits, as a URDF `<limit>` element gives them.
@@ -37,8 +37,9 @@ pub struct JointLimit {
 /// The general chain's constant geometry.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct GeneralChain<const N: usize> {
-    /// Step `i`: `J_i → J_{i+1}` pre-rotation (the last: `J_N` → tip).
-    pub steps: [Placement; N],
+    /// Step `i`: `J_i → J_{i+1}` pre-rotation (the last: `J_N` → tip),
+    /// its rotation classified for the recursions.
+    pub steps: [ChainStep; N],
     /// Base frame ← `J_1` pre-rotation.
     pub base: Placement,
     /// `R_Bᵀ ẑ`: the world vertical in `J_1`'s pre-rotation frame.
@@ -73,7 +74,7 @@ impl<const N: usize> SerialArm<N> {
         limits: Option<[JointLimit; N]>,
     ) -> Self {
         let chain = GeneralChain {
-            steps,
+            steps: steps.map(|s| ChainStep::new(&s)),
             base,
             up: base.r.tr_mul(&Vector3::z()),
             bare: body,

@@ -154,6 +154,80 @@ pub(crate) enum Twist {
     General,
 }
 
+/// `Rx(α) x` for the twist class `tw` (`ca`, `sa` = cos α, sin α, used by
+/// [`Twist::General`] only).
+#[inline(always)]
+fn rx(tw: Twist, ca: f64, sa: f64, x: &Vector3<f64>) -> Vector3<f64> {
+    match tw {
+        Twist::Zero => *x,
+        Twist::PlusHalfPi => Vector3::new(x.x, -x.z, x.y),
+        Twist::MinusHalfPi => Vector3::new(x.x, x.z, -x.y),
+        Twist::General => Vector3::new(x.x, ca * x.y - sa * x.z, sa * x.y + ca * x.z),
+    }
+}
+
+/// `Rx(α)ᵀ x`.
+#[inline(always)]
+fn rx_t(tw: Twist, ca: f64, sa: f64, x: &Vector3<f64>) -> Vector3<f64> {
+    match tw {
+        Twist::Zero => *x,
+        Twist::PlusHalfPi => Vector3::new(x.x, x.z, -x.y),
+        Twist::MinusHalfPi => Vector3::new(x.x, -x.z, x.y),
+        Twist::General => Vector3::new(x.x, ca * x.y + sa * x.z, -sa * x.y + ca * x.z),
+    }
+}
+
+/// `Rx(α) T Rx(α)ᵀ` for the symmetric `T` given by its entries
+/// `(xx, xy, xz, yy, yz, zz)`: an exact signed permutation for the twists
+/// `0, ±π/2`, two products (symmetrised) otherwise.
+#[inline(always)]
+fn rx_conj(tw: Twist, ca: f64, sa: f64, t: [f64; 6]) -> Matrix3<f64> {
+    let [txx, txy, txz, tyy, tyz, zz] = t;
+    let sym = |xx, xy, xz, yy, yz, zz| Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+    match tw {
+        Twist::Zero => sym(txx, txy, txz, tyy, tyz, zz),
+        // Rows of Rx(π/2): eₓ, −e_z, e_y.
+        Twist::PlusHalfPi => sym(txx, -txz, txy, zz, -tyz, tyy),
+        // Rows of Rx(−π/2): eₓ, e_z, −e_y.
+        Twist::MinusHalfPi => sym(txx, txz, -txy, zz, -tyz, tyy),
+        Twist::General => {
+            let t = sym(txx, txy, txz, tyy, tyz, zz);
+            let r = |x: &Vector3<f64>| rx(tw, ca, sa, x);
+            let rc = Matrix3::from_columns(&[
+                r(&t.column(0).into_owned()),
+                r(&t.column(1).into_owned()),
+                r(&t.column(2).into_owned()),
+            ]);
+            let m = Matrix3::from_columns(&[
+                r(&rc.row(0).transpose()),
+                r(&rc.row(1).transpose()),
+                r(&rc.row(2).transpose()),
+            ]);
+            (m + m.transpose()) * 0.5
+        }
+    }
+}
+
+/// `Rz(θ) I Rz(θ)ᵀ` of a symmetric `I` by double angles, as the entries
+/// `(xx, xy, xz, yy, yz, zz)`.
+#[inline(always)]
+fn rz_conj(c: f64, s: f64, i: &Matrix3<f64>) -> [f64; 6] {
+    let (xx, xy, xz, yy, yz, zz) = (
+        i[(0, 0)],
+        i[(0, 1)],
+        i[(0, 2)],
+        i[(1, 1)],
+        i[(1, 2)],
+        i[(2, 2)],
+    );
+    let (c2, s2) = (c * c - s * s, 2.0 * c * s);
+    let (mean, half) = (0.5 * (xx + yy), 0.5 * (xx - yy));
+    let (hc, hs) = (half * c2 - xy * s2, half * s2 + xy * c2);
+    let (txx, tyy, txy) = (mean + hc, mean - hc, hs);
+    let (txz, tyz) = (c * xz - s * yz, s * xz + c * yz);
+    [txx, txy, txz, tyy, tyz, zz]
+}
+
 /// One standard-DH link `A = Rz(θ) Tz(d) Tx(a) Rx(α)` with its constant
 /// geometry precomputed; `(c, s) = (cos θ, sin θ)` is supplied per call.
 ///
@@ -198,31 +272,13 @@ impl DhGeom {
     /// `Rx(α) x`.
     #[inline(always)]
     fn rx(&self, x: &Vector3<f64>) -> Vector3<f64> {
-        match self.twist {
-            Twist::Zero => *x,
-            Twist::PlusHalfPi => Vector3::new(x.x, -x.z, x.y),
-            Twist::MinusHalfPi => Vector3::new(x.x, x.z, -x.y),
-            Twist::General => Vector3::new(
-                x.x,
-                self.ca * x.y - self.sa * x.z,
-                self.sa * x.y + self.ca * x.z,
-            ),
-        }
+        rx(self.twist, self.ca, self.sa, x)
     }
 
     /// `Rx(α)ᵀ x`.
     #[inline(always)]
     fn rx_t(&self, x: &Vector3<f64>) -> Vector3<f64> {
-        match self.twist {
-            Twist::Zero => *x,
-            Twist::PlusHalfPi => Vector3::new(x.x, x.z, -x.y),
-            Twist::MinusHalfPi => Vector3::new(x.x, -x.z, x.y),
-            Twist::General => Vector3::new(
-                x.x,
-                self.ca * x.y + self.sa * x.z,
-                -self.sa * x.y + self.ca * x.z,
-            ),
-        }
+        rx_t(self.twist, self.ca, self.sa, x)
     }
 
     /// `Rx(α) Rz(θ') x`: coordinates in joint frame `J_{i+1}` → `J_i`, where
@@ -281,42 +337,7 @@ impl DhGeom {
     /// double angles, the `Rx` part as an exact signed permutation.
     #[inline(always)]
     fn rot_sym(&self, c: f64, s: f64, i: &Matrix3<f64>) -> Matrix3<f64> {
-        let (xx, xy, xz, yy, yz, zz) = (
-            i[(0, 0)],
-            i[(0, 1)],
-            i[(0, 2)],
-            i[(1, 1)],
-            i[(1, 2)],
-            i[(2, 2)],
-        );
-        let (c2, s2) = (c * c - s * s, 2.0 * c * s);
-        let (mean, half) = (0.5 * (xx + yy), 0.5 * (xx - yy));
-        let (hc, hs) = (half * c2 - xy * s2, half * s2 + xy * c2);
-        // Rz(θ) I Rz(θ)ᵀ.
-        let (txx, tyy, txy) = (mean + hc, mean - hc, hs);
-        let (txz, tyz) = (c * xz - s * yz, s * xz + c * yz);
-        let sym = |xx, xy, xz, yy, yz, zz| Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
-        match self.twist {
-            Twist::Zero => sym(txx, txy, txz, tyy, tyz, zz),
-            // Rows of Rx(π/2): eₓ, −e_z, e_y.
-            Twist::PlusHalfPi => sym(txx, -txz, txy, zz, -tyz, tyy),
-            // Rows of Rx(−π/2): eₓ, e_z, −e_y.
-            Twist::MinusHalfPi => sym(txx, txz, -txy, zz, -tyz, tyy),
-            Twist::General => {
-                let t = sym(txx, txy, txz, tyy, tyz, zz);
-                let rc = Matrix3::from_columns(&[
-                    self.rx(&t.column(0).into_owned()),
-                    self.rx(&t.column(1).into_owned()),
-                    self.rx(&t.column(2).into_owned()),
-                ]);
-                let m = Matrix3::from_columns(&[
-                    self.rx(&rc.row(0).transpose()),
-                    self.rx(&rc.row(1).transpose()),
-                    self.rx(&rc.row(2).transpose()),
-                ]);
-                (m + m.transpose()) * 0.5
-            }
-        }
+        rx_conj(self.twist, self.ca, self.sa, rz_conj(c, s, i))
     }
 
     /// Parallel-axis shift for first moment `h` (about `O_i`) and mass `m`
@@ -469,15 +490,92 @@ impl Placement {
     }
 }
 
-impl Step for Placement {
+/// A general step prepared for the recursions: its rotation classified
+/// once. `R = Rx(α)` (what a URDF `rpy = (α, 0, 0)` gives, as in the
+/// modified-DH descriptions of the Panda) takes DH's twists, exact
+/// signed permutations for `α = 0, ±π/2`; any other `R` the full products.
+/// A rotation within `1e−15` of `Rx(±π/2)` is taken as exactly that (the
+/// f64 `cos(π/2)` is 6.1e−17), as [`DhGeom::new`] does for `α`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ChainStep {
+    /// `R` (snapped to the exact twist when one was recognised).
+    pub r: Matrix3<f64>,
+    /// `p` (m), `J_i` coordinates.
+    pub p: Vector3<f64>,
+    /// `Some(twist)` when `R = Rx(α)`, with `(ca, sa) = (cos α, sin α)`.
+    rx: Option<Twist>,
+    ca: f64,
+    sa: f64,
+}
+
+impl ChainStep {
+    pub fn new(pl: &Placement) -> Self {
+        let r = &pl.r;
+        let x_axis_fixed = r[(0, 0)] == 1.0
+            && r[(0, 1)] == 0.0
+            && r[(0, 2)] == 0.0
+            && r[(1, 0)] == 0.0
+            && r[(2, 0)] == 0.0
+            && r[(1, 1)] == r[(2, 2)]
+            && r[(2, 1)] == -r[(1, 2)];
+        let (ca, sa) = (r[(1, 1)], r[(2, 1)]);
+        let rx = if !x_axis_fixed {
+            None
+        } else if ca == 1.0 && sa == 0.0 {
+            Some((Twist::Zero, 1.0, 0.0))
+        } else if libm::fabs(ca) <= 1e-15 && sa == 1.0 {
+            Some((Twist::PlusHalfPi, 0.0, 1.0))
+        } else if libm::fabs(ca) <= 1e-15 && sa == -1.0 {
+            Some((Twist::MinusHalfPi, 0.0, -1.0))
+        } else {
+            Some((Twist::General, ca, sa))
+        };
+        match rx {
+            Some((tw, ca, sa)) => Self {
+                r: Matrix3::new(1.0, 0.0, 0.0, 0.0, ca, -sa, 0.0, sa, ca),
+                p: pl.p,
+                rx: Some(tw),
+                ca,
+                sa,
+            },
+            None => Self {
+                r: pl.r,
+                p: pl.p,
+                rx: None,
+                ca: 1.0,
+                sa: 0.0,
+            },
+        }
+    }
+
+    /// `R x`.
+    #[inline(always)]
+    fn rot(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        match self.rx {
+            Some(tw) => rx(tw, self.ca, self.sa, x),
+            None => self.r * x,
+        }
+    }
+
+    /// `Rᵀ x`.
+    #[inline(always)]
+    fn rot_t(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        match self.rx {
+            Some(tw) => rx_t(tw, self.ca, self.sa, x),
+            None => self.r.tr_mul(x),
+        }
+    }
+}
+
+impl Step for ChainStep {
     const VERTICAL_BASE: bool = false;
     #[inline(always)]
     fn jrot(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
-        self.r * rz(c, s, x)
+        self.rot(&rz(c, s, x))
     }
     #[inline(always)]
     fn jrot_t(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
-        rz_t(c, s, &self.r.tr_mul(x))
+        rz_t(c, s, &self.rot_t(x))
     }
     #[inline(always)]
     fn motion_next(&self, c: f64, s: f64, x: &Motion) -> Motion {
@@ -496,23 +594,17 @@ impl Step for Placement {
     }
     #[inline(always)]
     fn inertia_prev(&self, c: f64, s: f64, x: &Inertia) -> Inertia {
-        // Rz(θ') I Rz(θ')ᵀ by double angles, then R (·) Rᵀ, symmetrised.
-        let i = &x.i;
-        let (xx, xy, xz, yy, yz, zz) = (
-            i[(0, 0)],
-            i[(0, 1)],
-            i[(0, 2)],
-            i[(1, 1)],
-            i[(1, 2)],
-            i[(2, 2)],
-        );
-        let (c2, s2) = (c * c - s * s, 2.0 * c * s);
-        let (mean, half) = (0.5 * (xx + yy), 0.5 * (xx - yy));
-        let (hc, hs) = (half * c2 - xy * s2, half * s2 + xy * c2);
-        let (txz, tyz) = (c * xz - s * yz, s * xz + c * yz);
-        let t = Matrix3::new(mean + hc, hs, txz, hs, mean - hc, tyz, txz, tyz, zz);
-        let rirt = self.r * t * self.r.transpose();
-        let rirt = (rirt + rirt.transpose()) * 0.5;
+        // Rz(θ') I Rz(θ')ᵀ by double angles, then R (·) Rᵀ.
+        let t = rz_conj(c, s, &x.i);
+        let rirt = match self.rx {
+            Some(tw) => rx_conj(tw, self.ca, self.sa, t),
+            None => {
+                let [xx, xy, xz, yy, yz, zz] = t;
+                let t = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+                let rirt = self.r * t * self.r.transpose();
+                (rirt + rirt.transpose()) * 0.5
+            }
+        };
         let ha = self.jrot(c, s, &x.h);
         Inertia {
             m: x.m,
@@ -526,7 +618,10 @@ impl Step for Placement {
     }
     #[inline(always)]
     fn rotation(&self, c: f64, s: f64) -> Matrix3<f64> {
-        Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0) * self.r
+        match self.rx {
+            Some(_) => super::kinematics::link_rotation(self.ca, self.sa, c, s),
+            None => Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0) * self.r,
+        }
     }
     #[inline(always)]
     fn rise(&self, u: &Vector3<f64>) -> f64 {
