@@ -259,7 +259,8 @@ fn cholesky_in_place<const N: usize>(a: &mut SMatrix<f64, N, N>) -> bool {
         for k in 0..j {
             d -= a[(j, k)] * a[(j, k)];
         }
-        if !(d > 0.0) {
+        // Also refuses a NaN pivot.
+        if d.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
             return false;
         }
         let d = libm::sqrt(d);
