@@ -147,6 +147,8 @@ fn psd<const N: usize>(
 pub(crate) struct Consistent<const N: usize> {
     /// `L`, lower triangular, `M = L Lᵀ`.
     l: SMatrix<f64, N, N>,
+    /// `1 / L_ii` (the substitutions multiply rather than divide).
+    inv_diag: SVector<f64, N>,
     /// `X = L⁻¹J_bᵀ` (`N × 6`).
     x: SMatrix<f64, N, 6>,
     /// Cholesky of `J_bM⁻¹J_bᵀ`; `None` if it is not positive definite.
@@ -167,9 +169,10 @@ impl<const N: usize> Consistent<N> {
         if !cholesky_in_place(&mut l) {
             return None;
         }
+        let inv_diag = SVector::<f64, N>::from_fn(|i, _| 1.0 / l[(i, i)]);
         let mut x = jb.transpose();
         for c in 0..6 {
-            forward_substitute(&l, &mut x, c);
+            forward_substitute(&l, &inv_diag, &mut x, c);
         }
         let a: Matrix6<f64> = x.tr_mul(&x);
         let trace = a.trace();
@@ -184,6 +187,7 @@ impl<const N: usize> Consistent<N> {
         };
         Some(Self {
             l,
+            inv_diag,
             x,
             lambda_inv,
             det,
@@ -207,14 +211,14 @@ impl<const N: usize> Consistent<N> {
     /// `M⁻¹J_bᵀ y = L⁻ᵀ(X y)`.
     fn minv_jt(&self, y: &Vector6<f64>) -> SVector<f64, N> {
         let mut v = self.x * y;
-        back_substitute(&self.l, &mut v);
+        back_substitute(&self.l, &self.inv_diag, &mut v);
         v
     }
 
     /// `(M⁻¹J_bᵀ)ᵀ τ = Xᵀ(L⁻¹τ)`.
     fn minv_jt_tr(&self, tau: &SVector<f64, N>) -> Vector6<f64> {
         let mut v = SMatrix::<f64, N, 1>::from_column_slice(tau.as_slice());
-        forward_substitute(&self.l, &mut v, 0);
+        forward_substitute(&self.l, &self.inv_diag, &mut v, 0);
         self.x.tr_mul(&v)
     }
 
@@ -265,22 +269,24 @@ fn cholesky_in_place<const N: usize>(a: &mut SMatrix<f64, N, N>) -> bool {
         }
         let d = libm::sqrt(d);
         a[(j, j)] = d;
+        let inv = 1.0 / d;
         for i in (j + 1)..N {
             let mut s = a[(i, j)];
             for k in 0..j {
                 s -= a[(i, k)] * a[(j, k)];
             }
-            a[(i, j)] = s / d;
+            a[(i, j)] = s * inv;
         }
     }
     true
 }
 
-/// Column `c` of `b` ← `L⁻¹ b_c` (forward substitution; `L`'s diagonal is
-/// positive).
+/// Column `c` of `b` ← `L⁻¹ b_c` (forward substitution; `inv_diag` holds
+/// `1 / L_ii`).
 #[inline(always)]
 fn forward_substitute<const N: usize, const C: usize>(
     l: &SMatrix<f64, N, N>,
+    inv_diag: &SVector<f64, N>,
     b: &mut SMatrix<f64, N, C>,
     c: usize,
 ) {
@@ -289,19 +295,23 @@ fn forward_substitute<const N: usize, const C: usize>(
         for k in 0..i {
             s -= l[(i, k)] * b[(k, c)];
         }
-        b[(i, c)] = s / l[(i, i)];
+        b[(i, c)] = s * inv_diag[i];
     }
 }
 
 /// `v ← L⁻ᵀ v` (back substitution with `Lᵀ`).
 #[inline(always)]
-fn back_substitute<const N: usize>(l: &SMatrix<f64, N, N>, v: &mut SVector<f64, N>) {
+fn back_substitute<const N: usize>(
+    l: &SMatrix<f64, N, N>,
+    inv_diag: &SVector<f64, N>,
+    v: &mut SVector<f64, N>,
+) {
     for i in (0..N).rev() {
         let mut s = v[i];
         for k in (i + 1)..N {
             s -= l[(k, i)] * v[k];
         }
-        v[i] = s / l[(i, i)];
+        v[i] = s * inv_diag[i];
     }
 }
 
