@@ -3,6 +3,8 @@
 
 use nalgebra::{SVector, Vector3, Vector6};
 
+use super::integrate::OdeState;
+
 use super::controller::ArmController;
 use super::driver::{Schedule, Stepper};
 use super::environment::Environment;
@@ -14,22 +16,22 @@ use crate::robot::SerialArm;
 use crate::se3::Pose;
 use crate::so3;
 
-/// One recorded instant of an arm run.
+/// One recorded instant of a run of an `N`-joint arm (default 6).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample {
+pub struct Sample<const N: usize = 6> {
     /// Time (s).
     pub t: f64,
     /// Joint positions.
-    pub q: Vector6<f64>,
+    pub q: SVector<f64, N>,
     /// Joint velocities.
-    pub qd: Vector6<f64>,
+    pub qd: SVector<f64, N>,
     /// Joint torque the controller commanded at this instant; under
     /// zero-order hold, the command held over the period that starts here.
-    pub tau: Vector6<f64>,
+    pub tau: SVector<f64, N>,
     /// Joint torque the actuators applied at this instant, after the plant's
     /// gravity compensation and torque limits ([`Plant::applied_torque`]);
     /// equal to `tau` for [`Plant::new`] (and so for [`simulate_arm`]).
-    pub applied: Vector6<f64>,
+    pub applied: SVector<f64, N>,
     /// Flange pose `g = FK(q)` of the plant's arm.
     pub pose: Pose,
     /// Desired pose `g_d(t)`.
@@ -65,14 +67,15 @@ pub struct Sample {
     pub port_work: f64,
 }
 
-/// Samples of an arm run at `t = 0, sample_period, …, duration`.
+/// Samples of a run of an `N`-joint arm (default 6) at
+/// `t = 0, sample_period, …, duration`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Recording {
+pub struct Recording<const N: usize = 6> {
     /// The samples, in time order (allocated once per run).
-    pub samples: Vec<Sample>,
+    pub samples: Vec<Sample<N>>,
 }
 
-impl Recording {
+impl<const N: usize> Recording<N> {
     /// `max_t |V(t) − V(0) + ∫₀ᵗ e_VᵀK_d e_V|` over the samples: zero for an
     /// exactly dissipative loop under continuous control. NaN if any sample's
     /// `V` is NaN.
@@ -115,17 +118,58 @@ impl Recording {
     }
 }
 
-/// Without an environment: `(q, q̇, D)`; with one, `(q, q̇, D, W_e, W)`.
-/// Two sizes so that a free-space run is bit-identical to one before the
-/// port existed (the adaptive error norm is an RMS over the
-/// state).
-type State<const N: usize> = SVector<f64, N>;
+/// The ODE state of an `N`-joint arm: `(q, q̇, D)` without an environment
+/// (`E = 1`), `(q, q̇, D, W_e, W)` with one (`E = 3`), in that component
+/// order. Two sizes so that a free-space run is bit-identical to one before
+/// the port existed (the adaptive error norm is an RMS over the state). A
+/// struct rather than one `SVector<f64, 2N + E>`, which stable Rust cannot
+/// write for a generic `N`; the integrators see the same components in the
+/// same order ([`OdeState`]), so for `N = 6` the bits are those of the
+/// former `SVector<f64, 13>` / `SVector<f64, 15>`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ArmState<const N: usize, const E: usize> {
+    q: SVector<f64, N>,
+    qd: SVector<f64, N>,
+    /// `D`, then `W_e, W` with an environment.
+    extra: SVector<f64, E>,
+}
 
-fn split<const N: usize>(y: &State<N>) -> (Vector6<f64>, Vector6<f64>) {
-    (
-        y.fixed_rows::<6>(0).into_owned(),
-        y.fixed_rows::<6>(6).into_owned(),
-    )
+impl<const N: usize, const E: usize> ArmState<N, E> {
+    fn zeros() -> Self {
+        Self {
+            q: SVector::zeros(),
+            qd: SVector::zeros(),
+            extra: SVector::zeros(),
+        }
+    }
+}
+
+impl<const N: usize, const E: usize> OdeState for ArmState<N, E> {
+    fn combine<const K: usize>(parts: [&Self; K], f: impl Fn([f64; K]) -> f64) -> Self {
+        Self {
+            q: SVector::from_fn(|i, _| f(parts.map(|p| p.q[i]))),
+            qd: SVector::from_fn(|i, _| f(parts.map(|p| p.qd[i]))),
+            extra: SVector::from_fn(|i, _| f(parts.map(|p| p.extra[i]))),
+        }
+    }
+
+    fn fold<const K: usize, A>(
+        parts: [&Self; K],
+        init: A,
+        mut f: impl FnMut(A, [f64; K]) -> A,
+    ) -> A {
+        let mut acc = init;
+        for i in 0..N {
+            acc = f(acc, parts.map(|p| p.q[i]));
+        }
+        for i in 0..N {
+            acc = f(acc, parts.map(|p| p.qd[i]));
+        }
+        for i in 0..E {
+            acc = f(acc, parts.map(|p| p.extra[i]));
+        }
+        acc
+    }
 }
 
 /// Simulate `arm` under `controller` tracking `trajectory` from `(q0, q̇0)`:
@@ -136,14 +180,14 @@ fn split<const N: usize>(y: &State<N>) -> (Vector6<f64>, Vector6<f64>) {
 ///
 /// Errors as [`simulate_arm_on`]; in particular a run that blows up is
 /// [`SimError::Diverged`], never `Ok`.
-pub fn simulate_arm(
-    arm: &SerialArm<6>,
-    controller: &dyn ArmController,
+pub fn simulate_arm<const N: usize>(
+    arm: &SerialArm<N>,
+    controller: &dyn ArmController<N>,
     trajectory: &dyn Trajectory,
-    q0: &Vector6<f64>,
-    qd0: &Vector6<f64>,
+    q0: &SVector<f64, N>,
+    qd0: &SVector<f64, N>,
     config: &SimConfig,
-) -> Result<Recording, SimError> {
+) -> Result<Recording<N>, SimError> {
     simulate_arm_on(
         &Plant::new(arm),
         arm,
@@ -186,17 +230,17 @@ pub fn simulate_arm(
 /// Errors: [`SimError::InvalidConfig`] for a bad `config` or `plant`;
 /// [`SimError::Diverged`]; [`SimError::Control`] and [`SimError::Robot`]
 /// with the time of the refused evaluation; the integrator's errors.
-pub fn simulate_arm_on(
-    plant: &Plant,
-    model: &SerialArm<6>,
-    controller: &dyn ArmController,
+pub fn simulate_arm_on<const N: usize>(
+    plant: &Plant<N>,
+    model: &SerialArm<N>,
+    controller: &dyn ArmController<N>,
     trajectory: &dyn Trajectory,
-    q0: &Vector6<f64>,
-    qd0: &Vector6<f64>,
+    q0: &SVector<f64, N>,
+    qd0: &SVector<f64, N>,
     config: &SimConfig,
-) -> Result<Recording, SimError> {
+) -> Result<Recording<N>, SimError> {
     plant.validate()?;
-    run::<13>(plant, None, model, controller, trajectory, q0, qd0, config)
+    run::<N, 1>(plant, None, model, controller, trajectory, q0, qd0, config)
 }
 
 /// [`simulate_arm_on`] with an environment acting on the controlled frame
@@ -216,18 +260,18 @@ pub fn simulate_arm_on(
 /// Errors as [`simulate_arm_on`], plus [`SimError::InvalidConfig`] if the
 /// environment returns a non-finite wrench.
 #[allow(clippy::too_many_arguments)]
-pub fn simulate_arm_with_environment(
-    plant: &Plant,
+pub fn simulate_arm_with_environment<const N: usize>(
+    plant: &Plant<N>,
     environment: &dyn Environment,
-    model: &SerialArm<6>,
-    controller: &dyn ArmController,
+    model: &SerialArm<N>,
+    controller: &dyn ArmController<N>,
     trajectory: &dyn Trajectory,
-    q0: &Vector6<f64>,
-    qd0: &Vector6<f64>,
+    q0: &SVector<f64, N>,
+    qd0: &SVector<f64, N>,
     config: &SimConfig,
-) -> Result<Recording, SimError> {
+) -> Result<Recording<N>, SimError> {
     plant.validate()?;
-    run::<15>(
+    run::<N, 3>(
         plant,
         Some(environment),
         model,
@@ -240,25 +284,25 @@ pub fn simulate_arm_with_environment(
 }
 
 /// The environment's wrench at a state and what it does there.
-struct Port {
+struct Port<const N: usize> {
     /// `F_ext`.
     wrench: Vector6<f64>,
     /// `J_bᵀF_ext`.
-    torque: Vector6<f64>,
+    torque: SVector<f64, N>,
     /// `(V − V*_d)ᵀF_ext`.
     power_error: f64,
     /// `VᵀF_ext`.
     power: f64,
 }
 
-fn port(
-    plant: &Plant,
+fn port<const N: usize>(
+    plant: &Plant<N>,
     env: &dyn Environment,
     t: f64,
-    q: &Vector6<f64>,
-    qd: &Vector6<f64>,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
     desired: &Desired,
-) -> Result<Port, SimError> {
+) -> Result<Port<N>, SimError> {
     let g = plant.arm.forward_kinematics(q);
     let jb = plant.arm.body_jacobian(q);
     let v = jb * qd;
@@ -277,29 +321,32 @@ fn port(
     })
 }
 
+/// The run behind the public functions; `E` = 1 (free space) or 3 (with
+/// `env`): the extra state components.
 #[allow(clippy::too_many_arguments)]
-fn run<const N: usize>(
-    plant: &Plant,
+fn run<const N: usize, const E: usize>(
+    plant: &Plant<N>,
     env: Option<&dyn Environment>,
-    model: &SerialArm<6>,
-    controller: &dyn ArmController,
+    model: &SerialArm<N>,
+    controller: &dyn ArmController<N>,
     trajectory: &dyn Trajectory,
-    q0: &Vector6<f64>,
-    qd0: &Vector6<f64>,
+    q0: &SVector<f64, N>,
+    qd0: &SVector<f64, N>,
     config: &SimConfig,
-) -> Result<Recording, SimError> {
+) -> Result<Recording<N>, SimError> {
+    const { assert!(E == 1 || E == 3) };
     let sched = Schedule::new(config)?;
     let mut stepper = Stepper::new(config.integrator);
     let mut samples = Vec::with_capacity(sched.n_samples + 1);
-    let mut y = State::<N>::zeros();
-    y.fixed_rows_mut::<6>(0).copy_from(q0);
-    y.fixed_rows_mut::<6>(6).copy_from(qd0);
+    let mut y = ArmState::<N, E>::zeros();
+    y.q = *q0;
+    y.qd = *qd0;
     let total = sched.n_samples * sched.per_sample;
     let held_timing = matches!(config.timing, ControlTiming::ZeroOrderHold { .. });
-    let mut previous: Option<Vector6<f64>> = None;
+    let mut previous: Option<SVector<f64, N>> = None;
     for i in 0..=total {
         let t = sched.time(i);
-        let (q, qd) = split(&y);
+        let (q, qd) = (y.q, y.qd);
         plant.check_speed(t, &qd)?;
         let desired = trajectory.desired(t);
         let tau = controller
@@ -311,12 +358,12 @@ fn run<const N: usize>(
             let applied = plant.actuate(&q, &sent);
             let tau = Torques { tau, applied };
             let mut sample = record(
-                plant.arm, model, controller, t, &q, &qd, &tau, &desired, y[12],
+                plant.arm, model, controller, t, &q, &qd, &tau, &desired, y.extra[0],
             );
             if let Some(env) = env {
                 sample.external = port(plant, env, t, &q, &qd, &desired)?.wrench;
-                sample.port_work_error = y[13];
-                sample.port_work = y[14];
+                sample.port_work_error = y.extra[1];
+                sample.port_work = y.extra[2];
             }
             samples.push(sample);
         }
@@ -329,8 +376,8 @@ fn run<const N: usize>(
         } else {
             None
         };
-        let mut rhs = |s: f64, y: &State<N>| -> Result<State<N>, SimError> {
-            let (q, qd) = split(y);
+        let mut rhs = |s: f64, y: &ArmState<N, E>| -> Result<ArmState<N, E>, SimError> {
+            let (q, qd) = (y.q, y.qd);
             plant.check_speed(s, &qd)?;
             let d = trajectory.desired(s);
             let sent = match held {
@@ -344,20 +391,20 @@ fn run<const N: usize>(
                 }
             };
             let mut applied = plant.actuate(&q, &sent);
-            let mut out = State::<N>::zeros();
+            let mut out = ArmState::<N, E>::zeros();
             if let Some(env) = env {
                 let p = port(plant, env, s, &q, &qd, &d)?;
                 applied += p.torque;
-                out[13] = p.power_error;
-                out[14] = p.power;
+                out.extra[1] = p.power_error;
+                out.extra[2] = p.power;
             }
             let qdd = plant
                 .arm
                 .forward_dynamics(&q, &qd, &applied)
                 .map_err(|error| SimError::Robot { t: s, error })?;
-            out.fixed_rows_mut::<6>(0).copy_from(&qd);
-            out.fixed_rows_mut::<6>(6).copy_from(&qdd);
-            out[12] = controller
+            out.q = qd;
+            out.qd = qdd;
+            out.extra[0] = controller
                 .dissipation_rate(model, &q, &qd, &d)
                 .map_err(|error| SimError::Control { t: s, error })?;
             Ok(out)
@@ -368,23 +415,23 @@ fn run<const N: usize>(
 }
 
 /// Commanded and applied torque at one instant.
-struct Torques {
-    tau: Vector6<f64>,
-    applied: Vector6<f64>,
+struct Torques<const N: usize> {
+    tau: SVector<f64, N>,
+    applied: SVector<f64, N>,
 }
 
 #[allow(clippy::too_many_arguments)]
-fn record(
-    arm: &SerialArm<6>,
-    model: &SerialArm<6>,
-    controller: &dyn ArmController,
+fn record<const N: usize>(
+    arm: &SerialArm<N>,
+    model: &SerialArm<N>,
+    controller: &dyn ArmController<N>,
     t: f64,
-    q: &Vector6<f64>,
-    qd: &Vector6<f64>,
-    torques: &Torques,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    torques: &Torques<N>,
     desired: &Desired,
     dissipated: f64,
-) -> Sample {
+) -> Sample<N> {
     let g = arm.forward_kinematics(q);
     let g_d = desired.pose;
     Sample {

@@ -1,6 +1,6 @@
 //! The interface between a control law and the arm simulator.
 
-use nalgebra::Vector6;
+use nalgebra::{SVector, Vector6};
 
 use crate::control::{ControlError, Controller, Desired, SafeController};
 use crate::robot::SerialArm;
@@ -11,38 +11,48 @@ use crate::robot::SerialArm;
 /// `arm` is always the controller's *model* of the robot, which need not be
 /// the plant the simulator integrates (see [`Plant`](super::Plant)).
 ///
-/// Implemented for [`Controller`] (the GIC law): `command` is
-/// [`Controller::torque`] and ignores `previous`; `lyapunov` and
-/// `dissipation_rate` are the methods of the same name.
-pub trait ArmController {
+/// Generic over the number of joints `N` (default 6, so `dyn ArmController`
+/// is the six-joint interface): the simulator runs any `SerialArm<N>` under
+/// an `ArmController<N>`.
+///
+/// Implemented for [`Controller`] (the GIC law) and [`SafeController`] on
+/// six joints: `command` is [`Controller::torque`] and ignores `previous`;
+/// `lyapunov` and `dissipation_rate` are the methods of the same name.
+pub trait ArmController<const N: usize = 6> {
     /// Joint torque τ (N·m) at (q, q̇) for `desired`. `previous` is the torque commanded at the previous control instant (None at the first), for laws with a torque-rate limit.
     fn command(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
-        previous: Option<&Vector6<f64>>,
-    ) -> Result<Vector6<f64>, ControlError>;
+        previous: Option<&SVector<f64, N>>,
+    ) -> Result<SVector<f64, N>, ControlError>;
     /// The law's Lyapunov function V at this state (J).
     fn lyapunov(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<f64, ControlError>;
     /// The power the law dissipates at this state (W), e.g. e_VᵀK_d e_V, integrated into `Sample::dissipated`.
     fn dissipation_rate(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<f64, ControlError>;
 }
 
-impl ArmController for Controller {
+// MERGE POINT (branch `sim-any` × the generic `Controller`): once
+// `Controller::{torque, lyapunov, dissipation_rate}` take any `SerialArm<N>`,
+// replace this `impl ArmController<6> for Controller` by
+// `impl<const N: usize> ArmController<N> for Controller` with the same three
+// bodies (only the types change). This is the only place to edit; the
+// simulator itself is already generic over N.
+impl ArmController<6> for Controller {
     /// [`Controller::torque`]; `previous` is ignored (the law has no rate limit).
     fn command(
         &self,
@@ -78,7 +88,7 @@ impl ArmController for Controller {
     }
 }
 
-impl ArmController for SafeController {
+impl ArmController<6> for SafeController {
     /// [`SafeController::evaluate`]'s torque, with `previous` for the
     /// torque-rate limit.
     fn command(

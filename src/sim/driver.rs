@@ -1,9 +1,7 @@
 //! The interval schedule shared by all plants: recording samples, control
 //! periods, and one integrator call per interval.
 
-use nalgebra::SVector;
-
-use super::integrate::{dopri5, rk4, Dopri5Options};
+use super::integrate::{dopri5, rk4, Dopri5Options, OdeState};
 use super::{ControlTiming, Integrator, SimConfig, SimError};
 
 /// `n_samples + 1` recorded instants `t = i·interval` for
@@ -94,15 +92,15 @@ impl Stepper {
         }
     }
 
-    pub fn advance<const N: usize, F>(
+    pub fn advance<Y: OdeState, F>(
         &mut self,
         f: &mut F,
         t0: f64,
         t1: f64,
-        y: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, SimError>
+        y: &Y,
+    ) -> Result<Y, SimError>
     where
-        F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, SimError>,
+        F: FnMut(f64, &Y) -> Result<Y, SimError>,
     {
         match self.integrator {
             Integrator::Rk4 { dt } => {

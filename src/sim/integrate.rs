@@ -1,8 +1,16 @@
-//! Explicit Runge–Kutta integrators over fixed-size state vectors.
+//! Explicit Runge–Kutta integrators over fixed-size states.
 //!
 //! - [`rk4`]: the classical fixed-step fourth-order method;
 //! - [`dopri5`]: Dormand–Prince 5(4), adaptive, FSAL, with a PI step-size
 //!   controller on the embedded fourth-order error estimate.
+//!
+//! The state is any [`OdeState`]: a fixed-size vector `SVector<f64, S>`, or
+//! a struct of several (the arm simulator's `(q, q̇, ∫dissipation, …)` for
+//! any number of joints, whose size `2N + 1` stable Rust cannot name as a
+//! const parameter). The integrators touch a state only through
+//! [`OdeState::combine`] and [`OdeState::fold`], component by component in
+//! a fixed order, so the arithmetic is the same for every representation
+//! of the same components: a struct state gives the bits of the flat vector.
 //!
 //! The right-hand side is any `FnMut(t, &y) -> Result<ẏ, SimError>`, so a
 //! controller error inside a stage ends the integration with that error.
@@ -11,6 +19,39 @@
 use nalgebra::SVector;
 
 use super::SimError;
+
+/// A state the integrators can advance: a fixed number of `f64`
+/// components in a fixed order.
+pub trait OdeState: Copy {
+    /// The state whose component `i` is `f([parts[0]_i, …, parts[K−1]_i])`.
+    fn combine<const K: usize>(parts: [&Self; K], f: impl Fn([f64; K]) -> f64) -> Self;
+    /// `acc ← f(acc, [parts[0]_i, …, parts[K−1]_i])` over the components
+    /// `i = 0, 1, …` in order.
+    fn fold<const K: usize, A>(parts: [&Self; K], init: A, f: impl FnMut(A, [f64; K]) -> A) -> A;
+}
+
+impl<const S: usize> OdeState for SVector<f64, S> {
+    fn combine<const K: usize>(parts: [&Self; K], f: impl Fn([f64; K]) -> f64) -> Self {
+        SVector::from_fn(|i, _| f(parts.map(|p| p[i])))
+    }
+
+    fn fold<const K: usize, A>(
+        parts: [&Self; K],
+        init: A,
+        mut f: impl FnMut(A, [f64; K]) -> A,
+    ) -> A {
+        let mut acc = init;
+        for i in 0..S {
+            acc = f(acc, parts.map(|p| p[i]));
+        }
+        acc
+    }
+}
+
+/// Every component finite.
+fn all_finite<Y: OdeState>(y: &Y) -> bool {
+    Y::fold([y], true, |ok, [v]| ok && v.is_finite())
+}
 
 /// Tolerances and limits of [`dopri5`].
 ///
@@ -77,21 +118,20 @@ pub struct Dopri5Stats {
 }
 
 /// One classical RK4 step of size `h` from `(t, y)`.
-pub fn rk4_step<const N: usize, F>(
-    f: &mut F,
-    t: f64,
-    y: &SVector<f64, N>,
-    h: f64,
-) -> Result<SVector<f64, N>, SimError>
+pub fn rk4_step<Y: OdeState, F>(f: &mut F, t: f64, y: &Y, h: f64) -> Result<Y, SimError>
 where
-    F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, SimError>,
+    F: FnMut(f64, &Y) -> Result<Y, SimError>,
 {
+    let half = 0.5 * h;
     let k1 = f(t, y)?;
-    let k2 = f(t + 0.5 * h, &(y + k1 * (0.5 * h)))?;
-    let k3 = f(t + 0.5 * h, &(y + k2 * (0.5 * h)))?;
-    let k4 = f(t + h, &(y + k3 * h))?;
-    let out = y + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
-    if out.iter().all(|v| v.is_finite()) {
+    let k2 = f(t + 0.5 * h, &Y::combine([y, &k1], |[y, a]| y + a * half))?;
+    let k3 = f(t + 0.5 * h, &Y::combine([y, &k2], |[y, a]| y + a * half))?;
+    let k4 = f(t + h, &Y::combine([y, &k3], |[y, a]| y + a * h))?;
+    let sixth = h / 6.0;
+    let out = Y::combine([y, &k1, &k2, &k3, &k4], |[y, a, b, c, d]| {
+        y + (a + (b + c) * 2.0 + d) * sixth
+    });
+    if all_finite(&out) {
         Ok(out)
     } else {
         Err(SimError::NonFinite { t: t + h })
@@ -99,15 +139,9 @@ where
 }
 
 /// Integrate from `t0` to `t1` with `steps` equal RK4 steps (`steps ≥ 1`).
-pub fn rk4<const N: usize, F>(
-    f: &mut F,
-    t0: f64,
-    t1: f64,
-    y0: &SVector<f64, N>,
-    steps: usize,
-) -> Result<SVector<f64, N>, SimError>
+pub fn rk4<Y: OdeState, F>(f: &mut F, t0: f64, t1: f64, y0: &Y, steps: usize) -> Result<Y, SimError>
 where
-    F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, SimError>,
+    F: FnMut(f64, &Y) -> Result<Y, SimError>,
 {
     if steps == 0 || !(t1 - t0).is_finite() {
         return Err(SimError::InvalidConfig(
@@ -163,32 +197,26 @@ const FAC_MIN: f64 = 0.2;
 const FAC_MAX: f64 = 10.0;
 const BETA: f64 = 0.04;
 
-fn scaled_rms<const N: usize>(
-    e: &SVector<f64, N>,
-    y: &SVector<f64, N>,
-    y_new: &SVector<f64, N>,
-    o: &Dopri5Options,
-) -> f64 {
-    let mut s = 0.0;
-    for i in 0..N {
-        let sc = o.atol + o.rtol * y[i].abs().max(y_new[i].abs());
-        let r = e[i] / sc;
-        s += r * r;
-    }
-    (s / N as f64).sqrt()
+fn scaled_rms<Y: OdeState>(e: &Y, y: &Y, y_new: &Y, o: &Dopri5Options) -> f64 {
+    let (s, n) = Y::fold([e, y, y_new], (0.0, 0usize), |(s, n), [e, y, y_new]| {
+        let sc = o.atol + o.rtol * y.abs().max(y_new.abs());
+        let r = e / sc;
+        (s + r * r, n + 1)
+    });
+    (s / n as f64).sqrt()
 }
 
 /// Starting step from the local Lipschitz scale (Hairer's `hinit`).
-fn initial_step<const N: usize, F>(
+fn initial_step<Y: OdeState, F>(
     f: &mut F,
     t0: f64,
-    y0: &SVector<f64, N>,
-    f0: &SVector<f64, N>,
+    y0: &Y,
+    f0: &Y,
     o: &Dopri5Options,
     span: f64,
 ) -> Result<f64, SimError>
 where
-    F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, SimError>,
+    F: FnMut(f64, &Y) -> Result<Y, SimError>,
 {
     let d0 = scaled_rms(y0, y0, y0, o);
     let d1 = scaled_rms(f0, y0, y0, o);
@@ -198,8 +226,8 @@ where
         0.01 * d0 / d1
     };
     h0 = h0.min(span).min(o.h_max);
-    let f1 = f(t0 + h0, &(y0 + f0 * h0))?;
-    let d2 = scaled_rms(&(f1 - f0), y0, y0, o) / h0;
+    let f1 = f(t0 + h0, &Y::combine([y0, f0], |[y, a]| y + a * h0))?;
+    let d2 = scaled_rms(&Y::combine([&f1, f0], |[a, b]| a - b), y0, y0, o) / h0;
     let m = d1.max(d2);
     let h1 = if m <= 1e-15 {
         (h0 * 1e-3).max(1e-6)
@@ -219,16 +247,16 @@ where
 /// below `h_min`, [`SimError::MaxStepsExceeded`] after `max_steps` attempts,
 /// [`SimError::InvalidConfig`] for bad options, and any error of `f`.
 /// Non-finite stage values count as a failed step and shrink `h`.
-pub fn dopri5<const N: usize, F>(
+pub fn dopri5<Y: OdeState, F>(
     f: &mut F,
     t0: f64,
     t1: f64,
-    y0: &SVector<f64, N>,
+    y0: &Y,
     options: &Dopri5Options,
     h_init: Option<f64>,
-) -> Result<(SVector<f64, N>, Dopri5Stats), SimError>
+) -> Result<(Y, Dopri5Stats), SimError>
 where
-    F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, SimError>,
+    F: FnMut(f64, &Y) -> Result<Y, SimError>,
 {
     options.validate()?;
     if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
@@ -267,25 +295,46 @@ where
                 steps: o.max_steps,
             });
         }
-        let k2 = f(t + C2 * h, &(y + k1 * (A21 * h)))?;
-        let k3 = f(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h))?;
-        let k4 = f(t + C4 * h, &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h))?;
+        // Each expression is the one of the flat-vector version, component
+        // by component (`y + (k1·a + k2·b)·h`, sums left to right).
+        let k2 = f(
+            t + C2 * h,
+            &Y::combine([&y, &k1], |[y, a]| y + a * (A21 * h)),
+        )?;
+        let k3 = f(
+            t + C3 * h,
+            &Y::combine([&y, &k1, &k2], |[y, a, b]| y + (a * A31 + b * A32) * h),
+        )?;
+        let k4 = f(
+            t + C4 * h,
+            &Y::combine([&y, &k1, &k2, &k3], |[y, a, b, c]| {
+                y + (a * A41 + b * A42 + c * A43) * h
+            }),
+        )?;
         let k5 = f(
             t + C5 * h,
-            &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h),
+            &Y::combine([&y, &k1, &k2, &k3, &k4], |[y, a, b, c, d]| {
+                y + (a * A51 + b * A52 + c * A53 + d * A54) * h
+            }),
         )?;
         let k6 = f(
             t + h,
-            &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h),
+            &Y::combine([&y, &k1, &k2, &k3, &k4, &k5], |[y, a, b, c, d, e]| {
+                y + (a * A61 + b * A62 + c * A63 + d * A64 + e * A65) * h
+            }),
         )?;
-        let y_new = y + (k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6) * h;
+        let y_new = Y::combine([&y, &k1, &k3, &k4, &k5, &k6], |[y, a, c, d, e, g]| {
+            y + (a * B1 + c * B3 + d * B4 + e * B5 + g * B6) * h
+        });
         let t_new = if last { t1 } else { t + h };
         let k7 = f(t_new, &y_new)?;
         stats.evaluations += 6;
-        let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
+        let e = Y::combine([&k1, &k3, &k4, &k5, &k6, &k7], |[a, c, d, e, g, k]| {
+            (a * E1 + c * E3 + d * E4 + e * E5 + g * E6 + k * E7) * h
+        });
         let err = scaled_rms(&e, &y, &y_new, o);
 
-        if !err.is_finite() || !y_new.iter().all(|v| v.is_finite()) {
+        if !err.is_finite() || !all_finite(&y_new) {
             stats.rejected += 1;
             rejected_last = true;
             if h * FAC_MIN < h_floor {

@@ -1,8 +1,24 @@
 //! The paper's simulation setup (REFERENCE §5, recovered from the authors'
 //! scripts): start, regulation target, tracking trajectory, gains, the three
 //! controllers and the timing.
+//!
+//! The two cases on any arm ([`Case`]): from a start `q₀` (at rest) to the
+//! target `g_d = (Rot(n, π − ε) R₀, p_d)` with `R₀ = FK(q₀).R`,
+//! `n = (1, 1, 1)/√3`, `ε = 0.01` and a given position `p_d`; regulation
+//! holds `g_d`, tracking follows the 2 s [`PaperCubic`] from `FK(q₀)` to
+//! `g_d`. The UR5e's case is REFERENCE §5's [`q0`] and `p_d = (−0.5, 0.3,
+//! 0.5)` ([`ur5e_case`]); the free functions [`regulation_target`],
+//! [`regulation`] and [`tracking_trajectory`] are that case.
+//!
+//! ```
+//! use gic::robot::SerialArm;
+//! use gic::sim::paper;
+//!
+//! let arm = SerialArm::ur5e_seo2024();
+//! assert_eq!(paper::ur5e_case().target(&arm), paper::regulation_target(&arm));
+//! ```
 
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector6};
 
 use super::trajectory::{ConstantPose, PaperCubic};
 use super::{ControlTiming, Integrator, SimConfig};
@@ -29,27 +45,83 @@ pub fn q0() -> Vector6<f64> {
     Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2)
 }
 
+/// The paper's target position on the UR5e, `p_d = (−0.5, 0.3, 0.5)` m.
+pub fn target_position() -> Vector3<f64> {
+    Vector3::new(-0.5, 0.3, 0.5)
+}
+
+/// The paper's regulation and tracking cases on an `N`-joint arm: start
+/// `q0` (at rest) and target position `target_position`; the target
+/// rotation is always `Rot(n, π − ε) R₀` (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Case<const N: usize> {
+    /// Start configuration (rad), at rest.
+    pub q0: SVector<f64, N>,
+    /// Target position `p_d` (m, base frame).
+    pub target_position: Vector3<f64>,
+}
+
+impl<const N: usize> Case<N> {
+    /// The case from `q0` to `target_position`.
+    pub fn new(q0: SVector<f64, N>, target_position: Vector3<f64>) -> Self {
+        Self {
+            q0,
+            target_position,
+        }
+    }
+
+    /// The case from `q0` to the start position moved by `offset` (m, base
+    /// frame): `p_d = FK(q₀).p + offset` on `arm`.
+    pub fn with_offset(arm: &SerialArm<N>, q0: SVector<f64, N>, offset: Vector3<f64>) -> Self {
+        let p0 = *arm.forward_kinematics(&q0).translation();
+        Self::new(q0, p0 + offset)
+    }
+
+    /// `g_d = (Rot(n, π − ε) · R₀, p_d)` with `n = (1, 1, 1)/√3`,
+    /// `ε = ` [`ROTATION_EPSILON`], `R₀ = FK(q₀).R` on `arm` (a base-frame
+    /// axis, left-multiplied).
+    pub fn target(&self, arm: &SerialArm<N>) -> Pose {
+        let r0 = *arm.forward_kinematics(&self.q0).rotation();
+        let n = Vector3::new(1.0, 1.0, 1.0) / libm::sqrt(3.0);
+        let r = so3::exp(&(n * (core::f64::consts::PI - ROTATION_EPSILON)));
+        Pose::new(r * r0, self.target_position)
+    }
+
+    /// The regulation case: hold [`Case::target`].
+    pub fn regulation(&self, arm: &SerialArm<N>) -> ConstantPose {
+        ConstantPose::new(self.target(arm))
+    }
+
+    /// The tracking case: [`PaperCubic`] from `FK(q₀)` to [`Case::target`]
+    /// over [`TRAJECTORY_DURATION`].
+    pub fn tracking(&self, arm: &SerialArm<N>) -> PaperCubic {
+        let start = arm.forward_kinematics(&self.q0);
+        // TRAJECTORY_DURATION is a positive constant: nothing to check.
+        PaperCubic::new_unchecked(start, self.target(arm), TRAJECTORY_DURATION)
+    }
+}
+
+/// The UR5e's case (REFERENCE §5): [`q0`] to [`target_position`].
+pub fn ur5e_case() -> Case<6> {
+    Case::new(q0(), target_position())
+}
+
 /// `p_d = (−0.5, 0.3, 0.5)`, `R_d = Rot(n, π − ε) · R₀` with
 /// `n = (1, 1, 1)/√3`, `ε = 0.01`, `R₀ = FK(q₀).R` (a base-frame axis,
-/// left-multiplied).
+/// left-multiplied): [`ur5e_case`]`().target(arm)`.
 pub fn regulation_target(arm: &SerialArm<6>) -> Pose {
-    let r0 = *arm.forward_kinematics(&q0()).rotation();
-    let n = Vector3::new(1.0, 1.0, 1.0) / libm::sqrt(3.0);
-    let r = so3::exp(&(n * (core::f64::consts::PI - ROTATION_EPSILON)));
-    Pose::new(r * r0, Vector3::new(-0.5, 0.3, 0.5))
+    ur5e_case().target(arm)
 }
 
 /// The regulation case as a trajectory.
 pub fn regulation(arm: &SerialArm<6>) -> ConstantPose {
-    ConstantPose::new(regulation_target(arm))
+    ur5e_case().regulation(arm)
 }
 
 /// The tracking case: [`PaperCubic`] from `FK(q₀)` to
 /// [`regulation_target`] over [`TRAJECTORY_DURATION`].
 pub fn tracking_trajectory(arm: &SerialArm<6>) -> PaperCubic {
-    let start = arm.forward_kinematics(&q0());
-    // TRAJECTORY_DURATION is a positive constant: nothing to check.
-    PaperCubic::new_unchecked(start, regulation_target(arm), TRAJECTORY_DURATION)
+    ur5e_case().tracking(arm)
 }
 
 /// The paper's gains.

@@ -1,7 +1,7 @@
 //! What the simulator integrates: the true arm, its actuators and the
 //! divergence bounds that end a run that has blown up.
 
-use nalgebra::Vector6;
+use nalgebra::SVector;
 
 use super::error::{Divergence, SimError};
 use crate::robot::SerialArm;
@@ -23,8 +23,8 @@ pub const DEFAULT_MAX_JOINT_SPEED: f64 = 50.0;
 /// (`sim_arm::wrist_singularity_run_is_an_error_not_ok`).
 pub const DEFAULT_MAX_TORQUE: f64 = 1e5;
 
-/// The simulated robot: its true dynamics, its actuators and the bounds
-/// beyond which a run counts as diverged.
+/// The simulated robot (`N` joints, default 6): its true dynamics, its
+/// actuators and the bounds beyond which a run counts as diverged.
 ///
 /// The controller of [`simulate_arm_on`](super::simulate_arm_on) sees its
 /// own model; the ODE integrates `plant.arm`:
@@ -40,13 +40,13 @@ pub const DEFAULT_MAX_TORQUE: f64 = 1e5;
 /// The divergence bounds act on the state and the command, not on the applied
 /// torque: see [`SimError::Diverged`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Plant<'a> {
+pub struct Plant<'a, const N: usize = 6> {
     /// The true dynamics (may differ from the controller's model: other
     /// masses, a payload, armature).
-    pub arm: &'a SerialArm<6>,
+    pub arm: &'a SerialArm<N>,
     /// Per-joint actuator limits (N·m), each finite and > 0; `None` (the
     /// default): no saturation.
-    pub torque_limits: Option<Vector6<f64>>,
+    pub torque_limits: Option<SVector<f64, N>>,
     /// The robot compensates gravity itself with `arm`'s `G(q)`, as UR's
     /// `direct_torque` does (default `false`). It is sent `τ − G_model(q)`
     /// and applies `τ − G_model(q) + G_plant(q)`. Under a zero-order hold the
@@ -62,11 +62,11 @@ pub struct Plant<'a> {
     pub max_torque: f64,
 }
 
-impl<'a> Plant<'a> {
+impl<'a, const N: usize> Plant<'a, N> {
     /// `arm` with ideal actuators (no limits, no gravity compensation) and
     /// the default divergence bounds [`DEFAULT_MAX_JOINT_SPEED`] and
     /// [`DEFAULT_MAX_TORQUE`].
-    pub fn new(arm: &'a SerialArm<6>) -> Self {
+    pub fn new(arm: &'a SerialArm<N>) -> Self {
         Self {
             arm,
             torque_limits: None,
@@ -105,20 +105,20 @@ impl<'a> Plant<'a> {
     /// for [`Plant::new`].
     pub fn applied_torque(
         &self,
-        model: &SerialArm<6>,
-        q: &Vector6<f64>,
-        tau: &Vector6<f64>,
-    ) -> Vector6<f64> {
+        model: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
         self.actuate(q, &self.sent(model, q, tau))
     }
 
     /// What the robot receives for a command `tau` at `q`.
     pub(crate) fn sent(
         &self,
-        model: &SerialArm<6>,
-        q: &Vector6<f64>,
-        tau: &Vector6<f64>,
-    ) -> Vector6<f64> {
+        model: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
         if self.gravity_compensation {
             tau - model.gravity(q)
         } else {
@@ -127,7 +127,7 @@ impl<'a> Plant<'a> {
     }
 
     /// What the actuators deliver at `q` when the robot holds `sent`.
-    pub(crate) fn actuate(&self, q: &Vector6<f64>, sent: &Vector6<f64>) -> Vector6<f64> {
+    pub(crate) fn actuate(&self, q: &SVector<f64, N>, sent: &SVector<f64, N>) -> SVector<f64, N> {
         let mut out = if self.gravity_compensation {
             sent + self.arm.gravity(q)
         } else {
@@ -143,18 +143,23 @@ impl<'a> Plant<'a> {
 
     /// `Err(Diverged { JointSpeed })` if some `|q̇ⱼ| > max_joint_speed` or is
     /// non-finite.
-    pub(crate) fn check_speed(&self, t: f64, qd: &Vector6<f64>) -> Result<(), SimError> {
+    pub(crate) fn check_speed(&self, t: f64, qd: &SVector<f64, N>) -> Result<(), SimError> {
         check_bound(t, Divergence::JointSpeed, qd, self.max_joint_speed)
     }
 
     /// `Err(Diverged { Torque })` if some `|τⱼ| > max_torque` or is non-finite.
-    pub(crate) fn check_torque(&self, t: f64, tau: &Vector6<f64>) -> Result<(), SimError> {
+    pub(crate) fn check_torque(&self, t: f64, tau: &SVector<f64, N>) -> Result<(), SimError> {
         check_bound(t, Divergence::Torque, tau, self.max_torque)
     }
 }
 
 /// The first non-finite entry, else the largest `|vⱼ|` if it exceeds `bound`.
-fn check_bound(t: f64, quantity: Divergence, v: &Vector6<f64>, bound: f64) -> Result<(), SimError> {
+fn check_bound<const N: usize>(
+    t: f64,
+    quantity: Divergence,
+    v: &SVector<f64, N>,
+    bound: f64,
+) -> Result<(), SimError> {
     let worst = match v.iter().position(|x| !x.is_finite()) {
         Some(j) => Some(j),
         None => {

@@ -1,7 +1,7 @@
 //! Desired trajectories `t ↦ (g_d, V_d, V̇_d)` with analytic body-frame
 //! velocity and acceleration.
 
-use nalgebra::{Rotation3, Vector3, Vector6};
+use nalgebra::{Rotation3, SVector, Vector3, Vector6};
 
 use super::SimError;
 use crate::control::Desired;
@@ -130,25 +130,26 @@ impl Trajectory for PaperCubic {
 /// A joint-space path `q(t) = q_a + s(t)(q_b − q_a)` with the paper's cubic
 /// `s(t) = 3τ² − 2τ³`, `τ = t/T` (held at the ends), seen through the arm's
 /// kinematics: `g_d = FK(q(t))`, `V_d = J_b(q) q̇`, `V̇_d = J_b q̈ + J̇_b q̇`
-/// (body frame). Used to drive a target through a singularity.
+/// (body frame), for an arm of any number `N` of joints (default 6). Used
+/// to drive a target through a singularity.
 #[derive(Debug, Clone, PartialEq)]
-pub struct JointPath {
-    arm: SerialArm<6>,
-    start: Vector6<f64>,
-    end: Vector6<f64>,
+pub struct JointPath<const N: usize = 6> {
+    arm: SerialArm<N>,
+    start: SVector<f64, N>,
+    end: SVector<f64, N>,
     duration: f64,
 }
 
-impl JointPath {
+impl<const N: usize> JointPath<N> {
     /// The path from `start` to `end` (rad) over `duration` (s) on `arm`.
     ///
     /// # Errors
     /// [`SimError::InvalidConfig`] for a non-finite joint value or a duration
     /// that is not finite and > 0.
     pub fn new(
-        arm: &SerialArm<6>,
-        start: Vector6<f64>,
-        end: Vector6<f64>,
+        arm: &SerialArm<N>,
+        start: SVector<f64, N>,
+        end: SVector<f64, N>,
         duration: f64,
     ) -> Result<Self, SimError> {
         if !(duration.is_finite() && duration > 0.0) {
@@ -170,7 +171,7 @@ impl JointPath {
     }
 
     /// `(q, q̇, q̈)` of the path at time `t` (s).
-    pub fn joints(&self, t: f64) -> (Vector6<f64>, Vector6<f64>, Vector6<f64>) {
+    pub fn joints(&self, t: f64) -> (SVector<f64, N>, SVector<f64, N>, SVector<f64, N>) {
         let big_t = self.duration;
         let (s, sd, sdd) = if t.is_nan() {
             (f64::NAN, f64::NAN, f64::NAN)
@@ -191,7 +192,7 @@ impl JointPath {
     }
 }
 
-impl Trajectory for JointPath {
+impl<const N: usize> Trajectory for JointPath<N> {
     fn desired(&self, t: f64) -> Desired {
         let (q, qd, qdd) = self.joints(t);
         let (g, j) = self.arm.kinematics(&q);
