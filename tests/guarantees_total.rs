@@ -1336,7 +1336,7 @@ fn paper_setup_and_error_displays() {
     assert!(paper::controllers().is_ok() && paper::controllers_with_fallback().is_ok());
     let cfg = paper::sim_config();
     assert!(config_is_valid(&cfg));
-    let empty = Recording { samples: vec![] };
+    let empty: Recording = Recording { samples: vec![] };
     assert_eq!(empty.lyapunov_residual(), 0.0);
     let errors: Vec<Box<dyn std::error::Error>> = vec![
         Box::new(GeometryError::NonFinite),

@@ -54,6 +54,51 @@ impl fmt::Display for Model {
     }
 }
 
+/// The robot of `gic reproduce`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, ValueEnum)]
+pub enum Robot {
+    /// Both UR5e models (ur5e-seo2024 and ur5e), REFERENCE §5's start and target.
+    #[value(name = "ur5e")]
+    Ur5e,
+    /// The Franka Panda (example-robot-data URDF, panda_link0 to panda_link8), from its ready pose.
+    #[value(name = "panda")]
+    Panda,
+}
+
+/// A list of joint values `a,b,c,…` [rad].
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointList(pub Vec<f64>);
+
+/// A position `x,y,z` [m].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Position(pub [f64; 3]);
+
+/// Finite numbers separated by commas.
+fn parse_numbers(value: &str) -> Result<Vec<f64>, String> {
+    value
+        .split(',')
+        .map(|x| match x.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(format!("'{}' is not a finite number", x.trim())),
+        })
+        .collect()
+}
+
+fn parse_joints(value: &str) -> Result<JointList, String> {
+    let v = parse_numbers(value)?;
+    if v.is_empty() || v.len() > 64 {
+        return Err("expected 1 to 64 comma-separated joint values [rad]".into());
+    }
+    Ok(JointList(v))
+}
+
+fn parse_position(value: &str) -> Result<Position, String> {
+    match parse_numbers(value)?.as_slice() {
+        &[x, y, z] => Ok(Position([x, y, z])),
+        v => Err(format!("expected x,y,z (3 numbers) [m], got {}", v.len())),
+    }
+}
+
 /// One of the three control laws.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, ValueEnum)]
 pub enum Law {
@@ -136,6 +181,24 @@ pub struct ReproduceOpts {
     /// Hold period and tolerances.
     #[command(flatten)]
     pub sim: SimSettings,
+    /// The robot [default: ur5e]: ur5e runs both UR5e models into DIR; panda runs the Franka Panda into DIR/panda.
+    #[arg(long, value_name = "ROBOT", value_enum, conflicts_with = "urdf")]
+    pub robot: Option<Robot>,
+    /// Load the arm from this URDF file (6 or 7 moving joints from --base to --tip; 0.1 kg m^2 armature per joint); outputs go to DIR/<file stem>.
+    #[arg(long, value_name = "FILE", requires_all = ["base", "tip", "q0"])]
+    pub urdf: Option<PathBuf>,
+    /// The URDF chain's base link.
+    #[arg(long, value_name = "LINK", requires = "urdf")]
+    pub base: Option<String>,
+    /// The URDF chain's tip link (the controlled frame).
+    #[arg(long, value_name = "LINK", requires = "urdf")]
+    pub tip: Option<String>,
+    /// Start configuration [rad], one value per joint (--urdf; for panda, default the ready pose).
+    #[arg(long, value_name = "RAD,...", value_parser = parse_joints, allow_hyphen_values = true)]
+    pub q0: Option<JointList>,
+    /// Target position [m], base frame (--urdf or panda; default FK(q0) + (0.1, 0.2, 0.1)).
+    #[arg(long = "target-position", value_name = "X,Y,Z", value_parser = parse_position, allow_hyphen_values = true)]
+    pub target_position: Option<Position>,
 }
 
 /// `gic sweep` options.

@@ -27,8 +27,9 @@ pub fn controller_label(law: Law) -> &'static str {
 pub struct RunSummary {
     /// `"regulation"`, `"tracking"`, or a scenario file's name.
     pub scenario: String,
-    /// The robot model.
-    pub model: Model,
+    /// The robot model's name ([`Model::name`], or another robot's, e.g.
+    /// `panda`).
+    pub model: String,
     /// The control law.
     pub controller: Law,
     /// Metrics of the sampled-control run.
@@ -90,10 +91,10 @@ const ROWS: [Row; 9] = [
 /// the Lyapunov residual), one column per controller in [`CONTROLLERS`] order.
 pub fn markdown_tables(runs: &[RunSummary]) -> String {
     let mut out = String::new();
-    let mut groups: Vec<(&str, Model)> = Vec::new();
+    let mut groups: Vec<(&str, &str)> = Vec::new();
     for r in runs {
-        if !groups.contains(&(r.scenario.as_str(), r.model)) {
-            groups.push((r.scenario.as_str(), r.model));
+        if !groups.contains(&(r.scenario.as_str(), r.model.as_str())) {
+            groups.push((r.scenario.as_str(), r.model.as_str()));
         }
     }
     for (scenario, model) in groups {
@@ -230,7 +231,7 @@ pub fn summary_json(runs: &[RunSummary]) -> String {
             let m = &r.metrics;
             SummaryRecord {
                 scenario: &r.scenario,
-                model: r.model.name(),
+                model: &r.model,
                 controller: r.controller.name(),
                 rms_x: m.rms_x,
                 rms_y: m.rms_y,
@@ -247,17 +248,30 @@ pub fn summary_json(runs: &[RunSummary]) -> String {
     to_json_lines(&records)
 }
 
-/// Header of the per-run CSV.
+/// Header of the per-run CSV of a six-joint arm, as it always was
+/// ([`csv_header`] must give it).
+#[cfg(test)]
 pub const CSV_HEADER: &str = "t,q1,q2,q3,q4,q5,q6,x,y,z,x_d,y_d,z_d,rotation_error,psi_so3,psi_se3,V,tau1,tau2,tau3,tau4,tau5,tau6";
+
+/// Header of the per-run CSV of an arm of `joints` joints.
+pub fn csv_header(joints: usize) -> String {
+    let q: Vec<String> = (1..=joints).map(|j| format!("q{j}")).collect();
+    let tau: Vec<String> = (1..=joints).map(|j| format!("tau{j}")).collect();
+    format!(
+        "t,{},x,y,z,x_d,y_d,z_d,rotation_error,psi_so3,psi_se3,V,{}",
+        q.join(","),
+        tau.join(",")
+    )
+}
 
 /// Per-run CSV: time, joints, position and desired position, rotation error
 /// angle, both error functions, the Lyapunov function and the torques.
 pub fn run_csv(points: &[Point]) -> String {
     let mut out = String::with_capacity(points.len() * 400);
-    out.push_str(CSV_HEADER);
+    out.push_str(&csv_header(points.first().map_or(6, |p| p.q.len())));
     out.push('\n');
     for s in points {
-        let mut cells: Vec<f64> = Vec::with_capacity(23);
+        let mut cells: Vec<f64> = Vec::with_capacity(11 + 2 * s.q.len());
         cells.push(s.t);
         cells.extend_from_slice(&s.q);
         cells.extend_from_slice(&s.p);
@@ -282,7 +296,7 @@ mod tests {
     fn summary(scenario: &str, controller: Law, conv: Option<f64>) -> RunSummary {
         RunSummary {
             scenario: scenario.into(),
-            model: Model::Ur5e,
+            model: Model::Ur5e.name().into(),
             controller,
             metrics: Metrics {
                 rms_x: 0.125,
@@ -367,8 +381,8 @@ mod tests {
     fn csv_rows_have_header_width() {
         let p = Point {
             t: 0.01,
-            q: [1.0; 6],
-            tau: [2.0; 6],
+            q: vec![1.0; 6],
+            tau: vec![2.0; 6],
             p: [0.1, 0.2, 0.3],
             p_d: [0.0; 3],
             psi_so3: 1.0,
@@ -378,13 +392,25 @@ mod tests {
             lyapunov: 7.0,
             dissipated: 0.0,
         };
-        let c = run_csv(&[p, p]);
+        let c = run_csv(&[p.clone(), p.clone()]);
         let width = CSV_HEADER.split(',').count();
         assert_eq!(width, 23);
+        assert_eq!(c.lines().next(), Some(CSV_HEADER));
         for line in c.lines() {
             assert_eq!(line.split(',').count(), width);
         }
         assert_eq!(c.lines().count(), 3);
         assert!(c.lines().nth(1).unwrap().starts_with("0.01,1.0,"));
+        // Seven joints: seven q and seven τ columns.
+        let p7 = Point {
+            q: vec![1.0; 7],
+            tau: vec![2.0; 7],
+            ..p
+        };
+        let c = run_csv(&[p7]);
+        let header = c.lines().next().unwrap();
+        assert_eq!(header, csv_header(7));
+        assert!(header.contains(",q7,x,") && header.ends_with(",tau6,tau7"));
+        assert_eq!(c.lines().nth(1).unwrap().split(',').count(), 25);
     }
 }

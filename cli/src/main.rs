@@ -11,6 +11,7 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 mod args;
+mod arm_source;
 mod contact;
 mod format;
 mod metrics;

@@ -7,14 +7,14 @@ pub const ROT_TOL: f64 = 0.01;
 pub const POS_TOL: f64 = 1e-3;
 
 /// One recorded instant, reduced to what the report needs.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Point {
     /// Time [s].
     pub t: f64,
-    /// Joint angles [rad].
-    pub q: [f64; 6],
-    /// Applied joint torques [N·m].
-    pub tau: [f64; 6],
+    /// Joint angles [rad], one per joint.
+    pub q: Vec<f64>,
+    /// Applied joint torques [N·m], one per joint.
+    pub tau: Vec<f64>,
     /// Flange position `p` [m].
     pub p: [f64; 3],
     /// Desired position `p_d` [m].
@@ -136,8 +136,8 @@ mod tests {
     fn pt(t: f64, rot: f64, pos: f64) -> Point {
         Point {
             t,
-            q: [0.0; 6],
-            tau: [0.0; 6],
+            q: vec![0.0; 6],
+            tau: vec![0.0; 6],
             p: [pos, 0.0, 0.0],
             p_d: [0.0; 3],
             psi_so3: 0.0,

@@ -1,8 +1,10 @@
-//! `gic reproduce`: the paper's comparison, on both models, with the exact
-//! GIC-2 beside the published laws; and the outputs it shares with
+//! `gic reproduce`: the paper's comparison, on both UR5e models (or on the
+//! Panda, or an arm from a URDF file: [`run_arm`]), with the exact GIC-2
+//! beside the published laws; and the outputs it shares with
 //! `gic simulate` ([`write_outputs`]).
 
-use super::args::{Law, Model, ReproduceOpts};
+use super::args::{Law, ReproduceOpts, SimSettings};
+use super::arm_source::{self, Arm, Loaded};
 use super::format::{self, RunSummary, CONTROLLERS, MODELS, SCENARIOS};
 use super::metrics::{self, Point};
 use super::outdir::Staging;
@@ -10,16 +12,19 @@ use super::plot::{self, Legend, Panel, Series, Style};
 use super::runs;
 use super::so2;
 use super::Failure;
-use gic::sim::paper;
+use gic::control::Controller;
+use gic::nalgebra::SVector;
+use gic::sim::{paper, simulate_arm, ArmController, Trajectory};
 use rayon::prelude::*;
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// One (scenario, model, controller) combination.
 pub struct Job {
     /// Scenario name (table heading and file-name prefix).
     pub scenario: String,
-    /// Robot model.
-    pub model: Model,
+    /// Robot model's name ([`Model::name`](crate::args::Model::name), or another robot's, e.g. `panda`).
+    pub model: String,
     /// Control law.
     pub controller: Law,
     /// Whether the target moves (tracking): the xyz legend goes lower right.
@@ -36,7 +41,7 @@ pub struct Outcome {
     pub continuous: Result<Vec<Point>, String>,
 }
 
-fn xyz_panels(scenario: &str, model: Model, outcomes: &[&Outcome]) -> Vec<Panel> {
+fn xyz_panels(scenario: &str, model: &str, outcomes: &[&Outcome]) -> Vec<Panel> {
     let moving = outcomes.iter().any(|o| o.job.moving);
     let axes = ["x", "y", "z"];
     (0..3)
@@ -77,7 +82,7 @@ fn xyz_panels(scenario: &str, model: Model, outcomes: &[&Outcome]) -> Vec<Panel>
 
 fn error_panel(
     scenario: &str,
-    model: Model,
+    model: &str,
     outcomes: &[&Outcome],
     what: &str,
     unit: &str,
@@ -136,7 +141,7 @@ pub fn write_outputs(
         };
         summaries.push(RunSummary {
             scenario: o.job.scenario.clone(),
-            model: o.job.model,
+            model: o.job.model.clone(),
             controller: o.job.controller,
             metrics: m,
             lyapunov_residual: residual,
@@ -159,10 +164,11 @@ pub fn write_outputs(
         format::summary_json(&summaries).as_bytes(),
     )?;
 
-    let mut groups: Vec<(&str, Model)> = Vec::new();
+    let mut groups: Vec<(&str, &str)> = Vec::new();
     for o in outcomes {
-        if !groups.contains(&(o.job.scenario.as_str(), o.job.model)) {
-            groups.push((o.job.scenario.as_str(), o.job.model));
+        let key = (o.job.scenario.as_str(), o.job.model.as_str());
+        if !groups.contains(&key) {
+            groups.push(key);
         }
     }
     for (scenario, model) in groups {
@@ -186,55 +192,17 @@ pub fn write_outputs(
     Ok((table, failed))
 }
 
-/// Runs the reproduction; returns the Markdown table. Every output is
-/// written even if a run fails; then the result is [`Failure::Runs`].
-pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
-    let start = Instant::now();
-    let out_dir = &opts.out.out;
-    let mut out = Staging::new(out_dir).map_err(Failure::Usage)?;
-    let s = &opts.sim;
-    let held_cfg = runs::config(s, Some(s.period), paper::DURATION, runs::SAMPLE_PERIOD);
-    let cont_cfg = runs::config(s, None, paper::DURATION, runs::SAMPLE_PERIOD);
-    let header = format!(
-        "gic reproduce: {} scenarios × {} models × {} controllers, {} s each\n{}\n\
-         Lyapunov residual: companion run of each combination with continuous control (same integrator)\n",
-        SCENARIOS.len(),
-        MODELS.len(),
-        CONTROLLERS.len(),
-        paper::DURATION,
-        runs::describe(s)
-    );
-    print!("{header}");
-
-    let jobs: Vec<Job> = SCENARIOS
-        .iter()
-        .flat_map(|&scenario| {
-            MODELS.iter().flat_map(move |&model| {
-                CONTROLLERS.iter().map(move |&controller| Job {
-                    scenario: scenario.to_string(),
-                    model,
-                    controller,
-                    moving: scenario == "tracking",
-                })
-            })
-        })
-        .collect();
-    // Each combination twice (held and continuous): 24 independent runs.
-    let mut results: Vec<(usize, bool, Result<Vec<Point>, String>)> = jobs
-        .iter()
-        .enumerate()
-        .flat_map(|(i, _)| [(i, true), (i, false)])
+/// Runs every job twice (held torque, continuous control), in parallel,
+/// and pairs the results with their jobs in order.
+fn execute<F>(jobs: Vec<Job>, run: F) -> Vec<Outcome>
+where
+    F: Fn(&Job, bool) -> Result<Vec<Point>, String> + Sync,
+{
+    let mut results: Vec<(usize, bool, Result<Vec<Point>, String>)> = (0..jobs.len())
+        .flat_map(|i| [(i, true), (i, false)])
         .collect::<Vec<_>>()
         .into_par_iter()
-        .map(|(i, held)| {
-            let j = &jobs[i];
-            let cfg = if held { &held_cfg } else { &cont_cfg };
-            (
-                i,
-                held,
-                runs::run_scenario(&j.scenario, j.model, j.controller, cfg),
-            )
-        })
+        .map(|(i, held)| (i, held, run(&jobs[i], held)))
         .collect();
     results.sort_by_key(|r| (r.0, !r.1));
     let mut outcomes = Vec::new();
@@ -254,6 +222,70 @@ pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
             continuous,
         });
     }
+    outcomes
+}
+
+/// The jobs of the paper's two cases on the named models.
+fn paper_jobs(models: &[&str]) -> Vec<Job> {
+    SCENARIOS
+        .iter()
+        .flat_map(|&scenario| {
+            models.iter().flat_map(move |&model| {
+                CONTROLLERS.iter().map(move |&controller| Job {
+                    scenario: scenario.to_string(),
+                    model: model.to_string(),
+                    controller,
+                    moving: scenario == "tracking",
+                })
+            })
+        })
+        .collect()
+}
+
+/// Runs the reproduction: on both UR5e models (the default, `--robot
+/// ur5e`), or on the arm `--robot panda` / `--urdf` names
+/// ([`arm_source`]); returns the Markdown table. Every output is written
+/// even if a run fails; then the result is [`Failure::Runs`].
+pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
+    match arm_source::source(opts)? {
+        None => run_ur5e(opts),
+        Some(src) => match arm_source::load(&src)? {
+            Loaded::Six(arm) => run_arm(&arm, opts),
+            Loaded::Seven(arm) => arm_source::reproduce_seven(&arm, opts),
+        },
+    }
+}
+
+/// `gic reproduce` on both UR5e models (REFERENCE §5's start and target).
+fn run_ur5e(opts: &ReproduceOpts) -> Result<String, Failure> {
+    let start = Instant::now();
+    let out_dir = &opts.out.out;
+    let mut out = Staging::new(out_dir).map_err(Failure::Usage)?;
+    let s = &opts.sim;
+    let held_cfg = runs::config(s, Some(s.period), paper::DURATION, runs::SAMPLE_PERIOD);
+    let cont_cfg = runs::config(s, None, paper::DURATION, runs::SAMPLE_PERIOD);
+    let header = format!(
+        "gic reproduce: {} scenarios × {} models × {} controllers, {} s each\n{}\n\
+         Lyapunov residual: companion run of each combination with continuous control (same integrator)\n",
+        SCENARIOS.len(),
+        MODELS.len(),
+        CONTROLLERS.len(),
+        paper::DURATION,
+        runs::describe(s)
+    );
+    print!("{header}");
+
+    let names: Vec<&str> = MODELS.iter().map(|m| m.name()).collect();
+    // Each combination twice (held and continuous): 24 independent runs.
+    let outcomes = execute(paper_jobs(&names), |j, held| {
+        let cfg = if held { &held_cfg } else { &cont_cfg };
+        let model = MODELS
+            .iter()
+            .copied()
+            .find(|m| m.name() == j.model)
+            .ok_or_else(|| format!("unknown model {}", j.model))?;
+        runs::run_scenario(&j.scenario, model, j.controller, cfg)
+    });
 
     let (table, failed) = write_outputs(&mut out, &header, &outcomes)?;
     let path = out.path("so2.svg");
@@ -268,4 +300,99 @@ pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
         start.elapsed().as_secs_f64()
     );
     super::check_runs(table, failed, 2 * outcomes.len(), out_dir)
+}
+
+/// `[a, b, c]` with four decimals.
+fn list(v: &[f64]) -> String {
+    let cells: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
+    format!("[{}]", cells.join(", "))
+}
+
+/// The header of a run on another arm: what it is, where it starts, where
+/// it goes, and the timing.
+pub fn arm_header<const N: usize>(robot: &Arm<N>, settings: &SimSettings) -> String {
+    let p0 = robot.arm.forward_kinematics(&robot.case.q0);
+    format!(
+        "gic reproduce: {} scenarios × robot {} ({N} joints, {}) × {} controllers, {} s each\n\
+         start q0 = {} rad at rest (flange at {} m); target: position p_d = {} m, \
+         rotation Rot((1,1,1)/√3, π − {}) · R0 (R0 = FK(q0).R, base-frame axis); tracking: the {} s cubic\n{}\n\
+         Lyapunov residual: companion run of each combination with continuous control (same integrator)\n",
+        SCENARIOS.len(),
+        robot.name,
+        robot.origin,
+        CONTROLLERS.len(),
+        paper::DURATION,
+        list(robot.case.q0.as_slice()),
+        list(p0.translation().as_slice()),
+        list(robot.case.target_position.as_slice()),
+        paper::ROTATION_EPSILON,
+        paper::TRAJECTORY_DURATION,
+        runs::describe(settings)
+    )
+}
+
+/// The folder a robot's outputs go to: `<--out>/<robot name>` (so the UR5e
+/// files in `<--out>` stay as they are).
+pub fn arm_out_dir<const N: usize>(robot: &Arm<N>, opts: &ReproduceOpts) -> PathBuf {
+    opts.out.out.join(&robot.name)
+}
+
+/// The paper's two cases on `robot` (its [`paper::Case`]) with the three
+/// laws and the paper's gains: the same tables, `summary.json`, CSVs and
+/// plots as for the UR5e, in [`arm_out_dir`], the model named after the
+/// robot.
+pub fn run_arm<const N: usize>(robot: &Arm<N>, opts: &ReproduceOpts) -> Result<String, Failure>
+where
+    Controller: ArmController<N>,
+{
+    let start = Instant::now();
+    let out_dir = arm_out_dir(robot, opts);
+    let mut out = Staging::new(&out_dir).map_err(Failure::Usage)?;
+    let header = arm_header(robot, &opts.sim);
+    print!("{header}");
+    let outcomes = arm_outcomes(robot, &opts.sim);
+    let (table, failed) = write_outputs(&mut out, &header, &outcomes)?;
+    let files = out.commit().map_err(Failure::Io)?;
+    print!("\n{table}");
+    println!(
+        "wrote {} files to {} in {:.1} s",
+        files.len(),
+        out_dir.display(),
+        start.elapsed().as_secs_f64()
+    );
+    super::check_runs(table, failed, 2 * outcomes.len(), &out_dir)
+}
+
+/// The runs of [`run_arm`]: each (case, law) held and continuous.
+pub fn arm_outcomes<const N: usize>(robot: &Arm<N>, settings: &SimSettings) -> Vec<Outcome>
+where
+    Controller: ArmController<N>,
+{
+    let held_cfg = runs::config(
+        settings,
+        Some(settings.period),
+        paper::DURATION,
+        runs::SAMPLE_PERIOD,
+    );
+    let cont_cfg = runs::config(settings, None, paper::DURATION, runs::SAMPLE_PERIOD);
+    execute(paper_jobs(&[robot.name.as_str()]), |j, held| {
+        let cfg = if held { &held_cfg } else { &cont_cfg };
+        let law = runs::controller(j.controller)?;
+        let case = &robot.case;
+        let traj: Box<dyn Trajectory> = if j.moving {
+            Box::new(case.tracking(&robot.arm))
+        } else {
+            Box::new(case.regulation(&robot.arm))
+        };
+        simulate_arm(
+            &robot.arm,
+            &law,
+            traj.as_ref(),
+            &case.q0,
+            &SVector::zeros(),
+            cfg,
+        )
+        .map(|rec| runs::points(&rec))
+        .map_err(|e| e.to_string())
+    })
 }

@@ -74,7 +74,7 @@ pub fn config(
 }
 
 /// Report points of a recording.
-pub fn points(rec: &Recording) -> Vec<Point> {
+pub fn points<const N: usize>(rec: &Recording<N>) -> Vec<Point> {
     rec.samples
         .iter()
         .map(|s| {
@@ -82,8 +82,8 @@ pub fn points(rec: &Recording) -> Vec<Point> {
             let p_d = s.desired.translation();
             Point {
                 t: s.t,
-                q: s.q.into(),
-                tau: s.tau.into(),
+                q: s.q.iter().copied().collect(),
+                tau: s.tau.iter().copied().collect(),
                 p: [p.x, p.y, p.z],
                 p_d: [p_d.x, p_d.y, p_d.z],
                 psi_so3: s.psi_so3,

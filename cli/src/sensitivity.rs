@@ -217,7 +217,9 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
             match runs::run_scenario("regulation", m, Law::Gic2, &cfg_1ms) {
                 Ok(pts) => Some(
                     pts.iter()
-                        .filter_map(|p| predicted_limit(&arm, &Vector6::from(p.q), &kd))
+                        .filter_map(|p| {
+                            predicted_limit(&arm, &Vector6::from_column_slice(&p.q), &kd)
+                        })
                         .fold(f64::INFINITY, f64::min),
                 ),
                 Err(e) => {

@@ -124,7 +124,7 @@ pub fn run(opts: &SimulateOpts) -> Result<String, Failure> {
     );
     print!("{header}");
 
-    let jobs: Vec<Job> = sc
+    let pairs: Vec<(Model, Law)> = sc
         .robot
         .0
         .iter()
@@ -134,9 +134,12 @@ pub fn run(opts: &SimulateOpts) -> Result<String, Failure> {
                 .iter()
                 .map(move |&controller| (model, controller))
         })
-        .map(|(model, controller)| Job {
+        .collect();
+    let jobs: Vec<Job> = pairs
+        .iter()
+        .map(|&(model, controller)| Job {
             scenario: sc.name.0.clone(),
-            model,
+            model: model.name().to_string(),
             controller,
             moving: sc.trajectory.is_some(),
         })
@@ -145,13 +148,7 @@ pub fn run(opts: &SimulateOpts) -> Result<String, Failure> {
         .flat_map(|i| [(i, true), (i, false)])
         .collect::<Vec<_>>()
         .into_par_iter()
-        .map(|(i, held)| {
-            (
-                i,
-                held,
-                run_one(&sc, jobs[i].model, jobs[i].controller, held),
-            )
-        })
+        .map(|(i, held)| (i, held, run_one(&sc, pairs[i].0, pairs[i].1, held)))
         .collect();
     results.sort_by_key(|r| (r.0, !r.1));
     let mut it = results.into_iter();

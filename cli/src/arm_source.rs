@@ -1,0 +1,280 @@
+//! Where `gic reproduce` finds an arm other than the UR5e: the Franka
+//! Panda (`--robot panda`, the example-robot-data URDF embedded in the
+//! binary) or a URDF file (`--urdf FILE --base LINK --tip LINK`), with the
+//! paper's two cases on it ([`paper::Case`]).
+//!
+//! - **Chain.** `SerialArm::<N>::from_urdf(xml, base, tip)` with `N` the
+//!   number of moving joints between the two links
+//!   (`gic::robot::moving_joint_count`): 6 or 7, anything else is a usage
+//!   error naming the count.
+//! - **Armature.** [`runs::ARMATURE`] = 0.1 kg·m² on every joint, as the
+//!   UR5e closed-loop model (URDFs carry none; without it the paper's
+//!   K_d = 50 I at a 1 ms hold is beyond the sampled loop's limit for light
+//!   wrist links, see `gic sensitivity`).
+//! - **Start.** `--q0` (one value per joint; required with `--urdf`); for
+//!   the Panda the ready pose [`PANDA_READY`] =
+//!   (0, −π/4, 0, −3π/4, 0, π/2, π/4) rad.
+//! - **Target.** Position `--target-position`, default
+//!   `FK(q0).p + ` [`TARGET_OFFSET`] = (0.1, 0.2, 0.1) m; rotation
+//!   `Rot((1,1,1)/√3, π − 0.01) · R0`, as on the UR5e.
+//!
+//! **Merge seam.** The URDF loader (`SerialArm::from_urdf`,
+//! `moving_joint_count`, `tests/data/panda.urdf`) and the `N`-joint
+//! `Controller` come from other branches. Everything that names them is in
+//! the block marked `MERGE SEAM` at the end of this file: stand-ins that
+//! return a one-line error until then, with the real bodies beside them.
+
+use super::args::{ReproduceOpts, Robot};
+use super::runs;
+use super::Failure;
+use gic::nalgebra::{SVector, Vector3};
+use gic::robot::SerialArm;
+use gic::sim::paper;
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+
+/// The Panda's chain: from this link …
+pub const PANDA_BASE: &str = "panda_link0";
+/// … to this one (the flange; the hand and fingers hang below it and are
+/// lumped into it by the loader).
+pub const PANDA_TIP: &str = "panda_link8";
+/// The Panda's "ready" pose (rad), the start of its cases.
+pub const PANDA_READY: [f64; 7] = [
+    0.0,
+    -FRAC_PI_4,
+    0.0,
+    -3.0 * FRAC_PI_4,
+    0.0,
+    FRAC_PI_2,
+    FRAC_PI_4,
+];
+/// Default target position: the start's flange position plus this (m,
+/// base frame).
+pub const TARGET_OFFSET: [f64; 3] = [0.1, 0.2, 0.1];
+
+/// Where the arm comes from, read from the command line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Source {
+    /// Name of the robot in the outputs (model column, file names, folder).
+    pub name: String,
+    /// Description for the header (`example-robot-data panda.urdf`, the path).
+    pub origin: String,
+    /// The URDF text.
+    pub xml: String,
+    /// Base link.
+    pub base: String,
+    /// Tip link.
+    pub tip: String,
+    /// `--q0`, if given.
+    pub q0: Option<Vec<f64>>,
+    /// `--target-position`, if given.
+    pub target: Option<[f64; 3]>,
+    /// Whether the default start is the Panda's ready pose.
+    pub panda: bool,
+}
+
+/// An arm with its paper case, ready to run.
+#[derive(Debug, Clone)]
+pub struct Arm<const N: usize> {
+    /// Name in the outputs.
+    pub name: String,
+    /// Description for the header.
+    pub origin: String,
+    /// The model the controller uses and the plant integrates.
+    pub arm: SerialArm<N>,
+    /// Start and target.
+    pub case: paper::Case<N>,
+}
+
+/// An arm of 6 or 7 joints.
+#[derive(Debug, Clone)]
+pub enum Loaded {
+    /// Six joints.
+    Six(Arm<6>),
+    /// Seven joints (redundant: the law's null space is damped).
+    Seven(Arm<7>),
+}
+
+/// `[A-Za-z0-9_-]` of a file stem, else `urdf`.
+fn robot_name(path: &std::path::Path) -> String {
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+    let clean: String = stem
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if clean.is_empty() {
+        "urdf".into()
+    } else {
+        clean
+    }
+}
+
+/// The arm the command line asks for: `None` for the UR5e (the default).
+///
+/// # Errors
+/// [`Failure::Usage`] for `--q0` / `--target-position` with the UR5e, or an
+/// unreadable URDF file.
+pub fn source(opts: &ReproduceOpts) -> Result<Option<Source>, Failure> {
+    let q0 = opts.q0.as_ref().map(|l| l.0.clone());
+    let target = opts.target_position.map(|p| p.0);
+    if let Some(path) = &opts.urdf {
+        let xml = std::fs::read_to_string(path)
+            .map_err(|e| Failure::Usage(format!("cannot read URDF {}: {e}", path.display())))?;
+        return Ok(Some(Source {
+            name: robot_name(path),
+            origin: format!("{}", path.display()),
+            xml,
+            base: opts.base.clone().unwrap_or_default(),
+            tip: opts.tip.clone().unwrap_or_default(),
+            q0,
+            target,
+            panda: false,
+        }));
+    }
+    match opts.robot.unwrap_or(Robot::Ur5e) {
+        Robot::Ur5e => {
+            if q0.is_some() || target.is_some() {
+                return Err(Failure::Usage(
+                    "--q0 and --target-position apply to --robot panda and --urdf (the UR5e runs REFERENCE §5's start and target)".into(),
+                ));
+            }
+            Ok(None)
+        }
+        Robot::Panda => Ok(Some(Source {
+            name: "panda".into(),
+            origin: format!("example-robot-data panda.urdf, {PANDA_BASE} to {PANDA_TIP}"),
+            xml: panda_urdf()?.to_string(),
+            base: PANDA_BASE.into(),
+            tip: PANDA_TIP.into(),
+            q0,
+            target,
+            panda: true,
+        })),
+    }
+}
+
+/// One line: a loader's message may span several.
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Loads the chain and sets up its case.
+///
+/// # Errors
+/// [`Failure::Usage`] (exit 2, one line) for a URDF the loader refuses
+/// (its message, naming the link or joint), a chain of other than 6 or 7
+/// moving joints, a `--q0` of the wrong length.
+pub fn load(src: &Source) -> Result<Loaded, Failure> {
+    let what = format!("{} ({} to {})", src.origin, src.base, src.tip);
+    let n = joint_count(&src.xml, &src.base, &src.tip)
+        .map_err(|e| Failure::Usage(format!("{what}: {}", one_line(&e))))?;
+    match n {
+        6 => Ok(Loaded::Six(build::<6>(src, &what)?)),
+        7 => Ok(Loaded::Seven(build::<7>(src, &what)?)),
+        n => Err(Failure::Usage(format!(
+            "{what}: the chain has {n} moving joints; gic reproduce runs arms of 6 or 7"
+        ))),
+    }
+}
+
+/// The case of `src` on its `N`-joint arm.
+fn build<const N: usize>(src: &Source, what: &str) -> Result<Arm<N>, Failure> {
+    let arm = from_urdf::<N>(&src.xml, &src.base, &src.tip)
+        .map_err(|e| Failure::Usage(format!("{what}: {}", one_line(&e))))?
+        .with_armature(&SVector::repeat(runs::ARMATURE));
+    Ok(Arm {
+        name: src.name.clone(),
+        origin: src.origin.clone(),
+        case: case::<N>(&arm, src)?,
+        arm,
+    })
+}
+
+/// Start and target of `src` on `arm` (see the module docs).
+///
+/// # Errors
+/// [`Failure::Usage`] for a `--q0` whose length is not `N`, or no `--q0`
+/// where there is no default.
+pub fn case<const N: usize>(arm: &SerialArm<N>, src: &Source) -> Result<paper::Case<N>, Failure> {
+    let q0: SVector<f64, N> = match &src.q0 {
+        Some(v) if v.len() == N => SVector::from_column_slice(v),
+        Some(v) => {
+            return Err(Failure::Usage(format!(
+                "--q0 has {} values; the arm has {N} joints",
+                v.len()
+            )))
+        }
+        None if src.panda && N == PANDA_READY.len() => SVector::from_column_slice(&PANDA_READY),
+        None => return Err(Failure::Usage("--q0 is required with --urdf".into())),
+    };
+    Ok(match src.target {
+        Some(p) => paper::Case::new(q0, Vector3::from(p)),
+        None => paper::Case::with_offset(arm, q0, Vector3::from(TARGET_OFFSET)),
+    })
+}
+
+// ===================================================================== //
+// MERGE SEAM. Until the URDF loader (`SerialArm::from_urdf`,
+// `gic::robot::moving_joint_count`, `tests/data/panda.urdf`) and the
+// N-joint `Controller` (`impl<const N: usize> ArmController<N> for
+// Controller` in src/sim/controller.rs) are merged, the four functions
+// below are stand-ins that fail with one line. At merge time: delete the
+// `#[cfg(all())]` stand-ins and the `#[cfg(any())]` attributes of the real
+// bodies (nothing else in the CLI changes).
+// ===================================================================== //
+
+/// The stand-ins' message.
+#[cfg(all())]
+const NOT_MERGED: &str =
+    "this build has no URDF loader yet (needs gic::robot::SerialArm::from_urdf)";
+
+/// The embedded Panda URDF.
+#[cfg(all())]
+fn panda_urdf() -> Result<&'static str, Failure> {
+    Err(Failure::Run(format!("--robot panda: {NOT_MERGED}")))
+}
+
+/// Moving joints from `base` to `tip`.
+#[cfg(all())]
+fn joint_count(_xml: &str, _base: &str, _tip: &str) -> Result<usize, String> {
+    Err(NOT_MERGED.into())
+}
+
+/// The `N`-joint arm from `base` to `tip`.
+#[cfg(all())]
+fn from_urdf<const N: usize>(_xml: &str, _base: &str, _tip: &str) -> Result<SerialArm<N>, String> {
+    Err(NOT_MERGED.into())
+}
+
+/// `gic reproduce` on a 7-joint arm.
+#[cfg(all())]
+pub fn reproduce_seven(_arm: &Arm<7>, _opts: &ReproduceOpts) -> Result<String, Failure> {
+    Err(Failure::Run(
+        "this build has no 7-joint GIC law yet (needs the generic Controller)".into(),
+    ))
+}
+
+#[cfg(any())]
+fn panda_urdf() -> Result<&'static str, Failure> {
+    Ok(include_str!("../../tests/data/panda.urdf"))
+}
+
+#[cfg(any())]
+fn joint_count(xml: &str, base: &str, tip: &str) -> Result<usize, String> {
+    gic::robot::moving_joint_count(xml, base, tip).map_err(|e| e.to_string())
+}
+
+#[cfg(any())]
+fn from_urdf<const N: usize>(xml: &str, base: &str, tip: &str) -> Result<SerialArm<N>, String> {
+    SerialArm::<N>::from_urdf(xml, base, tip).map_err(|e| e.to_string())
+}
+
+#[cfg(any())]
+pub fn reproduce_seven(arm: &Arm<7>, opts: &ReproduceOpts) -> Result<String, Failure> {
+    super::reproduce::run_arm(arm, opts)
+}
