@@ -638,6 +638,115 @@ mod tests {
     }
 
     #[test]
+    fn reproduce_robot_and_urdf_options() {
+        match p(&["reproduce"]).unwrap() {
+            Command::Reproduce(o) => {
+                assert_eq!(o.robot, None);
+                assert_eq!((o.urdf, o.base, o.tip), (None, None, None));
+                assert_eq!((o.q0, o.target_position), (None, None));
+            }
+            c => panic!("{c:?}"),
+        }
+        match p(&[
+            "reproduce",
+            "--robot",
+            "panda",
+            "--q0",
+            "-0.5,1,2e-1",
+            "--target-position=0.4,-0.2,0.6",
+        ])
+        .unwrap()
+        {
+            Command::Reproduce(o) => {
+                assert_eq!(o.robot, Some(Robot::Panda));
+                assert_eq!(o.q0, Some(JointList(vec![-0.5, 1.0, 0.2])));
+                assert_eq!(o.target_position, Some(Position([0.4, -0.2, 0.6])));
+            }
+            c => panic!("{c:?}"),
+        }
+        match p(&[
+            "reproduce",
+            "--urdf",
+            "a.urdf",
+            "--base",
+            "b0",
+            "--tip",
+            "t",
+            "--q0",
+            "0,0,0,0,0,0",
+        ])
+        .unwrap()
+        {
+            Command::Reproduce(o) => {
+                assert_eq!(o.urdf, Some(PathBuf::from("a.urdf")));
+                assert_eq!(o.base.as_deref(), Some("b0"));
+                assert_eq!(o.tip.as_deref(), Some("t"));
+                assert_eq!(o.q0.map(|q| q.0.len()), Some(6));
+            }
+            c => panic!("{c:?}"),
+        }
+        let cases: [(&[&str], &str); 8] = [
+            (
+                &["reproduce", "--robot", "kuka"],
+                "invalid value 'kuka' for '--robot': expected one of ur5e, panda",
+            ),
+            (
+                &["reproduce", "--urdf", "a.urdf", "--base", "b"],
+                "missing argument",
+            ),
+            (
+                &["reproduce", "--base", "b"],
+                "missing argument --tip <LINK>, --q0 <RAD,...>, --urdf <FILE>",
+            ),
+            (
+                &["reproduce", "--q0", "1,x"],
+                "invalid value '1,x' for '--q0': 'x' is not a finite number",
+            ),
+            (
+                &["reproduce", "--q0", "1,nan"],
+                "'nan' is not a finite number",
+            ),
+            (
+                &["reproduce", "--target-position", "1,2"],
+                "expected x,y,z (3 numbers) [m], got 2",
+            ),
+            (
+                &[
+                    "reproduce",
+                    "--robot",
+                    "panda",
+                    "--urdf",
+                    "a",
+                    "--base",
+                    "b",
+                    "--tip",
+                    "c",
+                    "--q0",
+                    "1",
+                ],
+                "'--robot'",
+            ),
+            (&["reproduce", "--q0"], "option '--q0' needs a value"),
+        ];
+        for (args, needle) in cases {
+            let msg = e(args);
+            assert!(msg.contains(needle), "{args:?}: {msg}");
+            assert!(!msg.contains('\n'), "{args:?}: {msg}");
+        }
+        let help = printed(&["reproduce", "--help"]);
+        for flag in [
+            "--robot <ROBOT>",
+            "--urdf <FILE>",
+            "--base <LINK>",
+            "--tip <LINK>",
+            "--q0 <RAD,...>",
+            "--target-position <X,Y,Z>",
+        ] {
+            assert!(help.contains(flag), "{flag}: {help}");
+        }
+    }
+
+    #[test]
     fn value_enums_name_what_they_parse() {
         for m in [Model::Ur5eSeo2024, Model::Ur5e, Model::Ur5eBare] {
             assert_eq!(Model::from_str(m.name(), false), Ok(m));

@@ -278,3 +278,122 @@ fn from_urdf<const N: usize>(xml: &str, base: &str, tip: &str) -> Result<SerialA
 pub fn reproduce_seven(arm: &Arm<7>, opts: &ReproduceOpts) -> Result<String, Failure> {
     super::reproduce::run_arm(arm, opts)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::args::{parse, Command, Parsed};
+
+    fn opts(args: &[&str]) -> ReproduceOpts {
+        match parse(std::iter::once("reproduce").chain(args.iter().copied())) {
+            Ok(Parsed::Run(Command::Reproduce(o))) => o,
+            other => panic!("{args:?}: {other:?}"),
+        }
+    }
+
+    fn usage(r: Result<impl std::fmt::Debug, Failure>) -> String {
+        match r {
+            Err(Failure::Usage(m)) => {
+                assert!(!m.contains('\n'), "{m}");
+                m
+            }
+            other => panic!("expected a usage error, got {other:?}"),
+        }
+    }
+
+    fn src(q0: Option<Vec<f64>>, target: Option<[f64; 3]>, panda: bool) -> Source {
+        Source {
+            name: "arm".into(),
+            origin: "test".into(),
+            xml: String::new(),
+            base: "b".into(),
+            tip: "t".into(),
+            q0,
+            target,
+            panda,
+        }
+    }
+
+    #[test]
+    fn the_ur5e_is_the_default_and_takes_no_start_or_target() {
+        assert_eq!(source(&opts(&[])).unwrap(), None);
+        assert_eq!(source(&opts(&["--robot", "ur5e"])).unwrap(), None);
+        let m = usage(source(&opts(&["--q0", "1,2,3,4,5,6"])));
+        assert!(m.contains("--q0 and --target-position apply to"), "{m}");
+        usage(source(&opts(&[
+            "--robot",
+            "ur5e",
+            "--target-position",
+            "0,0,1",
+        ])));
+    }
+
+    #[test]
+    fn an_unreadable_urdf_is_a_usage_error_naming_the_file() {
+        let m = usage(source(&opts(&[
+            "--urdf",
+            "/nonexistent/arm.urdf",
+            "--base",
+            "a",
+            "--tip",
+            "b",
+            "--q0",
+            "0",
+        ])));
+        assert!(
+            m.starts_with("cannot read URDF /nonexistent/arm.urdf"),
+            "{m}"
+        );
+    }
+
+    #[test]
+    fn start_and_target_of_a_case() {
+        let arm = SerialArm::ur5e();
+        let q = [0.1, -0.4, 0.3, 0.2, 0.5, -0.1];
+        // Given start, default target: FK(q0) + (0.1, 0.2, 0.1).
+        let c = case::<6>(&arm, &src(Some(q.to_vec()), None, false)).unwrap();
+        assert_eq!(c.q0.as_slice(), &q);
+        let p0 = *arm.forward_kinematics(&c.q0).translation();
+        assert_eq!(c.target_position, p0 + Vector3::from(TARGET_OFFSET));
+        // Given target.
+        let c = case::<6>(&arm, &src(Some(q.to_vec()), Some([0.3, 0.2, 0.1]), false)).unwrap();
+        assert_eq!(c.target_position, Vector3::new(0.3, 0.2, 0.1));
+        // Wrong length, missing start.
+        let m = usage(case::<6>(&arm, &src(Some(vec![0.0; 7]), None, false)));
+        assert_eq!(m, "--q0 has 7 values; the arm has 6 joints");
+        let m = usage(case::<6>(&arm, &src(None, None, false)));
+        assert_eq!(m, "--q0 is required with --urdf");
+        // The ready pose is the Panda's (7 joints) only.
+        usage(case::<6>(&arm, &src(None, None, true)));
+    }
+
+    #[test]
+    fn panda_ready_pose_is_the_documented_one() {
+        let want = [
+            0.0,
+            -std::f64::consts::PI / 4.0,
+            0.0,
+            -3.0 * std::f64::consts::PI / 4.0,
+            0.0,
+            std::f64::consts::PI / 2.0,
+            std::f64::consts::PI / 4.0,
+        ];
+        for (a, b) in PANDA_READY.iter().zip(want) {
+            assert!((a - b).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn robot_names_are_file_stems_safe_for_paths() {
+        use std::path::Path;
+        assert_eq!(robot_name(Path::new("dir/ur10e.urdf")), "ur10e");
+        assert_eq!(robot_name(Path::new("my arm (v2).urdf")), "my_arm__v2_");
+        assert_eq!(robot_name(Path::new(".urdf")), "_urdf");
+        assert_eq!(robot_name(Path::new("/")), "urdf");
+    }
+
+    #[test]
+    fn loader_messages_become_one_line() {
+        assert_eq!(one_line("a\n  b\tc "), "a b c");
+    }
+}

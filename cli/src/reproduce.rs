@@ -396,3 +396,74 @@ where
         .map_err(|e| e.to_string())
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::args::Model;
+    use gic::robot::SerialArm;
+
+    /// The generic path of `--robot panda` / `--urdf`, fed the UR5e closed-
+    /// loop model and REFERENCE §5's case, gives the UR5e path's points to
+    /// the bit, for every case and law, held and continuous.
+    #[test]
+    fn generic_arm_path_on_the_ur5e_is_the_ur5e_path() {
+        let robot = Arm {
+            name: "ur5e-generic".into(),
+            origin: "test".into(),
+            arm: SerialArm::ur5e().with_armature(&SVector::repeat(runs::ARMATURE)),
+            case: paper::ur5e_case(),
+        };
+        assert_eq!(robot.arm, runs::arm(Model::Ur5e));
+        let settings = SimSettings::default();
+        let outcomes = arm_outcomes(&robot, &settings);
+        assert_eq!(outcomes.len(), SCENARIOS.len() * CONTROLLERS.len());
+        for o in &outcomes {
+            assert_eq!(o.job.model, "ur5e-generic");
+            for held in [true, false] {
+                let cfg = runs::config(
+                    &settings,
+                    held.then_some(settings.period),
+                    paper::DURATION,
+                    runs::SAMPLE_PERIOD,
+                );
+                let want = runs::run_scenario(&o.job.scenario, Model::Ur5e, o.job.controller, &cfg)
+                    .unwrap();
+                let got = if held { &o.held } else { &o.continuous };
+                assert_eq!(
+                    got.as_ref().unwrap(),
+                    &want,
+                    "{} {}",
+                    o.job.scenario,
+                    o.job.controller
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn arm_header_names_start_target_and_timing() {
+        let robot = Arm {
+            name: "r".into(),
+            origin: "somewhere.urdf".into(),
+            arm: SerialArm::ur5e(),
+            case: paper::Case::new(
+                SVector::<f64, 6>::zeros(),
+                gic::nalgebra::Vector3::new(0.1, 0.2, 0.3),
+            ),
+        };
+        let h = arm_header(&robot, &SimSettings::default());
+        assert!(h.contains("robot r (6 joints, somewhere.urdf)"), "{h}");
+        assert!(
+            h.contains("q0 = [0.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000] rad"),
+            "{h}"
+        );
+        assert!(h.contains("p_d = [0.1000, 0.2000, 0.3000] m"), "{h}");
+        assert!(h.contains("zero-order hold, period 1 ms"), "{h}");
+        let o = crate::args::parse(["reproduce", "--out", "res"]).unwrap();
+        let crate::args::Parsed::Run(crate::args::Command::Reproduce(o)) = o else {
+            panic!()
+        };
+        assert_eq!(arm_out_dir(&robot, &o), PathBuf::from("res/r"));
+    }
+}
