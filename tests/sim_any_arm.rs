@@ -261,6 +261,10 @@ fn seven_joint_held_torque_run_converges() {
     let rec = run(&paper::sim_config());
     assert_eq!(rec.samples.len(), 501);
     let last = rec.samples.last().unwrap();
+    println!(
+        "N = 7 held 1 ms, 5 s: max |q − q_d| = {:e} rad",
+        (last.q - q_goal()).amax()
+    );
     assert!((last.q - q_goal()).amax() < 1e-4, "{}", last.q - q_goal());
     assert!(last.qd.amax() < 1e-3);
     // Plant::new: the applied torque is the command.
@@ -342,6 +346,12 @@ fn seven_joint_port_identity_against_a_wall() {
     // Constant target: V*_d = 0, so the port's error work is its work.
     assert!(rec.samples.iter().all(|s| s.port_work_error == s.port_work));
     let rel = rec.port_residual() / v0;
+    let peak = rec
+        .samples
+        .iter()
+        .map(|s| s.external.norm())
+        .fold(0.0, f64::max);
+    println!("N = 7 port residual: {rel:e} of V(0) = {v0} J, peak force {peak} N");
     assert!(rel < 1e-8, "{rel:e}");
     // The contact is visible in the plain identity.
     assert!(rec.lyapunov_residual() > 1e3 * rec.port_residual());

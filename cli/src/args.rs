@@ -288,7 +288,7 @@ pub struct SimulateOpts {
 /// The subcommands.
 #[derive(Debug, Clone, PartialEq, Subcommand)]
 pub enum Command {
-    /// Run the paper's regulation and tracking cases on both UR5e models.
+    /// Run the paper's regulation and tracking cases on both UR5e models (or the Panda, or a URDF arm).
     ///
     /// Runs regulation (initial rotation error pi - 0.01) and the 2 s cubic tracking
     /// case, 5 s each, for gic1, gic2 (published) and gic2-exact on the models
@@ -296,6 +296,9 @@ pub enum Command {
     /// 0.1 kg m^2 armature per joint). Torque is held for --period seconds
     /// (zero-order hold); each hold interval is integrated by Dormand-Prince 5(4).
     /// A companion run with continuous control gives the Lyapunov residual.
+    /// With --robot panda or --urdf the same cases run on that arm (0.1 kg m^2
+    /// armature per joint) from --q0 (Panda: its ready pose) to the target position
+    /// (default FK(q0) + (0.1, 0.2, 0.1) m) with the rotation Rot((1,1,1)/sqrt 3, pi - 0.01) R0.
     Reproduce(ReproduceOpts),
     /// Convergence time against initial rotation error, per controller.
     ///

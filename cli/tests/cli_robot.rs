@@ -1,0 +1,241 @@
+//! `gic reproduce --robot panda` and `--urdf`: the paper's cases on another
+//! arm, in their own folder, and one-line usage errors.
+//!
+//! The tests marked `#[ignore]` need the URDF loader
+//! (`SerialArm::from_urdf`, `tests/data/panda.urdf`) and the 7-joint GIC
+//! law, which this tree does not have yet (see `cli/src/arm_source.rs`,
+//! MERGE SEAM): once both are in, drop the `ignore` attributes.
+
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn gic(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gic"))
+        .args(args)
+        .output()
+        .expect("run gic")
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gic-cli-robot-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn panda_urdf() -> String {
+    format!("{}/../tests/data/panda.urdf", env!("CARGO_MANIFEST_DIR"))
+}
+
+const READY: &str =
+    "0,-0.7853981633974483,0,-2.356194490192345,0,1.5707963267948966,0.7853981633974483";
+
+/// Exit code 2, nothing on stdout, one stderr line containing `needle`.
+fn assert_usage_error(args: &[&str], needle: &str) {
+    let out = gic(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: stderr {err}");
+    assert!(out.stdout.is_empty(), "{args:?} printed to stdout");
+    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    assert!(err.starts_with("gic: error: "), "{err}");
+    assert!(err.contains(needle), "{args:?}: {err} lacks {needle}");
+}
+
+#[test]
+fn robot_option_usage_errors_are_one_line() {
+    assert_usage_error(
+        &["reproduce", "--robot", "kuka"],
+        "invalid value 'kuka' for '--robot': expected one of ur5e, panda",
+    );
+    assert_usage_error(
+        &["reproduce", "--q0", "1,2,3,4,5,6"],
+        "--q0 and --target-position apply to --robot panda and --urdf",
+    );
+    assert_usage_error(
+        &["reproduce", "--robot", "ur5e", "--target-position", "0,0,1"],
+        "--q0 and --target-position apply to",
+    );
+    assert_usage_error(
+        &["reproduce", "--urdf", "arm.urdf", "--base", "b"],
+        "missing argument",
+    );
+    assert_usage_error(
+        &["reproduce", "--robot", "panda", "--q0", "0,x"],
+        "invalid value '0,x' for '--q0'",
+    );
+    assert_usage_error(
+        &[
+            "reproduce",
+            "--robot",
+            "panda",
+            "--target-position",
+            "1,2,3,4",
+        ],
+        "expected x,y,z (3 numbers) [m], got 4",
+    );
+    let dir = scratch("missing");
+    let missing = dir.join("no.urdf");
+    let missing = missing.to_str().unwrap();
+    assert_usage_error(
+        &[
+            "reproduce",
+            "--urdf",
+            missing,
+            "--base",
+            "a",
+            "--tip",
+            "b",
+            "--q0",
+            "0",
+        ],
+        "cannot read URDF",
+    );
+}
+
+fn summary(dir: &std::path::Path) -> Vec<Value> {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    serde_json::from_str::<Value>(&text)
+        .unwrap()
+        .as_array()
+        .unwrap()
+        .clone()
+}
+
+#[test]
+#[ignore = "needs the URDF loader and the 7-joint Controller (arm_source.rs MERGE SEAM)"]
+fn panda_runs_both_cases_into_its_own_folder() {
+    let dir = scratch("panda");
+    let out = gic(&[
+        "reproduce",
+        "--robot",
+        "panda",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    // Nothing of the UR5e's in DIR itself.
+    assert!(!dir.join("summary.json").exists());
+    let panda = dir.join("panda");
+    let records = summary(&panda);
+    assert_eq!(records.len(), 6);
+    for r in &records {
+        assert_eq!(r["model"], "panda", "{r}");
+        assert!(
+            r["convergence_time"].as_f64().is_some(),
+            "did not converge: {r}"
+        );
+        assert!(r["final_position_error"].as_f64().unwrap() < 1e-3, "{r}");
+        assert!(r["final_rotation_error"].as_f64().unwrap() < 1e-2, "{r}");
+        if r["controller"] != "gic2" {
+            let res = r["lyapunov_residual"].as_f64().unwrap();
+            assert!(res < 1e-8, "Lyapunov residual {res:e}: {r}");
+        }
+    }
+    let csv = std::fs::read_to_string(panda.join("regulation_panda_gic1.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.contains(",q7,") && header.ends_with(",tau7"),
+        "{header}"
+    );
+    for f in [
+        "table.md",
+        "regulation_panda_xyz.svg",
+        "tracking_panda_psi_se3.svg",
+    ] {
+        assert!(panda.join(f).exists(), "{f}");
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("robot panda (7 joints"), "{stdout}");
+}
+
+#[test]
+#[ignore = "needs the URDF loader and the 7-joint Controller (arm_source.rs MERGE SEAM)"]
+fn the_panda_urdf_file_gives_the_embedded_panda() {
+    let a = scratch("panda-a");
+    let b = scratch("panda-b");
+    assert!(gic(&[
+        "reproduce",
+        "--robot",
+        "panda",
+        "--out",
+        a.to_str().unwrap()
+    ])
+    .status
+    .success());
+    let out = gic(&[
+        "reproduce",
+        "--urdf",
+        &panda_urdf(),
+        "--base",
+        "panda_link0",
+        "--tip",
+        "panda_link8",
+        "--q0",
+        READY,
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // File stem `panda`: the same folder name and model name, the same bytes.
+    assert_eq!(
+        std::fs::read(a.join("panda/summary.json")).unwrap(),
+        std::fs::read(b.join("panda/summary.json")).unwrap()
+    );
+}
+
+#[test]
+#[ignore = "needs the URDF loader and the 7-joint Controller (arm_source.rs MERGE SEAM)"]
+fn urdf_errors_are_one_line_usage_errors() {
+    let urdf = panda_urdf();
+    assert_usage_error(
+        &[
+            "reproduce",
+            "--urdf",
+            &urdf,
+            "--base",
+            "panda_link0",
+            "--tip",
+            "panda_link5",
+            "--q0",
+            "0,0,0,0,0",
+        ],
+        "has 5 moving joints; gic reproduce runs arms of 6 or 7",
+    );
+    assert_usage_error(
+        &[
+            "reproduce",
+            "--urdf",
+            &urdf,
+            "--base",
+            "panda_link0",
+            "--tip",
+            "no_such_link",
+            "--q0",
+            READY,
+        ],
+        "no_such_link",
+    );
+    assert_usage_error(
+        &["reproduce", "--robot", "panda", "--q0", "0,0,0"],
+        "--q0 has 3 values; the arm has 7 joints",
+    );
+    assert_usage_error(
+        &[
+            "reproduce",
+            "--urdf",
+            &urdf,
+            "--base",
+            "panda_link0",
+            "--tip",
+            "panda_link8",
+            "--q0",
+            "0,0,0,0,0,0",
+        ],
+        "--q0 has 6 values; the arm has 7 joints",
+    );
+}
