@@ -196,7 +196,7 @@ pub struct ReproduceOpts {
     /// Start configuration [rad], one value per joint (--urdf; for panda, default the ready pose).
     #[arg(long, value_name = "RAD,...", value_parser = parse_joints, allow_hyphen_values = true)]
     pub q0: Option<JointList>,
-    /// Target position [m], base frame (--urdf or panda; default FK(q0) + (0.1, 0.2, 0.1)).
+    /// Target position [m], base frame (--urdf or panda; default FK(q0) + (0.1, 0.2, -0.1)).
     #[arg(long = "target-position", value_name = "X,Y,Z", value_parser = parse_position, allow_hyphen_values = true)]
     pub target_position: Option<Position>,
 }
@@ -298,7 +298,7 @@ pub enum Command {
     /// A companion run with continuous control gives the Lyapunov residual.
     /// With --robot panda or --urdf the same cases run on that arm (0.1 kg m^2
     /// armature per joint) from --q0 (Panda: its ready pose) to the target position
-    /// (default FK(q0) + (0.1, 0.2, 0.1) m) with the rotation Rot((1,1,1)/sqrt 3, pi - 0.01) R0.
+    /// (default FK(q0) + (0.1, 0.2, -0.1) m) with the rotation Rot((1,1,1)/sqrt 3, pi - 0.01) R0.
     Reproduce(ReproduceOpts),
     /// Convergence time against initial rotation error, per controller.
     ///

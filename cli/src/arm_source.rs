@@ -15,7 +15,7 @@
 //!   the Panda the ready pose [`PANDA_READY`] =
 //!   (0, −π/4, 0, −3π/4, 0, π/2, π/4) rad.
 //! - **Target.** Position `--target-position`, default
-//!   `FK(q0).p + ` [`TARGET_OFFSET`] = (0.1, 0.2, 0.1) m; rotation
+//!   `FK(q0).p + ` [`TARGET_OFFSET`] = (0.1, 0.2, −0.1) m; rotation
 //!   `Rot((1,1,1)/√3, π − 0.01) · R0`, as on the UR5e.
 //!
 //! **Merge seam.** The URDF loader (`SerialArm::from_urdf`,
@@ -48,8 +48,12 @@ pub const PANDA_READY: [f64; 7] = [
     FRAC_PI_4,
 ];
 /// Default target position: the start's flange position plus this (m,
-/// base frame).
-pub const TARGET_OFFSET: [f64; 3] = [0.1, 0.2, 0.1];
+/// base frame). Chosen on the Panda from its ready pose among eleven
+/// offsets of 0.1–0.2 m so that all six runs (two cases × three laws) are
+/// within 1 mm and 0.01 rad by 5 s; the first candidate, (0.1, 0.2, 0.1),
+/// ends near a singular configuration (smallest singular value of `J_b`
+/// 0.006–0.1) and needs about 10 s (`proofs-notes/sim.md` §11).
+pub const TARGET_OFFSET: [f64; 3] = [0.1, 0.2, -0.1];
 
 /// Where the arm comes from, read from the command line.
 #[derive(Debug, Clone, PartialEq)]
@@ -350,7 +354,7 @@ mod tests {
     fn start_and_target_of_a_case() {
         let arm = SerialArm::ur5e();
         let q = [0.1, -0.4, 0.3, 0.2, 0.5, -0.1];
-        // Given start, default target: FK(q0) + (0.1, 0.2, 0.1).
+        // Given start, default target: FK(q0) + (0.1, 0.2, −0.1).
         let c = case::<6>(&arm, &src(Some(q.to_vec()), None, false)).unwrap();
         assert_eq!(c.q0.as_slice(), &q);
         let p0 = *arm.forward_kinematics(&c.q0).translation();

@@ -127,9 +127,15 @@ fn panda_runs_both_cases_into_its_own_folder() {
         );
         assert!(r["final_position_error"].as_f64().unwrap() < 1e-3, "{r}");
         assert!(r["final_rotation_error"].as_f64().unwrap() < 1e-2, "{r}");
-        if r["controller"] != "gic2" {
+        // Regulation: V(0) > 0, so the relative residual is defined; at
+        // rounding for GIC-1 and GIC-2*, visibly not for the published GIC-2.
+        if r["scenario"] == "regulation" {
             let res = r["lyapunov_residual"].as_f64().unwrap();
-            assert!(res < 1e-8, "Lyapunov residual {res:e}: {r}");
+            if r["controller"] == "gic2" {
+                assert!(res > 1e-4, "Lyapunov residual {res:e}: {r}");
+            } else {
+                assert!(res < 1e-8, "Lyapunov residual {res:e}: {r}");
+            }
         }
     }
     let csv = std::fs::read_to_string(panda.join("regulation_panda_gic1.csv")).unwrap();
@@ -238,4 +244,75 @@ fn urdf_errors_are_one_line_usage_errors() {
         ],
         "--q0 has 6 values; the arm has 7 joints",
     );
+}
+
+/// The UR5e link table of REFERENCE §3 written as a URDF
+/// (`tests/data/ur5e_dh.urdf`, `base` to `flange`) through the generic
+/// path, from the paper's start to its target, gives the `ur5e` model's
+/// table: every number of its `summary.json` records to 1e−9 relative (or
+/// 1e−15 absolute)
+/// (the loader's arm agrees with `SerialArm::ur5e()` to ~1e−15, not to the
+/// bit, so the closed loop is not bit-identical).
+#[test]
+#[ignore = "needs the URDF loader and the 7-joint Controller (arm_source.rs MERGE SEAM)"]
+fn a_urdf_ur5e_reproduces_the_ur5e_table() {
+    let a = scratch("ur5e-urdf");
+    let b = scratch("ur5e-builtin");
+    let urdf = format!("{}/../tests/data/ur5e_dh.urdf", env!("CARGO_MANIFEST_DIR"));
+    let out = gic(&[
+        "reproduce",
+        "--urdf",
+        &urdf,
+        "--base",
+        "base",
+        "--tip",
+        "flange",
+        "--q0",
+        "0.2,-0.5,0.4,0.6,-0.5,0.2",
+        "--target-position",
+        "-0.5,0.3,0.5",
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(gic(&["reproduce", "--out", b.to_str().unwrap()])
+        .status
+        .success());
+    let got = summary(&a.join("ur5e_dh"));
+    let want = summary(&b);
+    assert_eq!(got.len(), 6);
+    for r in &got {
+        assert_eq!(r["model"], "ur5e_dh");
+        let w = want
+            .iter()
+            .find(|w| {
+                w["model"] == "ur5e"
+                    && w["scenario"] == r["scenario"]
+                    && w["controller"] == r["controller"]
+            })
+            .unwrap();
+        for (key, value) in r.as_object().unwrap() {
+            if let (Some(x), Some(y)) = (value.as_f64(), w[key].as_f64()) {
+                // Relative 1e−9, or 1e−15 absolute for the near-zero final
+                // errors and residuals (rounding there is relative to the
+                // start's scale, not to the number).
+                let tol = if key == "lyapunov_residual" {
+                    1e-12
+                } else {
+                    1e-9 * y.abs() + 1e-15
+                };
+                assert!((x - y).abs() <= tol, "{key}: {x:e} vs {y:e} in {r}");
+            } else {
+                assert!(
+                    key == "model" || value == &w[key],
+                    "{key}: {value} vs {}",
+                    w[key]
+                );
+            }
+        }
+    }
 }
