@@ -93,9 +93,9 @@ pub struct Arm<const N: usize> {
 #[derive(Debug, Clone)]
 pub enum Loaded {
     /// Six joints.
-    Six(Arm<6>),
+    Six(Box<Arm<6>>),
     /// Seven joints (redundant: the law's null space is damped).
-    Seven(Arm<7>),
+    Seven(Box<Arm<7>>),
 }
 
 /// `[A-Za-z0-9_-]` of a file stem, else `urdf`.
@@ -178,8 +178,8 @@ pub fn load(src: &Source) -> Result<Loaded, Failure> {
     let n = joint_count(&src.xml, &src.base, &src.tip)
         .map_err(|e| Failure::Usage(format!("{what}: {}", one_line(&e))))?;
     match n {
-        6 => Ok(Loaded::Six(build::<6>(src, &what)?)),
-        7 => Ok(Loaded::Seven(build::<7>(src, &what)?)),
+        6 => Ok(Loaded::Six(Box::new(build::<6>(src, &what)?))),
+        7 => Ok(Loaded::Seven(Box::new(build::<7>(src, &what)?))),
         n => Err(Failure::Usage(format!(
             "{what}: the chain has {n} moving joints; gic reproduce runs arms of 6 or 7"
         ))),
@@ -228,35 +228,31 @@ pub fn case<const N: usize>(arm: &SerialArm<N>, src: &Source) -> Result<paper::C
 // N-joint `Controller` (`impl<const N: usize> ArmController<N> for
 // Controller` in src/sim/controller.rs) are merged, the four functions
 // below are stand-ins that fail with one line. At merge time: delete the
-// `#[cfg(all())]` stand-ins and the `#[cfg(any())]` attributes of the real
-// bodies (nothing else in the CLI changes).
+// stand-ins (`NOT_MERGED` and the four functions after it) and the
+// `#[cfg(any())]` attributes of the real bodies that follow (nothing else
+// in the CLI changes).
 // ===================================================================== //
 
 /// The stand-ins' message.
-#[cfg(all())]
 const NOT_MERGED: &str =
     "this build has no URDF loader yet (needs gic::robot::SerialArm::from_urdf)";
 
 /// The embedded Panda URDF.
-#[cfg(all())]
 fn panda_urdf() -> Result<&'static str, Failure> {
     Err(Failure::Run(format!("--robot panda: {NOT_MERGED}")))
 }
 
 /// Moving joints from `base` to `tip`.
-#[cfg(all())]
 fn joint_count(_xml: &str, _base: &str, _tip: &str) -> Result<usize, String> {
     Err(NOT_MERGED.into())
 }
 
 /// The `N`-joint arm from `base` to `tip`.
-#[cfg(all())]
 fn from_urdf<const N: usize>(_xml: &str, _base: &str, _tip: &str) -> Result<SerialArm<N>, String> {
     Err(NOT_MERGED.into())
 }
 
 /// `gic reproduce` on a 7-joint arm.
-#[cfg(all())]
 pub fn reproduce_seven(_arm: &Arm<7>, _opts: &ReproduceOpts) -> Result<String, Failure> {
     Err(Failure::Run(
         "this build has no 7-joint GIC law yet (needs the generic Controller)".into(),

@@ -250,8 +250,8 @@ pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
     match arm_source::source(opts)? {
         None => run_ur5e(opts),
         Some(src) => match arm_source::load(&src)? {
-            Loaded::Six(arm) => run_arm(&arm, opts),
-            Loaded::Seven(arm) => arm_source::reproduce_seven(&arm, opts),
+            Loaded::Six(arm) => run_arm(arm.as_ref(), opts),
+            Loaded::Seven(arm) => arm_source::reproduce_seven(arm.as_ref(), opts),
         },
     }
 }
