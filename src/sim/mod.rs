@@ -5,6 +5,10 @@
 //! ([`simulate_arm_with_environment`]: a [`Push`], a [`Wall`], a
 //! [`CompliantContact`]), and a single rigid body on SE(3).
 //!
+//! The arm simulator runs any `SerialArm<N>` under an `ArmController<N>`
+//! (`N` defaults to 6 in the type names, and is inferred from the arm in the
+//! functions); the paper's cases on any arm are [`paper::Case`].
+//!
 //! See `proofs-notes/sim.md` for the derivations and the tests behind each
 //! claim.
 //!
