@@ -407,3 +407,44 @@ fn ur5e_case_is_the_paper_functions() {
         );
     }
 }
+
+/// The GIC law itself on seven joints (dynamically consistent inverse,
+/// default null-space damping): the paper's regulation case from
+/// `q_start` to `FK(q_start).p + (0.1, 0.2, −0.1)` with GIC-1 and GIC-2*
+/// under continuous control closes the law's own Lyapunov identity
+/// (`Controller::lyapunov`, `Controller::dissipation_rate` through
+/// `ArmController<7>`) to rounding; the published GIC-2 does not.
+#[test]
+fn gic_on_seven_joints_closes_its_lyapunov_identity() {
+    let arm = iiwa();
+    let case = paper::Case::with_offset(&arm, q_start(), Vector3::new(0.1, 0.2, -0.1));
+    let config = SimConfig {
+        integrator: Integrator::DormandPrince {
+            rtol: 1e-11,
+            atol: 1e-11,
+        },
+        ..continuous(2.0)
+    };
+    for (name, law) in paper::controllers().unwrap() {
+        let rec = simulate_arm(
+            &arm,
+            &law,
+            &case.regulation(&arm),
+            &case.q0,
+            &V7::zeros(),
+            &config,
+        )
+        .unwrap();
+        let v0 = rec.samples[0].lyapunov;
+        let rel = rec.lyapunov_residual() / v0;
+        println!("N = 7 GIC {name}: Lyapunov residual {rel:e} of V(0) = {v0} J");
+        // The run moves toward the target.
+        let last = rec.samples.last().unwrap();
+        assert!(last.rotation_error_angle < 0.5 * rec.samples[0].rotation_error_angle);
+        if name == "gic2" {
+            assert!(rel > 1e-6, "{name}: {rel:e}");
+        } else {
+            assert!(rel < 1e-9, "{name}: {rel:e}");
+        }
+    }
+}

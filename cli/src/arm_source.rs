@@ -19,10 +19,10 @@
 //!   `Rot((1,1,1)/√3, π − 0.01) · R0`, as on the UR5e.
 //!
 //! **Merge seam.** The URDF loader (`SerialArm::from_urdf`,
-//! `moving_joint_count`, `tests/data/panda.urdf`) and the `N`-joint
-//! `Controller` come from other branches. Everything that names them is in
-//! the block marked `MERGE SEAM` at the end of this file: stand-ins that
-//! return a one-line error until then, with the real bodies beside them.
+//! `moving_joint_count`, `tests/data/panda.urdf`) comes from another
+//! branch. Everything that names it is in the block marked `MERGE SEAM` at
+//! the end of this file: stand-ins that return a one-line error until then,
+//! with the real bodies beside them.
 
 use super::args::{ReproduceOpts, Robot};
 use super::runs;
@@ -222,15 +222,19 @@ pub fn case<const N: usize>(arm: &SerialArm<N>, src: &Source) -> Result<paper::C
     })
 }
 
+/// `gic reproduce` on a 7-joint arm ([`run_arm`](super::reproduce::run_arm)
+/// with `N = 7`: GIC with the control module's default null-space damping).
+pub fn reproduce_seven(arm: &Arm<7>, opts: &ReproduceOpts) -> Result<String, Failure> {
+    super::reproduce::run_arm(arm, opts)
+}
+
 // ===================================================================== //
 // MERGE SEAM. Until the URDF loader (`SerialArm::from_urdf`,
-// `gic::robot::moving_joint_count`, `tests/data/panda.urdf`) and the
-// N-joint `Controller` (`impl<const N: usize> ArmController<N> for
-// Controller` in src/sim/controller.rs) are merged, the four functions
-// below are stand-ins that fail with one line. At merge time: delete the
-// stand-ins (`NOT_MERGED` and the four functions after it) and the
-// `#[cfg(any())]` attributes of the real bodies that follow (nothing else
-// in the CLI changes).
+// `gic::robot::moving_joint_count`, `tests/data/panda.urdf`) is merged,
+// the three functions below are stand-ins that fail with one line. At
+// merge time: delete the stand-ins (`NOT_MERGED` and the three functions
+// after it) and the `#[cfg(any())]` attributes of the real bodies that
+// follow (nothing else in the CLI changes).
 // ===================================================================== //
 
 /// The stand-ins' message.
@@ -252,13 +256,6 @@ fn from_urdf<const N: usize>(_xml: &str, _base: &str, _tip: &str) -> Result<Seri
     Err(NOT_MERGED.into())
 }
 
-/// `gic reproduce` on a 7-joint arm.
-pub fn reproduce_seven(_arm: &Arm<7>, _opts: &ReproduceOpts) -> Result<String, Failure> {
-    Err(Failure::Run(
-        "this build has no 7-joint GIC law yet (needs the generic Controller)".into(),
-    ))
-}
-
 #[cfg(any())]
 fn panda_urdf() -> Result<&'static str, Failure> {
     Ok(include_str!("../../tests/data/panda.urdf"))
@@ -272,11 +269,6 @@ fn joint_count(xml: &str, base: &str, tip: &str) -> Result<usize, String> {
 #[cfg(any())]
 fn from_urdf<const N: usize>(xml: &str, base: &str, tip: &str) -> Result<SerialArm<N>, String> {
     SerialArm::<N>::from_urdf(xml, base, tip).map_err(|e| e.to_string())
-}
-
-#[cfg(any())]
-pub fn reproduce_seven(arm: &Arm<7>, opts: &ReproduceOpts) -> Result<String, Failure> {
-    super::reproduce::run_arm(arm, opts)
 }
 
 #[cfg(test)]

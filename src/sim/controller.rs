@@ -1,6 +1,6 @@
 //! The interface between a control law and the arm simulator.
 
-use nalgebra::{SVector, Vector6};
+use nalgebra::SVector;
 
 use crate::control::{ControlError, Controller, Desired, SafeController};
 use crate::robot::SerialArm;
@@ -15,9 +15,10 @@ use crate::robot::SerialArm;
 /// is the six-joint interface): the simulator runs any `SerialArm<N>` under
 /// an `ArmController<N>`.
 ///
-/// Implemented for [`Controller`] (the GIC law) and [`SafeController`] on
-/// six joints: `command` is [`Controller::torque`] and ignores `previous`;
-/// `lyapunov` and `dissipation_rate` are the methods of the same name.
+/// Implemented for [`Controller`] (the GIC law, any `N ≥ 6`; for `N > 6`
+/// with the default null-space damping) and [`SafeController<N>`]:
+/// `command` is [`Controller::torque`] and ignores `previous`; `lyapunov`
+/// and `dissipation_rate` are the methods of the same name.
 pub trait ArmController<const N: usize = 6> {
     /// Joint torque τ (N·m) at (q, q̇) for `desired`. `previous` is the torque commanded at the previous control instant (None at the first), for laws with a torque-rate limit.
     fn command(
@@ -46,31 +47,25 @@ pub trait ArmController<const N: usize = 6> {
     ) -> Result<f64, ControlError>;
 }
 
-// MERGE POINT (branch `sim-any` × the generic `Controller`): once
-// `Controller::{torque, lyapunov, dissipation_rate}` take any `SerialArm<N>`,
-// replace this `impl ArmController<6> for Controller` by
-// `impl<const N: usize> ArmController<N> for Controller` with the same three
-// bodies (only the types change). This is the only place to edit; the
-// simulator itself is already generic over N.
-impl ArmController<6> for Controller {
+impl<const N: usize> ArmController<N> for Controller {
     /// [`Controller::torque`]; `previous` is ignored (the law has no rate limit).
     fn command(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
-        _previous: Option<&Vector6<f64>>,
-    ) -> Result<Vector6<f64>, ControlError> {
+        _previous: Option<&SVector<f64, N>>,
+    ) -> Result<SVector<f64, N>, ControlError> {
         Controller::torque(self, arm, q, qd, desired)
     }
 
     /// [`Controller::lyapunov`].
     fn lyapunov(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         Controller::lyapunov(self, arm, q, qd, desired)
@@ -79,35 +74,35 @@ impl ArmController<6> for Controller {
     /// [`Controller::dissipation_rate`].
     fn dissipation_rate(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         Controller::dissipation_rate(self, arm, q, qd, desired)
     }
 }
 
-impl ArmController<6> for SafeController {
+impl<const N: usize> ArmController<N> for SafeController<N> {
     /// [`SafeController::evaluate`]'s torque, with `previous` for the
     /// torque-rate limit.
     fn command(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
-        previous: Option<&Vector6<f64>>,
-    ) -> Result<Vector6<f64>, ControlError> {
+        previous: Option<&SVector<f64, N>>,
+    ) -> Result<SVector<f64, N>, ControlError> {
         self.evaluate(arm, q, qd, desired, previous).map(|s| s.tau)
     }
 
     /// [`SafeController::lyapunov`]: `½q̇_eᵀMq̇_e + cφ(P)`.
     fn lyapunov(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         SafeController::lyapunov(self, arm, q, qd, desired)
@@ -118,9 +113,9 @@ impl ArmController<6> for SafeController {
     /// the layer applies.
     fn dissipation_rate(
         &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        qd: &Vector6<f64>,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         self.evaluate(arm, q, qd, desired, None)
