@@ -54,6 +54,51 @@ impl fmt::Display for Model {
     }
 }
 
+/// The robot of `gic reproduce`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, ValueEnum)]
+pub enum Robot {
+    /// Both UR5e models (ur5e-seo2024 and ur5e), REFERENCE §5's start and target.
+    #[value(name = "ur5e")]
+    Ur5e,
+    /// The Franka Panda (example-robot-data URDF, panda_link0 to panda_link8), from its ready pose.
+    #[value(name = "panda")]
+    Panda,
+}
+
+/// A list of joint values `a,b,c,…` [rad].
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointList(pub Vec<f64>);
+
+/// A position `x,y,z` [m].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Position(pub [f64; 3]);
+
+/// Finite numbers separated by commas.
+fn parse_numbers(value: &str) -> Result<Vec<f64>, String> {
+    value
+        .split(',')
+        .map(|x| match x.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(format!("'{}' is not a finite number", x.trim())),
+        })
+        .collect()
+}
+
+fn parse_joints(value: &str) -> Result<JointList, String> {
+    let v = parse_numbers(value)?;
+    if v.is_empty() || v.len() > 64 {
+        return Err("expected 1 to 64 comma-separated joint values [rad]".into());
+    }
+    Ok(JointList(v))
+}
+
+fn parse_position(value: &str) -> Result<Position, String> {
+    match parse_numbers(value)?.as_slice() {
+        &[x, y, z] => Ok(Position([x, y, z])),
+        v => Err(format!("expected x,y,z (3 numbers) [m], got {}", v.len())),
+    }
+}
+
 /// One of the three control laws.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, ValueEnum)]
 pub enum Law {
@@ -136,6 +181,24 @@ pub struct ReproduceOpts {
     /// Hold period and tolerances.
     #[command(flatten)]
     pub sim: SimSettings,
+    /// The robot [default: ur5e]: ur5e runs both UR5e models into DIR; panda runs the Franka Panda into DIR/panda.
+    #[arg(long, value_name = "ROBOT", value_enum, conflicts_with = "urdf")]
+    pub robot: Option<Robot>,
+    /// Load the arm from this URDF file (6 or 7 moving joints from --base to --tip; 0.1 kg m^2 armature per joint); outputs go to DIR/<file stem>.
+    #[arg(long, value_name = "FILE", requires_all = ["base", "tip", "q0"])]
+    pub urdf: Option<PathBuf>,
+    /// The URDF chain's base link.
+    #[arg(long, value_name = "LINK", requires = "urdf")]
+    pub base: Option<String>,
+    /// The URDF chain's tip link (the controlled frame).
+    #[arg(long, value_name = "LINK", requires = "urdf")]
+    pub tip: Option<String>,
+    /// Start configuration [rad], one value per joint (--urdf; for panda, default the ready pose).
+    #[arg(long, value_name = "RAD,...", value_parser = parse_joints, allow_hyphen_values = true)]
+    pub q0: Option<JointList>,
+    /// Target position [m], base frame (--urdf or panda; default FK(q0) + (0.1, 0.2, -0.1)).
+    #[arg(long = "target-position", value_name = "X,Y,Z", value_parser = parse_position, allow_hyphen_values = true)]
+    pub target_position: Option<Position>,
 }
 
 /// `gic sweep` options.
@@ -225,7 +288,7 @@ pub struct SimulateOpts {
 /// The subcommands.
 #[derive(Debug, Clone, PartialEq, Subcommand)]
 pub enum Command {
-    /// Run the paper's regulation and tracking cases on both UR5e models.
+    /// Run the paper's regulation and tracking cases on both UR5e models (or the Panda, or a URDF arm).
     ///
     /// Runs regulation (initial rotation error pi - 0.01) and the 2 s cubic tracking
     /// case, 5 s each, for gic1, gic2 (published) and gic2-exact on the models
@@ -233,6 +296,9 @@ pub enum Command {
     /// 0.1 kg m^2 armature per joint). Torque is held for --period seconds
     /// (zero-order hold); each hold interval is integrated by Dormand-Prince 5(4).
     /// A companion run with continuous control gives the Lyapunov residual.
+    /// With --robot panda or --urdf the same cases run on that arm (0.1 kg m^2
+    /// armature per joint) from --q0 (Panda: its ready pose) to the target position
+    /// (default FK(q0) + (0.1, 0.2, -0.1) m) with the rotation Rot((1,1,1)/sqrt 3, pi - 0.01) R0.
     Reproduce(ReproduceOpts),
     /// Convergence time against initial rotation error, per controller.
     ///
@@ -571,6 +637,115 @@ mod tests {
                 assert_eq!(o.out.out, PathBuf::from("o"));
             }
             c => panic!("{c:?}"),
+        }
+    }
+
+    #[test]
+    fn reproduce_robot_and_urdf_options() {
+        match p(&["reproduce"]).unwrap() {
+            Command::Reproduce(o) => {
+                assert_eq!(o.robot, None);
+                assert_eq!((o.urdf, o.base, o.tip), (None, None, None));
+                assert_eq!((o.q0, o.target_position), (None, None));
+            }
+            c => panic!("{c:?}"),
+        }
+        match p(&[
+            "reproduce",
+            "--robot",
+            "panda",
+            "--q0",
+            "-0.5,1,2e-1",
+            "--target-position=0.4,-0.2,0.6",
+        ])
+        .unwrap()
+        {
+            Command::Reproduce(o) => {
+                assert_eq!(o.robot, Some(Robot::Panda));
+                assert_eq!(o.q0, Some(JointList(vec![-0.5, 1.0, 0.2])));
+                assert_eq!(o.target_position, Some(Position([0.4, -0.2, 0.6])));
+            }
+            c => panic!("{c:?}"),
+        }
+        match p(&[
+            "reproduce",
+            "--urdf",
+            "a.urdf",
+            "--base",
+            "b0",
+            "--tip",
+            "t",
+            "--q0",
+            "0,0,0,0,0,0",
+        ])
+        .unwrap()
+        {
+            Command::Reproduce(o) => {
+                assert_eq!(o.urdf, Some(PathBuf::from("a.urdf")));
+                assert_eq!(o.base.as_deref(), Some("b0"));
+                assert_eq!(o.tip.as_deref(), Some("t"));
+                assert_eq!(o.q0.map(|q| q.0.len()), Some(6));
+            }
+            c => panic!("{c:?}"),
+        }
+        let cases: [(&[&str], &str); 8] = [
+            (
+                &["reproduce", "--robot", "kuka"],
+                "invalid value 'kuka' for '--robot': expected one of ur5e, panda",
+            ),
+            (
+                &["reproduce", "--urdf", "a.urdf", "--base", "b"],
+                "missing argument",
+            ),
+            (
+                &["reproduce", "--base", "b"],
+                "missing argument --tip <LINK>, --q0 <RAD,...>, --urdf <FILE>",
+            ),
+            (
+                &["reproduce", "--q0", "1,x"],
+                "invalid value '1,x' for '--q0': 'x' is not a finite number",
+            ),
+            (
+                &["reproduce", "--q0", "1,nan"],
+                "'nan' is not a finite number",
+            ),
+            (
+                &["reproduce", "--target-position", "1,2"],
+                "expected x,y,z (3 numbers) [m], got 2",
+            ),
+            (
+                &[
+                    "reproduce",
+                    "--robot",
+                    "panda",
+                    "--urdf",
+                    "a",
+                    "--base",
+                    "b",
+                    "--tip",
+                    "c",
+                    "--q0",
+                    "1",
+                ],
+                "'--robot'",
+            ),
+            (&["reproduce", "--q0"], "option '--q0' needs a value"),
+        ];
+        for (args, needle) in cases {
+            let msg = e(args);
+            assert!(msg.contains(needle), "{args:?}: {msg}");
+            assert!(!msg.contains('\n'), "{args:?}: {msg}");
+        }
+        let help = printed(&["reproduce", "--help"]);
+        for flag in [
+            "--robot <ROBOT>",
+            "--urdf <FILE>",
+            "--base <LINK>",
+            "--tip <LINK>",
+            "--q0 <RAD,...>",
+            "--target-position <X,Y,Z>",
+        ] {
+            assert!(help.contains(flag), "{flag}: {help}");
         }
     }
 
