@@ -17,12 +17,6 @@
 //! - **Target.** Position `--target-position`, default
 //!   `FK(q0).p + ` [`TARGET_OFFSET`] = (0.1, 0.2, −0.1) m; rotation
 //!   `Rot((1,1,1)/√3, π − 0.01) · R0`, as on the UR5e.
-//!
-//! **Merge seam.** The URDF loader (`SerialArm::from_urdf`,
-//! `moving_joint_count`, `tests/data/panda.urdf`) comes from another
-//! branch. Everything that names it is in the block marked `MERGE SEAM` at
-//! the end of this file: stand-ins that return a one-line error until then,
-//! with the real bodies beside them.
 
 use super::args::{ReproduceOpts, Robot};
 use super::runs;
@@ -229,44 +223,21 @@ pub fn reproduce_seven(arm: &Arm<7>, opts: &ReproduceOpts) -> Result<String, Fai
 }
 
 // ===================================================================== //
-// MERGE SEAM. Until the URDF loader (`SerialArm::from_urdf`,
-// `gic::robot::moving_joint_count`, `tests/data/panda.urdf`) is merged,
-// the three functions below are stand-ins that fail with one line. At
-// merge time: delete the stand-ins (`NOT_MERGED` and the three functions
-// after it) and the `#[cfg(any())]` attributes of the real bodies that
-// follow (nothing else in the CLI changes).
+// The URDF loader (`SerialArm::from_urdf`, `gic::robot::moving_joint_count`)
+// and the embedded Panda file.
 // ===================================================================== //
 
-/// The stand-ins' message.
-const NOT_MERGED: &str =
-    "this build has no URDF loader yet (needs gic::robot::SerialArm::from_urdf)";
-
-/// The embedded Panda URDF.
-fn panda_urdf() -> Result<&'static str, Failure> {
-    Err(Failure::Run(format!("--robot panda: {NOT_MERGED}")))
-}
-
-/// Moving joints from `base` to `tip`.
-fn joint_count(_xml: &str, _base: &str, _tip: &str) -> Result<usize, String> {
-    Err(NOT_MERGED.into())
-}
-
-/// The `N`-joint arm from `base` to `tip`.
-fn from_urdf<const N: usize>(_xml: &str, _base: &str, _tip: &str) -> Result<SerialArm<N>, String> {
-    Err(NOT_MERGED.into())
-}
-
-#[cfg(any())]
+/// The embedded Panda URDF (example-robot-data, `tests/data/README.md`).
 fn panda_urdf() -> Result<&'static str, Failure> {
     Ok(include_str!("../../tests/data/panda.urdf"))
 }
 
-#[cfg(any())]
+/// Moving joints from `base` to `tip`.
 fn joint_count(xml: &str, base: &str, tip: &str) -> Result<usize, String> {
     gic::robot::moving_joint_count(xml, base, tip).map_err(|e| e.to_string())
 }
 
-#[cfg(any())]
+/// The `N`-joint arm from `base` to `tip`.
 fn from_urdf<const N: usize>(xml: &str, base: &str, tip: &str) -> Result<SerialArm<N>, String> {
     SerialArm::<N>::from_urdf(xml, base, tip).map_err(|e| e.to_string())
 }

@@ -1,10 +1,5 @@
 //! `gic reproduce --robot panda` and `--urdf`: the paper's cases on another
 //! arm, in their own folder, and one-line usage errors.
-//!
-//! The tests marked `#[ignore]` need the URDF loader
-//! (`SerialArm::from_urdf`, `tests/data/panda.urdf`), which this tree does
-//! not have yet (see `cli/src/arm_source.rs`, MERGE SEAM): once it is in,
-//! drop the `ignore` attributes.
 
 use serde_json::Value;
 use std::path::PathBuf;
@@ -102,7 +97,6 @@ fn summary(dir: &std::path::Path) -> Vec<Value> {
 }
 
 #[test]
-#[ignore = "needs the URDF loader (arm_source.rs MERGE SEAM)"]
 fn panda_runs_both_cases_into_its_own_folder() {
     let dir = scratch("panda");
     let out = gic(&[
@@ -156,7 +150,6 @@ fn panda_runs_both_cases_into_its_own_folder() {
 }
 
 #[test]
-#[ignore = "needs the URDF loader (arm_source.rs MERGE SEAM)"]
 fn the_panda_urdf_file_gives_the_embedded_panda() {
     let a = scratch("panda-a");
     let b = scratch("panda-b");
@@ -195,7 +188,6 @@ fn the_panda_urdf_file_gives_the_embedded_panda() {
 }
 
 #[test]
-#[ignore = "needs the URDF loader (arm_source.rs MERGE SEAM)"]
 fn urdf_errors_are_one_line_usage_errors() {
     let urdf = panda_urdf();
     assert_usage_error(
@@ -254,7 +246,6 @@ fn urdf_errors_are_one_line_usage_errors() {
 /// (the loader's arm agrees with `SerialArm::ur5e()` to ~1e−15, not to the
 /// bit, so the closed loop is not bit-identical).
 #[test]
-#[ignore = "needs the URDF loader (arm_source.rs MERGE SEAM)"]
 fn a_urdf_ur5e_reproduces_the_ur5e_table() {
     let a = scratch("ur5e-urdf");
     let b = scratch("ur5e-builtin");
