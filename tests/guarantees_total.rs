@@ -455,7 +455,13 @@ fn drive_arm<const N: usize>(
     }
     prop_assert!(same(jd3.as_slice(), jd4.as_slice()));
     prop_assert!(same(jb6.as_slice(), jb.as_slice()) && same(jd6.as_slice(), jd.as_slice()));
-    if moderate(q.iter()) && moderate(qd.iter()) {
+    // On tables of absurd scale (a link length of f64::MAX, say) one
+    // evaluation order may overflow where the other does not: the claim is
+    // for computations that stay finite.
+    let finite_passes = [&jb, &jb2, &jd, &jd3].iter().all(|m| all_finite(m.iter()))
+        && all_finite(pose_entries(&fk).iter())
+        && all_finite(pose_entries(&fk2).iter());
+    if moderate(q.iter()) && moderate(qd.iter()) && (well_scaled || finite_passes) {
         prop_assert!(
             close(&pose_entries(&fk), &pose_entries(&fk2)),
             "FK and kinematics() differ"
