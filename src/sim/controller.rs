@@ -2,7 +2,7 @@
 
 use nalgebra::SVector;
 
-use crate::control::{ControlError, Controller, Desired, SafeController};
+use crate::control::{ControlError, Controller, Desired, Posture, SafeController};
 use crate::robot::SerialArm;
 
 /// A joint-torque control law the arm simulator can run
@@ -16,7 +16,8 @@ use crate::robot::SerialArm;
 /// an `ArmController<N>`.
 ///
 /// Implemented for [`Controller`] (the GIC law, any `N ≥ 6`; for `N > 6`
-/// with the default null-space damping) and [`SafeController<N>`]:
+/// with the default null-space damping), [`ControllerWithPosture<N>`] (the
+/// GIC law with a null-space posture task) and [`SafeController<N>`]:
 /// `command` is [`Controller::torque`] and ignores `previous`; `lyapunov`
 /// and `dissipation_rate` are the methods of the same name.
 pub trait ArmController<const N: usize = 6> {
@@ -120,5 +121,89 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
     ) -> Result<f64, ControlError> {
         self.evaluate(arm, q, qd, desired, None)
             .map(|s| s.dissipation)
+    }
+}
+
+/// The GIC law with a null-space posture task, for the simulator: a
+/// [`Controller`] and a [`Posture<N>`] run through
+/// [`Controller::torque_with_posture`],
+/// [`Controller::lyapunov_with_posture`] and
+/// [`Controller::dissipation_rate_with_posture`].
+///
+/// So for `N > 6` the joint torque carries `(I − J_bᵀJ̄ᵀ)τ₀`,
+/// `τ₀ = −K_n(q − q_n) − D_n q̇`, the recorded `V` is the extended
+/// `W = ½q̇_eᵀMq̇_e + P + ½(q − q_n)ᵀK_n(q − q_n)`, and the recorder's
+/// Lyapunov residual `W(t) − W(0) + ∫dissipation` covers the posture
+/// energy. The posture's `D_n` replaces the controller's default
+/// null-space damping (it is not added to it). For `N = 6` the posture is
+/// ignored and every method gives the bits of the plain [`Controller`].
+///
+/// ```
+/// use gic::control::Posture;
+/// use gic::sim::ControllerWithPosture;
+/// use nalgebra::{SMatrix, SVector};
+///
+/// let (_, gic1) = gic::sim::paper::controllers()?[0];
+/// let k = SMatrix::<f64, 7, 7>::identity() * 10.0;
+/// let d = SMatrix::<f64, 7, 7>::identity() * 2.0;
+/// let law = ControllerWithPosture::new(gic1, Posture::new(SVector::zeros(), k, d)?);
+/// assert_eq!(law.posture.k_n()[(3, 3)], 10.0);
+/// # Ok::<(), gic::control::ControlError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerWithPosture<const N: usize> {
+    /// The task-space law.
+    pub controller: Controller,
+    /// The null-space posture task (ignored for `N = 6`).
+    pub posture: Posture<N>,
+}
+
+impl<const N: usize> ControllerWithPosture<N> {
+    /// `controller` with the null-space task `posture`.
+    pub fn new(controller: Controller, posture: Posture<N>) -> Self {
+        Self {
+            controller,
+            posture,
+        }
+    }
+}
+
+impl<const N: usize> ArmController<N> for ControllerWithPosture<N> {
+    /// [`Controller::torque_with_posture`]; `previous` is ignored.
+    fn command(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        _previous: Option<&SVector<f64, N>>,
+    ) -> Result<SVector<f64, N>, ControlError> {
+        self.controller
+            .torque_with_posture(arm, q, qd, desired, &self.posture)
+    }
+
+    /// [`Controller::lyapunov_with_posture`]: `W`, with the posture energy.
+    fn lyapunov(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        self.controller
+            .lyapunov_with_posture(arm, q, qd, desired, &self.posture)
+    }
+
+    /// [`Controller::dissipation_rate_with_posture`]: `−Ẇ` under
+    /// continuous control (its sign is not guaranteed for `N > 6`).
+    fn dissipation_rate(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        self.controller
+            .dissipation_rate_with_posture(arm, q, qd, desired, &self.posture)
     }
 }

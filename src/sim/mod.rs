@@ -74,7 +74,7 @@ mod rigid_body;
 mod trajectory;
 
 pub use arm::{simulate_arm, simulate_arm_on, simulate_arm_with_environment, Recording, Sample};
-pub use controller::ArmController;
+pub use controller::{ArmController, ControllerWithPosture};
 pub use environment::{CompliantContact, Environment, Push, PushFrame, PushProfile, Wall};
 pub use error::{Divergence, SimError};
 pub use plant::{Plant, DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE};
