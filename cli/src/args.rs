@@ -199,6 +199,12 @@ pub struct ReproduceOpts {
     /// Target position [m], base frame (--urdf or panda; default FK(q0) + (0.1, 0.2, -0.1)).
     #[arg(long = "target-position", value_name = "X,Y,Z", value_parser = parse_position, allow_hyphen_values = true)]
     pub target_position: Option<Position>,
+    /// Null-space posture stiffness [N m/rad] of an arm of more than 6 joints: K_n = K I toward q_n = q0 (default: none, damping only).
+    #[arg(long = "posture-stiffness", value_name = "K", value_parser = parse_gain, allow_hyphen_values = true)]
+    pub posture_stiffness: Option<f64>,
+    /// Null-space damping [N m s/rad] of an arm of more than 6 joints: D_n = D I [default: 1, the control module's].
+    #[arg(long = "posture-damping", value_name = "D", value_parser = parse_gain, allow_hyphen_values = true)]
+    pub posture_damping: Option<f64>,
 }
 
 /// `gic sweep` options.
@@ -533,6 +539,14 @@ pub fn check_tolerance(tol: f64) -> Result<f64, String> {
         Ok(tol)
     } else {
         Err("expected a positive tolerance".into())
+    }
+}
+
+/// A null-space gain: finite and ≥ 0.
+fn parse_gain(value: &str) -> Result<f64, String> {
+    match value.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        _ => Err("expected a finite number ≥ 0".into()),
     }
 }
 

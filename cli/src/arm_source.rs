@@ -21,7 +21,8 @@
 use super::args::{ReproduceOpts, Robot};
 use super::runs;
 use super::Failure;
-use gic::nalgebra::{SVector, Vector3};
+use gic::control::{Posture, DEFAULT_NULL_SPACE_DAMPING};
+use gic::nalgebra::{SMatrix, SVector, Vector3};
 use gic::robot::SerialArm;
 use gic::sim::paper;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
@@ -136,6 +137,9 @@ pub fn source(opts: &ReproduceOpts) -> Result<Option<Source>, Failure> {
     }
     match opts.robot.unwrap_or(Robot::Ur5e) {
         Robot::Ur5e => {
+            if opts.posture_stiffness.is_some() || opts.posture_damping.is_some() {
+                return Err(Failure::Usage(NO_NULL_SPACE.into()));
+            }
             if q0.is_some() || target.is_some() {
                 return Err(Failure::Usage(
                     "--q0 and --target-position apply to --robot panda and --urdf (the UR5e runs REFERENCE §5's start and target)".into(),
@@ -216,8 +220,76 @@ pub fn case<const N: usize>(arm: &SerialArm<N>, src: &Source) -> Result<paper::C
     })
 }
 
+/// The usage error of `--posture-stiffness` / `--posture-damping` on a
+/// six-joint arm.
+const NO_NULL_SPACE: &str = "--posture-stiffness and --posture-damping apply to arms of more than 6 joints (a 6-joint arm has no null space)";
+
+/// The null-space law `--posture-stiffness K` / `--posture-damping D` ask
+/// for on an `N`-joint arm starting at `q0`: `None` if neither is given
+/// (the plain [`Controller`](gic::control::Controller), damping only with
+/// [`DEFAULT_NULL_SPACE_DAMPING`]); else `K_n = K·I` (default 0),
+/// `D_n = D·I` (default [`DEFAULT_NULL_SPACE_DAMPING`]), `q_n = q0`.
+///
+/// # Errors
+/// [`Failure::Usage`] for either option with `N = 6`; for gains the
+/// control module refuses (the parser already takes only finite values
+/// ≥ 0).
+pub fn posture<const N: usize>(
+    opts: &ReproduceOpts,
+    q0: &SVector<f64, N>,
+) -> Result<Option<Posture<N>>, Failure> {
+    if opts.posture_stiffness.is_none() && opts.posture_damping.is_none() {
+        return Ok(None);
+    }
+    if N <= 6 {
+        return Err(Failure::Usage(NO_NULL_SPACE.into()));
+    }
+    let k = opts.posture_stiffness.unwrap_or(0.0);
+    let d = opts.posture_damping.unwrap_or(DEFAULT_NULL_SPACE_DAMPING);
+    Posture::new(
+        *q0,
+        SMatrix::<f64, N, N>::identity() * k,
+        SMatrix::<f64, N, N>::identity() * d,
+    )
+    .map(Some)
+    .map_err(|e| {
+        Failure::Usage(format!(
+            "--posture-stiffness {k}, --posture-damping {d}: {e}"
+        ))
+    })
+}
+
+/// The header line naming the null-space law of an `N > 6`-joint run
+/// (`None` for `N = 6`: there is no null space).
+pub fn null_space_line<const N: usize>(posture: Option<&Posture<N>>) -> Option<String> {
+    if N <= 6 {
+        return None;
+    }
+    Some(match posture {
+        None => format!(
+            "null space: damping only, τ₀ = −D_n q̇ with D_n = {DEFAULT_NULL_SPACE_DAMPING} I N·m·s/rad \
+             (the control module's default), no posture stiffness"
+        ),
+        Some(p) => {
+            let (k, d) = (p.k_n()[(0, 0)], p.d_n()[(0, 0)]);
+            if k == 0.0 {
+                format!(
+                    "null space: damping only, τ₀ = −D_n q̇ with D_n = {d} I N·m·s/rad \
+                     (--posture-damping), no posture stiffness"
+                )
+            } else {
+                format!(
+                    "null space: posture task τ₀ = −K_n(q − q_n) − D_n q̇ with K_n = {k} I N·m/rad, \
+                     D_n = {d} I N·m·s/rad, q_n = q0; the Lyapunov function includes ½(q − q_n)ᵀK_n(q − q_n)"
+                )
+            }
+        }
+    })
+}
+
 /// `gic reproduce` on a 7-joint arm ([`run_arm`](super::reproduce::run_arm)
-/// with `N = 7`: GIC with the control module's default null-space damping).
+/// with `N = 7`: GIC with the control module's default null-space damping,
+/// or the posture task of [`posture`]).
 pub fn reproduce_seven(arm: &Arm<7>, opts: &ReproduceOpts) -> Result<String, Failure> {
     super::reproduce::run_arm(arm, opts)
 }
@@ -353,6 +425,42 @@ mod tests {
         assert_eq!(robot_name(Path::new("my arm (v2).urdf")), "my_arm__v2_");
         assert_eq!(robot_name(Path::new(".urdf")), "_urdf");
         assert_eq!(robot_name(Path::new("/")), "urdf");
+    }
+
+    #[test]
+    fn posture_options_build_the_null_space_law() {
+        let q0 = SVector::<f64, 7>::from_column_slice(&PANDA_READY);
+        assert_eq!(
+            posture::<7>(&opts(&["--robot", "panda"]), &q0).unwrap(),
+            None
+        );
+        let p = posture::<7>(
+            &opts(&["--robot", "panda", "--posture-stiffness", "10"]),
+            &q0,
+        )
+        .unwrap()
+        .unwrap();
+        assert_eq!(p.q_n(), &q0);
+        assert_eq!(p.k_n(), &(SMatrix::<f64, 7, 7>::identity() * 10.0));
+        // Default damping: the control module's.
+        assert_eq!(
+            p.d_n(),
+            &(SMatrix::<f64, 7, 7>::identity() * DEFAULT_NULL_SPACE_DAMPING)
+        );
+        let p = posture::<7>(&opts(&["--robot", "panda", "--posture-damping", "0"]), &q0)
+            .unwrap()
+            .unwrap();
+        assert_eq!((p.k_n().amax(), p.d_n().amax()), (0.0, 0.0));
+        assert!(null_space_line(Some(&p)).unwrap().contains("damping only"));
+        assert!(null_space_line::<7>(None).unwrap().contains("default"));
+        assert_eq!(null_space_line::<6>(None), None);
+        let m = usage(posture::<6>(
+            &opts(&["--robot", "panda", "--posture-stiffness", "1"]),
+            &SVector::zeros(),
+        ));
+        assert_eq!(m, NO_NULL_SPACE);
+        let m = usage(source(&opts(&["--posture-damping", "2"])));
+        assert_eq!(m, NO_NULL_SPACE);
     }
 
     #[test]

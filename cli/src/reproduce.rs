@@ -12,9 +12,9 @@ use super::plot::{self, Legend, Panel, Series, Style};
 use super::runs;
 use super::so2;
 use super::Failure;
-use gic::control::Controller;
+use gic::control::{Controller, Posture};
 use gic::nalgebra::SVector;
-use gic::sim::{paper, simulate_arm, ArmController, Trajectory};
+use gic::sim::{paper, simulate_arm, ArmController, ControllerWithPosture, Trajectory};
 use rayon::prelude::*;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -109,14 +109,15 @@ fn error_panel(
     }
 }
 
-/// Writes one CSV per held run, `table.md` (`header`, then the tables),
-/// `summary.json` and three SVGs per (scenario, model) into `out`. Returns
-/// the tables (with a note listing failed runs, if any) and one line per
-/// failed run.
+/// Writes one CSV per held run, `table.md` (`header`, then the tables,
+/// then `footer`), `summary.json` and three SVGs per (scenario, model)
+/// into `out`. Returns the tables and `footer` (with a note listing failed
+/// runs, if any) and one line per failed run.
 pub fn write_outputs(
     out: &mut Staging,
     header: &str,
     outcomes: &[Outcome],
+    footer: &str,
 ) -> Result<(String, Vec<String>), Failure> {
     let mut failed = Vec::new();
     let mut summaries = Vec::new();
@@ -149,6 +150,7 @@ pub fn write_outputs(
     }
 
     let mut table = format::markdown_tables(&summaries);
+    table.push_str(footer);
     if !failed.is_empty() {
         table.push_str("Failed runs (their cells are NaN, null in summary.json):\n\n");
         for f in &failed {
@@ -287,7 +289,7 @@ fn run_ur5e(opts: &ReproduceOpts) -> Result<String, Failure> {
         runs::run_scenario(&j.scenario, model, j.controller, cfg)
     });
 
-    let (table, failed) = write_outputs(&mut out, &header, &outcomes)?;
+    let (table, failed) = write_outputs(&mut out, &header, &outcomes, "")?;
     let path = out.path("so2.svg");
     plot::write_svg(&path, &so2::panels(721), 2, (560, 400)).map_err(Failure::Io)?;
 
@@ -310,12 +312,19 @@ fn list(v: &[f64]) -> String {
 
 /// The header of a run on another arm: what it is, where it starts, where
 /// it goes, and the timing.
-pub fn arm_header<const N: usize>(robot: &Arm<N>, settings: &SimSettings) -> String {
+pub fn arm_header<const N: usize>(
+    robot: &Arm<N>,
+    settings: &SimSettings,
+    posture: Option<&Posture<N>>,
+) -> String {
     let p0 = robot.arm.forward_kinematics(&robot.case.q0);
+    let null = arm_source::null_space_line(posture)
+        .map(|l| format!("{l}\n"))
+        .unwrap_or_default();
     format!(
         "gic reproduce: {} scenarios × robot {} ({N} joints, {}) × {} controllers, {} s each\n\
          start q0 = {} rad at rest (flange at {} m); target: position p_d = {} m, \
-         rotation Rot((1,1,1)/√3, π − {}) · R0 (R0 = FK(q0).R, base-frame axis); tracking: the {} s cubic\n{}\n\
+         rotation Rot((1,1,1)/√3, π − {}) · R0 (R0 = FK(q0).R, base-frame axis); tracking: the {} s cubic\n{}{}\n\
          Lyapunov residual: companion run of each combination with continuous control (same integrator)\n",
         SCENARIOS.len(),
         robot.name,
@@ -327,6 +336,7 @@ pub fn arm_header<const N: usize>(robot: &Arm<N>, settings: &SimSettings) -> Str
         list(robot.case.target_position.as_slice()),
         paper::ROTATION_EPSILON,
         paper::TRAJECTORY_DURATION,
+        null,
         runs::describe(settings)
     )
 }
@@ -346,12 +356,18 @@ where
     Controller: ArmController<N>,
 {
     let start = Instant::now();
+    let posture = arm_source::posture(opts, &robot.case.q0)?;
     let out_dir = arm_out_dir(robot, opts);
     let mut out = Staging::new(&out_dir).map_err(Failure::Usage)?;
-    let header = arm_header(robot, &opts.sim);
+    let header = arm_header(robot, &opts.sim, posture.as_ref());
     print!("{header}");
-    let outcomes = arm_outcomes(robot, &opts.sim);
-    let (table, failed) = write_outputs(&mut out, &header, &outcomes)?;
+    let outcomes = arm_outcomes(robot, &opts.sim, posture.as_ref());
+    let footer = if N > 6 {
+        null_space_table(&robot.name, &outcomes, &robot.case.q0)
+    } else {
+        String::new()
+    };
+    let (table, failed) = write_outputs(&mut out, &header, &outcomes, &footer)?;
     let files = out.commit().map_err(Failure::Io)?;
     print!("\n{table}");
     println!(
@@ -363,8 +379,65 @@ where
     super::check_runs(table, failed, 2 * outcomes.len(), &out_dir)
 }
 
-/// The runs of [`run_arm`]: each (case, law) held and continuous.
-pub fn arm_outcomes<const N: usize>(robot: &Arm<N>, settings: &SimSettings) -> Vec<Outcome>
+/// The joint-space table of a redundant arm's runs: the final `‖q − q0‖`
+/// (rad) of each held run (NaN for a failed run), and its largest value
+/// along the run; `q0` is the start and, with a posture task, `q_n`.
+pub fn null_space_table<const N: usize>(
+    robot: &str,
+    outcomes: &[Outcome],
+    q0: &SVector<f64, N>,
+) -> String {
+    let distance = |p: &Point| -> f64 {
+        p.q.iter()
+            .zip(q0.iter())
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let mut out = format!("### joint space, robot {robot}\n\n| ‖q − q0‖ [rad] |");
+    for c in CONTROLLERS {
+        out.push_str(&format!(" {} |", format::controller_label(c)));
+    }
+    out.push_str("\n|---|");
+    for _ in CONTROLLERS {
+        out.push_str("---:|");
+    }
+    out.push('\n');
+    for scenario in SCENARIOS {
+        for (what, last) in [("final", true), ("largest", false)] {
+            out.push_str(&format!("| {scenario}: {what} |"));
+            for c in CONTROLLERS {
+                let value = outcomes
+                    .iter()
+                    .find(|o| o.job.scenario == scenario && o.job.controller == c)
+                    .and_then(|o| o.held.as_ref().ok())
+                    .filter(|pts| !pts.is_empty())
+                    .map(|pts| {
+                        if last {
+                            pts.last().map(distance).unwrap_or(f64::NAN)
+                        } else {
+                            pts.iter().map(distance).fold(0.0, f64::max)
+                        }
+                    })
+                    .unwrap_or(f64::NAN);
+                out.push_str(&format!(" {} |", format::sig4(value)));
+            }
+            out.push('\n');
+        }
+    }
+    out.push('\n');
+    out
+}
+
+/// The runs of [`run_arm`]: each (case, law) held and continuous; with
+/// `posture`, each law runs as [`ControllerWithPosture`] (torque, Lyapunov
+/// function and dissipation with the posture task), else as the plain
+/// [`Controller`].
+pub fn arm_outcomes<const N: usize>(
+    robot: &Arm<N>,
+    settings: &SimSettings,
+    posture: Option<&Posture<N>>,
+) -> Vec<Outcome>
 where
     Controller: ArmController<N>,
 {
@@ -377,7 +450,12 @@ where
     let cont_cfg = runs::config(settings, None, paper::DURATION, runs::SAMPLE_PERIOD);
     execute(paper_jobs(&[robot.name.as_str()]), |j, held| {
         let cfg = if held { &held_cfg } else { &cont_cfg };
-        let law = runs::controller(j.controller)?;
+        let plain = runs::controller(j.controller)?;
+        let with_posture = posture.map(|p| ControllerWithPosture::new(plain, *p));
+        let law: &dyn ArmController<N> = match &with_posture {
+            Some(w) => w,
+            None => &plain,
+        };
         let case = &robot.case;
         let traj: Box<dyn Trajectory> = if j.moving {
             Box::new(case.tracking(&robot.arm))
@@ -386,7 +464,7 @@ where
         };
         simulate_arm(
             &robot.arm,
-            &law,
+            law,
             traj.as_ref(),
             &case.q0,
             &SVector::zeros(),
@@ -416,7 +494,7 @@ mod tests {
         };
         assert_eq!(robot.arm, runs::arm(Model::Ur5e));
         let settings = SimSettings::default();
-        let outcomes = arm_outcomes(&robot, &settings);
+        let outcomes = arm_outcomes(&robot, &settings, None);
         assert_eq!(outcomes.len(), SCENARIOS.len() * CONTROLLERS.len());
         for o in &outcomes {
             assert_eq!(o.job.model, "ur5e-generic");
@@ -452,7 +530,7 @@ mod tests {
                 gic::nalgebra::Vector3::new(0.1, 0.2, 0.3),
             ),
         };
-        let h = arm_header(&robot, &SimSettings::default());
+        let h = arm_header(&robot, &SimSettings::default(), None);
         assert!(h.contains("robot r (6 joints, somewhere.urdf)"), "{h}");
         assert!(
             h.contains("q0 = [0.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000] rad"),
@@ -519,7 +597,7 @@ mod tests {
         assert_eq!(json.matches("\"model\": \"iiwa-dh\"").count(), 6, "{json}");
         let csv = std::fs::read_to_string(out.join("tracking_iiwa-dh_gic1.csv")).unwrap();
         assert!(csv.lines().next().unwrap().ends_with(",tau6,tau7"));
-        let outcomes = arm_outcomes(&robot, &SimSettings::default());
+        let outcomes = arm_outcomes(&robot, &SimSettings::default(), None);
         for o in &outcomes {
             assert!(
                 o.held.is_ok() && o.continuous.is_ok(),

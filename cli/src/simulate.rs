@@ -166,7 +166,7 @@ pub fn run(opts: &SimulateOpts) -> Result<String, Failure> {
         })
         .collect();
 
-    let (table, failed) = reproduce::write_outputs(&mut out, &header, &outcomes)?;
+    let (table, failed) = reproduce::write_outputs(&mut out, &header, &outcomes, "")?;
     let files = out.commit().map_err(Failure::Io)?;
     print!("\n{table}");
     println!(

@@ -307,3 +307,157 @@ fn a_urdf_ur5e_reproduces_the_ur5e_table() {
         }
     }
 }
+
+/// `--posture-stiffness` / `--posture-damping` need a null space: the
+/// UR5e (default or named) and a 6-joint URDF arm refuse them with one
+/// line and write nothing; negative, NaN and infinite values are refused
+/// by the parser.
+#[test]
+fn posture_options_are_refused_without_a_null_space_and_for_bad_values() {
+    let dir = scratch("posture-refused");
+    let out = dir.to_str().unwrap();
+    let needle = "--posture-stiffness and --posture-damping apply to arms of more than 6 joints";
+    assert_usage_error(
+        &["reproduce", "--posture-stiffness", "10", "--out", out],
+        needle,
+    );
+    assert_usage_error(
+        &[
+            "reproduce",
+            "--robot",
+            "ur5e",
+            "--posture-damping",
+            "1",
+            "--out",
+            out,
+        ],
+        needle,
+    );
+    let ur5e = format!("{}/../tests/data/ur5e_dh.urdf", env!("CARGO_MANIFEST_DIR"));
+    assert_usage_error(
+        &[
+            "reproduce",
+            "--urdf",
+            &ur5e,
+            "--base",
+            "base",
+            "--tip",
+            "flange",
+            "--q0",
+            "0.2,-0.5,0.4,0.6,-0.5,0.2",
+            "--posture-stiffness",
+            "10",
+            "--out",
+            out,
+        ],
+        needle,
+    );
+    assert!(!dir.exists(), "a refused run wrote {}", dir.display());
+    for (flag, value) in [
+        ("--posture-stiffness", "-1"),
+        ("--posture-stiffness", "NaN"),
+        ("--posture-damping", "-0.5"),
+        ("--posture-damping", "inf"),
+        ("--posture-damping", "x"),
+    ] {
+        assert_usage_error(
+            &["reproduce", "--robot", "panda", flag, value, "--out", out],
+            &format!("invalid value '{value}' for '{flag}': expected a finite number ≥ 0"),
+        );
+    }
+    assert!(!dir.exists());
+}
+
+/// The cells of the row `label` of the joint-space table in `table.md`.
+fn joint_row(table: &str, label: &str) -> Vec<f64> {
+    let line = table
+        .lines()
+        .find(|l| l.starts_with(&format!("| {label} |")))
+        .unwrap_or_else(|| panic!("no row {label} in {table}"));
+    line.split('|')
+        .skip(2)
+        .filter(|c| !c.trim().is_empty())
+        .map(|c| c.trim().parse::<f64>().unwrap())
+        .collect()
+}
+
+/// The Panda with a posture task (`--posture-stiffness 10
+/// --posture-damping 2`, `q_n = q0`): the header names the law, every run
+/// converges, the extended Lyapunov identity is at rounding for GIC-1 and
+/// GIC-2*, and the arm ends closer to `q0` than with damping only (the
+/// joint-space table); `--posture-damping` alone is damping only.
+#[test]
+fn panda_posture_task_runs_and_names_its_null_space_law() {
+    let plain = scratch("posture-plain");
+    let with = scratch("posture-with");
+    let damped = scratch("posture-damped");
+    let run = |dir: &PathBuf, extra: &[&str]| -> String {
+        let mut args = vec![
+            "reproduce",
+            "--robot",
+            "panda",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let out = gic(&args);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let a = run(&plain, &[]);
+    assert!(
+        a.contains("null space: damping only, τ₀ = −D_n q̇ with D_n = 1 I N·m·s/rad (the control module's default), no posture stiffness"),
+        "{a}"
+    );
+    let b = run(
+        &with,
+        &["--posture-stiffness", "10", "--posture-damping", "2"],
+    );
+    assert!(
+        b.contains("null space: posture task τ₀ = −K_n(q − q_n) − D_n q̇ with K_n = 10 I N·m/rad, D_n = 2 I N·m·s/rad, q_n = q0"),
+        "{b}"
+    );
+    let c = run(&damped, &["--posture-damping", "3"]);
+    assert!(
+        c.contains(
+            "null space: damping only, τ₀ = −D_n q̇ with D_n = 3 I N·m·s/rad (--posture-damping)"
+        ),
+        "{c}"
+    );
+    for r in summary(&with.join("panda")) {
+        assert!(
+            r["convergence_time"].as_f64().is_some(),
+            "did not converge: {r}"
+        );
+        if r["scenario"] == "regulation" && r["controller"] != "gic2" {
+            let res = r["lyapunov_residual"].as_f64().unwrap();
+            assert!(res < 1e-8, "Lyapunov residual {res:e}: {r}");
+        }
+    }
+    let table = |d: &PathBuf| std::fs::read_to_string(d.join("panda/table.md")).unwrap();
+    let (ta, tb) = (table(&plain), table(&with));
+    assert!(ta.contains("### joint space, robot panda"), "{ta}");
+    for label in ["regulation: final", "tracking: final"] {
+        let (ra, rb) = (joint_row(&ta, label), joint_row(&tb, label));
+        assert_eq!((ra.len(), rb.len()), (3, 3), "{label}");
+        for (x, y) in rb.iter().zip(&ra) {
+            assert!(
+                x < y,
+                "{label}: ‖q − q0‖ {x} with the posture task, {y} without"
+            );
+        }
+    }
+    // The damping-only runs differ from the default's (D_n = 3 I, not 1 I).
+    assert_ne!(
+        std::fs::read(plain.join("panda/summary.json")).unwrap(),
+        std::fs::read(damped.join("panda/summary.json")).unwrap()
+    );
+    for d in [plain, with, damped] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
