@@ -305,6 +305,8 @@ pub enum Command {
     /// With --robot panda or --urdf the same cases run on that arm (0.1 kg m^2
     /// armature per joint) from --q0 (Panda: its ready pose) to the target position
     /// (default FK(q0) + (0.1, 0.2, -0.1) m) with the rotation Rot((1,1,1)/sqrt 3, pi - 0.01) R0.
+    /// On a 7-joint arm the null space is damped (1 N m s/rad per joint); --posture-stiffness K
+    /// adds the posture task -K (q - q0) (and --posture-damping D sets the damping).
     Reproduce(ReproduceOpts),
     /// Convergence time against initial rotation error, per controller.
     ///
