@@ -15,7 +15,10 @@
 //! recursions are generic over `spatial::Step` and the upward base
 //! acceleration in `J_1` is `9.81 · Rz(q₁)ᵀ R_Bᵀ ẑ`, so there link 1's
 //! wrench is formed and `q₁`'s trigonometry read (the DH shortcuts below
-//! assume `J_1`'s `ẑ` vertical; `Step::VERTICAL_BASE` selects them).
+//! assume `J_1`'s `ẑ` vertical; the const parameter `VB` selects them:
+//! `true` for DH and for a general chain whose base placement keeps the
+//! vertical, `R_Bᵀẑ = ẑ` exactly, as the Panda's does, where the upward
+//! base acceleration in `J_1` is exactly `(0, 0, g)` whatever `q₁`).
 
 use nalgebra::{SMatrix, SVector, Vector3};
 
@@ -232,15 +235,20 @@ impl<const N: usize> SerialArm<N> {
         g: f64,
     ) -> SVector<f64, N> {
         match &self.geom {
-            Geometry::Dh(geo) => self.rnea_in(geo, cs, qd, qdd, Vector3::new(0.0, 0.0, g)),
-            Geometry::General(ch) => {
-                out_of_line(|| self.rnea_in(&ch.steps, cs, qd, qdd, ch.gravity_j1(cs, g)))
+            Geometry::Dh(geo) => {
+                self.rnea_in::<_, true>(geo, cs, qd, qdd, Vector3::new(0.0, 0.0, g))
             }
+            Geometry::General(ch) if ch.vertical() => out_of_line(|| {
+                self.rnea_in::<_, true>(&ch.steps, cs, qd, qdd, Vector3::new(0.0, 0.0, g))
+            }),
+            Geometry::General(ch) => out_of_line(|| {
+                self.rnea_in::<_, false>(&ch.steps, cs, qd, qdd, ch.gravity_j1(cs, g))
+            }),
         }
     }
 
     /// RNEA with `g1` the upward base acceleration (gravity) in `J_1`.
-    fn rnea_in<G: Step>(
+    fn rnea_in<G: Step, const VB: bool>(
         &self,
         geom: &[G; N],
         cs: &[(f64, f64); N],
@@ -259,7 +267,7 @@ impl<const N: usize> SerialArm<N> {
             w: Vector3::new(0.0, 0.0, qdd[0]),
         };
         let mut f = [Force::ZERO; N];
-        if !G::VERTICAL_BASE {
+        if !VB {
             let body = &self.body[0];
             f[0] = body.mul(&a).add(&v.ad_star(&body.mul(&v)));
         }
@@ -275,7 +283,7 @@ impl<const N: usize> SerialArm<N> {
             let body = &self.body[k];
             f[k] = body.mul(&a).add(&v.ad_star(&body.mul(&v)));
         }
-        self.backward(geom, cs, &f, qdd)
+        self.backward::<G, VB>(geom, cs, &f, qdd)
     }
 
     /// Backward pass: accumulate link wrenches towards the base; `τ_k` is
@@ -286,10 +294,10 @@ impl<const N: usize> SerialArm<N> {
     /// `A₁ = [gẑ; q̈₁ẑ]`, so of its wrench only the ẑ moment reaches any
     /// torque, and every term of that moment but `I_zz q̈₁` vanishes exactly
     /// (`(h × gẑ)_z = 0`, `(q̇₁ẑ × n)_z = 0`, `ad_{ẑ}ẑ = 0`). With a general
-    /// base placement (`!G::VERTICAL_BASE`) gravity in `J_1` is not vertical
+    /// base placement that tilts the vertical (`!VB`) gravity in `J_1` is not vertical
     /// and `f[0]` is formed and added like every other link's.
     #[inline(always)]
-    fn backward<G: Step>(
+    fn backward<G: Step, const VB: bool>(
         &self,
         geom: &[G; N],
         cs: &[(f64, f64); N],
@@ -304,7 +312,7 @@ impl<const N: usize> SerialArm<N> {
             let (c, s) = cs[k];
             acc = geom[k - 1].force_prev(c, s, &acc);
         }
-        tau[0] = if G::VERTICAL_BASE {
+        tau[0] = if VB {
             (acc.n.z + self.body[0].i[(2, 2)] * qdd[0]) + self.armature[0] * qdd[0]
         } else {
             acc.add(&f[0]).n.z + self.armature[0] * qdd[0]
@@ -315,15 +323,20 @@ impl<const N: usize> SerialArm<N> {
     /// Gravity only: base acceleration carried outwards, `F_k = M_k A_k`.
     pub(crate) fn gravity_pass(&self, cs: &[(f64, f64); N]) -> SVector<f64, N> {
         match &self.geom {
-            Geometry::Dh(geo) => self.gravity_in(geo, cs, Vector3::new(0.0, 0.0, GRAVITY)),
-            Geometry::General(ch) => {
-                out_of_line(|| self.gravity_in(&ch.steps, cs, ch.gravity_j1(cs, GRAVITY)))
+            Geometry::Dh(geo) => {
+                self.gravity_in::<_, true>(geo, cs, Vector3::new(0.0, 0.0, GRAVITY))
             }
+            Geometry::General(ch) if ch.vertical() => out_of_line(|| {
+                self.gravity_in::<_, true>(&ch.steps, cs, Vector3::new(0.0, 0.0, GRAVITY))
+            }),
+            Geometry::General(ch) => out_of_line(|| {
+                self.gravity_in::<_, false>(&ch.steps, cs, ch.gravity_j1(cs, GRAVITY))
+            }),
         }
     }
 
     /// Gravity with `g1` the upward base acceleration in `J_1`.
-    fn gravity_in<G: Step>(
+    fn gravity_in<G: Step, const VB: bool>(
         &self,
         geom: &[G; N],
         cs: &[(f64, f64); N],
@@ -345,7 +358,7 @@ impl<const N: usize> SerialArm<N> {
         }
         // Link 1's moment about ẑ, (h × gẑ)_z, is exactly 0, as `backward`
         // assumes; with q̈ = 0 its armature and I_zz terms vanish too.
-        self.backward(geom, cs, &f, &SVector::zeros())
+        self.backward::<G, VB>(geom, cs, &f, &SVector::zeros())
     }
 
     /// The Slotine–Li pass (proofs-notes/dynamics.md):
@@ -362,17 +375,27 @@ impl<const N: usize> SerialArm<N> {
     ) -> SVector<f64, N> {
         match &self.geom {
             Geometry::Dh(geo) => {
-                self.slotine_li_in(geo, cs, qd, qdr, qddr, Vector3::new(0.0, 0.0, g))
+                self.slotine_li_in::<_, true>(geo, cs, qd, qdr, qddr, Vector3::new(0.0, 0.0, g))
             }
+            Geometry::General(ch) if ch.vertical() => out_of_line(|| {
+                self.slotine_li_in::<_, true>(
+                    &ch.steps,
+                    cs,
+                    qd,
+                    qdr,
+                    qddr,
+                    Vector3::new(0.0, 0.0, g),
+                )
+            }),
             Geometry::General(ch) => out_of_line(|| {
-                self.slotine_li_in(&ch.steps, cs, qd, qdr, qddr, ch.gravity_j1(cs, g))
+                self.slotine_li_in::<_, false>(&ch.steps, cs, qd, qdr, qddr, ch.gravity_j1(cs, g))
             }),
         }
     }
 
     /// Slotine–Li with `g1` the upward base acceleration in `J_1`.
     #[allow(clippy::too_many_arguments)]
-    fn slotine_li_in<G: Step>(
+    fn slotine_li_in<G: Step, const VB: bool>(
         &self,
         geom: &[G; N],
         cs: &[(f64, f64); N],
@@ -394,7 +417,7 @@ impl<const N: usize> SerialArm<N> {
             w: Vector3::new(0.0, 0.0, qddr[0]),
         };
         let mut f = [Force::ZERO; N];
-        if !G::VERTICAL_BASE {
+        if !VB {
             let body = &self.body[0];
             let lin = ar.add(&v.ad(&vr).scale(0.5));
             let skew = v.ad_star(&body.mul(&vr)).add(&vr.ad_star(&body.mul(&v)));
@@ -417,7 +440,7 @@ impl<const N: usize> SerialArm<N> {
             let skew = v.ad_star(&body.mul(&vr)).add(&vr.ad_star(&body.mul(&v)));
             f[k] = body.mul(&lin).add(&skew.scale(0.5));
         }
-        self.backward(geom, cs, &f, qddr)
+        self.backward::<G, VB>(geom, cs, &f, qddr)
     }
 
     /// Composite-rigid-body mass matrix. The composite of links `k..N` is

@@ -56,6 +56,14 @@ impl<const N: usize> GeneralChain<N> {
         rz_t(c, s, &self.up) * g
     }
 
+    /// `R_Bᵀẑ = ẑ` exactly: `J_1`'s `ẑ` is the world vertical, so gravity
+    /// in `J_1` is `(0, 0, g)` for every `q₁` and the dynamics may take the
+    /// DH path's link-1 shortcuts (`dynamics.rs`, `backward`).
+    #[inline(always)]
+    pub fn vertical(&self) -> bool {
+        self.up == Vector3::z()
+    }
+
     /// `|p_B| + Σ |p_i|`: an upper bound on the tip's distance from the
     /// base origin (rotations keep lengths; the triangle inequality).
     pub fn length(&self) -> f64 {

@@ -388,10 +388,6 @@ impl DhGeom {
 /// [`Placement`] (any rigid placement); the recursions are generic over it
 /// and monomorphised, so the DH path compiles to the code it had before.
 pub(crate) trait Step: Copy {
-    /// `J_1`'s `ẑ` is the base vertical and the base placement the
-    /// identity (standard DH): the recursions may skip link 1's wrench
-    /// and `q₁`'s trigonometry. `false` for a general base placement.
-    const VERTICAL_BASE: bool;
     /// `R Rz(θ') x`: `J_{i+1}` → `J_i` coordinates.
     fn jrot(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64>;
     /// `(R Rz(θ'))ᵀ x`: `J_i` → `J_{i+1}` coordinates.
@@ -414,7 +410,6 @@ pub(crate) trait Step: Copy {
 }
 
 impl Step for DhGeom {
-    const VERTICAL_BASE: bool = true;
     #[inline(always)]
     fn jrot(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
         DhGeom::jrot(self, c, s, x)
@@ -568,7 +563,6 @@ impl ChainStep {
 }
 
 impl Step for ChainStep {
-    const VERTICAL_BASE: bool = false;
     #[inline(always)]
     fn jrot(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
         self.rot(&rz(c, s, x))
