@@ -8,7 +8,7 @@
 //! of `M` (`N × N`) and one of `Λ⁻¹ = J_bM⁻¹J_bᵀ` (6 × 6) per step. `J̄` is
 //! never formed: `J̄ x = (M⁻¹J_bᵀ)(Λ x)` and `J̄ᵀ y = Λ(M⁻¹J_bᵀ)ᵀ y`.
 
-use nalgebra::{Cholesky, Const, Matrix6, SMatrix, SVector, Vector6};
+use nalgebra::{Cholesky, Matrix6, SMatrix, SVector, Vector6};
 
 use super::error::{ControlError, Gain};
 use crate::robot::{JointTrig, SerialArm};
@@ -151,8 +151,13 @@ pub(crate) struct Consistent<const N: usize> {
     inv_diag: SVector<f64, N>,
     /// `X = L⁻¹J_bᵀ` (`N × 6`).
     x: SMatrix<f64, N, 6>,
-    /// Cholesky of `J_bM⁻¹J_bᵀ`; `None` if it is not positive definite.
-    lambda_inv: Option<Cholesky<f64, Const<6>>>,
+    /// `L_Λ`, the Cholesky factor of `J_bM⁻¹J_bᵀ` (lower triangle), and its
+    /// `1 / L_ii`: the same in-place factorisation as `M`'s, so the three
+    /// `Λ` solves per step multiply by reciprocals rather than divide.
+    lambda_l: Matrix6<f64>,
+    lambda_inv_diag: Vector6<f64>,
+    /// Whether `J_bM⁻¹J_bᵀ` factored (positive definite to rounding).
+    factored: bool,
     /// `√det(J_bM⁻¹J_bᵀ)`, the product of the mass-weighted Jacobian's
     /// singular values (0 when the factorisation failed).
     pub(crate) det: f64,
@@ -174,22 +179,24 @@ impl<const N: usize> Consistent<N> {
         for c in 0..6 {
             forward_substitute(&l, &inv_diag, &mut x, c);
         }
-        let a: Matrix6<f64> = x.tr_mul(&x);
-        let trace = a.trace();
-        let lambda_inv = Cholesky::new(a);
-        let (det, conditioning) = match &lambda_inv {
-            Some(c) => {
-                let det = c.l_dirty().diagonal().product();
-                let f = trace / 6.0;
-                (det, det / (f * f * f))
-            }
-            None => (0.0, 0.0),
+        let mut lambda_l: Matrix6<f64> = x.tr_mul(&x);
+        let trace = lambda_l.trace();
+        let factored = cholesky_in_place(&mut lambda_l);
+        let (det, conditioning, lambda_inv_diag) = if factored {
+            let det = lambda_l.diagonal().product();
+            let f = trace / 6.0;
+            let inv = Vector6::from_fn(|i, _| 1.0 / lambda_l[(i, i)]);
+            (det, det / (f * f * f), inv)
+        } else {
+            (0.0, 0.0, Vector6::zeros())
         };
         Some(Self {
             l,
             inv_diag,
             x,
-            lambda_inv,
+            lambda_l,
+            lambda_inv_diag,
+            factored,
             det,
             conditioning,
         })
@@ -197,15 +204,18 @@ impl<const N: usize> Consistent<N> {
 
     /// Whether `Λ⁻¹` factored (positive definite to rounding).
     pub(crate) fn is_factored(&self) -> bool {
-        self.lambda_inv.is_some()
+        self.factored
     }
 
     /// `Λ x = (J_bM⁻¹J_bᵀ)⁻¹ x`; zero if not factored (callers check first).
     pub(crate) fn lambda(&self, x: &Vector6<f64>) -> Vector6<f64> {
-        match &self.lambda_inv {
-            Some(c) => c.solve(x),
-            None => Vector6::zeros(),
+        if !self.factored {
+            return Vector6::zeros();
         }
+        let mut v = *x;
+        forward_substitute(&self.lambda_l, &self.lambda_inv_diag, &mut v, 0);
+        back_substitute(&self.lambda_l, &self.lambda_inv_diag, &mut v);
+        v
     }
 
     /// `M⁻¹J_bᵀ y = L⁻ᵀ(X y)`.
@@ -349,9 +359,9 @@ pub fn dynamically_consistent_inverse<const N: usize>(
     let (_, jb) = arm.kinematics_at(&trig);
     let c =
         Consistent::new(&arm.mass_matrix_at(&trig), &jb).ok_or(ControlError::NonFiniteTorque)?;
-    match &c.lambda_inv {
-        Some(_) => Ok(c.jbar_matrix()),
-        None => Err(ControlError::IllConditionedJacobian {
+    match c.factored {
+        true => Ok(c.jbar_matrix()),
+        false => Err(ControlError::IllConditionedJacobian {
             conditioning: c.conditioning,
             det: c.det,
             threshold: 0.0,
