@@ -506,8 +506,15 @@ impl Controller {
         if moving || project {
             self.check_conditioning(c.conditioning, c.det)?;
         }
+        // The Λ solves for V* and for the projection are independent: one
+        // interleaved pass (`(I − J_bᵀJ̄ᵀ)τ₀ = τ₀ − J_bᵀΛ(M⁻¹J_bᵀ)ᵀτ₀`).
+        let zero = Vector6::zeros();
+        let (lam_v, lam_t) = c.lambda_pair(
+            if moving { &k.v_star } else { &zero },
+            &if project { c.minv_jt_tr(&tau0) } else { zero },
+        );
         if moving {
-            let qd_r = c.jbar(&k.v_star);
+            let qd_r = c.minv_jt(&lam_v);
             let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
             out.qdd_r = c.jbar(&(vdot_star - jdot * qd_r));
             out.vdot_star = vdot_star;
@@ -516,7 +523,7 @@ impl Controller {
         out.tau =
             arm.inverse_dynamics_ref_at(trig, qd, &out.qd_r, &out.qdd_r) - jb.tr_mul(&elastic);
         if project {
-            out.tau += c.project_torque(jb, &tau0);
+            out.tau += tau0 - jb.tr_mul(&lam_t);
         }
         finite(out)
     }

@@ -218,15 +218,32 @@ impl<const N: usize> Consistent<N> {
         v
     }
 
+    /// `(Λ a, Λ b)` in one pass: the two solves are independent, so
+    /// interleaved they share the latency of one dependency chain (each
+    /// column's arithmetic, hence its bits, is that of [`Self::lambda`]).
+    pub(crate) fn lambda_pair(
+        &self,
+        a: &Vector6<f64>,
+        b: &Vector6<f64>,
+    ) -> (Vector6<f64>, Vector6<f64>) {
+        if !self.factored {
+            return (Vector6::zeros(), Vector6::zeros());
+        }
+        let mut v = SMatrix::<f64, 6, 2>::from_columns(&[*a, *b]);
+        forward_substitute_all(&self.lambda_l, &self.lambda_inv_diag, &mut v);
+        back_substitute_all(&self.lambda_l, &self.lambda_inv_diag, &mut v);
+        (v.column(0).into_owned(), v.column(1).into_owned())
+    }
+
     /// `M⁻¹J_bᵀ y = L⁻ᵀ(X y)`.
-    fn minv_jt(&self, y: &Vector6<f64>) -> SVector<f64, N> {
+    pub(crate) fn minv_jt(&self, y: &Vector6<f64>) -> SVector<f64, N> {
         let mut v = self.x * y;
         back_substitute(&self.l, &self.inv_diag, &mut v);
         v
     }
 
     /// `(M⁻¹J_bᵀ)ᵀ τ = Xᵀ(L⁻¹τ)`.
-    fn minv_jt_tr(&self, tau: &SVector<f64, N>) -> Vector6<f64> {
+    pub(crate) fn minv_jt_tr(&self, tau: &SVector<f64, N>) -> Vector6<f64> {
         let mut v = SMatrix::<f64, N, 1>::from_column_slice(tau.as_slice());
         forward_substitute(&self.l, &self.inv_diag, &mut v, 0);
         self.x.tr_mul(&v)
@@ -306,6 +323,42 @@ fn forward_substitute<const N: usize, const C: usize>(
             s -= l[(i, k)] * b[(k, c)];
         }
         b[(i, c)] = s * inv_diag[i];
+    }
+}
+
+/// Both columns of `b` ← `L⁻¹ b_c`, interleaved.
+#[inline(always)]
+fn forward_substitute_all<const N: usize>(
+    l: &SMatrix<f64, N, N>,
+    inv_diag: &SVector<f64, N>,
+    b: &mut SMatrix<f64, N, 2>,
+) {
+    for i in 0..N {
+        for c in 0..2 {
+            let mut s = b[(i, c)];
+            for k in 0..i {
+                s -= l[(i, k)] * b[(k, c)];
+            }
+            b[(i, c)] = s * inv_diag[i];
+        }
+    }
+}
+
+/// Both columns of `b` ← `L⁻ᵀ b_c`, interleaved.
+#[inline(always)]
+fn back_substitute_all<const N: usize>(
+    l: &SMatrix<f64, N, N>,
+    inv_diag: &SVector<f64, N>,
+    b: &mut SMatrix<f64, N, 2>,
+) {
+    for i in (0..N).rev() {
+        for c in 0..2 {
+            let mut s = b[(i, c)];
+            for k in (i + 1)..N {
+                s -= l[(k, i)] * b[(k, c)];
+            }
+            b[(i, c)] = s * inv_diag[i];
+        }
     }
 }
 
