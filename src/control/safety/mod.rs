@@ -712,34 +712,16 @@ impl<const N: usize> SafeController<N> {
         jb: &SMatrix<f64, 6, N>,
         qd: &SVector<f64, N>,
     ) -> (f64, SVector<f64, N>, f64) {
-        let h = self.period;
         let Some(chol) = sampled::JointCholesky::new(m) else {
             // No usable inertia: no damping can be certified stable.
             return (0.0, SVector::zeros(), 0.0);
         };
-        let speed = self.limits.joint_speed();
-        let rho = qd.zip_map(speed, speed::engagement);
-        let total: f64 = rho.sum();
-        let mut psi = SVector::<f64, N>::zeros();
-        let mut guard_rate = 0.0;
-        if total > 0.0 {
-            // Each engaged joint alone may use the guard's share; together no
-            // more. The slope ψ' = bρ is what the sampled loop sees.
-            let share = SPEED_GUARD_SHARE * self.margin / total.max(1.0);
-            for i in 0..N {
-                if rho[i] > 0.0 {
-                    let b = share / (h * chol.inverse_diagonal(i));
-                    psi[i] = b * speed::guard_profile(qd[i], speed[i]);
-                }
-            }
-            guard_rate = SPEED_GUARD_SHARE * self.margin * total.min(1.0);
-        }
-        let u = h * sampled::damping_rate_bound(&chol, jb, &self.kd_factor);
-        let room = self.margin - guard_rate;
-        let s = if u <= room { 1.0 } else { room / u };
-        (s, psi, s * u + guard_rate)
+        // Nothing reserved: `x − 0` and `x + 0` are exact, the 6-joint bits.
+        self.damping_with(&chol, jb, qd, 0.0, self.period)
     }
 
+    /// [`Self::damping`] with `reserved` of the sampled-loop margin already
+    /// taken (the redundant arm's null-space damping), on a factored `M`.
     #[inline(always)]
     fn damping_with(
         &self,
