@@ -1,5 +1,7 @@
 use core::fmt;
 
+use nalgebra::SMatrix;
+
 use crate::lie::GeometryError;
 
 /// Which gain matrix a [`ControlError::BadGain`] refers to.
@@ -172,3 +174,21 @@ impl fmt::Display for ControlError {
 
 #[cfg(feature = "std")]
 impl std::error::Error for ControlError {}
+
+/// Finite and symmetric to rounding (`1e−12` relative); returns the
+/// symmetrised matrix, or [`ControlError::BadGain`] naming `gain`. The
+/// common first check of every gain matrix (positive definite for the
+/// controller's gains, semidefinite for the posture's).
+pub(crate) fn symmetrised<const N: usize>(
+    k: &SMatrix<f64, N, N>,
+    gain: Gain,
+) -> Result<SMatrix<f64, N, N>, ControlError> {
+    let bad = ControlError::BadGain { gain };
+    if !k.iter().all(|x| x.is_finite()) {
+        return Err(bad);
+    }
+    if (k - k.transpose()).amax() > 1e-12 * k.amax() {
+        return Err(bad);
+    }
+    Ok((k + k.transpose()) * 0.5)
+}

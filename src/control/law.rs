@@ -13,7 +13,7 @@ use core::cmp::Ordering;
 
 use nalgebra::{Matrix6, SMatrix, SVector, Vector6};
 
-use super::error::{ControlError, Gain};
+use super::error::{symmetrised, ControlError, Gain};
 use super::lu::Lu6;
 use super::potential::{ConfigError, Potential};
 use super::redundant::{Consistent, Posture, DEFAULT_NULL_SPACE_DAMPING};
@@ -152,18 +152,10 @@ pub(crate) fn spd<const N: usize>(
     k: &SMatrix<f64, N, N>,
     gain: Gain,
 ) -> Result<SMatrix<f64, N, N>, ControlError> {
-    let bad = ControlError::BadGain { gain };
-    if !k.iter().all(|x| x.is_finite()) {
-        return Err(bad);
-    }
-    let scale = k.amax();
-    if (k - k.transpose()).amax() > 1e-12 * scale {
-        return Err(bad);
-    }
-    let sym = (k + k.transpose()) * 0.5;
+    let sym = symmetrised(k, gain)?;
     match nalgebra::Cholesky::new(sym) {
         Some(_) => Ok(sym),
-        None => Err(bad),
+        None => Err(ControlError::BadGain { gain }),
     }
 }
 

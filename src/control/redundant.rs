@@ -10,7 +10,7 @@
 
 use nalgebra::{Cholesky, Matrix6, SMatrix, SVector, Vector6};
 
-use super::error::{ControlError, Gain};
+use super::error::{symmetrised, ControlError, Gain};
 use crate::robot::{JointTrig, SerialArm};
 
 /// Default null-space damping of [`Controller`](super::Controller) (N·m·s/rad):
@@ -119,15 +119,8 @@ fn psd<const N: usize>(
     k: &SMatrix<f64, N, N>,
     gain: Gain,
 ) -> Result<SMatrix<f64, N, N>, ControlError> {
-    let bad = ControlError::BadGain { gain };
-    if !k.iter().all(|x| x.is_finite()) {
-        return Err(bad);
-    }
+    let sym = symmetrised(k, gain)?;
     let scale = k.amax();
-    if (k - k.transpose()).amax() > 1e-12 * scale {
-        return Err(bad);
-    }
-    let sym = (k + k.transpose()) * 0.5;
     if scale == 0.0 {
         return Ok(sym);
     }
@@ -135,7 +128,7 @@ fn psd<const N: usize>(
     let shifted = sym + SMatrix::<f64, N, N>::identity() * (1e-12 * scale);
     match Cholesky::new(shifted) {
         Some(_) => Ok(sym),
-        None => Err(bad),
+        None => Err(ControlError::BadGain { gain }),
     }
 }
 
