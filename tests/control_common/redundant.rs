@@ -1,7 +1,8 @@
-//! A 7-joint test arm (standard DH, KUKA-iiwa-like table) until the
-//! library has a Panda. Shared by `tests/control_nullspace.rs` and
-//! `benches/control.rs` (`#[path]`), so it depends only on `gic` and
-//! `nalgebra`.
+//! A 7-joint test arm (standard DH, KUKA-iiwa-like table): the redundant
+//! law's tests on an arm built without the URDF loader (the Panda runs are
+//! in `tests/sim_posture.rs`, `cli/tests/cli_robot.rs` and the benches).
+//! Shared by `tests/control_nullspace.rs` and `tests/control_alloc.rs`;
+//! depends only on `gic` and `nalgebra`.
 #![allow(dead_code)]
 
 use gic::robot::{DhLink, SerialArm};
