@@ -237,6 +237,37 @@ fn bad(what: LimitField, value: f64) -> ControlError {
     }
 }
 
+/// The arm's characteristic length (m) for the conditioning measure, or 1
+/// if it is not a positive finite number.
+#[inline(always)]
+fn length_scale<const N: usize>(arm: &SerialArm<N>) -> f64 {
+    let length = arm.characteristic_length();
+    if length.is_finite() && length > 0.0 {
+        length
+    } else {
+        1.0
+    }
+}
+
+/// What a stage sequence decided: the torque before the rate limit (N·m),
+/// the gravity torque, the feed-forward weight `w` and the torque-limit
+/// stage's scales, the damping scale `s`, the blend's inputs and outputs,
+/// the speed guard, the sampled-loop bound and the null-space power (W).
+struct Outcome<const N: usize> {
+    tau: SVector<f64, N>,
+    gravity: SVector<f64, N>,
+    w: f64,
+    ff_scale: f64,
+    s: f64,
+    d_scale: f64,
+    clamped: bool,
+    cond: f64,
+    sing_w: f64,
+    guard: SVector<f64, N>,
+    rate_bound: f64,
+    null_power: f64,
+}
+
 impl<const N: usize> SafeController<N> {
     /// # Construction
     ///
@@ -498,32 +529,13 @@ impl<const N: usize> SafeController<N> {
 
         // Feed-forward: none needed in regulation; else blended on conditioning.
         let lu = Lu6::new(&jb);
-        let length = arm.characteristic_length();
-        let length = if length.is_finite() && length > 0.0 {
-            length
-        } else {
-            1.0
-        };
+        let length = length_scale(arm);
         let cond = conditioning(&jb, lu.determinant(), length);
         let mut qd_r = SVector::<f64, N>::zeros();
         let mut qdd_r = SVector::<f64, N>::zeros();
-        let (sing_w, w) = if desired.is_at_rest() {
-            (1.0, 1.0)
-        } else {
-            let sw = singularity::blend_weight(cond, self.blend_off, self.blend_on);
-            if sw > 0.0 {
-                qd_r = lu.solve(&k.v_star);
-                let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
-                qdd_r = lu.solve(&(vdot_star - jdot * qd_r));
-                let speed_w = qd_r
-                    .iter()
-                    .zip(self.limits.joint_speed().iter())
-                    .fold(1.0, |acc, (v, l)| acc * (1.0 - speed::engagement(*v, *l)));
-                (sw, sw * speed_w)
-            } else {
-                (0.0, 0.0)
-            }
-        };
+        let (sing_w, w) = self.feedforward(cond, desired, &k, &jdot, &mut qd_r, &mut qdd_r, |x| {
+            lu.solve(x)
+        });
         if w == 0.0 {
             qd_r = SVector::zeros();
             qdd_r = SVector::zeros();
@@ -544,7 +556,7 @@ impl<const N: usize> SafeController<N> {
         let limit = self.limits.torque();
         let within = full.iter().zip(limit.iter()).all(|(t, l)| t.abs() <= *l);
 
-        let (mut tau, ff_scale, d_scale, clamped) = if within && !el.dropped {
+        let (tau, ff_scale, d_scale, clamped) = if within && !el.dropped {
             (full, 1.0, 1.0, false)
         } else {
             let statics = gravity - jb.tr_mul(&el.force);
@@ -557,6 +569,56 @@ impl<const N: usize> SafeController<N> {
             let e = saturation::enforce(&statics, &damping, &feedforward, limit);
             (e.tau, e.feedforward, e.damping, e.clamped || el.dropped)
         };
+        Ok(self.report(
+            Outcome {
+                tau,
+                gravity,
+                w,
+                ff_scale,
+                s,
+                d_scale,
+                clamped,
+                cond,
+                sing_w,
+                guard,
+                rate_bound,
+                null_power: 0.0,
+            },
+            &el,
+            &k,
+            qd,
+            previous,
+        ))
+    }
+
+    /// The torque-rate limit, then the report: what both stage sequences
+    /// (6 joints, and `N > 6`) decided, with `dissipation` less the
+    /// null-space torque's power `null_power` (0 for 6 joints: `x − 0` is
+    /// exact, so the 6-joint bits are unchanged).
+    #[inline(always)]
+    fn report(
+        &self,
+        o: Outcome<N>,
+        el: &elastic::Elastic,
+        k: &super::law::Kinematics,
+        qd: &SVector<f64, N>,
+        previous: Option<&SVector<f64, N>>,
+    ) -> SafeStep<N> {
+        let Outcome {
+            mut tau,
+            gravity,
+            w,
+            ff_scale,
+            s,
+            d_scale,
+            clamped,
+            cond,
+            sing_w,
+            guard,
+            rate_bound,
+            null_power,
+        } = o;
+        let limit = self.limits.torque();
         let mut rate_limited = false;
         if let (Some(rate), Some(prev)) = (self.limits.torque_rate(), previous) {
             (tau, rate_limited) = saturation::limit_rate(&tau, prev, rate, self.period, limit);
@@ -565,8 +627,8 @@ impl<const N: usize> SafeController<N> {
             0.0
         } else {
             d_scale * (s * k.e_v.dot(&(self.controller.kd() * k.e_v)) + guard.dot(qd))
-        };
-        Ok(SafeStep {
+        } - null_power;
+        SafeStep {
             tau,
             gravity,
             feedforward_weight: w * ff_scale,
@@ -590,7 +652,7 @@ impl<const N: usize> SafeController<N> {
             dissipation,
             stiffness_margin: s * d_scale * self.kd_min
                 / (self.stiffness_scale * self.stiffness * 0.5 * self.period),
-        })
+        }
     }
 
     /// The `N > 6` stage sequence.
@@ -615,12 +677,7 @@ impl<const N: usize> SafeController<N> {
         );
 
         // Feed-forward: none needed in regulation; else blended on conditioning.
-        let length = arm.characteristic_length();
-        let length = if length.is_finite() && length > 0.0 {
-            length
-        } else {
-            1.0
-        };
+        let length = length_scale(arm);
         let mut qd_r = SVector::<f64, N>::zeros();
         let mut qdd_r = SVector::<f64, N>::zeros();
         // M and the dynamically consistent inverse before the blend: the
@@ -657,7 +714,7 @@ impl<const N: usize> SafeController<N> {
         let limit = self.limits.torque();
         let within = full.iter().zip(limit.iter()).all(|(t, l)| t.abs() <= *l);
 
-        let (mut tau, ff_scale, d_scale, clamped) = if within && !el.dropped {
+        let (tau, ff_scale, d_scale, clamped) = if within && !el.dropped {
             (full, 1.0, 1.0, false)
         } else {
             let statics = gravity - jb.tr_mul(&el.force);
@@ -667,40 +724,26 @@ impl<const N: usize> SafeController<N> {
             let e = saturation::enforce(&statics, &damping, &feedforward, limit);
             (e.tau, e.feedforward, e.damping, e.clamped || el.dropped)
         };
-        let mut rate_limited = false;
-        if let (Some(rate), Some(prev)) = (self.limits.torque_rate(), previous) {
-            (tau, rate_limited) = saturation::limit_rate(&tau, prev, rate, self.period, limit);
-        }
-        let dissipation = if d_scale == 0.0 {
-            0.0
-        } else {
-            d_scale * (s * k.e_v.dot(&(self.controller.kd() * k.e_v)) + guard.dot(qd))
-        } - ff_scale * null.dot(qd);
-        Ok(SafeStep {
-            tau,
-            gravity,
-            feedforward_weight: w * ff_scale,
-            damping_scale: s * d_scale,
-            saturated: ff_scale < 1.0 || d_scale < 1.0 || clamped || rate_limited,
-            clamped,
-            rate_limited,
-            elastic_scale: el.scale,
-            conditioning: cond,
-            singularity_weight: sing_w,
-            // ψ may overflow at absurd speeds, where the damping scale is 0.
-            guard_torque: if d_scale == 0.0 {
-                SVector::<f64, N>::zeros()
-            } else {
-                -guard * d_scale
+        Ok(self.report(
+            Outcome {
+                tau,
+                gravity,
+                w,
+                ff_scale,
+                s,
+                d_scale,
+                clamped,
+                cond,
+                sing_w,
+                guard,
+                rate_bound,
+                null_power: ff_scale * null.dot(qd),
             },
-            sampled_rate: rate_bound * d_scale,
-            e_v: k.e_v,
-            f_g: el.force,
-            potential: el.potential,
-            dissipation,
-            stiffness_margin: s * d_scale * self.kd_min
-                / (self.stiffness_scale * self.stiffness * 0.5 * self.period),
-        })
+            &el,
+            &k,
+            qd,
+            previous,
+        ))
     }
 
     /// `(s, ψ, period·u)`: the `K_d` scale, the speed guard's torque `ψ(q̇)`
