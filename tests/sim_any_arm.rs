@@ -444,7 +444,8 @@ fn gic_on_seven_joints_closes_its_lyapunov_identity() {
         if name == "gic2" {
             assert!(rel > 1e-6, "{name}: {rel:e}");
         } else {
-            assert!(rel < 1e-9, "{name}: {rel:e}");
+            // Rounding: measured 1.8e−15 (GIC-1), 1.7e−15 (GIC-2*); 1e−12 leaves a factor 30.
+            assert!(rel < 1e-12, "{name}: {rel:e}");
         }
     }
 }

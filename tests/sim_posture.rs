@@ -145,7 +145,8 @@ fn posture_task_closes_the_extended_lyapunov_identity() {
         if name == "gic2" {
             assert!(rel > 1e-6, "{name}: {rel:e}");
         } else {
-            assert!(rel < 1e-9, "{name}: {rel:e}");
+            // Rounding: measured 5.1e−15 (GIC-1), 3.4e−14 (GIC-2*); 1e−12 leaves a factor 30.
+            assert!(rel < 1e-12, "{name}: {rel:e}");
             assert!(
                 peak_posture > 1e6 * residual,
                 "{peak_posture:e} vs {residual:e}"

@@ -241,8 +241,9 @@ fn urdf_errors_are_one_line_usage_errors() {
 /// The UR5e link table of REFERENCE §3 written as a URDF
 /// (`tests/data/ur5e_dh.urdf`, `base` to `flange`) through the generic
 /// path, from the paper's start to its target, gives the `ur5e` model's
-/// table: every number of its `summary.json` records to 1e−9 relative (or
-/// 1e−15 absolute)
+/// table: every number of its `summary.json` records to 1e−10 relative
+/// (or 1e−15 absolute; measured: 4.1e−12 relative, on a final position
+/// error)
 /// (the loader's arm agrees with `SerialArm::ur5e()` to ~1e−15, not to the
 /// bit, so the closed loop is not bit-identical).
 #[test]
@@ -288,13 +289,14 @@ fn a_urdf_ur5e_reproduces_the_ur5e_table() {
             .unwrap();
         for (key, value) in r.as_object().unwrap() {
             if let (Some(x), Some(y)) = (value.as_f64(), w[key].as_f64()) {
-                // Relative 1e−9, or 1e−15 absolute for the near-zero final
-                // errors and residuals (rounding there is relative to the
-                // start's scale, not to the number).
+                // Relative 1e−10, or 1e−15 absolute for the near-zero final
+                // errors; the residuals (measured 2.7e−15 apart) to 1e−13
+                // (rounding there is relative to the start's scale, not to
+                // the number).
                 let tol = if key == "lyapunov_residual" {
-                    1e-12
+                    1e-13
                 } else {
-                    1e-9 * y.abs() + 1e-15
+                    1e-10 * y.abs() + 1e-15
                 };
                 assert!((x - y).abs() <= tol, "{key}: {x:e} vs {y:e} in {r}");
             } else {
