@@ -23,13 +23,16 @@
 use gic::control::{ControlError, Controller, Desired, Limits, Potential, SafeController};
 use gic::nalgebra::{Matrix3, Matrix6, Vector6};
 use gic::robot::SerialArm;
-use gic::sim::{paper, simulate_arm_on, ArmController, ConstantPose, Plant, SimConfig, Trajectory};
+use gic::sim::{
+    paper, simulate_arm_on, ArmController, ConstantPose, GravityCompensation, Plant, SimConfig,
+    Trajectory,
+};
 
 /// The robot's side of the interface for one period: it receives
 /// `command = τ − G_model(q)`, applies `command + G(q)` (clamped to its
 /// limits) and holds it. Implemented as an `ArmController` that always
 /// returns the command it was given plus the model's gravity, so that
-/// `Plant { gravity_compensation: true, .. }` sends exactly `command` on.
+/// `Plant { gravity_compensation: GravityCompensation::Declared, .. }` sends exactly `command` on.
 struct Sent(Vector6<f64>);
 
 impl ArmController for Sent {
@@ -73,7 +76,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut safe = SafeController::for_arm(gic2, limits, PERIOD, &arm)?;
     let target = paper::regulation(&arm); // rotation error π − 0.01
     let robot = Plant {
-        gravity_compensation: true,
+        gravity_compensation: GravityCompensation::Declared,
         torque_limits: Some(*limits.torque()),
         ..Plant::new(&arm)
     };

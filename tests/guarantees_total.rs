@@ -30,8 +30,9 @@ use gic::se3::{self, Pose};
 use gic::sim::integrate::{dopri5, rk4, rk4_step, Dopri5Options};
 use gic::sim::{
     paper, simulate_arm, simulate_arm_on, simulate_rigid_body, ConstantPose, ControlTiming,
-    Divergence, FreeMotion, Integrator, PaperCubic, Plant, Recording, RigidBody, RigidBodyGic,
-    SimConfig, SimError, Trajectory, WrenchLaw, DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE,
+    Divergence, FreeMotion, GravityCompensation, Integrator, PaperCubic, Plant, Recording,
+    RigidBody, RigidBodyGic, SimConfig, SimError, Trajectory, WrenchLaw, DEFAULT_MAX_JOINT_SPEED,
+    DEFAULT_MAX_TORQUE,
 };
 use gic::so3;
 use guarantees_common::*;
@@ -1152,9 +1153,14 @@ proptest! {
         let plant = Plant {
             arm: &truth,
             torque_limits: limits,
-            gravity_compensation,
+            gravity_compensation: if gravity_compensation {
+                GravityCompensation::Declared
+            } else {
+                GravityCompensation::Off
+            },
             max_joint_speed: speed,
             max_torque: torque,
+            ..Plant::new(&truth)
         };
         let valid = limits.is_none_or(|l| l.iter().all(|x| x.is_finite() && *x > 0.0))
             && speed > 0.0
@@ -1344,7 +1350,10 @@ fn paper_setup_and_error_displays() {
     assert!(paper::controllers().is_ok() && paper::controllers_with_fallback().is_ok());
     let cfg = paper::sim_config();
     assert!(config_is_valid(&cfg));
-    let empty: Recording = Recording { samples: vec![] };
+    let empty: Recording = Recording {
+        samples: vec![],
+        range_stops: vec![],
+    };
     assert_eq!(empty.lyapunov_residual(), 0.0);
     let errors: Vec<Box<dyn std::error::Error>> = vec![
         Box::new(GeometryError::NonFinite),

@@ -13,8 +13,8 @@ use gic::robot::{DhLink, SerialArm};
 use gic::sim::integrate::{dopri5, Dopri5Options};
 use gic::sim::{
     paper, simulate_arm, simulate_arm_on, simulate_arm_with_environment, ArmController,
-    ConstantPose, ControlTiming, Integrator, JointPath, Plant, Recording, SimConfig, SimError,
-    Trajectory, Wall,
+    ConstantPose, ControlTiming, GravityCompensation, Integrator, JointPath, Plant, Recording,
+    SimConfig, SimError, Trajectory, Wall,
 };
 use gic::so3;
 use nalgebra::{SMatrix, SVector, Vector3};
@@ -278,7 +278,7 @@ fn seven_joint_plant_clamps_and_compensates_gravity() {
     let limits = V7::repeat(5.0);
     let plant = Plant {
         torque_limits: Some(limits),
-        gravity_compensation: true,
+        gravity_compensation: GravityCompensation::Declared,
         ..Plant::new(&arm)
     };
     let q = q_start();

@@ -10,10 +10,20 @@ use std::cell::RefCell;
 use gic::control::{ControlError, Controller, Desired};
 use gic::robot::{DhLink, RobotError, SerialArm, StateInput};
 use gic::sim::{
-    paper, simulate_arm, simulate_arm_on, ArmController, ControlTiming, Divergence, Integrator,
-    Plant, Recording, SimConfig, SimError, DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE,
+    paper, simulate_arm, simulate_arm_on, ArmController, ControlTiming, Divergence,
+    GravityCompensation, Integrator, Plant, Recording, SimConfig, SimError,
+    DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE,
 };
 use nalgebra::Vector6;
+
+/// The plant's gravity compensation: the robot's own (payload declared) or none.
+fn compensation(on: bool) -> GravityCompensation<'static> {
+    if on {
+        GravityCompensation::Declared
+    } else {
+        GravityCompensation::Off
+    }
+}
 
 fn ur5e() -> SerialArm<6> {
     SerialArm::ur5e().with_armature(&Vector6::repeat(0.1))
@@ -73,7 +83,7 @@ fn gravity_compensation_applies_the_model_difference() {
     let seo = SerialArm::ur5e_seo2024();
     for (plant_name, plant_arm) in [("×1.5", &heavy), ("seo2024", &seo)] {
         let plant = Plant {
-            gravity_compensation: true,
+            gravity_compensation: GravityCompensation::Declared,
             ..Plant::new(plant_arm)
         };
         for (name, c) in controllers() {
@@ -103,9 +113,9 @@ fn gravity_compensation_applies_the_model_difference() {
     }
     // Compensated against uncompensated, on the heavy plant.
     let [(_, gic1), _, _] = controllers();
-    let final_error = |gravity_compensation| {
+    let final_error = |gravity_compensation: bool| {
         let plant = Plant {
-            gravity_compensation,
+            gravity_compensation: compensation(gravity_compensation),
             ..Plant::new(&heavy)
         };
         let rec = run(&plant, &model, &gic1, paper::DURATION);
@@ -136,7 +146,7 @@ fn torque_limits_clamp_the_applied_torque() {
         let plant_arm = scaled(&model, 1.2);
         let plant = Plant {
             torque_limits: Some(limits),
-            gravity_compensation,
+            gravity_compensation: compensation(gravity_compensation),
             ..Plant::new(&plant_arm)
         };
         let rec = run(&plant, &model, &gic2, paper::DURATION);
@@ -235,7 +245,7 @@ fn bad_plant_fields_are_invalid_config() {
             p.max_joint_speed,
             p.max_torque
         ),
-        (None, false, 50.0, 1e5)
+        (None, GravityCompensation::Off, 50.0, 1e5)
     );
     assert_eq!((DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE), (50.0, 1e5));
 }

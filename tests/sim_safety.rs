@@ -18,8 +18,8 @@
 use gic::control::{Controller, Limits, SafeController};
 use gic::robot::{DhLink, SerialArm};
 use gic::sim::{
-    paper, simulate_arm, simulate_arm_on, ControlTiming, Integrator, JointPath, Plant, Recording,
-    SimConfig, SimError,
+    paper, simulate_arm, simulate_arm_on, ControlTiming, GravityCompensation, Integrator,
+    JointPath, Plant, Recording, SimConfig, SimError,
 };
 use nalgebra::Vector6;
 
@@ -281,7 +281,7 @@ fn mismatched_plant_with_gravity_compensation_stays_bounded() {
     for k in [0.5, 2.0] {
         let truth = scaled_inertia(&model, k);
         let mut plant = Plant::new(&truth);
-        plant.gravity_compensation = true;
+        plant.gravity_compensation = GravityCompensation::Declared;
         plant.torque_limits = Some(*Limits::ur5e().torque());
         for (name, c) in paper::controllers().unwrap() {
             let rec = simulate_arm_on(

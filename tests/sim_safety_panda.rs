@@ -17,8 +17,8 @@
 use gic::control::{Controller, Limits, SafeController};
 use gic::robot::SerialArm;
 use gic::sim::{
-    paper, simulate_arm_on, ArmController, ControlTiming, Integrator, Plant, Recording, SimConfig,
-    Trajectory,
+    paper, simulate_arm_on, ArmController, ControlTiming, GravityCompensation, Integrator, Plant,
+    Recording, SimConfig, Trajectory,
 };
 use nalgebra::{Matrix3, SVector, Vector3};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
@@ -181,7 +181,7 @@ fn run(
     duration: f64,
 ) -> Recording<7> {
     let mut plant = Plant::new(truth);
-    plant.gravity_compensation = true;
+    plant.gravity_compensation = GravityCompensation::Declared;
     plant.torque_limits = Some(*limits(model).torque());
     simulate_arm_on(
         &plant,
@@ -307,7 +307,7 @@ fn plain_law_on_mismatched_plants_for_comparison() {
                 ("tracking", &trk as &dyn Trajectory),
             ] {
                 let mut plant = Plant::new(&truth);
-                plant.gravity_compensation = true;
+                plant.gravity_compensation = GravityCompensation::Declared;
                 plant.torque_limits = Some(*limits(&model).torque());
                 let res = simulate_arm_on(
                     &plant,

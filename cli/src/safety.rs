@@ -144,6 +144,7 @@ impl Stop {
             "step_size_too_small" => "integrator step below its floor",
             "max_steps_exceeded" => "integrator step budget used up",
             "non_finite" => "state became NaN or infinite",
+            "joint_range" => "a joint left its range",
             _ => "invalid configuration",
         }
     }
@@ -188,6 +189,7 @@ fn stop(t0: f64, e: &SimError) -> Stop {
         }
         SimError::NonFinite { .. } => ("non_finite", "NaN or infinity in the state".into()),
         SimError::InvalidConfig(why) => ("invalid_config", (*why).to_string()),
+        SimError::JointRange { .. } => ("joint_range", e.to_string()),
     };
     let crossing = match e {
         SimError::Diverged { joint, value, .. } => Some((*joint, *value)),
@@ -441,7 +443,10 @@ fn summarize(o: &Outcome) -> Row {
     let s = &o.trace.samples;
     let done = o.trace.stop.is_none();
     let last = s.last().filter(|_| done);
-    let points = runs::points(&Recording { samples: s.clone() });
+    let points = runs::points(&Recording {
+        samples: s.clone(),
+        range_stops: Vec::new(),
+    });
     let min = |f: fn(&SafeStep) -> f64| {
         (!o.steps.is_empty()).then(|| o.steps.iter().map(f).fold(f64::INFINITY, f64::min))
     };

@@ -8,7 +8,7 @@ use super::integrate::OdeState;
 use super::controller::ArmController;
 use super::driver::{Schedule, Stepper};
 use super::environment::Environment;
-use super::plant::Plant;
+use super::plant::{Plant, RangeStop};
 use super::trajectory::Trajectory;
 use super::{ControlTiming, SimConfig, SimError};
 use crate::control::{psi_1, psi_so3, velocity_error, Desired};
@@ -73,6 +73,10 @@ pub struct Sample<const N: usize = 6> {
 pub struct Recording<const N: usize = 6> {
     /// The samples, in time order (allocated once per run).
     pub samples: Vec<Sample<N>>,
+    /// Every hard stop at an end of a joint range, in time order (empty
+    /// without [`Plant::joint_ranges`], and whenever no joint reached its
+    /// range).
+    pub range_stops: Vec<RangeStop>,
 }
 
 impl<const N: usize> Recording<N> {
@@ -128,13 +132,21 @@ impl<const N: usize> Recording<N> {
 /// former `SVector<f64, 13>` / `SVector<f64, 15>`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct ArmState<const N: usize, const E: usize> {
-    q: SVector<f64, N>,
-    qd: SVector<f64, N>,
+    pub(crate) q: SVector<f64, N>,
+    pub(crate) qd: SVector<f64, N>,
     /// `D`, then `W_e, W` with an environment.
-    extra: SVector<f64, E>,
+    pub(crate) extra: SVector<f64, E>,
 }
 
 impl<const N: usize, const E: usize> ArmState<N, E> {
+    pub(crate) fn new(q: SVector<f64, N>, qd: SVector<f64, N>) -> Self {
+        Self {
+            q,
+            qd,
+            extra: SVector::zeros(),
+        }
+    }
+
     fn zeros() -> Self {
         Self {
             q: SVector::zeros(),
@@ -227,8 +239,13 @@ pub fn simulate_arm<const N: usize>(
 /// its step budget. A stage of a step the integrator would have rejected
 /// counts too: the check is conservative.
 ///
+/// **Joint ranges** ([`Plant::joint_ranges`]) are checked at every interval
+/// boundary after the integrator: a hard stop is listed in
+/// [`Recording::range_stops`], or the run fails with
+/// [`SimError::JointRange`].
+///
 /// Errors: [`SimError::InvalidConfig`] for a bad `config` or `plant`;
-/// [`SimError::Diverged`]; [`SimError::Control`] and [`SimError::Robot`]
+/// [`SimError::Diverged`]; [`SimError::JointRange`]; [`SimError::Control`] and [`SimError::Robot`]
 /// with the time of the refused evaluation; the integrator's errors.
 pub fn simulate_arm_on<const N: usize>(
     plant: &Plant<N>,
@@ -344,6 +361,7 @@ fn run<const N: usize, const E: usize>(
     let total = sched.n_samples * sched.per_sample;
     let held_timing = matches!(config.timing, ControlTiming::ZeroOrderHold { .. });
     let mut previous: Option<SVector<f64, N>> = None;
+    let mut range_stops = Vec::new();
     for i in 0..=total {
         let t = sched.time(i);
         let (q, qd) = (y.q, y.qd);
@@ -398,10 +416,7 @@ fn run<const N: usize, const E: usize>(
                 out.extra[1] = p.power_error;
                 out.extra[2] = p.power;
             }
-            let qdd = plant
-                .arm
-                .forward_dynamics(&q, &qd, &applied)
-                .map_err(|error| SimError::Robot { t: s, error })?;
+            let qdd = plant.acceleration(s, &q, &qd, &applied)?;
             out.q = qd;
             out.qd = qdd;
             out.extra[0] = controller
@@ -410,8 +425,14 @@ fn run<const N: usize, const E: usize>(
             Ok(out)
         };
         y = stepper.advance(&mut rhs, t, sched.time(i + 1), &y)?;
+        plant.enforce_ranges(sched.time(i + 1), &mut y.q, &mut y.qd, |s| {
+            range_stops.push(s)
+        })?;
     }
-    Ok(Recording { samples })
+    Ok(Recording {
+        samples,
+        range_stops,
+    })
 }
 
 /// Commanded and applied torque at one instant.

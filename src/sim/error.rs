@@ -72,6 +72,21 @@ pub enum SimError {
         /// The bound it exceeded.
         bound: f64,
     },
+    /// Joint `joint` (0-based) was past an end of its range at time `t`, on
+    /// a plant whose ranges fail the run
+    /// ([`AtRange::Fail`](super::AtRange::Fail)).
+    JointRange {
+        /// The interval boundary at which it was seen (s).
+        t: f64,
+        /// The joint, 0-based.
+        joint: usize,
+        /// Its position (rad).
+        position: f64,
+        /// Its range (rad).
+        lower: f64,
+        /// Its range (rad).
+        upper: f64,
+    },
 }
 
 impl SimError {
@@ -85,7 +100,8 @@ impl SimError {
             | Self::NonFinite { t }
             | Self::Control { t, .. }
             | Self::Robot { t, .. }
-            | Self::Diverged { t, .. } => Some(t),
+            | Self::Diverged { t, .. }
+            | Self::JointRange { t, .. } => Some(t),
         }
     }
 }
@@ -119,6 +135,16 @@ impl fmt::Display for SimError {
                     "diverged at t = {t}: joint {joint} {what} {value:e} {unit} exceeds the bound {bound:e} {unit}"
                 )
             }
+            Self::JointRange {
+                t,
+                joint,
+                position,
+                lower,
+                upper,
+            } => write!(
+                f,
+                "joint {joint} at {position} rad left its range [{lower}, {upper}] rad at t = {t} s"
+            ),
         }
     }
 }

@@ -37,14 +37,15 @@
 //!
 //! ```
 //! use gic::robot::SerialArm;
-//! use gic::sim::{paper, simulate_arm, simulate_arm_on, Divergence, Plant, SimConfig, SimError};
+//! use gic::sim::{paper, simulate_arm, simulate_arm_on, Divergence, GravityCompensation, Plant, SimConfig, SimError};
 //! use nalgebra::Vector6;
 //!
 //! let model = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
 //! let truth = SerialArm::ur5e_seo2024();
 //! let plant = Plant {
 //!     torque_limits: Some(Vector6::new(150.0, 150.0, 150.0, 28.0, 28.0, 28.0)),
-//!     gravity_compensation: true, // sent τ − G_model(q), applies τ − G_model + G_plant
+//!     // Sent τ − G_model(q); applies τ − G_model + G_plant.
+//!     gravity_compensation: GravityCompensation::Declared,
 //!     ..Plant::new(&truth)
 //! };
 //! let [(_, gic1), _, _] = paper::controllers()?;
@@ -77,7 +78,10 @@ pub use arm::{simulate_arm, simulate_arm_on, simulate_arm_with_environment, Reco
 pub use controller::{ArmController, ControllerWithPosture};
 pub use environment::{CompliantContact, Environment, Push, PushFrame, PushProfile, Wall};
 pub use error::{Divergence, SimError};
-pub use plant::{Plant, DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE};
+pub use plant::{
+    AtRange, GravityCompensation, JointRanges, Plant, PlantState, PlantStep, RangeStop,
+    DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE, PLANT_STEP_MAX,
+};
 pub use rigid_body::{
     simulate_rigid_body, FreeMotion, RigidBody, RigidBodyGic, RigidBodyRecording, RigidBodySample,
     WrenchLaw,

@@ -1,9 +1,13 @@
-//! What the simulator integrates: the true arm, its actuators and the
-//! divergence bounds that end a run that has blown up.
+//! What the simulator integrates: the true arm, its actuators, its joint
+//! friction and ranges, and the divergence bounds that end a run that has
+//! blown up; and [`Plant::step`], one period of the plant for a loop of
+//! your own.
 
 use nalgebra::SVector;
 
+use super::arm::ArmState;
 use super::error::{Divergence, SimError};
+use super::integrate::rk4;
 use crate::robot::SerialArm;
 
 /// Default [`Plant::max_joint_speed`] (rad/s). 16 × the UR5e's rated joint
@@ -23,19 +27,113 @@ pub const DEFAULT_MAX_JOINT_SPEED: f64 = 50.0;
 /// (`sim_arm::wrist_singularity_run_is_an_error_not_ok`).
 pub const DEFAULT_MAX_TORQUE: f64 = 1e5;
 
+/// Largest RK4 sub-step of [`Plant::step`] (s): a 1 ms period is four
+/// steps. The plant under a held torque is not stiff (the stiff part of a
+/// control loop is the controller, which the hold freezes), so the error
+/// is far below what a period of the loop changes.
+pub const PLANT_STEP_MAX: f64 = 2.5e-4;
+
+/// Whose gravity the robot adds to the torque it is sent: where a payload
+/// is declared to the robot or not.
+///
+/// A robot with a torque interface that compensates gravity itself (UR's
+/// `direct_torque`, libfranka's torque control) is sent `τ − G(q)` and adds
+/// the gravity of what it believes it is: its own links, plus any payload
+/// it has been told about.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GravityCompensation<'a, const N: usize = 6> {
+    /// The robot applies what it is sent (a full-torque interface; the
+    /// default).
+    Off,
+    /// The robot adds the gravity of the plant's own arm, payload included:
+    /// a payload declared to the robot.
+    Declared,
+    /// The robot adds the gravity of this arm: its belief about itself. For
+    /// a payload the robot was not told about, pass the arm without it.
+    Of(&'a SerialArm<N>),
+}
+
+/// What the plant does when a joint reaches an end of its range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AtRange {
+    /// A hard, inelastic stop: the joint is put back on its bound with its
+    /// outward speed removed, and the stop is reported
+    /// ([`Recording::range_stops`](super::Recording::range_stops),
+    /// [`PlantStep::stopped`]).
+    Stop,
+    /// The run ends with [`SimError::JointRange`] naming the joint and the
+    /// time.
+    Fail,
+}
+
+/// Joint position ranges of a plant (rad): `lower[i] ≤ q[i] ≤ upper[i]`,
+/// checked at every interval boundary (each control period under a
+/// zero-order hold, each recording period under continuous control, each
+/// [`Plant::step`]): a joint past its range within an interval is stopped
+/// or fails at the boundary.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointRanges<const N: usize = 6> {
+    /// Lower bounds (rad); `−∞` for none.
+    pub lower: SVector<f64, N>,
+    /// Upper bounds (rad), `> lower`; `+∞` for none.
+    pub upper: SVector<f64, N>,
+    /// Stop or fail at a bound.
+    pub at_range: AtRange,
+}
+
+impl<const N: usize> JointRanges<N> {
+    /// Ranges with hard stops ([`AtRange::Stop`]).
+    pub fn stops(lower: SVector<f64, N>, upper: SVector<f64, N>) -> Self {
+        Self {
+            lower,
+            upper,
+            at_range: AtRange::Stop,
+        }
+    }
+
+    /// The ranges of a URDF arm ([`SerialArm::limit_arrays`]), with hard
+    /// stops; `None` for an arm without URDF limits.
+    pub fn of_arm(arm: &SerialArm<N>) -> Option<Self> {
+        let (lower, upper, _, _) = arm.limit_arrays()?;
+        Some(Self::stops(SVector::from(lower), SVector::from(upper)))
+    }
+}
+
+/// A joint stopped at an end of its range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RangeStop {
+    /// Time of the boundary at which it was seen (s).
+    pub t: f64,
+    /// The joint (0-based).
+    pub joint: usize,
+    /// Its position when seen, past the bound (rad).
+    pub position: f64,
+    /// The bound it was put back on (rad).
+    pub bound: f64,
+    /// Its speed when seen (rad/s); the outward part was removed.
+    pub speed: f64,
+}
+
 /// The simulated robot (`N` joints, default 6): its true dynamics, its
-/// actuators and the bounds beyond which a run counts as diverged.
+/// actuators, its joint friction and ranges, and the bounds beyond which a
+/// run counts as diverged.
 ///
 /// The controller of [`simulate_arm_on`](super::simulate_arm_on) sees its
 /// own model; the ODE integrates `plant.arm`:
-/// `M_p(q) q̈ + C_p(q, q̇) q̇ + G_p(q) = τ_applied`.
+/// `M_p(q) q̈ + C_p(q, q̇) q̇ + G_p(q) = τ_applied − B q̇`, `B` the joint
+/// damping.
 ///
 /// **Order of enforcement**, from the controller's command `τ` at the state
 /// `q` (see [`Plant::applied_torque`]):
-/// 1. with `gravity_compensation`, the robot is sent `τ − G_model(q)` (the
-///    controller's model) and adds its own `G_p(q)`;
+/// 1. with gravity compensation, the robot is sent `τ − G_model(q)` (the
+///    controller's model) and adds the gravity it believes in
+///    ([`GravityCompensation`]);
 /// 2. with `torque_limits`, each joint of the result is clamped to
-///    `±limit` (what the actuators can deliver).
+///    `±limit` (what the actuators can deliver);
+/// 3. the joint friction `−B q̇` acts on top (it is the plant's, not the
+///    actuators');
+/// 4. at each interval boundary a joint past its range is stopped or the
+///    run fails ([`JointRanges`]).
 ///
 /// The divergence bounds act on the state and the command, not on the applied
 /// torque: see [`SimError::Diverged`].
@@ -47,12 +145,16 @@ pub struct Plant<'a, const N: usize = 6> {
     /// Per-joint actuator limits (N·m), each finite and > 0; `None` (the
     /// default): no saturation.
     pub torque_limits: Option<SVector<f64, N>>,
-    /// The robot compensates gravity itself with `arm`'s `G(q)`, as UR's
-    /// `direct_torque` does (default `false`). It is sent `τ − G_model(q)`
-    /// and applies `τ − G_model(q) + G_plant(q)`. Under a zero-order hold the
-    /// sent value is held and the robot's own `G_plant(q(t))` follows the
-    /// state (its internal loop is much faster than the command rate).
-    pub gravity_compensation: bool,
+    /// Whether and with what the robot compensates gravity itself (default
+    /// [`GravityCompensation::Off`]). Under a zero-order hold the sent value
+    /// is held and the robot's own gravity follows the state (its internal
+    /// loop is much faster than the command rate).
+    pub gravity_compensation: GravityCompensation<'a, N>,
+    /// Viscous joint friction `Bᵢ ≥ 0` (N·m·s/rad), applied as `−Bᵢq̇ᵢ`
+    /// (default zero).
+    pub joint_damping: SVector<f64, N>,
+    /// Joint position ranges; `None` (the default): none.
+    pub joint_ranges: Option<JointRanges<N>>,
     /// Divergence bound on every `|q̇ⱼ|` (rad/s); > 0, `f64::INFINITY` turns
     /// it off. Default [`DEFAULT_MAX_JOINT_SPEED`].
     pub max_joint_speed: f64,
@@ -62,15 +164,38 @@ pub struct Plant<'a, const N: usize = 6> {
     pub max_torque: f64,
 }
 
+/// The state of a robot stepped by [`Plant::step`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantState<const N: usize = 6> {
+    /// Time (s).
+    pub t: f64,
+    /// Joint positions (rad).
+    pub q: SVector<f64, N>,
+    /// Joint velocities (rad/s).
+    pub qd: SVector<f64, N>,
+}
+
+/// What one [`Plant::step`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantStep<const N: usize = 6> {
+    /// The actuator torque at the start of the step (N·m), after the
+    /// robot's gravity compensation and the torque limits.
+    pub applied: SVector<f64, N>,
+    /// Joints stopped at an end of their range at the end of the step.
+    pub stopped: [bool; N],
+}
+
 impl<'a, const N: usize> Plant<'a, N> {
-    /// `arm` with ideal actuators (no limits, no gravity compensation) and
-    /// the default divergence bounds [`DEFAULT_MAX_JOINT_SPEED`] and
-    /// [`DEFAULT_MAX_TORQUE`].
+    /// `arm` with ideal actuators (no limits, no gravity compensation, no
+    /// friction, no ranges) and the default divergence bounds
+    /// [`DEFAULT_MAX_JOINT_SPEED`] and [`DEFAULT_MAX_TORQUE`].
     pub fn new(arm: &'a SerialArm<N>) -> Self {
         Self {
             arm,
             torque_limits: None,
-            gravity_compensation: false,
+            gravity_compensation: GravityCompensation::Off,
+            joint_damping: SVector::zeros(),
+            joint_ranges: None,
             max_joint_speed: DEFAULT_MAX_JOINT_SPEED,
             max_torque: DEFAULT_MAX_TORQUE,
         }
@@ -80,12 +205,30 @@ impl<'a, const N: usize> Plant<'a, N> {
     ///
     /// # Errors
     /// [`SimError::InvalidConfig`] if a torque limit is not finite and > 0,
-    /// or a divergence bound is NaN or ≤ 0 (+∞ is accepted: "off").
+    /// a joint damping is negative or not finite, a range is NaN or not
+    /// `lower < upper`, or a divergence bound is NaN or ≤ 0 (+∞ is
+    /// accepted: "off").
     pub fn validate(&self) -> Result<(), SimError> {
         if let Some(l) = &self.torque_limits {
             if !l.iter().all(|x| x.is_finite() && *x > 0.0) {
                 return Err(SimError::InvalidConfig(
                     "plant torque limits must be finite and > 0",
+                ));
+            }
+        }
+        if !self
+            .joint_damping
+            .iter()
+            .all(|b| b.is_finite() && *b >= 0.0)
+        {
+            return Err(SimError::InvalidConfig(
+                "plant joint damping must be finite and >= 0 (N·m·s/rad)",
+            ));
+        }
+        if let Some(r) = &self.joint_ranges {
+            if !r.lower.iter().zip(r.upper.iter()).all(|(lo, hi)| lo < hi) {
+                return Err(SimError::InvalidConfig(
+                    "plant joint ranges need lower < upper on every joint (rad; NaN refused)",
                 ));
             }
         }
@@ -100,9 +243,9 @@ impl<'a, const N: usize> Plant<'a, N> {
     }
 
     /// The torque the actuators apply at `q` when the controller, using
-    /// `model`, commands `tau`: `τ − G_model(q) + G_plant(q)` with gravity
+    /// `model`, commands `tau`: `τ − G_model(q) + G_robot(q)` with gravity
     /// compensation (else `τ`), then clamped to `±torque_limits`. Exactly `τ`
-    /// for [`Plant::new`].
+    /// for [`Plant::new`]. The joint friction is not included.
     pub fn applied_torque(
         &self,
         model: &SerialArm<N>,
@@ -112,26 +255,26 @@ impl<'a, const N: usize> Plant<'a, N> {
         self.actuate(q, &self.sent(model, q, tau))
     }
 
-    /// What the robot receives for a command `tau` at `q`.
+    /// What the robot receives for a command `tau` at `q`: `τ − G_model(q)`
+    /// with gravity compensation, else `τ`.
     pub(crate) fn sent(
         &self,
         model: &SerialArm<N>,
         q: &SVector<f64, N>,
         tau: &SVector<f64, N>,
     ) -> SVector<f64, N> {
-        if self.gravity_compensation {
-            tau - model.gravity(q)
-        } else {
-            *tau
+        match self.gravity_compensation {
+            GravityCompensation::Off => *tau,
+            _ => tau - model.gravity(q),
         }
     }
 
     /// What the actuators deliver at `q` when the robot holds `sent`.
     pub(crate) fn actuate(&self, q: &SVector<f64, N>, sent: &SVector<f64, N>) -> SVector<f64, N> {
-        let mut out = if self.gravity_compensation {
-            sent + self.arm.gravity(q)
-        } else {
-            *sent
+        let mut out = match self.gravity_compensation {
+            GravityCompensation::Off => *sent,
+            GravityCompensation::Declared => sent + self.arm.gravity(q),
+            GravityCompensation::Of(believed) => sent + believed.gravity(q),
         };
         if let Some(l) = &self.torque_limits {
             for (x, l) in out.iter_mut().zip(l.iter()) {
@@ -139,6 +282,141 @@ impl<'a, const N: usize> Plant<'a, N> {
             }
         }
         out
+    }
+
+    /// The joint acceleration under the actuator torque `applied` and the
+    /// joint friction.
+    pub(crate) fn acceleration(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        applied: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, SimError> {
+        let tau = applied - self.joint_damping.component_mul(qd);
+        self.arm
+            .forward_dynamics(q, qd, &tau)
+            .map_err(|error| SimError::Robot { t, error })
+    }
+
+    /// At an interval boundary: each joint past its range is put back on
+    /// the bound with its outward speed removed (reported through `stopped`)
+    /// or the run fails ([`AtRange::Fail`]).
+    pub(crate) fn enforce_ranges(
+        &self,
+        t: f64,
+        q: &mut SVector<f64, N>,
+        qd: &mut SVector<f64, N>,
+        mut stopped: impl FnMut(RangeStop),
+    ) -> Result<(), SimError> {
+        let Some(r) = &self.joint_ranges else {
+            return Ok(());
+        };
+        for j in 0..N {
+            let (lo, hi) = (r.lower[j], r.upper[j]);
+            let bound = if q[j] < lo {
+                lo
+            } else if q[j] > hi {
+                hi
+            } else {
+                continue;
+            };
+            if r.at_range == AtRange::Fail {
+                return Err(SimError::JointRange {
+                    t,
+                    joint: j,
+                    position: q[j],
+                    lower: lo,
+                    upper: hi,
+                });
+            }
+            stopped(RangeStop {
+                t,
+                joint: j,
+                position: q[j],
+                bound,
+                speed: qd[j],
+            });
+            q[j] = bound;
+            qd[j] = if bound == lo {
+                qd[j].max(0.0)
+            } else {
+                qd[j].min(0.0)
+            };
+        }
+        Ok(())
+    }
+
+    /// Advances `state` by `dt` (s) with the robot holding `sent` (N·m):
+    /// what the robot receives, so the full torque with
+    /// [`GravityCompensation::Off`] and the gravity-compensated command
+    /// (e.g. [`SafeStep::gravity_compensated`](crate::control::SafeStep::gravity_compensated))
+    /// otherwise. Classical RK4 in sub-steps of at most [`PLANT_STEP_MAX`],
+    /// the robot's own gravity following the state; then the joint ranges
+    /// at the end. For a control loop of your own:
+    ///
+    /// ```
+    /// use gic::robot::SerialArm;
+    /// use gic::sim::{GravityCompensation, Plant, PlantState};
+    /// use gic::nalgebra::{Vector3, Vector6, Matrix3};
+    ///
+    /// let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+    /// // A 2 kg payload the robot was not told about.
+    /// let loaded = arm.with_payload(2.0, Vector3::new(0.0, 0.0, 0.05), Matrix3::identity() * 1e-3)?;
+    /// let plant = Plant {
+    ///     gravity_compensation: GravityCompensation::Of(&arm),
+    ///     torque_limits: Some(Vector6::new(150.0, 150.0, 150.0, 28.0, 28.0, 28.0)),
+    ///     ..Plant::new(&loaded)
+    /// };
+    /// let q0 = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+    /// let mut state = PlantState { t: 0.0, q: q0, qd: Vector6::zeros() };
+    /// for _ in 0..100 {
+    ///     // Sending zero: the robot holds its own links, not the payload.
+    ///     plant.step(&mut state, &Vector6::zeros(), 0.002)?;
+    /// }
+    /// assert!((state.t - 0.2).abs() < 1e-12);
+    /// assert!((state.q - q0).norm() > 1e-3); // the payload pulls the arm down
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`SimError::InvalidConfig`] for a bad plant or a `dt` that is not
+    /// finite and > 0; [`SimError::Diverged`] for a non-finite `sent` or one
+    /// above [`Plant::max_torque`], or a speed above
+    /// [`Plant::max_joint_speed`]; [`SimError::Robot`];
+    /// [`SimError::JointRange`] with [`AtRange::Fail`]. On an error `state`
+    /// is unchanged.
+    pub fn step(
+        &self,
+        state: &mut PlantState<N>,
+        sent: &SVector<f64, N>,
+        dt: f64,
+    ) -> Result<PlantStep<N>, SimError> {
+        self.validate()?;
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(SimError::InvalidConfig(
+                "Plant::step needs a period dt that is finite and > 0 (s)",
+            ));
+        }
+        let t0 = state.t;
+        self.check_torque(t0, sent)?;
+        self.check_speed(t0, &state.qd)?;
+        let applied = self.actuate(&state.q, sent);
+        let mut rhs = |s: f64, y: &ArmState<N, 0>| -> Result<ArmState<N, 0>, SimError> {
+            self.check_speed(s, &y.qd)?;
+            let applied = self.actuate(&y.q, sent);
+            let qdd = self.acceleration(s, &y.q, &y.qd, &applied)?;
+            Ok(ArmState::new(y.qd, qdd))
+        };
+        // Slack so that a period equal to a multiple of the sub-step is that many steps.
+        let steps = (dt / PLANT_STEP_MAX * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        let t1 = t0 + dt;
+        let y = rk4(&mut rhs, t0, t1, &ArmState::new(state.q, state.qd), steps)?;
+        let (mut q, mut qd) = (y.q, y.qd);
+        let mut stopped = [false; N];
+        self.enforce_ranges(t1, &mut q, &mut qd, |s| stopped[s.joint] = true)?;
+        *state = PlantState { t: t1, q, qd };
+        Ok(PlantStep { applied, stopped })
     }
 
     /// `Err(Diverged { JointSpeed })` if some `|q̇ⱼ| > max_joint_speed` or is
