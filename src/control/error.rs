@@ -96,6 +96,26 @@ pub enum ControlError {
         /// The threshold it fell below.
         threshold: f64,
     },
+    /// The arm is too light for the control period: somewhere in the
+    /// workspace the sampled loop would have to cut `K_d` to
+    /// `damping_scale` of itself (below
+    /// [`MIN_DAMPING_SCALE`](super::MIN_DAMPING_SCALE)), too little to stop
+    /// the arm's swing. `joint` is the joint whose speed one period of full
+    /// torque changes most, relative to its limit. Fix the model or the
+    /// loop: add at least `armature` (kg·m²) on every joint (the motors'
+    /// rotor inertia reflected through the gears, which a bare link table
+    /// leaves out), or run at a period of at most `period` (s). Returned by
+    /// [`SafeController::new`](super::SafeController::new).
+    ArmTooLight {
+        /// The lightest joint for its torque, 0-based.
+        joint: usize,
+        /// The smallest damping scale over the workspace.
+        damping_scale: f64,
+        /// Armature (kg·m²) on every joint that would make the arm usable.
+        armature: f64,
+        /// The longest period (s) at which the arm is usable as it is.
+        period: f64,
+    },
     /// All inputs were finite but the torque overflowed (velocities or gains
     /// of absurd size). Also returned by `lyapunov`, `dissipation_rate` and
     /// `lyapunov_rate` when their value overflows. Stop the arm; the
@@ -123,6 +143,10 @@ pub enum LimitField {
     SamplingMargin,
     /// The feed-forward blend thresholds, `0 < c_off < c_on ≤ 1`.
     Blend,
+    /// A joint position range (rad): `lower < upper`, NaN refused.
+    JointRange,
+    /// The energy tank's reserve (J), finite and > 0.
+    TankReserve,
 }
 
 impl fmt::Display for LimitField {
@@ -136,6 +160,8 @@ impl fmt::Display for LimitField {
             Self::StiffnessScale => "stiffness scale (in (0, 1])",
             Self::SamplingMargin => "sampled-loop margin (in (0, 2))",
             Self::Blend => "feed-forward blend thresholds (0 < off < on ≤ 1)",
+            Self::JointRange => "joint range (rad, lower < upper; the value is lower)",
+            Self::TankReserve => "energy tank reserve (J, finite, > 0)",
         })
     }
 }
@@ -166,6 +192,15 @@ impl fmt::Display for ControlError {
             } => write!(
                 f,
                 "body Jacobian too ill-conditioned: |det J_b|/(‖J_b‖²_F/6)³ = {conditioning:e} < {threshold:e} (det J_b = {det:e})"
+            ),
+            Self::ArmTooLight {
+                joint,
+                damping_scale,
+                armature,
+                period,
+            } => write!(
+                f,
+                "the arm is too light for this control period: the sampled loop would cut K_d to {damping_scale:.3} of itself somewhere in the workspace (joint {joint}, 0-based, is the lightest for its torque); add armature of at least {armature:.3e} kg·m² on every joint, or use a control period of at most {period:.3e} s"
             ),
             Self::NonFiniteTorque => write!(f, "the computed torque is not finite"),
         }

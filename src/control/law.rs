@@ -171,15 +171,6 @@ pub(crate) struct Kinematics {
     pub(crate) v_star: Vector6<f64>,
 }
 
-/// One checked kinematic pass: the joint trigonometry, `J_b`, `J̇_b` and the
-/// errors, computed once per step.
-pub(crate) struct Pass<const N: usize> {
-    pub(crate) trig: JointTrig<N>,
-    pub(crate) jb: SMatrix<f64, 6, N>,
-    pub(crate) jdot: SMatrix<f64, 6, N>,
-    pub(crate) k: Kinematics,
-}
-
 impl Controller {
     /// A controller from a potential and its gains and the damping `K_d`.
     ///
@@ -284,22 +275,6 @@ impl Controller {
         so3::rotation_from_matrix(desired.pose.rotation().matrix())
             .map(drop)
             .map_err(ControlError::InvalidTarget)
-    }
-
-    /// Checked inputs, then one kinematic pass for `g`, `J_b`, `J̇_b` and the errors.
-    // Inlined: returning the ~0.8 kB struct by value otherwise costs a copy.
-    #[inline(always)]
-    pub(crate) fn pass<const N: usize>(
-        arm: &SerialArm<N>,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        desired: &Desired,
-    ) -> Result<Pass<N>, ControlError> {
-        Self::check_inputs(q, qd, desired)?;
-        let trig = JointTrig::new(q);
-        let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
-        let k = Self::errors(&g, &jb, qd, desired);
-        Ok(Pass { trig, jb, jdot, k })
     }
 
     pub(crate) fn errors<const N: usize>(

@@ -67,6 +67,13 @@ pub enum ModelError {
         /// The rejected value.
         value: f64,
     },
+    /// The factor given to
+    /// [`SerialArm::with_inertia_scale`](super::SerialArm::with_inertia_scale)
+    /// is not finite and > 0.
+    InvalidInertiaScale {
+        /// The rejected factor.
+        value: f64,
+    },
     /// The tool pose given to
     /// [`SerialArm::try_with_tool`](super::SerialArm::try_with_tool) is not
     /// a rigid transformation: a NaN or infinite entry in `R` or `p`
@@ -177,6 +184,10 @@ impl fmt::Display for ModelError {
                     "joint {link}: armature must be non-negative, got {value}"
                 )
             }
+            Self::InvalidInertiaScale { value } => write!(
+                f,
+                "inertia scale must be finite and > 0 (a factor on every mass, inertia and armature), got {value}"
+            ),
             Self::InvalidTool { reason } => write!(f, "tool pose: {reason}"),
             Self::InvalidPayload { reason } => write!(f, "payload: {reason}"),
         }

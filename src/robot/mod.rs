@@ -252,6 +252,50 @@ impl<const N: usize> SerialArm<N> {
         Ok(self.with_armature(arm))
     }
 
+    /// The same arm with every link mass, first moment and inertia, the
+    /// payload and the armature scaled by `k`: the same kinematics, centres
+    /// of mass and gravity directions, `M`, `C` and `G` all `k` times the
+    /// original's. For plants that are heavier or lighter than a model.
+    ///
+    /// ```
+    /// use gic::robot::SerialArm;
+    /// use gic::nalgebra::Vector6;
+    ///
+    /// let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+    /// let heavy = arm.clone().with_inertia_scale(2.0)?;
+    /// let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+    /// assert!((heavy.mass_matrix(&q) - arm.mass_matrix(&q) * 2.0).amax() < 1e-12);
+    /// assert!((heavy.gravity(&q) - arm.gravity(&q) * 2.0).amax() < 1e-12);
+    /// # Ok::<(), gic::robot::ModelError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidInertiaScale`] unless `k` is finite and > 0.
+    pub fn with_inertia_scale(mut self, k: f64) -> Result<Self, ModelError> {
+        if !(k.is_finite() && k > 0.0) {
+            return Err(ModelError::InvalidInertiaScale { value: k });
+        }
+        let scale = |b: &mut spatial::Inertia| {
+            b.m *= k;
+            b.h *= k;
+            b.i *= k;
+        };
+        self.body.iter_mut().for_each(scale);
+        if let Geometry::General(ch) = &mut self.geom {
+            ch.bare.iter_mut().for_each(scale);
+        }
+        for l in self.links.iter_mut() {
+            l.mass *= k;
+            l.inertia *= k;
+        }
+        if let Some(p) = &mut self.payload {
+            p.mass *= k;
+            p.inertia *= k;
+        }
+        self.armature *= k;
+        Ok(self)
+    }
+
     /// The link table (without any payload: see [`SerialArm::payload`]).
     ///
     /// An arm on the general joint model ([`SerialArm::from_urdf`]) has no

@@ -65,6 +65,10 @@ pub struct Sample<const N: usize = 6> {
     /// `∫₀ᵗ VᵀF_ext ds` (J): the work of the environment on the arm,
     /// integrated as an extra state (zero without an environment).
     pub port_work: f64,
+    /// The law's internal state at this instant
+    /// ([`ArmController::initial_state`]: for [`SafeController`](crate::control::SafeController)
+    /// the energy tank's content, J); `None` for a law without one.
+    pub internal_state: Option<f64>,
 }
 
 /// Samples of a run of an `N`-joint arm (default 6) at
@@ -124,7 +128,7 @@ impl<const N: usize> Recording<N> {
 
 /// The ODE state of an `N`-joint arm: `(q, q̇, D)` without an environment
 /// (`E = 1`), `(q, q̇, D, W_e, W)` with one (`E = 3`), in that component
-/// order. Two sizes so that a free-space run is bit-identical to one before
+/// order; a law with an internal state `x` adds it last (`E = 2`, `E = 4`). Two sizes so that a free-space run is bit-identical to one before
 /// the port existed (the adaptive error norm is an RMS over the state). A
 /// struct rather than one `SVector<f64, 2N + E>`, which stable Rust cannot
 /// write for a generic `N`; the integrators see the same components in the
@@ -257,7 +261,11 @@ pub fn simulate_arm_on<const N: usize>(
     config: &SimConfig,
 ) -> Result<Recording<N>, SimError> {
     plant.validate()?;
-    run::<N, 1>(plant, None, model, controller, trajectory, q0, qd0, config)
+    if controller.initial_state().is_some() {
+        run::<N, 2>(plant, None, model, controller, trajectory, q0, qd0, config)
+    } else {
+        run::<N, 1>(plant, None, model, controller, trajectory, q0, qd0, config)
+    }
 }
 
 /// [`simulate_arm_on`] with an environment acting on the controlled frame
@@ -288,16 +296,12 @@ pub fn simulate_arm_with_environment<const N: usize>(
     config: &SimConfig,
 ) -> Result<Recording<N>, SimError> {
     plant.validate()?;
-    run::<N, 3>(
-        plant,
-        Some(environment),
-        model,
-        controller,
-        trajectory,
-        q0,
-        qd0,
-        config,
-    )
+    let env = Some(environment);
+    if controller.initial_state().is_some() {
+        run::<N, 4>(plant, env, model, controller, trajectory, q0, qd0, config)
+    } else {
+        run::<N, 3>(plant, env, model, controller, trajectory, q0, qd0, config)
+    }
 }
 
 /// The environment's wrench at a state and what it does there.
@@ -339,7 +343,8 @@ fn port<const N: usize>(
 }
 
 /// The run behind the public functions; `E` = 1 (free space) or 3 (with
-/// `env`): the extra state components.
+/// `env`): the extra state components, one more (2, 4) for a law with an
+/// internal state, which is then `extra[E − 1]`.
 #[allow(clippy::too_many_arguments)]
 fn run<const N: usize, const E: usize>(
     plant: &Plant<N>,
@@ -351,13 +356,17 @@ fn run<const N: usize, const E: usize>(
     qd0: &SVector<f64, N>,
     config: &SimConfig,
 ) -> Result<Recording<N>, SimError> {
-    const { assert!(E == 1 || E == 3) };
+    const { assert!(E >= 1 && E <= 4) };
+    let stateful = E == 2 || E == 4;
     let sched = Schedule::new(config)?;
     let mut stepper = Stepper::new(config.integrator);
     let mut samples = Vec::with_capacity(sched.n_samples + 1);
     let mut y = ArmState::<N, E>::zeros();
     y.q = *q0;
     y.qd = *qd0;
+    if stateful {
+        y.extra[E - 1] = controller.initial_state().unwrap_or(0.0);
+    }
     let total = sched.n_samples * sched.per_sample;
     let held_timing = matches!(config.timing, ControlTiming::ZeroOrderHold { .. });
     let mut previous: Option<SVector<f64, N>> = None;
@@ -367,16 +376,18 @@ fn run<const N: usize, const E: usize>(
         let (q, qd) = (y.q, y.qd);
         plant.check_speed(t, &qd)?;
         let desired = trajectory.desired(t);
-        let tau = controller
-            .command(model, &q, &qd, &desired, previous.as_ref())
+        let x = stateful.then(|| y.extra[E - 1]);
+        let commanded = controller
+            .command_with_state(model, &q, &qd, &desired, previous.as_ref(), x.unwrap_or(0.0))
             .map_err(|error| SimError::Control { t, error })?;
+        let tau = commanded.tau;
         plant.check_torque(t, &tau)?;
         let sent = plant.sent(model, &q, &tau);
         if i % sched.per_sample == 0 {
             let applied = plant.actuate(&q, &sent);
             let tau = Torques { tau, applied };
             let mut sample = record(
-                plant.arm, model, controller, t, &q, &qd, &tau, &desired, y.extra[0],
+                plant.arm, model, controller, t, &q, &qd, &tau, &desired, y.extra[0], x,
             );
             if let Some(env) = env {
                 sample.external = port(plant, env, t, &q, &qd, &desired)?.wrench;
@@ -394,18 +405,23 @@ fn run<const N: usize, const E: usize>(
         } else {
             None
         };
+        // Under a hold the law's state moves once per period, by its own rule.
+        let x_after = commanded.after_hold;
         let mut rhs = |s: f64, y: &ArmState<N, E>| -> Result<ArmState<N, E>, SimError> {
             let (q, qd) = (y.q, y.qd);
             plant.check_speed(s, &qd)?;
             let d = trajectory.desired(s);
+            let x = y.extra[E - 1];
+            let mut x_rate = 0.0;
             let sent = match held {
                 Some(sent) => sent,
                 None => {
-                    let tau = controller
-                        .command(model, &q, &qd, &d, None)
+                    let c = controller
+                        .command_with_state(model, &q, &qd, &d, None, x)
                         .map_err(|error| SimError::Control { t: s, error })?;
-                    plant.check_torque(s, &tau)?;
-                    plant.sent(model, &q, &tau)
+                    plant.check_torque(s, &c.tau)?;
+                    x_rate = c.rate;
+                    plant.sent(model, &q, &c.tau)
                 }
             };
             let mut applied = plant.actuate(&q, &sent);
@@ -419,12 +435,21 @@ fn run<const N: usize, const E: usize>(
             let qdd = plant.acceleration(s, &q, &qd, &applied)?;
             out.q = qd;
             out.qd = qdd;
-            out.extra[0] = controller
-                .dissipation_rate(model, &q, &qd, &d)
-                .map_err(|error| SimError::Control { t: s, error })?;
+            out.extra[0] = if stateful {
+                controller.dissipation_with_state(model, &q, &qd, &d, x)
+            } else {
+                controller.dissipation_rate(model, &q, &qd, &d)
+            }
+            .map_err(|error| SimError::Control { t: s, error })?;
+            if stateful {
+                out.extra[E - 1] = x_rate;
+            }
             Ok(out)
         };
         y = stepper.advance(&mut rhs, t, sched.time(i + 1), &y)?;
+        if stateful && held_timing {
+            y.extra[E - 1] = x_after;
+        }
         plant.enforce_ranges(sched.time(i + 1), &mut y.q, &mut y.qd, |s| {
             range_stops.push(s)
         })?;
@@ -452,6 +477,7 @@ fn record<const N: usize>(
     torques: &Torques<N>,
     desired: &Desired,
     dissipated: f64,
+    state: Option<f64>,
 ) -> Sample<N> {
     let g = arm.forward_kinematics(q);
     let g_d = desired.pose;
@@ -467,12 +493,15 @@ fn record<const N: usize>(
         psi_se3: psi_1(&g, &g_d),
         rotation_error_angle: so3::log(&(g_d.rotation().inverse() * g.rotation())).norm(),
         position_error: g.translation() - g_d.translation(),
-        lyapunov: controller
-            .lyapunov(model, q, qd, desired)
-            .unwrap_or(f64::NAN),
+        lyapunov: match state {
+            Some(x) => controller.lyapunov_with_state(model, q, qd, desired, x),
+            None => controller.lyapunov(model, q, qd, desired),
+        }
+        .unwrap_or(f64::NAN),
         dissipated,
         external: Vector6::zeros(),
         port_work_error: 0.0,
         port_work: 0.0,
+        internal_state: state,
     }
 }

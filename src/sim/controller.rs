@@ -46,6 +46,76 @@ pub trait ArmController<const N: usize = 6> {
         qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<f64, ControlError>;
+
+    /// The law's internal state at the start of a run (one number `x`, such
+    /// as an energy tank's content in J), or `None` (the default) for a law
+    /// without one. With a state, the simulator carries `x`: integrated
+    /// with the ODE under continuous control, set to
+    /// [`StatefulCommand::after_hold`] at each period start under a
+    /// zero-order hold.
+    fn initial_state(&self) -> Option<f64> {
+        None
+    }
+
+    /// The command at internal state `x`, with `ẋ` and the state one period
+    /// later. The default (a law without state) is [`Self::command`] with
+    /// `ẋ = 0`.
+    fn command_with_state(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        previous: Option<&SVector<f64, N>>,
+        x: f64,
+    ) -> Result<StatefulCommand<N>, ControlError> {
+        Ok(StatefulCommand {
+            tau: self.command(arm, q, qd, desired, previous)?,
+            rate: 0.0,
+            after_hold: x,
+        })
+    }
+
+    /// The law's storage at internal state `x` (J), recorded as
+    /// [`Sample::lyapunov`](super::Sample::lyapunov) for a law with a state.
+    /// The default is [`Self::lyapunov`].
+    fn lyapunov_with_state(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        _x: f64,
+    ) -> Result<f64, ControlError> {
+        self.lyapunov(arm, q, qd, desired)
+    }
+
+    /// The power leaving the storage at internal state `x` (W), integrated
+    /// into [`Sample::dissipated`](super::Sample::dissipated) for a law with
+    /// a state. The default is [`Self::dissipation_rate`].
+    fn dissipation_with_state(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        _x: f64,
+    ) -> Result<f64, ControlError> {
+        self.dissipation_rate(arm, q, qd, desired)
+    }
+}
+
+/// A command of a law with an internal state `x`
+/// ([`ArmController::command_with_state`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StatefulCommand<const N: usize = 6> {
+    /// Joint torque (N·m).
+    pub tau: SVector<f64, N>,
+    /// `ẋ` at this state, for continuous control.
+    pub rate: f64,
+    /// `x` one control period later under a zero-order hold, by the law's
+    /// own update rule.
+    pub after_hold: f64,
 }
 
 impl<const N: usize> ArmController<N> for Controller {
@@ -85,8 +155,9 @@ impl<const N: usize> ArmController<N> for Controller {
 }
 
 impl<const N: usize> ArmController<N> for SafeController<N> {
-    /// [`SafeController::evaluate`]'s torque, with `previous` for the
-    /// torque-rate limit.
+    /// [`SafeController::evaluate`]'s torque with a full tank, with
+    /// `previous` for the torque-rate limit (the simulator uses
+    /// [`Self::command_with_state`], which carries the tank).
     fn command(
         &self,
         arm: &SerialArm<N>,
@@ -95,10 +166,11 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
         desired: &Desired,
         previous: Option<&SVector<f64, N>>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        self.evaluate(arm, q, qd, desired, previous).map(|s| s.tau)
+        self.evaluate(arm, q, qd, desired, previous, None)
+            .map(|s| s.tau)
     }
 
-    /// [`SafeController::lyapunov`]: `½q̇_eᵀMq̇_e + cφ(P)`.
+    /// [`SafeController::lyapunov`]: the passive law's `V_sat`.
     fn lyapunov(
         &self,
         arm: &SerialArm<N>,
@@ -109,9 +181,8 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
         SafeController::lyapunov(self, arm, q, qd, desired)
     }
 
-    /// [`SafeStep::dissipation`](crate::control::SafeStep::dissipation) of
-    /// the step at this state (no previous torque): the power of the damping
-    /// the layer applies.
+    /// [`SafeStep::dissipation`](crate::control::SafeStep::dissipation)
+    /// with a full tank.
     fn dissipation_rate(
         &self,
         arm: &SerialArm<N>,
@@ -119,7 +190,60 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
         qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<f64, ControlError> {
-        self.evaluate(arm, q, qd, desired, None)
+        self.evaluate(arm, q, qd, desired, None, None)
+            .map(|s| s.dissipation)
+    }
+
+    /// The tank's content: [`SafeController::tank_content`], or the reserve
+    /// (a full tank).
+    fn initial_state(&self) -> Option<f64> {
+        Some(self.tank_content().unwrap_or(self.tank_reserve()))
+    }
+
+    /// [`SafeController::evaluate`] with the tank's content `x`: `ẋ` is
+    /// [`SafeStep::tank_rate`](crate::control::SafeStep::tank_rate), and the
+    /// state after a hold is what [`SafeController::step`] would carry.
+    fn command_with_state(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        previous: Option<&SVector<f64, N>>,
+        x: f64,
+    ) -> Result<StatefulCommand<N>, ControlError> {
+        let s = self.evaluate(arm, q, qd, desired, previous, Some(x))?;
+        Ok(StatefulCommand {
+            tau: s.tau,
+            rate: s.tank_rate,
+            after_hold: self.next_tank(&s),
+        })
+    }
+
+    /// [`SafeStep::storage`](crate::control::SafeStep::storage): `V + F`.
+    fn lyapunov_with_state(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        x: f64,
+    ) -> Result<f64, ControlError> {
+        self.evaluate(arm, q, qd, desired, None, Some(x))
+            .map(|s| s.storage)
+    }
+
+    /// [`SafeStep::dissipation`](crate::control::SafeStep::dissipation): the
+    /// tank's spill at content `x`.
+    fn dissipation_with_state(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        x: f64,
+    ) -> Result<f64, ControlError> {
+        self.evaluate(arm, q, qd, desired, None, Some(x))
             .map(|s| s.dissipation)
     }
 }

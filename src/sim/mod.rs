@@ -75,7 +75,7 @@ mod rigid_body;
 mod trajectory;
 
 pub use arm::{simulate_arm, simulate_arm_on, simulate_arm_with_environment, Recording, Sample};
-pub use controller::{ArmController, ControllerWithPosture};
+pub use controller::{ArmController, ControllerWithPosture, StatefulCommand};
 pub use environment::{CompliantContact, Environment, Push, PushFrame, PushProfile, Wall};
 pub use error::{Divergence, SimError};
 pub use plant::{

@@ -52,13 +52,17 @@ pub fn target_position() -> Vector3<f64> {
 
 /// The paper's regulation and tracking cases on an `N`-joint arm: start
 /// `q0` (at rest) and target position `target_position`; the target
-/// rotation is always `Rot(n, π − ε) R₀` (see the module docs).
+/// rotation is `Rot(n, θ) R₀`, the paper's `θ = π − ε` unless
+/// [`Case::with_rotation_angle`] says otherwise (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Case<const N: usize> {
     /// Start configuration (rad), at rest.
     pub q0: SVector<f64, N>,
     /// Target position `p_d` (m, base frame).
     pub target_position: Vector3<f64>,
+    /// Angle `θ` of the target rotation about `n = (1, 1, 1)/√3` (rad); the
+    /// paper's `π − ε` by default.
+    pub rotation_angle: f64,
 }
 
 impl<const N: usize> Case<N> {
@@ -67,6 +71,16 @@ impl<const N: usize> Case<N> {
         Self {
             q0,
             target_position,
+            rotation_angle: core::f64::consts::PI - ROTATION_EPSILON,
+        }
+    }
+
+    /// The same case with the target rotated by `angle` (rad) about `n`
+    /// instead of `π − ε`.
+    pub fn with_rotation_angle(self, angle: f64) -> Self {
+        Self {
+            rotation_angle: angle,
+            ..self
         }
     }
 
@@ -77,13 +91,14 @@ impl<const N: usize> Case<N> {
         Self::new(q0, p0 + offset)
     }
 
-    /// `g_d = (Rot(n, π − ε) · R₀, p_d)` with `n = (1, 1, 1)/√3`,
-    /// `ε = ` [`ROTATION_EPSILON`], `R₀ = FK(q₀).R` on `arm` (a base-frame
-    /// axis, left-multiplied).
+    /// `g_d = (Rot(n, θ) · R₀, p_d)` with `n = (1, 1, 1)/√3`, `θ` the
+    /// [`Case::rotation_angle`] (`π − ε`, `ε = ` [`ROTATION_EPSILON`], by
+    /// default), `R₀ = FK(q₀).R` on `arm` (a base-frame axis,
+    /// left-multiplied).
     pub fn target(&self, arm: &SerialArm<N>) -> Pose {
         let r0 = *arm.forward_kinematics(&self.q0).rotation();
         let n = Vector3::new(1.0, 1.0, 1.0) / libm::sqrt(3.0);
-        let r = so3::exp(&(n * (core::f64::consts::PI - ROTATION_EPSILON)));
+        let r = so3::exp(&(n * self.rotation_angle));
         Pose::new(r * r0, self.target_position)
     }
 

@@ -3,17 +3,21 @@
 use nalgebra::{SVector, Vector6};
 
 use crate::control::error::{ControlError, LimitField};
+use crate::robot::SerialArm;
 
 /// Per-joint limits of an `N`-joint arm (6 by default): torque (N·m), joint
-/// speed (rad/s) and, optionally, torque rate (N·m/s). Every value finite
-/// and > 0.
+/// speed (rad/s), optionally torque rate (N·m/s) and joint position ranges
+/// (rad). Torque, speed and rate values finite and > 0.
 ///
 /// ```
 /// use gic::control::Limits;
-/// use nalgebra::{SVector, Vector6};
+/// use gic::nalgebra::{SVector, Vector6};
 ///
 /// let ur5e = Limits::ur5e();
 /// assert_eq!(ur5e.torque()[3], 28.0);
+/// // ±2π on every joint, ±π on the elbow (UR's joint_limits.yaml).
+/// let (lower, upper) = ur5e.joint_ranges().unwrap();
+/// assert_eq!((lower[2], upper[2]), (-std::f64::consts::PI, std::f64::consts::PI));
 /// // A torque-rate limit as Franka's controllers use (1000 N·m/s), off by default.
 /// let limited = ur5e.with_torque_rate(Vector6::repeat(1000.0))?;
 /// assert_eq!(limited.torque_rate(), Some(&Vector6::repeat(1000.0)));
@@ -25,6 +29,7 @@ pub struct Limits<const N: usize = 6> {
     torque: SVector<f64, N>,
     joint_speed: SVector<f64, N>,
     torque_rate: Option<SVector<f64, N>>,
+    ranges: Option<(SVector<f64, N>, SVector<f64, N>)>,
 }
 
 /// The first entry that is not finite and > 0, as a [`ControlError::BadLimit`].
@@ -44,7 +49,8 @@ fn positive<const N: usize>(
 
 impl<const N: usize> Limits<N> {
     /// Limits from per-joint torque (N·m) and joint-speed (rad/s) bounds,
-    /// applied symmetrically (`|τ_i| ≤ torque_i`, `|q̇_i| ≤ joint_speed_i`).
+    /// applied symmetrically (`|τ_i| ≤ torque_i`, `|q̇_i| ≤ joint_speed_i`);
+    /// no torque-rate limit and no position ranges.
     ///
     /// # Errors
     /// [`ControlError::BadLimit`] naming the first entry that is not finite
@@ -57,17 +63,75 @@ impl<const N: usize> Limits<N> {
             torque: positive(&torque, LimitField::Torque)?,
             joint_speed: positive(&joint_speed, LimitField::JointSpeed)?,
             torque_rate: None,
+            ranges: None,
         })
+    }
+
+    /// The limits of a URDF arm ([`SerialArm::limit_arrays`]): its joints'
+    /// `effort` (N·m) and `velocity` (rad/s), and its `lower`/`upper`
+    /// position bounds (rad) as the joint ranges (a continuous joint has
+    /// none: `±∞`).
+    ///
+    /// ```
+    /// use gic::control::Limits;
+    /// use gic::robot::SerialArm;
+    ///
+    /// let xml = include_str!("../../../tests/data/panda.urdf");
+    /// let panda = SerialArm::<7>::from_urdf(xml, "panda_link0", "panda_link8")?;
+    /// let limits = Limits::from_arm(&panda)?;
+    /// assert_eq!(limits.torque()[4], 12.0);
+    /// assert_eq!(limits.joint_ranges().unwrap().0[5], -0.0175);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`ControlError::BadLimit`] (`Torque`) for an arm without URDF limits
+    /// (value NaN), and as [`Limits::new`] and
+    /// [`Limits::with_joint_ranges`] for the values it carries (a missing
+    /// effort or velocity is `+∞`, refused).
+    pub fn from_arm(arm: &SerialArm<N>) -> Result<Self, ControlError> {
+        let (lower, upper, velocity, effort) = arm.limit_arrays().ok_or(ControlError::BadLimit {
+            what: LimitField::Torque,
+            joint: None,
+            value: f64::NAN,
+        })?;
+        Self::new(SVector::from(effort), SVector::from(velocity))?
+            .with_joint_ranges(SVector::from(lower), SVector::from(upper))
     }
 
     /// Add a per-joint torque-rate limit (N·m/s): between two consecutive
     /// [`SafeController::step`](super::SafeController::step) calls the torque
-    /// moves by at most `rate_i · period`.
+    /// moves by at most `rate_i · period`, from the layer's stated initial
+    /// torque at the first step ([`InitialTorque`](super::InitialTorque)).
     ///
     /// # Errors
     /// [`ControlError::BadLimit`] for an entry that is not finite and > 0.
     pub fn with_torque_rate(mut self, rate: SVector<f64, N>) -> Result<Self, ControlError> {
         self.torque_rate = Some(positive(&rate, LimitField::TorqueRate)?);
+        Ok(self)
+    }
+
+    /// Add joint position ranges (rad): `lower_i < upper_i`, `±∞` for a
+    /// joint without one (a continuous joint). The layer keeps each joint
+    /// inside its range ([`SafeController`](super::SafeController)'s
+    /// barrier and governor).
+    ///
+    /// # Errors
+    /// [`ControlError::BadLimit`] (`JointRange`) naming the first joint whose
+    /// `lower` is NaN or not below its `upper` (the value is `lower`).
+    pub fn with_joint_ranges(
+        mut self,
+        lower: SVector<f64, N>,
+        upper: SVector<f64, N>,
+    ) -> Result<Self, ControlError> {
+        if let Some(j) = (0..N).find(|&j| !(lower[j] < upper[j])) {
+            return Err(ControlError::BadLimit {
+                what: LimitField::JointRange,
+                joint: Some(j),
+                value: lower[j],
+            });
+        }
+        self.ranges = Some((lower, upper));
         Ok(self)
     }
 
@@ -85,17 +149,29 @@ impl<const N: usize> Limits<N> {
     pub fn torque_rate(&self) -> Option<&SVector<f64, N>> {
         self.torque_rate.as_ref()
     }
+
+    /// Joint position ranges `(lower, upper)` (rad), if set.
+    pub fn joint_ranges(&self) -> Option<(&SVector<f64, N>, &SVector<f64, N>)> {
+        self.ranges.as_ref().map(|(l, u)| (l, u))
+    }
 }
 
 impl Limits<6> {
     /// The UR5e's published limits (REFERENCE §7): torque 150, 150, 150, 28,
-    /// 28, 28 N·m (base, shoulder, elbow, wrists 1–3) and π rad/s (180°/s)
-    /// on every joint. No torque-rate limit.
+    /// 28, 28 N·m (base, shoulder, elbow, wrists 1–3), π rad/s (180°/s) on
+    /// every joint, and the position ranges of UR's `joint_limits.yaml`:
+    /// ±2π on every joint but the elbow, ±π there. No torque-rate limit.
     pub fn ur5e() -> Self {
+        let two_pi = 2.0 * core::f64::consts::PI;
+        let pi = core::f64::consts::PI;
         Self {
             torque: Vector6::new(150.0, 150.0, 150.0, 28.0, 28.0, 28.0),
-            joint_speed: Vector6::repeat(core::f64::consts::PI),
+            joint_speed: Vector6::repeat(pi),
             torque_rate: None,
+            ranges: Some((
+                Vector6::new(-two_pi, -two_pi, -pi, -two_pi, -two_pi, -two_pi),
+                Vector6::new(two_pi, two_pi, pi, two_pi, two_pi, two_pi),
+            )),
         }
     }
 }

@@ -1,90 +1,104 @@
 //! The safety layer: a [`SafeController`] wraps a [`Controller`] and keeps
-//! every torque within the actuator limits, crosses singularities smoothly,
-//! keeps the sampled loop stable, and returns a torque for every finite
-//! state.
+//! every torque within the actuator limits, every joint within its speed
+//! limit and its range, crosses singularities smoothly, keeps the sampled
+//! loop stable, keeps an energy argument, and returns a torque for every
+//! finite state.
 //!
 //! Any arm with `N ≥ 6` joints: joint-space pieces (limits, speed guard,
-//! `M`'s Cholesky, the damping-rate bound) are `N`-sized, task-space pieces
-//! 6; for `N > 6` see [`SafeController`] and `proofs-notes/safety.md` §7.
+//! governor, barrier, `M`'s Cholesky, the damping-rate bound) are
+//! `N`-sized, task-space pieces 6; for `N > 6` see [`SafeController`] and
+//! `proofs-notes/safety.md` §7.
 //!
 //! One step, in order (each stage reported in [`SafeStep`]):
 //!
-//! 1. **Elastic wrench** from the saturated potential
-//!    `c(φ_t(P_t) + φ_r(P_r))`, translation and rotation saturated apart
-//!    (`φ(P) = P` up to `P₀`, `2√(P₀P) − P₀` beyond): the nominal `f_G`
-//!    near the goal, a bounded pull beyond; always the exact gradient of one
-//!    fixed potential (GIC-1, GIC-2*).
-//! 2. **Feed-forward weight** `w`: 1 in regulation (`V_d = V̇_d = 0`, no
-//!    `J_b⁻¹` needed, never refused); otherwise a C¹ fade to 0 as the
+//! 1. **The plain law's terms**: the elastic wrench `f_G` (times the
+//!    constant stiffness scale `c`, 1 by default), the feed-forward with its
+//!    weight `w` (1 in regulation; otherwise a C¹ fade to 0 as the
 //!    dimensionless [`conditioning`] drops from [`DEFAULT_BLEND_ON`] to
-//!    [`DEFAULT_BLEND_OFF`], times a C¹ fade as the reference joint speed
-//!    `q̇_r` nears the speed limit. With `w = 0` the law is the passive
-//!    `τ = G − J_bᵀ(f_G + K_d e_V)`.
-//! 3. **Damping**: the joint-speed guard (a passive joint torque `−ψ(q̇)`,
-//!    C² in `q̇`, from [`SPEED_GUARD_ONSET`] of each limit) and the scale
-//!    `s ∈ (0, 1]` of `K_d`, chosen so that
-//!    `period · λ_max(M⁻¹(s J_bᵀK_dJ_b + diag ψ')) ≤ margin`
-//!    (default [`DEFAULT_SAMPLING_MARGIN`] = 1, the bound for a loop with a
-//!    one-sample delay; 2 is the zero-order-hold stability limit).
-//! 4. **Torque limits**: the damping and feed-forward torques are scaled
-//!    down together, by the largest factor that fits (continuous in the
-//!    state); the elastic and gravity torques are never scaled. Only if
-//!    they alone exceed a limit is the torque clamped (flagged
-//!    [`SafeStep::clamped`]).
+//!    [`DEFAULT_BLEND_OFF`], times a fade as the reference joint speed nears
+//!    its limit), and the damping `s K_d e_V` with `s ∈ (0, 1]` chosen so
+//!    that `period · λ_max(M⁻¹D) ≤ margin` for the applied joint damping
+//!    (default [`DEFAULT_SAMPLING_MARGIN`] = 1).
+//! 2. **Passive joint terms**: the joint-speed guard `−ψ(q̇)` (C², from
+//!    [`SPEED_GUARD_ONSET`] of each limit), and near the end of a joint range
+//!    the barrier `−∂B/∂q` and its damping ([`BARRIER_WIDTH`],
+//!    [`BARRIER_SHARE`]); for `N > 6` the null-space torque (damping, the
+//!    posture task, and the barrier pushed through the null space first).
+//! 3. **The governor and the torque limits**: joint by joint the torque is
+//!    clamped into the interval that keeps the joint below its speed limit
+//!    and stops it before the end of its range ([`GOVERNOR_GAIN`],
+//!    [`GOVERNOR_RANGE_MARGIN`]) and within `±τ_limit`. This uses each
+//!    joint's own headroom in the current configuration, as clipping does.
+//! 4. **The energy tank**: the power of everything the plain law's storage
+//!    `V = ½ėᵀMė + cP + B` does not account for is booked in a tank
+//!    ([`DEFAULT_TANK_RESERVE`]); while the tank's level is low and the
+//!    torque would draw on it, the torque blends toward the passive law of
+//!    the saturated potential `cΦ` (`Φ = φ_t(P_t) + φ_r(P_r)`, bounded pull,
+//!    damping and feed-forward scaled into the limits), which never draws on
+//!    it ([`SafeStep::tank_weight`]).
 //! 5. **Torque rate** (optional, [`Limits::with_torque_rate`]): the change
-//!    from the previous step is bounded, then the torque limits re-applied.
+//!    from the previous step (from the [`InitialTorque`] at the first) is
+//!    bounded, then the torque limits re-applied.
 //!
-//! For an arm whose sampled loop cannot be stabilised by damping alone (a
-//! light link at a long period), [`SafeController::for_arm`] also fixes a
-//! constant stiffness scale; [`SafeStep::stiffness_margin`] reports the check.
-//!
-//! Stages 1–4 keep the energy argument exact: in regulation,
-//! `V_sat = ½q̇ᵀMq̇ + c(φ_t(P_t) + φ_r(P_r))` obeys `V̇_sat = −SafeStep::dissipation ≤ 0`
-//! under continuous control (`proofs-notes/safety.md` §5); clamping and
-//! the rate limit are the only stages outside it, and both are flagged.
+//! **Energy.** Under continuous control, `V + F` (F the tank's content,
+//! [`SafeStep::storage`]) changes only by what the tank spills at its top
+//! ([`SafeStep::dissipation`] ≥ 0), whatever the stages did; the tank's
+//! level `T = F + c(P − Φ) ≥ 0` ([`SafeStep::tank`]) bounds what the layer
+//! can have added beyond the passive law: `V_sat(t) ≤ V_sat(0) + T(0)`,
+//! `V_sat = V − c(P − Φ)` ([`SafeController::lyapunov`]). Only a clamp
+//! (gravity alone beyond a limit) and the rate limit are outside it, and both
+//! are flagged (`proofs-notes/safety.md` §9).
 //!
 //! ```
 //! use gic::control::{Controller, Desired, Limits, Potential, SafeController};
 //! use gic::robot::SerialArm;
-//! use nalgebra::{Matrix3, Matrix6, Vector6};
+//! use gic::nalgebra::{Matrix3, Matrix6, Vector6};
 //!
 //! let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
 //! let k = Matrix3::identity() * 100.0;
 //! let gic2 = Controller::new(Potential::lie_algebra(k, k), Matrix6::identity() * 50.0)?;
-//! // UR's direct_torque interface runs at 500 Hz.
-//! let mut safe = SafeController::new(gic2, Limits::ur5e(), 0.002)?;
+//! // UR's direct_torque interface runs at 500 Hz; the layer checks the arm.
+//! let mut safe = SafeController::new(gic2, Limits::ur5e(), 0.002, &arm)?;
 //! // Exactly singular wrist (q5 = 0), half a turn from the target: still a torque.
 //! let q = Vector6::new(0.2, -0.5, 0.4, 0.6, 0.0, 0.2);
 //! let target = Desired::at_rest(arm.forward_kinematics(&Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 3.3)));
 //! let step = safe.step(&arm, &q, &Vector6::repeat(4.0), &target)?;
 //! assert!(step.tau.iter().zip(Limits::ur5e().torque().iter()).all(|(t, l)| t.abs() <= *l));
+//! assert!(step.tank >= 0.0);
 //! // What a robot that compensates gravity itself (UR direct_torque) expects:
 //! let command = step.gravity_compensated();
 //! assert_eq!(command, step.tau - step.gravity);
 //! # Ok::<(), gic::control::ControlError>(())
 //! ```
 
+mod barrier;
 mod elastic;
+mod governor;
 mod limits;
 mod sampled;
 mod saturation;
 mod singularity;
 mod speed;
+mod tank;
 
 use nalgebra::{SMatrix, SVector, Vector6};
 
 use super::error::{ControlError, LimitField};
-use super::law::{manipulability, Controller, Desired, Pass};
+use super::law::{manipulability, Controller, Desired};
 use super::lu::Lu6;
-use super::redundant::Consistent;
+use super::redundant::{Consistent, Posture};
 use super::velocity::acceleration_star;
-use crate::lie::se3::Pose;
+use super::Potential;
+use crate::lie::se3::{self, Pose};
 use crate::robot::SerialArm;
 
+pub use barrier::{BARRIER_SHARE, BARRIER_WIDTH};
+pub use governor::{GOVERNOR_GAIN, GOVERNOR_RANGE_MARGIN};
 pub use limits::Limits;
 pub use sampled::sampled_stability_limit;
 pub use singularity::{conditioning, DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON};
 pub use speed::SPEED_GUARD_ONSET;
+pub use tank::{DEFAULT_TANK_RESERVE, TANK_LOW_SHARE, TANK_TOP_SHARE};
 
 /// Default sampled-loop margin: `period · λ_max(M⁻¹D) ≤ 1` for the applied
 /// joint-space damping `D`. Half the zero-order-hold limit of 2, which is
@@ -92,23 +106,45 @@ pub use speed::SPEED_GUARD_ONSET;
 /// whose inertia is up to 2× lighter than the model.
 pub const DEFAULT_SAMPLING_MARGIN: f64 = 1.0;
 
-/// Share of the sampled-loop margin that the joint-speed guard may use; the
-/// rest is left to `K_d`.
+/// Share of the sampled-loop margin that the joint-speed guard may use.
 pub const SPEED_GUARD_SHARE: f64 = 0.5;
 
-/// Default elastic wrench bound, as a fraction of the smallest torque limit:
-/// for GIC-1 and GIC-2 the elastic force is at most `0.75 · minᵢ τ_limit,i`
-/// newtons and the elastic moment at most as many newton-metres (21 for the
-/// UR5e). A wrist joint, whose Jacobian column is a unit rotation with a
-/// lever of about 0.1 m, then sees at most about 21 + 0.1·21 ≈ 23 N·m of its
-/// 28 N·m from the elastic wrench.
+/// Share of the sampled-loop margin that the barrier's damping near the
+/// ends of the joint ranges may use; `K_d` gets what the guard, the
+/// barrier and the null space leave.
+pub const RANGE_DAMPING_SHARE: f64 = 0.2;
+
+/// Default elastic wrench bound of the passive fallback, as a fraction of
+/// the smallest torque limit: its elastic force is at most
+/// `0.75 · minᵢ τ_limit,i` newtons and its elastic moment at most as many
+/// newton-metres (21 for the UR5e).
 pub const DEFAULT_ELASTIC_SHARE: f64 = 0.75;
 
 /// Share of the sampled-loop margin the null-space damping of a redundant
 /// arm may use (`N > 6`): its rate `period·d·tr(M⁻¹) ≥ period·λ_max(M⁻¹·d(I
-/// − J_bᵀJ̄ᵀ))` is capped at this share by lowering `d`; the rest is left
-/// to the speed guard and `K_d`.
+/// − J_bᵀJ̄ᵀ))` is capped at this share by lowering `d`.
 pub const NULL_SPACE_SHARE: f64 = 0.25;
+
+/// [`SafeController::new`] refuses an arm and period for which the
+/// sampled-loop bound would cut `K_d` below this share of itself somewhere
+/// in the workspace (a light link at a long period): the damping left
+/// could not stop the arm's swing ([`ControlError::ArmTooLight`]).
+pub const MIN_DAMPING_SCALE: f64 = 0.08;
+
+/// The torque the robot is taken to hold before the first step, from which
+/// the torque-rate limit ([`Limits::with_torque_rate`]) starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InitialTorque<const N: usize = 6> {
+    /// `G(q)` of the model at the first step: a robot holding itself (UR's
+    /// `direct_torque`, libfranka: the gravity-compensated command starts at
+    /// 0). The default.
+    Gravity,
+    /// Zero: an interface that applies the command as sent, starting from
+    /// nothing (a gravity-free plant).
+    Zero,
+    /// The robot's present command (N·m, full torque).
+    Given(SVector<f64, N>),
+}
 
 /// What one safe step commanded, and why. Joint-space fields have `N`
 /// entries (6 by default), task-space fields six.
@@ -119,89 +155,111 @@ pub struct SafeStep<const N: usize = 6> {
     /// The model's gravity torque `G(q)` (N·m).
     pub gravity: SVector<f64, N>,
     /// Weight of the feed-forward `M q̈_r + C q̇_r`: 1 nominal, 0 the passive
-    /// law. Includes the singularity blend, the reference-speed fade and any
-    /// torque-limit scaling.
+    /// law. Includes the singularity blend and the reference-speed fade.
     pub feedforward_weight: f64,
-    /// Scale of `K_d` actually applied: 1 means the full `K_d`.
+    /// Scale `s` of `K_d` from the sampled-loop bound: 1 means the full `K_d`.
     pub damping_scale: f64,
-    /// Whether the torque limits acted (feed-forward or damping scaled down,
-    /// or a clamp), or the torque-rate limit acted.
+    /// Whether the governor or the torque limits cut a joint's torque, the
+    /// tank blended toward the passive law, or the torque-rate limit acted.
     pub saturated: bool,
+    /// Whether the governor or the torque limits cut a joint's torque.
+    pub governed: bool,
     /// Whether a joint had to be clamped because its gravity and elastic
-    /// torque alone exceeded the limit, or the elastic wrench overflowed and
-    /// was dropped. Outside the energy argument.
+    /// torque alone exceeded the limit in the passive law, or the elastic
+    /// wrench overflowed and was dropped. Outside the energy argument.
     pub clamped: bool,
     /// Whether the torque-rate limit acted.
     pub rate_limited: bool,
-    /// The smaller of `φ_t'(P_t)`, `φ_r'(P_r)`, in `(0, 1]`: 1 while both
-    /// parts are inside the quadratic region of the saturated potential
-    /// (then `f_g` is the nominal `f_G` bit for bit), smaller where a part's
-    /// pull is bounded. 0 only where an overflowed wrench was dropped.
+    /// The weight `α ∈ [0, 1]` of the main torque (stages 1–3) against the
+    /// passive law: 1 unless the tank is low.
+    pub tank_weight: f64,
+    /// The tank's level `T = F + c(P − Φ)` (J), ≥ 0: what the layer may still
+    /// add beyond the passive law.
+    pub tank: f64,
+    /// The tank's content `F` (J) this step started from (so the gap
+    /// `c(P − Φ)` is `tank − tank_content`).
+    pub tank_content: f64,
+    /// `Ḟ` (W): the rate of the tank's content `F` that
+    /// [`SafeController::step`] integrates, `−V̇` less the spill.
+    pub tank_rate: f64,
+    /// `V + F` (J): the storage of the energy argument,
+    /// `V = ½ėᵀMė + cP + B (+ ½(q − q_n)ᵀK_n(q − q_n))`, `ė = q̇ − w q̇_r`.
+    pub storage: f64,
+    /// The smaller of `φ_t'(P_t)`, `φ_r'(P_r)` of the passive fallback's
+    /// saturated potential, in `(0, 1]` (1 inside its quadratic region).
+    /// 0 only where an overflowed wrench was dropped.
     pub elastic_scale: f64,
     /// The dimensionless [`conditioning`] of `J_b` (0 at a singularity).
     pub conditioning: f64,
-    /// The singularity part of the feed-forward weight, before speed fade
-    /// and torque limits (1 in regulation).
+    /// The singularity part of the feed-forward weight, before the speed
+    /// fade (1 in regulation).
     pub singularity_weight: f64,
-    /// The speed guard's joint torque actually applied (N·m): `−ψᵢ(q̇ᵢ)`,
-    /// zero while `|q̇ᵢ| ≤` [`SPEED_GUARD_ONSET`]`·limitᵢ`, opposing `q̇ᵢ`.
+    /// The speed guard's joint torque (N·m): `−ψᵢ(q̇ᵢ)`, zero while
+    /// `|q̇ᵢ| ≤` [`SPEED_GUARD_ONSET`]`·limitᵢ`, opposing `q̇ᵢ`.
     pub guard_torque: SVector<f64, N>,
+    /// The barrier's joint torque near the ends of the ranges (N·m):
+    /// `−∂B/∂q` and its damping; zero away from them.
+    pub barrier_torque: SVector<f64, N>,
     /// `period · u`, `u ≥ λ_max(M⁻¹D)` for the applied incremental damping
-    /// `D = sJ_bᵀK_dJ_b + diag(ψᵢ')`: below the margin by construction; the
-    /// loop is stable below 2.
+    /// `D = sJ_bᵀK_dJ_b + diag(ψᵢ') + (barrier damping)`: below the margin by
+    /// construction; the loop is stable below 2.
     pub sampled_rate: f64,
     /// Velocity error `e_V = V − V*_d` (body frame).
     pub e_v: Vector6<f64>,
-    /// The applied elastic wrench `c φ'(P) f_G` (body frame; N, N·m).
+    /// The applied elastic wrench (body frame; N, N·m): `c f_G`, blended
+    /// toward the saturated one by `1 − α`.
     pub f_g: Vector6<f64>,
-    /// The saturated potential `c(φ_t(P_t) + φ_r(P_r))` (J).
+    /// The potential `cP` of the wrapped law at this state (J).
     pub potential: f64,
-    /// Power dissipated by the applied damping (W):
-    /// `e_Vᵀ(s K_d)e_V + Σᵢ q̇ᵢψᵢ(q̇ᵢ)`; in regulation `V̇_sat = −dissipation`.
-    /// For `N > 6` it also includes `−q̇ᵀτ_null`, the power of the applied
-    /// null-space torque (not sign-definite, `proofs-notes/control.md` §12).
+    /// Power leaving the storage `V + F` (W), ≥ 0: what the tank spills at
+    /// its top. Under continuous control
+    /// `storage(t) + ∫₀ᵗ dissipation = storage(0)`.
     pub dissipation: f64,
-    /// `s_applied·λ_min(K_d) / (c·κ·period/2)`: the sampled loop's stiffness
-    /// check. The Jury condition `β > α/2` of a spring-damper mode reads
-    /// `s·d > c·k·period/2`; above 1 it holds for the stiffest mode `κ`
-    /// with the weakest damping `λ_min(K_d)` (`proofs-notes/safety.md` §4).
-    /// [`SafeController::for_arm`] fixes `c` so that it stays ≥ 2.
+    /// `s·λ_min(K_d) / (c·κ·period/2)`: the sampled loop's stiffness
+    /// check (Jury's `β > α/2` for the stiffest mode with the weakest
+    /// damping, `proofs-notes/safety.md` §4); [`SafeController::new`] fixes
+    /// `c` so that it stays ≥ 2.
     pub stiffness_margin: f64,
 }
 
 impl<const N: usize> SafeStep<N> {
     /// `τ − G(q)`: the command for a robot that compensates gravity itself,
-    /// such as UR's `direct_torque` interface (REFERENCE §7).
+    /// such as UR's `direct_torque` interface or libfranka (REFERENCE §7).
     pub fn gravity_compensated(&self) -> SVector<f64, N> {
         self.tau - self.gravity
     }
 
-    /// Whether no limit, blend or damping adjustment acted: then `tau` is
-    /// bit for bit [`Controller::torque`].
+    /// Whether no limit, blend, guard, barrier or damping adjustment acted:
+    /// then `tau` is bit for bit [`Controller::torque`] (for `N = 6`).
     pub fn is_nominal(&self) -> bool {
         self.feedforward_weight == 1.0
             && self.damping_scale == 1.0
             && !self.saturated
-            && self.elastic_scale == 1.0
+            && self.tank_weight == 1.0
             && self.guard_torque == SVector::<f64, N>::zeros()
+            && self.barrier_torque == SVector::<f64, N>::zeros()
     }
 }
 
-/// A [`Controller`] with actuator limits, a smooth singularity blend, a
-/// joint-speed guard and a sampled-loop damping bound (see the
-/// [module docs](self) for the order of the stages), for an `N`-joint arm
-/// (`N ≥ 6`, 6 by default; `N` comes from the [`Limits`]).
+/// A [`Controller`] with actuator limits, a joint-speed governor, joint-range
+/// barriers, a smooth singularity blend, a sampled-loop damping bound and an
+/// energy tank (see the [module docs](self) for the order of the stages),
+/// for an `N`-joint arm (`N ≥ 6`, 6 by default; `N` comes from the
+/// [`Limits`]).
+///
+/// Build it with [`SafeController::new`], which checks the arm and the
+/// period and fixes the stiffness scale for them; keep one per robot and
+/// call [`SafeController::step`] once per period.
 ///
 /// **Redundant arms (`N > 6`).** The feed-forward uses the dynamically
-/// consistent inverse `J̄` ([`Controller::step`]); the conditioning of the
-/// blend is [`conditioning`] with Yoshikawa's `√det(J_bJ_bᵀ)` for `det`
-/// (the same measure as for `N = 6`); the controller's null-space damping
-/// `τ₀ = −d q̇` ([`Controller::with_null_space_damping`]) is applied as
-/// `(I − J_bᵀJ̄ᵀ)τ₀`, weighted by the singularity blend (in regulation too:
-/// the projector needs `(J_bM⁻¹J_bᵀ)⁻¹`), with `d` capped so that its
-/// sampled-loop rate stays within [`NULL_SPACE_SHARE`] of the margin, and
-/// scaled together with the feed-forward by the torque-limit stage. A
-/// posture stiffness (`Posture`) is not supported by the layer.
+/// consistent inverse `J̄`; the null-space torque `(I − J_bᵀJ̄ᵀ)τ₀` carries
+/// the controller's null-space damping `−d q̇`
+/// ([`Controller::with_null_space_damping`], `d` capped so that its
+/// sampled-loop rate stays within [`NULL_SPACE_SHARE`] of the margin), the
+/// posture task of [`SafeController::with_posture`], and the joint-range
+/// barrier pushed through the null space over twice its width (so the
+/// redundancy keeps a joint from its range before the task feels it),
+/// weighted by the singularity blend.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SafeController<const N: usize = 6> {
     controller: Controller,
@@ -216,7 +274,12 @@ pub struct SafeController<const N: usize = 6> {
     kd_min: f64,
     blend_off: f64,
     blend_on: f64,
+    reserve: f64,
+    initial: InitialTorque<N>,
+    posture: Option<Posture<N>>,
     previous: Option<SVector<f64, N>>,
+    /// The tank's content `F` (J); `None` before the first step.
+    tank: Option<f64>,
 }
 
 /// Rejects `N < 6` at compile time.
@@ -249,37 +312,116 @@ fn length_scale<const N: usize>(arm: &SerialArm<N>) -> f64 {
     }
 }
 
-/// What a stage sequence decided: the torque before the rate limit (N·m),
-/// the gravity torque, the feed-forward weight `w` and the torque-limit
-/// stage's scales, the damping scale `s`, the blend's inputs and outputs,
-/// the speed guard, the sampled-loop bound and the null-space power (W).
-struct Outcome<const N: usize> {
-    tau: SVector<f64, N>,
-    gravity: SVector<f64, N>,
-    w: f64,
-    ff_scale: f64,
+/// The 3125-point grid of [`SafeController::new`]: `q₂ … q₆` each in
+/// `{−π, −π/2, 0, π/2, 3π/4}`, further joints `k` at the grid value
+/// `(i + k) mod 5`.
+fn grid_configuration<const N: usize>(i: usize) -> SVector<f64, N> {
+    let values = [
+        -core::f64::consts::PI,
+        -core::f64::consts::FRAC_PI_2,
+        0.0,
+        core::f64::consts::FRAC_PI_2,
+        0.75 * core::f64::consts::PI,
+    ];
+    let mut q = SVector::<f64, N>::zeros();
+    let mut code = i;
+    for k in 1..N {
+        if k < 6 {
+            q[k] = values[code % 5];
+            code /= 5;
+        } else {
+            q[k] = values[(i + k) % 5];
+        }
+    }
+    q
+}
+
+/// The damping stage's outputs.
+struct Damping<const N: usize> {
+    /// Scale of `K_d`.
     s: f64,
-    d_scale: f64,
-    clamped: bool,
-    cond: f64,
-    sing_w: f64,
+    /// The speed guard's `ψ(q̇)` (applied as `−ψ`).
     guard: SVector<f64, N>,
-    rate_bound: f64,
-    null_power: f64,
+    /// The barrier's damping gains `dᵢ` (applied as `−dᵢq̇ᵢ`).
+    range: SVector<f64, N>,
+    /// `period · u` of everything applied.
+    rate: f64,
+    /// `diag M⁻¹`, for the governor.
+    minv: SVector<f64, N>,
 }
 
 impl<const N: usize> SafeController<N> {
     /// # Construction
     ///
-    /// A safety layer around `controller` for a loop of period `period_s`
-    /// (s; 0.002 for UR's 500 Hz, 0.001 for 1 kHz), with the defaults:
-    /// elastic wrench bound [`DEFAULT_ELASTIC_SHARE`] of the smallest torque
-    /// limit, stiffness scale 1, margin [`DEFAULT_SAMPLING_MARGIN`], blend
-    /// [`DEFAULT_BLEND_OFF`]–[`DEFAULT_BLEND_ON`].
+    /// The safety layer around `controller` for `arm` (the controller's
+    /// model of the robot) in a loop of period `period_s` (s; 0.002 for UR's
+    /// 500 Hz, 0.001 for 1 kHz), with `limits` and the defaults: passive
+    /// fallback's elastic bound [`DEFAULT_ELASTIC_SHARE`] of the smallest
+    /// torque limit, margin [`DEFAULT_SAMPLING_MARGIN`], blend
+    /// [`DEFAULT_BLEND_OFF`]–[`DEFAULT_BLEND_ON`], tank reserve
+    /// [`DEFAULT_TANK_RESERVE`], initial torque [`InitialTorque::Gravity`].
+    ///
+    /// It checks the arm against the period over a grid of 5⁵
+    /// configurations (`q₂ … q₆` each in `{−π, −π/2, 0, π/2, 3π/4}`; for
+    /// `N > 6` each further joint `k` takes the grid value `(i + k) mod 5`):
+    /// the smallest damping scale `s_min` the sampled-loop bound chooses must
+    /// be at least [`MIN_DAMPING_SCALE`], and the stiffness scale is fixed
+    /// at `c = min(1, s_min·λ_min(K_d)/(κ·period))` so that the sampled
+    /// loop's stiffness check keeps a factor 2
+    /// ([`SafeStep::stiffness_margin`]). With the paper's gains, `c = 1`
+    /// on the UR5e with 0.1 kg·m² armature at 1 and 2 ms and on the Panda
+    /// with it at 1 ms. Costs about 2 ms, once.
+    ///
+    /// ```
+    /// use gic::control::{ControlError, Limits, SafeController};
+    /// use gic::robot::SerialArm;
+    /// use gic::nalgebra::Vector6;
+    ///
+    /// let [(_, gic1), _, _] = gic::sim::paper::controllers()?;
+    /// // The official link table leaves out the motors' rotor inertia: wrist 3
+    /// // alone is 2.6e−4 kg·m², too light for a 1 kHz loop.
+    /// let bare = SerialArm::ur5e();
+    /// let Err(ControlError::ArmTooLight { armature, period, .. }) =
+    ///     SafeController::new(gic1, Limits::ur5e(), 0.001, &bare)
+    /// else { panic!() };
+    /// // The error says what would do: this armature on every joint, or this period.
+    /// let fixed = bare.with_armature(&Vector6::repeat(armature));
+    /// assert!(SafeController::new(gic1, Limits::ur5e(), 0.001, &fixed).is_ok());
+    /// assert!(SafeController::new(gic1, Limits::ur5e(), period, &SerialArm::ur5e()).is_ok());
+    /// # Ok::<(), ControlError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// - [`ControlError::BadLimit`] (`Period`) unless `period_s` is finite
+    ///   and > 0;
+    /// - [`ControlError::ArmTooLight`] for an arm too light for the period,
+    ///   with the armature per joint or the period that would do.
+    pub fn new(
+        controller: Controller,
+        limits: Limits<N>,
+        period_s: f64,
+        arm: &SerialArm<N>,
+    ) -> Result<Self, ControlError> {
+        let mut safe = Self::new_unchecked(controller, limits, period_s)?;
+        let s_min = safe.smallest_damping_scale(arm, period_s);
+        if !(s_min >= MIN_DAMPING_SCALE) {
+            return Err(safe.too_light(arm, period_s, s_min));
+        }
+        let c = s_min * safe.kd_min / (safe.stiffness * period_s);
+        if c < 1.0 {
+            safe.stiffness_scale = c;
+        }
+        Ok(safe)
+    }
+
+    /// The layer without the arm check of [`SafeController::new`]: stiffness
+    /// scale 1 whatever the arm. On an arm too light for the period (the
+    /// bare UR5e table at 1 ms), the sampled loop may swing or chatter; use
+    /// it only for a model already checked, or for tests.
     ///
     /// # Errors
     /// [`ControlError::BadLimit`] (`Period`) unless `period_s` is finite and > 0.
-    pub fn new(
+    pub fn new_unchecked(
         controller: Controller,
         limits: Limits<N>,
         period_s: f64,
@@ -307,16 +449,90 @@ impl<const N: usize> SafeController<N> {
             margin: DEFAULT_SAMPLING_MARGIN,
             blend_off: DEFAULT_BLEND_OFF,
             blend_on: DEFAULT_BLEND_ON,
+            reserve: DEFAULT_TANK_RESERVE,
+            initial: InitialTorque::Gravity,
+            posture: None,
             previous: None,
+            tank: None,
         })
     }
 
-    /// Bound the elastic wrench of GIC-1 and GIC-2: its force part within
+    /// `s_min` over the grid at period `h`, with the guard's and the barrier
+    /// damping's shares taken.
+    fn smallest_damping_scale(&self, arm: &SerialArm<N>, h: f64) -> f64 {
+        let room = self.margin * (1.0 - SPEED_GUARD_SHARE - RANGE_DAMPING_SHARE);
+        let mut s_min: f64 = 1.0;
+        for i in 0..3125 {
+            let q = grid_configuration::<N>(i);
+            let trig = crate::robot::JointTrig::new(&q);
+            let (_, jb) = arm.kinematics_at(&trig);
+            match sampled::JointCholesky::new(&arm.mass_matrix_at(&trig)) {
+                Some(chol) => {
+                    let u = h * sampled::damping_rate_bound(&chol, &jb, &self.kd_factor);
+                    if u > room {
+                        s_min = s_min.min(room / u);
+                    }
+                }
+                None => return 0.0,
+            }
+        }
+        s_min
+    }
+
+    /// The [`ControlError::ArmTooLight`] for `arm` at `h`: the period that
+    /// would do (`s` scales as `1/h`), and the armature on every joint that
+    /// would (bisection), and the joint with the largest `h·τ_limit·(M⁻¹)ᵢᵢ`.
+    fn too_light(&self, arm: &SerialArm<N>, h: f64, s_min: f64) -> ControlError {
+        let period = if s_min > 0.0 {
+            h * s_min / MIN_DAMPING_SCALE
+        } else {
+            0.0
+        };
+        let base = *arm.armature();
+        let ok = |a: f64| {
+            let heavier = arm.clone().with_armature(&base.add_scalar(a));
+            self.smallest_damping_scale(&heavier, h) >= MIN_DAMPING_SCALE
+        };
+        let (mut lo, mut hi) = (0.0f64, 1e-3f64);
+        while !ok(hi) && hi < 1e3 {
+            (lo, hi) = (hi, hi * 10.0);
+        }
+        for _ in 0..30 {
+            let mid = 0.5 * (lo + hi);
+            if ok(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let mut joint = 0;
+        let mut worst = 0.0f64;
+        for i in 0..3125 {
+            let trig = crate::robot::JointTrig::new(&grid_configuration::<N>(i));
+            if let Some(chol) = sampled::JointCholesky::new(&arm.mass_matrix_at(&trig)) {
+                for j in 0..N {
+                    let step = h * self.limits.torque()[j] * chol.inverse_diagonal(j);
+                    let share = step / self.limits.joint_speed()[j];
+                    if share > worst {
+                        worst = share;
+                        joint = j;
+                    }
+                }
+            }
+        }
+        ControlError::ArmTooLight {
+            joint,
+            damping_scale: s_min,
+            armature: hi,
+            period,
+        }
+    }
+
+    /// Bound the passive fallback's elastic wrench: its force part within
     /// `bound` (N) and its moment part within `bound` (N·m), each from its
     /// own part of the potential, saturated at `P₀ = bound²/(2κ_part)`; a
-    /// coupled `K_ξ` is saturated as a whole, `‖f_sat‖ ≤ bound`
-    /// ([`Self::saturation_energy`]). GIC-2*'s wrench carries an extra
-    /// `‖𝓑_ξ‖`. `f64::INFINITY` turns the saturation off.
+    /// coupled `K_ξ` is saturated as a whole. `f64::INFINITY` turns the
+    /// saturation off.
     ///
     /// # Errors
     /// [`ControlError::BadLimit`] (`Saturation`) unless `bound > 0` (NaN rejected).
@@ -328,11 +544,9 @@ impl<const N: usize> SafeController<N> {
         Ok(self)
     }
 
-    /// Scale the potential's stiffness by the constant `c ∈ (0, 1]`: for a
-    /// loop whose period is too long for the stiffness itself
-    /// (`period² λ_max(M⁻¹K) ≳ 2·margin`, where no damping stabilises it).
-    /// The potential is then `c` times the saturated one, still one fixed
-    /// potential.
+    /// Scale the potential's stiffness by the constant `c ∈ (0, 1]` (after
+    /// [`SafeController::new`] chose its own): for a loop whose period is
+    /// too long for the stiffness itself. Still one fixed potential.
     ///
     /// # Errors
     /// [`ControlError::BadLimit`] (`StiffnessScale`) outside `(0, 1]`.
@@ -370,6 +584,35 @@ impl<const N: usize> SafeController<N> {
         Ok(self)
     }
 
+    /// Replace [`DEFAULT_TANK_RESERVE`] (J): the tank's starting content and
+    /// the most it holds beyond the gap `c(P − Φ)`.
+    ///
+    /// # Errors
+    /// [`ControlError::BadLimit`] (`TankReserve`) unless finite and > 0.
+    pub fn with_tank_reserve(mut self, reserve: f64) -> Result<Self, ControlError> {
+        if !(reserve.is_finite() && reserve > 0.0) {
+            return Err(bad(LimitField::TankReserve, reserve));
+        }
+        self.reserve = reserve;
+        Ok(self)
+    }
+
+    /// The torque the robot holds before the first step (default
+    /// [`InitialTorque::Gravity`]), the start of the torque-rate limit.
+    pub fn with_initial_torque(mut self, initial: InitialTorque<N>) -> Self {
+        self.initial = initial;
+        self
+    }
+
+    /// A null-space posture task for `N > 6` (ignored for `N = 6`): `τ₀ =
+    /// −K_n(q − q_n) − D_n q̇` projected by `I − J_bᵀJ̄ᵀ`, whose `D_n`
+    /// replaces the controller's null-space damping; its energy
+    /// `½(q − q_n)ᵀK_n(q − q_n)` joins the storage.
+    pub fn with_posture(mut self, posture: Posture<N>) -> Self {
+        self.posture = Some(posture);
+        self
+    }
+
     /// # Accessors
     ///
     /// The wrapped controller.
@@ -387,10 +630,8 @@ impl<const N: usize> SafeController<N> {
         self.period
     }
 
-    /// The saturation energy (J): while the potential is below it, the
-    /// layer leaves it (and the elastic wrench) unmodified. Where the
-    /// potential separates it is the smaller of the translational and
-    /// rotational parts' `P₀`; each part is saturated only beyond its own.
+    /// The saturation energy (J) of the passive fallback's potential: below
+    /// it `Φ = P`.
     pub fn saturation_energy(&self) -> f64 {
         self.saturation.energy()
     }
@@ -400,79 +641,32 @@ impl<const N: usize> SafeController<N> {
         self.stiffness_scale
     }
 
-    /// [`SafeController::new`] with the stiffness scale fixed for `arm`:
-    /// the smallest damping scale the sampled-loop bound can choose,
-    /// `s_min`, is found over a grid of 5⁵ configurations (`q₂ … q₆` each in
-    /// `{−π, −π/2, 0, π/2, 3π/4}`, with the speed guard's share taken), and
-    /// `c = min(1, s_min·λ_min(K_d)/(κ·period))` keeps the Jury condition of
-    /// the stiffest mode with a factor 2 ([`SafeStep::stiffness_margin`]
-    /// ≥ 2 wherever the damping is not reduced by the torque limits). With
-    /// the paper's gains, `c = 1` on `ur5e` with armature and on
-    /// `ur5e-seo2024` at 1, 2 and 4 ms; on the bare link table (wrist 3:
-    /// 2.6e−4 kg·m²) `c` = 0.64 (GIC-1) and 1 (GIC-2, GIC-2*) at 1 ms, 0.16
-    /// and 0.32 at 2 ms, 0.040 and 0.080 at 4 ms. Costs about 1.5 ms, once.
-    ///
-    /// For `N > 6` the same 3125 configurations set `q₂ … q₆`, and each
-    /// further joint `k` (0-based) takes the grid value `(i + k) mod 5` of
-    /// configuration `i`: a sample of the `5^{N−1}` grid, not all of it.
-    ///
-    /// # Errors
-    /// As [`SafeController::new`].
-    pub fn for_arm(
-        controller: Controller,
-        limits: Limits<N>,
-        period_s: f64,
-        arm: &SerialArm<N>,
-    ) -> Result<Self, ControlError> {
-        let mut safe = Self::new(controller, limits, period_s)?;
-        let values = [
-            -core::f64::consts::PI,
-            -core::f64::consts::FRAC_PI_2,
-            0.0,
-            core::f64::consts::FRAC_PI_2,
-            0.75 * core::f64::consts::PI,
-        ];
-        let room = safe.margin * (1.0 - SPEED_GUARD_SHARE);
-        let mut s_min: f64 = 1.0;
-        for i in 0..3125 {
-            let mut q = SVector::<f64, N>::zeros();
-            let mut code = i;
-            for k in 1..N {
-                if k < 6 {
-                    q[k] = values[code % 5];
-                    code /= 5;
-                } else {
-                    q[k] = values[(i + k) % 5];
-                }
-            }
-            let trig = crate::robot::JointTrig::new(&q);
-            let (_, jb) = arm.kinematics_at(&trig);
-            if let Some(chol) = sampled::JointCholesky::new(&arm.mass_matrix_at(&trig)) {
-                let u = period_s * sampled::damping_rate_bound(&chol, &jb, &safe.kd_factor);
-                if u > room {
-                    s_min = s_min.min(room / u);
-                }
-            }
-        }
-        let c = s_min * safe.kd_min / (safe.stiffness * period_s);
-        if c < 1.0 {
-            safe.stiffness_scale = c;
-        }
-        Ok(safe)
+    /// The tank reserve (J).
+    pub fn tank_reserve(&self) -> f64 {
+        self.reserve
     }
 
-    /// Forget the previous torque (the torque-rate limit starts afresh).
+    /// The tank's content `F` (J) carried to the next step; `None` before
+    /// the first.
+    pub fn tank_content(&self) -> Option<f64> {
+        self.tank
+    }
+
+    /// Forget the previous torque and the tank: the next step starts afresh
+    /// (rate limit from the [`InitialTorque`], a full tank).
     pub fn reset(&mut self) {
         self.previous = None;
+        self.tank = None;
     }
 
     /// # Evaluation
     ///
-    /// One step of the layer at `(q, q̇)` (rad, rad/s) for `desired`; keeps the
-    /// torque for the next step's rate limit. See [`Self::evaluate`].
+    /// One step of the layer at `(q, q̇)` (rad, rad/s) for `desired`: the
+    /// torque, and the tank and the previous torque carried to the next step.
+    /// See [`Self::evaluate`].
     ///
     /// # Errors
-    /// As [`Self::evaluate`].
+    /// As [`Self::evaluate`]; on an error nothing is carried.
     pub fn step(
         &mut self,
         arm: &SerialArm<N>,
@@ -480,18 +674,37 @@ impl<const N: usize> SafeController<N> {
         qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<SafeStep<N>, ControlError> {
-        let out = self.evaluate(arm, q, qd, desired, self.previous.as_ref())?;
+        let previous = match (self.previous, self.initial) {
+            (Some(p), _) => Some(p),
+            (None, InitialTorque::Given(t)) => Some(t),
+            (None, InitialTorque::Zero) => Some(SVector::zeros()),
+            // Filled in by `evaluate` from G(q).
+            (None, InitialTorque::Gravity) => None,
+        };
+        let out = self.evaluate_with(arm, q, qd, desired, previous.as_ref(), self.tank, true)?;
         self.previous = Some(out.tau);
+        self.tank = Some(self.next_tank(&out));
         Ok(out)
     }
 
+    /// The tank's content after one period from the step `out`, kept in
+    /// `[−gap, reserve]` (the level `T = F + gap` never below 0).
+    pub(crate) fn next_tank(&self, out: &SafeStep<N>) -> f64 {
+        let gap = out.tank - out.tank_content;
+        let next = out.tank_content + self.period * out.tank_rate;
+        next.min(self.reserve).max(-gap)
+    }
+
     /// The step without state: `previous` is the torque commanded one period
-    /// earlier (for the torque-rate limit; `None` at the first step).
-    /// Allocates nothing.
+    /// earlier (for the torque-rate limit; `None`: from the
+    /// [`InitialTorque`] if it is `Gravity`, else no rate limit), `tank` the
+    /// tank's content `F` (J; `None`: a full tank, the reserve). Allocates
+    /// nothing.
     ///
     /// Total on finite input: for every finite `q`, `q̇` and desired state
-    /// (singular configurations, speeds past the limits, far targets) the
-    /// result is `Ok` with a finite `tau` within the limits.
+    /// (singular configurations, speeds past the limits, far targets, joints
+    /// past their ranges) the result is `Ok` with a finite `tau` within the
+    /// limits.
     ///
     /// # Errors
     /// - [`ControlError::NonFiniteInput`]: a NaN or infinite input. Nothing
@@ -507,188 +720,78 @@ impl<const N: usize> SafeController<N> {
         qd: &SVector<f64, N>,
         desired: &Desired,
         previous: Option<&SVector<f64, N>>,
+        tank: Option<f64>,
     ) -> Result<SafeStep<N>, ControlError> {
-        if N != 6 {
-            return self.evaluate_redundant(arm, q, qd, desired, previous);
-        }
-        // The kinematic pass written out (as in `Controller::step`): moving
-        // the generic `Pass` struct costs copies.
-        Controller::check_inputs(q, qd, desired)?;
-        let trig = crate::robot::JointTrig::new(q);
-        let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
-        let k = Controller::errors(&g, &jb, qd, desired);
-        let (p, f_nominal, xi) = self.controller.potential().energy_and_force_de(&k.err);
-        let el = self.saturation.apply(
-            self.controller.potential(),
-            &k.err,
-            &xi,
-            p,
-            &f_nominal,
-            self.stiffness_scale,
-        );
-
-        // Feed-forward: none needed in regulation; else blended on conditioning.
-        let lu = Lu6::new(&jb);
-        let length = length_scale(arm);
-        let cond = conditioning(&jb, lu.determinant(), length);
-        let mut qd_r = SVector::<f64, N>::zeros();
-        let mut qdd_r = SVector::<f64, N>::zeros();
-        let (sing_w, w) = self.feedforward(cond, desired, &k, &jdot, &mut qd_r, &mut qdd_r, |x| {
-            lu.solve(x)
-        });
-        if w == 0.0 {
-            qd_r = SVector::zeros();
-            qdd_r = SVector::zeros();
-        }
-
-        // Damping: speed guard first, K_d scaled into the rest of the margin.
-        let m = arm.mass_matrix_at(&trig);
-        let (s, guard, rate_bound) = self.damping(&m, &jb, qd);
-
-        let damp_task = (self.controller.kd() * k.e_v) * s;
-        let id = if w == 1.0 {
-            arm.inverse_dynamics_ref_at(&trig, qd, &qd_r, &qdd_r)
-        } else {
-            arm.inverse_dynamics_ref_at(&trig, qd, &(qd_r * w), &(qdd_r * w))
-        };
-        let full = id - jb.tr_mul(&(el.force + damp_task)) - guard;
-        let gravity = arm.gravity_at(&trig);
-        let limit = self.limits.torque();
-        let within = full.iter().zip(limit.iter()).all(|(t, l)| t.abs() <= *l);
-
-        let (tau, ff_scale, d_scale, clamped) = if within && !el.dropped {
-            (full, 1.0, 1.0, false)
-        } else {
-            let statics = gravity - jb.tr_mul(&el.force);
-            let damping = -jb.tr_mul(&damp_task) - guard;
-            let feedforward = if w == 0.0 {
-                SVector::<f64, N>::zeros()
-            } else {
-                id - gravity
-            };
-            let e = saturation::enforce(&statics, &damping, &feedforward, limit);
-            (e.tau, e.feedforward, e.damping, e.clamped || el.dropped)
-        };
-        Ok(self.report(
-            Outcome {
-                tau,
-                gravity,
-                w,
-                ff_scale,
-                s,
-                d_scale,
-                clamped,
-                cond,
-                sing_w,
-                guard,
-                rate_bound,
-                null_power: 0.0,
-            },
-            &el,
-            &k,
-            qd,
-            previous,
-        ))
+        self.evaluate_with(arm, q, qd, desired, previous, tank, false)
     }
 
-    /// The torque-rate limit, then the report: what both stage sequences
-    /// (6 joints, and `N > 6`) decided, with `dissipation` less the
-    /// null-space torque's power `null_power` (0 for 6 joints: `x − 0` is
-    /// exact, so the 6-joint bits are unchanged).
-    #[inline(always)]
-    fn report(
-        &self,
-        o: Outcome<N>,
-        el: &elastic::Elastic,
-        k: &super::law::Kinematics,
-        qd: &SVector<f64, N>,
-        previous: Option<&SVector<f64, N>>,
-    ) -> SafeStep<N> {
-        let Outcome {
-            mut tau,
-            gravity,
-            w,
-            ff_scale,
-            s,
-            d_scale,
-            clamped,
-            cond,
-            sing_w,
-            guard,
-            rate_bound,
-            null_power,
-        } = o;
-        let limit = self.limits.torque();
-        let mut rate_limited = false;
-        if let (Some(rate), Some(prev)) = (self.limits.torque_rate(), previous) {
-            (tau, rate_limited) = saturation::limit_rate(&tau, prev, rate, self.period, limit);
-        }
-        let dissipation = if d_scale == 0.0 {
-            0.0
-        } else {
-            d_scale * (s * k.e_v.dot(&(self.controller.kd() * k.e_v)) + guard.dot(qd))
-        } - null_power;
-        SafeStep {
-            tau,
-            gravity,
-            feedforward_weight: w * ff_scale,
-            damping_scale: s * d_scale,
-            saturated: ff_scale < 1.0 || d_scale < 1.0 || clamped || rate_limited,
-            clamped,
-            rate_limited,
-            elastic_scale: el.scale,
-            conditioning: cond,
-            singularity_weight: sing_w,
-            // ψ may overflow at absurd speeds, where the damping scale is 0.
-            guard_torque: if d_scale == 0.0 {
-                SVector::<f64, N>::zeros()
-            } else {
-                -guard * d_scale
-            },
-            sampled_rate: rate_bound * d_scale,
-            e_v: k.e_v,
-            f_g: el.force,
-            potential: el.potential,
-            dissipation,
-            stiffness_margin: s * d_scale * self.kd_min
-                / (self.stiffness_scale * self.stiffness * 0.5 * self.period),
-        }
-    }
-
-    /// The `N > 6` stage sequence.
-    #[inline(never)]
-    fn evaluate_redundant(
+    /// [`Self::evaluate`]; `first` says that a missing `previous` is the
+    /// first step of [`Self::step`], whose rate limit starts from `G(q)`
+    /// under [`InitialTorque::Gravity`].
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate_with(
         &self,
         arm: &SerialArm<N>,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         desired: &Desired,
         previous: Option<&SVector<f64, N>>,
+        tank: Option<f64>,
+        first: bool,
     ) -> Result<SafeStep<N>, ControlError> {
-        let Pass { trig, jb, jdot, k } = Controller::pass(arm, q, qd, desired)?;
-        let (p, f_nominal, xi) = self.controller.potential().energy_and_force_de(&k.err);
-        let el = self.saturation.apply(
-            self.controller.potential(),
-            &k.err,
-            &xi,
-            p,
-            &f_nominal,
-            self.stiffness_scale,
-        );
+        Controller::check_inputs(q, qd, desired)?;
+        let trig = crate::robot::JointTrig::new(q);
+        let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
+        let k = Controller::errors(&g, &jb, qd, desired);
+        let potential = self.controller.potential();
+        let (p, f_nominal, xi) = potential.energy_and_force_de(&k.err);
+        let c = self.stiffness_scale;
+        let el = self
+            .saturation
+            .apply(potential, &k.err, &xi, p, &f_nominal, c);
+        // The wrapped law's wrench and potential, with the stiffness scale.
+        let (f_law, p_law) = if c == 1.0 {
+            (f_nominal, p)
+        } else {
+            (f_nominal * c, p * c)
+        };
+        // Exact gradients of cP and cΦ, for the storage's rate: the
+        // published GIC-2's wrench is not one (`proofs-notes/control.md` §4).
+        let (grad_law, grad_sat) = match potential {
+            Potential::LieAlgebra { .. } => {
+                let b = se3::bernoulli(&xi);
+                (b.tr_mul(&f_law), b.tr_mul(&el.force))
+            }
+            _ => (f_law, el.force),
+        };
+
+        // M, its Cholesky and (N > 6) the dynamically consistent inverse.
+        let m = arm.mass_matrix_at(&trig);
+        let chol = sampled::JointCholesky::new(&m);
+        let consistent = if N > 6 {
+            Consistent::new(&m, &jb)
+        } else {
+            None
+        };
+        let length = length_scale(arm);
+        let lu = if N == 6 { Some(Lu6::new(&jb)) } else { None };
+        let cond = match &lu {
+            Some(lu) => conditioning(&jb, lu.determinant(), length),
+            None => conditioning(&jb, manipulability(&jb), length),
+        };
 
         // Feed-forward: none needed in regulation; else blended on conditioning.
-        let length = length_scale(arm);
         let mut qd_r = SVector::<f64, N>::zeros();
         let mut qdd_r = SVector::<f64, N>::zeros();
-        // M and the dynamically consistent inverse before the blend: the
-        // null-space projector needs them in regulation too.
-        let m = arm.mass_matrix_at(&trig);
-        let consistent = Consistent::new(&m, &jb);
-        let cond = conditioning(&jb, manipulability(&jb), length);
-        let (sing_w, w) = match &consistent {
-            Some(c) if c.is_factored() => {
+        let (sing_w, w) = match (&lu, &consistent) {
+            (Some(lu), _) => {
                 self.feedforward(cond, desired, &k, &jdot, &mut qd_r, &mut qdd_r, |x| {
-                    c.jbar(x)
+                    lu.solve(x)
+                })
+            }
+            (None, Some(cs)) if cs.is_factored() => {
+                self.feedforward(cond, desired, &k, &jdot, &mut qd_r, &mut qdd_r, |x| {
+                    cs.jbar(x)
                 })
             }
             // No usable Λ: no feed-forward and no projection.
@@ -697,104 +800,251 @@ impl<const N: usize> SafeController<N> {
         if w == 0.0 {
             qd_r = SVector::zeros();
             qdd_r = SVector::zeros();
+        } else if w != 1.0 {
+            qd_r *= w;
+            qdd_r *= w;
         }
 
-        // Damping: speed guard first, K_d scaled into the rest of the margin.
-        let (s, guard, rate_bound, null) =
-            self.redundant_damping(&m, &jb, qd, consistent.as_ref(), cond);
-
-        let damp_task = (self.controller.kd() * k.e_v) * s;
-        let id = if w == 1.0 {
-            arm.inverse_dynamics_ref_at(&trig, qd, &qd_r, &qdd_r)
-        } else {
-            arm.inverse_dynamics_ref_at(&trig, qd, &(qd_r * w), &(qdd_r * w))
-        };
-        let full = id - jb.tr_mul(&(el.force + damp_task)) - guard + null;
-        let gravity = arm.gravity_at(&trig);
+        // The ranges' barrier.
         let limit = self.limits.torque();
-        let within = full.iter().zip(limit.iter()).all(|(t, l)| t.abs() <= *l);
-
-        let (tau, ff_scale, d_scale, clamped) = if within && !el.dropped {
-            (full, 1.0, 1.0, false)
-        } else {
-            let statics = gravity - jb.tr_mul(&el.force);
-            let damping = -jb.tr_mul(&damp_task) - guard;
-            // The null-space torque is scaled with the feed-forward.
-            let feedforward = if w == 0.0 { null } else { id - gravity + null };
-            let e = saturation::enforce(&statics, &damping, &feedforward, limit);
-            (e.tau, e.feedforward, e.damping, e.clamped || el.dropped)
+        let bar = match self.limits.joint_ranges() {
+            Some((lo, hi)) => barrier::Barrier::at(q, lo, hi, limit),
+            None => barrier::Barrier::none(),
         };
-        Ok(self.report(
-            Outcome {
-                tau,
-                gravity,
-                w,
-                ff_scale,
-                s,
-                d_scale,
-                clamped,
-                cond,
-                sing_w,
-                guard,
-                rate_bound,
-                null_power: ff_scale * null.dot(qd),
-            },
-            &el,
-            &k,
+
+        // Null space (N > 6): damping or posture, and the barrier through it.
+        let sing_weight = singularity::blend_weight(cond, self.blend_off, self.blend_on);
+        let (null_reserved, tau0) = self.null_space_torque(q, qd, chol.as_ref(), sing_weight);
+
+        // Damping: guard, barrier damping, K_d scaled into the rest.
+        let damping = self.damping(chol.as_ref(), &jb, qd, &bar.engagement, null_reserved);
+        let null = match (&consistent, tau0) {
+            (Some(cs), Some(t0)) if cs.is_factored() && sing_weight > 0.0 => {
+                cs.project_torque(&jb, &t0) * sing_weight
+            }
+            _ => SVector::zeros(),
+        };
+
+        // The main torque: the plain law's terms, the passive joint terms,
+        // then the governor and the torque limits.
+        let damp_task = (self.controller.kd() * k.e_v) * damping.s;
+        let id = arm.inverse_dynamics_ref_at(&trig, qd, &qd_r, &qdd_r);
+        let gravity = arm.gravity_at(&trig);
+        let mut joint_terms = -damping.guard;
+        let mut barrier_torque = SVector::<f64, N>::zeros();
+        if bar.engagement.iter().any(|x| *x > 0.0) {
+            barrier_torque = -bar.gradient - damping.range.component_mul(qd);
+            joint_terms += barrier_torque;
+        }
+        let mut desired_tau = id - jb.tr_mul(&(f_law + damp_task));
+        if joint_terms.iter().any(|x| *x != 0.0) {
+            desired_tau += joint_terms;
+        }
+        if N > 6 {
+            desired_tau += null;
+        }
+        let governor = governor::Governor::new(
+            q,
             qd,
-            previous,
-        ))
+            &gravity,
+            limit,
+            self.limits.joint_speed(),
+            self.limits.joint_ranges(),
+            &damping.minv,
+            self.period,
+        );
+        let main = governor.apply(&desired_tau);
+
+        // The storage's rate for a torque τ: V̇ = ėᵀ(τ − id) + ∂(cP)·e_V + q̇ᵀ∂B (+ posture).
+        let e = qd - qd_r;
+        let posture_rate = match (&self.posture, N > 6) {
+            (Some(pst), true) => qd.dot(&(pst.k_n() * (q - pst.q_n()))),
+            _ => 0.0,
+        };
+        let base_rate = grad_law.dot(&k.e_v) + qd.dot(&bar.gradient) + posture_rate;
+        let v_rate = |tau: &SVector<f64, N>| e.dot(&(tau - id)) + base_rate;
+        let gap_rate = (grad_law - grad_sat).dot(&k.e_v);
+        let gap = if el.dropped { 0.0 } else { p_law - el.potential };
+        let content = tank.unwrap_or(self.reserve);
+        let level = (content + gap).max(0.0);
+
+        // The tank: blend toward the passive law while it is low.
+        let v_main = v_rate(&main.tau);
+        let mut alpha = 1.0;
+        let mut tau = main.tau;
+        let mut f_applied = f_law;
+        let mut clamped = el.dropped;
+        if level < tank::TANK_LOW_SHARE * self.reserve && v_main - gap_rate > 0.0 {
+            let statics = gravity - jb.tr_mul(&grad_sat) + if bar.energy > 0.0 {
+                -bar.gradient
+            } else {
+                SVector::zeros()
+            };
+            let damp = -jb.tr_mul(&damp_task) - damping.guard - damping.range.component_mul(qd);
+            let ff = id - gravity;
+            let passive = saturation::enforce(&statics, &damp, &ff, limit);
+            clamped |= passive.clamped;
+            let v_passive = v_rate(&passive.tau);
+            alpha = tank::weight(level, self.reserve, v_main - gap_rate, v_passive - gap_rate);
+            if alpha < 1.0 {
+                tau = passive.tau + (main.tau - passive.tau) * alpha;
+                f_applied = grad_sat + (f_law - grad_sat) * alpha;
+            }
+        }
+
+        // The torque rate, from the previous command or the initial torque.
+        let mut rate_limited = false;
+        let start = match previous {
+            Some(p) => Some(*p),
+            None if first => Some(gravity),
+            None => None,
+        };
+        if let (Some(rate), Some(prev)) = (self.limits.torque_rate(), start) {
+            (tau, rate_limited) = saturation::limit_rate(&tau, &prev, rate, self.period, limit);
+        }
+
+        let kinetic = 0.5 * e.dot(&(m * e));
+        let posture_energy = match (&self.posture, N > 6) {
+            (Some(pst), true) => pst.energy(q),
+            _ => 0.0,
+        };
+        let v = kinetic + p_law + bar.energy + posture_energy;
+        let (tank_rate, spill) = tank::rate(v_rate(&tau), content, self.reserve);
+        Ok(SafeStep {
+            tau,
+            gravity,
+            feedforward_weight: w,
+            damping_scale: damping.s,
+            saturated: main.acted || alpha < 1.0 || rate_limited || clamped,
+            governed: main.acted,
+            clamped,
+            rate_limited,
+            tank_weight: alpha,
+            tank: level,
+            tank_content: content,
+            tank_rate,
+            storage: v + content,
+            elastic_scale: el.scale,
+            conditioning: cond,
+            singularity_weight: sing_w,
+            guard_torque: -damping.guard,
+            barrier_torque,
+            sampled_rate: damping.rate,
+            e_v: k.e_v,
+            f_g: f_applied,
+            potential: p_law,
+            dissipation: spill,
+            stiffness_margin: damping.s * self.kd_min
+                / (self.stiffness_scale * self.stiffness * 0.5 * self.period),
+        })
     }
 
-    /// `(s, ψ, period·u)`: the `K_d` scale, the speed guard's torque `ψ(q̇)`
-    /// (N·m, applied as `−ψ`; slopes `ψᵢ' = bᵢρᵢ`) and the resulting bound
-    /// on `period · λ_max` of the incremental damping.
+    /// `N > 6`: the null-space torque `τ₀` before projection (the posture
+    /// task or the damping `−d_eff q̇`, plus the barrier over twice its
+    /// width) and the share of the sampled-loop margin its damping takes;
+    /// `(0, None)` for `N = 6` or without a usable `M`.
+    fn null_space_torque(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        chol: Option<&sampled::JointCholesky<N>>,
+        weight: f64,
+    ) -> (f64, Option<SVector<f64, N>>) {
+        let Some(chol) = chol.filter(|_| N > 6 && weight > 0.0) else {
+            return (0.0, None);
+        };
+        let mut trace = 0.0;
+        for i in 0..N {
+            trace += chol.inverse_diagonal(i);
+        }
+        // λ_max(M⁻¹(I − J_bᵀJ̄ᵀ)) ≤ λ_max(M⁻¹) ≤ tr M⁻¹.
+        let cap = NULL_SPACE_SHARE * self.margin;
+        let h = self.period;
+        let (mut tau0, d) = match &self.posture {
+            Some(p) => {
+                // D_n's largest eigenvalue ≤ its trace (positive semidefinite).
+                let d = p.d_n().trace();
+                let u = h * d * weight * trace;
+                let scale = if u <= cap { 1.0 } else { cap / u };
+                (-(p.k_n() * (q - p.q_n())) - (p.d_n() * qd) * scale, d * scale)
+            }
+            None => {
+                let d = self.controller.null_space_damping();
+                let u = h * d * weight * trace;
+                let d_eff = if u <= cap { d } else { d * cap / u };
+                (-(qd * d_eff), d_eff)
+            }
+        };
+        if let Some((lo, hi)) = self.limits.joint_ranges() {
+            // The barrier twice as wide, through the null space first.
+            let wide = barrier::Barrier::at_width(q, lo, hi, self.limits.torque(), 2.0);
+            tau0 -= wide.gradient;
+        }
+        (h * d * weight * trace, Some(tau0))
+    }
+
+    /// The damping stage: the speed guard `ψ` (slopes `ψᵢ' = bᵢρᵢ`), the
+    /// barrier's damping gains, and `s` so that the applied incremental
+    /// damping keeps `period · λ_max(M⁻¹D) ≤ margin`, with `reserved`
+    /// already taken by the null space.
     fn damping(
         &self,
-        m: &SMatrix<f64, N, N>,
+        chol: Option<&sampled::JointCholesky<N>>,
         jb: &SMatrix<f64, 6, N>,
         qd: &SVector<f64, N>,
-    ) -> (f64, SVector<f64, N>, f64) {
-        let Some(chol) = sampled::JointCholesky::new(m) else {
-            // No usable inertia: no damping can be certified stable.
-            return (0.0, SVector::zeros(), 0.0);
-        };
-        // Nothing reserved: `x − 0` and `x + 0` are exact, the 6-joint bits.
-        self.damping_with(&chol, jb, qd, 0.0, self.period)
-    }
-
-    /// [`Self::damping`] with `reserved` of the sampled-loop margin already
-    /// taken (the redundant arm's null-space damping), on a factored `M`.
-    #[inline(always)]
-    fn damping_with(
-        &self,
-        chol: &sampled::JointCholesky<N>,
-        jb: &SMatrix<f64, 6, N>,
-        qd: &SVector<f64, N>,
+        range: &SVector<f64, N>,
         reserved: f64,
-        h: f64,
-    ) -> (f64, SVector<f64, N>, f64) {
+    ) -> Damping<N> {
+        let Some(chol) = chol else {
+            // No usable inertia: no damping can be certified stable.
+            return Damping {
+                s: 0.0,
+                guard: SVector::zeros(),
+                range: SVector::zeros(),
+                rate: 0.0,
+                minv: SVector::repeat(f64::NAN),
+            };
+        };
+        let h = self.period;
+        let minv = SVector::<f64, N>::from_fn(|i, _| chol.inverse_diagonal(i));
         let speed = self.limits.joint_speed();
         let rho = qd.zip_map(speed, speed::engagement);
+        let mut guard = SVector::<f64, N>::zeros();
+        let mut used = 0.0;
         let total: f64 = rho.sum();
-        let mut psi = SVector::<f64, N>::zeros();
-        let mut guard_rate = 0.0;
         if total > 0.0 {
             // Each engaged joint alone may use the guard's share; together no
             // more. The slope ψ' = bρ is what the sampled loop sees.
             let share = SPEED_GUARD_SHARE * self.margin / total.max(1.0);
             for i in 0..N {
                 if rho[i] > 0.0 {
-                    let b = share / (h * chol.inverse_diagonal(i));
-                    psi[i] = b * speed::guard_profile(qd[i], speed[i]);
+                    let b = share / (h * minv[i]);
+                    guard[i] = b * speed::guard_profile(qd[i], speed[i]);
                 }
             }
-            guard_rate = SPEED_GUARD_SHARE * self.margin * total.min(1.0);
+            used += SPEED_GUARD_SHARE * self.margin * total.min(1.0);
+        }
+        let mut range_gain = SVector::<f64, N>::zeros();
+        let engaged: f64 = range.sum();
+        if engaged > 0.0 {
+            let share = RANGE_DAMPING_SHARE * self.margin / engaged.max(1.0);
+            for i in 0..N {
+                if range[i] > 0.0 {
+                    range_gain[i] = share / (h * minv[i]) * range[i];
+                }
+            }
+            used += RANGE_DAMPING_SHARE * self.margin * engaged.min(1.0);
         }
         let u = h * sampled::damping_rate_bound(chol, jb, &self.kd_factor);
-        let room = self.margin - guard_rate - reserved;
+        let room = self.margin - used - reserved;
         let s = if u <= room { 1.0 } else { room / u };
-        (s, psi, s * u + guard_rate + reserved)
+        Damping {
+            s,
+            guard,
+            range: range_gain,
+            rate: s * u + used + reserved,
+            minv,
+        }
     }
 
     /// Weights of the feed-forward `(singularity, total)`, filling `q̇_r`,
@@ -830,48 +1080,7 @@ impl<const N: usize> SafeController<N> {
         }
     }
 
-    /// `N > 6`: the damping stage as [`Self::damping`] with the null-space
-    /// damping's share reserved, and the null-space torque
-    /// `w_sing · (I − J_bᵀJ̄ᵀ)(−d_eff q̇)` (`w_sing` the blend weight of
-    /// `cond`, in regulation too; `d_eff` capped at [`NULL_SPACE_SHARE`]).
-    #[inline(never)]
-    fn redundant_damping(
-        &self,
-        m: &SMatrix<f64, N, N>,
-        jb: &SMatrix<f64, 6, N>,
-        qd: &SVector<f64, N>,
-        consistent: Option<&Consistent<N>>,
-        cond: f64,
-    ) -> (f64, SVector<f64, N>, f64, SVector<f64, N>) {
-        let h = self.period;
-        let Some(chol) = sampled::JointCholesky::new(m) else {
-            return (0.0, SVector::zeros(), 0.0, SVector::zeros());
-        };
-        let d = self.controller.null_space_damping();
-        let weight = singularity::blend_weight(cond, self.blend_off, self.blend_on);
-        let (reserved, null) = match consistent {
-            Some(c) if c.is_factored() && d > 0.0 && weight > 0.0 => {
-                // λ_max(M⁻¹(I − J_bᵀJ̄ᵀ)) ≤ λ_max(M⁻¹) ≤ tr M⁻¹.
-                let mut trace = 0.0;
-                for i in 0..N {
-                    trace += chol.inverse_diagonal(i);
-                }
-                let cap = NULL_SPACE_SHARE * self.margin;
-                let u = h * d * weight * trace;
-                let d_eff = if u <= cap { d } else { d * cap / u };
-                let tau0 = -(qd * d_eff);
-                (
-                    h * d_eff * weight * trace,
-                    c.project_torque(jb, &tau0) * weight,
-                )
-            }
-            _ => (0.0, SVector::zeros()),
-        };
-        let (s, guard, rate) = self.damping_with(&chol, jb, qd, reserved, h);
-        (s, guard, rate, null)
-    }
-
-    /// The saturated potential `c(φ_t(P_t) + φ_r(P_r))` at `(g, g_d)` (J) of this layer.
+    /// The passive fallback's saturated potential `cΦ` at `(g, g_d)` (J).
     pub fn potential_energy(&self, g: &Pose, g_d: &Pose) -> f64 {
         let c = super::potential::ConfigError::new(g, g_d);
         let (p, f, xi) = self.controller.potential().energy_and_force_de(&c);
@@ -887,8 +1096,18 @@ impl<const N: usize> SafeController<N> {
             .potential
     }
 
-    /// `V_sat = ½ q̇_eᵀ M q̇_e + c(φ_t(P_t) + φ_r(P_r))` (J), `q̇_e = q̇ − q̇_r` (`q̇_e = q̇` in
-    /// regulation, where no solve is needed and nothing is refused).
+    /// The joint-range barrier `B(q)` (J); 0 without ranges.
+    pub fn barrier_energy(&self, q: &SVector<f64, N>) -> f64 {
+        match self.limits.joint_ranges() {
+            Some((lo, hi)) => barrier::Barrier::energy_at(q, lo, hi, self.limits.torque()),
+            None => 0.0,
+        }
+    }
+
+    /// `V_sat = ½ q̇_eᵀ M q̇_e + cΦ + B` (J), the passive law's storage
+    /// (`q̇_e = q̇ − q̇_r`, `q̇_e = q̇` in regulation, where no solve is
+    /// needed and nothing is refused; `B` the range barrier). With the tank,
+    /// `V_sat + T = V + F` ([`SafeStep::storage`]).
     ///
     /// # Errors
     /// As [`Controller::lyapunov`] for moving targets.
@@ -900,7 +1119,9 @@ impl<const N: usize> SafeController<N> {
         desired: &Desired,
     ) -> Result<f64, ControlError> {
         let kinetic = self.controller.kinetic_energy(arm, q, qd, desired)?;
-        let v = kinetic + self.potential_energy(&arm.forward_kinematics(q), &desired.pose);
+        let v = kinetic
+            + self.potential_energy(&arm.forward_kinematics(q), &desired.pose)
+            + self.barrier_energy(q);
         if v.is_finite() {
             Ok(v)
         } else {

@@ -1,0 +1,104 @@
+//! The governor: the interval of joint torque that keeps each joint within
+//! its speed limit and stops it before the end of its range, in the style
+//! of ros2_control's soft joint limiter (REFERENCE §9), with gains sized by
+//! the sampled loop.
+//!
+//! On the torque net of gravity, `u = τ − G(q)`, joint `i` is allowed
+//! `−kᵢ(v⁻ᵢ + q̇ᵢ) ≤ uᵢ ≤ kᵢ(v⁺ᵢ − q̇ᵢ)`: no push beyond the soft speed
+//! `v⁺ᵢ` forwards (`v⁻ᵢ` backwards), a brake of slope `kᵢ` past it. The soft
+//! speeds are the speed limit, lowered near an end of the range to
+//! `k_p,i · (distance to the end − margin)`, so a joint is slowed to rest at
+//! [`GOVERNOR_RANGE_MARGIN`] from the end. The slope
+//! `kᵢ = `[`GOVERNOR_GAIN`]`/(h (M⁻¹)ᵢᵢ)` makes one period of the brake take
+//! that share of a speed excess away (a deadbeat brake at 1, unstable at
+//! 2); `k_p,i = a_i/v_i` with the braking deceleration
+//! `a_i = ½τ_limit,i (M⁻¹)ᵢᵢ` stops a joint at full speed within
+//! `vᵢ²/aᵢ`. Then the torque limits. Derivation: `proofs-notes/safety.md` §8.
+
+use nalgebra::SVector;
+
+/// Share of a speed excess the governor's brake removes per period.
+pub const GOVERNOR_GAIN: f64 = 0.5;
+
+/// Distance from the end of a range (rad) at which the governor brings a
+/// joint to rest.
+pub const GOVERNOR_RANGE_MARGIN: f64 = 0.02;
+
+/// The allowed torque interval of each joint at one state (N·m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Governor<const N: usize> {
+    lower: SVector<f64, N>,
+    upper: SVector<f64, N>,
+}
+
+/// What [`Governor::apply`] did.
+pub(crate) struct Governed<const N: usize> {
+    pub tau: SVector<f64, N>,
+    /// Some joint's torque was cut (by the governor or a torque limit).
+    pub acted: bool,
+}
+
+impl<const N: usize> Governor<N> {
+    /// The interval at `(q, q̇)` with gravity `g`, torque limits `limit`,
+    /// speed limits `speed`, optional ranges, the diagonal of `M⁻¹` and the
+    /// period `h`.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn new(
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        g: &SVector<f64, N>,
+        limit: &SVector<f64, N>,
+        speed: &SVector<f64, N>,
+        ranges: Option<(&SVector<f64, N>, &SVector<f64, N>)>,
+        minv_diag: &SVector<f64, N>,
+        h: f64,
+    ) -> Self {
+        let mut lower = -limit;
+        let mut upper = *limit;
+        for i in 0..N {
+            let (l, v, mi) = (limit[i], speed[i], minv_diag[i]);
+            let k = GOVERNOR_GAIN / (h * mi);
+            let (mut v_up, mut v_down) = (v, v);
+            if let Some((lo, hi)) = ranges {
+                let kp = 0.5 * l * mi / v;
+                // min() drops the NaN of an infinite end.
+                v_up = v_up.min(kp * (hi[i] - GOVERNOR_RANGE_MARGIN - q[i]));
+                v_down = v_down.min(kp * (q[i] - lo[i] - GOVERNOR_RANGE_MARGIN));
+            }
+            let mut u_hi = k * (v_up - qd[i]);
+            let mut u_lo = -k * (v_down + qd[i]);
+            if u_lo > u_hi {
+                // Both ends closer than their margins: hold the middle.
+                let mid = 0.5 * (u_lo + u_hi);
+                (u_lo, u_hi) = (mid, mid);
+            }
+            // The torque limits bound the result; a NaN slope (a singular M)
+            // leaves the limits alone.
+            if (g[i] + u_hi) < l {
+                upper[i] = (g[i] + u_hi).max(-l);
+            }
+            if (g[i] + u_lo) > -l {
+                lower[i] = (g[i] + u_lo).min(l);
+            }
+        }
+        Self { lower, upper }
+    }
+
+    /// `tau` clamped into the interval, joint by joint.
+    pub(crate) fn apply(&self, tau: &SVector<f64, N>) -> Governed<N> {
+        let mut out = *tau;
+        let mut acted = false;
+        for i in 0..N {
+            let t = tau[i].max(self.lower[i]).min(self.upper[i]);
+            // A NaN entry becomes the nearer bound of the interval.
+            let t = if t.is_nan() {
+                self.lower[i].max(0.0).min(self.upper[i])
+            } else {
+                t
+            };
+            acted |= t != tau[i];
+            out[i] = t;
+        }
+        Governed { tau: out, acted }
+    }
+}
