@@ -183,7 +183,7 @@ fn bench(c: &mut Criterion) {
             });
         }
         for (name, controller) in &ctl {
-            let mut safe = SafeController::new(*controller, Limits::ur5e(), 1e-3).unwrap();
+            let mut safe = SafeController::new_unchecked(*controller, Limits::ur5e(), 1e-3).unwrap();
             assert!(set
                 .iter()
                 .all(|s| safe.step(&arm, &s.q, &s.qd, &s.desired).is_ok()));
@@ -246,7 +246,7 @@ fn bench(c: &mut Criterion) {
     // The same through the safety layer (the URDF's limits, 1 ms).
     let (_, _, velocity, effort) = arm7.limit_arrays().unwrap();
     let limits7 = Limits::new(effort.into(), velocity.into()).unwrap();
-    let mut safe7 = SafeController::new(gic1, limits7, 1e-3).unwrap();
+    let mut safe7 = SafeController::new_unchecked(gic1, limits7, 1e-3).unwrap();
     let mut i = 0;
     group.bench_function("panda_safe_gic1_step", |b| {
         b.iter(|| {

@@ -98,7 +98,9 @@ fn handle(
         // since this loop's target is fixed).
         ControlError::InvalidTarget(_) => Reaction::Stop,
         ControlError::NonFiniteTorque => Reaction::Stop,
-        ControlError::BadGain { .. } | ControlError::BadLimit { .. } => Reaction::Stop,
+        ControlError::BadGain { .. }
+        | ControlError::BadLimit { .. }
+        | ControlError::ArmTooLight { .. } => Reaction::Stop,
     }
 }
 

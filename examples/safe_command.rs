@@ -73,7 +73,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let k = Matrix3::identity() * 100.0;
     let gic2 = Controller::new(Potential::lie_algebra(k, k), Matrix6::identity() * 50.0)?;
     let limits = Limits::ur5e();
-    let mut safe = SafeController::for_arm(gic2, limits, PERIOD, &arm)?;
+    let mut safe = SafeController::new(gic2, limits, PERIOD, &arm)?;
     let target = paper::regulation(&arm); // rotation error π − 0.01
     let robot = Plant {
         gravity_compensation: GravityCompensation::Declared,

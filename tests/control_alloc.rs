@@ -74,7 +74,7 @@ fn safe_step_allocates_nothing() {
     let mut layers: Vec<SafeController> = Vec::new();
     for c in controllers {
         for (limits, period) in [(Limits::ur5e(), 1e-3), (rate, 2e-3)] {
-            layers.push(SafeController::new(c, limits, period).unwrap());
+            layers.push(SafeController::new_unchecked(c, limits, period).unwrap());
         }
     }
     let q0 = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
@@ -118,10 +118,10 @@ fn safe_step_allocates_nothing() {
                 }
                 Err(_) => err += 1,
             }
-            if let Ok(st) = safe.evaluate(&arm, &q, &qd, &d, None) {
+            if let Ok(st) = safe.evaluate(&arm, &q, &qd, &d, None, None) {
                 sum += st.tau[1];
             }
-            if let Ok(st) = safe.evaluate(&arm, &q, &qd, &d, Some(&Vector6::repeat(5.0))) {
+            if let Ok(st) = safe.evaluate(&arm, &q, &qd, &d, Some(&Vector6::repeat(5.0)), None) {
                 sum += st.tau[2];
             }
         }
@@ -254,7 +254,7 @@ fn redundant_step_allocates_nothing() {
     let mut layers: Vec<SafeController<7>> = controllers
         .iter()
         .map(|c| {
-            SafeController::new(
+            SafeController::new_unchecked(
                 *c,
                 limits
                     .with_torque_rate(SVector::<f64, 7>::repeat(1000.0))

@@ -199,17 +199,17 @@ fn safe_hash() -> u64 {
         .unwrap();
     let mut layers = Vec::new();
     for c in &cs {
-        layers.push(SafeController::new(*c, Limits::ur5e(), 1e-3).unwrap());
-        layers.push(SafeController::new(*c, rate, 2e-3).unwrap());
+        layers.push(SafeController::new_unchecked(*c, Limits::ur5e(), 1e-3).unwrap());
+        layers.push(SafeController::new_unchecked(*c, rate, 2e-3).unwrap());
     }
-    layers.push(SafeController::for_arm(cs[0], Limits::ur5e(), 2e-3, &arms[1]).unwrap());
+    layers.push(SafeController::new(cs[0], Limits::ur5e(), 2e-3, &arms[1]).unwrap());
     let mut h = Fnv::new();
     let mut previous = Vector6::zeros();
     for (i, c) in cases(&arms).iter().enumerate() {
         let arm = &arms[c.arm];
         let layer = &layers[i % layers.len()];
         let prev = if i % 2 == 0 { None } else { Some(&previous) };
-        match layer.evaluate(arm, &c.q, &c.qd, &c.desired, prev) {
+        match layer.evaluate(arm, &c.q, &c.qd, &c.desired, prev, None) {
             Ok(s) => {
                 h.tag("safe");
                 for v in [&s.tau, &s.gravity, &s.guard_torque, &s.e_v, &s.f_g] {

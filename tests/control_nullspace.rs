@@ -533,11 +533,11 @@ fn layers7() -> Vec<(&'static str, SafeController<7>)> {
         ("GIC-2*", Potential::lie_algebra_exact(k, k)),
     ] {
         let c = Controller::new(p, kd).unwrap();
-        out.push((name, SafeController::new(c, limits7(), 1e-3).unwrap()));
-        out.push((name, SafeController::new(c, rate, 2e-3).unwrap()));
+        out.push((name, SafeController::new_unchecked(c, limits7(), 1e-3).unwrap()));
+        out.push((name, SafeController::new_unchecked(c, rate, 2e-3).unwrap()));
         out.push((
             name,
-            SafeController::new(c.with_null_space_damping(50.0), limits7(), 1e-3).unwrap(),
+            SafeController::new_unchecked(c.with_null_space_damping(50.0), limits7(), 1e-3).unwrap(),
         ));
     }
     out
@@ -580,7 +580,7 @@ fn safe_redundant_torque_is_total_and_within_limits() {
                 &q,
                 &qd,
                 &d,
-                if i % 2 == 0 { Some(&prev) } else { None },
+                if i % 2 == 0 { Some(&prev) } else { None }, None,
             )
             .unwrap_or_else(|e| panic!("state {i}: {e}"));
         assert!(s.tau.iter().all(|t| t.is_finite()));
@@ -626,7 +626,7 @@ fn safe_redundant_energy_balance_in_regulation() {
             let qd = rng.vec::<7>(0.8);
             let err = rng.vec::<6>(0.2);
             let d = Desired::at_rest(arm.forward_kinematics(&q) * se3::exp(&err).inverse());
-            let s = layer.evaluate(&arm, &q, &qd, &d, None).unwrap();
+            let s = layer.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
             if s.saturated || s.clamped {
                 continue;
             }
@@ -692,7 +692,7 @@ fn sampled_limit_and_for_arm_on_seven_joints() {
     }
     let k = Matrix3::identity() * 100.0;
     let c = Controller::new(Potential::lie_group(k, k), kd).unwrap();
-    let safe = SafeController::for_arm(c, limits7(), 1e-3, &arm).unwrap();
+    let safe = SafeController::new(c, limits7(), 1e-3, &arm).unwrap();
     assert!(safe.stiffness_scale() > 0.0 && safe.stiffness_scale() <= 1.0);
 }
 
@@ -724,7 +724,7 @@ fn redundant_methods_are_total() {
     )
     .unwrap()
     .with_singularity_fallback(0.01);
-    let safe = SafeController::new(c, limits7(), 1e-3).unwrap();
+    let safe = SafeController::new_unchecked(c, limits7(), 1e-3).unwrap();
     let mut rng = Rng(31);
     let mut oks = 0usize;
     for i in 0..4000 {
@@ -768,7 +768,7 @@ fn redundant_methods_are_total() {
             c.dissipation_rate_with_posture(&arm, &q, &qd, &d, &p),
             c.lyapunov_rate(&arm, &q, &qd, &d),
             c.lyapunov_rate_with_posture(&arm, &q, &qd, &d, &p),
-            safe.evaluate(&arm, &q, &qd, &d, None).map(|s| all(&s.tau)),
+            safe.evaluate(&arm, &q, &qd, &d, None, None).map(|s| all(&s.tau)),
             safe.lyapunov(&arm, &q, &qd, &d),
         ];
         for v in results.into_iter().flatten() {

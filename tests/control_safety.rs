@@ -289,7 +289,7 @@ impl Layer {
             Some(r) => self.limits.with_torque_rate(r).unwrap(),
             None => self.limits,
         };
-        let mut safe = SafeController::new(c, limits, self.period).unwrap();
+        let mut safe = SafeController::new_unchecked(c, limits, self.period).unwrap();
         if let Some(m) = self.margin {
             safe = safe.with_sampling_margin(m).unwrap();
         }
@@ -456,16 +456,16 @@ proptest! {
         let arm = arm();
         let (_, safe, limits, margin) = layer.build();
         let d = Desired { pose: build_target(&arm, &q, &spec), velocity: v, acceleration: a };
-        let s = safe.evaluate(&arm, &q, &qd, &d, prev.as_ref());
+        let s = safe.evaluate(&arm, &q, &qd, &d, prev.as_ref(), None);
         prop_assert!(s.is_ok(), "{:?}", s);
         let s = s.unwrap();
         check_total(&arm, &safe, &limits, margin, &q, &qd, &d, prev.as_ref(), &s)?;
         // The stateful step is the same evaluation, and keeps the torque.
         let mut stepper = safe;
         let first = stepper.step(&arm, &q, &qd, &d).unwrap();
-        prop_assert_eq!(first, safe.evaluate(&arm, &q, &qd, &d, None).unwrap());
+        prop_assert_eq!(first, safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap());
         let second = stepper.step(&arm, &q, &qd, &d).unwrap();
-        prop_assert_eq!(second, safe.evaluate(&arm, &q, &qd, &d, Some(&first.tau)).unwrap());
+        prop_assert_eq!(second, safe.evaluate(&arm, &q, &qd, &d, Some(&first.tau), None).unwrap());
     }
 }
 
@@ -498,7 +498,7 @@ fn total_on_extreme_finite_input() {
     let half_turn = so3::exp(&(Vector3::new(1.0, 2.0, -2.0) * (PI / 3.0)));
     let mut n = 0;
     for (name, c) in controllers() {
-        let safe = SafeController::new(c, limits, 1e-3).unwrap();
+        let safe = SafeController::new_unchecked(c, limits, 1e-3).unwrap();
         for q in joints {
             let r0 = *arm.forward_kinematics(&paper::q0()).rotation();
             for rot in [r0, r0 * half_turn] {
@@ -517,7 +517,7 @@ fn total_on_extreme_finite_input() {
                                     q[0]
                                 );
                                 let s = safe
-                                    .evaluate(&arm, &q, &qd, &d, Some(&Vector6::repeat(1e300)))
+                                    .evaluate(&arm, &q, &qd, &d, Some(&Vector6::repeat(1e300)), None)
                                     .unwrap_or_else(|e| panic!("{tag}: {e:?}"));
                                 for i in 0..6 {
                                     assert!(
@@ -663,7 +663,7 @@ proptest! {
                 d.pose = Pose::new(*d.pose.rotation(), p);
             }
         }
-        prop_assert_eq!(safe.evaluate(&arm, &q, &qd, &d, None), Err(ControlError::NonFiniteInput));
+        prop_assert_eq!(safe.evaluate(&arm, &q, &qd, &d, None, None), Err(ControlError::NonFiniteInput));
         let mut stepper = safe;
         prop_assert_eq!(stepper.step(&arm, &q, &qd, &d), Err(ControlError::NonFiniteInput));
         prop_assert_eq!(c.torque(&arm, &q, &qd, &d), Err(ControlError::NonFiniteInput));
@@ -697,7 +697,7 @@ proptest! {
         let scaled = target(r.matrix() * 1.05);
         let expect = 0.1025 * 3f64.sqrt();
         for got in [
-            safe.evaluate(&arm, &q, &qd, &scaled, None).map(|s| s.tau),
+            safe.evaluate(&arm, &q, &qd, &scaled, None, None).map(|s| s.tau),
             c.torque(&arm, &q, &qd, &scaled),
         ] {
             match got {
@@ -709,7 +709,7 @@ proptest! {
         }
         let reflected = target(-r.matrix());
         for got in [
-            safe.evaluate(&arm, &q, &qd, &reflected, None).map(|s| s.tau),
+            safe.evaluate(&arm, &q, &qd, &reflected, None, None).map(|s| s.tau),
             c.torque(&arm, &q, &qd, &reflected),
         ] {
             match got {
@@ -729,7 +729,7 @@ proptest! {
         });
         prop_assert!(so3::rotation_from_matrix(&rounded).is_ok());
         let ok = target(rounded);
-        prop_assert!(safe.evaluate(&arm, &q, &qd, &ok, None).is_ok());
+        prop_assert!(safe.evaluate(&arm, &q, &qd, &ok, None, None).is_ok());
         // The plain law may refuse a moving target for conditioning, never
         // for the rotation.
         match c.torque(&arm, &q, &qd, &ok) {
@@ -775,8 +775,8 @@ fn transparent_in_the_interior() {
                 acceleration: a,
             };
             for (name, c) in controllers() {
-                let safe = SafeController::new(c, Limits::ur5e(), 1e-3).unwrap();
-                let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+                let safe = SafeController::new_unchecked(c, Limits::ur5e(), 1e-3).unwrap();
+                let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
                 prop_assert_eq!(s.elastic_scale, 1.0, "{} inside the radius", name);
                 prop_assert_eq!(s.singularity_weight, 1.0);
                 total.set(total.get() + 1);
@@ -810,8 +810,8 @@ fn paper_start_is_nominal() {
     let d = gic::sim::Trajectory::desired(&paper::tracking_trajectory(&arm), 0.1);
     assert!(!d.is_at_rest());
     for (name, c) in controllers() {
-        let safe = SafeController::new(c, Limits::ur5e(), 1e-3).unwrap();
-        let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+        let safe = SafeController::new_unchecked(c, Limits::ur5e(), 1e-3).unwrap();
+        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
         let plain = c.step(&arm, &q, &qd, &d).unwrap();
         assert!(s.is_nominal(), "{name}: {s:?}");
         assert_eq!(s.feedforward_weight, 1.0);
@@ -850,7 +850,7 @@ proptest! {
         let arm = arm();
         let (c, safe, _, _) = layer.build();
         let d = Desired::at_rest(build_target(&arm, &q, &spec));
-        let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
         prop_assert_eq!(s.singularity_weight, 1.0);
         if s.saturated {
             prop_assert!(s.feedforward_weight <= 1.0);
@@ -880,8 +880,8 @@ fn regulation_is_never_refused_nor_blended() {
                 let d = Desired::at_rest(target);
                 for (name, c) in controllers() {
                     for period in [1e-3, 2e-3] {
-                        let safe = SafeController::new(c, Limits::ur5e(), period).unwrap();
-                        let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+                        let safe = SafeController::new_unchecked(c, Limits::ur5e(), period).unwrap();
+                        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
                         assert_eq!(s.singularity_weight, 1.0, "{sname} {name}");
                         assert!(s.conditioning < 1e-15);
                         if !s.saturated {
@@ -1038,9 +1038,9 @@ fn singularity_sweeps_are_smooth() {
                 .fold(0.0, f64::max);
             assert!(blowup > 10.0, "{sname} {name}: max |q̇_r| {blowup}");
 
-            let safe = SafeController::new(c, limits, 1e-3).unwrap();
+            let safe = SafeController::new_unchecked(c, limits, 1e-3).unwrap();
             let f = |q: &Vector6<f64>| {
-                let s = safe.evaluate(&arm, q, &qd, &d, None).unwrap();
+                let s = safe.evaluate(&arm, q, &qd, &d, None, None).unwrap();
                 assert!(!s.saturated, "{sname} {name}: torque limit acted at {q:?}");
                 (s.tau, s.feedforward_weight, s.singularity_weight)
             };
@@ -1145,10 +1145,10 @@ fn singularity_sweeps_with_ur5e_limits() {
         .flat_map(|l| sweep_cases().into_iter().map(move |c| (l, c)))
     {
         for (name, c) in controllers() {
-            let safe = SafeController::new(c, limits, 1e-3).unwrap();
+            let safe = SafeController::new_unchecked(c, limits, 1e-3).unwrap();
             let any_saturated = Cell::new(false);
             let f = |q: &Vector6<f64>| {
-                let s = safe.evaluate(&arm, q, &qd, &d, None).unwrap();
+                let s = safe.evaluate(&arm, q, &qd, &d, None, None).unwrap();
                 any_saturated.set(any_saturated.get() || s.saturated);
                 (s.tau, s.feedforward_weight, s.singularity_weight)
             };
@@ -1225,7 +1225,7 @@ fn singularity_sweeps_with_ur5e_limits() {
 fn torque_limit_stage_is_continuous() {
     let arm = arm();
     let [_, (_, c), _] = controllers();
-    let safe = SafeController::new(c, Limits::ur5e(), 1e-3).unwrap();
+    let safe = SafeController::new_unchecked(c, Limits::ur5e(), 1e-3).unwrap();
     let q = Vector6::new(
         0.8680807647738924,
         -2.562369076110498,
@@ -1271,8 +1271,8 @@ fn torque_limit_stage_is_continuous() {
     };
     let inside = with(&q, 1, -2.5622425261104977);
     let outside = with(&inside, 1, inside[1] - 5e-9);
-    let a = safe.evaluate(&arm, &inside, &qd, &d, None).unwrap();
-    let b = safe.evaluate(&arm, &outside, &qd, &d, None).unwrap();
+    let a = safe.evaluate(&arm, &inside, &qd, &d, None, None).unwrap();
+    let b = safe.evaluate(&arm, &outside, &qd, &d, None, None).unwrap();
     let jump = (a.tau - b.tau).norm();
     assert!(
         jump <= 1e-3,
@@ -1302,7 +1302,7 @@ proptest! {
     ) {
         let arm = arm();
         let c = controllers()[which].1;
-        let mut safe = SafeController::new(c, limits, 1e-3).unwrap();
+        let mut safe = SafeController::new_unchecked(c, limits, 1e-3).unwrap();
         let f_max = match bound {
             Some(f) => {
                 safe = safe.with_elastic_bound(f).unwrap();
@@ -1316,7 +1316,7 @@ proptest! {
             *psi *= scale.min(1.0);
         }
         let d = Desired::at_rest(build_target(&arm, &q, &spec));
-        let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
         // Force and moment each within the bound (the potential is saturated
         // part by part).
         let (force, moment) = (s.f_g.fixed_rows::<3>(0).norm(), s.f_g.fixed_rows::<3>(3).norm());
@@ -1355,7 +1355,7 @@ proptest! {
     ) {
         let arm = arm();
         let c = controllers()[if exact { 2 } else { 0 }].1;
-        let mut safe = SafeController::new(c, Limits::ur5e(), 1e-3).unwrap()
+        let mut safe = SafeController::new_unchecked(c, Limits::ur5e(), 1e-3).unwrap()
             .with_stiffness_scale(stiffness).unwrap();
         if let Some(f) = bound {
             safe = safe.with_elastic_bound(f).unwrap();
@@ -1364,7 +1364,7 @@ proptest! {
         let far = Vector6::new(far_p[0], far_p[1], far_p[2], far_r[0], far_r[1], far_r[2]);
         for (inside, xi) in [(true, near), (false, far)] {
             let g_d = g * se3::exp(&xi);
-            let s = safe.evaluate(&arm, &q, &Vector6::zeros(), &Desired::at_rest(g_d), None).unwrap();
+            let s = safe.evaluate(&arm, &q, &Vector6::zeros(), &Desired::at_rest(g_d), None, None).unwrap();
             let p = c.potential_energy(&g, &g_d);
             if inside {
                 prop_assume!(p <= safe.saturation_energy());
@@ -1405,9 +1405,9 @@ fn damping_scale_at_the_paper_start() {
     assert!((h_star - 2.0736e-3).abs() < 1e-7, "h* = {h_star:e}");
     let d = Desired::at_rest(arm.forward_kinematics(&q));
     for (name, c) in controllers() {
-        let s2 = SafeController::new(c, Limits::ur5e(), 2e-3)
+        let s2 = SafeController::new_unchecked(c, Limits::ur5e(), 2e-3)
             .unwrap()
-            .evaluate(&arm, &q, &Vector6::zeros(), &d, None)
+            .evaluate(&arm, &q, &Vector6::zeros(), &d, None, None)
             .unwrap();
         let predicted = 1.0 / (2.0 * 2e-3 / h_star);
         eprintln!(
@@ -1417,9 +1417,9 @@ fn damping_scale_at_the_paper_start() {
         assert!(s2.damping_scale <= predicted * (1.0 + 1e-12));
         assert!(s2.damping_scale >= 0.98 * predicted);
         assert!((s2.sampled_rate - DEFAULT_SAMPLING_MARGIN).abs() < 1e-12);
-        let s1 = SafeController::new(c, Limits::ur5e(), 1e-3)
+        let s1 = SafeController::new_unchecked(c, Limits::ur5e(), 1e-3)
             .unwrap()
-            .evaluate(&arm, &q, &Vector6::zeros(), &d, None)
+            .evaluate(&arm, &q, &Vector6::zeros(), &d, None, None)
             .unwrap();
         assert_eq!(s1.damping_scale, 1.0);
         assert!(s1.sampled_rate < 0.99 && s1.sampled_rate > 1e-3 * 2.0 / h_star);
@@ -1511,7 +1511,7 @@ fn speed_guard_ramps_in_monotonically() {
     let big = Limits::new(Vector6::repeat(1e6), *Limits::ur5e().joint_speed()).unwrap();
     for (limits, strict) in [(big, true), (Limits::ur5e(), false)] {
         for period in [1e-3, 2e-3] {
-            let safe = SafeController::new(c, limits, period).unwrap();
+            let safe = SafeController::new_unchecked(c, limits, period).unwrap();
             for i in 0..6 {
                 let l = limits.joint_speed()[i];
                 for sgn in [1.0, -1.0] {
@@ -1519,7 +1519,7 @@ fn speed_guard_ramps_in_monotonically() {
                     for k in 0..=3000 {
                         let speed = 2.0 * l * k as f64 / 3000.0;
                         let qd = with(&Vector6::zeros(), i, sgn * speed);
-                        let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+                        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
                         let b = s.guard_torque[i].abs();
                         assert!(s.guard_torque[i] * qd[i] <= 0.0, "joint {i} at {speed}");
                         for jj in (0..6).filter(|&jj| jj != i) {
@@ -1566,12 +1566,12 @@ proptest! {
         let arm = arm();
         let c = controllers()[which].1;
         let limits = Limits::new(Vector6::repeat(1e6), speeds).unwrap();
-        let safe = SafeController::new(c, limits, period).unwrap();
+        let safe = SafeController::new_unchecked(c, limits, period).unwrap();
         let mut spec = spec;
         spec.far = false;
         let d = Desired { pose: build_target(&arm, &q, &spec), velocity: v, acceleration: Vector6::zeros() };
         let qd = frac.component_mul(&speeds);
-        let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
         for k in 0..6 {
             if qd[k].abs() <= SPEED_GUARD_ONSET * speeds[k] {
                 prop_assert_eq!(s.guard_torque[k], 0.0);
@@ -1591,7 +1591,7 @@ proptest! {
         // Faster on joint i, others fixed: its damping does not decrease.
         if !s.saturated {
             let faster = with(&qd, i, qd[i].signum() * (qd[i].abs() + extra * speeds[i]));
-            let t = safe.evaluate(&arm, &q, &faster, &d, None).unwrap();
+            let t = safe.evaluate(&arm, &q, &faster, &d, None, None).unwrap();
             if !t.saturated {
                 prop_assert!(
                     t.guard_torque[i].abs() >= s.guard_torque[i].abs(),
@@ -1674,17 +1674,17 @@ fn limits_and_settings_are_validated() {
         .is_ok());
 
     let [(_, c), _, _] = controllers();
-    let make = || SafeController::new(c, Limits::ur5e(), 1e-3).unwrap();
+    let make = || SafeController::new_unchecked(c, Limits::ur5e(), 1e-3).unwrap();
     for bad in bad_values() {
         let msg = expect_bad(
-            SafeController::new(c, Limits::ur5e(), bad),
+            SafeController::new_unchecked(c, Limits::ur5e(), bad),
             LimitField::Period,
             None,
             bad,
         );
         assert!(msg.contains("control period"), "{msg}");
     }
-    assert!(SafeController::new(c, Limits::ur5e(), 1e-6).is_ok());
+    assert!(SafeController::new_unchecked(c, Limits::ur5e(), 1e-6).is_ok());
 
     for bad in [f64::NAN, 0.0, -0.0, -1.0, f64::NEG_INFINITY] {
         let msg = expect_bad(

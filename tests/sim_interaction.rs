@@ -548,7 +548,7 @@ fn passive_with_the_safety_layer() {
             continue;
         }
         let safe =
-            SafeController::for_arm(c, gic::control::Limits::ur5e(), paper::CONTROL_PERIOD, &arm)
+            SafeController::new(c, gic::control::Limits::ur5e(), paper::CONTROL_PERIOD, &arm)
                 .unwrap();
         let rec = run(
             &arm,

@@ -40,7 +40,7 @@ fn config(duration: f64, timing: ControlTiming) -> SimConfig {
 }
 
 fn safe(c: Controller, period: f64) -> SafeController {
-    SafeController::new(c, Limits::ur5e(), period).unwrap()
+    SafeController::new_unchecked(c, Limits::ur5e(), period).unwrap()
 }
 
 fn peak_speed_ratio(rec: &Recording) -> f64 {
@@ -78,7 +78,7 @@ fn lyapunov_identity_with_the_layer_active() {
                 &paper::q0(),
                 &qd0,
                 &gic::sim::Trajectory::desired(&target, 0.0),
-                None,
+                None, None,
             )
             .unwrap();
         assert!(first.elastic_scale < 0.1, "{name}: {}", first.elastic_scale);
@@ -393,7 +393,7 @@ fn stiffness_scale_for_arm_keeps_the_bare_table_stable() {
         cfg.sample_period = 0.02;
         for (name, c) in paper::controllers().unwrap() {
             let plain_scale = safe(c, h);
-            let fitted = SafeController::for_arm(c, Limits::ur5e(), h, &arm).unwrap();
+            let fitted = SafeController::new(c, Limits::ur5e(), h, &arm).unwrap();
             let unfitted = simulate_arm(&arm, &plain_scale, &target, &q0, &Vector6::zeros(), &cfg);
             let diverged = matches!(unfitted, Err(SimError::Diverged { .. }));
             // Every run that `new` leaves diverging is one `for_arm` scales.
@@ -421,7 +421,7 @@ fn stiffness_scale_for_arm_keeps_the_bare_table_stable() {
                     &end.q,
                     &end.qd,
                     &gic::sim::Trajectory::desired(&target, 2.0),
-                    None,
+                    None, None,
                 )
                 .unwrap();
             if !step.saturated {

@@ -196,7 +196,7 @@ fn run(
 }
 
 fn law(c: Controller, period: f64, model: &SerialArm<7>) -> SafeController<7> {
-    SafeController::new(c, limits(model), period).unwrap()
+    SafeController::new_unchecked(c, limits(model), period).unwrap()
 }
 
 /// The URDF's limits reach the layer unchanged: 87 N·m and 2.175 rad/s on

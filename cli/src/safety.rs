@@ -336,13 +336,13 @@ fn execute(job: Job) -> Result<Outcome, String> {
             inconsistent: 0,
         });
     }
-    let safe = SafeController::new(controller, Limits::ur5e(), PERIOD)
+    let safe = SafeController::new_unchecked(controller, Limits::ur5e(), PERIOD)
         .map_err(|e| format!("safety layer for {}: {e}", job.controller))?;
     let trace = simulate(&arm, &safe, traj.as_ref(), dur);
     let mut steps = Vec::with_capacity(trace.samples.len());
     let mut inconsistent = 0;
     for s in &trace.samples {
-        match safe.evaluate(&arm, &s.q, &s.qd, &traj.desired(s.t), None) {
+        match safe.evaluate(&arm, &s.q, &s.qd, &traj.desired(s.t), None, None) {
             Ok(step) => {
                 if step.tau != s.tau {
                     inconsistent += 1;
@@ -888,7 +888,7 @@ pub fn run(opts: &SafetyOpts) -> Result<String, Failure> {
          rtol {:e}, atol {:e}, restarted at every hold interval; every command recorded.\n\
          - Plant: ideal actuators (a plain command beyond the limits is applied as commanded); the simulator stops a run \
          past {} rad/s or a {:e} N·m command.\n\
-         - safe: `SafeController::new(law, Limits::ur5e(), {PERIOD})` with its defaults. Limits: torque {} N·m (J1–J3 base, \
+         - safe: `SafeController::new_unchecked(law, Limits::ur5e(), {PERIOD})` with its defaults. Limits: torque {} N·m (J1–J3 base, \
          shoulder, elbow; J4–J6 wrists 1–3), speed π rad/s on every joint.\n\
          - Columns: peak τ/τ_max = maxᵢ |τᵢ|/limitᵢ over joints and commands, and where; peak q̇/π = maxᵢ |q̇ᵢ|/π, and where; \
          final errors at the end; convergence time as in `reproduce` (rotation < {} rad and position < {} mm from then on); \

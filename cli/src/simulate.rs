@@ -56,9 +56,9 @@ pub fn controller(
     };
     let period = sc.simulation.hold_period;
     let safe = if safety.for_arm {
-        SafeController::for_arm(plain, safety.limits, period, arm)
+        SafeController::new(plain, safety.limits, period, arm)
     } else {
-        SafeController::new(plain, safety.limits, period)
+        SafeController::new_unchecked(plain, safety.limits, period)
     };
     safe.map(|s| Box::new(s) as Box<dyn ArmController + Send + Sync>)
         .map_err(|e| format!("safety layer: {e}"))

@@ -376,13 +376,18 @@ fn run<const N: usize, const E: usize>(
         let (q, qd) = (y.q, y.qd);
         plant.check_speed(t, &qd)?;
         let desired = trajectory.desired(t);
-        let x = stateful.then(|| y.extra[E - 1]);
+        let x0 = stateful.then(|| y.extra[E - 1]);
         let commanded = controller
-            .command_with_state(model, &q, &qd, &desired, previous.as_ref(), x.unwrap_or(0.0))
+            .command_with_state(model, &q, &qd, &desired, previous.as_ref(), x0.unwrap_or(0.0))
             .map_err(|error| SimError::Control { t, error })?;
         let tau = commanded.tau;
         plant.check_torque(t, &tau)?;
+        // A state the law resolves at its first evaluation (NaN: e.g. a full tank).
+        if stateful && !y.extra[E - 1].is_finite() {
+            y.extra[E - 1] = commanded.after_hold;
+        }
         let sent = plant.sent(model, &q, &tau);
+        let x = stateful.then(|| y.extra[E - 1]);
         if i % sched.per_sample == 0 {
             let applied = plant.actuate(&q, &sent);
             let tau = Torques { tau, applied };

@@ -194,15 +194,16 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
             .map(|s| s.dissipation)
     }
 
-    /// The tank's content: [`SafeController::tank_content`], or the reserve
-    /// (a full tank).
+    /// The budget `S` carried by this controller ([`SafeController::budget`]),
+    /// or NaN: a full tank, resolved at the first evaluation.
     fn initial_state(&self) -> Option<f64> {
-        Some(self.tank_content().unwrap_or(self.tank_reserve()))
+        Some(self.budget().unwrap_or(f64::NAN))
     }
 
-    /// [`SafeController::evaluate`] with the tank's content `x`: `ẋ` is
-    /// [`SafeStep::tank_rate`](crate::control::SafeStep::tank_rate), and the
-    /// state after a hold is what [`SafeController::step`] would carry.
+    /// [`SafeController::evaluate`] with the budget `x`: `ẋ = −`
+    /// [`SafeStep::dissipation`](crate::control::SafeStep::dissipation) (the
+    /// spill), and after a hold the budget [`SafeController::step`] would
+    /// carry.
     fn command_with_state(
         &self,
         arm: &SerialArm<N>,
@@ -215,12 +216,13 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
         let s = self.evaluate(arm, q, qd, desired, previous, Some(x))?;
         Ok(StatefulCommand {
             tau: s.tau,
-            rate: s.tank_rate,
-            after_hold: self.next_tank(&s),
+            rate: -s.dissipation,
+            after_hold: s.budget,
         })
     }
 
-    /// [`SafeStep::storage`](crate::control::SafeStep::storage): `V + F`.
+    /// [`SafeStep::storage`](crate::control::SafeStep::storage): the plain
+    /// law's storage `V` with the barrier.
     fn lyapunov_with_state(
         &self,
         arm: &SerialArm<N>,
@@ -233,8 +235,9 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
             .map(|s| s.storage)
     }
 
-    /// [`SafeStep::dissipation`](crate::control::SafeStep::dissipation): the
-    /// tank's spill at content `x`.
+    /// `−`[`SafeStep::storage_rate`](crate::control::SafeStep::storage_rate):
+    /// so the recorder's residual `V(t) − V(0) + ∫(−V̇)` checks the power
+    /// balance the tank books.
     fn dissipation_with_state(
         &self,
         arm: &SerialArm<N>,
@@ -244,7 +247,7 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
         x: f64,
     ) -> Result<f64, ControlError> {
         self.evaluate(arm, q, qd, desired, None, Some(x))
-            .map(|s| s.dissipation)
+            .map(|s| -s.storage_rate)
     }
 }
 

@@ -176,15 +176,20 @@ pub struct SafeStep<const N: usize = 6> {
     /// The tank's level `T = F + c(P − Φ)` (J), ≥ 0: what the layer may still
     /// add beyond the passive law.
     pub tank: f64,
-    /// The tank's content `F` (J) this step started from (so the gap
-    /// `c(P − Φ)` is `tank − tank_content`).
+    /// The tank's content `F = S − V` (J) at this step, kept in
+    /// `[−c(P − Φ), reserve]` (so the gap `c(P − Φ)` is `tank − tank_content`).
     pub tank_content: f64,
-    /// `Ḟ` (W): the rate of the tank's content `F` that
-    /// [`SafeController::step`] integrates, `−V̇` less the spill.
-    pub tank_rate: f64,
-    /// `V + F` (J): the storage of the energy argument,
-    /// `V = ½ėᵀMė + cP + B (+ ½(q − q_n)ᵀK_n(q − q_n))`, `ė = q̇ − w q̇_r`.
+    /// The budget `S = V + F` (J) carried to the next step: the storage of the
+    /// energy argument, which changes only by what the tank spills.
+    pub budget: f64,
+    /// The plain law's storage at this state (J):
+    /// `V = ½ėᵀMė + cP + B (+ ½(q − q_n)ᵀK_n(q − q_n))`, `ė = q̇ − w q̇_r`,
+    /// `B` the range barrier.
     pub storage: f64,
+    /// `V̇` (W) under the commanded torque, from the power balance
+    /// `ėᵀ(τ − M q̈_r − C q̇_r − G) + ∂(cP)·e_V + q̇ᵀ∂B` (exact under
+    /// continuous control when `w` is constant, e.g. in regulation).
+    pub storage_rate: f64,
     /// The smaller of `φ_t'(P_t)`, `φ_r'(P_r)` of the passive fallback's
     /// saturated potential, in `(0, 1]` (1 inside its quadratic region).
     /// 0 only where an overflowed wrench was dropped.
@@ -211,9 +216,9 @@ pub struct SafeStep<const N: usize = 6> {
     pub f_g: Vector6<f64>,
     /// The potential `cP` of the wrapped law at this state (J).
     pub potential: f64,
-    /// Power leaving the storage `V + F` (W), ≥ 0: what the tank spills at
-    /// its top. Under continuous control
-    /// `storage(t) + ∫₀ᵗ dissipation = storage(0)`.
+    /// Power the tank spills at its top (W), ≥ 0: the rate at which the
+    /// budget `S` falls under continuous control (`Ṡ = −dissipation`); a
+    /// sampled step spills instead what lies above the reserve.
     pub dissipation: f64,
     /// `s·λ_min(K_d) / (c·κ·period/2)`: the sampled loop's stiffness
     /// check (Jury's `β > α/2` for the stiffest mode with the weakest
@@ -278,8 +283,8 @@ pub struct SafeController<const N: usize = 6> {
     initial: InitialTorque<N>,
     posture: Option<Posture<N>>,
     previous: Option<SVector<f64, N>>,
-    /// The tank's content `F` (J); `None` before the first step.
-    tank: Option<f64>,
+    /// The budget `S = V + F` (J); `None` before the first step.
+    budget: Option<f64>,
 }
 
 /// Rejects `N < 6` at compile time.
@@ -453,7 +458,7 @@ impl<const N: usize> SafeController<N> {
             initial: InitialTorque::Gravity,
             posture: None,
             previous: None,
-            tank: None,
+            budget: None,
         })
     }
 
@@ -646,17 +651,17 @@ impl<const N: usize> SafeController<N> {
         self.reserve
     }
 
-    /// The tank's content `F` (J) carried to the next step; `None` before
+    /// The budget `S = V + F` (J) carried to the next step; `None` before
     /// the first.
-    pub fn tank_content(&self) -> Option<f64> {
-        self.tank
+    pub fn budget(&self) -> Option<f64> {
+        self.budget
     }
 
     /// Forget the previous torque and the tank: the next step starts afresh
     /// (rate limit from the [`InitialTorque`], a full tank).
     pub fn reset(&mut self) {
         self.previous = None;
-        self.tank = None;
+        self.budget = None;
     }
 
     /// # Evaluation
@@ -681,25 +686,19 @@ impl<const N: usize> SafeController<N> {
             // Filled in by `evaluate` from G(q).
             (None, InitialTorque::Gravity) => None,
         };
-        let out = self.evaluate_with(arm, q, qd, desired, previous.as_ref(), self.tank, true)?;
+        let out = self.evaluate_with(arm, q, qd, desired, previous.as_ref(), self.budget, true)?;
         self.previous = Some(out.tau);
-        self.tank = Some(self.next_tank(&out));
+        self.budget = Some(out.budget);
         Ok(out)
-    }
-
-    /// The tank's content after one period from the step `out`, kept in
-    /// `[−gap, reserve]` (the level `T = F + gap` never below 0).
-    pub(crate) fn next_tank(&self, out: &SafeStep<N>) -> f64 {
-        let gap = out.tank - out.tank_content;
-        let next = out.tank_content + self.period * out.tank_rate;
-        next.min(self.reserve).max(-gap)
     }
 
     /// The step without state: `previous` is the torque commanded one period
     /// earlier (for the torque-rate limit; `None`: from the
-    /// [`InitialTorque`] if it is `Gravity`, else no rate limit), `tank` the
-    /// tank's content `F` (J; `None`: a full tank, the reserve). Allocates
-    /// nothing.
+    /// [`InitialTorque`] if it is `Gravity`, else no rate limit), `budget` the
+    /// energy budget `S` carried from the previous step ([`SafeStep::budget`];
+    /// `None`: a full tank, `S = V + reserve`). The tank's content is
+    /// observed as `F = S − V`: what the storage `V` gained since the last
+    /// step came out of the tank, whatever caused it. Allocates nothing.
     ///
     /// Total on finite input: for every finite `q`, `q̇` and desired state
     /// (singular configurations, speeds past the limits, far targets, joints
@@ -720,9 +719,9 @@ impl<const N: usize> SafeController<N> {
         qd: &SVector<f64, N>,
         desired: &Desired,
         previous: Option<&SVector<f64, N>>,
-        tank: Option<f64>,
+        budget: Option<f64>,
     ) -> Result<SafeStep<N>, ControlError> {
-        self.evaluate_with(arm, q, qd, desired, previous, tank, false)
+        self.evaluate_with(arm, q, qd, desired, previous, budget, false)
     }
 
     /// [`Self::evaluate`]; `first` says that a missing `previous` is the
@@ -736,7 +735,7 @@ impl<const N: usize> SafeController<N> {
         qd: &SVector<f64, N>,
         desired: &Desired,
         previous: Option<&SVector<f64, N>>,
-        tank: Option<f64>,
+        budget: Option<f64>,
         first: bool,
     ) -> Result<SafeStep<N>, ControlError> {
         Controller::check_inputs(q, qd, desired)?;
@@ -865,7 +864,17 @@ impl<const N: usize> SafeController<N> {
         let v_rate = |tau: &SVector<f64, N>| e.dot(&(tau - id)) + base_rate;
         let gap_rate = (grad_law - grad_sat).dot(&k.e_v);
         let gap = if el.dropped { 0.0 } else { p_law - el.potential };
-        let content = tank.unwrap_or(self.reserve);
+        let kinetic = 0.5 * e.dot(&(m * e));
+        let posture_energy = match (&self.posture, N > 6) {
+            (Some(pst), true) => pst.energy(q),
+            _ => 0.0,
+        };
+        let v = kinetic + p_law + bar.energy + posture_energy;
+        // The content is observed from the budget, kept within [−gap, reserve].
+        let content = match budget {
+            Some(b) if b.is_finite() && v.is_finite() => (b - v).min(self.reserve).max(-gap),
+            _ => self.reserve,
+        };
         let level = (content + gap).max(0.0);
 
         // The tank: blend toward the passive law while it is low.
@@ -903,13 +912,8 @@ impl<const N: usize> SafeController<N> {
             (tau, rate_limited) = saturation::limit_rate(&tau, &prev, rate, self.period, limit);
         }
 
-        let kinetic = 0.5 * e.dot(&(m * e));
-        let posture_energy = match (&self.posture, N > 6) {
-            (Some(pst), true) => pst.energy(q),
-            _ => 0.0,
-        };
-        let v = kinetic + p_law + bar.energy + posture_energy;
-        let (tank_rate, spill) = tank::rate(v_rate(&tau), content, self.reserve);
+        let v_dot = v_rate(&tau);
+        let spill = tank::spill(v_dot, content, self.reserve);
         Ok(SafeStep {
             tau,
             gravity,
@@ -922,8 +926,9 @@ impl<const N: usize> SafeController<N> {
             tank_weight: alpha,
             tank: level,
             tank_content: content,
-            tank_rate,
-            storage: v + content,
+            budget: v + content,
+            storage: v,
+            storage_rate: v_dot,
             elastic_scale: el.scale,
             conditioning: cond,
             singularity_weight: sing_w,

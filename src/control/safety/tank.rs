@@ -2,10 +2,11 @@
 //! or take from the closed loop, so that clipping, the governor and the
 //! rest of the layer's non-passive terms keep a storage function.
 //!
-//! The layer stores `F` (J), the tank's energy relative to the storage
-//! `V = ½ėᵀMė + cP + B` of the plain law (with the joint-range barrier `B`):
-//! `Ḟ = −V̇` along the closed loop, so `V + F` changes only by what the tank
-//! spills at its top. Its level is `T = F + c(P − Φ)`, with `Φ` the
+//! The layer carries a budget `S` (J) and observes the tank's content as
+//! `F = S − V`, with `V = ½ėᵀMė + cP + B` the storage of the plain law (and
+//! the joint-range barrier `B`): whatever raised `V` since the last step
+//! came out of the tank, so `V + F = S` changes only by what the tank spills
+//! at its top. Its level is `T = F + c(P − Φ)`, with `Φ` the
 //! saturated potential of the passive fallback, whose own storage
 //! `V_sat = V − c(P − Φ)` makes `V_sat + T = V + F`: `T` is the energy the
 //! layer may still spend beyond the passive law. The layer keeps `T ≥ 0` by
@@ -51,17 +52,16 @@ pub(crate) fn weight(level: f64, reserve: f64, p_main: f64, p_passive: f64) -> f
     neutral + (1.0 - neutral) * open
 }
 
-/// `(Ḟ, spill)` (W) for the storage rate `v_dot = V̇` (W) at content `free`
-/// (J): `Ḟ = −V̇`, except that filling tapers to 0 over the top
-/// [`TANK_TOP_SHARE`] of the reserve; what does not go in is spilled
-/// (`spill ≥ 0`, and `Ḟ + spill = −V̇`).
-pub(crate) fn rate(v_dot: f64, free: f64, reserve: f64) -> (f64, f64) {
+/// The spill (W, ≥ 0) at content `free` (J) when the storage changes at
+/// `v_dot = V̇` (W): what flows in (`−V̇ > 0`) is kept up to the top
+/// [`TANK_TOP_SHARE`] of the reserve and spilled, smoothly more, above it
+/// (all of it at the reserve), so that under continuous control `Ḟ = −V̇ −
+/// spill` keeps `F ≤ reserve`.
+pub(crate) fn spill(v_dot: f64, free: f64, reserve: f64) -> f64 {
     let inflow = -v_dot;
-    if inflow <= 0.0 {
-        return (inflow, 0.0);
+    if !(inflow > 0.0) {
+        return 0.0;
     }
     let band = TANK_TOP_SHARE * reserve;
-    let keep = 1.0 - smoothstep((free - (reserve - band)) / band);
-    let kept = inflow * keep;
-    (kept, inflow - kept)
+    inflow * smoothstep((free - (reserve - band)) / band)
 }
