@@ -183,7 +183,8 @@ fn bench(c: &mut Criterion) {
             });
         }
         for (name, controller) in &ctl {
-            let mut safe = SafeController::new_unchecked(*controller, Limits::ur5e(), 1e-3).unwrap();
+            let mut safe =
+                SafeController::new_unchecked(*controller, Limits::ur5e(), 1e-3).unwrap();
             assert!(set
                 .iter()
                 .all(|s| safe.step(&arm, &s.q, &s.qd, &s.desired).is_ok()));

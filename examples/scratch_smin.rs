@@ -13,7 +13,12 @@ fn show<const N: usize>(name: &str, arm: &SerialArm<N>, limits: Limits<N>, h: f6
 fn main() {
     let u = SerialArm::ur5e();
     for h in [0.001, 0.002] {
-        show("ur5e+0.1", &u.clone().with_armature(&SVector::repeat(0.1)), Limits::ur5e(), h);
+        show(
+            "ur5e+0.1",
+            &u.clone().with_armature(&SVector::repeat(0.1)),
+            Limits::ur5e(),
+            h,
+        );
         show("ur5e bare", &u, Limits::ur5e(), h);
         show("seo2024", &SerialArm::ur5e_seo2024(), Limits::ur5e(), h);
     }
@@ -21,7 +26,12 @@ fn main() {
     let p = SerialArm::<7>::from_urdf(xml, "panda_link0", "panda_link8").unwrap();
     let l = Limits::from_arm(&p).unwrap();
     for h in [0.001, 0.002] {
-        show("panda+0.1", &p.clone().with_armature(&SVector::repeat(0.1)), l, h);
+        show(
+            "panda+0.1",
+            &p.clone().with_armature(&SVector::repeat(0.1)),
+            l,
+            h,
+        );
         show("panda bare", &p, l, h);
     }
 }

@@ -171,7 +171,9 @@ fn main() {
         c.torque(&arm, &s.q, &s.qd, &s.desired)
             .map_or(f64::NAN, |t| t[0])
     };
-    let safe = |c: Controller| SafeController::new_unchecked(c, Limits::ur5e(), 1e-3).expect("valid limits");
+    let safe = |c: Controller| {
+        SafeController::new_unchecked(c, Limits::ur5e(), 1e-3).expect("valid limits")
+    };
     let (safe1, safe2, safe2x) = (safe(gic1), safe(gic2), safe(gic2x));
     let safe_torque = |c: &SafeController, s: &State| {
         c.evaluate(&arm, &s.q, &s.qd, &s.desired, None, None)

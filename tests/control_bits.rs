@@ -15,6 +15,11 @@
 //! The states mix moving and resting targets, the UR5e with and without
 //! armature, the authors' fallback on and off, near-singular wrists and
 //! joint speeds past the limits, so every branch of both layers is reached.
+//!
+//! The safety layer's hash was recorded again when the layer was redesigned
+//! (issue 17: the governor, the range barrier and the energy tank; every
+//! `SafeStep` field, the new ones included), on branch `safety` at the
+//! commit that adds this note: from then on it guards those bits.
 
 use gic::control::{Controller, Desired, Limits, Potential, SafeController};
 use gic::robot::SerialArm;
@@ -23,8 +28,8 @@ use nalgebra::{Matrix3, Matrix6, Vector6};
 
 /// Recorded on main (3b612da), see the module docs.
 const EXPECTED_CONTROLLER: u64 = 0xcd49_86f7_9d2b_a3b7;
-/// Recorded on main (3b612da), see the module docs.
-const EXPECTED_SAFE: u64 = 0x0d90_c227_ce0e_f890;
+/// Recorded after the issue-17 redesign, see the module docs.
+const EXPECTED_SAFE: u64 = 0x5f29_2c2d_c833_80d6;
 
 const STATES: usize = 10_000;
 
@@ -202,7 +207,7 @@ fn safe_hash() -> u64 {
         layers.push(SafeController::new_unchecked(*c, Limits::ur5e(), 1e-3).unwrap());
         layers.push(SafeController::new_unchecked(*c, rate, 2e-3).unwrap());
     }
-    layers.push(SafeController::new(cs[0], Limits::ur5e(), 2e-3, &arms[1]).unwrap());
+    layers.push(SafeController::new(cs[0], Limits::ur5e(), 2e-3, &arms[0]).unwrap());
     let mut h = Fnv::new();
     let mut previous = Vector6::zeros();
     for (i, c) in cases(&arms).iter().enumerate() {
@@ -212,7 +217,14 @@ fn safe_hash() -> u64 {
         match layer.evaluate(arm, &c.q, &c.qd, &c.desired, prev, None) {
             Ok(s) => {
                 h.tag("safe");
-                for v in [&s.tau, &s.gravity, &s.guard_torque, &s.e_v, &s.f_g] {
+                for v in [
+                    &s.tau,
+                    &s.gravity,
+                    &s.guard_torque,
+                    &s.barrier_torque,
+                    &s.e_v,
+                    &s.f_g,
+                ] {
                     h.v(v);
                 }
                 for x in [
@@ -225,10 +237,16 @@ fn safe_hash() -> u64 {
                     s.potential,
                     s.dissipation,
                     s.stiffness_margin,
+                    s.tank_weight,
+                    s.tank,
+                    s.tank_content,
+                    s.budget,
+                    s.storage,
+                    s.storage_rate,
                 ] {
                     h.f(x);
                 }
-                for b in [s.saturated, s.clamped, s.rate_limited] {
+                for b in [s.saturated, s.clamped, s.rate_limited, s.governed] {
                     h.byte(u8::from(b));
                 }
                 previous = s.tau;

@@ -533,11 +533,15 @@ fn layers7() -> Vec<(&'static str, SafeController<7>)> {
         ("GIC-2*", Potential::lie_algebra_exact(k, k)),
     ] {
         let c = Controller::new(p, kd).unwrap();
-        out.push((name, SafeController::new_unchecked(c, limits7(), 1e-3).unwrap()));
+        out.push((
+            name,
+            SafeController::new_unchecked(c, limits7(), 1e-3).unwrap(),
+        ));
         out.push((name, SafeController::new_unchecked(c, rate, 2e-3).unwrap()));
         out.push((
             name,
-            SafeController::new_unchecked(c.with_null_space_damping(50.0), limits7(), 1e-3).unwrap(),
+            SafeController::new_unchecked(c.with_null_space_damping(50.0), limits7(), 1e-3)
+                .unwrap(),
         ));
     }
     out
@@ -580,7 +584,8 @@ fn safe_redundant_torque_is_total_and_within_limits() {
                 &q,
                 &qd,
                 &d,
-                if i % 2 == 0 { Some(&prev) } else { None }, None,
+                if i % 2 == 0 { Some(&prev) } else { None },
+                None,
             )
             .unwrap_or_else(|e| panic!("state {i}: {e}"));
         assert!(s.tau.iter().all(|t| t.is_finite()));
@@ -633,23 +638,26 @@ fn safe_redundant_energy_balance_in_regulation() {
             let qdd = arm.forward_dynamics(&q, &qd, &s.tau).unwrap();
             let v = |t: f64| {
                 layer
-                    .lyapunov(
+                    .evaluate(
                         &arm,
                         &(q + qd * t + qdd * (0.5 * t * t)),
                         &(qd + qdd * t),
                         &d,
+                        None,
+                        None,
                     )
                     .unwrap()
+                    .storage
             };
             let h = 1e-4;
             let fd = (8.0 * (v(h) - v(-h)) - (v(2.0 * h) - v(-2.0 * h))) / (12.0 * h);
-            let scale = s.dissipation.abs() + s.tau.amax() * qd.amax() + v(0.0);
-            let rel = (fd + s.dissipation).abs() / scale;
+            let scale = s.storage_rate.abs() + s.tau.amax() * qd.amax() + v(0.0);
+            let rel = (fd - s.storage_rate).abs() / scale;
             worst = worst.max(rel);
             assert!(
                 rel <= 1e-9,
-                "{name}: dV/dt {fd} vs −dissipation {}",
-                -s.dissipation
+                "{name}: dV/dt {fd} vs the booked V̇ {}",
+                s.storage_rate
             );
             // The null-space torque is weighted by the blend of `conditioning`
             // in regulation too.
@@ -768,7 +776,8 @@ fn redundant_methods_are_total() {
             c.dissipation_rate_with_posture(&arm, &q, &qd, &d, &p),
             c.lyapunov_rate(&arm, &q, &qd, &d),
             c.lyapunov_rate_with_posture(&arm, &q, &qd, &d, &p),
-            safe.evaluate(&arm, &q, &qd, &d, None, None).map(|s| all(&s.tau)),
+            safe.evaluate(&arm, &q, &qd, &d, None, None)
+                .map(|s| all(&s.tau)),
             safe.lyapunov(&arm, &q, &qd, &d),
         ];
         for v in results.into_iter().flatten() {

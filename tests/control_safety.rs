@@ -56,8 +56,8 @@ use std::cell::Cell;
 
 use gic::control::{
     conditioning, sampled_stability_limit, ControlError, Controller, Desired, LimitField, Limits,
-    SafeController, SafeStep, DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON, DEFAULT_ELASTIC_SHARE,
-    DEFAULT_SAMPLING_MARGIN, SPEED_GUARD_ONSET,
+    Potential, SafeController, SafeStep, DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON,
+    DEFAULT_ELASTIC_SHARE, DEFAULT_SAMPLING_MARGIN, SPEED_GUARD_ONSET,
 };
 use gic::lie::GeometryError;
 use gic::robot::SerialArm;
@@ -460,12 +460,18 @@ proptest! {
         prop_assert!(s.is_ok(), "{:?}", s);
         let s = s.unwrap();
         check_total(&arm, &safe, &limits, margin, &q, &qd, &d, prev.as_ref(), &s)?;
-        // The stateful step is the same evaluation, and keeps the torque.
+        // The stateful step is the same evaluation, its rate limit starting
+        // from G(q) (the default initial torque), and keeps the torque and
+        // the budget.
         let mut stepper = safe;
         let first = stepper.step(&arm, &q, &qd, &d).unwrap();
-        prop_assert_eq!(first, safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap());
+        let hold = arm.gravity(&q);
+        prop_assert_eq!(first, safe.evaluate(&arm, &q, &qd, &d, Some(&hold), None).unwrap());
         let second = stepper.step(&arm, &q, &qd, &d).unwrap();
-        prop_assert_eq!(second, safe.evaluate(&arm, &q, &qd, &d, Some(&first.tau), None).unwrap());
+        prop_assert_eq!(
+            second,
+            safe.evaluate(&arm, &q, &qd, &d, Some(&first.tau), Some(first.budget)).unwrap()
+        );
     }
 }
 
@@ -517,7 +523,14 @@ fn total_on_extreme_finite_input() {
                                     q[0]
                                 );
                                 let s = safe
-                                    .evaluate(&arm, &q, &qd, &d, Some(&Vector6::repeat(1e300)), None)
+                                    .evaluate(
+                                        &arm,
+                                        &q,
+                                        &qd,
+                                        &d,
+                                        Some(&Vector6::repeat(1e300)),
+                                        None,
+                                    )
                                     .unwrap_or_else(|e| panic!("{tag}: {e:?}"));
                                 for i in 0..6 {
                                     assert!(
@@ -828,8 +841,26 @@ fn paper_start_is_nominal() {
         assert!((s.f_g - plain.f_g).norm() <= 1e-12 * plain.f_g.norm());
         assert_eq!(s.gravity, arm.gravity(&q));
         assert_eq!(s.gravity_compensated(), s.tau - s.gravity);
+        // The storage falls at the damping's power, and the full tank spills it.
+        // (GIC-2's published wrench adds the defect (𝓑ᵀK_ξξ − K_ξξ)·e_V.)
         let kd_power = s.e_v.dot(&(c.kd() * s.e_v));
-        assert!((s.dissipation - kd_power).abs() <= 1e-12 * kd_power.max(1e-300));
+        let defect = match c.potential() {
+            Potential::LieAlgebra { k_xi } => {
+                let g = arm.forward_kinematics(&q);
+                (gic::control::f_g2_exact(&g, &d.pose, k_xi)
+                    - gic::control::f_g2(&g, &d.pose, k_xi))
+                .dot(&s.e_v)
+            }
+            _ => 0.0,
+        };
+        let scale = kd_power + s.f_g.dot(&s.e_v).abs() + defect.abs();
+        assert!(
+            (s.storage_rate + kd_power - defect).abs() <= 1e-12 * scale,
+            "{name}: V̇ {} vs {}",
+            s.storage_rate,
+            defect - kd_power
+        );
+        assert!((s.dissipation - (kd_power - defect).max(0.0)).abs() <= 1e-12 * scale);
     }
 }
 
@@ -880,7 +911,8 @@ fn regulation_is_never_refused_nor_blended() {
                 let d = Desired::at_rest(target);
                 for (name, c) in controllers() {
                     for period in [1e-3, 2e-3] {
-                        let safe = SafeController::new_unchecked(c, Limits::ur5e(), period).unwrap();
+                        let safe =
+                            SafeController::new_unchecked(c, Limits::ur5e(), period).unwrap();
                         let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
                         assert_eq!(s.singularity_weight, 1.0, "{sname} {name}");
                         assert!(s.conditioning < 1e-15);
@@ -1287,12 +1319,14 @@ fn torque_limit_stage_is_continuous() {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(400))]
 
-    /// Claim 6, bound: for GIC-1 and GIC-2 the force and the moment of `f_g`
-    /// are each `≤ 0.75·min(limit)` (default) or `≤ F` (`with_elastic_bound(F)`); `elastic_scale = 1` below the
-    /// saturation energy, and whenever it is 1, `f_g` is the nominal `f_G`.
+    /// Claim 6, bound: for GIC-1 the force and the moment of the passive
+    /// fallback's wrench (`passive_force`) are each `≤ 0.75·min(limit)`
+    /// (default) or `≤ F` (`with_elastic_bound(F)`); `elastic_scale = 1`
+    /// below the saturation energy, and whenever it is 1 the wrench is the
+    /// nominal `f_G`.
     #[test]
     fn elastic_wrench_is_bounded(
-        which in 0..2usize,
+        which in 0..1usize,
         limits in prop_oneof![Just(Limits::ur5e()), random_limits()],
         bound in proptest::option::of(log_uniform(3.0).prop_map(|x| x.abs() + 0.01)),
         q in joints_anywhere(),
@@ -1317,24 +1351,26 @@ proptest! {
         }
         let d = Desired::at_rest(build_target(&arm, &q, &spec));
         let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
+        let f_pas = safe.passive_force(&arm.forward_kinematics(&q), &d.pose);
         // Force and moment each within the bound (the potential is saturated
         // part by part).
-        let (force, moment) = (s.f_g.fixed_rows::<3>(0).norm(), s.f_g.fixed_rows::<3>(3).norm());
+        let (force, moment) = (f_pas.fixed_rows::<3>(0).norm(), f_pas.fixed_rows::<3>(3).norm());
         prop_assert!(force <= f_max * (1.0 + 1e-12), "‖f‖ {force} > {f_max}");
         prop_assert!(moment <= f_max * (1.0 + 1e-12), "‖m‖ {moment} > {f_max}");
         let p = c.potential_energy(&arm.forward_kinematics(&q), &d.pose);
         if p <= safe.saturation_energy() {
             prop_assert_eq!(s.elastic_scale, 1.0);
             let f = c.elastic_force(&arm.forward_kinematics(&q), &d.pose);
-            prop_assert!((s.f_g - f).norm() <= 1e-12 * f.norm() + 1e-300);
-            prop_assert!((s.potential - p).abs() <= 1e-12 * p);
+            prop_assert!((f_pas - f).norm() <= 1e-12 * f.norm() + 1e-300);
+            let phi = safe.potential_energy(&arm.forward_kinematics(&q), &d.pose);
+            prop_assert!((phi - p).abs() <= 1e-12 * p);
         }
         // The scale is that of the most saturated part: in (0, 1], and 1
         // exactly when the wrench is the nominal one.
         prop_assert!(s.elastic_scale > 0.0 && s.elastic_scale <= 1.0);
         if s.elastic_scale == 1.0 {
             let f = c.elastic_force(&arm.forward_kinematics(&q), &d.pose);
-            prop_assert_eq!(s.f_g, f);
+            prop_assert_eq!(f_pas, f);
         }
     }
 
@@ -1377,13 +1413,15 @@ proptest! {
             let plus = safe.potential_energy(&(g * se3::exp(&(e * t))), &g_d);
             let minus = safe.potential_energy(&(g * se3::exp(&(e * -t))), &g_d);
             let fd = (plus - minus) / (2.0 * t);
-            let an = s.f_g.dot(&e);
-            let scale = s.f_g.norm() * e.norm();
+            let f_pas = safe.passive_force(&g, &g_d);
+            let an = f_pas.dot(&e);
+            let scale = f_pas.norm() * e.norm();
             prop_assert!(
                 (fd - an).abs() <= 1e-7 * scale + 1e-12,
                 "inside {inside}: fd {fd:e} vs f·e {an:e} (‖f‖‖e‖ {scale:e})"
             );
-            prop_assert!((safe.potential_energy(&g, &g_d) - s.potential).abs() <= 1e-12 * s.potential.max(1.0));
+            // The main path's potential is the wrapped law's cP.
+            prop_assert!((s.potential - c.potential_energy(&g, &g_d) * stiffness).abs() <= 1e-12 * s.potential.max(1.0));
         }
     }
 }
@@ -1581,13 +1619,28 @@ proptest! {
         }
         let guard_power: f64 = (0..6).map(|k| -s.guard_torque[k] * qd[k]).sum();
         prop_assert!(guard_power >= 0.0);
-        let kd_power = s.damping_scale * s.e_v.dot(&(c.kd() * s.e_v));
         prop_assert!(s.dissipation >= 0.0);
-        prop_assert!(s.dissipation >= guard_power * (1.0 - 1e-12));
-        prop_assert!(
-            (s.dissipation - kd_power - guard_power).abs() <= 1e-12 * s.dissipation.max(1e-300),
-            "dissipation {} vs {kd_power} + {guard_power}", s.dissipation
-        );
+        // In regulation (ė = q̇) the storage falls at the damping's and the
+        // guard's power, when nothing clips.
+        let r = safe.evaluate(&arm, &q, &qd, &Desired::at_rest(d.pose), None, None).unwrap();
+        if !r.saturated {
+            let guard_power: f64 = (0..6).map(|k| -r.guard_torque[k] * qd[k]).sum();
+            let kd_power = r.damping_scale * r.e_v.dot(&(c.kd() * r.e_v));
+            // GIC-2's published wrench is not the gradient of its potential:
+            // its storage carries the defect (𝓑ᵀK_ξξ − K_ξξ)·e_V.
+            let defect = match c.potential() {
+                Potential::LieAlgebra { k_xi } => {
+                    let g = arm.forward_kinematics(&q);
+                    (gic::control::f_g2_exact(&g, &d.pose, k_xi) - gic::control::f_g2(&g, &d.pose, k_xi)).dot(&r.e_v)
+                }
+                _ => 0.0,
+            };
+            let scale = kd_power + guard_power + defect.abs() + r.tau.amax() * qd.amax();
+            prop_assert!(
+                (r.storage_rate + kd_power + guard_power - defect).abs() <= 1e-10 * scale.max(1e-300),
+                "V̇ {} vs −({kd_power} + {guard_power}) + {defect}", r.storage_rate
+            );
+        }
         // Faster on joint i, others fixed: its damping does not decrease.
         if !s.saturated {
             let faster = with(&qd, i, qd[i].signum() * (qd[i].abs() + extra * speeds[i]));

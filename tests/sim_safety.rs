@@ -78,7 +78,8 @@ fn lyapunov_identity_with_the_layer_active() {
                 &paper::q0(),
                 &qd0,
                 &gic::sim::Trajectory::desired(&target, 0.0),
-                None, None,
+                None,
+                None,
             )
             .unwrap();
         assert!(first.elastic_scale < 0.1, "{name}: {}", first.elastic_scale);
@@ -368,71 +369,71 @@ fn no_chatter_at_500_hz() {
     }
 }
 
-/// The stiffness scale fixed at construction (`SafeController::for_arm`):
-/// on the bare link table, near the goal (quadratic region of the potential),
-/// `new` (stiffness scale 1) leaves runs that leave the simulator's speed
-/// bound within the first periods (measured: 7 of the 9, every controller at
-/// 2 and 4 ms and GIC-1 at 1 ms), because the damping the sampled loop allows is too weak for
-/// the stiffness (Jury `β > α/2`); each of them is one that `for_arm`
-/// scales, and with `for_arm` every run completes its 2 s and ends within
-/// 0.02 m and 0.005 rad of the goal (measured at most 0.0173 m and
-/// 3.2e−3 rad).
+/// The arm check of `SafeController::new`: the bare link table (wrist 3:
+/// 2.6e−4 kg·m²) at 1 and 2 ms and the Panda URDF as shipped (no armature)
+/// at 1 kHz are refused with `ArmTooLight`, which names an armature per
+/// joint and a period that would do; with that armature (or at that
+/// period) `new` accepts the arm, and the paper's regulation at the
+/// accepted settings keeps every torque within its limit and every joint
+/// within 1.2× its speed limit, where the unchecked layer on the bare table
+/// reaches several times its speed limit (`bare_link_table_does_not_diverge_with_the_layer`).
 #[test]
-fn stiffness_scale_for_arm_keeps_the_bare_table_stable() {
-    let arm = SerialArm::ur5e();
+fn new_refuses_an_arm_too_light_for_the_period_and_says_what_would_do() {
+    let bare = SerialArm::ur5e();
     let q0 = paper::q0();
-    let offset = Vector6::new(0.02, -0.02, 0.02, 0.03, -0.03, 0.05);
-    let target = gic::sim::ConstantPose::new(arm.forward_kinematics(&(q0 + offset)));
-    let mut divergences = 0;
-    for h in [1e-3, 2e-3, 4e-3] {
-        let mut cfg = config(2.0, ControlTiming::ZeroOrderHold { period: h });
-        cfg.integrator = Integrator::DormandPrince {
-            rtol: 1e-9,
-            atol: 1e-9,
-        };
-        cfg.sample_period = 0.02;
+    let target = paper::regulation(&bare);
+    for h in [1e-3, 2e-3] {
         for (name, c) in paper::controllers().unwrap() {
-            let plain_scale = safe(c, h);
-            let fitted = SafeController::new(c, Limits::ur5e(), h, &arm).unwrap();
-            let unfitted = simulate_arm(&arm, &plain_scale, &target, &q0, &Vector6::zeros(), &cfg);
-            let diverged = matches!(unfitted, Err(SimError::Diverged { .. }));
-            // Every run that `new` leaves diverging is one `for_arm` scales.
+            let Err(gic::control::ControlError::ArmTooLight {
+                armature,
+                period,
+                joint,
+                damping_scale,
+            }) = SafeController::new(c, Limits::ur5e(), h, &bare)
+            else {
+                panic!("h = {h} {name}: the bare table was accepted")
+            };
+            println!("h = {h} {name}: refused (joint {joint}, s_min {damping_scale:.4}); armature {armature:.4e} kg·m² or period {period:.3e} s");
+            assert_eq!(joint, 5, "wrist 3 is the light one");
+            assert!(armature > 0.0 && armature < 0.1 && period > 0.0 && period < h);
+            let heavier = bare
+                .clone()
+                .with_armature(&Vector6::repeat(armature * 1.01));
+            let layer = SafeController::new(c, Limits::ur5e(), h, &heavier).unwrap();
+            assert!(SafeController::new(c, Limits::ur5e(), period * 0.99, &bare).is_ok());
+            // Just below the armature it names, it is refused.
+            let lighter = bare.clone().with_armature(&Vector6::repeat(armature * 0.9));
+            assert!(SafeController::new(c, Limits::ur5e(), h, &lighter).is_err());
+            let rec = simulate_arm(
+                &heavier,
+                &layer,
+                &target,
+                &q0,
+                &Vector6::zeros(),
+                &config(3.0, ControlTiming::ZeroOrderHold { period: h }),
+            )
+            .unwrap();
+            let (speed, torque) = (peak_speed_ratio(&rec), peak_torque_ratio(&rec));
+            println!("  with that armature: peak |q̇|/v_max {speed:.3}, peak |τ|/τ_max {torque:.3}");
             assert!(
-                !diverged || fitted.stiffness_scale() < 1.0,
-                "h = {h} {name}: diverged unscaled"
+                speed <= 1.2 && torque <= 1.0,
+                "h = {h} {name}: {speed} {torque}"
             );
-            assert!(diverged || unfitted.is_ok(), "h = {h} {name}: {unfitted:?}");
-            divergences += usize::from(diverged);
-            let rec = simulate_arm(&arm, &fitted, &target, &q0, &Vector6::zeros(), &cfg).unwrap();
-            let end = rec.samples.last().unwrap();
-            println!(
-                "h = {h} {name}: c = {:.3}, final {:.2e} m, {:.2e} rad",
-                fitted.stiffness_scale(),
-                end.position_error.norm(),
-                end.rotation_error_angle
-            );
-            assert!(
-                end.position_error.norm() < 0.02 && end.rotation_error_angle < 5e-3,
-                "h = {h} {name}"
-            );
-            let step = fitted
-                .evaluate(
-                    &arm,
-                    &end.q,
-                    &end.qd,
-                    &gic::sim::Trajectory::desired(&target, 2.0),
-                    None, None,
-                )
-                .unwrap();
-            if !step.saturated {
-                assert!(
-                    step.stiffness_margin >= 2.0 * (1.0 - 1e-12),
-                    "h = {h} {name}: {}",
-                    step.stiffness_margin
-                );
-            }
         }
     }
-    println!("runs that diverge without the stiffness scale: {divergences} of 9");
-    assert!(divergences >= 4, "{divergences}");
+    let panda = SerialArm::<7>::from_urdf(
+        include_str!("data/panda.urdf"),
+        "panda_link0",
+        "panda_link8",
+    )
+    .unwrap();
+    let limits = Limits::from_arm(&panda).unwrap();
+    let [(_, gic1), _, _] = paper::controllers().unwrap();
+    let err = SafeController::new(gic1, limits, 1e-3, &panda).unwrap_err();
+    println!("Panda as shipped at 1 kHz: {err}");
+    let gic::control::ControlError::ArmTooLight { armature, .. } = err else {
+        panic!("{err:?}")
+    };
+    let fixed = panda.with_armature(&gic::nalgebra::SVector::repeat(armature * 1.01));
+    assert!(SafeController::new(gic1, limits, 1e-3, &fixed).is_ok());
 }

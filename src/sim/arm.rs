@@ -378,7 +378,14 @@ fn run<const N: usize, const E: usize>(
         let desired = trajectory.desired(t);
         let x0 = stateful.then(|| y.extra[E - 1]);
         let commanded = controller
-            .command_with_state(model, &q, &qd, &desired, previous.as_ref(), x0.unwrap_or(0.0))
+            .command_with_state(
+                model,
+                &q,
+                &qd,
+                &desired,
+                previous.as_ref(),
+                x0.unwrap_or(0.0),
+            )
             .map_err(|error| SimError::Control { t, error })?;
         let tau = commanded.tau;
         plant.check_torque(t, &tau)?;

@@ -90,11 +90,12 @@ impl<const N: usize> Limits<N> {
     /// [`Limits::with_joint_ranges`] for the values it carries (a missing
     /// effort or velocity is `+∞`, refused).
     pub fn from_arm(arm: &SerialArm<N>) -> Result<Self, ControlError> {
-        let (lower, upper, velocity, effort) = arm.limit_arrays().ok_or(ControlError::BadLimit {
-            what: LimitField::Torque,
-            joint: None,
-            value: f64::NAN,
-        })?;
+        let (lower, upper, velocity, effort) =
+            arm.limit_arrays().ok_or(ControlError::BadLimit {
+                what: LimitField::Torque,
+                joint: None,
+                value: f64::NAN,
+            })?;
         Self::new(SVector::from(effort), SVector::from(velocity))?
             .with_joint_ranges(SVector::from(lower), SVector::from(upper))
     }

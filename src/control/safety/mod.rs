@@ -498,8 +498,12 @@ impl<const N: usize> SafeController<N> {
             let heavier = arm.clone().with_armature(&base.add_scalar(a));
             self.smallest_damping_scale(&heavier, h) >= MIN_DAMPING_SCALE
         };
+        // A decade that brackets it (up to 1e3 kg·m²), then bisection.
         let (mut lo, mut hi) = (0.0f64, 1e-3f64);
-        while !ok(hi) && hi < 1e3 {
+        for _ in 0..6 {
+            if ok(hi) {
+                break;
+            }
             (lo, hi) = (hi, hi * 10.0);
         }
         for _ in 0..30 {
@@ -748,8 +752,11 @@ impl<const N: usize> SafeController<N> {
         let el = self
             .saturation
             .apply(potential, &k.err, &xi, p, &f_nominal, c);
-        // The wrapped law's wrench and potential, with the stiffness scale.
-        let (f_law, p_law) = if c == 1.0 {
+        // The wrapped law's wrench and potential, with the stiffness scale;
+        // an overflowed one (targets beyond ~1e150 m) is dropped.
+        let (f_law, p_law) = if el.dropped {
+            (Vector6::zeros(), 0.0)
+        } else if c == 1.0 {
             (f_nominal, p)
         } else {
             (f_nominal * c, p * c)
@@ -863,13 +870,21 @@ impl<const N: usize> SafeController<N> {
         let base_rate = grad_law.dot(&k.e_v) + qd.dot(&bar.gradient) + posture_rate;
         let v_rate = |tau: &SVector<f64, N>| e.dot(&(tau - id)) + base_rate;
         let gap_rate = (grad_law - grad_sat).dot(&k.e_v);
-        let gap = if el.dropped { 0.0 } else { p_law - el.potential };
+        let gap = if el.dropped {
+            0.0
+        } else {
+            p_law - el.potential
+        };
         let kinetic = 0.5 * e.dot(&(m * e));
         let posture_energy = match (&self.posture, N > 6) {
             (Some(pst), true) => pst.energy(q),
             _ => 0.0,
         };
-        let v = kinetic + p_law + bar.energy + posture_energy;
+        // Not representable at absurd speeds (an infinite kinetic energy).
+        let v = match kinetic + p_law + bar.energy + posture_energy {
+            x if x.is_nan() => f64::INFINITY,
+            x => x,
+        };
         // The content is observed from the budget, kept within [−gap, reserve].
         let content = match budget {
             Some(b) if b.is_finite() && v.is_finite() => (b - v).min(self.reserve).max(-gap),
@@ -884,11 +899,12 @@ impl<const N: usize> SafeController<N> {
         let mut f_applied = f_law;
         let mut clamped = el.dropped;
         if level < tank::TANK_LOW_SHARE * self.reserve && v_main - gap_rate > 0.0 {
-            let statics = gravity - jb.tr_mul(&grad_sat) + if bar.energy > 0.0 {
-                -bar.gradient
-            } else {
-                SVector::zeros()
-            };
+            let statics = gravity - jb.tr_mul(&grad_sat)
+                + if bar.energy > 0.0 {
+                    -bar.gradient
+                } else {
+                    SVector::zeros()
+                };
             let damp = -jb.tr_mul(&damp_task) - damping.guard - damping.range.component_mul(qd);
             let ff = id - gravity;
             let passive = saturation::enforce(&statics, &damp, &ff, limit);
@@ -912,7 +928,10 @@ impl<const N: usize> SafeController<N> {
             (tau, rate_limited) = saturation::limit_rate(&tau, &prev, rate, self.period, limit);
         }
 
-        let v_dot = v_rate(&tau);
+        let v_dot = match v_rate(&tau) {
+            x if x.is_nan() => 0.0,
+            x => x,
+        };
         let spill = tank::spill(v_dot, content, self.reserve);
         Ok(SafeStep {
             tau,
@@ -971,7 +990,10 @@ impl<const N: usize> SafeController<N> {
                 let d = p.d_n().trace();
                 let u = h * d * weight * trace;
                 let scale = if u <= cap { 1.0 } else { cap / u };
-                (-(p.k_n() * (q - p.q_n())) - (p.d_n() * qd) * scale, d * scale)
+                (
+                    -(p.k_n() * (q - p.q_n())) - (p.d_n() * qd) * scale,
+                    d * scale,
+                )
             }
             None => {
                 let d = self.controller.null_space_damping();
@@ -1021,10 +1043,13 @@ impl<const N: usize> SafeController<N> {
             // Each engaged joint alone may use the guard's share; together no
             // more. The slope ψ' = bρ is what the sampled loop sees.
             let share = SPEED_GUARD_SHARE * self.margin / total.max(1.0);
+            let limit = self.limits.torque();
             for i in 0..N {
                 if rho[i] > 0.0 {
                     let b = share / (h * minv[i]);
-                    guard[i] = b * speed::guard_profile(qd[i], speed[i]);
+                    // Finite at absurd speeds: beyond 1e12 limits it is clamped anyway.
+                    let cap = 1e12 * limit[i];
+                    guard[i] = (b * speed::guard_profile(qd[i], speed[i])).clamp(-cap, cap);
                 }
             }
             used += SPEED_GUARD_SHARE * self.margin * total.min(1.0);
@@ -1099,6 +1124,23 @@ impl<const N: usize> SafeController<N> {
                 self.stiffness_scale,
             )
             .potential
+    }
+
+    /// The passive fallback's elastic wrench at `(g, g_d)` (body frame; N,
+    /// N·m): the exact gradient of `cΦ` (for GIC-2 too, whose published
+    /// wrench is not a gradient), bounded for GIC-1 by the elastic bound
+    /// in force and in moment.
+    pub fn passive_force(&self, g: &Pose, g_d: &Pose) -> Vector6<f64> {
+        let c = super::potential::ConfigError::new(g, g_d);
+        let potential = self.controller.potential();
+        let (p, f, xi) = potential.energy_and_force_de(&c);
+        let el = self
+            .saturation
+            .apply(potential, &c, &xi, p, &f, self.stiffness_scale);
+        match potential {
+            Potential::LieAlgebra { .. } => se3::bernoulli(&xi).tr_mul(&el.force),
+            _ => el.force,
+        }
     }
 
     /// The joint-range barrier `B(q)` (J); 0 without ranges.

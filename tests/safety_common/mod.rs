@@ -1,0 +1,277 @@
+//! A user's loop against an independent plant, for the closed-loop safety
+//! tests: the robot compensates gravity itself (sent `τ − G_model`, adds
+//! the gravity it believes in), clips at its torque limits, stops hard at
+//! its joint ranges, and may differ from the controller's model (inertia
+//! scale, joint damping, a payload it was not told of). Three laws are run
+//! on it: the plain law (clipped by the actuators only), the baseline a
+//! user would run instead (each torque clamped to its limit and a soft
+//! speed and position limiter in the style of ros2_control's
+//! `joint_soft_limiter`, REFERENCE §9), and the safety layer.
+
+#![allow(dead_code)]
+
+use gic::control::{Controller, Desired, Limits, SafeController};
+use gic::nalgebra::{Matrix3, SVector, Vector3};
+use gic::robot::SerialArm;
+use gic::sim::{GravityCompensation, JointRanges, Plant, PlantState, Trajectory};
+
+/// Which law drives the loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Law {
+    /// `Controller::torque`, clipped only by the actuators.
+    Plain,
+    /// `Controller::torque` clamped to the limits with a soft speed and
+    /// position limiter (ros2_control style).
+    Clip,
+    /// `SafeController::step`.
+    Safe,
+}
+
+/// The plant a loop runs on.
+#[derive(Debug, Clone)]
+pub struct TestPlant<const N: usize> {
+    /// Name for messages.
+    pub name: &'static str,
+    /// The true arm, payload included.
+    pub truth: SerialArm<N>,
+    /// The arm whose gravity the robot adds (the truth without an
+    /// undeclared payload).
+    pub believed: SerialArm<N>,
+    /// Viscous joint damping (N·m·s/rad).
+    pub damping: f64,
+}
+
+impl<const N: usize> TestPlant<N> {
+    /// The model itself.
+    pub fn model(model: &SerialArm<N>) -> Self {
+        Self {
+            name: "model",
+            truth: model.clone(),
+            believed: model.clone(),
+            damping: 0.0,
+        }
+    }
+
+    /// Every mass, inertia and armature scaled by `k`, gravity compensated
+    /// with the scaled arm (the robot knows itself).
+    pub fn scaled(name: &'static str, model: &SerialArm<N>, k: f64) -> Self {
+        let arm = model.clone().with_inertia_scale(k).unwrap();
+        Self {
+            name,
+            truth: arm.clone(),
+            believed: arm,
+            damping: 0.0,
+        }
+    }
+
+    /// The model with viscous joint damping `b`.
+    pub fn damped(name: &'static str, model: &SerialArm<N>, b: f64) -> Self {
+        Self {
+            damping: b,
+            name,
+            ..Self::model(model)
+        }
+    }
+
+    /// The model carrying `mass` kg 0.05 m out along the flange axis, which
+    /// neither the controller nor the robot knows.
+    pub fn payload(name: &'static str, model: &SerialArm<N>, mass: f64) -> Self {
+        let truth = model
+            .clone()
+            .with_payload(
+                mass,
+                Vector3::new(0.0, 0.0, 0.05),
+                Matrix3::identity() * 1e-3,
+            )
+            .unwrap();
+        Self {
+            name,
+            truth,
+            believed: model.clone(),
+            damping: 0.0,
+        }
+    }
+}
+
+/// What a run did (samples every 10 ms).
+#[derive(Debug, Clone, Copy)]
+pub struct Run {
+    /// First time after which `‖p − p_d‖ ≤ 5 mm` and the rotation error
+    /// `≤ 0.05 rad` from then on; `None` if the end is outside that.
+    pub settle: Option<f64>,
+    /// Peak commanded `|τᵢ|/limitᵢ`.
+    pub peak_torque: f64,
+    /// Peak applied `|τᵢ|/limitᵢ` (after the robot's gravity and clipping).
+    pub peak_applied: f64,
+    /// Peak `|q̇ᵢ|/limitᵢ`.
+    pub peak_speed: f64,
+    /// Hard stops at the joint ranges.
+    pub stops: usize,
+    /// Final position error (m) and rotation error (rad).
+    pub final_position: f64,
+    pub final_rotation: f64,
+    /// Safe runs: smallest tank level (J) and tank weight, steps the
+    /// governor acted on; `f64::INFINITY`, 1, 0 otherwise.
+    pub min_tank: f64,
+    pub min_tank_weight: f64,
+    pub governed: usize,
+    /// Failed steps of the law (must be 0).
+    pub failures: usize,
+    /// The final joint positions.
+    pub q_end: [f64; 16],
+}
+
+/// The baseline's limiter (ros2_control `joint_soft_limiter` style):
+/// `τᵢ ≤ clamp(−k_v(q̇ᵢ − v⁺ᵢ), ±L)`, `τᵢ ≥ clamp(−k_v(q̇ᵢ − v⁻ᵢ), ±L)`, with the soft
+/// speeds `v± = clamp(−k_p(q − q_soft±), ±v)` 0.1 rad inside the range,
+/// `k_v = L/(0.2 v)` (full effort against 20 % overspeed), `k_p = 10 /s`,
+/// then `±L`.
+pub fn clip<const N: usize>(
+    tau: &SVector<f64, N>,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    limits: &Limits<N>,
+) -> SVector<f64, N> {
+    let mut out = *tau;
+    for i in 0..N {
+        let (l, v) = (limits.torque()[i], limits.joint_speed()[i]);
+        let kv = l / (0.2 * v);
+        let (mut v_hi, mut v_lo) = (v, -v);
+        if let Some((lo, hi)) = limits.joint_ranges() {
+            if hi[i].is_finite() {
+                v_hi = (-10.0 * (q[i] - (hi[i] - 0.1))).clamp(-v, v);
+            }
+            if lo[i].is_finite() {
+                v_lo = (-10.0 * (q[i] - (lo[i] + 0.1))).clamp(-v, v);
+            }
+        }
+        let t_hi = (-kv * (qd[i] - v_hi)).clamp(-l, l);
+        let t_lo = (-kv * (qd[i] - v_lo)).clamp(-l, l);
+        out[i] = tau[i].clamp(t_lo.min(t_hi), t_hi.max(t_lo));
+    }
+    out
+}
+
+/// One run of `law` for `duration` s at period `h` from `q0` at rest.
+#[allow(clippy::too_many_arguments)]
+pub fn run<const N: usize>(
+    law: Law,
+    controller: Controller,
+    model: &SerialArm<N>,
+    plant: &TestPlant<N>,
+    limits: &Limits<N>,
+    h: f64,
+    duration: f64,
+    trajectory: &dyn Trajectory,
+    q0: SVector<f64, N>,
+) -> Run {
+    let ranges = limits
+        .joint_ranges()
+        .map(|(lo, hi)| JointRanges::stops(*lo, *hi));
+    let robot = Plant {
+        torque_limits: Some(*limits.torque()),
+        gravity_compensation: GravityCompensation::Of(&plant.believed),
+        joint_damping: SVector::repeat(plant.damping),
+        joint_ranges: ranges,
+        max_joint_speed: 1e3,
+        ..Plant::new(&plant.truth)
+    };
+    let mut safe = SafeController::new(controller, *limits, h, model).unwrap();
+    let mut s = PlantState {
+        t: 0.0,
+        q: q0,
+        qd: SVector::zeros(),
+    };
+    let steps = (duration / h).round() as usize;
+    let per = (0.01 / h).round() as usize;
+    let mut out = Run {
+        settle: None,
+        peak_torque: 0.0,
+        peak_applied: 0.0,
+        peak_speed: 0.0,
+        stops: 0,
+        final_position: f64::NAN,
+        final_rotation: f64::NAN,
+        min_tank: f64::INFINITY,
+        min_tank_weight: 1.0,
+        governed: 0,
+        failures: 0,
+        q_end: [0.0; 16],
+    };
+    let mut last_out = 0.0;
+    let (tl, vl) = (limits.torque(), limits.joint_speed());
+    for k in 0..=steps {
+        let t = k as f64 * h;
+        let d: Desired = trajectory.desired(t);
+        if k % per == 0 {
+            let g = model.forward_kinematics(&s.q);
+            let ep = (g.translation() - d.pose.translation()).norm();
+            let er = gic::so3::log(&(d.pose.rotation().inverse() * g.rotation())).norm();
+            if !(ep <= 5e-3 && er <= 0.05) {
+                last_out = t;
+            }
+            out.final_position = ep;
+            out.final_rotation = er;
+        }
+        if k == steps {
+            break;
+        }
+        let plain = || {
+            controller
+                .torque(model, &s.q, &s.qd, &d)
+                .unwrap_or_else(|_| model.gravity(&s.q))
+        };
+        let tau = match law {
+            Law::Plain => plain(),
+            Law::Clip => clip(&plain(), &s.q, &s.qd, limits),
+            Law::Safe => match safe.step(model, &s.q, &s.qd, &d) {
+                Ok(st) => {
+                    out.min_tank = out.min_tank.min(st.tank);
+                    out.min_tank_weight = out.min_tank_weight.min(st.tank_weight);
+                    out.governed += usize::from(st.governed);
+                    st.tau
+                }
+                Err(_) => {
+                    out.failures += 1;
+                    model.gravity(&s.q)
+                }
+            },
+        };
+        for i in 0..N {
+            out.peak_torque = out.peak_torque.max(tau[i].abs() / tl[i]);
+            out.peak_speed = out.peak_speed.max(s.qd[i].abs() / vl[i]);
+        }
+        let sent = tau - model.gravity(&s.q);
+        let step = robot.step(&mut s, &sent, h).unwrap();
+        for i in 0..N {
+            out.peak_applied = out.peak_applied.max(step.applied[i].abs() / tl[i]);
+        }
+        out.stops += step.stopped.iter().filter(|x| **x).count();
+    }
+    for i in 0..N {
+        out.q_end[i] = s.q[i];
+    }
+    out.settle = (last_out < duration - 0.5).then_some(last_out + 0.01);
+    out
+}
+
+/// The Panda of `tests/data/panda.urdf` with 0.1 kg·m² armature.
+pub fn panda() -> SerialArm<7> {
+    SerialArm::<7>::from_urdf(
+        include_str!("../data/panda.urdf"),
+        "panda_link0",
+        "panda_link8",
+    )
+    .unwrap()
+    .with_armature(&SVector::repeat(0.1))
+}
+
+/// The UR5e's official link table with 0.1 kg·m² armature.
+pub fn ur5e() -> SerialArm<6> {
+    SerialArm::ur5e().with_armature(&SVector::repeat(0.1))
+}
+
+/// Settle time in words.
+pub fn settle(t: Option<f64>) -> String {
+    t.map_or("never".into(), |t| format!("{t:.2} s"))
+}
