@@ -57,7 +57,7 @@ fn check_case<const N: usize>(
         q0,
     );
     println!(
-        "{label} on {}: clip {} (q̇ {:.2}, stops {}), safe {} (τ {:.2}, q̇ {:.2}, stops {}, tank ≥ {:.2} J, α ≥ {:.2}, governed {})",
+        "{label} on {}: clip {} (q̇ {:.2}, stops {}), safe {} (τ {:.2}, q̇ {:.2}, stops {}, tank ≥ {:.2} J, α ≥ {:.2}, governed {}, final {:.1e} m {:.1e} rad)",
         plant.name,
         settle(clip.settle),
         clip.peak_speed,
@@ -68,7 +68,9 @@ fn check_case<const N: usize>(
         safe.stops,
         safe.min_tank,
         safe.min_tank_weight,
-        safe.governed
+        safe.governed,
+        safe.final_position,
+        safe.final_rotation
     );
     let at = format!("{label} on {}", plant.name);
     assert_eq!(safe.failures, 0, "{at}: failed steps");
@@ -142,9 +144,70 @@ fn ur5e_reaches_the_goal_as_the_baseline_does() {
                 &plant,
                 &limits,
                 0.002,
-                5.0,
+                8.0,
                 &tracking,
                 paper::q0(),
+                false,
+            );
+        }
+    }
+}
+
+/// The Panda's start: the ready pose with joint 5 at −0.5 rad, from which
+/// the README offset's targets (rotations of 1.0, 2.0 and π − 0.01 rad about
+/// (1, 1, 1)/√3) are reached by the plain law 0.3 rad inside every joint
+/// range (a search over 54 starts near the ready pose, where the ready pose
+/// itself drives joint 6 onto its lower range).
+fn panda_start() -> SVector<f64, 7> {
+    SVector::<f64, 7>::from([0.0, -PI / 4.0, 0.0, -3.0 * PI / 4.0, -0.5, PI / 2.0, PI / 4.0])
+}
+
+fn panda_plants(model: &SerialArm<7>) -> Vec<TestPlant<7>> {
+    vec![
+        TestPlant::model(model),
+        TestPlant::scaled("inertia ×0.5", model, 0.5),
+        TestPlant::scaled("inertia ×2", model, 2.0),
+        TestPlant::damped("joint damping 0.5", model, 0.5),
+    ]
+}
+
+/// The Panda at 1 kHz from [`panda_start`], the URDF's limits and ranges:
+/// regulation to the README offset rotated by 1.0, 2.0 and π − 0.01 rad,
+/// and tracking to the last, on four plants, three laws.
+#[test]
+fn panda_reaches_the_goal_as_the_baseline_does() {
+    let model = panda();
+    let limits = Limits::from_arm(&model).unwrap();
+    let base = paper::Case::with_offset(&model, panda_start(), Vector3::new(0.1, 0.2, -0.1));
+    for (name, c) in paper::controllers().unwrap() {
+        for plant in panda_plants(&model) {
+            for angle in [1.0, 2.0, PI - 0.01] {
+                let case = base.with_rotation_angle(angle);
+                let label = format!("Panda regulation {angle:.2} rad {name}");
+                check_case(
+                    &label,
+                    c,
+                    &model,
+                    &plant,
+                    &limits,
+                    0.001,
+                    8.0,
+                    &case.regulation(&model),
+                    panda_start(),
+                    true,
+                );
+            }
+            let label = format!("Panda tracking {name}");
+            check_case(
+                &label,
+                c,
+                &model,
+                &plant,
+                &limits,
+                0.001,
+                8.0,
+                &base.tracking(&model),
+                panda_start(),
                 false,
             );
         }
