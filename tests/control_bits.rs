@@ -29,7 +29,7 @@ use nalgebra::{Matrix3, Matrix6, Vector6};
 /// Recorded on main (3b612da), see the module docs.
 const EXPECTED_CONTROLLER: u64 = 0xcd49_86f7_9d2b_a3b7;
 /// Recorded after the issue-17 redesign, see the module docs.
-const EXPECTED_SAFE: u64 = 0x5f29_2c2d_c833_80d6;
+const EXPECTED_SAFE: u64 = 0x0b36_a5d5_5adf_93b7;
 
 const STATES: usize = 10_000;
 
@@ -240,7 +240,7 @@ fn safe_hash() -> u64 {
                     s.tank_weight,
                     s.tank,
                     s.tank_content,
-                    s.budget,
+                    s.tank_rate,
                     s.storage,
                     s.storage_rate,
                 ] {

@@ -439,6 +439,14 @@ fn check_total(
 
 // ------------------------------------------------------------ 1 and 7: total
 
+/// The tank content `step` carries after `s`: `F + h·Ḟ` within `[−gap, reserve]`.
+fn stepper_tank(safe: &SafeController, s: &SafeStep) -> f64 {
+    let gap = s.tank - s.tank_content;
+    (s.tank_content + safe.period() * s.tank_rate)
+        .min(safe.tank_reserve())
+        .max(-gap)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(4000))]
 
@@ -470,7 +478,7 @@ proptest! {
         let second = stepper.step(&arm, &q, &qd, &d).unwrap();
         prop_assert_eq!(
             second,
-            safe.evaluate(&arm, &q, &qd, &d, Some(&first.tau), Some(first.budget)).unwrap()
+            safe.evaluate(&arm, &q, &qd, &d, Some(&first.tau), Some(stepper_tank(&safe, &first))).unwrap()
         );
     }
 }

@@ -159,7 +159,15 @@ fn ur5e_reaches_the_goal_as_the_baseline_does() {
 /// range (a search over 54 starts near the ready pose, where the ready pose
 /// itself drives joint 6 onto its lower range).
 fn panda_start() -> SVector<f64, 7> {
-    SVector::<f64, 7>::from([0.0, -PI / 4.0, 0.0, -3.0 * PI / 4.0, -0.5, PI / 2.0, PI / 4.0])
+    SVector::<f64, 7>::from([
+        0.0,
+        -PI / 4.0,
+        0.0,
+        -3.0 * PI / 4.0,
+        -0.5,
+        PI / 2.0,
+        PI / 4.0,
+    ])
 }
 
 fn panda_plants(model: &SerialArm<7>) -> Vec<TestPlant<7>> {
@@ -212,4 +220,61 @@ fn panda_reaches_the_goal_as_the_baseline_does() {
             );
         }
     }
+}
+
+/// An undeclared payload of the rated mass (UR5e 5 kg, Panda 3 kg), held at
+/// the start pose: the layer holds it within the limits, with a static sag
+/// within 1.3× the plain law's `m·g/k_t` (`k_t = 100` N/m) wherever the
+/// plain law holds it within the limits, and no joint at its range.
+#[test]
+fn rated_payload_is_held() {
+    fn hold<const N: usize>(
+        label: &str,
+        model: &SerialArm<N>,
+        limits: &Limits<N>,
+        h: f64,
+        q0: SVector<f64, N>,
+        mass: f64,
+    ) {
+        let plant = TestPlant::payload("rated payload", model, mass);
+        let target = gic::sim::ConstantPose::new(model.forward_kinematics(&q0));
+        let sag = mass * 9.81 / 100.0;
+        for (name, c) in paper::controllers().unwrap() {
+            let plain = run(Law::Plain, c, model, &plant, limits, h, 6.0, &target, q0);
+            let safe = run(Law::Safe, c, model, &plant, limits, h, 6.0, &target, q0);
+            println!(
+                "{label} {name}, {mass} kg: m·g/k_t = {sag:.3} m; plain sag {:.3} m (applied {:.2}, stops {}), safe sag {:.3} m (τ {:.2}, q̇ {:.2}, stops {}, tank ≥ {:.2} J)",
+                plain.final_position,
+                plain.peak_applied,
+                plain.stops,
+                safe.final_position,
+                safe.peak_torque,
+                safe.peak_speed,
+                safe.stops,
+                safe.min_tank
+            );
+            assert!(
+                safe.peak_torque <= 1.0 && safe.peak_speed <= 1.2,
+                "{label} {name}"
+            );
+            assert_eq!(safe.stops, 0, "{label} {name}");
+            if plain.peak_applied < 1.0 && plain.stops == 0 {
+                assert!(
+                    safe.final_position <= 1.3 * sag,
+                    "{label} {name}: sag {}",
+                    safe.final_position
+                );
+            }
+        }
+    }
+    hold("UR5e", &ur5e(), &Limits::ur5e(), 0.002, paper::q0(), 5.0);
+    let panda = panda();
+    hold(
+        "Panda",
+        &panda,
+        &Limits::from_arm(&panda).unwrap(),
+        0.001,
+        panda_start(),
+        3.0,
+    );
 }

@@ -389,10 +389,6 @@ fn run<const N: usize, const E: usize>(
             .map_err(|error| SimError::Control { t, error })?;
         let tau = commanded.tau;
         plant.check_torque(t, &tau)?;
-        // A state the law resolves at its first evaluation (NaN: e.g. a full tank).
-        if stateful && !y.extra[E - 1].is_finite() {
-            y.extra[E - 1] = commanded.after_hold;
-        }
         let sent = plant.sent(model, &q, &tau);
         let x = stateful.then(|| y.extra[E - 1]);
         if i % sched.per_sample == 0 {

@@ -194,16 +194,15 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
             .map(|s| s.dissipation)
     }
 
-    /// The budget `S` carried by this controller ([`SafeController::budget`]),
-    /// or NaN: a full tank, resolved at the first evaluation.
+    /// The tank's content carried by this controller
+    /// ([`SafeController::tank_content`]), or the reserve (a full tank).
     fn initial_state(&self) -> Option<f64> {
-        Some(self.budget().unwrap_or(f64::NAN))
+        Some(self.tank_content().unwrap_or(self.tank_reserve()))
     }
 
-    /// [`SafeController::evaluate`] with the budget `x`: `ẋ = −`
-    /// [`SafeStep::dissipation`](crate::control::SafeStep::dissipation) (the
-    /// spill), and after a hold the budget [`SafeController::step`] would
-    /// carry.
+    /// [`SafeController::evaluate`] with the tank's content `x`: `ẋ` is
+    /// [`SafeStep::tank_rate`](crate::control::SafeStep::tank_rate), and
+    /// after a hold the content [`SafeController::step`] would carry.
     fn command_with_state(
         &self,
         arm: &SerialArm<N>,
@@ -216,13 +215,14 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
         let s = self.evaluate(arm, q, qd, desired, previous, Some(x))?;
         Ok(StatefulCommand {
             tau: s.tau,
-            rate: -s.dissipation,
-            after_hold: s.budget,
+            rate: s.tank_rate,
+            after_hold: self.next_tank(&s),
         })
     }
 
-    /// [`SafeStep::storage`](crate::control::SafeStep::storage): the plain
-    /// law's storage `V` with the barrier.
+    /// `V + F`: the plain law's storage with the barrier
+    /// ([`SafeStep::storage`](crate::control::SafeStep::storage)) and the
+    /// tank's content `x`.
     fn lyapunov_with_state(
         &self,
         arm: &SerialArm<N>,
@@ -232,12 +232,12 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
         x: f64,
     ) -> Result<f64, ControlError> {
         self.evaluate(arm, q, qd, desired, None, Some(x))
-            .map(|s| s.storage)
+            .map(|s| s.storage + s.tank_content)
     }
 
-    /// `−`[`SafeStep::storage_rate`](crate::control::SafeStep::storage_rate):
-    /// so the recorder's residual `V(t) − V(0) + ∫(−V̇)` checks the power
-    /// balance the tank books.
+    /// [`SafeStep::dissipation`](crate::control::SafeStep::dissipation): the
+    /// tank's spill, so that the recorder's residual `(V + F)(t) − (V +
+    /// F)(0) + ∫spill` checks the power balance the tank books.
     fn dissipation_with_state(
         &self,
         arm: &SerialArm<N>,
@@ -247,7 +247,7 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
         x: f64,
     ) -> Result<f64, ControlError> {
         self.evaluate(arm, q, qd, desired, None, Some(x))
-            .map(|s| -s.storage_rate)
+            .map(|s| s.dissipation)
     }
 }
 

@@ -176,12 +176,13 @@ pub struct SafeStep<const N: usize = 6> {
     /// The tank's level `T = F + c(P − Φ)` (J), ≥ 0: what the layer may still
     /// add beyond the passive law.
     pub tank: f64,
-    /// The tank's content `F = S − V` (J) at this step, kept in
-    /// `[−c(P − Φ), reserve]` (so the gap `c(P − Φ)` is `tank − tank_content`).
+    /// The tank's content `F` (J) at this step, kept in `[−c(P − Φ),
+    /// reserve]` (so the gap `c(P − Φ)` is `tank − tank_content`).
     pub tank_content: f64,
-    /// The budget `S = V + F` (J) carried to the next step: the storage of the
-    /// energy argument, which changes only by what the tank spills.
-    pub budget: f64,
+    /// `Ḟ = −V̇ − dissipation` (W): the rate [`SafeController::step`]
+    /// integrates over the period, so that `V + F` changes only by the spill
+    /// and by the work of forces from outside (a payload, a contact).
+    pub tank_rate: f64,
     /// The plain law's storage at this state (J):
     /// `V = ½ėᵀMė + cP + B (+ ½(q − q_n)ᵀK_n(q − q_n))`, `ė = q̇ − w q̇_r`,
     /// `B` the range barrier.
@@ -216,9 +217,8 @@ pub struct SafeStep<const N: usize = 6> {
     pub f_g: Vector6<f64>,
     /// The potential `cP` of the wrapped law at this state (J).
     pub potential: f64,
-    /// Power the tank spills at its top (W), ≥ 0: the rate at which the
-    /// budget `S` falls under continuous control (`Ṡ = −dissipation`); a
-    /// sampled step spills instead what lies above the reserve.
+    /// Power the tank spills at its top (W), ≥ 0: under continuous control,
+    /// `V + F + ∫dissipation` changes only by the external work.
     pub dissipation: f64,
     /// `s·λ_min(K_d) / (c·κ·period/2)`: the sampled loop's stiffness
     /// check (Jury's `β > α/2` for the stiffest mode with the weakest
@@ -283,8 +283,8 @@ pub struct SafeController<const N: usize = 6> {
     initial: InitialTorque<N>,
     posture: Option<Posture<N>>,
     previous: Option<SVector<f64, N>>,
-    /// The budget `S = V + F` (J); `None` before the first step.
-    budget: Option<f64>,
+    /// The tank's content `F` (J); `None` before the first step.
+    tank: Option<f64>,
 }
 
 /// Rejects `N < 6` at compile time.
@@ -458,7 +458,7 @@ impl<const N: usize> SafeController<N> {
             initial: InitialTorque::Gravity,
             posture: None,
             previous: None,
-            budget: None,
+            tank: None,
         })
     }
 
@@ -655,17 +655,17 @@ impl<const N: usize> SafeController<N> {
         self.reserve
     }
 
-    /// The budget `S = V + F` (J) carried to the next step; `None` before
-    /// the first.
-    pub fn budget(&self) -> Option<f64> {
-        self.budget
+    /// The tank's content `F` (J) carried to the next step; `None` before
+    /// the first (a full tank).
+    pub fn tank_content(&self) -> Option<f64> {
+        self.tank
     }
 
     /// Forget the previous torque and the tank: the next step starts afresh
     /// (rate limit from the [`InitialTorque`], a full tank).
     pub fn reset(&mut self) {
         self.previous = None;
-        self.budget = None;
+        self.tank = None;
     }
 
     /// # Evaluation
@@ -690,19 +690,29 @@ impl<const N: usize> SafeController<N> {
             // Filled in by `evaluate` from G(q).
             (None, InitialTorque::Gravity) => None,
         };
-        let out = self.evaluate_with(arm, q, qd, desired, previous.as_ref(), self.budget, true)?;
+        let out = self.evaluate_with(arm, q, qd, desired, previous.as_ref(), self.tank, true)?;
         self.previous = Some(out.tau);
-        self.budget = Some(out.budget);
+        self.tank = Some(self.next_tank(&out));
         Ok(out)
+    }
+
+    /// The tank's content one period after the step `out`: `F + h·Ḟ`, kept
+    /// within `[−gap, reserve]` (the level `T = F + gap` never below 0).
+    pub(crate) fn next_tank(&self, out: &SafeStep<N>) -> f64 {
+        let gap = out.tank - out.tank_content;
+        let next = out.tank_content + self.period * out.tank_rate;
+        if next.is_finite() {
+            next.min(self.reserve).max(-gap)
+        } else {
+            out.tank_content
+        }
     }
 
     /// The step without state: `previous` is the torque commanded one period
     /// earlier (for the torque-rate limit; `None`: from the
-    /// [`InitialTorque`] if it is `Gravity`, else no rate limit), `budget` the
-    /// energy budget `S` carried from the previous step ([`SafeStep::budget`];
-    /// `None`: a full tank, `S = V + reserve`). The tank's content is
-    /// observed as `F = S − V`: what the storage `V` gained since the last
-    /// step came out of the tank, whatever caused it. Allocates nothing.
+    /// [`InitialTorque`] if it is `Gravity`, else no rate limit), `tank` the
+    /// tank's content `F` (J) carried from the previous step (`None`: a full
+    /// tank, the reserve). Allocates nothing.
     ///
     /// Total on finite input: for every finite `q`, `q̇` and desired state
     /// (singular configurations, speeds past the limits, far targets, joints
@@ -723,9 +733,9 @@ impl<const N: usize> SafeController<N> {
         qd: &SVector<f64, N>,
         desired: &Desired,
         previous: Option<&SVector<f64, N>>,
-        budget: Option<f64>,
+        tank: Option<f64>,
     ) -> Result<SafeStep<N>, ControlError> {
-        self.evaluate_with(arm, q, qd, desired, previous, budget, false)
+        self.evaluate_with(arm, q, qd, desired, previous, tank, false)
     }
 
     /// [`Self::evaluate`]; `first` says that a missing `previous` is the
@@ -739,7 +749,7 @@ impl<const N: usize> SafeController<N> {
         qd: &SVector<f64, N>,
         desired: &Desired,
         previous: Option<&SVector<f64, N>>,
-        budget: Option<f64>,
+        tank: Option<f64>,
         first: bool,
     ) -> Result<SafeStep<N>, ControlError> {
         Controller::check_inputs(q, qd, desired)?;
@@ -885,9 +895,9 @@ impl<const N: usize> SafeController<N> {
             x if x.is_nan() => f64::INFINITY,
             x => x,
         };
-        // The content is observed from the budget, kept within [−gap, reserve].
-        let content = match budget {
-            Some(b) if b.is_finite() && v.is_finite() => (b - v).min(self.reserve).max(-gap),
+        // The content, kept within [−gap, reserve].
+        let content = match tank {
+            Some(f) if f.is_finite() => f.min(self.reserve).max(-gap),
             _ => self.reserve,
         };
         let level = (content + gap).max(0.0);
@@ -945,7 +955,7 @@ impl<const N: usize> SafeController<N> {
             tank_weight: alpha,
             tank: level,
             tank_content: content,
-            budget: v + content,
+            tank_rate: -v_dot - spill,
             storage: v,
             storage_rate: v_dot,
             elastic_scale: el.scale,

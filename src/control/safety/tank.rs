@@ -2,11 +2,12 @@
 //! or take from the closed loop, so that clipping, the governor and the
 //! rest of the layer's non-passive terms keep a storage function.
 //!
-//! The layer carries a budget `S` (J) and observes the tank's content as
-//! `F = S − V`, with `V = ½ėᵀMė + cP + B` the storage of the plain law (and
-//! the joint-range barrier `B`): whatever raised `V` since the last step
-//! came out of the tank, so `V + F = S` changes only by what the tank spills
-//! at its top. Its level is `T = F + c(P − Φ)`, with `Φ` the
+//! The layer stores `F` (J), the tank's content relative to the storage
+//! `V = ½ėᵀMė + cP + B` of the plain law (with the joint-range barrier `B`):
+//! `Ḟ = −V̇` for the power the layer's own torque puts into `V` (the model's
+//! power balance, so the work of a payload or a contact is not booked: the
+//! loop stays passive at that port), so `V + F` changes only by what the
+//! tank spills at its top and by that external work. Its level is `T = F + c(P − Φ)`, with `Φ` the
 //! saturated potential of the passive fallback, whose own storage
 //! `V_sat = V − c(P − Φ)` makes `V_sat + T = V + F`: `T` is the energy the
 //! layer may still spend beyond the passive law. The layer keeps `T ≥ 0` by
