@@ -787,3 +787,176 @@ fn redundant_methods_are_total() {
     }
     assert!(oks > 10_000, "{oks}");
 }
+
+/// The feed-forward blend at `0 < w < 1` on the 7-joint arm: along a sweep
+/// of joint 4 into its stretched singularity, with a moving target, every
+/// state whose conditioning lies between `DEFAULT_BLEND_OFF` and
+/// `DEFAULT_BLEND_ON` has a weight strictly inside (0, 1), and its torque is
+/// the passive law's plus `w` times the plain law's feed-forward (both
+/// computed by `Controller`, independently of the layer): the torque is
+/// affine in `w` (`M(wq̈_r) + C(wq̇_r)`), so a weight fixed at 0 or 1 fails.
+#[test]
+fn safe_redundant_feedforward_blend_is_partial_between_the_thresholds() {
+    let arm = iiwa_like();
+    let k = Matrix3::identity() * 100.0;
+    let kd = Matrix6::identity() * 50.0;
+    let c = Controller::new(Potential::lie_group(k, k), kd)
+        .unwrap()
+        .with_null_space_damping(0.0)
+        .with_conditioning_threshold(0.0);
+    let passive = c.with_singularity_fallback(f64::INFINITY);
+    // No torque, speed or range limit in the way; a period short enough for K_d.
+    let limits = Limits::new(V7::repeat(1e6), V7::repeat(1e3)).unwrap();
+    let safe = SafeController::new_unchecked(c, limits, 1e-5).unwrap();
+    let qd = V7::from([0.1, -0.2, 0.1, 0.05, -0.1, 0.2, -0.1]);
+    let mut partial = 0;
+    for i in 0..400 {
+        let mut q = q_home();
+        q[3] = -0.2 * (i as f64) / 400.0;
+        let pose = arm.forward_kinematics(&q)
+            * se3::exp(&Vector6::new(0.02, -0.01, 0.03, 0.05, 0.02, -0.04));
+        let d = Desired {
+            pose,
+            velocity: Vector6::new(0.05, 0.02, -0.03, 0.1, -0.05, 0.02),
+            acceleration: Vector6::new(0.1, -0.1, 0.05, 0.0, 0.2, -0.1),
+        };
+        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
+        if s.conditioning <= gic::control::DEFAULT_BLEND_OFF
+            || s.conditioning >= gic::control::DEFAULT_BLEND_ON
+        {
+            continue;
+        }
+        partial += 1;
+        let w = s.feedforward_weight;
+        assert!(w > 0.0 && w < 1.0, "q4 {}: w {w}", q[3]);
+        assert_eq!(s.damping_scale, 1.0);
+        let plain = c.torque(&arm, &q, &qd, &d).unwrap();
+        let fallback = passive.torque(&arm, &q, &qd, &d).unwrap();
+        let expected = fallback + (plain - fallback) * w;
+        let err = (s.tau - expected).amax();
+        assert!(
+            err <= 1e-9 * plain.amax(),
+            "q4 {}: w {w}: |τ − τ_expected| = {err:e}",
+            q[3]
+        );
+    }
+    println!("{partial} states in the blend zone");
+    assert!(partial > 20, "{partial}");
+}
+
+/// The null-space damping cap on the 7-joint arm: with `d` large enough
+/// that `period·d·tr(M⁻¹)` exceeds `NULL_SPACE_SHARE` of the margin, the
+/// layer's null-space torque is the projection of `−d_eff q̇` with
+/// `d_eff = NULL_SPACE_SHARE·margin/(period·tr M⁻¹)` (computed here from
+/// `M` and compared with `Controller::torque` at `d_eff`), not at `d`;
+/// below the cap it is the projection at `d` itself.
+#[test]
+fn safe_redundant_null_space_damping_is_capped() {
+    let arm = iiwa_like();
+    let k = Matrix3::identity() * 100.0;
+    let kd = Matrix6::identity() * 50.0;
+    let base = Controller::new(Potential::lie_group(k, k), kd).unwrap();
+    let limits = Limits::new(V7::repeat(1e6), V7::repeat(1e3)).unwrap();
+    // Short enough that K_d keeps its full scale beside the null space's share.
+    let h = 2e-4;
+    let q = q_home();
+    let qd = V7::from([0.2, -0.1, 0.3, -0.2, 0.1, 0.2, -0.3]);
+    let d = Desired::at_rest(
+        arm.forward_kinematics(&q) * se3::exp(&Vector6::new(0.01, 0.0, -0.02, 0.03, 0.0, 0.01)),
+    );
+    let trace = arm.mass_matrix(&q).try_inverse().unwrap().trace();
+    let null = |damping: f64| {
+        let c = base.with_null_space_damping(damping);
+        c.torque(&arm, &q, &qd, &d).unwrap()
+            - base
+                .with_null_space_damping(0.0)
+                .torque(&arm, &q, &qd, &d)
+                .unwrap()
+    };
+    let layer = |damping: f64| {
+        SafeController::new_unchecked(base.with_null_space_damping(damping), limits, h)
+            .unwrap()
+            .evaluate(&arm, &q, &qd, &d, None, None)
+            .unwrap()
+    };
+    let zero = layer(0.0);
+    let cap_d =
+        gic::control::NULL_SPACE_SHARE * gic::control::DEFAULT_SAMPLING_MARGIN / (h * trace);
+    println!("tr M⁻¹ = {trace:.3}: the cap binds above d = {cap_d:.3} N·m·s/rad");
+    for damping in [0.5 * cap_d, 4.0 * cap_d, 100.0 * cap_d] {
+        let s = layer(damping);
+        assert_eq!(s.conditioning >= gic::control::DEFAULT_BLEND_ON, true);
+        assert_eq!(
+            (s.damping_scale, zero.damping_scale),
+            (1.0, 1.0),
+            "K_d unscaled in both"
+        );
+        let applied = s.tau - zero.tau;
+        let expected = null(damping.min(cap_d));
+        let err = (applied - expected).amax();
+        println!(
+            "d = {damping:.3}: |τ_null − τ_null(d_eff)| = {err:e} (‖τ_null‖ {:.3e})",
+            applied.amax()
+        );
+        assert!(err <= 1e-10 * expected.amax(), "d = {damping}: {err:e}");
+        if damping > cap_d {
+            // Uncapped it would be larger by d/d_eff.
+            assert!((null(damping) - applied).amax() > 0.5 * expected.amax());
+        }
+        assert!(s.sampled_rate <= gic::control::DEFAULT_SAMPLING_MARGIN * (1.0 + 1e-12));
+    }
+}
+
+/// The posture task through the layer (`with_posture`, `N > 6`): in the
+/// interior the safe torque is `Controller::torque_with_posture` to 1e−12
+/// (relative); in closed loop on the Panda (1 kHz, regulation to a 1 rad
+/// turn) the posture keeps the null space from drifting: the final
+/// `‖q − q_n‖` with the posture is below that without.
+#[test]
+fn safe_redundant_posture_task_is_accepted() {
+    let arm = iiwa_like();
+    let k = Matrix3::identity() * 100.0;
+    let kd = Matrix6::identity() * 50.0;
+    let c = Controller::new(Potential::lie_group(k, k), kd).unwrap();
+    let q_n = q_home();
+    let posture = Posture::new(
+        q_n,
+        SMatrix::<f64, 7, 7>::identity() * 10.0,
+        SMatrix::<f64, 7, 7>::identity() * 2.0,
+    )
+    .unwrap();
+    let limits = Limits::new(V7::repeat(1e6), V7::repeat(1e3)).unwrap();
+    let safe = SafeController::new_unchecked(c, limits, 1e-3)
+        .unwrap()
+        .with_posture(posture);
+    let q = q_home() + V7::from([0.05, -0.05, 0.1, 0.05, -0.1, 0.05, 0.1]);
+    let qd = V7::from([0.1, -0.1, 0.05, 0.0, 0.1, -0.05, 0.1]);
+    let d = Desired::at_rest(arm.forward_kinematics(&q_home()));
+    let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
+    let plain = c.torque_with_posture(&arm, &q, &qd, &d, &posture).unwrap();
+    assert!(s.is_nominal(), "{s:?}");
+    assert!(
+        (s.tau - plain).amax() <= 1e-12 * plain.amax(),
+        "{} vs {plain}",
+        s.tau
+    );
+    // Closed loop: regulation from q_n to a target 1 rad away, with and without.
+    let target = Desired::at_rest(
+        arm.forward_kinematics(&q_n) * se3::exp(&Vector6::new(0.05, 0.05, 0.0, 0.0, 0.0, 1.0)),
+    );
+    let drift = |layer: SafeController<7>| {
+        let mut layer = layer;
+        let (mut q, mut qd) = (q_n, V7::zeros());
+        for _ in 0..3000 {
+            let tau = layer.step(&arm, &q, &qd, &target).unwrap().tau;
+            let qdd = arm.forward_dynamics(&q, &qd, &tau).unwrap();
+            qd += qdd * 1e-3;
+            q += qd * 1e-3;
+        }
+        (q - q_n).norm()
+    };
+    let with = drift(safe);
+    let without = drift(SafeController::new_unchecked(c, limits, 1e-3).unwrap());
+    println!("final ‖q − q_n‖: with the posture {with:.4} rad, without {without:.4} rad");
+    assert!(with < without, "{with} vs {without}");
+}

@@ -398,6 +398,14 @@ fn check_total(
     prop_assert!(finite6(&s.f_g), "f_g {:?}", s.f_g);
     prop_assert!(s.potential.is_finite() && s.potential >= 0.0);
     prop_assert!(!s.dissipation.is_nan() && s.dissipation >= 0.0);
+    prop_assert!(!s.tank_rate.is_nan() && !s.storage.is_nan() && !s.storage_rate.is_nan());
+    prop_assert!(
+        s.tank >= 0.0 && s.tank_content <= safe.tank_reserve(),
+        "tank {} content {}",
+        s.tank,
+        s.tank_content
+    );
+    prop_assert!(in_unit(s.tank_weight));
     let moderate = qd.amax() <= 1e6 && d.velocity.amax() <= 1e3 && d.acceleration.amax() <= 1e3;
     if moderate {
         prop_assert!(s.dissipation.is_finite(), "dissipation {}", s.dissipation);
@@ -1815,4 +1823,71 @@ fn limits_and_settings_are_validated() {
     assert!(make()
         .with_blend(DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON)
         .is_ok());
+}
+
+/// The first command respects the torque-rate limit, from the stated
+/// initial torque: the Panda (URDF limits, 1000 N·m/s, 1 kHz) half a turn
+/// from its target, where the unlimited first command is far from `G(q)`:
+/// with `InitialTorque::Gravity` (the default: a robot holding itself) the
+/// first torque is within 1 N·m of `G(q)`, with `Zero` within 1 N·m of 0,
+/// with `Given(τ₀)` of `τ₀`; each later step within 1 N·m of the one
+/// before; `reset` starts afresh from the initial torque.
+#[test]
+fn first_command_respects_the_rate_limit() {
+    use gic::control::InitialTorque;
+    use gic::nalgebra::SVector;
+    let panda = SerialArm::<7>::from_urdf(
+        include_str!("data/panda.urdf"),
+        "panda_link0",
+        "panda_link8",
+    )
+    .unwrap()
+    .with_armature(&SVector::repeat(0.1));
+    let limits = Limits::from_arm(&panda)
+        .unwrap()
+        .with_torque_rate(SVector::repeat(1000.0))
+        .unwrap();
+    let q = SVector::<f64, 7>::from([0.0, -0.785, 0.0, -2.356, -0.5, 1.571, 0.785]);
+    let qd = SVector::<f64, 7>::zeros();
+    let target = Desired::at_rest(
+        panda.forward_kinematics(&q) * se3::exp(&Vector6::new(0.1, 0.2, -0.1, 0.0, 0.0, 3.0)),
+    );
+    let g = panda.gravity(&q);
+    let given = SVector::<f64, 7>::from([1.0, -30.0, 2.0, 20.0, 0.5, 1.0, -0.5]);
+    for (name, c) in controllers() {
+        let free = SafeController::new(c, Limits::from_arm(&panda).unwrap(), 1e-3, &panda)
+            .unwrap()
+            .evaluate(&panda, &q, &qd, &target, None, None)
+            .unwrap();
+        assert!(
+            (free.tau - g).amax() > 5.0,
+            "{name}: the unlimited command is near G"
+        );
+        for (initial, start) in [
+            (InitialTorque::Gravity, g),
+            (InitialTorque::Zero, SVector::zeros()),
+            (InitialTorque::Given(given), given),
+        ] {
+            let mut safe = SafeController::new(c, limits, 1e-3, &panda)
+                .unwrap()
+                .with_initial_torque(initial);
+            let mut previous = start;
+            for k in 0..5 {
+                let s = safe.step(&panda, &q, &qd, &target).unwrap();
+                let jump = (s.tau - previous).amax();
+                assert!(
+                    jump <= 1.0 + 1e-12,
+                    "{name} {initial:?} step {k}: {jump} N·m"
+                );
+                assert!(s.rate_limited, "{name} {initial:?} step {k}");
+                previous = s.tau;
+            }
+            safe.reset();
+            let s = safe.step(&panda, &q, &qd, &target).unwrap();
+            assert!(
+                (s.tau - start).amax() <= 1.0 + 1e-12,
+                "{name} {initial:?} after reset"
+            );
+        }
+    }
 }

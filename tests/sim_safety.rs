@@ -59,19 +59,40 @@ fn peak_torque_ratio(rec: &Recording) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// `V_sat(t) − V_sat(0) + ∫ dissipation` over `V_sat(0)` on the paper's
-/// regulation case under continuous control, with the layer's stages active:
-/// the start is far outside the saturation radius (elastic scale ≈ 0.05 at
-/// t = 0), the period is 2 ms (damping scale ≈ 0.5), and joint 4 starts at
-/// 3 rad/s (speed guard engaged). Measured: see the assertion messages.
+/// The storage identity of the layer with its stages active, under
+/// continuous control: `(V + F)(t) − (V + F)(0) + ∫spill` over `(V + F)(0)`,
+/// `V` the plain law's storage with the range barrier and `F` the tank's
+/// content integrated with the ODE from the power the layer books, on the
+/// paper's regulation case for all three laws, with a declared 3 kg payload
+/// (model and plant carry it), the elbow's lower range at 0.25 rad (it
+/// starts at 0.4, inside the barrier's zone), joint 4 starting at 3 rad/s
+/// (the speed guard engaged) and a 2 ms period (damping scale ≈ 0.5). The
+/// governor or the torque limits, the barrier and the guard each act at some
+/// recorded instant, and the tank's level stays ≥ 0. GIC-2's storage is its
+/// potential's, whose rate the tank books exactly (the published wrench's
+/// defect included). Measured: see the assertion messages.
 #[test]
-fn lyapunov_identity_with_the_layer_active() {
-    let arm = ur5e();
+fn storage_identity_with_the_layer_active() {
+    let arm = ur5e()
+        .with_payload(
+            3.0,
+            gic::nalgebra::Vector3::new(0.0, 0.0, 0.05),
+            gic::nalgebra::Matrix3::identity() * 2e-3,
+        )
+        .unwrap();
     let target = paper::regulation(&arm);
     let qd0 = Vector6::new(0.0, 0.0, 0.0, 3.0, 0.0, 0.0);
-    let [(_, gic1), _, (_, gic2x)] = paper::controllers().unwrap();
-    for (name, c) in [("GIC-1", gic1), ("GIC-2*", gic2x)] {
-        let layer = safe(c, 0.002);
+    let (mut lower, upper) = {
+        let (l, u) = Limits::ur5e()
+            .joint_ranges()
+            .map(|(l, u)| (*l, *u))
+            .unwrap();
+        (l, u)
+    };
+    lower[2] = 0.25;
+    let limits = Limits::ur5e().with_joint_ranges(lower, upper).unwrap();
+    for (name, c) in paper::controllers().unwrap() {
+        let layer = SafeController::new(c, limits, 0.002, &arm).unwrap();
         let first = layer
             .evaluate(
                 &arm,
@@ -82,10 +103,9 @@ fn lyapunov_identity_with_the_layer_active() {
                 None,
             )
             .unwrap();
-        assert!(first.elastic_scale < 0.1, "{name}: {}", first.elastic_scale);
         assert!(first.damping_scale < 0.6, "{name}: {}", first.damping_scale);
         assert!(
-            first.guard_torque[3] < 0.0 && !first.clamped,
+            first.guard_torque[3] < 0.0 && first.barrier_torque[2] > 0.0,
             "{name}: {first:?}"
         );
         let rec = simulate_arm(
@@ -97,13 +117,36 @@ fn lyapunov_identity_with_the_layer_active() {
             &config(2.0, ControlTiming::Continuous),
         )
         .unwrap();
+        let (mut governed, mut barrier, mut min_level) = (0, 0, f64::INFINITY);
+        for smp in &rec.samples {
+            let st = layer
+                .evaluate(
+                    &arm,
+                    &smp.q,
+                    &smp.qd,
+                    &gic::sim::Trajectory::desired(&target, smp.t),
+                    None,
+                    smp.internal_state,
+                )
+                .unwrap();
+            governed += usize::from(st.governed);
+            barrier += usize::from(st.barrier_torque.amax() > 0.0);
+            min_level = min_level.min(st.tank);
+            assert!(st.tank_content <= layer.tank_reserve() * (1.0 + 1e-12));
+        }
         let v0 = rec.samples[0].lyapunov;
         let residual = rec.lyapunov_residual() / v0;
-        let dissipated = rec.samples.last().unwrap().dissipated;
-        println!("{name}: V(0) = {v0:.6} J, dissipated {dissipated:.6} J, residual {residual:e}");
-        // The saturated pull is slow (measured 12.6 J of 53.5 J dissipated
-        // in 2 s for GIC-1): the identity is checked on a run that moves.
-        assert!(dissipated > 0.01 * v0, "{name}: the layer barely acted");
+        let spilled = rec.samples.last().unwrap().dissipated;
+        println!(
+            "{name}: (V + F)(0) = {v0:.6} J, spilled {spilled:.6} J, residual {residual:e}; governed at {governed}, barrier at {barrier} of {} samples; tank ≥ {min_level:.3} J",
+            rec.samples.len()
+        );
+        assert!(
+            governed > 0 && barrier > 0,
+            "{name}: the stages did not act"
+        );
+        assert!(min_level >= 0.0, "{name}: tank {min_level}");
+        assert!(spilled > 0.01 * v0, "{name}: the tank barely filled");
         assert!(residual < 1e-9, "{name}: residual {residual:e}");
     }
 }

@@ -125,7 +125,10 @@ impl<const N: usize> Limits<N> {
         lower: SVector<f64, N>,
         upper: SVector<f64, N>,
     ) -> Result<Self, ControlError> {
-        if let Some(j) = (0..N).find(|&j| !(lower[j] < upper[j])) {
+        // NaN compares as not below.
+        if let Some(j) =
+            (0..N).find(|&j| lower[j].partial_cmp(&upper[j]) != Some(core::cmp::Ordering::Less))
+        {
             return Err(ControlError::BadLimit {
                 what: LimitField::JointRange,
                 joint: Some(j),

@@ -282,6 +282,8 @@ pub struct SafeController<const N: usize = 6> {
     reserve: f64,
     initial: InitialTorque<N>,
     posture: Option<Posture<N>>,
+    /// A bound on `λ_max(D_n)` of the posture (N·m·s/rad).
+    posture_damping: f64,
     previous: Option<SVector<f64, N>>,
     /// The tank's content `F` (J); `None` before the first step.
     tank: Option<f64>,
@@ -409,7 +411,10 @@ impl<const N: usize> SafeController<N> {
     ) -> Result<Self, ControlError> {
         let mut safe = Self::new_unchecked(controller, limits, period_s)?;
         let s_min = safe.smallest_damping_scale(arm, period_s);
-        if !(s_min >= MIN_DAMPING_SCALE) {
+        // NaN (no usable M somewhere) refuses too.
+        if s_min.partial_cmp(&MIN_DAMPING_SCALE) == Some(core::cmp::Ordering::Less)
+            || s_min.is_nan()
+        {
             return Err(safe.too_light(arm, period_s, s_min));
         }
         let c = s_min * safe.kd_min / (safe.stiffness * period_s);
@@ -457,6 +462,7 @@ impl<const N: usize> SafeController<N> {
             reserve: DEFAULT_TANK_RESERVE,
             initial: InitialTorque::Gravity,
             posture: None,
+            posture_damping: 0.0,
             previous: None,
             tank: None,
         })
@@ -618,6 +624,11 @@ impl<const N: usize> SafeController<N> {
     /// replaces the controller's null-space damping; its energy
     /// `½(q − q_n)ᵀK_n(q − q_n)` joins the storage.
     pub fn with_posture(mut self, posture: Posture<N>) -> Self {
+        // Gershgorin: λ_max(D_n) ≤ maxᵢ Σⱼ |D_n,ij| (exact for a diagonal D_n).
+        let d = posture.d_n();
+        self.posture_damping = (0..N)
+            .map(|i| (0..N).map(|j| d[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max);
         self.posture = Some(posture);
         self
     }
@@ -955,7 +966,11 @@ impl<const N: usize> SafeController<N> {
             tank_weight: alpha,
             tank: level,
             tank_content: content,
-            tank_rate: -v_dot - spill,
+            // inf − inf at absurd speeds: nothing booked.
+            tank_rate: match -v_dot - spill {
+                x if x.is_nan() => 0.0,
+                x => x,
+            },
             storage: v,
             storage_rate: v_dot,
             elastic_scale: el.scale,
@@ -996,8 +1011,7 @@ impl<const N: usize> SafeController<N> {
         let h = self.period;
         let (mut tau0, d) = match &self.posture {
             Some(p) => {
-                // D_n's largest eigenvalue ≤ its trace (positive semidefinite).
-                let d = p.d_n().trace();
+                let d = self.posture_damping;
                 let u = h * d * weight * trace;
                 let scale = if u <= cap { 1.0 } else { cap / u };
                 (

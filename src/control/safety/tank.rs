@@ -60,7 +60,8 @@ pub(crate) fn weight(level: f64, reserve: f64, p_main: f64, p_passive: f64) -> f
 /// spill` keeps `F ≤ reserve`.
 pub(crate) fn spill(v_dot: f64, free: f64, reserve: f64) -> f64 {
     let inflow = -v_dot;
-    if !(inflow > 0.0) {
+    // NaN (an absurd state) spills nothing.
+    if inflow.is_nan() || inflow <= 0.0 {
         return 0.0;
     }
     let band = TANK_TOP_SHARE * reserve;
