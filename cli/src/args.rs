@@ -54,10 +54,10 @@ impl fmt::Display for Model {
     }
 }
 
-/// The robot of `gic reproduce`.
+/// The robot of `gic reproduce` and `gic safety`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, ValueEnum)]
 pub enum Robot {
-    /// Both UR5e models (ur5e-seo2024 and ur5e), REFERENCE §5's start and target.
+    /// The UR5e (reproduce: both models, ur5e-seo2024 and ur5e; safety: the ur5e model), REFERENCE §5's start and target.
     #[value(name = "ur5e")]
     Ur5e,
     /// The Franka Panda (example-robot-data URDF, panda_link0 to panda_link8), from its ready pose.
@@ -251,14 +251,27 @@ pub struct SensitivityOpts {
 /// `gic safety` options.
 #[derive(Debug, Clone, PartialEq, Args)]
 #[command(
-    after_help = "Writes DIR/safety.md (also printed), DIR/safety.json and DIR/safety_*.svg.\n\
-Exit status 0 if every safe run completed with every torque within the limits, \
-1 otherwise (the failing run named on stderr), 2 for usage errors."
+    after_help = "Writes DIR/safety.md (also printed), DIR/safety.json and DIR/safety_<case>_{errors,torque,speed,weights}.svg \
+(DIR/panda/… for --robot panda); older safety* files in that folder that this run did not write are removed.\n\
+Exit status 0 if every safe run completed with every commanded torque within the limits, \
+1 otherwise (the failing run named on stderr; every output is still written), 2 for usage errors."
 )]
 pub struct SafetyOpts {
-    #[command(flatten)]
-    #[allow(missing_docs)]
-    pub out: OutDir,
+    /// Output folder (created if needed; files are replaced only once every output is written).
+    #[arg(long, value_name = "DIR", default_value = "results/safety", value_parser = parse_out)]
+    pub out: PathBuf,
+    /// The robot: ur5e (500 Hz, UR's limits) or panda (1 kHz, the URDF's limits); panda writes into DIR/panda.
+    #[arg(long, value_name = "ROBOT", value_enum, default_value = "ur5e")]
+    pub robot: Robot,
+    /// The plant's inertia (every link's mass and inertia, and the armature) is K × the model's; the robot compensates its own gravity.
+    #[arg(long = "plant-inertia-scale", value_name = "K", default_value = "1", value_parser = parse_inertia_scale, allow_hyphen_values = true)]
+    pub plant_inertia_scale: f64,
+    /// Viscous friction of every plant joint [N m s/rad], which the controllers do not know.
+    #[arg(long = "plant-joint-damping", value_name = "B", default_value = "0", value_parser = parse_joint_damping, allow_hyphen_values = true)]
+    pub plant_joint_damping: f64,
+    /// A payload [kg] at 0.05 m along the flange z axis that the robot was not told about (its gravity is not compensated).
+    #[arg(long, value_name = "KG", default_value = "0", value_parser = parse_payload, allow_hyphen_values = true)]
+    pub payload: f64,
 }
 
 /// `gic contact` options.
@@ -323,16 +336,34 @@ pub enum Command {
     /// for each model, and reruns the published-model regulation case at several
     /// hold periods and integrator tolerances.
     Sensitivity(SensitivityOpts),
-    /// The safety layer against the plain laws at 500 Hz with the UR5e limits.
+    /// The safety layer against the plain law and a clipped baseline, on the UR5e or the Panda.
     ///
-    /// On the ur5e model (official link table plus 0.1 kg m^2 armature per joint)
-    /// with the paper's gains, torque held for 2 ms (UR's direct_torque rate) and
-    /// each hold integrated by Dormand-Prince 5(4) (rtol 1e-10, atol 1e-12), runs
-    /// three cases for gic1, gic2 and gic2-exact, each once with the plain law and
-    /// once wrapped in SafeController with the UR5e limits (torque 150/150/150/28/28/28
-    /// N m, speed pi rad/s): the paper's regulation case (5 s), its tracking case
-    /// (5 s), and a joint path through the wrist singularity q5 = 0 at t = 1 s (3 s).
-    /// A plain run that fails (refused or diverged) is a result, not an error.
+    /// For gic1, gic2 and gic2-exact with the paper's gains, runs every case three
+    /// ways: plain (the law as it is), clip (its torque limited by a ros2_control-style
+    /// soft limiter on speed and position, on the command tau - G, then clamped to the
+    /// torque limits) and safe (SafeController::new with the robot's limits, which checks
+    /// the arm). The plant is a real robot's: it compensates gravity itself (the command
+    /// is sent as tau - G), its actuators clip at the torque limits and its joint ranges
+    /// are hard stops (reported). --plant-inertia-scale, --plant-joint-damping and
+    /// --payload make the plant differ from the controllers' model. The torque is held
+    /// for one period and each hold integrated by Dormand-Prince 5(4) (rtol 1e-10,
+    /// atol 1e-12).
+    ///
+    /// ur5e: the ur5e model (official link table plus 0.1 kg m^2 armature per joint),
+    /// UR's limits (150/150/150/28/28/28 N m, pi rad/s, ranges +-2 pi, elbow +-pi),
+    /// 2 ms (500 Hz); the paper's regulation (8 s) and tracking (5 s) cases and a joint
+    /// path through the wrist singularity q5 = 0 at t = 1 s (3 s).
+    /// panda: the example-robot-data URDF (panda_link0 to panda_link8) plus 0.1 kg m^2
+    /// armature, the URDF's limits, 1 ms (1 kHz); from the ready pose, regulation to
+    /// FK(q0) + (0.1, 0.2, -0.1) m with the target rotated by 1, 2 and pi - 0.01 rad
+    /// about (1,1,1)/sqrt 3 (8 s each), and tracking (5 s).
+    ///
+    /// The table gives per case and controller the settle time of the three laws (the
+    /// first time from which the error stays within 5 mm and 0.05 rad, checked every
+    /// 10 ms), their peak torque (commanded and applied) and speed over the limits,
+    /// range stops and final errors, and for safe runs the tank's lowest level, the
+    /// share of commands the governor cut and the lowest tank weight. A plain or clip
+    /// run that fails (refused or diverged) is a result, not an error.
     Safety(SafetyOpts),
     /// The UR5e tool pushed into a stiff wall (1e5 N/m), safe at 500 Hz, with the port identity.
     ///
@@ -549,6 +580,27 @@ fn parse_gain(value: &str) -> Result<f64, String> {
     match value.trim().parse::<f64>() {
         Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
         _ => Err("expected a finite number ≥ 0".into()),
+    }
+}
+
+/// `--plant-inertia-scale`: finite and > 0 (1: the model's own inertia).
+fn parse_inertia_scale(value: &str) -> Result<f64, String> {
+    positive(value.trim(), "a finite number > 0 (1: the model's inertia)")
+}
+
+/// `--plant-joint-damping`: finite and ≥ 0 [N m s/rad].
+fn parse_joint_damping(value: &str) -> Result<f64, String> {
+    match value.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        _ => Err("expected a finite number ≥ 0 [N m s/rad]".into()),
+    }
+}
+
+/// `--payload`: finite and ≥ 0 [kg] (0: none).
+fn parse_payload(value: &str) -> Result<f64, String> {
+    match value.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        _ => Err("expected a mass in kg, finite and ≥ 0 (0: none)".into()),
     }
 }
 
@@ -832,19 +884,80 @@ mod tests {
     }
 
     #[test]
-    fn safety_takes_only_an_output_folder() {
+    fn safety_options_and_their_defaults() {
+        let want = SafetyOpts {
+            out: PathBuf::from("results/safety"),
+            robot: Robot::Ur5e,
+            plant_inertia_scale: 1.0,
+            plant_joint_damping: 0.0,
+            payload: 0.0,
+        };
+        assert_eq!(p(&["safety"]).unwrap(), Command::Safety(want.clone()));
         assert_eq!(
-            p(&["safety", "--out=x/y"]).unwrap(),
+            p(&[
+                "safety",
+                "--out=x/y",
+                "--robot",
+                "panda",
+                "--plant-inertia-scale",
+                "1.5",
+                "--plant-joint-damping=0.25",
+                "--payload",
+                "2",
+            ])
+            .unwrap(),
             Command::Safety(SafetyOpts {
-                out: OutDir {
-                    out: PathBuf::from("x/y")
-                }
+                out: PathBuf::from("x/y"),
+                robot: Robot::Panda,
+                plant_inertia_scale: 1.5,
+                plant_joint_damping: 0.25,
+                payload: 2.0,
             })
         );
-        assert!(e(&["safety", "--period", "0.001"]).contains("unknown option '--period'"));
-        assert!(e(&["safety", "--out"]).contains("'--out' needs a value"));
-        assert!(e(&["safety", "--out", ""]).contains("expected a folder path"));
-        assert!(e(&["safety", "now"]).contains("unexpected argument 'now'"));
+        // Zero friction and no payload are the defaults, so accepted as values.
+        assert!(p(&["safety", "--plant-joint-damping", "0", "--payload", "0"]).is_ok());
+        for (args, needle) in [
+            (
+                &["safety", "--period", "0.001"][..],
+                "unknown option '--period'",
+            ),
+            (&["safety", "--out"], "'--out' needs a value"),
+            (&["safety", "--out", ""], "expected a folder path"),
+            (&["safety", "now"], "unexpected argument 'now'"),
+            (
+                &["safety", "--robot", "kuka"],
+                "expected one of ur5e, panda",
+            ),
+            (
+                &["safety", "--plant-inertia-scale", "0"],
+                "invalid value '0' for '--plant-inertia-scale': expected a finite number > 0",
+            ),
+            (
+                &["safety", "--plant-inertia-scale", "-2"],
+                "'--plant-inertia-scale'",
+            ),
+            (
+                &["safety", "--plant-inertia-scale", "inf"],
+                "expected a finite number > 0",
+            ),
+            (
+                &["safety", "--plant-joint-damping", "-0.1"],
+                "invalid value '-0.1' for '--plant-joint-damping': expected a finite number ≥ 0",
+            ),
+            (
+                &["safety", "--plant-joint-damping", "nan"],
+                "'--plant-joint-damping'",
+            ),
+            (
+                &["safety", "--payload", "-1"],
+                "invalid value '-1' for '--payload': expected a mass in kg",
+            ),
+            (&["safety", "--payload", "two"], "'--payload'"),
+        ] {
+            let msg = e(args);
+            assert!(msg.contains(needle), "{args:?}: {msg}");
+            assert!(!msg.contains('\n'), "{args:?}: {msg}");
+        }
     }
 
     #[test]

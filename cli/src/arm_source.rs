@@ -300,7 +300,7 @@ pub fn reproduce_seven(arm: &Arm<7>, opts: &ReproduceOpts) -> Result<String, Fai
 // ===================================================================== //
 
 /// The embedded Panda URDF (example-robot-data, `tests/data/README.md`).
-fn panda_urdf() -> Result<&'static str, Failure> {
+pub fn panda_urdf() -> Result<&'static str, Failure> {
     Ok(include_str!("../../tests/data/panda.urdf"))
 }
 

@@ -19,12 +19,19 @@ pub enum Style {
     /// Desired trajectory: black, dotted.
     Reference,
     /// The `i`-th curve of a family (joints of a group, quantities of one
-    /// run): solid, colour `i` of a fixed palette (wraps after 6).
+    /// run): solid, colour `i` of a fixed palette (wraps after 7).
     Palette(u8),
     /// A bound drawn as a line (torque or speed limit): grey, dashed, thin.
     Limit,
     /// A statistic over runs (a median): black, solid.
     Statistic,
+    /// `gic safety`'s plain law: light blue, wide, solid (drawn first, so
+    /// the other two show on it where they coincide).
+    LawPlain,
+    /// `gic safety`'s clip law: orange, dashed.
+    LawClip,
+    /// `gic safety`'s safe law: black, dotted.
+    LawSafe,
 }
 
 impl Style {
@@ -46,22 +53,32 @@ impl Style {
             Style::Palette(i) => PALETTE[usize::from(i) % PALETTE.len()],
             Style::Limit => RGBColor(110, 110, 110),
             Style::Statistic => BLACK,
+            Style::LawPlain => RGBColor(140, 190, 235),
+            Style::LawClip => RGBColor(230, 110, 0),
+            Style::LawSafe => BLACK,
         }
     }
 
     fn width(self) -> u32 {
         match self {
-            Style::Gic1 | Style::Gic2 | Style::Gic2Exact | Style::Palette(_) | Style::Statistic => {
-                2
-            }
+            Style::Gic1
+            | Style::Gic2
+            | Style::Gic2Exact
+            | Style::Palette(_)
+            | Style::Statistic
+            | Style::LawClip
+            | Style::LawSafe => 2,
             Style::Reference | Style::Limit => 1,
+            Style::LawPlain => 6,
         }
     }
 
     /// Dash length and gap in pixels; `None` for solid.
     fn dashes(self) -> Option<(i32, i32)> {
         match self {
-            Style::Gic1 | Style::Palette(_) | Style::Statistic => None,
+            Style::Gic1 | Style::Palette(_) | Style::Statistic | Style::LawPlain => None,
+            Style::LawClip => Some((10, 6)),
+            Style::LawSafe => Some((2, 4)),
             Style::Gic2 => Some((7, 4)),
             Style::Gic2Exact => Some((14, 3)),
             Style::Reference => Some((2, 3)),
@@ -70,15 +87,16 @@ impl Style {
     }
 }
 
-/// Colours of [`Style::Palette`]: purple, orange, teal, brown, pink, olive
-/// (apart from the controllers' red, blue and green).
-const PALETTE: [RGBColor; 6] = [
+/// Colours of [`Style::Palette`]: purple, orange, teal, brown, pink, olive,
+/// dark grey (apart from the controllers' red, blue and green).
+const PALETTE: [RGBColor; 7] = [
     RGBColor(148, 103, 189),
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
     RGBColor(128, 128, 0),
+    RGBColor(70, 70, 70),
 ];
 
 /// How a series is drawn.
