@@ -98,6 +98,9 @@ pub const CLIP_K_POSITION: f64 = 10.0;
 /// the brake reaches the full torque limit at this share of the speed
 /// limit beyond the soft speed.
 pub const CLIP_BRAKE_SHARE: f64 = 0.2;
+/// The torque and speed plots show a command every this many seconds (every
+/// command at 500 Hz, every other one at 1 kHz).
+const DENSE_PLOT_PERIOD: f64 = 0.002;
 /// The controller whose torques and speeds are plotted.
 const PLOTTED: Law = Law::Gic2;
 
@@ -779,10 +782,12 @@ impl<const N: usize> Bench<'_, N> {
             })
             .collect();
         let (torque, speed) = (self.setup.limits.torque(), self.setup.limits.joint_speed());
+        let stride = (DENSE_PLOT_PERIOD / self.setup.period).round().max(1.0) as usize;
         let joints = if job.controller == PLOTTED {
             trace
                 .samples
                 .iter()
+                .step_by(stride)
                 .map(|s| Dense {
                     t: s.t,
                     tau: (0..N).map(|i| s.tau[i] / torque[i]).collect(),
@@ -819,7 +824,8 @@ struct Coarse {
     tank: Option<(f64, f64, f64)>,
 }
 
-/// Every command of a [`PLOTTED`] run: `τᵢ/limitᵢ` and `q̇ᵢ/limitᵢ`.
+/// A command of a [`PLOTTED`] run every [`DENSE_PLOT_PERIOD`]: `τᵢ/limitᵢ`
+/// and `q̇ᵢ/limitᵢ`.
 struct Dense {
     t: f64,
     tau: Vec<f64>,
@@ -877,6 +883,29 @@ fn peak<const N: usize>(
     best
 }
 
+/// The number of contacts with a hard stop in `stops` (in time order, seen
+/// at interval boundaries `period` apart): a joint stopped at consecutive
+/// boundaries is one contact.
+pub fn contacts(stops: &[RangeStop], period: f64) -> usize {
+    let mut last: Vec<(usize, f64)> = Vec::new();
+    let mut count = 0;
+    for s in stops {
+        match last.iter_mut().find(|(j, _)| *j == s.joint) {
+            Some((_, t)) => {
+                if s.t - *t > 1.5 * period {
+                    count += 1;
+                }
+                *t = s.t;
+            }
+            None => {
+                count += 1;
+                last.push((s.joint, s.t));
+            }
+        }
+    }
+    count
+}
+
 /// The settle time: the first of the samples taken every `every` commands
 /// (from t = 0) from which the position error stays within
 /// [`SETTLE_POSITION`] and the rotation error within [`SETTLE_ROTATION`] to
@@ -913,8 +942,11 @@ pub struct Row {
     pub applied: Option<Peak>,
     /// Peak joint speed over its limit.
     pub speed: Option<Peak>,
-    /// Hard stops at a range end.
+    /// Contacts with a hard stop at a range end ([`contacts`]).
     pub range_stops: usize,
+    /// Interval boundaries at which a joint was stopped (a joint held
+    /// against its stop is stopped at every hold).
+    pub range_stop_holds: usize,
     /// The first one: joint (0-based) and time [s].
     pub first_range_stop: Option<(usize, f64)>,
     /// `‖p − p_d‖` at the end [m]; NaN if the run stopped.
@@ -1005,7 +1037,8 @@ fn summarize<const N: usize>(
             "diverged_joint_speed",
             limits.joint_speed(),
         ),
-        range_stops: trace.range_stops.len(),
+        range_stops: contacts(&trace.range_stops, b.setup.period),
+        range_stop_holds: trace.range_stops.len(),
         first_range_stop: trace.range_stops.first().map(|r| (r.joint, r.t)),
         final_position_error: last.map_or(f64::NAN, |l| l.position_error.norm()),
         final_rotation_error: last.map_or(f64::NAN, |l| l.rotation_error_angle),
@@ -1220,8 +1253,8 @@ fn header<const N: usize>(setup: &Setup<N>, plant: &PlantOptions, s: &SimSetting
          safe = `SafeController::new(law, limits, {}, &model)` with its defaults (tank reserve {} J).\n\
          - Columns: settle time = the first time from which ‖p − p_d‖ ≤ {} mm and the rotation error ≤ {} rad (checked every \
          {} ms) to the end, else never; peak τ/τ_max = maxᵢ |τᵢ|/limitᵢ over joints and commands, commanded (the law's output) \
-         and applied (what the actuators deliver); peak q̇/q̇_max = maxᵢ |q̇ᵢ|/limitᵢ; range stops: hard stops at a range end \
-         (count, first joint and time); final errors at the end; safe: the smallest tank level T (J), the share of commands \
+         and applied (what the actuators deliver); peak q̇/q̇_max = maxᵢ |q̇ᵢ|/limitᵢ; range stops: contacts with a hard stop at a range end \
+         (a joint held against its stop over consecutive holds counts once), the first joint and time; final errors at the end; safe: the smallest tank level T (J), the share of commands \
          at which the governor or a torque limit cut a joint, the smallest tank weight α (1: the governed torque, 0: the \
          passive fallback).\n",
         setup.name,
@@ -1267,6 +1300,7 @@ struct SafetyRecord<'a> {
     peak_speed_joint: Option<usize>,
     peak_speed_time: Option<f64>,
     range_stops: usize,
+    range_stop_holds: usize,
     first_range_stop_joint: Option<usize>,
     first_range_stop_time: Option<f64>,
     final_position_error: f64,
@@ -1309,6 +1343,7 @@ pub fn json(robot: &str, plant: &PlantOptions, rows: &[Row]) -> String {
             peak_speed_joint: r.speed.map(|p| p.joint + 1),
             peak_speed_time: r.speed.map(|p| p.t),
             range_stops: r.range_stops,
+            range_stop_holds: r.range_stop_holds,
             first_range_stop_joint: r.first_range_stop.map(|(j, _)| j + 1),
             first_range_stop_time: r.first_range_stop.map(|(_, t)| t),
             final_position_error: r.final_position_error,
@@ -1331,12 +1366,13 @@ pub fn json(robot: &str, plant: &PlantOptions, rows: &[Row]) -> String {
 // Plots.
 // ===================================================================== //
 
-fn outcome<'a>(
-    outcomes: &'a [Outcome],
+/// The outcome of one run.
+fn outcome(
+    outcomes: &[Outcome],
     case: usize,
     controller: Law,
     variant: Variant,
-) -> Option<&'a Outcome> {
+) -> Option<&Outcome> {
     outcomes
         .iter()
         .find(|o| o.job.case == case && o.job.controller == controller && o.job.variant == variant)
@@ -1491,7 +1527,7 @@ fn joint_panels(
                 x_label: "time t [s]".into(),
                 y_label: format!("{what} [–], clipped at ±{clip}"),
                 series,
-                legend: Legend::LowerRight,
+                legend: Legend::UpperRight,
                 y_range: Some((-clip, clip)),
             }
         })
@@ -1698,9 +1734,9 @@ fn run_robot<const N: usize>(
             (640, 330),
         )?;
         let torque = joint_panels(i, c, &outcomes, "τᵢ/τ_max,i commanded", 2.0, |d| &d.tau);
-        svg(&mut out, "torque", &torque, 3, (560, 380))?;
+        svg(&mut out, "torque", &torque, 3, (560, 460))?;
         let speed = joint_panels(i, c, &outcomes, "q̇ᵢ/q̇_max,i", 3.0, |d| &d.qd);
-        svg(&mut out, "speed", &speed, 3, (560, 380))?;
+        svg(&mut out, "speed", &speed, 3, (560, 460))?;
         svg(
             &mut out,
             "weights",
@@ -1839,7 +1875,7 @@ mod tests {
             let g = c.trajectory.desired(0.0).pose;
             assert!((g.translation() - (p0 + offset)).norm() < 1e-12, "{}", c.id);
             // The rotation from the start's to the target's, independently: its angle.
-            let rel = g.rotation() * r0.transpose();
+            let rel = g.rotation().matrix() * r0.matrix().transpose();
             let cos = ((rel.trace() - 1.0) / 2.0).clamp(-1.0, 1.0);
             assert!(
                 (cos.acos() - angle).abs() < 1e-9,
@@ -1851,10 +1887,12 @@ mod tests {
         // Tracking starts at the start pose and ends at the π − 0.01 target.
         let tr = setup.cases[3].trajectory.as_ref();
         assert!((tr.desired(0.0).pose.translation() - p0).norm() < 1e-12);
-        assert_eq!(
+        let (end, target) = (
             tr.desired(3.0).pose,
-            setup.cases[2].trajectory.desired(0.0).pose
+            setup.cases[2].trajectory.desired(0.0).pose,
         );
+        assert!((end.translation() - target.translation()).norm() < 1e-12);
+        assert!((end.rotation().matrix() - target.rotation().matrix()).amax() < 1e-12);
         assert_eq!(setup.period, 0.001);
         assert_eq!(setup.limits.torque()[4], 12.0);
         assert_eq!(setup.ranges.lower, *setup.limits.joint_ranges().unwrap().0);
@@ -1889,7 +1927,7 @@ mod tests {
     fn settle_time_is_the_start_of_the_final_stay_on_the_checked_samples() {
         // Every 2 ms; checked every 5th (10 ms).
         let at = |i: usize, p: f64, r: f64| sample(i as f64 * 0.002, p, r);
-        let mut s: Vec<Sample<6>> = (0..30).map(|i| at(i, 1e-3, 0.01)).collect();
+        let mut s: Vec<Sample<6>> = (0..35).map(|i| at(i, 1e-3, 0.01)).collect();
         assert_eq!(settle_time(&s, 5), Some(0.0));
         // Outside at a checked sample (i = 10, t = 0.02): settled from the next, t = 0.03.
         s[10] = at(10, 6e-3, 0.0);
@@ -1998,6 +2036,7 @@ mod tests {
             applied: None,
             speed: None,
             range_stops: 0,
+            range_stop_holds: 0,
             first_range_stop: None,
             final_position_error: 0.0,
             final_rotation_error: 0.0,
@@ -2043,6 +2082,31 @@ mod tests {
         );
         assert!(!e.contains('\n'));
         assert!(verdict(&[row(Variant::Safe, f64::NAN, None)]).is_err());
+    }
+
+    #[test]
+    fn a_joint_held_against_its_stop_is_one_contact() {
+        let at = |t: f64, joint: usize| RangeStop {
+            t,
+            joint,
+            position: 0.0,
+            bound: 0.0,
+            speed: 0.0,
+        };
+        let h = 0.002;
+        // J1 held for three holds, J2 once in between, J1 again later.
+        let stops = [
+            at(0.100, 0),
+            at(0.102, 0),
+            at(0.102, 1),
+            at(0.104, 0),
+            at(0.200, 0),
+        ];
+        assert_eq!(contacts(&stops, h), 3);
+        assert_eq!(contacts(&stops[..4], h), 2);
+        assert_eq!(contacts(&[], h), 0);
+        // Two holds apart is a new contact.
+        assert_eq!(contacts(&[at(0.1, 2), at(0.104, 2)], h), 2);
     }
 
     #[test]

@@ -1,22 +1,33 @@
-//! `gic safety`: at UR's 500 Hz with the UR5e limits, every run wrapped in
-//! the safety layer completes with every commanded torque within the limits
-//! (the wrist crossing included), while the plain laws exceed them (GIC-2
-//! regulation: 4.9× on wrist 1 at t = 0, measured) and the plain wrist
-//! crossing fails; the outputs are complete and the command-line contract
-//! holds (help, exit 2 on a bad flag).
+//! `gic safety`: on a plant that compensates gravity, clips at the torque
+//! limits and has hard range stops, every run wrapped in the safety layer
+//! completes with every commanded torque within the limits and every speed
+//! within 1.2× its limit (the wrist crossing included), the clip baseline
+//! commands within the limits, the plain laws ask beyond them (GIC-2
+//! regulation: 4.9× on wrist 1 at t = 0) and the plain wrist crossing
+//! fails; the Panda runs; an undeclared payload sags the arm by `m g / K_p`;
+//! the outputs are complete and consistent (table and JSON), stale outputs
+//! are removed, and the command-line contract holds (help, exit 2 with one
+//! line for bad options).
 
 use serde_json::Value;
 use std::collections::BTreeSet;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::time::Instant;
 
-const CASES: [&str; 3] = ["regulation", "tracking", "wrist-crossing"];
+const UR5E_CASES: [&str; 3] = ["regulation", "tracking", "wrist-crossing"];
+const PANDA_CASES: [&str; 4] = [
+    "regulation-1rad",
+    "regulation-2rad",
+    "regulation-pi",
+    "tracking",
+];
 const CONTROLLERS: [(&str, &str); 3] = [
     ("gic1", "GIC-1"),
     ("gic2", "GIC-2"),
     ("gic2-exact", "GIC-2*"),
 ];
+const LAWS: [&str; 3] = ["plain", "clip", "safe"];
+const SVG_KINDS: [&str; 4] = ["errors", "torque", "speed", "weights"];
 
 fn gic(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_gic"))
@@ -31,6 +42,20 @@ fn scratch(tag: &str) -> PathBuf {
     d
 }
 
+/// Runs `gic safety ARGS --out DIR`; asserts exit 0; returns stdout.
+fn run_ok(args: &[&str], dir: &Path) -> String {
+    let mut all = vec!["safety", "--out", dir.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let out = gic(&all);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{all:?}: stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
 fn cells(line: &str) -> Vec<String> {
     line.trim_matches('|')
         .split('|')
@@ -38,16 +63,12 @@ fn cells(line: &str) -> Vec<String> {
         .collect()
 }
 
-/// The table rows of one case: `(controller label, law) → cells`.
-fn case_rows(md: &str, case: &str) -> Vec<Vec<String>> {
-    let heading = match case {
-        "regulation" => "### regulation",
-        "tracking" => "### tracking",
-        _ => "### wrist crossing",
-    };
+/// The table rows (one per controller) under the heading that starts with
+/// `heading`.
+fn case_rows(md: &str, heading: &str) -> Vec<Vec<String>> {
     let start = md
-        .find(heading)
-        .unwrap_or_else(|| panic!("no {heading}\n{md}"));
+        .find(&format!("### {heading}"))
+        .unwrap_or_else(|| panic!("no heading {heading}\n{md}"));
     md[start..]
         .lines()
         .skip(1)
@@ -56,6 +77,14 @@ fn case_rows(md: &str, case: &str) -> Vec<Vec<String>> {
         .skip(2) // header and alignment rows
         .map(cells)
         .collect()
+}
+
+/// A `plain / clip / safe` cell, split.
+fn split3(cell: &str) -> [String; 3] {
+    let parts: Vec<String> = cell.split(" / ").map(str::to_string).collect();
+    parts
+        .try_into()
+        .unwrap_or_else(|p| panic!("not three values: {cell:?} ({p:?})"))
 }
 
 fn record<'a>(all: &'a [Value], case: &str, controller: &str, law: &str) -> &'a Value {
@@ -70,138 +99,141 @@ fn num(r: &Value, key: &str) -> f64 {
         .unwrap_or_else(|| panic!("{key} is not a number in {r}"))
 }
 
-#[test]
-fn safe_runs_stay_within_the_limits_and_plain_runs_do_not() {
-    let dir = scratch("run");
-    let start = Instant::now();
-    let out = gic(&["safety", "--out", dir.to_str().unwrap()]);
-    let elapsed = start.elapsed().as_secs_f64();
-    let stdout = String::from_utf8(out.stdout).unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    // Measured ~1 s on 2 cores; the brief allows 1–2 minutes.
-    assert!(elapsed < 120.0, "took {elapsed} s");
+fn records(dir: &Path) -> Vec<Value> {
+    let text = std::fs::read_to_string(dir.join("safety.json")).unwrap();
+    let json: Value = serde_json::from_str(&text).expect("safety.json is valid JSON");
+    json.as_array().expect("an array").clone()
+}
 
-    // The table: saved, and printed.
+/// The settle cell the table shows for a record.
+fn settle_cell(r: &Value) -> String {
+    if r["completed"] == false {
+        format!("failed at {:.3}", num(r, "failure_time"))
+    } else if r["settle_time"].is_null() {
+        "never".into()
+    } else {
+        format!("{:.2}", num(r, "settle_time"))
+    }
+}
+
+/// Checks every run of `cases` against the limits, the table against the
+/// JSON, and the SVGs; returns the records.
+fn check_outputs(dir: &Path, robot: &str, cases: &[&str], stdout: &str) -> Vec<Value> {
     let md = std::fs::read_to_string(dir.join("safety.md")).unwrap();
     let table = &md[md.find("### ").unwrap()..];
     assert!(stdout.contains(table), "the printed report holds the table");
+    assert!(
+        md.contains(&format!("(`gic safety --robot {robot}`)")),
+        "{md}"
+    );
     assert!(md.contains("rtol 1e-10, atol 1e-12"));
-    assert!(md.contains("torque computed every 2 ms"));
-    for case in CASES {
-        let rows = case_rows(&md, case);
-        assert_eq!(rows.len(), 6, "{case}: 3 controllers × plain/safe");
-        for (_, label) in CONTROLLERS {
-            for law in ["plain", "safe"] {
-                let r = rows
-                    .iter()
-                    .find(|r| r[0] == label && r[1] == law)
-                    .unwrap_or_else(|| panic!("{case}: no row {label} {law}"));
-                assert_eq!(r.len(), 14, "{r:?}");
-                if law == "safe" {
-                    // Every safe run completes with every command within the limits.
-                    assert_eq!(r[2], "completed", "{case} {label}: {r:?}");
-                    let peak: f64 = r[3].parse().unwrap();
-                    assert!(peak <= 1.0, "{case} {label} safe: peak τ/τ_max {peak}");
-                    assert_eq!(r[13], format!("0/{}", r[12].split('/').nth(1).unwrap()));
-                    let min_w: f64 = r[10].parse().unwrap();
-                    assert!((0.0..=1.0).contains(&min_w), "{r:?}");
-                } else {
-                    assert_eq!(r[10], "–", "{r:?}");
-                }
+
+    let all = records(dir);
+    assert_eq!(all.len(), cases.len() * 9, "every run is a record");
+    for r in &all {
+        assert_eq!(r["robot"], robot, "{r}");
+        let law = r["law"].as_str().unwrap();
+        // The actuators clip: whatever was commanded, the applied torque is within the limits.
+        assert!(num(r, "peak_applied_torque_ratio") <= 1.0 + 1e-12, "{r}");
+        match law {
+            "safe" => {
+                assert_eq!(r["completed"], true, "{r}");
+                assert!(num(r, "peak_torque_ratio") <= 1.0, "{r}");
+                assert!(num(r, "peak_speed_ratio") <= 1.2, "{r}");
+                assert!(num(r, "min_tank") >= 0.0, "{r}");
+                let share = num(r, "governed_share");
+                assert!((0.0..=1.0).contains(&share), "{r}");
+                let w = num(r, "min_tank_weight");
+                assert!((0.0..=1.0).contains(&w), "{r}");
+                assert_eq!(r["clamped_steps"], 0, "{r}");
             }
+            "clip" => {
+                assert!(num(r, "peak_torque_ratio") <= 1.0, "{r}");
+                assert!(r["min_tank"].is_null(), "{r}");
+                assert!(r["governed_share"].is_null(), "{r}");
+            }
+            "plain" => assert!(r["min_tank_weight"].is_null(), "{r}"),
+            other => panic!("law {other}"),
         }
+        if r["completed"] == true {
+            assert!(num(r, "final_position_error") >= 0.0, "{r}");
+            let t = r["settle_time"].as_f64();
+            assert!(t.is_none_or(|t| t >= 0.0), "{r}");
+        }
+        // Contacts with a stop are at most the holds at which a joint was stopped.
+        let (contacts, holds) = (&r["range_stops"], &r["range_stop_holds"]);
+        assert!(contacts.as_u64().unwrap() <= holds.as_u64().unwrap(), "{r}");
+        assert_eq!(contacts == 0, r["first_range_stop_joint"].is_null(), "{r}");
     }
-    // The plain GIC-2 regulation asks 4.9× the wrist-1 limit at t = 0.
-    let reg = case_rows(&md, "regulation");
-    let plain_gic2 = reg
-        .iter()
-        .find(|r| r[0] == "GIC-2" && r[1] == "plain")
-        .unwrap();
-    let ratio: f64 = plain_gic2[3].parse().unwrap();
-    assert!(ratio > 4.0 && ratio < 6.0, "{plain_gic2:?}");
-    assert!(plain_gic2[4].starts_with("J4"), "{plain_gic2:?}");
-    // The plain wrist crossing fails near t = 1 s; the layer's completes.
-    for r in case_rows(&md, "wrist crossing") {
-        if r[1] == "plain" {
-            assert!(r[2].starts_with("**failed** at"), "{r:?}");
-        } else {
-            assert_eq!(r[2], "completed", "{r:?}");
+
+    // The table: one row per controller, the three laws side by side, the
+    // same numbers as the JSON.
+    let headings: Vec<&str> = md.lines().filter(|l| l.starts_with("### ")).collect();
+    assert_eq!(headings.len(), cases.len(), "{headings:?}");
+    for (case, heading) in cases.iter().zip(&headings) {
+        let rows = case_rows(&md, &heading[4..]);
+        assert_eq!(rows.len(), 3, "{case}: one row per controller");
+        for ((c, label), row) in CONTROLLERS.iter().zip(&rows) {
+            assert_eq!(row.len(), 13, "{row:?}");
+            assert_eq!(&row[0], label);
+            let peaks = split3(&row[4]);
+            let speeds = split3(&row[6]);
+            for (k, law) in LAWS.iter().enumerate() {
+                let r = record(&all, case, c, law);
+                assert_eq!(row[1 + k], settle_cell(r), "{case} {label} {law}: {row:?}");
+                let peak: f64 = peaks[k].parse().unwrap();
+                let want = num(r, "peak_torque_ratio");
+                assert!((peak - want).abs() <= 5e-3 * want, "{peaks:?} vs {r}");
+                let speed: f64 = speeds[k].parse().unwrap();
+                let want = num(r, "peak_speed_ratio");
+                assert!((speed - want).abs() <= 5e-3 * want, "{speeds:?} vs {r}");
+            }
+            let min_tank: f64 = row[10].parse().unwrap();
+            assert!(min_tank >= 0.0, "{row:?}");
+            assert!(row[11].ends_with(" %"), "{row:?}");
         }
     }
 
-    // safety.json: the same numbers.
-    let text = std::fs::read_to_string(dir.join("safety.json")).unwrap();
-    let json: Value = serde_json::from_str(&text).expect("safety.json is valid JSON");
-    let all = json.as_array().expect("an array");
-    assert_eq!(all.len(), 18);
-    for case in CASES {
-        for (c, _) in CONTROLLERS {
-            let safe = record(all, case, c, "safe");
-            assert_eq!(safe["completed"], true, "{safe}");
-            assert!(num(safe, "peak_torque_ratio") <= 1.0, "{safe}");
-            assert_eq!(safe["clamped_steps"], 0, "{safe}");
-            assert!(num(safe, "min_damping_scale") > 0.0, "{safe}");
-            let plain = record(all, case, c, "plain");
-            assert!(plain["min_feedforward_weight"].is_null(), "{plain}");
-            if case == "wrist-crossing" {
-                // The plain law's command explodes as q5 crosses 0 (J_b⁻¹ in
-                // the feed-forward): past the simulator's 1e5 N·m bound.
-                assert_eq!(plain["completed"], false, "{plain}");
-                assert!(plain["failure_kind"].is_string(), "{plain}");
-                let t = num(plain, "failure_time");
-                assert!((0.9..=1.1).contains(&t), "{plain}");
-                assert!(num(plain, "peak_torque_ratio") > 1.0, "{plain}");
-                // The layer's feed-forward weight fades to 0 at the crossing.
-                assert_eq!(num(safe, "min_feedforward_weight"), 0.0, "{safe}");
-                assert!(num(safe, "final_position_error") < 1e-2, "{safe}");
-            }
-        }
-    }
-    let plain_gic2 = record(all, "regulation", "gic2", "plain");
-    assert!(num(plain_gic2, "peak_torque_ratio") > 1.0, "{plain_gic2}");
-    assert_eq!(plain_gic2["peak_torque_joint"], 4, "{plain_gic2}");
-    // Regulation needs no feed-forward: the layer keeps w = 1.
-    for (c, _) in CONTROLLERS {
-        let r = record(all, "regulation", c, "safe");
-        assert_eq!(num(r, "min_feedforward_weight"), 1.0, "{r}");
-    }
-
-    // Every SVG written: non-empty, SVG, with labelled axes.
-    let svgs: BTreeSet<String> = std::fs::read_dir(&dir)
+    // Every SVG written: SVG, labelled axes; the error plots name the three
+    // laws' line styles and the tolerance.
+    let svgs: BTreeSet<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .filter(|n| n.ends_with(".svg"))
         .collect();
-    let want: BTreeSet<String> = CASES
+    let want: BTreeSet<String> = cases
         .iter()
-        .flat_map(|c| ["torque", "speed", "weights"].map(|k| format!("safety_{c}_{k}.svg")))
+        .flat_map(|c| SVG_KINDS.map(|k| format!("safety_{c}_{k}.svg")))
         .collect();
     assert_eq!(svgs, want);
     for name in &svgs {
         let svg = std::fs::read_to_string(dir.join(name)).unwrap();
-        assert!(!svg.is_empty(), "{name}");
         assert!(
             svg.starts_with("<svg") || svg.starts_with("<?xml"),
             "{name}"
         );
         assert!(svg.trim_end().ends_with("</svg>"), "{name}");
         assert!(svg.contains("time t [s]"), "{name}");
-        if name.ends_with("_torque.svg") {
-            assert!(
-                svg.contains("limit ±150 N·m") && svg.contains("limit ±28 N·m"),
-                "{name}"
-            );
+        if name.ends_with("_errors.svg") {
+            for label in [
+                "plain (wide, light solid)",
+                "clip (dashed)",
+                "safe (dotted)",
+                "settle tolerance 0.05 rad",
+                "settle tolerance 5 mm",
+            ] {
+                assert!(svg.contains(label), "{name}: {label}");
+            }
         }
-        if name.ends_with("_speed.svg") {
-            assert!(svg.contains("limit ±π rad/s"), "{name}");
+        if name.ends_with("_weights.svg") {
+            assert!(svg.contains("tank level T"), "{name}");
+            assert!(svg.contains("tank weight α"), "{name}");
+        }
+        if name.ends_with("_torque.svg") || name.ends_with("_speed.svg") {
+            assert!(svg.contains("limit ±1"), "{name}");
         }
     }
-    let staging = std::fs::read_dir(&dir)
+    let staging = std::fs::read_dir(dir)
         .unwrap()
         .filter(|e| {
             e.as_ref()
@@ -212,6 +244,130 @@ fn safe_runs_stay_within_the_limits_and_plain_runs_do_not() {
         })
         .count();
     assert_eq!(staging, 0, "staging folder left behind");
+    all
+}
+
+#[test]
+fn ur5e_safe_and_clip_runs_stay_within_the_limits_and_plain_runs_do_not() {
+    let dir = scratch("ur5e");
+    // Outputs of an earlier run under names this one does not write, and a
+    // file that is not the command's.
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("safety_regulation_old.svg"), b"old").unwrap();
+    std::fs::write(dir.join("notes.txt"), b"mine").unwrap();
+    let stdout = run_ok(&[], &dir);
+    assert!(!dir.join("safety_regulation_old.svg").exists());
+    assert_eq!(std::fs::read(dir.join("notes.txt")).unwrap(), b"mine");
+    assert!(stdout.contains("removed 1 older safety* files"), "{stdout}");
+    let md = std::fs::read_to_string(dir.join("safety.md")).unwrap();
+    assert!(md.contains("torque computed every 2 ms"));
+    let all = check_outputs(&dir, "ur5e", &UR5E_CASES, &stdout);
+
+    // The plain GIC-2 regulation asks 4.9× the wrist-1 limit at t = 0; the
+    // actuators deliver at most the limit.
+    let plain = record(&all, "regulation", "gic2", "plain");
+    let ratio = num(plain, "peak_torque_ratio");
+    assert!(ratio > 4.0 && ratio < 6.0, "{plain}");
+    assert_eq!(plain["peak_torque_joint"], 4, "{plain}");
+    assert_eq!(num(plain, "peak_torque_time"), 0.0, "{plain}");
+    assert!(num(plain, "peak_applied_torque_ratio") <= 1.0, "{plain}");
+    // The regulation runs settle; the layer needs no feed-forward there.
+    for (c, _) in CONTROLLERS {
+        let safe = record(&all, "regulation", c, "safe");
+        assert!(num(safe, "settle_time") < 8.0, "{safe}");
+        assert_eq!(num(safe, "min_feedforward_weight"), 1.0, "{safe}");
+    }
+    // Through the wrist singularity the plain law's command explodes (J_b⁻¹
+    // in the feed-forward) near t = 1 s; the layer fades the feed-forward
+    // out, completes and settles on the path's end.
+    for (c, _) in CONTROLLERS {
+        let plain = record(&all, "wrist-crossing", c, "plain");
+        assert_eq!(plain["completed"], false, "{plain}");
+        assert_eq!(plain["failure_kind"], "diverged_torque", "{plain}");
+        let t = num(plain, "failure_time");
+        assert!((0.9..=1.1).contains(&t), "{plain}");
+        let safe = record(&all, "wrist-crossing", c, "safe");
+        assert_eq!(num(safe, "min_feedforward_weight"), 0.0, "{safe}");
+        assert!(num(safe, "final_position_error") < 5e-3, "{safe}");
+        assert!(safe["settle_time"].is_number(), "{safe}");
+    }
+    let rows = case_rows(&md, "wrist crossing");
+    assert!(
+        rows.iter().all(|r| r[1].starts_with("failed at 1.0")),
+        "{rows:?}"
+    );
+    assert!(md.contains("wrist-crossing GIC-2 plain: `diverged_torque`"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn panda_runs_and_writes_its_files() {
+    let dir = scratch("panda");
+    let stdout = run_ok(&["--robot", "panda"], &dir);
+    // Its own folder: nothing of the Panda's beside it.
+    let top: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(top, ["panda"], "{top:?}");
+    let panda = dir.join("panda");
+    let md = std::fs::read_to_string(panda.join("safety.md")).unwrap();
+    assert!(md.contains("torque computed every 1 ms"), "{md}");
+    assert!(md.contains("Franka Panda"), "{md}");
+    let all = check_outputs(&panda, "panda", &PANDA_CASES, &stdout);
+    // The Panda's limits are its URDF's: 87 N·m on J1–J4, 12 on J5–J7.
+    assert!(md.contains("torque 87.00, 87.00, 87.00, 87.00, 12.00, 12.00, 12.00 N·m"));
+    // The plain law asks beyond them somewhere; the layer never does.
+    assert!(all
+        .iter()
+        .any(|r| r["law"] == "plain" && num(r, "peak_torque_ratio") > 1.0));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn an_undeclared_payload_sags_the_arm_by_its_weight_over_the_stiffness() {
+    let dir = scratch("payload");
+    let stdout = run_ok(
+        &[
+            "--payload",
+            "1",
+            "--plant-joint-damping",
+            "0.5",
+            "--plant-inertia-scale",
+            "1.2",
+        ],
+        &dir,
+    );
+    assert!(stdout.contains("an undeclared 1 kg payload"), "{stdout}");
+    assert!(stdout.contains("inertia 1.2 × the model's"), "{stdout}");
+    assert!(
+        stdout.contains("viscous friction 0.5 N·m·s/rad"),
+        "{stdout}"
+    );
+    let all = records(&dir);
+    for r in &all {
+        assert_eq!(
+            (
+                num(r, "payload"),
+                num(r, "plant_joint_damping"),
+                num(r, "plant_inertia_scale")
+            ),
+            (1.0, 0.5, 1.2),
+            "{r}"
+        );
+        if r["law"] == "safe" {
+            assert_eq!(r["completed"], true, "{r}");
+            assert!(num(r, "peak_torque_ratio") <= 1.0, "{r}");
+        }
+    }
+    // At rest the GIC-1 spring K_p = 100 N/m carries the payload's weight
+    // the robot does not compensate: ‖p − p_d‖ = m g / K_p = 98.1 mm.
+    for law in LAWS {
+        let r = record(&all, "regulation", "gic1", law);
+        let sag = num(r, "final_position_error");
+        assert!((sag - 9.81 / 100.0).abs() < 1e-3, "{law}: {sag} m: {r}");
+        assert!(r["settle_time"].is_null(), "{r}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -227,12 +383,23 @@ fn help_and_usage_errors() {
         assert!(out.stderr.is_empty());
         let text = String::from_utf8_lossy(&out.stdout);
         assert!(text.contains("Usage: gic safety"), "{args:?}: {text}");
-        assert!(text.contains("--out <DIR>"), "{text}");
+        for flag in [
+            "--out <DIR>",
+            "--robot <ROBOT>",
+            "--plant-inertia-scale <K>",
+            "--plant-joint-damping <B>",
+            "--payload <KG>",
+            "[default: results/safety]",
+        ] {
+            assert!(text.contains(flag), "{flag}: {text}");
+        }
     }
     let main = gic(&["--help"]);
     assert!(String::from_utf8_lossy(&main.stdout).contains("\n  safety "));
 
     let d = scratch("usage");
+    let out_dir = d.join("never");
+    let out_arg = out_dir.to_str().unwrap();
     for (args, needle) in [
         (vec!["safety", "--bogus"], "unknown option '--bogus'"),
         (
@@ -241,6 +408,34 @@ fn help_and_usage_errors() {
         ),
         (vec!["safety", "--out"], "'--out' needs a value"),
         (vec!["safety", "extra"], "unexpected argument 'extra'"),
+        (
+            vec!["safety", "--robot", "kuka"],
+            "invalid value 'kuka' for '--robot'",
+        ),
+        (
+            vec!["safety", "--out", out_arg, "--plant-inertia-scale", "0"],
+            "invalid value '0' for '--plant-inertia-scale'",
+        ),
+        (
+            vec!["safety", "--out", out_arg, "--plant-inertia-scale", "nan"],
+            "invalid value 'nan' for '--plant-inertia-scale'",
+        ),
+        (
+            vec!["safety", "--out", out_arg, "--plant-joint-damping", "-1"],
+            "invalid value '-1' for '--plant-joint-damping'",
+        ),
+        (
+            vec!["safety", "--out", out_arg, "--payload", "-0.5"],
+            "invalid value '-0.5' for '--payload'",
+        ),
+        (
+            vec!["safety", "--out", out_arg, "--payload", "inf"],
+            "invalid value 'inf' for '--payload'",
+        ),
+        (
+            vec!["safety", "--out", out_arg, "--payload"],
+            "'--payload' needs a value",
+        ),
     ] {
         let out = gic(&args);
         let err = String::from_utf8_lossy(&out.stderr);
@@ -252,6 +447,7 @@ fn help_and_usage_errors() {
             "{err}"
         );
     }
+    assert!(!out_dir.exists(), "a usage error writes nothing");
     // An output path under a regular file: exit 2, nothing written.
     std::fs::create_dir_all(&d).unwrap();
     let file = d.join("a-file");
