@@ -1645,25 +1645,27 @@ fn plant_arms<const N: usize>(
     Ok((believed, truth))
 }
 
-fn run_robot<const N: usize>(
-    setup: &Setup<N>,
-    opts: &SafetyOpts,
-    dir: &Path,
-) -> Result<String, Failure> {
-    let start = Instant::now();
-    let mut out = Staging::new(dir).map_err(Failure::Usage)?;
-    let plant_opts = PlantOptions::of(opts);
-    let (believed, truth) = plant_arms(&setup.model, &plant_opts)?;
+/// The bench for `setup` on the plant `truth`, whose robot compensates the
+/// gravity of `believed` (see [`plant_arms`]).
+///
+/// # Errors
+/// [`Failure::Run`] if the safety layer refuses the model.
+fn bench<'a, const N: usize>(
+    setup: &'a Setup<N>,
+    plant_opts: &PlantOptions,
+    believed: &'a SerialArm<N>,
+    truth: &'a SerialArm<N>,
+) -> Result<Bench<'a, N>, Failure> {
     let plant = Plant {
         torque_limits: Some(*setup.limits.torque()),
         gravity_compensation: if plant_opts.payload > 0.0 {
-            GravityCompensation::Of(&believed)
+            GravityCompensation::Of(believed)
         } else {
             GravityCompensation::Declared
         },
         joint_damping: SVector::repeat(plant_opts.joint_damping),
         joint_ranges: Some(setup.ranges),
-        ..Plant::new(&truth)
+        ..Plant::new(truth)
     };
     let settings = SimSettings {
         period: setup.period,
@@ -1689,13 +1691,26 @@ fn run_robot<const N: usize>(
     ) else {
         return Err(Failure::Run("three controllers expected".into()));
     };
-    let bench = Bench {
+    Ok(Bench {
         setup,
         plant,
         settings,
         laws,
         safe,
-    };
+    })
+}
+
+fn run_robot<const N: usize>(
+    setup: &Setup<N>,
+    opts: &SafetyOpts,
+    dir: &Path,
+) -> Result<String, Failure> {
+    let start = Instant::now();
+    let plant_opts = PlantOptions::of(opts);
+    let (believed, truth) = plant_arms(&setup.model, &plant_opts)?;
+    let bench = bench(setup, &plant_opts, &believed, &truth)?;
+    let settings = bench.settings;
+    let mut out = Staging::new(dir).map_err(Failure::Usage)?;
 
     let head = header(setup, &plant_opts, &settings);
     print!("{head}");
@@ -2082,6 +2097,61 @@ mod tests {
         );
         assert!(!e.contains('\n'));
         assert!(verdict(&[row(Variant::Safe, f64::NAN, None)]).is_err());
+    }
+
+    #[test]
+    fn chunks_carry_the_tank_and_match_one_long_call() {
+        // The tracking start draws on the tank: a chunk that refilled it
+        // would show here.
+        let setup = ur5e().unwrap();
+        let plant_opts = PlantOptions {
+            inertia_scale: 1.0,
+            joint_damping: 0.0,
+            payload: 0.0,
+        };
+        let b = bench(&setup, &plant_opts, &setup.model, &setup.model).unwrap();
+        let safe = &b.safe[index(Law::Gic2)];
+        let traj = setup.cases[1].trajectory.as_ref();
+        let duration = 100.0 * CHUNK;
+        let chunked = b.simulate(safe, traj, duration);
+        assert!(chunked.stop.is_none());
+        let cfg = runs::config(&b.settings, Some(setup.period), duration, setup.period);
+        let whole = simulate_arm_on(
+            &b.plant,
+            &setup.model,
+            safe,
+            traj,
+            &setup.q0,
+            &Vector6::zeros(),
+            &cfg,
+        )
+        .unwrap();
+        assert_eq!(chunked.samples.len(), whole.samples.len());
+        let (a, w) = (
+            chunked.samples.last().unwrap(),
+            whole.samples.last().unwrap(),
+        );
+        assert!((a.t - w.t).abs() < 1e-12);
+        assert!((a.q - w.q).amax() < 1e-9, "{} vs {}", a.q, w.q);
+        assert!((a.qd - w.qd).amax() < 1e-8);
+        let (xa, xw) = (a.internal_state.unwrap(), w.internal_state.unwrap());
+        assert!((xa - xw).abs() < 1e-9, "{xa} vs {xw}");
+        // The tank was drawn on: its content is below the reserve.
+        let step = safe
+            .evaluate(
+                &setup.model,
+                &a.q,
+                &a.qd,
+                &traj.desired(a.t),
+                None,
+                Some(xa),
+            )
+            .unwrap();
+        assert!(
+            step.tank_content < safe.tank_reserve() - 0.2,
+            "{}",
+            step.tank_content
+        );
     }
 
     #[test]
