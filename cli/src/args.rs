@@ -353,6 +353,7 @@ pub enum Command {
     /// UR's limits (150/150/150/28/28/28 N m, pi rad/s, ranges +-2 pi, elbow +-pi),
     /// 2 ms (500 Hz); the paper's regulation (8 s) and tracking (5 s) cases and a joint
     /// path through the wrist singularity q5 = 0 at t = 1 s (3 s).
+    ///
     /// panda: the example-robot-data URDF (panda_link0 to panda_link8) plus 0.1 kg m^2
     /// armature, the URDF's limits, 1 ms (1 kHz); from the ready pose, regulation to
     /// FK(q0) + (0.1, 0.2, -0.1) m with the target rotated by 1, 2 and pi - 0.01 rad

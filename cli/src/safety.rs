@@ -1246,7 +1246,7 @@ fn header<const N: usize>(setup: &Setup<N>, plant: &PlantOptions, s: &SimSetting
          restarted at every hold interval; every command recorded.\n\
          - Plant: {}. The robot compensates gravity itself (the command is sent as τ − G(q) of the controller's model), \
          its actuators clip at the torque limits, and its joint ranges are hard stops (the joint is put back on its bound, \
-         its outward speed removed).\n\
+         its outward speed removed). The simulator stops a run past {} rad/s or at a command beyond {:e} N·m.\n\
          - Laws: plain = the controller as it is; clip = its torque limited joint by joint on u = τ − G(q) by ros2_control's \
          joint_soft_limiter rule (brake −k_v(q̇ − v_soft), k_v = τ_max/({CLIP_BRAKE_SHARE}·v_max), v_soft = clamp(−{CLIP_K_POSITION}/s · \
          (q − q_soft), ±v_max) at soft limits {CLIP_SOFT_MARGIN} rad inside each range), then τ clamped to ±τ_max; \
@@ -1269,6 +1269,8 @@ fn header<const N: usize>(setup: &Setup<N>, plant: &PlantOptions, s: &SimSetting
         s.rtol,
         s.atol,
         plant.describe(),
+        gic::sim::DEFAULT_MAX_JOINT_SPEED,
+        gic::sim::DEFAULT_MAX_TORQUE,
         setup.period,
         gic::control::DEFAULT_TANK_RESERVE,
         SETTLE_POSITION * 1e3,
