@@ -576,12 +576,17 @@ pub fn check_tolerance(tol: f64) -> Result<f64, String> {
     }
 }
 
-/// A null-space gain: finite and ≥ 0.
-fn parse_gain(value: &str) -> Result<f64, String> {
+/// A finite number ≥ 0, else "expected {what}".
+fn non_negative(value: &str, what: &str) -> Result<f64, String> {
     match value.trim().parse::<f64>() {
         Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
-        _ => Err("expected a finite number ≥ 0".into()),
+        _ => Err(format!("expected {what}")),
     }
+}
+
+/// A null-space gain: finite and ≥ 0.
+fn parse_gain(value: &str) -> Result<f64, String> {
+    non_negative(value, "a finite number ≥ 0")
 }
 
 /// `--plant-inertia-scale`: finite and > 0 (1: the model's own inertia).
@@ -591,18 +596,12 @@ fn parse_inertia_scale(value: &str) -> Result<f64, String> {
 
 /// `--plant-joint-damping`: finite and ≥ 0 [N m s/rad].
 fn parse_joint_damping(value: &str) -> Result<f64, String> {
-    match value.trim().parse::<f64>() {
-        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
-        _ => Err("expected a finite number ≥ 0 [N m s/rad]".into()),
-    }
+    non_negative(value, "a finite number ≥ 0 [N m s/rad]")
 }
 
 /// `--payload`: finite and ≥ 0 [kg] (0: none).
 fn parse_payload(value: &str) -> Result<f64, String> {
-    match value.trim().parse::<f64>() {
-        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
-        _ => Err("expected a mass in kg, finite and ≥ 0 (0: none)".into()),
-    }
+    non_negative(value, "a mass in kg, finite and ≥ 0 (0: none)")
 }
 
 fn parse_period(value: &str) -> Result<f64, String> {
