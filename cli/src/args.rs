@@ -355,7 +355,7 @@ pub enum Command {
     /// path through the wrist singularity q5 = 0 at t = 1 s (3 s).
     ///
     /// panda: the example-robot-data URDF (panda_link0 to panda_link8) plus 0.1 kg m^2
-    /// armature, the URDF's limits, 1 ms (1 kHz); from the ready pose, regulation to
+    /// armature, the URDF's limits, 1 ms (1 kHz); from the ready pose with joint 5 at -0.5 rad, regulation to
     /// FK(q0) + (0.1, 0.2, -0.1) m with the target rotated by 1, 2 and pi - 0.01 rad
     /// about (1,1,1)/sqrt 3 (8 s each), and tracking (5 s).
     ///

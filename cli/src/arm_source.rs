@@ -42,6 +42,21 @@ pub const PANDA_READY: [f64; 7] = [
     FRAC_PI_2,
     FRAC_PI_4,
 ];
+/// The start of the Panda's safety cases (rad): the ready pose with joint 5
+/// at −0.5 rad. From the ready pose itself the README offset's π − 0.01
+/// target drives joint 6 onto its lower range (−0.0175 rad); from here the
+/// plain law reaches the offset's targets rotated by 1.0, 2.0 and π − 0.01
+/// rad 0.3 rad inside every range (a search over 54 starts near the ready
+/// pose, `proofs-notes/safety.md` §11).
+pub const PANDA_START: [f64; 7] = [
+    0.0,
+    -FRAC_PI_4,
+    0.0,
+    -3.0 * FRAC_PI_4,
+    -0.5,
+    FRAC_PI_2,
+    FRAC_PI_4,
+];
 /// Default target position: the start's flange position plus this (m,
 /// base frame). Chosen on the Panda from its ready pose among eleven
 /// offsets of 0.1–0.2 m so that all six runs (two cases × three laws) are

@@ -35,12 +35,12 @@
 //! **Running.** A torque is computed every period and held; each hold is
 //! integrated by Dormand–Prince 5(4) and every command is recorded. A run
 //! advances in chunks of [`CHUNK`] seconds, each continuing from the last
-//! state (and, for `safe`, the tank's budget: [`Resumed`]) along the
+//! state (and, for `safe`, the tank's content: [`Resumed`]) along the
 //! time-shifted trajectory, so a failure loses at most one chunk of samples
 //! (the chunk is replayed one hold at a time up to the failing command). A
 //! plain or clip run that the law refuses or that diverges is a result: its
 //! kind and time are reported. For the safe runs the layer's [`SafeStep`]
-//! is recomputed at every command from the recorded state and budget (tank
+//! is recomputed at every command from the recorded state and tank content (tank
 //! level, tank weight, governor), and checked against the recorded torque.
 //!
 //! **Reported** per run: the settle time ([`settle_time`]), the peak
@@ -51,7 +51,7 @@
 //! commands a torque beyond a limit ([`verdict`]).
 
 use super::args::{Law, Model, Robot, SafetyOpts, SimSettings};
-use super::arm_source::{self, PANDA_BASE, PANDA_READY, PANDA_TIP, TARGET_OFFSET};
+use super::arm_source::{self, PANDA_BASE, PANDA_START, PANDA_TIP, TARGET_OFFSET};
 use super::format::{controller_label, sig4, to_json_lines, CONTROLLERS};
 use super::outdir::Staging;
 use super::plot::{self, clip_y, Kind, Legend, Panel, Series, Style};
@@ -266,11 +266,13 @@ pub fn wrist_end() -> Vector6<f64> {
 }
 
 /// The Panda's start (rad, at rest) and its target offset (m, base frame:
-/// the target position is the start's flange position plus it): the ready
-/// pose and `gic reproduce`'s offset (0.1, 0.2, −0.1), for every Panda case.
+/// the target position is the start's flange position plus it):
+/// [`PANDA_START`] (the ready pose with joint 5 at −0.5 rad, from which
+/// every target is reachable inside the joint ranges) and `gic
+/// reproduce`'s offset (0.1, 0.2, −0.1), for every Panda case.
 pub fn panda_start_and_offset() -> (SVector<f64, 7>, Vector3<f64>) {
     (
-        SVector::from_column_slice(&PANDA_READY),
+        SVector::from_column_slice(&PANDA_START),
         Vector3::from(TARGET_OFFSET),
     )
 }
@@ -413,7 +415,7 @@ pub fn panda() -> Result<Setup<7>, Failure> {
         name: "panda",
         description: format!(
             "Franka Panda, example-robot-data URDF {PANDA_BASE} to {PANDA_TIP} + {} kg·m² armature per joint, \
-             from the ready pose q0 = (0, −π/4, 0, −3π/4, 0, π/2, π/4), target position FK(q0) + ({}, {}, {}) m",
+             from the ready pose with joint 5 at −0.5 rad, q0 = (0, −π/4, 0, −3π/4, −0.5, π/2, π/4), target position FK(q0) + ({}, {}, {}) m",
             runs::ARMATURE,
             offset.x,
             offset.y,
@@ -445,7 +447,7 @@ impl Trajectory for Shifted<'_> {
     }
 }
 
-/// A law resumed from a given internal state (the safe law's budget at the
+/// A law resumed from a given internal state (the safe law's tank content at the
 /// end of the previous chunk), so that chunking does not refill its tank.
 struct Resumed<'a, const N: usize> {
     law: &'a dyn ArmController<N>,
