@@ -1,0 +1,179 @@
+//! The exception hierarchy and the mapping of the library's errors onto it.
+//! Every exception carries the Rust error's message (its `Display`) and a
+//! `kind` attribute naming the Rust variant; a `UrdfError` also carries
+//! `line` (1-based) and `name` (the link or joint).
+//!
+//! ```text
+//! ValueError
+//! └── gic.GicError
+//!     ├── gic.GeometryError   (a matrix that is not a rotation or a pose)
+//!     ├── gic.ControlError    (gains, limits, a refused control step)
+//!     └── gic.RobotError      (a non-finite state, an overflow)
+//!         ├── gic.ModelError  (armature, tool, payload)
+//!         └── gic.UrdfError   (a rejected URDF file, with its line)
+//! ```
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+
+use gic::control::ControlError as RsControlError;
+use gic::lie::GeometryError as RsGeometryError;
+use gic::robot::{ModelError as RsModelError, RobotError as RsRobotError};
+
+create_exception!(
+    gic,
+    GicError,
+    PyValueError,
+    "Base class of the errors the gic library reports (a subclass of ValueError)."
+);
+create_exception!(
+    gic,
+    GeometryError,
+    GicError,
+    "A matrix rejected by a checked constructor: NaN or infinite entries, not orthogonal (carries the deviation), a reflection, a bad last row."
+);
+create_exception!(
+    gic,
+    ControlError,
+    GicError,
+    "A controller that could not be built (a gain that is not symmetric positive definite, a bad limit) or a step that was refused (non-finite input, invalid target, ill-conditioned Jacobian, overflow)."
+);
+create_exception!(
+    gic,
+    RobotError,
+    GicError,
+    "A robot computation that refused its input: a NaN or infinite joint value (naming the input and the joint), a result that overflowed, a singular mass matrix."
+);
+create_exception!(
+    gic,
+    ModelError,
+    RobotError,
+    "An arm model rejected: a negative or non-finite armature, a tool pose that is not rigid, a payload that is not a physical rigid body."
+);
+create_exception!(
+    gic,
+    UrdfError,
+    RobotError,
+    "A URDF file rejected by Arm.from_urdf: the message names the line, the link or joint and what is wrong; attributes `line` (1-based) and `name`."
+);
+
+/// The Rust variant's name: the `Debug` form up to its fields.
+fn variant(debug: &str) -> String {
+    debug
+        .split(|c: char| !c.is_alphanumeric() && c != '_')
+        .next()
+        .unwrap_or("")
+        .to_string()
+}
+
+/// `exc(message)` with the attribute `kind`, and any `extra` attributes.
+fn with_attrs(
+    err: PyErr,
+    debug: &str,
+    extra: &[(&str, &dyn Fn(Python<'_>) -> PyResult<Py<PyAny>>)],
+) -> PyErr {
+    Python::attach(|py| {
+        let value = err.value(py);
+        let set = || -> PyResult<()> {
+            value.setattr("kind", variant(debug))?;
+            for (name, make) in extra {
+                value.setattr(*name, make(py)?)?;
+            }
+            Ok(())
+        };
+        match set() {
+            Ok(()) => err,
+            Err(e) => e,
+        }
+    })
+}
+
+/// A [`gic::control::ControlError`] as `gic.ControlError`.
+pub fn control(e: RsControlError) -> PyErr {
+    with_attrs(ControlError::new_err(e.to_string()), &format!("{e:?}"), &[])
+}
+
+/// A [`gic::lie::GeometryError`] as `gic.GeometryError`, its message
+/// prefixed by what was checked (`"pose"`, `"rotation"`, …).
+pub fn geometry(what: &str, e: RsGeometryError) -> PyErr {
+    with_attrs(
+        GeometryError::new_err(format!("{what}: {e}")),
+        &format!("{e:?}"),
+        &[],
+    )
+}
+
+/// A [`gic::robot::ModelError`] as `gic.ModelError`.
+pub fn model(e: RsModelError) -> PyErr {
+    with_attrs(ModelError::new_err(e.to_string()), &format!("{e:?}"), &[])
+}
+
+/// A [`gic::robot::RobotError`] as `gic.RobotError`, or `gic.UrdfError`
+/// (with `line` and `name`) for a rejected file.
+pub fn robot(e: RsRobotError) -> PyErr {
+    match e {
+        RsRobotError::Urdf(u) => {
+            let name = u.name.as_str().to_string();
+            with_attrs(
+                UrdfError::new_err(u.to_string()),
+                &format!("{:?}", u.kind),
+                &[
+                    ("line", &|py| {
+                        Ok(u.line.into_pyobject(py)?.into_any().unbind())
+                    }),
+                    ("name", &|py| {
+                        Ok(name.as_str().into_pyobject(py)?.into_any().unbind())
+                    }),
+                ],
+            )
+        }
+        other => with_attrs(
+            RobotError::new_err(other.to_string()),
+            &format!("{other:?}"),
+            &[],
+        ),
+    }
+}
+
+/// A URDF chain whose joint count this build does not support.
+pub fn joint_count(found: usize) -> PyErr {
+    UrdfError::new_err(format!(
+        "the chain has {found} moving joints; gic's Python binding supports {}",
+        crate::dof::SUPPORTED
+    ))
+}
+
+/// An argument of the wrong shape: names it and the expected shape.
+pub fn shape(name: &str, expected: &str, got: &[usize]) -> PyErr {
+    let got = match got {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            got.iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    };
+    PyValueError::new_err(format!("{name}: expected shape {expected}, got {got}"))
+}
+
+/// An argument that is not a real number array.
+pub fn dtype(name: &str, expected: &str, got: &str) -> PyErr {
+    PyTypeError::new_err(format!(
+        "{name}: expected a real-valued array-like of shape {expected} (converted to float64), got {got}"
+    ))
+}
+
+/// Register the exception classes on the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("GicError", py.get_type::<GicError>())?;
+    m.add("GeometryError", py.get_type::<GeometryError>())?;
+    m.add("ControlError", py.get_type::<ControlError>())?;
+    m.add("RobotError", py.get_type::<RobotError>())?;
+    m.add("ModelError", py.get_type::<ModelError>())?;
+    m.add("UrdfError", py.get_type::<UrdfError>())?;
+    Ok(())
+}
