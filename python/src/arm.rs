@@ -223,15 +223,12 @@ impl PyArm {
     #[getter]
     fn limits(&self, py: Python<'_>) -> PyResult<Option<PyJointLimits>> {
         dispatch!(&self.inner, ArmN, a, N => {
-            Ok(match a.limit_arrays() {
-                None => None,
-                Some((lower, upper, velocity, effort)) => Some(PyJointLimits {
-                    lower: convert::out_slice(py, &lower).unbind(),
-                    upper: convert::out_slice(py, &upper).unbind(),
-                    velocity: convert::out_slice(py, &velocity).unbind(),
-                    effort: convert::out_slice(py, &effort).unbind(),
-                }),
-            })
+            Ok(a.limit_arrays().map(|(lower, upper, velocity, effort)| PyJointLimits {
+                lower: convert::out_slice(py, &lower).unbind(),
+                upper: convert::out_slice(py, &upper).unbind(),
+                velocity: convert::out_slice(py, &velocity).unbind(),
+                effort: convert::out_slice(py, &effort).unbind(),
+            }))
         })
     }
 

@@ -13,6 +13,8 @@ macro_rules! by_dof {
     ($(#[$m:meta])* $name:ident, $ty:ident) => {
         $(#[$m])*
         #[derive(Clone)]
+        // The variants differ by one joint's worth of fixed-size data.
+        #[allow(clippy::large_enum_variant)]
         pub enum $name {
             /// 6 joints.
             J6($ty<6>),

@@ -67,18 +67,16 @@ fn variant(debug: &str) -> String {
         .to_string()
 }
 
-/// `exc(message)` with the attribute `kind`, and any `extra` attributes.
-fn with_attrs(
-    err: PyErr,
-    debug: &str,
-    extra: &[(&str, &dyn Fn(Python<'_>) -> PyResult<Py<PyAny>>)],
-) -> PyErr {
+/// `exc(message)` with the attribute `kind` and, for a URDF error, `line`
+/// and `name`.
+fn with_attrs(err: PyErr, debug: &str, urdf: Option<(u32, &str)>) -> PyErr {
     Python::attach(|py| {
         let value = err.value(py);
         let set = || -> PyResult<()> {
             value.setattr("kind", variant(debug))?;
-            for (name, make) in extra {
-                value.setattr(*name, make(py)?)?;
+            if let Some((line, name)) = urdf {
+                value.setattr("line", line)?;
+                value.setattr("name", name)?;
             }
             Ok(())
         };
@@ -91,7 +89,11 @@ fn with_attrs(
 
 /// A [`gic::control::ControlError`] as `gic.ControlError`.
 pub fn control(e: RsControlError) -> PyErr {
-    with_attrs(ControlError::new_err(e.to_string()), &format!("{e:?}"), &[])
+    with_attrs(
+        ControlError::new_err(e.to_string()),
+        &format!("{e:?}"),
+        None,
+    )
 }
 
 /// A [`gic::lie::GeometryError`] as `gic.GeometryError`, its message
@@ -100,38 +102,28 @@ pub fn geometry(what: &str, e: RsGeometryError) -> PyErr {
     with_attrs(
         GeometryError::new_err(format!("{what}: {e}")),
         &format!("{e:?}"),
-        &[],
+        None,
     )
 }
 
 /// A [`gic::robot::ModelError`] as `gic.ModelError`.
 pub fn model(e: RsModelError) -> PyErr {
-    with_attrs(ModelError::new_err(e.to_string()), &format!("{e:?}"), &[])
+    with_attrs(ModelError::new_err(e.to_string()), &format!("{e:?}"), None)
 }
 
 /// A [`gic::robot::RobotError`] as `gic.RobotError`, or `gic.UrdfError`
 /// (with `line` and `name`) for a rejected file.
 pub fn robot(e: RsRobotError) -> PyErr {
     match e {
-        RsRobotError::Urdf(u) => {
-            let name = u.name.as_str().to_string();
-            with_attrs(
-                UrdfError::new_err(u.to_string()),
-                &format!("{:?}", u.kind),
-                &[
-                    ("line", &|py| {
-                        Ok(u.line.into_pyobject(py)?.into_any().unbind())
-                    }),
-                    ("name", &|py| {
-                        Ok(name.as_str().into_pyobject(py)?.into_any().unbind())
-                    }),
-                ],
-            )
-        }
+        RsRobotError::Urdf(u) => with_attrs(
+            UrdfError::new_err(u.to_string()),
+            &format!("{:?}", u.kind),
+            Some((u.line, u.name.as_str())),
+        ),
         other => with_attrs(
             RobotError::new_err(other.to_string()),
             &format!("{other:?}"),
-            &[],
+            None,
         ),
     }
 }

@@ -1,0 +1,312 @@
+//! Writes the fixture that `python/tests/test_bits.py` compares the Python
+//! binding with, bit for bit: fixed joint states of the UR5e (DH table,
+//! armature 0.1 kg·m²) and the Panda (7 joints, from URDF), with the Rust
+//! library's forward kinematics, `J_b`, `J̇_b`, `M`, `C`, `G`, inverse
+//! dynamics, each law's torque (GIC-1, GIC-2, GIC-2*; at rest and moving
+//! targets; the Panda's with a posture task) and sequences of safe steps
+//! (every `SafeStep` field; with and without a torque-rate limit, through
+//! the singular wrist, past the speed limits).
+//!
+//! ```sh
+//! cargo run --release --example python_fixture            # writes python/tests/data/rust_reference.json
+//! cargo run --release --example python_fixture -- OUT.json
+//! ```
+//!
+//! Run it again whenever the library's numbers change on purpose (the
+//! safety layer's, say); the JSON numbers are shortest round-trip decimals,
+//! so Python reads back the same bits.
+
+use gic::control::{Controller, Desired, Limits, Posture, Potential, SafeController, SafeStep};
+use gic::nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector6};
+use gic::robot::SerialArm;
+use gic::se3::{self, Pose};
+use serde_json::{json, Value};
+
+/// xorshift64* in [−1, 1] (the benches' generator): reproducible states.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
+        (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+    fn vec<const N: usize>(&mut self, a: f64) -> SVector<f64, N> {
+        SVector::from_fn(|_, _| a * self.next())
+    }
+}
+
+fn vector<const N: usize>(v: &SVector<f64, N>) -> Value {
+    json!(v.as_slice())
+}
+
+/// Row-major nested lists.
+fn matrix<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Value {
+    json!((0..R)
+        .map(|i| (0..C).map(|j| m[(i, j)]).collect::<Vec<_>>())
+        .collect::<Vec<_>>())
+}
+
+fn pose(g: &Pose) -> Value {
+    matrix(&g.to_homogeneous())
+}
+
+/// Every field of a `SafeStep`, by its Rust name.
+fn safe_step<const N: usize>(s: &SafeStep<N>) -> Value {
+    json!({
+        "tau": vector(&s.tau),
+        "gravity": vector(&s.gravity),
+        "feedforward_weight": s.feedforward_weight,
+        "damping_scale": s.damping_scale,
+        "saturated": s.saturated,
+        "clamped": s.clamped,
+        "rate_limited": s.rate_limited,
+        "elastic_scale": s.elastic_scale,
+        "conditioning": s.conditioning,
+        "singularity_weight": s.singularity_weight,
+        "guard_torque": vector(&s.guard_torque),
+        "sampled_rate": s.sampled_rate,
+        "e_v": vector(&s.e_v),
+        "f_g": vector(&s.f_g),
+        "potential": s.potential,
+        "dissipation": s.dissipation,
+        "stiffness_margin": s.stiffness_margin,
+        "gravity_compensated": vector(&s.gravity_compensated()),
+    })
+}
+
+struct Case<const N: usize> {
+    q: SVector<f64, N>,
+    qd: SVector<f64, N>,
+    qdd: SVector<f64, N>,
+    desired: Desired,
+}
+
+fn desired_json(d: &Desired) -> Value {
+    json!({
+        "pose": pose(&d.pose),
+        "velocity": vector(&d.velocity),
+        "acceleration": vector(&d.acceleration),
+    })
+}
+
+/// Kinematics, dynamics and the three laws' torques at each case.
+fn arm_cases<const N: usize>(
+    arm: &SerialArm<N>,
+    cases: &[Case<N>],
+    laws: &[(&str, Controller)],
+    posture: Option<&Posture<N>>,
+) -> Value {
+    let out: Vec<Value> = cases
+        .iter()
+        .map(|c| {
+            let mut torques = serde_json::Map::new();
+            for (name, law) in laws {
+                let tau = match posture {
+                    None => law.torque(arm, &c.q, &c.qd, &c.desired),
+                    Some(p) => law.torque_with_posture(arm, &c.q, &c.qd, &c.desired, p),
+                };
+                let v = tau.expect("the fixture's states are regular");
+                torques.insert((*name).into(), vector(&v));
+            }
+            json!({
+                "q": vector(&c.q),
+                "qd": vector(&c.qd),
+                "qdd": vector(&c.qdd),
+                "desired": desired_json(&c.desired),
+                "forward_kinematics": pose(&arm.forward_kinematics(&c.q)),
+                "body_jacobian": matrix(&arm.body_jacobian(&c.q)),
+                "body_jacobian_dot": matrix(&arm.body_jacobian_dot(&c.q, &c.qd)),
+                "mass_matrix": matrix(&arm.mass_matrix(&c.q)),
+                "coriolis_matrix": matrix(&arm.coriolis_matrix(&c.q, &c.qd)),
+                "gravity": vector(&arm.gravity(&c.q)),
+                "inverse_dynamics": vector(&arm.inverse_dynamics(&c.q, &c.qd, &c.qdd)),
+                "torque": Value::Object(torques),
+            })
+        })
+        .collect();
+    json!(out)
+}
+
+/// One safe controller stepped through `cases` in order (the torque-rate
+/// limit sees the previous step).
+fn safe_sequence<const N: usize>(
+    arm: &SerialArm<N>,
+    mut safe: SafeController<N>,
+    cases: &[Case<N>],
+) -> Value {
+    let steps: Vec<Value> = cases
+        .iter()
+        .map(|c| {
+            let s = safe
+                .step(arm, &c.q, &c.qd, &c.desired)
+                .expect("finite states always step");
+            json!({
+                "q": vector(&c.q),
+                "qd": vector(&c.qd),
+                "desired": desired_json(&c.desired),
+                "step": safe_step(&s),
+            })
+        })
+        .collect();
+    json!(steps)
+}
+
+fn laws(k: f64, kd: f64) -> Vec<(&'static str, Controller)> {
+    let k3 = Matrix3::identity() * k;
+    let d = Matrix6::identity() * kd;
+    vec![
+        (
+            "gic1",
+            Controller::new(Potential::lie_group(k3, k3), d).unwrap(),
+        ),
+        (
+            "gic2",
+            Controller::new(Potential::lie_algebra(k3, k3), d).unwrap(),
+        ),
+        (
+            "gic2_exact",
+            Controller::new(Potential::lie_algebra_exact(k3, k3), d).unwrap(),
+        ),
+    ]
+}
+
+/// Random states near `centre` (± `spread` rad), targets `g exp(ξ)⁻¹`;
+/// every other one moving.
+fn random_cases<const N: usize>(
+    arm: &SerialArm<N>,
+    rng: &mut Rng,
+    centre: &SVector<f64, N>,
+    spread: f64,
+    count: usize,
+) -> Vec<Case<N>> {
+    (0..count)
+        .map(|i| {
+            let q = centre + rng.vec::<N>(spread);
+            let g = arm.forward_kinematics(&q) * se3::exp(&rng.vec::<6>(0.5)).inverse();
+            let (velocity, acceleration) = if i % 2 == 0 {
+                (Vector6::zeros(), Vector6::zeros())
+            } else {
+                (rng.vec::<6>(0.5), rng.vec::<6>(0.5))
+            };
+            Case {
+                q,
+                qd: rng.vec::<N>(1.0),
+                qdd: rng.vec::<N>(2.0),
+                desired: Desired {
+                    pose: g,
+                    velocity,
+                    acceleration,
+                },
+            }
+        })
+        .collect()
+}
+
+fn main() {
+    let out = std::env::args().nth(1).unwrap_or_else(|| {
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/python/tests/data/rust_reference.json"
+        )
+        .into()
+    });
+    let mut rng = Rng(0x5eed_0f_91c_2024);
+    let pi = std::f64::consts::PI;
+
+    // UR5e: the golden state of REFERENCE §3, the paper's start, random states.
+    let ur5e = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+    let q0 = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+    let paper_target = {
+        let g0 = ur5e.forward_kinematics(&q0);
+        let n = gic::nalgebra::Vector3::new(1.0, 1.0, 1.0).normalize() * (pi - 0.01);
+        Pose::new(
+            gic::so3::exp(&n) * g0.rotation(),
+            gic::nalgebra::Vector3::new(-0.5, 0.3, 0.5),
+        )
+    };
+    let mut cases6 = vec![
+        Case {
+            q: Vector6::new(0.0, -pi / 2.0, pi / 2.0, 0.0, pi / 2.0, 0.0),
+            qd: rng.vec::<6>(1.0),
+            qdd: rng.vec::<6>(1.0),
+            desired: Desired::at_rest(paper_target),
+        },
+        Case {
+            q: q0,
+            qd: Vector6::zeros(),
+            qdd: Vector6::zeros(),
+            desired: Desired::at_rest(paper_target),
+        },
+    ];
+    cases6.extend(random_cases(&ur5e, &mut rng, &q0, 1.0, 8));
+    let laws6 = laws(100.0, 50.0);
+
+    // Safe steps: the paper's regulation, a moving target, the singular
+    // wrist (q5 = 0), speeds past the limits.
+    let mut safe_cases6 = random_cases(&ur5e, &mut rng, &q0, 0.3, 4);
+    safe_cases6.push(Case {
+        q: Vector6::new(0.2, -0.5, 0.4, 0.6, 0.0, 0.2),
+        qd: Vector6::repeat(4.0),
+        qdd: Vector6::zeros(),
+        desired: Desired {
+            pose: paper_target,
+            velocity: rng.vec::<6>(0.5),
+            acceleration: rng.vec::<6>(0.5),
+        },
+    });
+    safe_cases6.push(Case {
+        q: q0,
+        qd: Vector6::zeros(),
+        qdd: Vector6::zeros(),
+        desired: Desired::at_rest(paper_target),
+    });
+    let (gic1, gic2, gic2x) = (laws6[0].1, laws6[1].1, laws6[2].1);
+    let limits6 = Limits::ur5e();
+    let rate6 = limits6.with_torque_rate(Vector6::repeat(1000.0)).unwrap();
+
+    // Panda: 7 joints from URDF, near the ready pose, with a posture task.
+    let xml = include_str!("../tests/data/panda.urdf");
+    let panda = SerialArm::<7>::from_urdf(xml, "panda_link0", "panda_link8")
+        .unwrap()
+        .with_armature(&SVector::<f64, 7>::repeat(0.1));
+    let ready = SVector::<f64, 7>::from([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]);
+    let cases7 = random_cases(&panda, &mut rng, &ready, 0.5, 6);
+    let posture = Posture::new(
+        ready,
+        SMatrix::<f64, 7, 7>::identity() * 10.0,
+        SMatrix::<f64, 7, 7>::identity() * 2.0,
+    )
+    .unwrap();
+    let (_, _, velocity, effort) = panda.limit_arrays().unwrap();
+    let limits7 = Limits::new(effort.into(), velocity.into()).unwrap();
+    let safe_cases7 = random_cases(&panda, &mut rng, &ready, 0.5, 4);
+
+    let fixture = json!({
+        "about": "Written by `cargo run --release --example python_fixture`; read by python/tests/test_bits.py.",
+        "gains": {"k": 100.0, "kd": 50.0, "armature": 0.1},
+        "ur5e": {
+            "cases": arm_cases(&ur5e, &cases6, &laws6, None),
+            "safe": {
+                "gic1_500hz": safe_sequence(&ur5e, SafeController::new(gic1, limits6, 0.002).unwrap(), &safe_cases6),
+                "gic2_500hz_rate": safe_sequence(&ur5e, SafeController::new(gic2, rate6, 0.002).unwrap(), &safe_cases6),
+                "gic2_exact_1khz_for_arm": safe_sequence(&ur5e, SafeController::for_arm(gic2x, limits6, 0.001, &ur5e).unwrap(), &safe_cases6),
+            },
+        },
+        "panda": {
+            "base": "panda_link0",
+            "tip": "panda_link8",
+            "posture": {"q_n": vector(&ready), "k_n": 10.0, "d_n": 2.0},
+            "cases": arm_cases(&panda, &cases7, &laws6, None),
+            "cases_posture": arm_cases(&panda, &cases7, &laws6, Some(&posture)),
+            "safe": {
+                "gic1_1khz": safe_sequence(&panda, SafeController::new(gic1, limits7, 0.001).unwrap(), &safe_cases7),
+            },
+        },
+    });
+    let text = serde_json::to_string_pretty(&fixture).expect("JSON");
+    std::fs::write(&out, text + "\n").unwrap_or_else(|e| panic!("writing {out}: {e}"));
+    println!("wrote {out}");
+}

@@ -1,0 +1,146 @@
+"""The binding returns the Rust library's numbers bit for bit.
+
+The fixture `data/rust_reference.json` is written by the Rust example
+`examples/python_fixture.rs` (`cargo run --release --example python_fixture`
+at the repository root): fixed states of the UR5e (armature 0.1) and the
+Panda (URDF, 7 joints). Each value here is computed through the binding from
+the fixture's inputs and compared as IEEE-754 bit patterns (so −0.0 ≠ 0.0
+and no tolerance): forward kinematics, J_b, J̇_b, M, C, G, inverse dynamics,
+each law's torque (with a posture task for the Panda) and sequences of safe
+steps (every SafeStep field). If the library's numbers change on purpose,
+rerun the example and commit the new fixture.
+"""
+
+import numpy as np
+import pytest
+
+import gic
+
+from conftest import laws, paper_gains
+
+
+def bits(x):
+    """The IEEE-754 bit patterns of a float array (or a float, or a bool)."""
+    a = np.asarray(x)
+    if a.dtype == bool:
+        return a
+    return np.ascontiguousarray(a, dtype=np.float64).view(np.uint64)
+
+
+def assert_bits(got, want, what):
+    g, w = bits(got), bits(np.asarray(want, dtype=np.asarray(got).dtype))
+    assert g.shape == w.shape, f"{what}: shape {g.shape} != {w.shape}"
+    if not np.array_equal(g, w):
+        diff = np.max(np.abs(np.asarray(got, float) - np.asarray(want, float)))
+        raise AssertionError(f"{what}: not bit-identical (max |Δ| = {diff:.3e})")
+
+
+def desired(d):
+    return gic.Pose.from_matrix(d["pose"]), np.array(d["velocity"]), np.array(d["acceleration"])
+
+
+def ur5e():
+    return gic.Arm.ur5e().with_armature(0.1)
+
+
+def panda(xml):
+    return gic.Arm.from_urdf(xml, "panda_link0", "panda_link8").with_armature(0.1)
+
+
+def check_cases(arm, cases, posture=None):
+    controllers = laws()
+    assert len(cases) >= 6
+    for i, c in enumerate(cases):
+        q, qd, qdd = (np.array(c[k]) for k in ("q", "qd", "qdd"))
+        at = f"case {i}"
+        assert_bits(arm.forward_kinematics(q).matrix(), c["forward_kinematics"], f"{at}: FK")
+        assert_bits(arm.body_jacobian(q), c["body_jacobian"], f"{at}: J_b")
+        assert_bits(arm.body_jacobian_dot(q, qd), c["body_jacobian_dot"], f"{at}: J̇_b")
+        assert_bits(arm.mass_matrix(q), c["mass_matrix"], f"{at}: M")
+        assert_bits(arm.coriolis_matrix(q, qd), c["coriolis_matrix"], f"{at}: C")
+        assert_bits(arm.gravity(q), c["gravity"], f"{at}: G")
+        assert_bits(arm.inverse_dynamics(q, qd, qdd), c["inverse_dynamics"], f"{at}: RNEA")
+        pose, v, a = desired(c["desired"])
+        assert set(c["torque"]) == set(controllers)
+        for name, law in controllers.items():
+            tau = law.torque(arm, q, qd, pose, v, a, posture=posture)
+            assert_bits(tau, c["torque"][name], f"{at}: {name} torque")
+
+
+def check_safe(arm, safe, steps):
+    assert len(steps) >= 4
+    for i, s in enumerate(steps):
+        pose, v, a = desired(s["desired"])
+        out = safe.step(arm, np.array(s["q"]), np.array(s["qd"]), pose, v, a)
+        want = s["step"]
+        # Every field of the Rust SafeStep is compared, and nothing else exists.
+        assert set(gic.SafeStep.FIELDS) | {"gravity_compensated"} == set(want)
+        for field in gic.SafeStep.FIELDS:
+            assert_bits(getattr(out, field), want[field], f"step {i}: {field}")
+        assert_bits(out.gravity_compensated(), want["gravity_compensated"], f"step {i}: τ − G")
+
+
+def test_ur5e_kinematics_dynamics_and_laws(reference):
+    check_cases(ur5e(), reference["ur5e"]["cases"])
+
+
+def test_panda_kinematics_dynamics_and_laws(reference, panda_xml):
+    check_cases(panda(panda_xml), reference["panda"]["cases"])
+
+
+def test_panda_laws_with_posture(reference, panda_xml):
+    p = reference["panda"]["posture"]
+    posture = gic.Posture(p["q_n"], p["k_n"], p["d_n"])
+    check_cases(panda(panda_xml), reference["panda"]["cases_posture"], posture=posture)
+
+
+def test_ur5e_safe_steps(reference):
+    arm = ur5e()
+    c = laws()
+    safe = reference["ur5e"]["safe"]
+    check_safe(arm, gic.SafeController(c["gic1"], gic.Limits.ur5e(), 0.002), safe["gic1_500hz"])
+    rate = gic.Limits(gic.Limits.ur5e().torque, gic.Limits.ur5e().joint_speed, np.full(6, 1000.0))
+    check_safe(arm, gic.SafeController(c["gic2"], rate, 0.002), safe["gic2_500hz_rate"])
+    check_safe(
+        arm,
+        gic.SafeController(c["gic2_exact"], gic.Limits.ur5e(), 0.001, arm=arm),
+        safe["gic2_exact_1khz_for_arm"],
+    )
+
+
+def test_the_fixture_exercises_the_safety_stages(reference):
+    """The safe sequences reach the branches they are there for: a moving
+    target, the singular wrist's fade, the speed guard, the saturated pull
+    and the rate limit."""
+    steps = [s["step"] for seq in reference["ur5e"]["safe"].values() for s in seq]
+    assert any(s["singularity_weight"] < 1.0 for s in steps)
+    assert any(any(g != 0.0 for g in s["guard_torque"]) for s in steps)
+    assert any(s["elastic_scale"] < 1.0 for s in steps)
+    assert any(s["step"]["rate_limited"] for s in reference["ur5e"]["safe"]["gic2_500hz_rate"])
+
+
+def test_panda_safe_steps(reference, panda_xml):
+    arm = panda(panda_xml)
+    safe = gic.SafeController(laws()["gic1"], gic.Limits.from_arm(arm), 0.001)
+    check_safe(arm, safe, reference["panda"]["safe"]["gic1_1khz"])
+
+
+def test_a_changed_bit_is_caught():
+    """The comparison itself can fail: one ulp apart is reported."""
+    x = np.array([1.0, -0.0])
+    with pytest.raises(AssertionError):
+        assert_bits(x, [np.nextafter(1.0, 2.0), -0.0], "ulp")
+    with pytest.raises(AssertionError):
+        assert_bits(x, [1.0, 0.0], "signed zero")
+    assert_bits(x, [1.0, -0.0], "same")
+
+
+def test_gains_given_as_numbers_are_the_same_controller(reference):
+    """k·I from a number gives the same bits as the matrix."""
+    arm = ur5e()
+    c = reference["ur5e"]["cases"][3]
+    pose, v, a = desired(c["desired"])
+    q, qd = np.array(c["q"]), np.array(c["qd"])
+    kp, kr, kd = paper_gains()
+    by_number = gic.Controller.lie_group(100.0, 100, 50.0).torque(arm, q, qd, pose, v, a)
+    assert_bits(by_number, c["torque"]["gic1"], "scalar gains")
