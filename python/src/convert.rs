@@ -70,13 +70,9 @@ pub fn vector<const N: usize>(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<SVe
         if n != N {
             return Err(errors::shape(name, &vector_shape(N), &[n]));
         }
-        // A copy without a borrow (contiguous), else a strided read.
-        if let Ok(v) = a.to_vec() {
-            return Ok(SVector::from_column_slice(&v));
-        }
-        let ro = a.try_readonly()?;
-        let v = ro.as_array();
-        return Ok(SVector::from_fn(|i, _| v[i]));
+        // Element reads honour any stride and need no borrow; every index
+        // is in bounds (n = N), so the NaN fallback is never taken.
+        return Ok(SVector::from_fn(|i, _| a.get_owned([i]).unwrap_or(f64::NAN)));
     }
     let a = float_array(ob, name, &vector_shape(N))?;
     let ro = a.try_readonly()?;

@@ -5,8 +5,13 @@ import pathlib
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 import gic
+
+# Reproducible property tests that leave no example database behind.
+settings.register_profile("gic", derandomize=True, database=None)
+settings.load_profile("gic")
 
 HERE = pathlib.Path(__file__).resolve().parent
 REPO = HERE.parents[1]
