@@ -299,3 +299,16 @@ def test_every_public_name_has_a_docstring():
     assert "N·m" in gic.SafeStep.tau.__doc__ and "(N,)" in gic.SafeStep.tau.__doc__
     assert "m/s" in gic.SafeController.step.__doc__ and "rad/s" in gic.SafeController.step.__doc__
     assert "(s;" in gic.SafeController.__doc__
+
+
+def test_the_readmes_python_example_runs():
+    """The README's Python section: its code block runs as written."""
+    text = (DATA.parents[1] / "README.md").read_text()
+    section = text[text.index("## Python"):]
+    code = section[section.index("```python") + len("```python"):]
+    code = code[: code.index("```")]
+    scope = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    step, command = scope["step"], scope["command"]
+    assert np.all(np.abs(step.tau) <= gic.Limits.ur5e().torque)
+    assert np.array_equal(command, step.tau - step.gravity)
