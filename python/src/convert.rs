@@ -72,7 +72,9 @@ pub fn vector<const N: usize>(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<SVe
         }
         // Element reads honour any stride and need no borrow; every index
         // is in bounds (n = N), so the NaN fallback is never taken.
-        return Ok(SVector::from_fn(|i, _| a.get_owned([i]).unwrap_or(f64::NAN)));
+        return Ok(SVector::from_fn(|i, _| {
+            a.get_owned([i]).unwrap_or(f64::NAN)
+        }));
     }
     let a = float_array(ob, name, &vector_shape(N))?;
     let ro = a.try_readonly()?;

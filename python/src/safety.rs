@@ -2,11 +2,14 @@
 //! `gic::control::safety`.
 //!
 //! Two places to extend when the library's safety layer grows:
-//! - [`limits_from`] is the one constructor every `gic.Limits` goes through
-//!   (from arrays and from an arm's URDF limits);
+//! - [`limits_from`] is the one place a `gic.Limits` is built from numbers
+//!   (the constructor's arrays, an arm's URDF limits in `from_arm`; the
+//!   URDF's position bounds are at hand there for joint position ranges);
+//!   `Limits.ur5e()` is the library's own preset;
 //! - [`safe_step!`]'s table is the one `SafeStep` → Python conversion: one
-//!   line per field (name, kind, doc) gives the attribute, its place in
-//!   `repr()` and in `as_dict()`.
+//!   `name: "doc"` line per field gives the attribute (a NumPy array, float
+//!   or bool by the field's type), its place in `FIELDS`, `repr()` and
+//!   `as_dict()`.
 
 use gic::control::{Limits, SafeController, SafeStep};
 use gic::nalgebra::SVector;
@@ -37,7 +40,7 @@ by_dof!(
     SafeStep
 );
 
-/// Every `gic.Limits` is built here: per-joint torque (N·m) and joint-speed
+/// A `gic.Limits` from numbers: per-joint torque (N·m) and joint-speed
 /// (rad/s) bounds, optionally a torque rate (N·m/s), for an arm of
 /// `torque.len()` joints.
 fn limits_from(
