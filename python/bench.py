@@ -3,8 +3,9 @@
 figures of the same steps and beside the same GIC-1 step composed in Python
 from Pinocchio's Python bindings (``pin``) and NumPy.
 
-    python python/bench.py            # runs `cargo bench` for the Rust figures first
-    python python/bench.py --no-rust  # Python and Pinocchio only
+    python python/bench.py              # runs `cargo bench` for the Rust figures first
+    python python/bench.py --no-rust    # Python and Pinocchio only
+    python python/bench.py --callgrind  # also instructions per call under valgrind
 
 The inputs follow benches/control.rs: the UR5e link table
 (``Arm.ur5e()``), a pool of 256 random states (q ∈ [−3, 3]⁶ away from the
@@ -16,7 +17,10 @@ against gic's torque on the whole pool before it is timed.
 
 Each Python entry is timed in rounds (one pass over the pool per round,
 entries interleaved so load affects all alike) and the median per-call time
-of the rounds is printed. Targets (issue 18): the safe step from Python
+of the rounds is printed. ``--callgrind`` adds a load-independent figure:
+instructions per call of each entry under valgrind (one and five passes
+over the pool, the difference per call), beside the Rust steps' counts from
+``examples/step_profile.rs``. Targets (issue 18): the safe step from Python
 within 2 µs of the Rust step, and at least 10× faster than the Pinocchio +
 NumPy composition.
 """
@@ -148,13 +152,8 @@ def timed_rounds(entries, rounds):
     return {name: statistics.median(v) for name, v in per.items()}
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--no-rust", action="store_true", help="skip the cargo bench run")
-    ap.add_argument("--rounds", type=int, default=200, help="passes over the 256-state pool per entry")
-    a = ap.parse_args(argv)
-
-    rust = None if a.no_rust else rust_figures()
+def setup(with_pin=True):
+    """The pool, the binding's entries and (if pin is installed) Pinocchio's."""
     arm = gic.Arm.ur5e()
     states = pool(arm, np.random.default_rng(0x9E3779B9))
     k3, kd = np.eye(3) * 100.0, np.eye(6) * 50.0
@@ -174,37 +173,101 @@ def main(argv=None):
 
     entries = {"Controller.torque (GIC-1)": run_torque, "SafeController.step (GIC-1)": run_safe}
     try:
+        if not with_pin:
+            raise ImportError
         composed = PinocchioGic1(k3, k3, kd)
     except ImportError:
-        composed = None
+        return entries, None
+    poses = [(p.rotation, p.translation) for _, _, p, _, _ in states]
+    worst = max(
+        np.max(np.abs(composed.torque(q, qd, *rp, v, acc) - gic1.torque(arm, q, qd, pose, v, acc)))
+        for (q, qd, pose, v, acc), rp in zip(states, poses)
+    )
+    assert worst < 1e-8, f"the Pinocchio composition differs from gic by {worst:.3e} N·m"
+    pin = composed.pin
+
+    def run_pin_step():
+        for (q, qd, _, v, acc), (rd, pd) in zip(states, poses):
+            composed.torque(q, qd, rd, pd, v, acc)
+
+    def run_pin_inputs():
+        for q, qd, _, _, _ in states:
+            composed.inputs(q, qd)
+
+    def run_pin_rnea():
+        for q, qd, _, v, _ in states:
+            pin.rnea(composed.model, composed.data, q, qd, qd)
+
+    entries.update({
+        "Pinocchio + NumPy GIC-1 step": run_pin_step,
+        "  its Pinocchio inputs alone": run_pin_inputs,
+        "  one pin.rnea": run_pin_rnea,
+    })
+    return entries, (worst, pin.__version__)
+
+
+CALLGRIND = {
+    # entry: the Rust piece of examples/step_profile.rs it is compared with
+    "Controller.torque (GIC-1)": "gic1",
+    "SafeController.step (GIC-1)": "safe_gic1",
+    "Pinocchio + NumPy GIC-1 step": None,
+}
+
+
+def collected(cmd):
+    """Instructions valgrind's callgrind counted for `cmd`."""
+    r = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null"] + cmd,
+                       cwd=REPO, capture_output=True, text=True, check=True)
+    for line in r.stderr.splitlines():
+        if "Collected :" in line:
+            return int(line.split("Collected :")[1])
+    raise RuntimeError(r.stderr[-2000:])
+
+
+def instruction_counts():
+    """Instructions per call (load-independent): each Python entry run for
+    1 and for 5 passes over the pool under callgrind, the difference divided
+    by 4·256 calls; the Rust pieces from examples/step_profile.rs."""
+    print("counting instructions under valgrind (a few minutes)", flush=True)
+    out = {}
+    me = [sys.executable, str(pathlib.Path(__file__).resolve()), "--entry"]
+    for name, piece in CALLGRIND.items():
+        one = collected(me + [name, "--passes", "1"])
+        five = collected(me + [name, "--passes", "5"])
+        out["Python " + name] = (five - one) / (4 * POOL)
+    subprocess.run(["cargo", "build", "--release", "--example", "step_profile"], cwd=REPO, check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    exe = str(REPO / "target" / "release" / "examples" / "step_profile")
+    for piece in [p for p in CALLGRIND.values() if p]:
+        ir = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null",
+                             "--toggle-collect=*step_profile*measured*", exe, piece, "2560"],
+                            cwd=REPO, capture_output=True, text=True, check=True).stderr
+        total = int(next(l for l in ir.splitlines() if "Collected :" in l).split("Collected :")[1])
+        out[f"Rust step_profile {piece}"] = total / 2560
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--no-rust", action="store_true", help="skip the cargo bench run")
+    ap.add_argument("--rounds", type=int, default=200, help="passes over the 256-state pool per entry")
+    ap.add_argument("--callgrind", action="store_true",
+                    help="also count instructions per call under valgrind (load-independent)")
+    ap.add_argument("--entry", help=argparse.SUPPRESS)
+    ap.add_argument("--passes", type=int, default=1, help=argparse.SUPPRESS)
+    a = ap.parse_args(argv)
+    if a.entry:  # one entry, for the instruction count
+        entries, _ = setup(with_pin=a.entry.startswith("Pinocchio"))
+        for _ in range(a.passes):
+            entries[a.entry]()
+        return 0
+
+    rust = None if a.no_rust else rust_figures()
+    entries, pin_info = setup()
+    if pin_info is None:
         print("pinocchio not installed (pip install pin): its composition is not measured")
-    if composed is not None:
-        poses = [(p.rotation, p.translation) for _, _, p, _, _ in states]
-        worst = max(
-            np.max(np.abs(composed.torque(q, qd, *rp, v, acc) - gic1.torque(arm, q, qd, pose, v, acc)))
-            for (q, qd, pose, v, acc), rp in zip(states, poses)
-        )
-        assert worst < 1e-8, f"the Pinocchio composition differs from gic by {worst:.3e} N·m"
-        print(f"Pinocchio + NumPy GIC-1 step agrees with gic's torque on the pool to {worst:.1e} N·m")
-        pin = composed.pin
-
-        def run_pin_step():
-            for (q, qd, _, v, acc), (rd, pd) in zip(states, poses):
-                composed.torque(q, qd, rd, pd, v, acc)
-
-        def run_pin_inputs():
-            for q, qd, _, _, _ in states:
-                composed.inputs(q, qd)
-
-        def run_pin_rnea():
-            for q, qd, _, v, _ in states:
-                pin.rnea(composed.model, composed.data, q, qd, qd)
-
-        entries.update({
-            "Pinocchio + NumPy GIC-1 step": run_pin_step,
-            "  its Pinocchio inputs alone": run_pin_inputs,
-            "  one pin.rnea": run_pin_rnea,
-        })
+    else:
+        print(f"Pinocchio + NumPy GIC-1 step agrees with gic's torque on the pool to {pin_info[0]:.1e} N·m")
     med = timed_rounds(entries, a.rounds)
 
     print(f"\nµs per call, medians of {a.rounds} rounds over {POOL} states (UR5e, moving targets)")
@@ -218,11 +281,21 @@ def main(argv=None):
         over = safe_py - rust["safe_gic1_step"]
         print(f"\nsafe step: Python − Rust = {over:.3f} µs (target ≤ 2): {'met' if over <= 2.0 else 'NOT met'}")
         print(f"torque:    Python − Rust = {med['Controller.torque (GIC-1)'] - rust['gic1_step']:.3f} µs")
-    if composed is not None:
+    if pin_info is not None:
         ratio = med["Pinocchio + NumPy GIC-1 step"] / safe_py
         print(f"Pinocchio + NumPy step / Python safe step = {ratio:.1f}× (target ≥ 10): {'met' if ratio >= 10 else 'NOT met'}")
         print(f"Pinocchio + NumPy step / Python torque    = {med['Pinocchio + NumPy GIC-1 step'] / med['Controller.torque (GIC-1)']:.1f}×")
-    print(f"gic {gic.__name__}, numpy {np.__version__}" + (f", pinocchio {pin.__version__}" if composed else ""))
+    if a.callgrind:
+        ir = instruction_counts()
+        print("\ninstructions per call (callgrind)")
+        for name, n in ir.items():
+            print(f"  {name:38s} {n:10.0f}")
+        print(f"  binding overhead, safe step: {ir['Python SafeController.step (GIC-1)'] - ir['Rust step_profile safe_gic1']:.0f}"
+              f"; torque: {ir['Python Controller.torque (GIC-1)'] - ir['Rust step_profile gic1']:.0f}")
+        if pin_info is not None:
+            print(f"  Pinocchio + NumPy step / Python safe step: "
+                  f"{ir['Python Pinocchio + NumPy GIC-1 step'] / ir['Python SafeController.step (GIC-1)']:.1f}×")
+    print(f"numpy {np.__version__}" + (f", pinocchio {pin_info[1]}" if pin_info else ""))
     return 0
 
 
