@@ -159,7 +159,15 @@ impl PyArm {
         let arm = match n {
             6 => ArmN::J6(SerialArm::<6>::from_urdf(&xml, base, tip).map_err(errors::robot)?),
             7 => ArmN::J7(SerialArm::<7>::from_urdf(&xml, base, tip).map_err(errors::robot)?),
-            other => return Err(errors::joint_count(other)),
+            // The library's refusal names the count found and the line.
+            n => {
+                return Err(match SerialArm::<6>::from_urdf(&xml, base, tip) {
+                    Err(e) => errors::joint_count(e),
+                    Ok(_) => pyo3::exceptions::PyValueError::new_err(format!(
+                        "the chain has {n} moving joints but loads as 6"
+                    )),
+                })
+            }
         };
         Ok(Self::wrap(arm))
     }

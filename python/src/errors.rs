@@ -114,26 +114,33 @@ pub fn model(e: RsModelError) -> PyErr {
 /// A [`gic::robot::RobotError`] as `gic.RobotError`, or `gic.UrdfError`
 /// (with `line` and `name`) for a rejected file.
 pub fn robot(e: RsRobotError) -> PyErr {
+    robot_with(e, "")
+}
+
+/// [`robot`] with `suffix` appended to the message.
+fn robot_with(e: RsRobotError, suffix: &str) -> PyErr {
     match e {
         RsRobotError::Urdf(u) => with_attrs(
-            UrdfError::new_err(u.to_string()),
+            UrdfError::new_err(format!("{u}{suffix}")),
             &format!("{:?}", u.kind),
             Some((u.line, u.name.as_str())),
         ),
         other => with_attrs(
-            RobotError::new_err(other.to_string()),
+            RobotError::new_err(format!("{other}{suffix}")),
             &format!("{other:?}"),
             None,
         ),
     }
 }
 
-/// A URDF chain whose joint count this build does not support.
-pub fn joint_count(found: usize) -> PyErr {
-    UrdfError::new_err(format!(
-        "the chain has {found} moving joints; gic's Python binding supports {}",
-        crate::dof::SUPPORTED
-    ))
+/// The library's refusal of a URDF chain whose joint count this binding
+/// does not support (`WrongJointCount`, with the line), naming the counts
+/// it does.
+pub fn joint_count(e: RsRobotError) -> PyErr {
+    robot_with(
+        e,
+        &format!("; gic's Python binding supports {}", crate::dof::SUPPORTED),
+    )
 }
 
 /// An argument of the wrong shape: names it and the expected shape.

@@ -130,9 +130,10 @@ def test_urdf_loading(ur5e_urdf_path, panda_xml):
     np.testing.assert_array_equal(lim.effort, [87, 87, 87, 87, 12, 12, 12])
     assert lim.lower.shape == (7,) and np.all(lim.lower < lim.upper)
     assert dh.limits is None
-    with pytest.raises(gic.UrdfError, match="6 and 7 joints") as e:
+    with pytest.raises(gic.UrdfError, match="supports 6 and 7 joints") as e:
         gic.Arm.from_urdf(ur5e_urdf_path, "base", "link5")
-    assert "5 moving joints" in str(e.value)
+    assert "found 5 moving joints" in str(e.value) and e.value.kind == "WrongJointCount"
+    assert e.value.line > 0 and e.value.name == "link5"
     bad = ur5e_urdf_path.read_text().splitlines()
     line = next(i for i, s in enumerate(bad) if "<mass value" in s)
     bad[line] = bad[line].replace("value=", "valeur=")
