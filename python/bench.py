@@ -142,14 +142,14 @@ class PinocchioGic1:
 
 
 def timed_rounds(entries, rounds):
-    """Median µs per call of each entry over `rounds` interleaved passes."""
+    """(median, best) µs per call of each entry over `rounds` interleaved passes."""
     per = {name: [] for name in entries}
     for _ in range(rounds):
         for name, f in entries.items():
             t0 = time.perf_counter()
             f()
             per[name].append((time.perf_counter() - t0) / POOL * 1e6)
-    return {name: statistics.median(v) for name, v in per.items()}
+    return {name: (statistics.median(v), min(v)) for name, v in per.items()}
 
 
 def setup(with_pin=True):
@@ -268,14 +268,15 @@ def main(argv=None):
         print("pinocchio not installed (pip install pin): its composition is not measured")
     else:
         print(f"Pinocchio + NumPy GIC-1 step agrees with gic's torque on the pool to {pin_info[0]:.1e} N·m")
-    med = timed_rounds(entries, a.rounds)
+    both = timed_rounds(entries, a.rounds)
+    med = {name: m for name, (m, _) in both.items()}
 
-    print(f"\nµs per call, medians of {a.rounds} rounds over {POOL} states (UR5e, moving targets)")
+    print(f"\nµs per call over {POOL} states (UR5e, moving targets): median and best of {a.rounds} rounds")
     if rust is not None:
         print(f"  {'Rust criterion control/gic1_step':38s} {rust['gic1_step']:8.3f}")
         print(f"  {'Rust criterion control/safe_gic1_step':38s} {rust['safe_gic1_step']:8.3f}")
-    for name, us in med.items():
-        print(f"  {'Python ' + name if not name.startswith(' ') else name:38s} {us:8.3f}")
+    for name, (us, best) in both.items():
+        print(f"  {'Python ' + name if not name.startswith(' ') else name:38s} {us:8.3f} {best:8.3f}")
     safe_py = med["SafeController.step (GIC-1)"]
     if rust is not None:
         over = safe_py - rust["safe_gic1_step"]
