@@ -4,8 +4,10 @@
 //! library's forward kinematics, `J_b`, `J̇_b`, `M`, `C`, `G`, inverse
 //! dynamics, each law's torque (GIC-1, GIC-2, GIC-2*; at rest and moving
 //! targets; the Panda's with a posture task) and sequences of safe steps
-//! (every `SafeStep` field; with and without a torque-rate limit, through
-//! the singular wrist, past the speed limits).
+//! (every `SafeStep` field and the tank content carried; with and without
+//! the arm check, a torque-rate limit, a small tank, an initial torque and
+//! a posture; through the singular wrist, past the speed limits, near the
+//! end of a joint range).
 //!
 //! ```sh
 //! cargo run --release --example python_fixture            # writes python/tests/data/rust_reference.json
@@ -16,11 +18,19 @@
 //! safety layer's, say); the JSON numbers are shortest round-trip decimals,
 //! so Python reads back the same bits.
 
-use gic::control::{Controller, Desired, Limits, Posture, Potential, SafeController, SafeStep};
+use gic::control::{
+    Controller, Desired, InitialTorque, Limits, Posture, Potential, SafeController, SafeStep,
+};
 use gic::nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector6};
 use gic::robot::SerialArm;
 use gic::se3::{self, Pose};
 use serde_json::{json, Value};
+
+/// The tank reserve (J) of the UR5e's options sequence: small, so that it runs low.
+const TANK_RESERVE: f64 = 1e-3;
+
+/// The Panda's given initial torque: `G(ready)` plus this on every joint (N·m).
+const INITIAL_OFFSET: f64 = 5.0;
 
 /// xorshift64* in [−1, 1] (the benches' generator): reproducible states.
 struct Rng(u64);
@@ -61,12 +71,20 @@ fn safe_step<const N: usize>(s: &SafeStep<N>) -> Value {
         "feedforward_weight": s.feedforward_weight,
         "damping_scale": s.damping_scale,
         "saturated": s.saturated,
+        "governed": s.governed,
         "clamped": s.clamped,
         "rate_limited": s.rate_limited,
+        "tank_weight": s.tank_weight,
+        "tank": s.tank,
+        "tank_content": s.tank_content,
+        "tank_rate": s.tank_rate,
+        "storage": s.storage,
+        "storage_rate": s.storage_rate,
         "elastic_scale": s.elastic_scale,
         "conditioning": s.conditioning,
         "singularity_weight": s.singularity_weight,
         "guard_torque": vector(&s.guard_torque),
+        "barrier_torque": vector(&s.barrier_torque),
         "sampled_rate": s.sampled_rate,
         "e_v": vector(&s.e_v),
         "f_g": vector(&s.f_g),
@@ -131,7 +149,8 @@ fn arm_cases<const N: usize>(
 }
 
 /// One safe controller stepped through `cases` in order (the torque-rate
-/// limit sees the previous step).
+/// limit sees the previous step, the tank carries its content), with the
+/// content carried after each step.
 fn safe_sequence<const N: usize>(
     arm: &SerialArm<N>,
     mut safe: SafeController<N>,
@@ -148,6 +167,7 @@ fn safe_sequence<const N: usize>(
                 "qd": vector(&c.qd),
                 "desired": desired_json(&c.desired),
                 "step": safe_step(&s),
+                "tank_content_after": safe.tank_content(),
             })
         })
         .collect();
@@ -263,9 +283,40 @@ fn main() {
         qdd: Vector6::zeros(),
         desired: Desired::at_rest(paper_target),
     });
+    // The elbow 0.05 rad from the end of its range (π), moving towards it.
+    safe_cases6.push(Case {
+        q: Vector6::new(0.2, -0.5, pi - 0.05, 0.6, -0.5, 0.2),
+        qd: Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
+        qdd: Vector6::zeros(),
+        desired: Desired::at_rest(paper_target),
+    });
     let (gic1, gic2, gic2x) = (laws6[0].1, laws6[1].1, laws6[2].1);
     let limits6 = Limits::ur5e();
     let rate6 = limits6.with_torque_rate(Vector6::repeat(1000.0)).unwrap();
+    // The options: a small tank, the rate limit from zero torque; the
+    // published GIC-2 (whose wrench is not a gradient) drawing on the tank
+    // near a moving target, three steps in a row, until the tank runs low
+    // and the layer blends toward the passive law.
+    let options6 = SafeController::new(gic2, rate6, 0.002, &ur5e)
+        .unwrap()
+        .with_tank_reserve(TANK_RESERVE)
+        .unwrap()
+        .with_initial_torque(InitialTorque::Zero);
+    let mut options_cases6 = random_cases(&ur5e, &mut rng, &q0, 0.3, 2);
+    let q_draw = Vector6::new(0.47, -0.82, 0.55, 0.26, -0.99, 1.07);
+    for _ in 0..3 {
+        options_cases6.push(Case {
+            q: q_draw,
+            qd: Vector6::new(-0.65, 0.01, -0.6, 0.0, -2.37, 1.13),
+            qdd: Vector6::zeros(),
+            desired: Desired {
+                pose: ur5e.forward_kinematics(&q_draw)
+                    * se3::exp(&Vector6::new(0.025, -0.002, -0.011, -0.036, 0.034, 0.013)),
+                velocity: Vector6::new(1.23, 1.3, -0.95, -1.97, -0.83, -0.85),
+                acceleration: Vector6::new(1.23, 1.3, -0.95, -1.97, -0.83, -0.85),
+            },
+        });
+    }
 
     // Panda: 7 joints from URDF, near the ready pose, with a posture task.
     let xml = include_str!("../tests/data/panda.urdf");
@@ -280,9 +331,19 @@ fn main() {
         SMatrix::<f64, 7, 7>::identity() * 2.0,
     )
     .unwrap();
-    let (_, _, velocity, effort) = panda.limit_arrays().unwrap();
-    let limits7 = Limits::new(effort.into(), velocity.into()).unwrap();
+    // The URDF's effort, velocity and position limits.
+    let limits7 = Limits::from_arm(&panda).unwrap();
     let safe_cases7 = random_cases(&panda, &mut rng, &ready, 0.5, 4);
+    // Franka's torque-rate limit, from a given torque (gravity at the ready pose
+    // plus 5 N·m on every joint), with the posture task.
+    let rate7 = limits7
+        .with_torque_rate(SVector::<f64, 7>::repeat(1000.0))
+        .unwrap();
+    let given = panda.gravity(&ready).add_scalar(INITIAL_OFFSET);
+    let options7 = SafeController::new(gic1, rate7, 0.001, &panda)
+        .unwrap()
+        .with_posture(posture)
+        .with_initial_torque(InitialTorque::Given(given));
 
     let fixture = json!({
         "about": "Written by `cargo run --release --example python_fixture`; read by python/tests/test_bits.py.",
@@ -290,10 +351,12 @@ fn main() {
         "ur5e": {
             "cases": arm_cases(&ur5e, &cases6, &laws6, None),
             "safe": {
-                "gic1_500hz": safe_sequence(&ur5e, SafeController::new(gic1, limits6, 0.002).unwrap(), &safe_cases6),
-                "gic2_500hz_rate": safe_sequence(&ur5e, SafeController::new(gic2, rate6, 0.002).unwrap(), &safe_cases6),
-                "gic2_exact_1khz_for_arm": safe_sequence(&ur5e, SafeController::for_arm(gic2x, limits6, 0.001, &ur5e).unwrap(), &safe_cases6),
+                "gic1_500hz": safe_sequence(&ur5e, SafeController::new_unchecked(gic1, limits6, 0.002).unwrap(), &safe_cases6),
+                "gic2_500hz_rate": safe_sequence(&ur5e, SafeController::new_unchecked(gic2, rate6, 0.002).unwrap(), &safe_cases6),
+                "gic2_exact_1khz_arm": safe_sequence(&ur5e, SafeController::new(gic2x, limits6, 0.001, &ur5e).unwrap(), &safe_cases6),
+                "gic2_500hz_arm_options": safe_sequence(&ur5e, options6, &options_cases6),
             },
+            "options": {"law": "gic2", "tank_reserve": TANK_RESERVE, "torque_rate": 1000.0, "initial_torque": "zero"},
         },
         "panda": {
             "base": "panda_link0",
@@ -302,8 +365,10 @@ fn main() {
             "cases": arm_cases(&panda, &cases7, &laws6, None),
             "cases_posture": arm_cases(&panda, &cases7, &laws6, Some(&posture)),
             "safe": {
-                "gic1_1khz": safe_sequence(&panda, SafeController::new(gic1, limits7, 0.001).unwrap(), &safe_cases7),
+                "gic1_1khz": safe_sequence(&panda, SafeController::new_unchecked(gic1, limits7, 0.001).unwrap(), &safe_cases7),
+                "gic1_1khz_arm_options": safe_sequence(&panda, options7, &safe_cases7),
             },
+            "options": {"law": "gic1", "torque_rate": 1000.0, "initial_torque": vector(&given), "posture": "the posture above"},
         },
     });
     let text = serde_json::to_string_pretty(&fixture).expect("JSON");

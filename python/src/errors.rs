@@ -1,7 +1,9 @@
 //! The exception hierarchy and the mapping of the library's errors onto it.
 //! Every exception carries the Rust error's message (its `Display`) and a
 //! `kind` attribute naming the Rust variant; a `UrdfError` also carries
-//! `line` (1-based) and `name` (the link or joint).
+//! `line` (1-based) and `name` (the link or joint), a `ControlError` of
+//! kind `ArmTooLight` the variant's `joint` (0-based), `damping_scale`,
+//! `armature` (kg·m²) and `period` (s).
 //!
 //! ```text
 //! ValueError
@@ -37,7 +39,7 @@ create_exception!(
     gic,
     ControlError,
     GicError,
-    "A controller that could not be built (a gain that is not symmetric positive definite, a bad limit) or a step that was refused (non-finite input, invalid target, ill-conditioned Jacobian, overflow)."
+    "A controller that could not be built (a gain that is not symmetric positive definite, a bad limit, an arm too light for the control period: kind 'ArmTooLight' with attributes armature, period, joint, damping_scale) or a step that was refused (non-finite input, invalid target, ill-conditioned Jacobian, overflow)."
 );
 create_exception!(
     gic,
@@ -87,13 +89,36 @@ fn with_attrs(err: PyErr, debug: &str, urdf: Option<(u32, &str)>) -> PyErr {
     })
 }
 
-/// A [`gic::control::ControlError`] as `gic.ControlError`.
+/// A [`gic::control::ControlError`] as `gic.ControlError`; `ArmTooLight`
+/// also carries its fields as attributes (what would make the arm usable).
 pub fn control(e: RsControlError) -> PyErr {
-    with_attrs(
+    let err = with_attrs(
         ControlError::new_err(e.to_string()),
         &format!("{e:?}"),
         None,
-    )
+    );
+    match e {
+        RsControlError::ArmTooLight {
+            joint,
+            damping_scale,
+            armature,
+            period,
+        } => Python::attach(|py| {
+            let value = err.value(py);
+            let set = || -> PyResult<()> {
+                value.setattr("joint", joint)?;
+                value.setattr("damping_scale", damping_scale)?;
+                value.setattr("armature", armature)?;
+                value.setattr("period", period)?;
+                Ok(())
+            };
+            match set() {
+                Ok(()) => err,
+                Err(e) => e,
+            }
+        }),
+        _ => err,
+    }
 }
 
 /// A [`gic::lie::GeometryError`] as `gic.GeometryError`, its message

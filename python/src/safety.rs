@@ -3,23 +3,22 @@
 //!
 //! Two places to extend when the library's safety layer grows:
 //! - [`limits_from`] is the one place a `gic.Limits` is built from numbers
-//!   (the constructor's arrays, an arm's URDF limits in `from_arm`; the
-//!   URDF's position bounds are at hand there for joint position ranges);
-//!   `Limits.ur5e()` is the library's own preset;
+//!   (the constructor's arrays); `Limits.from_arm` is the library's
+//!   `Limits::from_arm` and `Limits.ur5e()` its own preset;
 //! - [`safe_step!`]'s table is the one `SafeStep` → Python conversion: one
 //!   `name: "doc"` line per field gives the attribute (a NumPy array, float
 //!   or bool by the field's type), its place in `FIELDS`, `repr()` and
 //!   `as_dict()`.
 
-use gic::control::{Limits, SafeController, SafeStep};
+use gic::control::{InitialTorque, Limits, SafeController, SafeStep};
 use gic::nalgebra::SVector;
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyString};
 
 use crate::arm::{ArmN, PyArm};
-use crate::control::{desired, mismatch, PyController};
+use crate::control::{desired, mismatch, PostureN, PyController, PyPosture};
 use crate::convert;
 use crate::dof::{by_dof, dispatch, pair};
 use crate::errors;
@@ -40,27 +39,29 @@ by_dof!(
     SafeStep
 );
 
-/// A `gic.Limits` from numbers: per-joint torque (N·m) and joint-speed
-/// (rad/s) bounds, optionally a torque rate (N·m/s), for an arm of
-/// `torque.len()` joints.
-fn limits_from(
-    torque: &[f64],
-    joint_speed: &[f64],
-    torque_rate: Option<&[f64]>,
-) -> PyResult<LimitsN> {
-    fn build<const N: usize>(
-        torque: &[f64],
-        joint_speed: &[f64],
-        torque_rate: Option<&[f64]>,
-    ) -> PyResult<Limits<N>> {
+/// The arrays of a `gic.Limits`: torque (N·m), joint speed (rad/s),
+/// optionally torque rate (N·m/s) and joint ranges `(lower, upper)` (rad).
+struct LimitArrays<'a> {
+    torque: &'a [f64],
+    joint_speed: &'a [f64],
+    torque_rate: Option<&'a [f64]>,
+    ranges: Option<(&'a [f64], &'a [f64])>,
+}
+
+/// A `gic.Limits` from numbers, for an arm of `torque.len()` joints.
+fn limits_from(x: &LimitArrays<'_>) -> PyResult<LimitsN> {
+    fn build<const N: usize>(x: &LimitArrays<'_>) -> PyResult<Limits<N>> {
         let v = |x: &[f64]| SVector::<f64, N>::from_column_slice(x);
-        let mut l = Limits::new(v(torque), v(joint_speed)).map_err(errors::control)?;
-        if let Some(r) = torque_rate {
+        let mut l = Limits::new(v(x.torque), v(x.joint_speed)).map_err(errors::control)?;
+        if let Some(r) = x.torque_rate {
             l = l.with_torque_rate(v(r)).map_err(errors::control)?;
+        }
+        if let Some((lo, hi)) = x.ranges {
+            l = l.with_joint_ranges(v(lo), v(hi)).map_err(errors::control)?;
         }
         Ok(l)
     }
-    let n = torque.len();
+    let n = x.torque.len();
     let same = |name: &str, len: usize| {
         if len == n {
             Ok(())
@@ -68,13 +69,17 @@ fn limits_from(
             Err(errors::shape(name, &format!("({n},) like torque"), &[len]))
         }
     };
-    same("joint_speed", joint_speed.len())?;
-    if let Some(r) = torque_rate {
+    same("joint_speed", x.joint_speed.len())?;
+    if let Some(r) = x.torque_rate {
         same("torque_rate", r.len())?;
     }
+    if let Some((lo, hi)) = x.ranges {
+        same("lower", lo.len())?;
+        same("upper", hi.len())?;
+    }
     Ok(match n {
-        6 => LimitsN::J6(build::<6>(torque, joint_speed, torque_rate)?),
-        7 => LimitsN::J7(build::<7>(torque, joint_speed, torque_rate)?),
+        6 => LimitsN::J6(build::<6>(x)?),
+        7 => LimitsN::J7(build::<7>(x)?),
         other => {
             return Err(PyValueError::new_err(format!(
                 "torque: {other} joints; gic's Python binding supports {}",
@@ -84,14 +89,27 @@ fn limits_from(
     })
 }
 
-/// Per-joint actuator limits for the safety layer: torque (N·m) and joint
-/// speed (rad/s), applied symmetrically (|τᵢ| ≤ torqueᵢ, |q̇ᵢ| ≤
-/// joint_speedᵢ), and optionally a torque rate (N·m/s) between consecutive
-/// steps. Every entry finite and > 0, else gic.ControlError naming the
-/// joint. The joint count N is the arrays' length (6 or 7).
+/// An optional 1-D argument of any length (`None` and Python's `None` alike).
+fn optional_vector(ob: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<Vec<f64>>> {
+    match ob {
+        Some(o) if !o.is_none() => Ok(Some(convert::vector_dyn(o, name)?)),
+        _ => Ok(None),
+    }
+}
+
+/// Per-joint limits for the safety layer: torque (N·m) and joint speed
+/// (rad/s), applied symmetrically (|τᵢ| ≤ torqueᵢ, |q̇ᵢ| ≤ joint_speedᵢ),
+/// optionally a torque rate (N·m/s) between consecutive steps, and
+/// optionally joint position ranges lowerᵢ < upperᵢ (rad; ±inf for a joint
+/// without one), which the layer keeps every joint inside (a barrier near
+/// the ends and a governor that stops the joint before them). Torque, speed
+/// and rate entries finite and > 0; lower and upper given together, NaN
+/// refused; else gic.ControlError naming the joint. The joint count N is
+/// the arrays' length (6 or 7).
 ///
-/// Limits(torque, joint_speed, torque_rate=None); Limits.ur5e();
-/// Limits.from_arm(arm) (the URDF's effort and velocity limits).
+/// Limits(torque, joint_speed, torque_rate=None, lower=None, upper=None);
+/// Limits.ur5e(); Limits.from_arm(arm, torque_rate=None) (the URDF's
+/// effort, velocity and position limits).
 #[pyclass(name = "Limits", module = "gic", frozen)]
 pub struct PyLimits {
     pub inner: LimitsN,
@@ -100,26 +118,42 @@ pub struct PyLimits {
 #[pymethods]
 impl PyLimits {
     #[new]
-    #[pyo3(signature = (torque, joint_speed, torque_rate=None))]
+    #[pyo3(signature = (torque, joint_speed, torque_rate=None, lower=None, upper=None))]
     fn py_new(
         torque: &Bound<'_, PyAny>,
         joint_speed: &Bound<'_, PyAny>,
         torque_rate: Option<&Bound<'_, PyAny>>,
+        lower: Option<&Bound<'_, PyAny>>,
+        upper: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let t = convert::vector_dyn(torque, "torque")?;
         let s = convert::vector_dyn(joint_speed, "joint_speed")?;
-        let r = match torque_rate {
-            Some(r) if !r.is_none() => Some(convert::vector_dyn(r, "torque_rate")?),
-            _ => None,
+        let r = optional_vector(torque_rate, "torque_rate")?;
+        let lo = optional_vector(lower, "lower")?;
+        let hi = optional_vector(upper, "upper")?;
+        let ranges = match (&lo, &hi) {
+            (Some(lo), Some(hi)) => Some((lo.as_slice(), hi.as_slice())),
+            (None, None) => None,
+            _ => {
+                return Err(PyValueError::new_err(
+                    "lower and upper: give both joint-range arrays (rad), or neither",
+                ))
+            }
         };
         Ok(Self {
-            inner: limits_from(&t, &s, r.as_deref())?,
+            inner: limits_from(&LimitArrays {
+                torque: &t,
+                joint_speed: &s,
+                torque_rate: r.as_deref(),
+                ranges,
+            })?,
         })
     }
 
     /// The UR5e's published limits: torque 150, 150, 150, 28, 28, 28 N·m
-    /// (base, shoulder, elbow, wrists 1–3), π rad/s on every joint, no
-    /// torque-rate limit.
+    /// (base, shoulder, elbow, wrists 1–3), π rad/s on every joint, and the
+    /// joint ranges of UR's joint_limits.yaml: ±2π rad on every joint but
+    /// the elbow, ±π rad there. No torque-rate limit.
     #[staticmethod]
     fn ur5e() -> Self {
         Self {
@@ -127,29 +161,36 @@ impl PyLimits {
         }
     }
 
-    /// The limits of an arm loaded from URDF: its joints' effort (N·m) and
-    /// velocity (rad/s) bounds, optionally with torque_rate (N·m/s, shape
-    /// (N,)). Raises ValueError for an arm without URDF limits (the DH
-    /// presets: use Limits.ur5e()), gic.ControlError for a joint whose file
-    /// gives no (or a non-positive) effort or velocity.
+    /// The limits of an arm loaded from URDF (gic::control::Limits::from_arm):
+    /// its joints' effort (N·m) and velocity (rad/s) bounds and their lower
+    /// and upper position bounds (rad) as the joint ranges (±inf for a
+    /// continuous joint), optionally with torque_rate (N·m/s, shape (N,)).
+    /// Raises ValueError for an arm without URDF limits (the DH presets: use
+    /// Limits.ur5e()), gic.ControlError for a joint whose file gives no (or
+    /// a non-positive) effort or velocity, or a lower bound not below its
+    /// upper one.
     #[staticmethod]
     #[pyo3(signature = (arm, torque_rate=None))]
     fn from_arm(arm: &PyArm, torque_rate: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let r = match torque_rate {
-            Some(r) if !r.is_none() => Some(convert::vector_dyn(r, "torque_rate")?),
-            _ => None,
-        };
-        let arrays = dispatch!(&arm.inner, ArmN, a, N => a
-            .limit_arrays()
-            .map(|(_, _, velocity, effort)| (effort.to_vec(), velocity.to_vec())));
-        let (effort, velocity) = arrays.ok_or_else(|| {
-            PyValueError::new_err(
-                "arm has no URDF joint limits (a DH preset): use gic.Limits.ur5e() or gic.Limits(torque, joint_speed)",
-            )
-        })?;
-        Ok(Self {
-            inner: limits_from(&effort, &velocity, r.as_deref())?,
-        })
+        let r = optional_vector(torque_rate, "torque_rate")?;
+        let inner = dispatch!(&arm.inner, ArmN, a, N => {
+            if a.limit_arrays().is_none() {
+                return Err(PyValueError::new_err(
+                    "arm has no URDF joint limits (a DH preset): use gic.Limits.ur5e() or gic.Limits(torque, joint_speed)",
+                ));
+            }
+            let mut l = Limits::from_arm(a).map_err(errors::control)?;
+            if let Some(r) = &r {
+                if r.len() != N {
+                    return Err(errors::shape("torque_rate", &format!("({N},) like the arm"), &[r.len()]));
+                }
+                l = l
+                    .with_torque_rate(SVector::<f64, N>::from_column_slice(r))
+                    .map_err(errors::control)?;
+            }
+            LimitsN::from(l)
+        });
+        Ok(Self { inner })
     }
 
     /// The number of joints N.
@@ -176,65 +217,130 @@ impl PyLimits {
         dispatch!(&self.inner, LimitsN, l, N => l.torque_rate().map(|r| convert::out_vector(py, r)))
     }
 
+    /// Joint position ranges (lower, upper) (rad), each shape (N,), or None.
+    #[getter]
+    #[allow(clippy::type_complexity)]
+    fn joint_ranges<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> Option<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        dispatch!(&self.inner, LimitsN, l, N => l
+            .joint_ranges()
+            .map(|(lo, hi)| (convert::out_vector(py, lo), convert::out_vector(py, hi))))
+    }
+
     fn __repr__(&self) -> String {
         dispatch!(&self.inner, LimitsN, l, N => format!(
-            "Limits(torque={:?}, joint_speed={:?}, torque_rate={:?})",
+            "Limits(torque={:?}, joint_speed={:?}, torque_rate={:?}, joint_ranges={:?})",
             l.torque().as_slice(),
             l.joint_speed().as_slice(),
-            l.torque_rate().map(|r| r.as_slice().to_vec())
+            l.torque_rate().map(|r| r.as_slice().to_vec()),
+            l.joint_ranges().map(|(lo, hi)| (lo.as_slice().to_vec(), hi.as_slice().to_vec()))
         ))
     }
 }
 
 /// A controller with actuator limits (gic::control::SafeController): every
-/// torque within the limits, a smooth (C¹) fade of the feed-forward at
-/// singularities, a joint-speed guard, a sampled-loop damping bound and a
-/// saturated potential; a torque for every finite state.
+/// torque within the limits, every joint within its speed limit and its
+/// range (a speed guard, a barrier near the ends of the ranges and a
+/// governor), a smooth (C¹) fade of the feed-forward at singularities, a
+/// sampled-loop damping bound, and an energy tank that blends toward a
+/// passive law of a saturated potential when the layer has added what it
+/// may; a torque for every finite state.
 ///
 /// SafeController(controller, limits, period, *, arm=None, elastic_bound=None,
-/// stiffness_scale=None, sampling_margin=None, blend=None)
+/// stiffness_scale=None, sampling_margin=None, blend=None, tank_reserve=None,
+/// initial_torque=None, posture=None)
 ///
 /// controller: a gic.Controller; limits: a gic.Limits (its length is the
 /// joint count N); period: the control period (s; 0.002 for UR's 500 Hz
-/// direct_torque, 0.001 for 1 kHz). With arm, the stiffness scale is fixed
-/// for that arm's sampled loop (SafeController::for_arm, about 1.5 ms once).
-/// elastic_bound: the elastic force (N) and moment (N·m) bound, default
-/// 0.75 × the smallest torque limit, inf turns the saturation off;
-/// stiffness_scale in (0, 1]; sampling_margin in (0, 2), default 1;
-/// blend: (off, on) conditioning thresholds of the feed-forward fade,
-/// default (3e−4, 3e−3). Raises gic.ControlError for an out-of-range
-/// setting.
+/// direct_torque, 0.001 for 1 kHz).
+///
+/// arm: the controller's model of the robot, a gic.Arm of N joints. Give
+/// it: this is the recommended constructor (SafeController::new). It checks
+/// the arm against the period over a grid of configurations (about 2 ms,
+/// once), fixes the stiffness scale for that arm's sampled loop, and raises
+/// gic.ControlError (kind "ArmTooLight"; attributes armature, period, joint,
+/// damping_scale) for an arm too light for the period, naming the armature
+/// per joint (kg·m²) or the period (s) that would do. Without arm
+/// (SafeController::new_unchecked) the arm check is skipped and the
+/// stiffness scale is 1 whatever the arm: on an arm too light for the
+/// period the sampled loop may swing or chatter.
+///
+/// elastic_bound: the passive fallback's elastic force (N) and moment (N·m)
+/// bound, default 0.75 × the smallest torque limit, inf turns the
+/// saturation off; stiffness_scale in (0, 1] (replaces the one arm chose);
+/// sampling_margin in (0, 2), default 1; blend: (off, on) conditioning
+/// thresholds of the feed-forward fade, default (3e−4, 3e−3); tank_reserve:
+/// the energy tank's reserve (J, finite, > 0; default 5 J), its starting
+/// content; initial_torque: the torque the robot holds before the first
+/// step, from which a torque-rate limit starts: "gravity" (G(q) at the
+/// first step, the default: a robot holding itself), "zero", or the
+/// present full command (N·m, shape (N,), finite); posture: a gic.Posture
+/// of N joints, the null-space task of a redundant arm (N = 7; ignored for
+/// N = 6), whose D_n replaces the controller's null-space damping.
+///
+/// Raises gic.ControlError for an out-of-range setting or an arm too light,
+/// ValueError for a joint-count mismatch or a bad initial_torque.
 #[pyclass(name = "SafeController", module = "gic")]
 pub struct PySafeController {
     inner: SafeN,
 }
 
-fn configure<const N: usize>(
-    mut s: SafeController<N>,
+/// The builder options of every joint count.
+struct Options {
     elastic_bound: Option<f64>,
     stiffness_scale: Option<f64>,
     sampling_margin: Option<f64>,
     blend: Option<(f64, f64)>,
-) -> PyResult<SafeController<N>> {
-    if let Some(b) = elastic_bound {
+    tank_reserve: Option<f64>,
+}
+
+fn configure<const N: usize>(mut s: SafeController<N>, o: &Options) -> PyResult<SafeController<N>> {
+    if let Some(b) = o.elastic_bound {
         s = s.with_elastic_bound(b).map_err(errors::control)?;
     }
-    if let Some(c) = stiffness_scale {
+    if let Some(c) = o.stiffness_scale {
         s = s.with_stiffness_scale(c).map_err(errors::control)?;
     }
-    if let Some(m) = sampling_margin {
+    if let Some(m) = o.sampling_margin {
         s = s.with_sampling_margin(m).map_err(errors::control)?;
     }
-    if let Some((off, on)) = blend {
+    if let Some((off, on)) = o.blend {
         s = s.with_blend(off, on).map_err(errors::control)?;
     }
+    if let Some(r) = o.tank_reserve {
+        s = s.with_tank_reserve(r).map_err(errors::control)?;
+    }
     Ok(s)
+}
+
+/// `initial_torque`: "gravity", "zero" or a finite array of shape (N,).
+fn parse_initial_torque<const N: usize>(ob: &Bound<'_, PyAny>) -> PyResult<InitialTorque<N>> {
+    const NAME: &str = "initial_torque";
+    if ob.is_instance_of::<PyString>() {
+        return match ob.extract::<String>()?.as_str() {
+            "gravity" => Ok(InitialTorque::Gravity),
+            "zero" => Ok(InitialTorque::Zero),
+            other => Err(PyValueError::new_err(format!(
+                "{NAME}: expected \"gravity\", \"zero\" or an array of shape ({N},) (N·m), got {other:?}"
+            ))),
+        };
+    }
+    let tau = convert::vector::<N>(ob, NAME)?;
+    match tau.iter().position(|x| !x.is_finite()) {
+        Some(j) => Err(PyValueError::new_err(format!(
+            "{NAME}: entry {j} (0-based) is not finite: {}",
+            tau[j]
+        ))),
+        None => Ok(InitialTorque::Given(tau)),
+    }
 }
 
 #[pymethods]
 impl PySafeController {
     #[new]
-    #[pyo3(signature = (controller, limits, period, *, arm=None, elastic_bound=None, stiffness_scale=None, sampling_margin=None, blend=None))]
+    #[pyo3(signature = (controller, limits, period, *, arm=None, elastic_bound=None, stiffness_scale=None, sampling_margin=None, blend=None, tank_reserve=None, initial_torque=None, posture=None))]
     #[allow(clippy::too_many_arguments)]
     fn py_new(
         controller: &PyController,
@@ -245,18 +351,37 @@ impl PySafeController {
         stiffness_scale: Option<f64>,
         sampling_margin: Option<f64>,
         blend: Option<(f64, f64)>,
+        tank_reserve: Option<f64>,
+        initial_torque: Option<&Bound<'_, PyAny>>,
+        posture: Option<&PyPosture>,
     ) -> PyResult<Self> {
         let c = controller.inner;
-        let inner = match arm {
+        let o = Options {
+            elastic_bound,
+            stiffness_scale,
+            sampling_margin,
+            blend,
+            tank_reserve,
+        };
+        let mut inner = match arm {
             None => dispatch!(&limits.inner, LimitsN, l, N => {
-                let s = SafeController::new(c, *l, period).map_err(errors::control)?;
-                SafeN::from(configure(s, elastic_bound, stiffness_scale, sampling_margin, blend)?)
+                let s = SafeController::new_unchecked(c, *l, period).map_err(errors::control)?;
+                SafeN::from(configure(s, &o)?)
             }),
             Some(a) => pair!(&a.inner, ArmN, &limits.inner, LimitsN, a, l, N => {
-                let s = SafeController::for_arm(c, *l, period, a).map_err(errors::control)?;
-                SafeN::from(configure(s, elastic_bound, stiffness_scale, sampling_margin, blend)?)
+                let s = SafeController::new(c, *l, period, a).map_err(errors::control)?;
+                SafeN::from(configure(s, &o)?)
             }, else na, nl => return Err(mismatch("limits", na, nl))),
         };
+        if let Some(t) = initial_torque.filter(|t| !t.is_none()) {
+            dispatch!(&mut inner, SafeN, s, N => *s = s.with_initial_torque(parse_initial_torque::<N>(t)?));
+        }
+        if let Some(p) = posture {
+            pair!(&mut inner, SafeN, &p.inner, PostureN, s, p, N => *s = s.with_posture(*p),
+            else ns, np => return Err(PyValueError::new_err(format!(
+                "posture has {np} joints but the limits have {ns}"
+            ))));
+        }
         Ok(Self { inner })
     }
 
@@ -265,18 +390,19 @@ impl PySafeController {
     /// One step of the safety layer at the joint state q (rad), qd (rad/s),
     /// shape (N,) each, towards the desired pose g_d (gic.Pose or 4×4) with
     /// body twist velocity = V_d (m/s, rad/s) and acceleration = V̇_d
-    /// (m/s², rad/s²), shape (6,), None for zero (regulation). The torque is
-    /// kept for the next step's torque-rate limit (reset() forgets it).
+    /// (m/s², rad/s²), shape (6,), None for zero (regulation). The torque
+    /// (for the next step's torque-rate limit) and the energy tank's content
+    /// (tank_content) are carried to the next step; reset() forgets both.
     ///
     /// Returns a gic.SafeStep: tau (N·m, |τᵢ| ≤ limitᵢ), gravity G(q), the
-    /// stage weights and flags; gravity_compensated() = τ − G is the
-    /// command for a robot that compensates gravity itself (UR
+    /// stage weights, flags and the tank; gravity_compensated() = τ − G is
+    /// the command for a robot that compensates gravity itself (UR
     /// direct_torque, Franka).
     ///
     /// Total on finite input. Raises gic.ControlError for a NaN or infinite
     /// input (command the previous torque at most one more period, then
     /// stop the arm) or a desired rotation that is not orthogonal (keep the
-    /// previous target).
+    /// previous target); nothing is carried then.
     #[pyo3(signature = (arm, q, qd, pose, velocity=None, acceleration=None))]
     fn step(
         &mut self,
@@ -295,14 +421,17 @@ impl PySafeController {
         }, else na, ns => Err(mismatch("the safe controller", na, ns)))
     }
 
-    /// Forget the previous torque (the torque-rate limit starts afresh).
+    /// Forget the previous torque and the tank: the next step starts afresh
+    /// (the torque-rate limit from the initial torque, a full tank).
     fn reset(&mut self) {
         dispatch!(&mut self.inner, SafeN, s, N => s.reset())
     }
 
     /// lyapunov(arm, q, qd, pose, velocity=None, acceleration=None) → V_sat
-    /// (J) = ½ q̇_eᵀM q̇_e + c(φ_t(P_t) + φ_r(P_r)), the storage function of
-    /// the layer's saturated potential. Arguments as step(); raises
+    /// (J) = ½ q̇_eᵀM q̇_e + cΦ + B, the passive law's storage (q̇_e = q̇ −
+    /// q̇_r, q̇ in regulation; cΦ = c(φ_t(P_t) + φ_r(P_r)) the saturated
+    /// potential; B the joint-range barrier). With the tank, V_sat + tank =
+    /// storage + tank_content (SafeStep). Arguments as step(); raises
     /// gic.ControlError as Controller.lyapunov for moving targets.
     #[pyo3(signature = (arm, q, qd, pose, velocity=None, acceleration=None))]
     fn lyapunov(
@@ -339,8 +468,8 @@ impl PySafeController {
         dispatch!(&self.inner, SafeN, s, N => PyLimits { inner: LimitsN::from(*s.limits()) })
     }
 
-    /// The saturation energy (J): below it the potential and the elastic
-    /// wrench are the controller's own.
+    /// The saturation energy (J) of the passive fallback's potential: below
+    /// it Φ = P.
     #[getter]
     fn saturation_energy(&self) -> f64 {
         dispatch!(&self.inner, SafeN, s, N => s.saturation_energy())
@@ -350,6 +479,20 @@ impl PySafeController {
     #[getter]
     fn stiffness_scale(&self) -> f64 {
         dispatch!(&self.inner, SafeN, s, N => s.stiffness_scale())
+    }
+
+    /// The energy tank's reserve (J): its starting content and the most it
+    /// holds beyond the gap c(P − Φ).
+    #[getter]
+    fn tank_reserve(&self) -> f64 {
+        dispatch!(&self.inner, SafeN, s, N => s.tank_reserve())
+    }
+
+    /// The tank's content F (J) carried to the next step; None before the
+    /// first step and after reset() (a full tank: tank_reserve).
+    #[getter]
+    fn tank_content(&self) -> Option<f64> {
+        dispatch!(&self.inner, SafeN, s, N => s.tank_content())
     }
 }
 
@@ -421,8 +564,8 @@ macro_rules! safe_step {
                 dispatch!(&self.inner, StepN, s, N => convert::out_vector(py, &s.gravity_compensated()))
             }
 
-            /// Whether no limit, blend or damping adjustment acted: then tau is bit
-            /// for bit Controller.torque.
+            /// Whether no limit, blend, guard, barrier, tank or damping adjustment
+            /// acted: then tau is bit for bit Controller.torque (for N = 6).
             fn is_nominal(&self) -> bool {
                 dispatch!(&self.inner, StepN, s, N => s.is_nominal())
             }
@@ -447,19 +590,27 @@ macro_rules! safe_step {
 safe_step! {
     tau: "The full joint torque τ (N·m), shape (N,), |τᵢ| ≤ limitᵢ.";
     gravity: "The model's gravity torque G(q) (N·m), shape (N,).";
-    feedforward_weight: "Weight of the feed-forward M q̈_r + C q̇_r: 1 nominal, 0 the passive law (singularity blend × reference-speed fade × torque-limit scaling).";
-    damping_scale: "Scale of K_d actually applied: 1 means the full K_d.";
-    saturated: "Whether the torque limits acted (feed-forward or damping scaled down, or a clamp) or the torque-rate limit acted.";
-    clamped: "Whether a joint was clamped because gravity and elastic torque alone exceeded its limit (or an overflowed elastic wrench was dropped): outside the energy argument.";
+    feedforward_weight: "Weight w of the feed-forward M q̈_r + C q̇_r: 1 nominal, 0 the passive law. The singularity blend times the reference-speed fade.";
+    damping_scale: "Scale s of K_d from the sampled-loop bound: 1 means the full K_d.";
+    saturated: "Whether the governor or the torque limits cut a joint's torque, the tank blended toward the passive law, or the torque-rate limit acted.";
+    governed: "Whether the governor or the torque limits cut a joint's torque.";
+    clamped: "Whether a joint had to be clamped because its gravity and elastic torque alone exceeded the limit in the passive law, or the elastic wrench overflowed and was dropped: outside the energy argument.";
     rate_limited: "Whether the torque-rate limit acted.";
-    elastic_scale: "The smaller of φ_t'(P_t), φ_r'(P_r) in (0, 1]: 1 inside the saturated potential's quadratic region (f_g is then the nominal f_G bit for bit).";
+    tank_weight: "The weight α ∈ [0, 1] of the main torque against the passive law: 1 unless the tank is low.";
+    tank: "The tank's level T = F + c(P − Φ) (J), ≥ 0: what the layer may still add beyond the passive law.";
+    tank_content: "The tank's content F (J) at this step, kept in [−c(P − Φ), reserve] (the gap c(P − Φ) is tank − tank_content).";
+    tank_rate: "Ḟ = −V̇ − dissipation (W): the rate step() integrates over the period, so that V + F changes only by the spill and by the work of forces from outside (a payload, a contact).";
+    storage: "The plain law's storage at this state (J): V = ½ėᵀMė + cP + B (+ ½(q − q_n)ᵀK_n(q − q_n) with a posture), ė = q̇ − w q̇_r, B the joint-range barrier.";
+    storage_rate: "V̇ (W) under the commanded torque, from the power balance ėᵀ(τ − M q̈_r − C q̇_r − G) + ∂(cP)·e_V + q̇ᵀ∂B (exact under continuous control when w is constant, e.g. in regulation).";
+    elastic_scale: "The smaller of φ_t'(P_t), φ_r'(P_r) of the passive fallback's saturated potential, in (0, 1] (1 inside its quadratic region); 0 only where an overflowed wrench was dropped.";
     conditioning: "The dimensionless conditioning of J_b (length-scaled; 0 at a singularity).";
-    singularity_weight: "The singularity part of the feed-forward weight, before the speed fade and the torque limits (1 in regulation).";
-    guard_torque: "The joint-speed guard's torque actually applied (N·m), shape (N,): zero while |q̇ᵢ| ≤ 0.8 × limitᵢ, opposing q̇ᵢ.";
-    sampled_rate: "period · u, u ≥ λ_max(M⁻¹D) for the applied incremental damping D: below the sampling margin by construction (stable below 2).";
+    singularity_weight: "The singularity part of the feed-forward weight, before the speed fade (1 in regulation).";
+    guard_torque: "The joint-speed guard's torque (N·m), shape (N,): −ψᵢ(q̇ᵢ), zero while |q̇ᵢ| ≤ 0.8 × limitᵢ, opposing q̇ᵢ.";
+    barrier_torque: "The joint-range barrier's torque (N·m), shape (N,): −∂B/∂q and its damping near the ends of the ranges; zero away from them.";
+    sampled_rate: "period · u, u ≥ λ_max(M⁻¹D) for the applied incremental damping D (K_d through J_b, the guard's and the barrier's): below the sampling margin by construction (stable below 2).";
     e_v: "Velocity error e_V = V − V*_d (body frame; m/s, rad/s), shape (6,).";
-    f_g: "The applied elastic wrench c φ'(P) f_G (body frame; N, N·m), shape (6,).";
-    potential: "The saturated potential c(φ_t(P_t) + φ_r(P_r)) (J).";
-    dissipation: "Power dissipated by the applied damping (W); in regulation V̇_sat = −dissipation (for N > 6 including the null-space torque's power).";
-    stiffness_margin: "s·λ_min(K_d)/(c·κ·period/2): the sampled loop's stiffness check, above 1 when the Jury condition holds for the stiffest mode.";
+    f_g: "The applied elastic wrench (body frame; N, N·m), shape (6,): c f_G, blended toward the saturated one by 1 − tank_weight.";
+    potential: "The potential cP of the wrapped law at this state (J).";
+    dissipation: "Power the tank spills at its top (W), ≥ 0: under continuous control V + F + ∫dissipation changes only by the external work.";
+    stiffness_margin: "s·λ_min(K_d)/(c·κ·period/2): the sampled loop's stiffness check (Jury's condition for the stiffest mode with the weakest damping); the arm-aware constructor fixes c so that it stays ≥ 2.";
 }

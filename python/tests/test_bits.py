@@ -7,8 +7,11 @@ Panda (URDF, 7 joints). Each value here is computed through the binding from
 the fixture's inputs and compared as IEEE-754 bit patterns (so −0.0 ≠ 0.0
 and no tolerance): forward kinematics, J_b, J̇_b, M, C, G, inverse dynamics,
 each law's torque (with a posture task for the Panda) and sequences of safe
-steps (every SafeStep field). If the library's numbers change on purpose,
-rerun the example and commit the new fixture.
+steps (every SafeStep field, and the tank content carried after each step;
+with and without the arm check, and with the constructor's options: a
+torque-rate limit, a small tank, an initial torque, a posture). If the
+library's numbers change on purpose, rerun the example and commit the new
+fixture.
 """
 
 import numpy as np
@@ -78,6 +81,7 @@ def check_safe(arm, safe, steps):
         for field in gic.SafeStep.FIELDS:
             assert_bits(getattr(out, field), want[field], f"step {i}: {field}")
         assert_bits(out.gravity_compensated(), want["gravity_compensated"], f"step {i}: τ − G")
+        assert_bits(safe.tank_content, s["tank_content_after"], f"step {i}: tank content carried")
 
 
 def test_ur5e_kinematics_dynamics_and_laws(reference):
@@ -99,30 +103,49 @@ def test_ur5e_safe_steps(reference):
     c = laws()
     safe = reference["ur5e"]["safe"]
     check_safe(arm, gic.SafeController(c["gic1"], gic.Limits.ur5e(), 0.002), safe["gic1_500hz"])
-    rate = gic.Limits(gic.Limits.ur5e().torque, gic.Limits.ur5e().joint_speed, np.full(6, 1000.0))
+    rate = gic.Limits(gic.Limits.ur5e().torque, gic.Limits.ur5e().joint_speed, np.full(6, 1000.0),
+                      *gic.Limits.ur5e().joint_ranges)
     check_safe(arm, gic.SafeController(c["gic2"], rate, 0.002), safe["gic2_500hz_rate"])
     check_safe(
         arm,
         gic.SafeController(c["gic2_exact"], gic.Limits.ur5e(), 0.001, arm=arm),
-        safe["gic2_exact_1khz_for_arm"],
+        safe["gic2_exact_1khz_arm"],
     )
+    o = reference["ur5e"]["options"]
+    assert o["initial_torque"] == "zero" and o["torque_rate"] == 1000.0
+    options = gic.SafeController(c[o["law"]], rate, 0.002, arm=arm, tank_reserve=o["tank_reserve"],
+                                 initial_torque="zero")
+    check_safe(arm, options, safe["gic2_500hz_arm_options"])
 
 
 def test_the_fixture_exercises_the_safety_stages(reference):
     """The safe sequences reach the branches they are there for: a moving
-    target, the singular wrist's fade, the speed guard, the saturated pull
-    and the rate limit."""
+    target, the singular wrist's fade, the speed guard, the saturated pull,
+    the rate limit, the range barrier, the governor and the tank's blend."""
     steps = [s["step"] for seq in reference["ur5e"]["safe"].values() for s in seq]
     assert any(s["singularity_weight"] < 1.0 for s in steps)
     assert any(any(g != 0.0 for g in s["guard_torque"]) for s in steps)
+    assert any(any(b != 0.0 for b in s["barrier_torque"]) for s in steps)
     assert any(s["elastic_scale"] < 1.0 for s in steps)
+    assert any(s["governed"] for s in steps) and not all(s["governed"] for s in steps)
     assert any(s["step"]["rate_limited"] for s in reference["ur5e"]["safe"]["gic2_500hz_rate"])
+    assert any(s["step"]["tank_weight"] < 1.0 for s in reference["ur5e"]["safe"]["gic2_500hz_arm_options"])
+    panda = reference["panda"]["safe"]["gic1_1khz_arm_options"]
+    assert panda[0]["step"]["rate_limited"]
 
 
 def test_panda_safe_steps(reference, panda_xml):
     arm = panda(panda_xml)
-    safe = gic.SafeController(laws()["gic1"], gic.Limits.from_arm(arm), 0.001)
+    limits = gic.Limits.from_arm(arm)
+    assert limits.joint_ranges is not None
+    safe = gic.SafeController(laws()["gic1"], limits, 0.001)
     check_safe(arm, safe, reference["panda"]["safe"]["gic1_1khz"])
+    o = reference["panda"]["options"]
+    p = reference["panda"]["posture"]
+    options = gic.SafeController(laws()[o["law"]], gic.Limits.from_arm(arm, np.full(7, o["torque_rate"])),
+                                 0.001, arm=arm, initial_torque=np.array(o["initial_torque"]),
+                                 posture=gic.Posture(p["q_n"], p["k_n"], p["d_n"]))
+    check_safe(arm, options, reference["panda"]["safe"]["gic1_1khz_arm_options"])
 
 
 def test_a_changed_bit_is_caught():
