@@ -230,12 +230,20 @@ impl PyLimits {
     }
 
     fn __repr__(&self) -> String {
+        // Python's spelling: None, lists, a tuple.
+        fn list(v: &[f64]) -> String {
+            format!("{v:?}").replace("inf", "math.inf")
+        }
         dispatch!(&self.inner, LimitsN, l, N => format!(
-            "Limits(torque={:?}, joint_speed={:?}, torque_rate={:?}, joint_ranges={:?})",
-            l.torque().as_slice(),
-            l.joint_speed().as_slice(),
-            l.torque_rate().map(|r| r.as_slice().to_vec()),
-            l.joint_ranges().map(|(lo, hi)| (lo.as_slice().to_vec(), hi.as_slice().to_vec()))
+            "Limits(torque={}, joint_speed={}, torque_rate={}, joint_ranges={})",
+            list(l.torque().as_slice()),
+            list(l.joint_speed().as_slice()),
+            l.torque_rate().map_or("None".into(), |r| list(r.as_slice())),
+            l.joint_ranges().map_or("None".into(), |(lo, hi)| format!(
+                "({}, {})",
+                list(lo.as_slice()),
+                list(hi.as_slice())
+            ))
         ))
     }
 }

@@ -4,6 +4,7 @@ state of REFERENCE §3, computed by another rigid-body library; NumPy's own
 matrix products)."""
 
 import pathlib
+import re
 
 import numpy as np
 import pytest
@@ -223,9 +224,10 @@ def test_safe_controller(panda_xml):
     arm = gic.Arm.ur5e().with_armature(0.1)
     c = laws()
     target = arm.forward_kinematics(Q6 + 0.05)
-    safe = gic.SafeController(c["gic1"], gic.Limits.ur5e(), 0.002)
+    safe = gic.SafeController(c["gic1"], gic.Limits.ur5e(), 0.002, arm=arm)
     assert safe.period == 0.002 and safe.dof == 6 and safe.stiffness_scale == 1.0
     np.testing.assert_array_equal(safe.limits.torque, [150, 150, 150, 28, 28, 28])
+    assert safe.tank_reserve == 5.0 and safe.tank_content is None
     step = safe.step(arm, Q6, np.zeros(6), target)
     assert np.array_equal(step.gravity_compensated(), step.tau - step.gravity)
     d = step.as_dict()
@@ -235,42 +237,183 @@ def test_safe_controller(panda_xml):
     # the goal and at rest, nothing acts: the plain law's torque bit for bit.
     assert step.damping_scale < 1.0 and not step.is_nominal()
     near = arm.forward_kinematics(Q6 + 0.002)
-    nominal = gic.SafeController(c["gic1"], gic.Limits.ur5e(), 0.001).step(arm, Q6, np.zeros(6), near)
-    assert nominal.is_nominal()
+    nominal = gic.SafeController(c["gic1"], gic.Limits.ur5e(), 0.001, arm=arm).step(arm, Q6, np.zeros(6), near)
+    assert nominal.is_nominal() and not nominal.saturated and nominal.tank_weight == 1.0
     assert np.array_equal(nominal.tau, c["gic1"].torque(arm, Q6, np.zeros(6), near))
-    assert safe.lyapunov(arm, Q6, np.zeros(6), target) == pytest.approx(step.potential, rel=1e-12)
+    # The storage at rest, away from the ranges' ends, is the wrapped law's
+    # potential, which is the controller's own P (stiffness scale 1).
+    assert step.storage == step.potential
+    assert step.potential == pytest.approx(c["gic1"].potential_energy(arm.forward_kinematics(Q6), target), rel=1e-12)
+    # V_sat + T = V + F: the passive law's storage and the tank's level.
+    v_sat = safe.lyapunov(arm, Q6, np.zeros(6), target)
+    assert v_sat + step.tank == pytest.approx(step.storage + step.tank_content, rel=1e-12)
+    assert step.tank >= 0.0 and step.tank_content == safe.tank_reserve and v_sat < step.storage
+    # The tank is carried: its content after the step is F + period·Ḟ (within its bounds).
+    assert safe.tank_content == pytest.approx(step.tank_content + 0.002 * step.tank_rate, rel=1e-12)
+    assert step.tank_rate == pytest.approx(-step.storage_rate - step.dissipation, rel=1e-12)
+    safe.reset()
+    assert safe.tank_content is None
     # The torque-rate limit remembers the previous step until reset().
     lim = gic.Limits.ur5e()
     rate = gic.Limits(lim.torque, lim.joint_speed, torque_rate=np.full(6, 100.0))
     assert np.array_equal(rate.torque_rate, np.full(6, 100.0)) and lim.torque_rate is None
     far = arm.forward_kinematics(Q6 + 1.0)
-    limited = gic.SafeController(c["gic2"], rate, 0.002)
+    limited = gic.SafeController(c["gic2"], rate, 0.002, arm=arm)
     first = limited.step(arm, Q6, np.zeros(6), far)
     second = limited.step(arm, Q6 + 0.5, np.zeros(6), target)
     assert second.rate_limited and np.all(np.abs(second.tau - first.tau) <= 100.0 * 0.002 + 1e-12)
     limited.reset()
-    fresh = gic.SafeController(c["gic2"], rate, 0.002).step(arm, Q6 + 0.5, np.zeros(6), target)
+    fresh = gic.SafeController(c["gic2"], rate, 0.002, arm=arm).step(arm, Q6 + 0.5, np.zeros(6), target)
     assert np.array_equal(limited.step(arm, Q6 + 0.5, np.zeros(6), target).tau, fresh.tau)
     # Options and their checks.
-    bounded = gic.SafeController(c["gic2"], lim, 0.002, elastic_bound=5.0)
-    assert np.max(np.abs(bounded.step(arm, Q6, np.zeros(6), far).f_g)) <= 5.0 + 1e-12
+    # The passive fallback's elastic bound: GIC-2's K_ξ = 100 I saturates at
+    # P₀ = bound²/(2·100) J (21 N by default: 0.75 × the smallest torque limit).
+    default = gic.SafeController(c["gic2"], lim, 0.002, arm=arm)
+    bounded = gic.SafeController(c["gic2"], lim, 0.002, arm=arm, elastic_bound=5.0)
+    assert default.saturation_energy == pytest.approx(21.0**2 / 200.0, rel=1e-12)
+    assert bounded.saturation_energy == pytest.approx(5.0**2 / 200.0, rel=1e-12)
+    scales = [s.step(arm, Q6, np.zeros(6), far).elastic_scale for s in (default, bounded)]
+    assert 0.0 < scales[1] < scales[0] < 1.0
     with pytest.raises(gic.ControlError, match="control period"):
         gic.SafeController(c["gic1"], lim, 0.0)
+    with pytest.raises(gic.ControlError, match="control period"):
+        gic.SafeController(c["gic1"], lim, 0.0, arm=arm)
     with pytest.raises(gic.ControlError, match="blend"):
         gic.SafeController(c["gic1"], lim, 0.002, blend=(0.1, 0.01))
-    # The arm-aware constructor: the bare table at 2 ms needs a stiffness scale.
-    bare = gic.Arm.ur5e()
-    assert gic.SafeController(c["gic1"], lim, 0.002, arm=bare).stiffness_scale < 1.0
-    # The Panda with its URDF limits.
+    assert gic.SafeController(c["gic1"], lim, 0.002, tank_reserve=0.5).tank_reserve == 0.5
+    with pytest.raises(gic.ControlError, match="energy tank reserve") as e:
+        gic.SafeController(c["gic1"], lim, 0.002, arm=arm, tank_reserve=0.0)
+    assert e.value.kind == "BadLimit"
+    # The Panda with its URDF limits, ranges included.
     panda = gic.Arm.from_urdf(panda_xml, "panda_link0", "panda_link8").with_armature(0.1)
     limits7 = gic.Limits.from_arm(panda)
     np.testing.assert_array_equal(limits7.torque, panda.limits.effort)
     np.testing.assert_array_equal(limits7.joint_speed, panda.limits.velocity)
-    s7 = gic.SafeController(c["gic1"], limits7, 0.001).step(panda, READY, np.zeros(7), panda.forward_kinematics(READY + 0.3))
-    assert s7.dof == 7 and s7.tau.shape == (7,) and s7.e_v.shape == (6,)
+    lower, upper = limits7.joint_ranges
+    np.testing.assert_array_equal(lower, panda.limits.lower)
+    np.testing.assert_array_equal(upper, panda.limits.upper)
+    s7 = gic.SafeController(c["gic1"], limits7, 0.001, arm=panda).step(
+        panda, READY, np.zeros(7), panda.forward_kinematics(READY + 0.3))
+    assert s7.dof == 7 and s7.tau.shape == (7,) and s7.e_v.shape == (6,) and s7.barrier_torque.shape == (7,)
     assert np.all(np.abs(s7.tau) <= limits7.torque)
     with pytest.raises(ValueError, match="no URDF joint limits"):
         gic.Limits.from_arm(arm)
+    rated = gic.Limits.from_arm(panda, np.full(7, 1000.0))
+    assert np.array_equal(rated.torque_rate, np.full(7, 1000.0)) and rated.joint_ranges is not None
+
+
+def test_the_arm_check_refuses_an_arm_too_light_and_says_what_would_do():
+    """The bare UR5e table (no rotor inertia) at 1 kHz: refused, with the
+    armature on every joint and the period that would do; each of them
+    then passes, and 90 % of that armature is still refused."""
+    c = laws()["gic1"]
+    lim = gic.Limits.ur5e()
+    bare = gic.Arm.ur5e()
+    with pytest.raises(gic.ControlError, match="too light for this control period") as e:
+        gic.SafeController(c, lim, 0.001, arm=bare)
+    err = e.value
+    assert isinstance(err, gic.GicError) and isinstance(err, ValueError)
+    assert err.kind == "ArmTooLight" and 0 <= err.joint < 6
+    assert 0.0 <= err.damping_scale < 0.08 and err.armature > 0.0 and 0.0 < err.period < 0.001
+    # The Rust message names both, to the four digits it prints.
+    said = re.search(r"armature of at least (\S+) kg·m² .* period of at most (\S+) s$", str(err))
+    assert float(said[1]) == pytest.approx(err.armature, rel=1e-3)
+    assert float(said[2]) == pytest.approx(err.period, rel=1e-3)
+    assert gic.SafeController(c, lim, 0.001, arm=bare.with_armature(err.armature)).stiffness_scale > 0.0
+    assert gic.SafeController(c, lim, err.period, arm=bare).period == err.period
+    with pytest.raises(gic.ControlError, match="too light"):
+        gic.SafeController(c, lim, 0.001, arm=bare.with_armature(0.9 * err.armature))
+    # Without the arm nothing is checked: the same table is accepted, stiffness scale 1.
+    assert gic.SafeController(c, lim, 0.001).stiffness_scale == 1.0
+
+
+def test_the_initial_torque_starts_the_rate_limit():
+    """The first step of a rate-limited layer moves from the initial torque
+    by at most rate · period: G(q) by default, zero, or a given torque."""
+    arm = gic.Arm.ur5e().with_armature(0.1)
+    c = laws()["gic2"]
+    lim = gic.Limits.ur5e()
+    rate = gic.Limits(lim.torque, lim.joint_speed, np.full(6, 100.0), *lim.joint_ranges)
+    far = arm.forward_kinematics(Q6 + 1.0)
+    bound = 100.0 * 0.002 * (1 + 1e-12)
+    given = np.array([10.0, -20.0, 5.0, 1.0, -1.0, 0.5])
+    for initial, start in [(None, arm.gravity(Q6)), ("gravity", arm.gravity(Q6)), ("zero", np.zeros(6)),
+                           (given, given), (list(given), given)]:
+        safe = gic.SafeController(c, rate, 0.002, arm=arm, initial_torque=initial)
+        step = safe.step(arm, Q6, np.zeros(6), far)
+        assert step.rate_limited and np.all(np.abs(step.tau - start) <= bound), initial
+    # Without a rate limit the initial torque does not matter.
+    free = [gic.SafeController(c, lim, 0.002, arm=arm, initial_torque=i).step(arm, Q6, np.zeros(6), far).tau
+            for i in ("zero", given)]
+    assert np.array_equal(free[0], free[1])
+    with pytest.raises(ValueError, match="initial_torque: expected \"gravity\", \"zero\" or an array"):
+        gic.SafeController(c, rate, 0.002, initial_torque="Gravity")
+    with pytest.raises(ValueError, match=r"^initial_torque: expected shape \(6,\), got \(7,\)$"):
+        gic.SafeController(c, rate, 0.002, initial_torque=np.zeros(7))
+    with pytest.raises(ValueError, match="initial_torque: entry 3 .* not finite"):
+        gic.SafeController(c, rate, 0.002, initial_torque=[0, 0, 0, np.nan, 0, 0])
+
+
+def test_the_posture_reaches_the_null_space(panda_xml):
+    """A 7-joint layer with a posture: a different torque than without, and
+    the same as without when the arm sits at the posture at rest; the
+    posture's energy joins the storage."""
+    panda = gic.Arm.from_urdf(panda_xml, "panda_link0", "panda_link8").with_armature(0.1)
+    c = laws()["gic1"]
+    limits = gic.Limits.from_arm(panda)
+    posture = gic.Posture(READY, 10.0, 2.0)
+    q = READY + 0.1
+    hold = panda.forward_kinematics(q)
+    plain = gic.SafeController(c, limits, 0.001, arm=panda).step(panda, q, np.zeros(7), hold)
+    with_p = gic.SafeController(c, limits, 0.001, arm=panda, posture=posture).step(panda, q, np.zeros(7), hold)
+    assert not np.array_equal(plain.tau, with_p.tau)
+    # At rest on the target the storage is the posture's energy ½(q − q_n)ᵀK_n(q − q_n).
+    assert plain.storage == pytest.approx(0.0, abs=1e-20)
+    assert with_p.storage == pytest.approx(0.5 * 10.0 * 7 * 0.1**2, rel=1e-12)
+    with pytest.raises(ValueError, match="^posture has 6 joints but the limits have 7$"):
+        gic.SafeController(c, limits, 0.001, posture=gic.Posture(Q6, 1.0, 1.0))
+
+
+def test_limits_with_joint_ranges():
+    lim = gic.Limits.ur5e()
+    lower, upper = lim.joint_ranges
+    two_pi = 2 * PI
+    np.testing.assert_array_equal(lower, [-two_pi, -two_pi, -PI, -two_pi, -two_pi, -two_pi])
+    np.testing.assert_array_equal(upper, -lower)
+    assert "joint_ranges=([" in repr(lim)
+    plain = gic.Limits(lim.torque, lim.joint_speed)
+    assert plain.joint_ranges is None and "joint_ranges=None" in repr(plain)
+    lo = np.array([-1.0, -2.0, -np.inf, -1.0, -1.0, -1.0])
+    ranged = gic.Limits(lim.torque, lim.joint_speed, lower=lo, upper=-lo)
+    assert np.array_equal(ranged.joint_ranges[0], lo) and np.array_equal(ranged.joint_ranges[1], -lo)
+    assert "-math.inf" in repr(ranged)
+    with pytest.raises(ValueError, match="give both"):
+        gic.Limits(lim.torque, lim.joint_speed, lower=lo)
+    with pytest.raises(ValueError, match=r"^upper: expected shape \(6,\) like torque, got \(5,\)$"):
+        gic.Limits(lim.torque, lim.joint_speed, lower=lo, upper=np.ones(5))
+    bad = -lo
+    bad[4] = -1.0
+    with pytest.raises(gic.ControlError, match="joint range .* joint index 4") as e:
+        gic.Limits(lim.torque, lim.joint_speed, lower=lo, upper=bad)
+    assert e.value.kind == "BadLimit"
+    with pytest.raises(gic.ControlError, match="joint index 0"):
+        gic.Limits(lim.torque, lim.joint_speed, lower=np.full(6, np.nan), upper=np.ones(6))
+
+
+def test_the_barrier_holds_a_joint_off_the_end_of_its_range():
+    """The elbow 0.05 rad from the end of its range (π), moving towards it:
+    the barrier's torque opposes the motion; without ranges there is none."""
+    arm = gic.Arm.ur5e().with_armature(0.1)
+    c = laws()["gic1"]
+    q = Q6.copy()
+    q[2] = PI - 0.05
+    qd = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
+    target = arm.forward_kinematics(q)
+    lim = gic.Limits.ur5e()
+    step = gic.SafeController(c, lim, 0.002, arm=arm).step(arm, q, qd, target)
+    assert step.barrier_torque[2] < 0.0 and np.all(np.delete(step.barrier_torque, 2) == 0.0)
+    free = gic.SafeController(c, gic.Limits(lim.torque, lim.joint_speed), 0.002, arm=arm).step(arm, q, qd, target)
+    assert np.all(free.barrier_torque == 0.0) and step.tau[2] < free.tau[2]
 
 
 def public_callables():

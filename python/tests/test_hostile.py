@@ -161,13 +161,13 @@ def entries(panda, xml):
         ("Controller.lie_algebra_exact", gic.Controller.lie_algebra_exact, [100.0, 100.0, 50.0],
          {1: hostile_matrices(3, 3), 2: hostile_matrices(6, 6)}),
         ("Posture", gic.Posture, [READY, 10.0, 2.0], {0: hv7, 1: hostile_matrices(7, 7), 2: hostile_matrices(7, 7)}),
-        ("Limits", gic.Limits, [np.full(6, 28.0), np.full(6, 3.0), None],
-         {0: hv6 + hv7, 1: hv6 + hv7, 2: hv6}),
+        ("Limits", gic.Limits, [np.full(6, 28.0), np.full(6, 3.0), None, np.full(6, -1.0), np.ones(6)],
+         {0: hv6 + hv7, 1: hv6 + hv7, 2: hv6, 3: hv6 + hv7, 4: hv6 + [-np.ones(6), np.full(6, -np.inf)]}),
         ("Limits.from_arm", gic.Limits.from_arm, [arm7, None], {0: ha, 1: hv7}),
         ("SafeController", gic.SafeController, [c["gic1"], gic.Limits.ur5e(), 0.002],
          {0: [None, 1.0, UR5E], 1: [None, np.zeros(6), UR5E], 2: [math.nan, 0.0, -1.0, math.inf, 1e300, 1e-320, "x", None]}),
         ("SafeController(arm=)", lambda a: gic.SafeController(c["gic1"], gic.Limits.ur5e(), 0.002, arm=a),
-         [UR5E], {0: ha}),
+         [UR5E], {0: ha + [gic.Arm.ur5e(), gic.Arm.ur5e_seo2024()]}),
         ("SafeController(options)",
          lambda e, s, m, b: gic.SafeController(c["gic1"], gic.Limits.ur5e(), 0.002,
                                                elastic_bound=e, stiffness_scale=s, sampling_margin=m, blend=b),
@@ -175,6 +175,31 @@ def entries(panda, xml):
          {0: [math.nan, 0.0, -1.0, math.inf, "x"], 1: [math.nan, 0.0, 2.0, -1.0], 2: [math.nan, 0.0, 2.0, 3.0],
           3: [(math.nan, 1.0), (1.0, 0.5), (0.0, 0.0), (0.1,), "x", (1e-300, 1e300)]}),
     ]
+    # The newer options, each then stepped (an accepted value must still step
+    # within the limits): 6 joints with a rate limit, and 7 with a posture.
+    rate6 = gic.Limits(np.full(6, 28.0), np.full(6, 3.0), np.full(6, 100.0))
+    rate7 = gic.Limits.from_arm(arm7, np.full(7, 100.0))
+    hostile_reserves = [math.nan, 0.0, -1.0, math.inf, -math.inf, 1e-320, 1e300, "x", "5", [5.0], np.zeros(6)]
+    hostile_initial = ["Gravity", "", "zero ", "gravity\0", b"zero", ["zero"], np.array("zero"), np.full(6, np.nan).tolist()]
+    hostile_postures = [1.0, "x", UR5E, posture, gic.Posture(Q6, 1.0, 1.0), np.zeros(7), gic.Limits.ur5e()]
+
+    def stepped(safe, arm, q, target):
+        step = safe.step(arm, q, np.zeros(arm.dof), target, v, v)
+        assert np.all(np.isfinite(step.tau)) and np.all(np.abs(step.tau) <= safe.limits.torque)
+        return step
+
+    for tag, arm, limits, q, target, hv, good_posture in [
+        ("6", UR5E, rate6, Q6, TARGET, hv6, None),
+        ("7", arm7, rate7, READY, t7, hv7, posture),
+    ]:
+        out.append((
+            f"SafeController{tag}(tank_reserve=, initial_torque=, posture=).step",
+            lambda r, i, p, arm=arm, limits=limits, q=q, target=target: stepped(
+                gic.SafeController(c["gic2"], limits, 0.002, arm=arm, tank_reserve=r, initial_torque=i, posture=p),
+                arm, q, target),
+            [0.5, "zero", good_posture],
+            {0: hostile_reserves, 1: hv + hostile_initial, 2: hostile_postures},
+        ))
     for arm, q, hv, target, tag in [(UR5E, Q6, hv6, TARGET, "6"), (arm7, READY, hv7, t7, "7")]:
         qd = np.zeros(arm.dof)
         for meth in ["forward_kinematics", "body_jacobian", "mass_matrix", "gravity"]:
@@ -316,12 +341,34 @@ finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
     law=st.sampled_from(["gic1", "gic2", "gic2_exact"]),
 )
 def test_safe_step_is_total_and_within_limits_on_finite_input(q, qd, xi, v, law):
-    safe = gic.SafeController(laws()[law], gic.Limits.ur5e(), 0.002)
+    safe = gic.SafeController(laws()[law], gic.Limits.ur5e(), 0.002, arm=UR5E)
     target = gic.se3.exp(xi)
-    step = safe.step(UR5E, q, qd, target, v, v)
-    assert np.all(np.isfinite(step.tau))
-    assert np.all(np.abs(step.tau) <= gic.Limits.ur5e().torque)
-    assert np.all(np.isfinite(step.gravity_compensated()))
+    for _ in range(2):  # the second step with the tank the first one left
+        step = safe.step(UR5E, q, qd, target, v, v)
+        assert np.all(np.isfinite(step.tau))
+        assert np.all(np.abs(step.tau) <= gic.Limits.ur5e().torque)
+        assert np.all(np.isfinite(step.gravity_compensated()))
+        assert step.tank >= 0.0 and 0.0 <= step.tank_weight <= 1.0 and step.dissipation >= 0.0
+        assert np.all(np.isfinite(step.guard_torque))  # (the barrier's damping is not capped)
+        assert safe.tank_content is not None and math.isfinite(safe.tank_content)
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    q=hnp.arrays(np.float64, 7, elements=st.floats(-4.0, 4.0)),
+    qd=hnp.arrays(np.float64, 7, elements=finite),
+    initial=hnp.arrays(np.float64, 7, elements=finite),
+    reserve=st.floats(min_value=1e-300, max_value=1e300),
+)
+def test_the_options_keep_the_step_total(panda, q, qd, initial, reserve):
+    """Any finite initial torque and any positive tank reserve: the first
+    rate-limited step of the 7-joint layer with a posture is still within
+    the limits."""
+    limits = gic.Limits.from_arm(panda, np.full(7, 1000.0))
+    safe = gic.SafeController(laws()["gic1"], limits, 0.001, tank_reserve=reserve, initial_torque=initial,
+                              posture=gic.Posture(READY, 10.0, 2.0))
+    step = safe.step(panda, q, qd, panda.forward_kinematics(READY))
+    assert np.all(np.isfinite(step.tau)) and np.all(np.abs(step.tau) <= limits.torque)
 
 
 @settings(max_examples=200, deadline=None)

@@ -4,7 +4,7 @@ Checked against the built module by mypy's stubtest (.ci/run):
 `python -m mypy.stubtest gic`.
 """
 
-from typing import Any, ClassVar, Optional, Tuple, Union, final
+from typing import Any, ClassVar, Literal, Optional, Tuple, Union, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -42,7 +42,13 @@ class GicError(ValueError):
     kind: str
 
 class GeometryError(GicError): ...
-class ControlError(GicError): ...
+class ControlError(GicError):
+    # Set on kind "ArmTooLight" only: what would make the arm usable.
+    joint: int
+    damping_scale: float
+    armature: float
+    period: float
+
 class RobotError(GicError): ...
 class ModelError(RobotError): ...
 
@@ -191,10 +197,16 @@ class Controller:
 
 @final
 class Limits:
-    """Per-joint torque (N·m), joint-speed (rad/s) and torque-rate (N·m/s) limits."""
+    """Per-joint torque (N·m), joint-speed (rad/s) and torque-rate (N·m/s)
+    limits, and joint position ranges (rad)."""
 
     def __new__(
-        cls, torque: ArrayLike, joint_speed: ArrayLike, torque_rate: Optional[ArrayLike] = None
+        cls,
+        torque: ArrayLike,
+        joint_speed: ArrayLike,
+        torque_rate: Optional[ArrayLike] = None,
+        lower: Optional[ArrayLike] = None,
+        upper: Optional[ArrayLike] = None,
     ) -> "Limits": ...
     @staticmethod
     def ur5e() -> "Limits": ...
@@ -208,6 +220,8 @@ class Limits:
     def joint_speed(self) -> _FloatArray: ...
     @property
     def torque_rate(self) -> Optional[_FloatArray]: ...
+    @property
+    def joint_ranges(self) -> Optional[Tuple[_FloatArray, _FloatArray]]: ...
 
 @final
 class SafeStep:
@@ -225,9 +239,23 @@ class SafeStep:
     @property
     def saturated(self) -> bool: ...
     @property
+    def governed(self) -> bool: ...
+    @property
     def clamped(self) -> bool: ...
     @property
     def rate_limited(self) -> bool: ...
+    @property
+    def tank_weight(self) -> float: ...
+    @property
+    def tank(self) -> float: ...
+    @property
+    def tank_content(self) -> float: ...
+    @property
+    def tank_rate(self) -> float: ...
+    @property
+    def storage(self) -> float: ...
+    @property
+    def storage_rate(self) -> float: ...
     @property
     def elastic_scale(self) -> float: ...
     @property
@@ -236,6 +264,8 @@ class SafeStep:
     def singularity_weight(self) -> float: ...
     @property
     def guard_torque(self) -> _FloatArray: ...
+    @property
+    def barrier_torque(self) -> _FloatArray: ...
     @property
     def sampled_rate(self) -> float: ...
     @property
@@ -256,8 +286,9 @@ class SafeStep:
 
 @final
 class SafeController:
-    """A controller with actuator limits, a singularity blend, a speed guard
-    and a sampled-loop damping bound."""
+    """A controller with actuator limits, a speed guard, joint-range
+    barriers and a governor, a singularity blend, a sampled-loop damping
+    bound and an energy tank; arm= checks the arm against the period."""
 
     def __new__(
         cls,
@@ -270,6 +301,9 @@ class SafeController:
         stiffness_scale: Optional[float] = None,
         sampling_margin: Optional[float] = None,
         blend: Optional[Tuple[float, float]] = None,
+        tank_reserve: Optional[float] = None,
+        initial_torque: Union[Literal["gravity", "zero"], ArrayLike, None] = None,
+        posture: Optional[Posture] = None,
     ) -> "SafeController": ...
     def step(
         self,
@@ -300,3 +334,7 @@ class SafeController:
     def saturation_energy(self) -> float: ...
     @property
     def stiffness_scale(self) -> float: ...
+    @property
+    def tank_reserve(self) -> float: ...
+    @property
+    def tank_content(self) -> Optional[float]: ...
