@@ -12,23 +12,29 @@ plant has exactly the controller's rigid-body parameters:
   the fingers, made fixed, lumped into link 7 as gic lumps them), 0.1 kg·m²
   armature, the URDF's effort and velocity limits, driven at 1 kHz.
 
-Each joint has a torque motor whose command is clipped at ±limit, MuJoCo's
-gravity compensation (``gravcomp``) routed through the actuators
-(``actuatorgravcomp``), and the joint's total actuator torque (command +
-gravity compensation) clipped at ±limit (``actuatorfrcrange``). Every control
-period the example reads (q, q̇), calls ``SafeController.step`` and sends
-``gravity_compensated()`` = τ − G(q); the command is held over the period
-(two RK4 substeps).
+Each joint has a torque motor, MuJoCo's gravity compensation (``gravcomp``)
+routed through the actuators (``actuatorgravcomp``), and the joint's total
+actuator torque (command + gravity compensation) clipped at ±limit
+(``actuatorfrcrange``): the full torque that ``gic.Limits`` bounds (the
+command alone is not clipped, so τ − G(q) may exceed the limit by |G(q)|).
+The layer is built with ``arm=`` (the arm-aware constructor, which checks
+the model against the period). Every control period the example reads
+(q, q̇), calls ``SafeController.step`` and sends ``gravity_compensated()``
+= τ − G(q); the command is held over the period (two RK4 substeps).
 
 Targets (``--target``):
 
 - ``paper`` (the UR5e's default): the paper's regulation case: start
   q₀ = (0.2, −0.5, 0.4, 0.6, −0.5, 0.2) rad, p_d = (−0.5, 0.3, 0.5) m,
   R_d = Rot((1,1,1)/√3, π − 0.01)·R₀, a rotation error of 3.13 rad. The
-  safety layer bounds the elastic pull (21 N, 21 N·m), so this takes longer
-  than the paper's 5 s: here GIC-2* converges at about 5.9 s and GIC-2 at
-  6.8 s (hence the default 8 s), while GIC-1, whose pull near π scales with
-  sin θ, is still at 2.5 rad after 15 s.
+  layer applies the wrapped law's own elastic wrench (the saturated pull of
+  its passive fallback only when the energy tank runs low), within the
+  torque limits and the governor's speed bound, so all three laws converge
+  within the paper's 5 s: GIC-2* at about 3.9 s, GIC-2 and GIC-1 at
+  4.2 s (the default duration is 8 s). GIC-2 and GIC-2* reach the torque
+  limits, GIC-1 peaks at 0.66 of them; joint speeds peak at 1.03–1.04× their
+  limits (the governor bounds them per period from the model's M⁻¹; the
+  library's closed-loop tests allow 1.2×).
 - ``reach`` (the Panda's default): for the UR5e the paper's start and
   target position with a rotation error of 1 rad about the same axis; for
   the Panda, from its ready pose to a pose 0.12 m and 0.6 rad away.
@@ -81,8 +87,9 @@ def strip_for_mujoco(urdf_xml):
 
 
 def build_model(urdf_xml, torque_limits, timestep):
-    """A MuJoCo model of the URDF chain: torque motors clipped at the limits,
-    gravity compensated through the actuators, joint armature, RK4."""
+    """A MuJoCo model of the URDF chain: torque motors whose total torque
+    (command + gravity compensation) is clipped at the limits, gravity
+    compensated through the actuators, joint armature, RK4."""
     spec = mujoco.MjSpec.from_string(strip_for_mujoco(urdf_xml))
     spec.option.timestep = timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
@@ -101,8 +108,9 @@ def build_model(urdf_xml, torque_limits, timestep):
         motor.name = f"motor_{joint.name}"
         motor.target = joint.name
         motor.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        motor.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        motor.ctrlrange = [-limit, limit]
+        # The command is not clipped by itself: the limit is on the joint's
+        # total torque (actfrcrange above), which is what Limits bound.
+        motor.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
     return spec.compile()
 
 
