@@ -233,7 +233,7 @@ fn main() {
         )
         .into()
     });
-    let mut rng = Rng(0x5eed_0f_91c_2024);
+    let mut rng = Rng(0x0005_eed0_f91c_2024);
     let pi = std::f64::consts::PI;
 
     // UR5e: the golden state of REFERENCE §3, the paper's start, random states.

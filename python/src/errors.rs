@@ -69,18 +69,18 @@ fn variant(debug: &str) -> String {
         .to_string()
 }
 
-/// `exc(message)` with the attribute `kind` and, for a URDF error, `line`
-/// and `name`.
-fn with_attrs(err: PyErr, debug: &str, urdf: Option<(u32, &str)>) -> PyErr {
+/// `exc(message)` with the attribute `kind`, then what `extra` sets (a URDF
+/// error's `line` and `name`, …).
+fn with_attrs(
+    err: PyErr,
+    debug: &str,
+    extra: impl FnOnce(&Bound<'_, PyAny>) -> PyResult<()>,
+) -> PyErr {
     Python::attach(|py| {
-        let value = err.value(py);
+        let value = err.value(py).as_any();
         let set = || -> PyResult<()> {
             value.setattr("kind", variant(debug))?;
-            if let Some((line, name)) = urdf {
-                value.setattr("line", line)?;
-                value.setattr("name", name)?;
-            }
-            Ok(())
+            extra(value)
         };
         match set() {
             Ok(()) => err,
@@ -89,36 +89,32 @@ fn with_attrs(err: PyErr, debug: &str, urdf: Option<(u32, &str)>) -> PyErr {
     })
 }
 
+/// No attributes beyond `kind`.
+fn no_extra(_: &Bound<'_, PyAny>) -> PyResult<()> {
+    Ok(())
+}
+
 /// A [`gic::control::ControlError`] as `gic.ControlError`; `ArmTooLight`
 /// also carries its fields as attributes (what would make the arm usable).
 pub fn control(e: RsControlError) -> PyErr {
-    let err = with_attrs(
+    with_attrs(
         ControlError::new_err(e.to_string()),
         &format!("{e:?}"),
-        None,
-    );
-    match e {
-        RsControlError::ArmTooLight {
-            joint,
-            damping_scale,
-            armature,
-            period,
-        } => Python::attach(|py| {
-            let value = err.value(py);
-            let set = || -> PyResult<()> {
+        |value| match e {
+            RsControlError::ArmTooLight {
+                joint,
+                damping_scale,
+                armature,
+                period,
+            } => {
                 value.setattr("joint", joint)?;
                 value.setattr("damping_scale", damping_scale)?;
                 value.setattr("armature", armature)?;
-                value.setattr("period", period)?;
-                Ok(())
-            };
-            match set() {
-                Ok(()) => err,
-                Err(e) => e,
+                value.setattr("period", period)
             }
-        }),
-        _ => err,
-    }
+            _ => Ok(()),
+        },
+    )
 }
 
 /// A [`gic::lie::GeometryError`] as `gic.GeometryError`, its message
@@ -127,13 +123,17 @@ pub fn geometry(what: &str, e: RsGeometryError) -> PyErr {
     with_attrs(
         GeometryError::new_err(format!("{what}: {e}")),
         &format!("{e:?}"),
-        None,
+        no_extra,
     )
 }
 
 /// A [`gic::robot::ModelError`] as `gic.ModelError`.
 pub fn model(e: RsModelError) -> PyErr {
-    with_attrs(ModelError::new_err(e.to_string()), &format!("{e:?}"), None)
+    with_attrs(
+        ModelError::new_err(e.to_string()),
+        &format!("{e:?}"),
+        no_extra,
+    )
 }
 
 /// A [`gic::robot::RobotError`] as `gic.RobotError`, or `gic.UrdfError`
@@ -148,12 +148,15 @@ fn robot_with(e: RsRobotError, suffix: &str) -> PyErr {
         RsRobotError::Urdf(u) => with_attrs(
             UrdfError::new_err(format!("{u}{suffix}")),
             &format!("{:?}", u.kind),
-            Some((u.line, u.name.as_str())),
+            |value| {
+                value.setattr("line", u.line)?;
+                value.setattr("name", u.name.as_str())
+            },
         ),
         other => with_attrs(
             RobotError::new_err(format!("{other}{suffix}")),
             &format!("{other:?}"),
-            None,
+            no_extra,
         ),
     }
 }
