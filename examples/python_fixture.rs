@@ -290,9 +290,9 @@ fn main() {
         "ur5e": {
             "cases": arm_cases(&ur5e, &cases6, &laws6, None),
             "safe": {
-                "gic1_500hz": safe_sequence(&ur5e, SafeController::new(gic1, limits6, 0.002).unwrap(), &safe_cases6),
-                "gic2_500hz_rate": safe_sequence(&ur5e, SafeController::new(gic2, rate6, 0.002).unwrap(), &safe_cases6),
-                "gic2_exact_1khz_for_arm": safe_sequence(&ur5e, SafeController::for_arm(gic2x, limits6, 0.001, &ur5e).unwrap(), &safe_cases6),
+                "gic1_500hz": safe_sequence(&ur5e, SafeController::new_unchecked(gic1, limits6, 0.002).unwrap(), &safe_cases6),
+                "gic2_500hz_rate": safe_sequence(&ur5e, SafeController::new_unchecked(gic2, rate6, 0.002).unwrap(), &safe_cases6),
+                "gic2_exact_1khz_for_arm": safe_sequence(&ur5e, SafeController::new(gic2x, limits6, 0.001, &ur5e).unwrap(), &safe_cases6),
             },
         },
         "panda": {
@@ -302,7 +302,7 @@ fn main() {
             "cases": arm_cases(&panda, &cases7, &laws6, None),
             "cases_posture": arm_cases(&panda, &cases7, &laws6, Some(&posture)),
             "safe": {
-                "gic1_1khz": safe_sequence(&panda, SafeController::new(gic1, limits7, 0.001).unwrap(), &safe_cases7),
+                "gic1_1khz": safe_sequence(&panda, SafeController::new_unchecked(gic1, limits7, 0.001).unwrap(), &safe_cases7),
             },
         },
     });

@@ -450,9 +450,12 @@ fn check_total(
 /// The tank content `step` carries after `s`: `F + h·Ḟ` within `[−gap, reserve]`.
 fn stepper_tank(safe: &SafeController, s: &SafeStep) -> f64 {
     let gap = s.tank - s.tank_content;
-    (s.tank_content + safe.period() * s.tank_rate)
-        .min(safe.tank_reserve())
-        .max(-gap)
+    let next = s.tank_content + safe.period() * s.tank_rate;
+    if next.is_nan() {
+        s.tank_content
+    } else {
+        next.min(safe.tank_reserve()).max(-gap)
+    }
 }
 
 proptest! {

@@ -712,10 +712,11 @@ impl<const N: usize> SafeController<N> {
     pub(crate) fn next_tank(&self, out: &SafeStep<N>) -> f64 {
         let gap = out.tank - out.tank_content;
         let next = out.tank_content + self.period * out.tank_rate;
-        if next.is_finite() {
-            next.min(self.reserve).max(-gap)
-        } else {
+        // ±∞ (an absurd state) ends at a bound; NaN keeps the content.
+        if next.is_nan() {
             out.tank_content
+        } else {
+            next.min(self.reserve).max(-gap)
         }
     }
 
@@ -1057,7 +1058,7 @@ impl<const N: usize> SafeController<N> {
             };
         };
         let h = self.period;
-        let minv = SVector::<f64, N>::from_fn(|i, _| chol.inverse_diagonal(i));
+        let minv = chol.inverse_diagonals();
         let speed = self.limits.joint_speed();
         let rho = qd.zip_map(speed, speed::engagement);
         let mut guard = SVector::<f64, N>::zeros();

@@ -116,19 +116,44 @@ impl<const N: usize> JointCholesky<N> {
         Some(Self { l, inv_diag })
     }
 
-    /// `Y = L⁻¹X` by forward substitution, column by column (`X` is `N × K`).
+    /// `Y = L⁻¹X` by forward substitution (`X` is `N × K`, row-major). Each
+    /// entry accumulates over `k` in increasing order, as a column-by-column
+    /// substitution does; the `K` columns of a row advance together, so the
+    /// inner loop runs over contiguous memory.
     fn solve_lower<const K: usize>(&self, x: &[[f64; K]; N]) -> [[f64; K]; N] {
         let mut y = [[0.0f64; K]; N];
         for i in 0..N {
-            for j in 0..K {
-                let mut acc = x[i][j];
-                for k in 0..i {
-                    acc -= self.l[i][k] * y[k][j];
+            let mut acc = x[i];
+            for k in 0..i {
+                let lik = self.l[i][k];
+                let yk = y[k];
+                for j in 0..K {
+                    acc[j] -= lik * yk[j];
                 }
-                y[i][j] = acc * self.inv_diag[i];
+            }
+            let d = self.inv_diag[i];
+            for j in 0..K {
+                y[i][j] = acc[j] * d;
             }
         }
         y
+    }
+
+    /// `diag M⁻¹`: `(M⁻¹)ᵢᵢ = ‖L⁻¹eᵢ‖²`, the columns of `L⁻¹` from one
+    /// substitution (each entry as [`Self::inverse_diagonal`] computes it).
+    pub(crate) fn inverse_diagonals(&self) -> SVector<f64, N> {
+        let mut id = [[0.0f64; N]; N];
+        for i in 0..N {
+            id[i][i] = 1.0;
+        }
+        let z = self.solve_lower(&id);
+        let mut out = SVector::<f64, N>::zeros();
+        for k in 0..N {
+            for i in 0..=k {
+                out[i] += z[k][i] * z[k][i];
+            }
+        }
+        out
     }
 
     /// `(M⁻¹)ᵢᵢ = ‖L⁻¹eᵢ‖²`.
