@@ -289,7 +289,9 @@ impl PyLimits {
 /// N = 6), whose D_n replaces the controller's null-space damping.
 ///
 /// Raises gic.ControlError for an out-of-range setting or an arm too light,
-/// ValueError for a joint-count mismatch or a bad initial_torque.
+/// ValueError for a joint-count mismatch or a bad initial_torque (a wrong
+/// string or shape, a NaN or infinite entry; TypeError for a non-real
+/// dtype).
 #[pyclass(name = "SafeController", module = "gic")]
 pub struct PySafeController {
     inner: SafeN,
