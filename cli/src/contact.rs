@@ -11,7 +11,7 @@
 //!
 //! Two runs per controller, on the `ur5e` model (official link table +
 //! armature) with the paper's gains:
-//! - **safe**: `SafeController::new_unchecked(law, Limits::ur5e(), 2 ms)`, torque held
+//! - **safe**: `SafeController::new(law, Limits::ur5e(), 2 ms, &arm)`, torque held
 //!   for 2 ms (UR's 500 Hz), every command recorded. Contact force,
 //!   penetration and rebound come from this run.
 //! - **companion**: the plain law with continuous control (Dormand–Prince
@@ -207,7 +207,7 @@ struct Outcome {
 
 fn execute(arm: &SerialArm<6>, wall: &Wall, law: Law) -> Result<Outcome, String> {
     let c = runs::controller(law)?;
-    let safe_law = SafeController::new_unchecked(c, Limits::ur5e(), PERIOD)
+    let safe_law = SafeController::new(c, Limits::ur5e(), PERIOD, arm)
         .map_err(|e| format!("{law}: safety layer: {e}"))?;
     let safe_cfg = runs::config(&settings(), Some(PERIOD), DURATION, PERIOD);
     let (safe, companion) = rayon::join(
@@ -391,7 +391,7 @@ pub fn run(opts: &ContactOpts) -> Result<String, Failure> {
          on the {MODEL} model (official UR5e link table + {} kg·m² armature per joint), the paper's gains, with a wall in the way.\n\
          - Wall: start position p0 = {} m, target p_d = {} m ({} mm away); the plane passes {} mm from p0 toward p_d, \
          normal toward the start, stiffness {:e} N/m, damping {} N·s/m (unilateral: λ = max(0, kδ + cδ̇) while δ > 0).\n\
-         - safe run: `SafeController::new_unchecked(law, Limits::ur5e(), {PERIOD})`, torque held for {} ms, Dormand–Prince 5(4) rtol {:e}, atol {:e}, \
+         - safe run: `SafeController::new(law, Limits::ur5e(), {PERIOD}, &arm)`, torque held for {} ms, Dormand–Prince 5(4) rtol {:e}, atol {:e}, \
          every command recorded. Contact columns and the passivity margin min_t(∫F_extᵀV + V_sat(0)) are from this run.\n\
          - Port residual: the plain law with continuous control (rtol = atol = {:e}), max over samples of \
          |V(t) − V(0) + ∫e_VᵀK_d e_V − ∫(V − V*_d)ᵀF_ext| relative to the largest of V(0), max|∫e_VᵀK_d e_V| and max|∫(V − V*_d)ᵀF_ext|; \

@@ -674,8 +674,14 @@ pub struct SafetySpec {
     torque: [f64; 6],
     speed: [f64; 6],
     torque_rate: Option<[f64; 6]>,
-    #[serde(default)]
+    /// `false` skips the arm check (`SafeController::new_unchecked`).
+    #[serde(default = "checked")]
     for_arm: bool,
+}
+
+/// The default of `[safety] for_arm`: the arm-aware constructor.
+fn checked() -> bool {
+    true
 }
 
 /// The safety layer: [`Limits`] built by [`Limits::new`] (and
@@ -686,8 +692,9 @@ pub struct SafetySpec {
 pub struct Safety {
     /// Torque, speed and optional torque-rate limits.
     pub limits: Limits,
-    /// Fix the stiffness scale for the arm (`SafeController::for_arm`)
-    /// instead of `SafeController::new`'s 1.
+    /// Check the arm against the period and fix the stiffness scale for it
+    /// (`SafeController::new`, the default), or not
+    /// (`SafeController::new_unchecked`, `for_arm = false`).
     pub for_arm: bool,
 }
 

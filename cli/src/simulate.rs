@@ -105,9 +105,15 @@ pub fn run(opts: &SimulateOpts) -> Result<String, Failure> {
     let safety = match &sc.safety {
         None => "no safety layer".to_string(),
         Some(s) => format!(
-            "safety layer: SafeController::{}(law, limits, {} s), torque limits {:?} N·m, speed limits {:?} rad/s",
-            if s.for_arm { "for_arm" } else { "new" },
-            sc.simulation.hold_period,
+            "safety layer: SafeController::{}, torque limits {:?} N·m, speed limits {:?} rad/s",
+            if s.for_arm {
+                format!("new(law, limits, {} s, &arm)", sc.simulation.hold_period)
+            } else {
+                format!(
+                    "new_unchecked(law, limits, {} s)",
+                    sc.simulation.hold_period
+                )
+            },
             s.limits.torque().as_slice(),
             s.limits.joint_speed().as_slice()
         ),

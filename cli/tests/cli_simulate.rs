@@ -278,7 +278,7 @@ fn safety_layer_and_joint_path_from_a_file() {
         out_dir.to_str().unwrap(),
     ]);
     assert!(
-        stdout.contains("safety layer: SafeController::for_arm"),
+        stdout.contains("safety layer: SafeController::new(law, limits"),
         "{stdout}"
     );
     for c in ["gic1", "gic2", "gic2-exact"] {

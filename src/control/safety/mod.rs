@@ -142,7 +142,8 @@ pub enum InitialTorque<const N: usize = 6> {
     /// Zero: an interface that applies the command as sent, starting from
     /// nothing (a gravity-free plant).
     Zero,
-    /// The robot's present command (N·m, full torque).
+    /// The robot's present command (N·m, full torque); a non-finite entry
+    /// starts that joint from 0.
     Given(SVector<f64, N>),
 }
 
@@ -573,7 +574,9 @@ impl<const N: usize> SafeController<N> {
         Ok(self)
     }
 
-    /// Replace [`DEFAULT_SAMPLING_MARGIN`].
+    /// Replace [`DEFAULT_SAMPLING_MARGIN`]. The arm check of
+    /// [`SafeController::new`] ran at the default; a smaller margin lowers
+    /// the damping scale further than it checked.
     ///
     /// # Errors
     /// [`ControlError::BadLimit`] (`SamplingMargin`) outside `(0, 2)`.
@@ -861,7 +864,9 @@ impl<const N: usize> SafeController<N> {
         let mut joint_terms = -damping.guard;
         let mut barrier_torque = SVector::<f64, N>::zeros();
         if bar.engagement.iter().any(|x| *x > 0.0) {
-            barrier_torque = -bar.gradient - damping.range.component_mul(qd);
+            // Finite at absurd speeds, as the guard: beyond 1e12 limits it is clamped anyway.
+            barrier_torque = (-bar.gradient - damping.range.component_mul(qd))
+                .zip_map(limit, |t, l| t.clamp(-1e12 * l, 1e12 * l));
             joint_terms += barrier_torque;
         }
         let mut desired_tau = id - jb.tr_mul(&(f_law + damp_task));
