@@ -81,6 +81,11 @@ impl<const N: usize> Barrier<N> {
         for i in 0..N {
             let (lo, hi) = (lower[i], upper[i]);
             let width = widen * BARRIER_WIDTH.min(0.25 * (hi - lo));
+            // Away from both zones (the usual case) nothing to compute; an
+            // infinite end never has a zone.
+            if q[i] < hi - width && q[i] > lo + width {
+                continue;
+            }
             let force = BARRIER_SHARE * limit[i];
             // An infinite end has no zone (its depth is −∞ or NaN: 0 below).
             let up = (q[i] - (hi - width)) / width;

@@ -756,7 +756,10 @@ impl<const N: usize> SafeController<N> {
     /// [`Self::evaluate`]; `first` says that a missing `previous` is the
     /// first step of [`Self::step`], whose rate limit starts from `G(q)`
     /// under [`InitialTorque::Gravity`].
+    // Inlined into `step` and `evaluate`: returning the 0.5 kB `SafeStep`
+    // through another frame costs copies.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn evaluate_with(
         &self,
         arm: &SerialArm<N>,
