@@ -885,7 +885,7 @@ fn safe_redundant_null_space_damping_is_capped() {
     println!("tr M⁻¹ = {trace:.3}: the cap binds above d = {cap_d:.3} N·m·s/rad");
     for damping in [0.5 * cap_d, 4.0 * cap_d, 100.0 * cap_d] {
         let s = layer(damping);
-        assert_eq!(s.conditioning >= gic::control::DEFAULT_BLEND_ON, true);
+        assert!(s.conditioning >= gic::control::DEFAULT_BLEND_ON);
         assert_eq!(
             (s.damping_scale, zero.damping_scale),
             (1.0, 1.0),
