@@ -93,7 +93,7 @@ fn handle(
         ControlError::IllConditionedJacobian { .. } => passive
             .torque(arm, q, qd, desired)
             .map_or(Reaction::Stop, Reaction::Command),
-        ControlError::NonFiniteInput => Reaction::HoldOnce,
+        ControlError::NonFiniteInput { .. } => Reaction::HoldOnce,
         // A bad target is the caller's: keep the previous one (here: stop,
         // since this loop's target is fixed).
         ControlError::InvalidTarget(_) => Reaction::Stop,

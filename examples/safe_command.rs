@@ -103,7 +103,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 // What the gravity-compensating interface expects.
                 step.gravity_compensated()
             }
-            Err(ControlError::NonFiniteInput) if bad_readings == 0 => {
+            Err(ControlError::NonFiniteInput { .. }) if bad_readings == 0 => {
                 bad_readings += 1;
                 last_sent
             }

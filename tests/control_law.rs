@@ -294,29 +294,43 @@ fn non_finite_inputs_are_errors() {
     let good = Desired::at_rest(arm.forward_kinematics(&q));
     let c = gic1();
     assert!(c.torque(&arm, &q, &Vector6::zeros(), &good).is_ok());
+    // The error names the input and the entry (the first bad one).
+    fn at<T>(r: Result<T, ControlError>) -> Option<(ControlInput, usize)> {
+        match r {
+            Err(ControlError::NonFiniteInput {
+                input,
+                index,
+                value,
+            }) => {
+                assert!(!value.is_finite());
+                Some((input, index))
+            }
+            _ => None,
+        }
+    }
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         for i in 0..6 {
             let mut qb = q;
             qb[i] = bad;
             assert_eq!(
-                c.torque(&arm, &qb, &Vector6::zeros(), &good),
-                Err(ControlError::NonFiniteInput)
+                at(c.torque(&arm, &qb, &Vector6::zeros(), &good)),
+                Some((ControlInput::Position, i))
             );
             assert_eq!(
-                c.torque(&arm, &q, &Vector6::ith(i, bad), &good),
-                Err(ControlError::NonFiniteInput)
+                at(c.torque(&arm, &q, &Vector6::ith(i, bad), &good)),
+                Some((ControlInput::Velocity, i))
             );
             let mut d = good;
             d.velocity[i] = bad;
             assert_eq!(
-                c.torque(&arm, &q, &Vector6::zeros(), &d),
-                Err(ControlError::NonFiniteInput)
+                at(c.torque(&arm, &q, &Vector6::zeros(), &d)),
+                Some((ControlInput::DesiredVelocity, i))
             );
             let mut d = good;
             d.acceleration[i] = bad;
             assert_eq!(
-                c.lyapunov(&arm, &q, &Vector6::zeros(), &d),
-                Err(ControlError::NonFiniteInput)
+                at(c.lyapunov(&arm, &q, &Vector6::zeros(), &d)),
+                Some((ControlInput::DesiredAcceleration, i))
             );
         }
         let d = Desired::at_rest(Pose::new(
@@ -324,8 +338,8 @@ fn non_finite_inputs_are_errors() {
             good.pose.translation().map(|_| bad),
         ));
         assert_eq!(
-            c.torque(&arm, &q, &Vector6::zeros(), &d),
-            Err(ControlError::NonFiniteInput)
+            at(c.torque(&arm, &q, &Vector6::zeros(), &d)),
+            Some((ControlInput::DesiredPosition, 0))
         );
     }
     // Finite but absurd velocities overflow: an error, not an infinite torque.
@@ -399,23 +413,36 @@ fn bad_gains_are_rejected() {
         (nan, i3, Gain::Kp),
         (i3, Matrix3::zeros(), Gain::KR),
     ] {
+        let gain_of = |r: Result<Controller, ControlError>| match r {
+            Err(ControlError::BadGain { gain, .. }) => Some(gain),
+            _ => None,
+        };
         assert_eq!(
-            Controller::new(Potential::lie_group(kp, kr), i6),
-            Err(ControlError::BadGain { gain })
+            gain_of(Controller::new(Potential::lie_group(kp, kr), i6)),
+            Some(gain)
+        );
+        // A block-diagonal K_ξ names the block the caller wrote.
+        let block = if gain == Gain::Kp {
+            Gain::Kb
+        } else {
+            Gain::KPsi
+        };
+        assert_eq!(
+            gain_of(Controller::new(Potential::lie_algebra(kp, kr), i6)),
+            Some(block)
         );
         assert_eq!(
-            Controller::new(Potential::lie_algebra(kp, kr), i6),
-            Err(ControlError::BadGain { gain: Gain::KXi })
-        );
-        assert_eq!(
-            Controller::new(Potential::lie_algebra_exact(kp, kr), i6),
-            Err(ControlError::BadGain { gain: Gain::KXi })
+            gain_of(Controller::new(Potential::lie_algebra_exact(kp, kr), i6)),
+            Some(block)
         );
     }
-    assert_eq!(
+    assert!(matches!(
         Controller::new(Potential::lie_group(i3, i3), -i6),
-        Err(ControlError::BadGain { gain: Gain::Kd })
-    );
+        Err(ControlError::BadGain {
+            gain: Gain::Kd,
+            defect: GainDefect::NotPositive { lambda_min, semidefinite: false }
+        }) if lambda_min == -1.0
+    ));
     // Symmetric to rounding is accepted and symmetrised.
     let mut nearly = Matrix6::identity() * 3.0;
     nearly[(0, 5)] = 1e-14;
@@ -424,7 +451,16 @@ fn bad_gains_are_rejected() {
         Potential::LieAlgebra { k_xi } => assert_eq!(*k_xi, k_xi.transpose()),
         p => panic!("{p:?}"),
     }
-    let msg = format!("{}", ControlError::BadGain { gain: Gain::KR });
+    let msg = format!(
+        "{}",
+        ControlError::BadGain {
+            gain: Gain::KR,
+            defect: GainDefect::Asymmetric {
+                deviation: 2.0,
+                tolerance: 1e-12
+            }
+        }
+    );
     assert!(msg.contains("K_R"), "{msg}");
 }
 

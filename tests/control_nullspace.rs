@@ -8,8 +8,8 @@ mod control_common;
 use control_common::redundant::{iiwa_like, q_home};
 use control_common::{blkdiag, flow};
 use gic::control::{
-    dynamically_consistent_inverse, ControlError, Controller, Desired, Gain, Posture, Potential,
-    DEFAULT_NULL_SPACE_DAMPING,
+    dynamically_consistent_inverse, ControlError, Controller, Desired, Gain, GainDefect, Posture,
+    Potential, DEFAULT_NULL_SPACE_DAMPING,
 };
 use gic::robot::SerialArm;
 use gic::se3::{self, Pose};
@@ -175,7 +175,7 @@ fn null_space_torque_does_not_reach_the_task() {
         };
         let p = posture(&mut rng, true);
         for (name, c) in controllers(&mut rng) {
-            let bare = c.with_null_space_damping(0.0);
+            let bare = c.with_null_space_damping(0.0).unwrap();
             let t0 = bare.torque(&arm, &q, &qd, &d).unwrap();
             let tp = c.torque_with_posture(&arm, &q, &qd, &d, &p).unwrap();
             let td = c.torque(&arm, &q, &qd, &d).unwrap();
@@ -436,7 +436,7 @@ fn six_joints_ignore_the_posture() {
                     c.lyapunov_rate(&arm, &q, &qd, &d),
                     c.lyapunov_rate_with_posture(&arm, &q, &qd, &d, &p)
                 );
-                let plain = c.with_null_space_damping(7.0);
+                let plain = c.with_null_space_damping(7.0).unwrap();
                 assert_eq!(plain.step(&arm, &q, &qd, &d), c.step(&arm, &q, &qd, &d));
             }
         }
@@ -449,38 +449,54 @@ fn six_joints_ignore_the_posture() {
 fn posture_is_checked_and_the_default_is_damping_only() {
     let z = V7::zeros();
     let i = M7::identity();
-    let bad = |g| Err(ControlError::BadGain { gain: g });
+    let bad = |g| Err::<(), _>(Some(g));
+    let gain_of = |r: Result<Posture<7>, ControlError>| match r {
+        Ok(_) => Ok(()),
+        Err(ControlError::BadGain { gain, .. }) => Err(Some(gain)),
+        Err(_) => Err(None),
+    };
     let mut nan = z;
     nan[3] = f64::NAN;
-    assert_eq!(Posture::new(nan, i, i), bad(Gain::Qn));
+    assert_eq!(gain_of(Posture::new(nan, i, i)), bad(Gain::Qn));
     let mut asym = i;
     asym[(0, 1)] = 0.5;
-    assert_eq!(Posture::new(z, asym, i), bad(Gain::Kn));
-    assert_eq!(Posture::new(z, i, asym), bad(Gain::Dn));
-    assert_eq!(Posture::new(z, -i, i), bad(Gain::Kn));
+    assert_eq!(gain_of(Posture::new(z, asym, i)), bad(Gain::Kn));
+    assert_eq!(gain_of(Posture::new(z, i, asym)), bad(Gain::Dn));
+    assert_eq!(gain_of(Posture::new(z, -i, i)), bad(Gain::Kn));
     let mut indefinite = i;
     indefinite[(6, 6)] = -1e-6;
-    assert_eq!(Posture::new(z, i, indefinite), bad(Gain::Dn));
+    assert_eq!(gain_of(Posture::new(z, i, indefinite)), bad(Gain::Dn));
     let mut inf = i;
     inf[(2, 2)] = f64::INFINITY;
-    assert_eq!(Posture::new(z, inf, i), bad(Gain::Kn));
+    assert_eq!(gain_of(Posture::new(z, inf, i)), bad(Gain::Kn));
     // Semidefinite (zero, rank-deficient) is fine.
     let mut rank1 = M7::zeros();
     rank1[(0, 0)] = 3.0;
     assert!(Posture::new(z, M7::zeros(), rank1).is_ok());
-    assert!(ControlError::BadGain { gain: Gain::Kn }
+    assert!(Posture::new(z, -i, i)
+        .unwrap_err()
         .to_string()
         .contains("semidefinite"));
-    assert!(ControlError::BadGain { gain: Gain::Qn }
+    assert!(Posture::new(nan, i, i)
+        .unwrap_err()
         .to_string()
-        .contains("q_n"));
+        .contains("q_n entry 3"));
 
     let k = Matrix3::identity() * 100.0;
     let c = Controller::new(Potential::lie_group(k, k), Matrix6::identity() * 50.0).unwrap();
     assert_eq!(c.null_space_damping(), DEFAULT_NULL_SPACE_DAMPING);
-    assert_eq!(c.with_null_space_damping(-1.0).null_space_damping(), 0.0);
+    // Negative or NaN damping is refused, not taken as 0.
+    for d in [-1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            c.with_null_space_damping(d),
+            Err(ControlError::BadGain {
+                gain: Gain::Dn,
+                defect: GainDefect::Negative { .. }
+            })
+        ));
+    }
     assert_eq!(
-        c.with_null_space_damping(f64::NAN).null_space_damping(),
+        c.with_null_space_damping(0.0).unwrap().null_space_damping(),
         0.0
     );
     // The plain step is the step with Posture::damping(d·I), and in
@@ -497,6 +513,7 @@ fn posture_is_checked_and_the_default_is_damping_only() {
     straight[0] = 0.3; // every other joint at 0: the iiwa's singular stretched pose
     assert!(c
         .with_null_space_damping(0.0)
+        .unwrap()
         .torque(&arm, &straight, &qd, &d)
         .is_ok());
     match c.torque(&arm, &straight, &qd, &d) {
@@ -537,7 +554,7 @@ fn layers7() -> Vec<(&'static str, SafeController<7>)> {
         out.push((name, SafeController::new(c, rate, 2e-3).unwrap()));
         out.push((
             name,
-            SafeController::new(c.with_null_space_damping(50.0), limits7(), 1e-3).unwrap(),
+            SafeController::new(c.with_null_space_damping(50.0).unwrap(), limits7(), 1e-3).unwrap(),
         ));
     }
     out

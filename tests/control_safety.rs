@@ -663,10 +663,17 @@ proptest! {
                 d.pose = Pose::new(*d.pose.rotation(), p);
             }
         }
-        prop_assert_eq!(safe.evaluate(&arm, &q, &qd, &d, None), Err(ControlError::NonFiniteInput));
+        let nf = |e: ControlError| matches!(e, ControlError::NonFiniteInput { value, .. } if !value.is_finite());
+        prop_assert!(safe.evaluate(&arm, &q, &qd, &d, None).err().is_some_and(nf));
         let mut stepper = safe;
-        prop_assert_eq!(stepper.step(&arm, &q, &qd, &d), Err(ControlError::NonFiniteInput));
-        prop_assert_eq!(c.torque(&arm, &q, &qd, &d), Err(ControlError::NonFiniteInput));
+        prop_assert!(stepper.step(&arm, &q, &qd, &d).err().is_some_and(nf));
+        prop_assert!(c.torque(&arm, &q, &qd, &d).err().is_some_and(nf));
+        // The three name the same input and entry.
+        let at = |e: Option<ControlError>| match e {
+            Some(ControlError::NonFiniteInput { input, index, .. }) => Some((input, index)),
+            _ => None,
+        };
+        prop_assert_eq!(at(safe.evaluate(&arm, &q, &qd, &d, None).err()), at(c.torque(&arm, &q, &qd, &d).err()));
     }
 
     /// Claim 2: a scaled or reflected target rotation is rejected by both

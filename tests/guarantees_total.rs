@@ -742,7 +742,7 @@ proptest! {
                     prop_assert!(s.conditioning > 0.0);
                 }
             }
-            Err(ControlError::NonFiniteInput) => prop_assert!(!finite_in),
+            Err(ControlError::NonFiniteInput { .. }) => prop_assert!(!finite_in),
             Err(ControlError::IllConditionedJacobian { conditioning, det, threshold }) => {
                 prop_assert!(finite_in);
                 prop_assert!(conditioning.is_nan() || conditioning == 0.0 || conditioning < threshold,
@@ -758,7 +758,7 @@ proptest! {
         for r in [v, dr, lr] {
             match r {
                 Ok(x) => prop_assert!(finite_in && x.is_finite(), "Ok({}) for finite_in = {}", x, finite_in),
-                Err(ControlError::NonFiniteInput) => prop_assert!(!finite_in),
+                Err(ControlError::NonFiniteInput { .. }) => prop_assert!(!finite_in),
                 Err(ControlError::InvalidTarget(_)) => {
                     prop_assert!(finite_in && gic::so3::rotation_from_matrix(d.pose.rotation().matrix()).is_err());
                 }
@@ -850,11 +850,11 @@ proptest! {
         let (pot, kd, gain) = match (which, p) {
             (0, Potential::LieGroup { kp, kr }) => (Potential::LieGroup { kp: spoil3(kp), kr }, kd, Gain::Kp),
             (1, Potential::LieGroup { kp, kr }) => (Potential::LieGroup { kp, kr: spoil3(kr) }, kd, Gain::KR),
-            (0 | 1, Potential::LieAlgebra { k_xi }) => (Potential::LieAlgebra { k_xi: spoil6(k_xi) }, kd, Gain::KXi),
-            (0 | 1, Potential::LieAlgebraExact { k_xi }) => (Potential::LieAlgebraExact { k_xi: spoil6(k_xi) }, kd, Gain::KXi),
+            (0 | 1, Potential::LieAlgebra { k_xi }) => (Potential::LieAlgebra { k_xi: spoil6(k_xi) }, kd, Gain::Kb),
+            (0 | 1, Potential::LieAlgebraExact { k_xi }) => (Potential::LieAlgebraExact { k_xi: spoil6(k_xi) }, kd, Gain::Kb),
             (_, p) => (p, spoil6(kd), Gain::Kd),
         };
-        prop_assert_eq!(Controller::new(pot, kd).map(|_| ()), Err(ControlError::BadGain { gain }));
+        prop_assert_eq!(Controller::new(pot, kd).map(|_| ()).map_err(|e| match e { ControlError::BadGain { gain, .. } => Some(gain), _ => None }), Err(Some(gain)));
     }
 
     /// Arbitrary gain matrices: accepted only if finite, symmetric and SPD.
@@ -881,7 +881,7 @@ proptest! {
                 prop_assert_eq!(first_bad, None);
                 prop_assert!(nalgebra::Cholesky::new(*c.kd()).is_some());
             }
-            Err(ControlError::BadGain { gain }) => prop_assert_eq!(Some(gain), first_bad),
+            Err(ControlError::BadGain { gain, .. }) => prop_assert_eq!(Some(gain), first_bad),
             Err(e) => prop_assert!(false, "undocumented {:?}", e),
         }
     }
@@ -1051,7 +1051,7 @@ fn check_recording(
                 // non-finite q₀ reaches the controller's input check.
                 SimError::Control {
                     t,
-                    error: ControlError::NonFiniteInput,
+                    error: ControlError::NonFiniteInput { .. },
                 } => {
                     prop_assert!(t == 0.0 && !all_finite(q0.iter()), "{:?}", e);
                 }
@@ -1390,8 +1390,18 @@ fn paper_setup_and_error_displays() {
         }),
         Box::new(RobotError::SingularMassMatrix),
         Box::new(RobotError::Overflow),
-        Box::new(ControlError::BadGain { gain: Gain::Kd }),
-        Box::new(ControlError::NonFiniteInput),
+        Box::new(ControlError::BadGain {
+            gain: Gain::Kd,
+            defect: gic::control::GainDefect::NotPositive {
+                lambda_min: -1.0,
+                semidefinite: false,
+            },
+        }),
+        Box::new(ControlError::NonFiniteInput {
+            input: gic::control::ControlInput::Velocity,
+            index: 2,
+            value: f64::NAN,
+        }),
         Box::new(ControlError::IllConditionedJacobian {
             conditioning: f64::NAN,
             det: -0.0,
@@ -1410,7 +1420,11 @@ fn paper_setup_and_error_displays() {
         Box::new(SimError::NonFinite { t: f64::INFINITY }),
         Box::new(SimError::Control {
             t: f64::NAN,
-            error: ControlError::NonFiniteInput,
+            error: ControlError::NonFiniteInput {
+                input: gic::control::ControlInput::Position,
+                index: 0,
+                value: f64::INFINITY,
+            },
         }),
         Box::new(SimError::Robot {
             t: -0.0,

@@ -242,7 +242,11 @@ fn singular_start_and_nan_are_typed_errors() {
             r,
             Err(SimError::Control {
                 t: 0.0,
-                error: ControlError::NonFiniteInput
+                error: ControlError::NonFiniteInput {
+                    input: gic::control::ControlInput::Position,
+                    index: 2,
+                    ..
+                }
             })
         ),
         "{r:?}"
@@ -253,7 +257,11 @@ fn singular_start_and_nan_are_typed_errors() {
 fn errors_display_and_chain() {
     let e = SimError::Control {
         t: 0.25,
-        error: ControlError::NonFiniteInput,
+        error: ControlError::NonFiniteInput {
+            input: gic::control::ControlInput::Position,
+            index: 2,
+            value: f64::NAN,
+        },
     };
     assert!(e.to_string().starts_with("controller at t = 0.25: "), "{e}");
     assert!(std::error::Error::source(&e).is_some());

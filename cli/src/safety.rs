@@ -1028,7 +1028,11 @@ mod tests {
         );
         let e = SimError::Control {
             t: 0.01,
-            error: ControlError::NonFiniteInput,
+            error: ControlError::NonFiniteInput {
+                input: gic::control::ControlInput::Velocity,
+                index: 0,
+                value: f64::NAN,
+            },
         };
         assert_eq!(stop(0.5, &e).kind, "controller_error");
     }

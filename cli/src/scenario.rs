@@ -430,14 +430,7 @@ impl TryFrom<GainsSpec> for Gains {
                 k
             }
         };
-        let build = |potential| {
-            Controller::new(potential, kd).map_err(|e| match e {
-                gic::control::ControlError::BadGain { gain } => {
-                    format!("{gain} is not symmetric positive definite (or has a non-finite entry)")
-                }
-                other => other.to_string(),
-            })
-        };
+        let build = |potential| Controller::new(potential, kd).map_err(|e| e.to_string());
         Ok(Gains {
             controllers: [
                 build(Potential::lie_group(kp, kr))?,

@@ -13,6 +13,12 @@ pub enum Gain {
     KR,
     /// Stiffness `K_ξ` of the Lie-algebra potential `P₂`.
     KXi,
+    /// The translational block `K_b` of a block-diagonal `K_ξ`
+    /// ([`Potential::lie_algebra`](super::Potential::lie_algebra)): reported
+    /// instead of [`Gain::KXi`] when `K_ξ`'s off-diagonal blocks are zero.
+    Kb,
+    /// The rotational block `K_ψ` of a block-diagonal `K_ξ` (as [`Gain::Kb`]).
+    KPsi,
     /// Damping `K_d`.
     Kd,
     /// Null-space posture stiffness `K_n` of a [`Posture`](super::Posture)
@@ -31,6 +37,8 @@ impl fmt::Display for Gain {
             Self::Kp => "K_p",
             Self::KR => "K_R",
             Self::KXi => "K_ξ",
+            Self::Kb => "K_b",
+            Self::KPsi => "K_ψ",
             Self::Kd => "K_d",
             Self::Kn => "K_n",
             Self::Dn => "D_n",
@@ -39,19 +47,98 @@ impl fmt::Display for Gain {
     }
 }
 
+/// What is wrong with a gain ([`ControlError::BadGain`]), with the
+/// measured value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GainDefect {
+    /// An entry is NaN or infinite (0-based row and column; for a vector
+    /// such as [`Gain::Qn`], `col` is 0).
+    NonFinite {
+        /// Row, 0-based.
+        row: usize,
+        /// Column, 0-based.
+        col: usize,
+        /// The entry.
+        value: f64,
+    },
+    /// `max |K − Kᵀ|` exceeds `tolerance = 1e−12 · max |K|`.
+    Asymmetric {
+        /// `max_ij |K_ij − K_ji|`.
+        deviation: f64,
+        /// The allowed deviation.
+        tolerance: f64,
+    },
+    /// The smallest eigenvalue of the (symmetrised) matrix is `≤ 0` for a
+    /// gain that must be positive definite, or below `−1e−12 · max |K|`
+    /// for one that may be semidefinite.
+    NotPositive {
+        /// `λ_min`, in the gain's unit.
+        lambda_min: f64,
+        /// Whether 0 is allowed (a semidefinite gain: `K_n`, `D_n`).
+        semidefinite: bool,
+    },
+    /// A scalar gain is negative or NaN
+    /// ([`Controller::with_null_space_damping`](super::Controller::with_null_space_damping)).
+    Negative {
+        /// The value.
+        value: f64,
+    },
+}
+
+/// Which input of a control step a [`ControlError::NonFiniteInput`] names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControlInput {
+    /// Joint positions `q` (rad).
+    Position,
+    /// Joint velocities `q̇` (rad/s).
+    Velocity,
+    /// The desired rotation `R_d` (entry `3·col + row`, column-major).
+    DesiredRotation,
+    /// The desired position `p_d` (m).
+    DesiredPosition,
+    /// The desired body twist `V_d` (m/s, rad/s; translation first).
+    DesiredVelocity,
+    /// Its derivative `V̇_d` (m/s², rad/s²).
+    DesiredAcceleration,
+}
+
+impl fmt::Display for ControlInput {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Position => "joint position q",
+            Self::Velocity => "joint velocity q̇",
+            Self::DesiredRotation => "desired rotation R_d (column-major)",
+            Self::DesiredPosition => "desired position p_d",
+            Self::DesiredVelocity => "desired twist V_d",
+            Self::DesiredAcceleration => "desired twist rate V̇_d",
+        })
+    }
+}
+
 /// Why a controller could not be built or could not produce a torque.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ControlError {
-    /// A gain is not symmetric positive definite (or has a non-finite entry).
-    /// Fix the gain; no controller is built.
+    /// A gain is not finite, not symmetric, or not positive definite
+    /// (semidefinite for `K_n`, `D_n`; a negative scalar damping). Carries
+    /// the gain as the caller passed it and what it fails, with the
+    /// measured value. Fix the gain; no controller is built.
     BadGain {
         /// The offending gain.
         gain: Gain,
+        /// What it fails.
+        defect: GainDefect,
     },
     /// A joint value, a joint velocity or a field of the desired state is
-    /// NaN or infinite. Command the last good torque or stop (nothing can be
-    /// computed from a non-finite state).
-    NonFiniteInput,
+    /// NaN or infinite: the first such entry. Command the last good torque
+    /// or stop (nothing can be computed from a non-finite state).
+    NonFiniteInput {
+        /// Which input.
+        input: ControlInput,
+        /// 0-based index of the first bad entry.
+        index: usize,
+        /// The entry (NaN or ±∞).
+        value: f64,
+    },
     /// The desired rotation is not a rotation within the checked
     /// constructors' tolerance (`‖R_dᵀR_d − I‖_F ≤`
     /// [`ORTHOGONALITY_TOLERANCE`](crate::so3::ORTHOGONALITY_TOLERANCE),
@@ -113,7 +200,9 @@ pub enum LimitField {
     JointSpeed,
     /// A torque-rate limit (N·m/s), finite and > 0.
     TorqueRate,
-    /// The control period (s), finite and > 0.
+    /// The control period (s), finite, > 0 and at most
+    /// [`MAX_CONTROL_PERIOD`] (a longer one is almost surely milliseconds
+    /// typed as seconds).
     Period,
     /// The saturation energy `P₀` (J) or elastic wrench bound, finite and > 0.
     Saturation,
@@ -131,7 +220,9 @@ impl fmt::Display for LimitField {
             Self::Torque => "torque limit (N·m, finite, > 0)",
             Self::JointSpeed => "joint-speed limit (rad/s, finite, > 0)",
             Self::TorqueRate => "torque-rate limit (N·m/s, finite, > 0)",
-            Self::Period => "control period (s, finite, > 0)",
+            Self::Period => {
+                "control period (s, finite, > 0 and at most 0.1 s: 1000 means 1000 s, not 1 ms)"
+            }
             Self::Saturation => "saturation energy or elastic wrench bound (finite, > 0)",
             Self::StiffnessScale => "stiffness scale (in (0, 1])",
             Self::SamplingMargin => "sampled-loop margin (in (0, 2))",
@@ -143,17 +234,49 @@ impl fmt::Display for LimitField {
 impl fmt::Display for ControlError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::BadGain { gain: Gain::Qn } => write!(f, "posture q_n has a NaN or infinite entry"),
             Self::BadGain {
-                gain: gain @ (Gain::Kn | Gain::Dn),
+                gain: Gain::Qn,
+                defect: GainDefect::NonFinite { row, value, .. },
             } => write!(
                 f,
-                "gain {gain} is not a finite symmetric positive semidefinite matrix"
+                "posture q_n entry {row} (0-based) is {value} (rad): every entry must be finite"
             ),
-            Self::BadGain { gain } => {
-                write!(f, "gain {gain} is not a finite symmetric positive definite matrix")
-            }
-            Self::NonFiniteInput => write!(f, "an input (q, q̇ or the desired state) is NaN or infinite"),
+            Self::BadGain { gain, defect } => match defect {
+                GainDefect::NonFinite { row, col, value } => write!(
+                    f,
+                    "gain {gain} entry ({row}, {col}) (0-based row, column) is {value}: every entry must be finite"
+                ),
+                GainDefect::Asymmetric {
+                    deviation,
+                    tolerance,
+                } => write!(
+                    f,
+                    "gain {gain} is not symmetric: max |K − Kᵀ| = {deviation:e} > {tolerance:e} (1e-12 · max |K|)"
+                ),
+                GainDefect::NotPositive {
+                    lambda_min,
+                    semidefinite: true,
+                } => write!(
+                    f,
+                    "gain {gain} is not positive semidefinite: λ_min = {lambda_min:e} < 0 (needs ≥ 0)"
+                ),
+                GainDefect::NotPositive { lambda_min, .. } => write!(
+                    f,
+                    "gain {gain} is not positive definite: λ_min = {lambda_min:e} (needs > 0)"
+                ),
+                GainDefect::Negative { value } => write!(
+                    f,
+                    "gain {gain} = {value} N·m·s/rad is negative or NaN (needs finite and ≥ 0)"
+                ),
+            },
+            Self::NonFiniteInput {
+                input,
+                index,
+                value,
+            } => write!(
+                f,
+                "{input} entry {index} (0-based) is {value}: every input must be finite"
+            ),
             Self::InvalidTarget(e) => write!(f, "desired rotation rejected: {e}"),
             Self::BadLimit { what, joint, value } => match joint {
                 Some(j) => write!(f, "bad {what} at joint index {j} (0-based): {value}"),
@@ -175,6 +298,74 @@ impl fmt::Display for ControlError {
 #[cfg(feature = "std")]
 impl std::error::Error for ControlError {}
 
+/// Longest control period [`SafeController::new`](super::SafeController::new)
+/// accepts (s): 10 Hz. Far slower than any torque loop (500 Hz to 1 kHz);
+/// a period of `1000` is milliseconds typed as seconds.
+pub const MAX_CONTROL_PERIOD: f64 = 0.1;
+
+/// The first non-finite entry of `v` as a [`ControlError::NonFiniteInput`].
+#[cold]
+pub(crate) fn non_finite<const N: usize>(
+    v: &nalgebra::SVector<f64, N>,
+    input: ControlInput,
+) -> Option<ControlError> {
+    v.iter()
+        .position(|x| !x.is_finite())
+        .map(|index| ControlError::NonFiniteInput {
+            input,
+            index,
+            value: v[index],
+        })
+}
+
+/// The smallest eigenvalue of the symmetric `k` (for the error message):
+/// cyclic Jacobi rotations until the off-diagonal part is below `1e−15`
+/// of the norm (at most 50 sweeps; generic in `N`, where nalgebra's
+/// `SymmetricEigen` needs a type-level dimension).
+#[cold]
+pub(crate) fn lambda_min<const N: usize>(k: &SMatrix<f64, N, N>) -> f64 {
+    let mut a = (k + k.transpose()) * 0.5;
+    let scale = a.norm();
+    if !scale.is_finite() {
+        return f64::NAN;
+    }
+    for _ in 0..50 {
+        let mut off = 0.0;
+        for p in 0..N {
+            for q in p + 1..N {
+                off += a[(p, q)] * a[(p, q)];
+            }
+        }
+        if libm::sqrt(off) <= 1e-15 * scale {
+            break;
+        }
+        for p in 0..N {
+            for q in p + 1..N {
+                let apq = a[(p, q)];
+                if apq == 0.0 {
+                    continue;
+                }
+                let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + libm::sqrt(theta * theta + 1.0));
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / libm::sqrt(t * t + 1.0);
+                let s = t * c;
+                for r in 0..N {
+                    let (arp, arq) = (a[(r, p)], a[(r, q)]);
+                    a[(r, p)] = c * arp - s * arq;
+                    a[(r, q)] = s * arp + c * arq;
+                }
+                for r in 0..N {
+                    let (apr, aqr) = (a[(p, r)], a[(q, r)]);
+                    a[(p, r)] = c * apr - s * aqr;
+                    a[(q, r)] = s * apr + c * aqr;
+                }
+            }
+        }
+    }
+    (0..N).map(|i| a[(i, i)]).fold(f64::INFINITY, f64::min)
+}
+
 /// Finite and symmetric to rounding (`1e−12` relative); returns the
 /// symmetrised matrix, or [`ControlError::BadGain`] naming `gain`. The
 /// common first check of every gain matrix (positive definite for the
@@ -183,12 +374,26 @@ pub(crate) fn symmetrised<const N: usize>(
     k: &SMatrix<f64, N, N>,
     gain: Gain,
 ) -> Result<SMatrix<f64, N, N>, ControlError> {
-    let bad = ControlError::BadGain { gain };
-    if !k.iter().all(|x| x.is_finite()) {
-        return Err(bad);
+    if let Some(i) = k.iter().position(|x| !x.is_finite()) {
+        return Err(ControlError::BadGain {
+            gain,
+            defect: GainDefect::NonFinite {
+                row: i % N,
+                col: i / N,
+                value: k[i],
+            },
+        });
     }
-    if (k - k.transpose()).amax() > 1e-12 * k.amax() {
-        return Err(bad);
+    let deviation = (k - k.transpose()).amax();
+    let tolerance = 1e-12 * k.amax();
+    if deviation > tolerance {
+        return Err(ControlError::BadGain {
+            gain,
+            defect: GainDefect::Asymmetric {
+                deviation,
+                tolerance,
+            },
+        });
     }
     Ok((k + k.transpose()) * 0.5)
 }

@@ -13,7 +13,9 @@ use core::cmp::Ordering;
 
 use nalgebra::{Matrix6, SMatrix, SVector, Vector6};
 
-use super::error::{symmetrised, ControlError, Gain};
+use super::error::{
+    lambda_min, non_finite, symmetrised, ControlError, ControlInput, Gain, GainDefect,
+};
 use super::lu::Lu6;
 use super::potential::{ConfigError, Potential};
 use super::redundant::{Consistent, Posture, DEFAULT_NULL_SPACE_DAMPING};
@@ -69,6 +71,7 @@ impl Desired {
 /// M⁻¹J_bᵀ(J_bM⁻¹J_bᵀ)⁻¹`, and `det`, `conditioning` are those of the
 /// mass-weighted Jacobian (see [`ControlError::IllConditionedJacobian`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Step<const N: usize = 6> {
     /// Joint torque `τ` (N·m), including the null-space torque for `N > 6`.
     pub tau: SVector<f64, N>,
@@ -155,12 +158,62 @@ pub(crate) fn spd<const N: usize>(
     let sym = symmetrised(k, gain)?;
     match nalgebra::Cholesky::new(sym) {
         Some(_) => Ok(sym),
-        None => Err(ControlError::BadGain { gain }),
+        None => Err(ControlError::BadGain {
+            gain,
+            defect: GainDefect::NotPositive {
+                lambda_min: lambda_min(&sym),
+                semidefinite: false,
+            },
+        }),
     }
+}
+
+/// `K_ξ` checked as [`spd`]; if it fails and its off-diagonal blocks are
+/// zero (a `blkdiag(K_b, K_ψ)`, as [`Potential::lie_algebra`] builds), the
+/// failing block is named ([`Gain::Kb`], [`Gain::KPsi`]) with its own
+/// defect, so the message names the matrix the caller wrote.
+fn spd_k_xi(k: &Matrix6<f64>) -> Result<Matrix6<f64>, ControlError> {
+    spd(k, Gain::KXi).map_err(|e| {
+        let off_zero = k.fixed_view::<3, 3>(0, 3).iter().all(|x| *x == 0.0)
+            && k.fixed_view::<3, 3>(3, 0).iter().all(|x| *x == 0.0);
+        if !off_zero {
+            return e;
+        }
+        let kb: nalgebra::Matrix3<f64> = k.fixed_view::<3, 3>(0, 0).into_owned();
+        let kpsi: nalgebra::Matrix3<f64> = k.fixed_view::<3, 3>(3, 3).into_owned();
+        spd(&kb, Gain::Kb)
+            .and_then(|_| spd(&kpsi, Gain::KPsi))
+            .err()
+            .unwrap_or(e)
+    })
 }
 
 pub(crate) fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
     v.iter().all(|x| x.is_finite())
+}
+
+/// The first non-finite entry of the inputs, in the order `q`, `q̇`, `R_d`,
+/// `p_d`, `V_d`, `V̇_d` (called only once one is known to be non-finite).
+#[cold]
+#[inline(never)]
+pub(crate) fn first_non_finite<const N: usize>(
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    desired: &Desired,
+) -> ControlError {
+    let r =
+        nalgebra::SVector::<f64, 9>::from_column_slice(desired.pose.rotation().matrix().as_slice());
+    non_finite(q, ControlInput::Position)
+        .or_else(|| non_finite(qd, ControlInput::Velocity))
+        .or_else(|| non_finite(&r, ControlInput::DesiredRotation))
+        .or_else(|| non_finite(desired.pose.translation(), ControlInput::DesiredPosition))
+        .or_else(|| non_finite(&desired.velocity, ControlInput::DesiredVelocity))
+        .or_else(|| non_finite(&desired.acceleration, ControlInput::DesiredAcceleration))
+        .unwrap_or(ControlError::NonFiniteInput {
+            input: ControlInput::Position,
+            index: 0,
+            value: f64::NAN,
+        })
 }
 
 /// Per-step quantities shared by the torque, the Lyapunov function and the
@@ -183,8 +236,20 @@ pub(crate) struct Pass<const N: usize> {
 impl Controller {
     /// A controller from a potential and its gains and the damping `K_d`.
     ///
+    /// Units (translation first, as every 6-vector): GIC-1's `K_p` in N/m
+    /// and `K_R` in N·m (per unit of the dimensionless `Ψ_SO(3)`); GIC-2's
+    /// `K_ξ = blkdiag(K_b, K_ψ)` with `K_b` in N/m and `K_ψ` in N·m/rad
+    /// (`ξ = [b; ψ]`, `b` in m, `ψ` in rad; an off-diagonal block in N/rad);
+    /// `K_d` acts on the velocity error `e_V = [v; ω]`: N·s/m on the
+    /// translational block, N·m·s/rad on the rotational one. The paper's
+    /// gains are 100 I and `K_d = 50 I`.
+    ///
+    /// # Errors
     /// Every gain must be finite, symmetric (to `1e−12` relative; it is then
-    /// symmetrised) and positive definite, else [`ControlError::BadGain`].
+    /// symmetrised) and positive definite, else [`ControlError::BadGain`]
+    /// naming the gain ([`Gain::Kb`] / [`Gain::KPsi`] for a block of a
+    /// block-diagonal `K_ξ`) and the [`GainDefect`]: the first non-finite
+    /// entry, `max |K − Kᵀ|`, or `λ_min`.
     pub fn new(potential: Potential, kd: Matrix6<f64>) -> Result<Self, ControlError> {
         let potential = match potential {
             Potential::LieGroup { kp, kr } => Potential::LieGroup {
@@ -192,10 +257,10 @@ impl Controller {
                 kr: spd(&kr, Gain::KR)?,
             },
             Potential::LieAlgebra { k_xi } => Potential::LieAlgebra {
-                k_xi: spd(&k_xi, Gain::KXi)?,
+                k_xi: spd_k_xi(&k_xi)?,
             },
             Potential::LieAlgebraExact { k_xi } => Potential::LieAlgebraExact {
-                k_xi: spd(&k_xi, Gain::KXi)?,
+                k_xi: spd_k_xi(&k_xi)?,
             },
         };
         Ok(Self {
@@ -209,11 +274,21 @@ impl Controller {
 
     /// Replace [`DEFAULT_NULL_SPACE_DAMPING`] (N·m·s/rad): the plain methods
     /// (`step`, `torque`, `lyapunov`, …) of a redundant arm apply the
-    /// posture [`Posture::damping`]`(d·I)`. A negative or NaN `d` is taken
-    /// as 0 (no null-space torque). No effect for `N = 6`.
-    pub fn with_null_space_damping(mut self, d: f64) -> Self {
-        self.null_damping = if d >= 0.0 { d } else { 0.0 };
-        self
+    /// posture [`Posture::damping`]`(d·I)`; 0 turns the null-space torque
+    /// off. No effect for `N = 6`.
+    ///
+    /// # Errors
+    /// [`ControlError::BadGain`] ([`Gain::Dn`], [`GainDefect::Negative`])
+    /// for a negative, NaN or infinite `d`.
+    pub fn with_null_space_damping(mut self, d: f64) -> Result<Self, ControlError> {
+        if !(d.is_finite() && d >= 0.0) {
+            return Err(ControlError::BadGain {
+                gain: Gain::Dn,
+                defect: GainDefect::Negative { value: d },
+            });
+        }
+        self.null_damping = d;
+        Ok(self)
     }
 
     /// The null-space damping of the plain methods (N·m·s/rad).
@@ -279,7 +354,7 @@ impl Controller {
         desired: &Desired,
     ) -> Result<(), ControlError> {
         if !(all_finite(q) && all_finite(qd) && desired.is_finite()) {
-            return Err(ControlError::NonFiniteInput);
+            return Err(first_non_finite(q, qd, desired));
         }
         so3::rotation_from_matrix(desired.pose.rotation().matrix())
             .map(drop)

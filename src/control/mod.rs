@@ -35,7 +35,7 @@ pub mod safety;
 mod stiffness;
 mod velocity;
 
-pub use error::{ControlError, Gain, LimitField};
+pub use error::{ControlError, ControlInput, Gain, GainDefect, LimitField, MAX_CONTROL_PERIOD};
 pub use law::{Controller, Desired, Step, DEFAULT_MIN_CONDITIONING};
 pub use potential::{f_g1, f_g2, f_g2_exact, p_1, p_2, psi_1, psi_2, psi_so3, Potential};
 pub use redundant::{dynamically_consistent_inverse, Posture, DEFAULT_NULL_SPACE_DAMPING};

@@ -10,7 +10,9 @@
 
 use nalgebra::{Cholesky, Matrix6, SMatrix, SVector, Vector6};
 
-use super::error::{symmetrised, ControlError, Gain};
+use super::error::{
+    lambda_min, non_finite, symmetrised, ControlError, ControlInput, Gain, GainDefect,
+};
 use crate::robot::{JointTrig, SerialArm};
 
 /// Default null-space damping of [`Controller`](super::Controller) (N·m·s/rad):
@@ -67,8 +69,15 @@ impl<const N: usize> Posture<N> {
         k_n: SMatrix<f64, N, N>,
         d_n: SMatrix<f64, N, N>,
     ) -> Result<Self, ControlError> {
-        if !q_n.iter().all(|x| x.is_finite()) {
-            return Err(ControlError::BadGain { gain: Gain::Qn });
+        if let Some(i) = q_n.iter().position(|x| !x.is_finite()) {
+            return Err(ControlError::BadGain {
+                gain: Gain::Qn,
+                defect: GainDefect::NonFinite {
+                    row: i,
+                    col: 0,
+                    value: q_n[i],
+                },
+            });
         }
         Ok(Self {
             q_n,
@@ -128,7 +137,13 @@ fn psd<const N: usize>(
     let shifted = sym + SMatrix::<f64, N, N>::identity() * (1e-12 * scale);
     match Cholesky::new(shifted) {
         Some(_) => Ok(sym),
-        None => Err(ControlError::BadGain { gain }),
+        None => Err(ControlError::BadGain {
+            gain,
+            defect: GainDefect::NotPositive {
+                lambda_min: lambda_min(&sym),
+                semidefinite: true,
+            },
+        }),
     }
 }
 
@@ -398,8 +413,8 @@ pub fn dynamically_consistent_inverse<const N: usize>(
     arm: &SerialArm<N>,
     q: &SVector<f64, N>,
 ) -> Result<SMatrix<f64, N, 6>, ControlError> {
-    if !q.iter().all(|x| x.is_finite()) {
-        return Err(ControlError::NonFiniteInput);
+    if let Some(e) = non_finite(q, ControlInput::Position) {
+        return Err(e);
     }
     let trig = JointTrig::new(q);
     let (_, jb) = arm.kinematics_at(&trig);

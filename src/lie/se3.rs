@@ -9,6 +9,7 @@ use super::{series, so3, GeometryError};
 
 /// A rigid transformation `g = (R, p)`, acting as `x ↦ R x + p`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Pose {
     rotation: Rotation3<f64>,
     translation: Vector3<f64>,

@@ -311,7 +311,10 @@ pub enum UrdfErrorKind {
     /// Two `<link>`s or two `<joint>`s share the name.
     DuplicateName,
     /// No `<link>` has the name (the base or tip requested, or a joint's
-    /// parent or child).
+    /// parent or child). [`UrdfError::detail`] lists the nearest link names
+    /// (edit distance), and the line is the nearest one's `<link>` for a
+    /// requested base or tip (the `<parent>`/`<child>` element for a
+    /// joint's).
     MissingLink,
     /// The link is the child of more than one joint: the file is not a tree.
     MultipleParents,
@@ -324,7 +327,8 @@ pub enum UrdfErrorKind {
         /// The joint's type attribute.
         joint_type: &'static str,
     },
-    /// A joint's type is none of URDF's six.
+    /// A joint's type is none of URDF's six; [`UrdfError::detail`] holds
+    /// the type as written.
     UnknownJointType,
     /// The chain has `found` moving joints, the arm type `expected`.
     WrongJointCount {
@@ -374,6 +378,10 @@ pub struct UrdfError {
     pub subject: UrdfSubject,
     /// The link's or joint's name (or the parser's message).
     pub name: UrdfName,
+    /// What the message adds (empty if nothing): the joint type as written
+    /// ([`UrdfErrorKind::UnknownJointType`]), the nearest link names,
+    /// comma-separated ([`UrdfErrorKind::MissingLink`]).
+    pub detail: UrdfName,
 }
 
 impl fmt::Display for UrdfErrorKind {
@@ -392,7 +400,11 @@ impl fmt::Display for UrdfErrorKind {
                 f,
                 "{joint_type} joints are unsupported on the chain (only revolute, continuous, fixed)"
             ),
-            Self::UnknownJointType => write!(f, "unknown joint type"),
+            Self::UnknownJointType => write!(
+                f,
+                "unknown joint type (URDF's are revolute, continuous, prismatic, fixed, floating, planar; \
+                 the chain may use revolute, continuous and fixed)"
+            ),
             Self::WrongJointCount { found, expected } => write!(
                 f,
                 "found {found} moving joints on the chain, the arm type has {expected}"
@@ -420,7 +432,20 @@ impl fmt::Display for UrdfError {
             UrdfSubject::Joint => write!(f, "joint `{}`: ", self.name)?,
             UrdfSubject::Parser => return write!(f, "{}: {}", self.kind, self.name),
         }
-        write!(f, "{}", self.kind)
+        match self.kind {
+            UrdfErrorKind::UnknownJointType => write!(
+                f,
+                "unknown joint type `{}` (URDF's are revolute, continuous, prismatic, fixed, floating, planar; \
+                 the chain may use revolute, continuous and fixed)",
+                self.detail
+            ),
+            UrdfErrorKind::MissingLink if !self.detail.as_str().is_empty() => write!(
+                f,
+                "no <link> has this name; the nearest: {}",
+                self.detail
+            ),
+            kind => write!(f, "{kind}"),
+        }
     }
 }
 

@@ -97,7 +97,75 @@ fn err(
         line,
         subject,
         name: UrdfName::new(name),
+        detail: UrdfName::new(""),
     }
+}
+
+/// Levenshtein distance between `a` and `b` (characters).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diag = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let up = row[j + 1];
+            row[j + 1] = (up + 1).min(row[j] + 1).min(diag + usize::from(ca != *cb));
+            diag = up;
+        }
+    }
+    row[b.len()]
+}
+
+/// The tie-break between names at the same edit distance: the summed
+/// code-point gaps of aligned characters plus 128 per extra character, so
+/// `panda_link9` is nearer `panda_link8` than `panda_link0`.
+fn char_gap(a: &str, b: &str) -> u32 {
+    let gaps: u32 = a
+        .chars()
+        .zip(b.chars())
+        .map(|(x, y)| (x as u32).abs_diff(y as u32))
+        .sum();
+    gaps + 128 * (a.chars().count().abs_diff(b.chars().count()) as u32)
+}
+
+/// [`UrdfErrorKind::MissingLink`] for `name`, with the (up to three)
+/// nearest link names in [`UrdfError::detail`]; for a requested base or
+/// tip (`at_nearest`) the line is the nearest link's.
+fn missing_link(
+    links: &[Link<'_, '_>],
+    name: &str,
+    node: Node<'_, '_>,
+    at_nearest: bool,
+) -> UrdfError {
+    let mut order: Vec<(usize, u32, usize)> = links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (edit_distance(name, l.name), char_gap(name, l.name), i))
+        .collect();
+    order.sort();
+    let nearest: Vec<&Link<'_, '_>> = order.iter().take(3).map(|&(_, _, i)| &links[i]).collect();
+    let line_node = match (at_nearest, nearest.first()) {
+        (true, Some(l)) => l.node,
+        _ => node,
+    };
+    let mut e = err(
+        UrdfErrorKind::MissingLink,
+        Some(line_node),
+        UrdfSubject::Link,
+        name,
+    );
+    let mut w = Cut {
+        out: [0; 64],
+        len: 0,
+    };
+    for (k, l) in nearest.iter().enumerate() {
+        let sep = if k == 0 { "" } else { ", " };
+        let here = if k == 0 && at_nearest { " (this line)" } else { "" };
+        let _ = core::fmt::write(&mut w, format_args!("{sep}`{}`{here}", l.name));
+    }
+    e.detail = UrdfName::new(core::str::from_utf8(&w.out[..w.len]).unwrap_or(""));
+    e
 }
 
 /// The number of moving (revolute and continuous) joints on the chain from
@@ -129,6 +197,7 @@ fn parse(xml: &str) -> Result<Document<'_>, RobotError> {
             line: e.pos().row,
             subject: UrdfSubject::Parser,
             name: msg,
+            detail: UrdfName::new(""),
         })
     })
 }
@@ -222,11 +291,11 @@ impl<'a, 'i> Model<'a, 'i> {
             }
             links.push(Link { node, name });
         }
-        let find = |name: &str, node: Node<'_, '_>, subject| {
+        let find = |name: &str, node: Node<'_, '_>, requested: bool| {
             links
                 .iter()
                 .position(|l| l.name == name)
-                .ok_or_else(|| err(UrdfErrorKind::MissingLink, Some(node), subject, name))
+                .ok_or_else(|| missing_link(&links, name, node, requested))
         };
         let mut joints: Vec<Joint<'a, 'i>> = Vec::new();
         for node in robot
@@ -245,7 +314,11 @@ impl<'a, 'i> Model<'a, 'i> {
                 "prismatic" => Kind::Unsupported("prismatic"),
                 "planar" => Kind::Unsupported("planar"),
                 "floating" => Kind::Unsupported("floating"),
-                _ => return Err(err(UrdfErrorKind::UnknownJointType, Some(node), j, name)),
+                other => {
+                    let mut e = err(UrdfErrorKind::UnknownJointType, Some(node), j, name);
+                    e.detail = UrdfName::new(other);
+                    return Err(e);
+                }
             };
             let link_of = |tag: &'static str| -> Res<usize> {
                 let missing = || {
@@ -261,7 +334,7 @@ impl<'a, 'i> Model<'a, 'i> {
                 };
                 let el = child(node, tag).ok_or_else(missing)?;
                 let l = el.attribute("link").ok_or_else(missing)?;
-                find(l, el, UrdfSubject::Link)
+                find(l, el, false)
             };
             let parent = link_of("parent")?;
             let ch = link_of("child")?;
@@ -281,8 +354,8 @@ impl<'a, 'i> Model<'a, 'i> {
                 child: ch,
             });
         }
-        let base_i = find(base, robot, UrdfSubject::Link)?;
-        let tip_i = find(tip, robot, UrdfSubject::Link)?;
+        let base_i = find(base, robot, true)?;
+        let tip_i = find(tip, robot, true)?;
         // Walk up from the tip; each link has at most one parent joint, and
         // more steps than joints would mean a cycle.
         let mut path = Vec::new();

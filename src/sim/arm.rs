@@ -18,6 +18,7 @@ use crate::so3;
 
 /// One recorded instant of a run of an `N`-joint arm (default 6).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Sample<const N: usize = 6> {
     /// Time (s).
     pub t: f64,
@@ -70,6 +71,7 @@ pub struct Sample<const N: usize = 6> {
 /// Samples of a run of an `N`-joint arm (default 6) at
 /// `t = 0, sample_period, …, duration`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Recording<const N: usize = 6> {
     /// The samples, in time order (allocated once per run).
     pub samples: Vec<Sample<N>>,

@@ -101,6 +101,7 @@ impl<const N: usize> JointRanges<N> {
 
 /// A joint stopped at an end of its range.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct RangeStop {
     /// Time of the boundary at which it was seen (s).
     pub t: f64,

@@ -113,6 +113,7 @@ pub const NULL_SPACE_SHARE: f64 = 0.25;
 /// What one safe step commanded, and why. Joint-space fields have `N`
 /// entries (6 by default), task-space fields six.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SafeStep<const N: usize = 6> {
     /// The full joint torque `τ` (N·m), `|τᵢ| ≤ limitᵢ`.
     pub tau: SVector<f64, N>,
@@ -278,19 +279,25 @@ impl<const N: usize> SafeController<N> {
     /// [`DEFAULT_BLEND_OFF`]–[`DEFAULT_BLEND_ON`].
     ///
     /// # Errors
-    /// [`ControlError::BadLimit`] (`Period`) unless `period_s` is finite and > 0.
+    /// [`ControlError::BadLimit`] (`Period`) unless `period_s` is finite,
+    /// > 0 and at most [`MAX_CONTROL_PERIOD`](super::MAX_CONTROL_PERIOD)
+    /// (0.1 s: a period of 1000 is milliseconds typed as seconds).
     pub fn new(
         controller: Controller,
         limits: Limits<N>,
         period_s: f64,
     ) -> Result<Self, ControlError> {
         let () = AtLeastSix::<N>::OK;
-        if !(period_s.is_finite() && period_s > 0.0) {
+        if !(period_s.is_finite() && period_s > 0.0 && period_s <= super::MAX_CONTROL_PERIOD) {
             return Err(bad(LimitField::Period, period_s));
         }
         // K_d was checked positive definite by Controller::new.
         let kd_factor = sampled::KdFactor::new(controller.kd()).ok_or(ControlError::BadGain {
             gain: super::Gain::Kd,
+            defect: super::GainDefect::NotPositive {
+                lambda_min: super::error::lambda_min(controller.kd()),
+                semidefinite: false,
+            },
         })?;
         let bound = DEFAULT_ELASTIC_SHARE * limits.torque().min();
         Ok(Self {

@@ -7,7 +7,6 @@
 
 use nalgebra::{Matrix6, SMatrix, SVector, SymmetricEigen, Vector6};
 
-use crate::control::law::all_finite;
 use crate::control::{ControlError, Gain};
 use crate::robot::SerialArm;
 
@@ -48,8 +47,8 @@ pub fn sampled_stability_limit<const N: usize>(
     q: &SVector<f64, N>,
     kd: &Matrix6<f64>,
 ) -> Result<f64, ControlError> {
-    if !all_finite(q) {
-        return Err(ControlError::NonFiniteInput);
+    if let Some(e) = crate::control::error::non_finite(q, crate::control::ControlInput::Position) {
+        return Err(e);
     }
     let kd = crate::control::law::spd(kd, Gain::Kd)?;
     let m = arm.mass_matrix(q);
@@ -63,7 +62,13 @@ pub fn sampled_stability_limit<const N: usize>(
         let mchol = nalgebra::Cholesky::new(m).ok_or(ControlError::NonFiniteTorque)?;
         let a = jb * mchol.solve(&jb.transpose());
         let lk = nalgebra::Cholesky::new(kd)
-            .ok_or(ControlError::BadGain { gain: Gain::Kd })?
+            .ok_or(ControlError::BadGain {
+                gain: Gain::Kd,
+                defect: crate::control::GainDefect::NotPositive {
+                    lambda_min: crate::control::error::lambda_min(&kd),
+                    semidefinite: false,
+                },
+            })?
             .unpack();
         lk.transpose() * a * lk
     };
