@@ -28,7 +28,7 @@ use gic::control::{
 };
 use gic::robot::SerialArm;
 use gic::se3::{self, Pose};
-use nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector6};
+use gic::nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector6};
 
 const POOL: usize = 256;
 

@@ -11,7 +11,7 @@
 //! ```
 //! use gic::control::{Controller, Desired, Potential};
 //! use gic::robot::SerialArm;
-//! use nalgebra::{Matrix3, Matrix6, Vector6};
+//! use gic::nalgebra::{Matrix3, Matrix6, Vector6};
 //!
 //! let arm = SerialArm::ur5e();
 //! let k = Matrix3::identity() * 100.0;

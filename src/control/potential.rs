@@ -136,19 +136,22 @@ pub(crate) fn f_g2_exact_xi(xi: &Vector6<f64>, k_xi: &Matrix6<f64>) -> Vector6<f
 pub enum Potential {
     /// `P₁` on the Lie group (GIC-1), force [`f_g1`].
     LieGroup {
-        /// Translational stiffness `K_p`.
+        /// Translational stiffness `K_p` (N/m).
         kp: Matrix3<f64>,
-        /// Rotational stiffness `K_R`.
+        /// Rotational stiffness `K_R` (N·m: the moment per unit of the
+        /// dimensionless `Ψ_SO(3) = tr(I − R_dᵀR)`; `≈ K_R` N·m/rad for
+        /// small angles, where the moment is `K_R` times the angle).
         kr: Matrix3<f64>,
     },
     /// `P₂` on the Lie algebra with the published force [`f_g2`] (GIC-2).
     LieAlgebra {
-        /// Stiffness `K_ξ` (translation first).
+        /// Stiffness `K_ξ` on `ξ = [b; ψ]` (translation first): N/m on the
+        /// `b` block, N·m/rad on the `ψ` block, N/rad off the diagonal.
         k_xi: Matrix6<f64>,
     },
     /// `P₂` on the Lie algebra with its exact gradient [`f_g2_exact`] (GIC-2*).
     LieAlgebraExact {
-        /// Stiffness `K_ξ` (translation first).
+        /// Stiffness `K_ξ` (translation first; units as for [`Potential::LieAlgebra`]).
         k_xi: Matrix6<f64>,
     },
 }
@@ -161,19 +164,23 @@ fn blkdiag(kb: &Matrix3<f64>, kpsi: &Matrix3<f64>) -> Matrix6<f64> {
 }
 
 impl Potential {
-    /// GIC-1: `P₁` with `K_p`, `K_R`.
+    /// GIC-1: `P₁` with `K_p` (N/m), `K_R` (N·m).
     pub fn lie_group(kp: Matrix3<f64>, kr: Matrix3<f64>) -> Self {
         Self::LieGroup { kp, kr }
     }
 
-    /// GIC-2 as published: `P₂` with `K_ξ = blkdiag(K_b, K_ψ)` and `f_G2 = K_ξ ξ`.
+    /// GIC-2 as published: `P₂` with `K_ξ = blkdiag(K_b, K_ψ)` (`K_b` in
+    /// N/m, `K_ψ` in N·m/rad) and `f_G2 = K_ξ ξ`. Checked by
+    /// [`Controller::new`](super::Controller::new), which names a bad block
+    /// as [`Gain::Kb`](super::Gain::Kb) or [`Gain::KPsi`](super::Gain::KPsi).
     pub fn lie_algebra(kb: Matrix3<f64>, kpsi: Matrix3<f64>) -> Self {
         Self::LieAlgebra {
             k_xi: blkdiag(&kb, &kpsi),
         }
     }
 
-    /// GIC-2*: `P₂` with `K_ξ = blkdiag(K_b, K_ψ)` and `f_G2* = 𝓑_ξᵀ K_ξ ξ`.
+    /// GIC-2*: `P₂` with `K_ξ = blkdiag(K_b, K_ψ)` (units as
+    /// [`Potential::lie_algebra`]) and `f_G2* = 𝓑_ξᵀ K_ξ ξ`.
     pub fn lie_algebra_exact(kb: Matrix3<f64>, kpsi: Matrix3<f64>) -> Self {
         Self::LieAlgebraExact {
             k_xi: blkdiag(&kb, &kpsi),

@@ -37,7 +37,7 @@ pub const DEFAULT_NULL_SPACE_DAMPING: f64 = 1.0;
 ///
 /// ```
 /// use gic::control::Posture;
-/// use nalgebra::{SMatrix, SVector};
+/// use gic::nalgebra::{SMatrix, SVector};
 ///
 /// let k = SMatrix::<f64, 7, 7>::identity() * 10.0;
 /// let d = SMatrix::<f64, 7, 7>::identity() * 2.0;
@@ -395,7 +395,7 @@ fn back_substitute<const N: usize>(
 /// ```
 /// use gic::control::dynamically_consistent_inverse;
 /// use gic::robot::SerialArm;
-/// use nalgebra::{Matrix6, Vector6};
+/// use gic::nalgebra::{Matrix6, Vector6};
 ///
 /// let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
 /// let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);

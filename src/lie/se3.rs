@@ -54,7 +54,7 @@ impl Pose {
     ///
     /// ```
     /// use gic::se3::Pose;
-    /// use nalgebra::Matrix4;
+    /// use gic::nalgebra::Matrix4;
     /// let mut m = Matrix4::identity();
     /// m[(0, 3)] = 0.5;
     /// assert!(Pose::from_homogeneous(&m).is_ok());

@@ -271,7 +271,7 @@ pub(crate) fn left_jacobian_apply(
 ///
 /// ```
 /// use gic::so3;
-/// use nalgebra::Matrix3;
+/// use gic::nalgebra::Matrix3;
 /// let r = so3::rotation_from_matrix(&Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0));
 /// assert!(r.is_ok());
 /// assert!(so3::rotation_from_matrix(&(Matrix3::identity() * 1.01)).is_err());

@@ -117,7 +117,7 @@ impl<const N: usize> SerialArm<N> {
     /// ```
     /// use gic::control::Limits;
     /// use gic::robot::SerialArm;
-    /// use nalgebra::Vector6;
+    /// use gic::nalgebra::Vector6;
     /// let xml = include_str!("../../tests/data/ur5e_dh.urdf");
     /// let arm = SerialArm::<6>::from_urdf(xml, "base", "flange").unwrap();
     /// let (_lower, _upper, velocity, effort) = arm.limit_arrays().unwrap();

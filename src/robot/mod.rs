@@ -55,7 +55,7 @@
 //! # Example
 //! ```
 //! use gic::robot::{JointTrig, SerialArm};
-//! use nalgebra::Vector6;
+//! use gic::nalgebra::Vector6;
 //!
 //! let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
 //! let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);

@@ -160,7 +160,7 @@ impl<const N: usize> SerialArm<N> {
     ///
     /// ```
     /// use gic::robot::SerialArm;
-    /// use nalgebra::{Matrix3, Vector3, Vector6};
+    /// use gic::nalgebra::{Matrix3, Vector3, Vector6};
     /// // A 1.2 kg gripper, COM 6 cm out along the flange axis.
     /// let bare = SerialArm::ur5e();
     /// let arm = bare

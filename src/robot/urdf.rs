@@ -695,7 +695,7 @@ impl<const N: usize> SerialArm<N> {
     ///
     /// ```
     /// use gic::robot::SerialArm;
-    /// use nalgebra::Vector6;
+    /// use gic::nalgebra::Vector6;
     /// let xml = include_str!("../../tests/data/ur5e_dh.urdf");
     /// let arm = SerialArm::<6>::from_urdf(xml, "base", "flange").unwrap();
     /// let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);

@@ -141,7 +141,7 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
 /// ```
 /// use gic::control::Posture;
 /// use gic::sim::ControllerWithPosture;
-/// use nalgebra::{SMatrix, SVector};
+/// use gic::nalgebra::{SMatrix, SVector};
 ///
 /// let (_, gic1) = gic::sim::paper::controllers()?[0];
 /// let k = SMatrix::<f64, 7, 7>::identity() * 10.0;

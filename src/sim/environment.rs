@@ -23,7 +23,7 @@ use crate::se3::Pose;
 /// ```
 /// use gic::robot::SerialArm;
 /// use gic::sim::{paper, simulate_arm_with_environment, ControlTiming, Integrator, Plant, SimConfig, Wall};
-/// use nalgebra::Vector6;
+/// use gic::nalgebra::Vector6;
 ///
 /// let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
 /// let [(_, gic1), _, _] = paper::controllers()?;

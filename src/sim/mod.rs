@@ -15,7 +15,7 @@
 //! ```
 //! use gic::robot::SerialArm;
 //! use gic::sim::{paper, simulate_arm, ControlTiming, Integrator, SimConfig};
-//! use nalgebra::Vector6;
+//! use gic::nalgebra::Vector6;
 //!
 //! let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
 //! let [(_, gic1), _, _] = paper::controllers()?;
@@ -38,7 +38,7 @@
 //! ```
 //! use gic::robot::SerialArm;
 //! use gic::sim::{paper, simulate_arm, simulate_arm_on, Divergence, GravityCompensation, Plant, SimConfig, SimError};
-//! use nalgebra::Vector6;
+//! use gic::nalgebra::Vector6;
 //!
 //! let model = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
 //! let truth = SerialArm::ur5e_seo2024();

@@ -10,7 +10,7 @@ use crate::control::error::{ControlError, LimitField};
 ///
 /// ```
 /// use gic::control::Limits;
-/// use nalgebra::{SVector, Vector6};
+/// use gic::nalgebra::{SVector, Vector6};
 ///
 /// let ur5e = Limits::ur5e();
 /// assert_eq!(ur5e.torque()[3], 28.0);

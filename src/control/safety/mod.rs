@@ -46,7 +46,7 @@
 //! ```
 //! use gic::control::{Controller, Desired, Limits, Potential, SafeController};
 //! use gic::robot::SerialArm;
-//! use nalgebra::{Matrix3, Matrix6, Vector6};
+//! use gic::nalgebra::{Matrix3, Matrix6, Vector6};
 //!
 //! let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
 //! let k = Matrix3::identity() * 100.0;

@@ -20,7 +20,7 @@ use crate::robot::SerialArm;
 /// ```
 /// use gic::control::sampled_stability_limit;
 /// use gic::robot::SerialArm;
-/// use nalgebra::{Matrix6, Vector6};
+/// use gic::nalgebra::{Matrix6, Vector6};
 ///
 /// let q0 = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
 /// let kd = Matrix6::identity() * 50.0;
