@@ -327,12 +327,6 @@ pub(crate) fn jacobian_dot_from<const N: usize>(
     jd
 }
 
-/// `Rz(θ) Rx(α)`.
-#[inline(always)]
-pub(crate) fn link_rotation(ca: f64, sa: f64, c: f64, s: f64) -> Matrix3<f64> {
-    Matrix3::new(c, -s * ca, s * sa, s, c * ca, -c * sa, 0.0, sa, ca)
-}
-
 /// A 6×6 closed-form Jacobian as `6 × N` (only called when `N = 6`).
 #[inline(always)]
 fn widen<const N: usize>(j6: &nalgebra::Matrix6<f64>) -> SMatrix<f64, 6, N> {

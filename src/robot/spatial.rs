@@ -4,6 +4,14 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+/// `Rz(θ) Rx(α)`: a DH link's rotation from `cos α`, `sin α`, `cos θ`,
+/// `sin θ` (kept here, beside the placements that use it, so that
+/// `spatial` depends on no other module of `robot`).
+#[inline(always)]
+pub(crate) fn link_rotation(ca: f64, sa: f64, c: f64, s: f64) -> Matrix3<f64> {
+    Matrix3::new(c, -s * ca, s * sa, s, c * ca, -c * sa, 0.0, sa, ca)
+}
+
 /// A twist (or a twist derivative) `[v; ω]` referred to a frame's origin.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Motion {
@@ -436,7 +444,7 @@ impl Step for DhGeom {
     }
     #[inline(always)]
     fn rotation(&self, c: f64, s: f64) -> Matrix3<f64> {
-        super::kinematics::link_rotation(self.ca, self.sa, c, s)
+        link_rotation(self.ca, self.sa, c, s)
     }
     #[inline(always)]
     fn rise(&self, u: &Vector3<f64>) -> f64 {
@@ -613,7 +621,7 @@ impl Step for ChainStep {
     #[inline(always)]
     fn rotation(&self, c: f64, s: f64) -> Matrix3<f64> {
         match self.rx {
-            Some(_) => super::kinematics::link_rotation(self.ca, self.sa, c, s),
+            Some(_) => link_rotation(self.ca, self.sa, c, s),
             None => Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0) * self.r,
         }
     }
