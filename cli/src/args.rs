@@ -168,23 +168,15 @@ pub struct OutDir {
     pub out: PathBuf,
 }
 
-/// `gic reproduce` options.
+/// Which arm a command runs: `--robot` or `--urdf FILE --base L --tip L`,
+/// with its start and target. Shared by `reproduce` and `contact`; turned
+/// into a 6- or 7-joint arm in one place (`arm_source::dispatch`).
 #[derive(Debug, Clone, PartialEq, Args)]
-#[command(
-    after_help = "Writes DIR/table.md (also printed), DIR/summary.json, one CSV per run and SVG plots.\n\
-Exit status 0 if every run completed, 1 if a run failed (the others are still written, each failure named on stderr), 2 for usage errors."
-)]
-pub struct ReproduceOpts {
-    #[command(flatten)]
-    #[allow(missing_docs)]
-    pub out: OutDir,
-    /// Hold period and tolerances.
-    #[command(flatten)]
-    pub sim: SimSettings,
-    /// The robot [default: ur5e]: ur5e runs both UR5e models into DIR; panda runs the Franka Panda into DIR/panda.
+pub struct ArmArgs {
+    /// The robot [default: ur5e]: ur5e (reproduce: both UR5e models into DIR); panda (the Franka Panda, outputs in DIR/panda).
     #[arg(long, value_name = "ROBOT", value_enum, conflicts_with = "urdf")]
     pub robot: Option<Robot>,
-    /// Load the arm from this URDF file (6 or 7 moving joints from --base to --tip; 0.1 kg m^2 armature per joint); outputs go to DIR/<file stem>.
+    /// Load the arm from this URDF file (6 or 7 moving joints from --base to --tip; 0.1 kg m^2 armature per joint; limits from its <limit> tags); outputs go to DIR/<file stem>.
     #[arg(long, value_name = "FILE", requires_all = ["base", "tip", "q0"])]
     pub urdf: Option<PathBuf>,
     /// The URDF chain's base link.
@@ -199,6 +191,24 @@ pub struct ReproduceOpts {
     /// Target position [m], base frame (--urdf or panda; default FK(q0) + (0.1, 0.2, -0.1)).
     #[arg(long = "target-position", value_name = "X,Y,Z", value_parser = parse_position, allow_hyphen_values = true)]
     pub target_position: Option<Position>,
+}
+
+/// `gic reproduce` options.
+#[derive(Debug, Clone, PartialEq, Args)]
+#[command(
+    after_help = "Writes DIR/table.md (also printed), DIR/summary.json, one CSV per run and SVG plots.\n\
+Exit status 0 if every run completed, 1 if a run failed (the others are still written, each failure named on stderr), 2 for usage errors."
+)]
+pub struct ReproduceOpts {
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub out: OutDir,
+    /// Hold period and tolerances.
+    #[command(flatten)]
+    pub sim: SimSettings,
+    /// The robot: the UR5e (default), the Panda, or a URDF arm.
+    #[command(flatten)]
+    pub arm: ArmArgs,
     /// Null-space posture stiffness [N m/rad] of an arm of more than 6 joints: K_n = K I toward q_n = q0 (default: none, damping only).
     #[arg(long = "posture-stiffness", value_name = "K", value_parser = parse_gain, allow_hyphen_values = true)]
     pub posture_stiffness: Option<f64>,
@@ -272,6 +282,9 @@ pub struct ContactOpts {
     #[command(flatten)]
     #[allow(missing_docs)]
     pub out: OutDir,
+    /// The robot: the UR5e (default), the Panda, or a URDF arm.
+    #[command(flatten)]
+    pub arm: ArmArgs,
 }
 
 /// `gic simulate` options.
@@ -660,9 +673,9 @@ mod tests {
     fn reproduce_robot_and_urdf_options() {
         match p(&["reproduce"]).unwrap() {
             Command::Reproduce(o) => {
-                assert_eq!(o.robot, None);
-                assert_eq!((o.urdf, o.base, o.tip), (None, None, None));
-                assert_eq!((o.q0, o.target_position), (None, None));
+                assert_eq!(o.arm.robot, None);
+                assert_eq!((o.arm.urdf, o.arm.base, o.arm.tip), (None, None, None));
+                assert_eq!((o.arm.q0, o.arm.target_position), (None, None));
             }
             c => panic!("{c:?}"),
         }
@@ -677,9 +690,9 @@ mod tests {
         .unwrap()
         {
             Command::Reproduce(o) => {
-                assert_eq!(o.robot, Some(Robot::Panda));
-                assert_eq!(o.q0, Some(JointList(vec![-0.5, 1.0, 0.2])));
-                assert_eq!(o.target_position, Some(Position([0.4, -0.2, 0.6])));
+                assert_eq!(o.arm.robot, Some(Robot::Panda));
+                assert_eq!(o.arm.q0, Some(JointList(vec![-0.5, 1.0, 0.2])));
+                assert_eq!(o.arm.target_position, Some(Position([0.4, -0.2, 0.6])));
             }
             c => panic!("{c:?}"),
         }
@@ -697,10 +710,10 @@ mod tests {
         .unwrap()
         {
             Command::Reproduce(o) => {
-                assert_eq!(o.urdf, Some(PathBuf::from("a.urdf")));
-                assert_eq!(o.base.as_deref(), Some("b0"));
-                assert_eq!(o.tip.as_deref(), Some("t"));
-                assert_eq!(o.q0.map(|q| q.0.len()), Some(6));
+                assert_eq!(o.arm.urdf, Some(PathBuf::from("a.urdf")));
+                assert_eq!(o.arm.base.as_deref(), Some("b0"));
+                assert_eq!(o.arm.tip.as_deref(), Some("t"));
+                assert_eq!(o.arm.q0.map(|q| q.0.len()), Some(6));
             }
             c => panic!("{c:?}"),
         }

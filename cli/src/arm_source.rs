@@ -1,7 +1,10 @@
-//! Where `gic reproduce` finds an arm other than the UR5e: the Franka
-//! Panda (`--robot panda`, the example-robot-data URDF embedded in the
-//! binary) or a URDF file (`--urdf FILE --base LINK --tip LINK`), with the
-//! paper's two cases on it ([`paper::Case`]).
+//! Where a command finds an arm other than the UR5e: the Franka Panda
+//! (`--robot panda`, the example-robot-data URDF embedded in the binary) or
+//! a URDF file (`--urdf FILE --base LINK --tip LINK`), with the paper's two
+//! cases on it ([`paper::Case`]); and the one place that turns that choice
+//! into a 6- or 7-joint arm and runs a command generic in the joint count
+//! ([`dispatch`], [`ForArm`]). `reproduce`, `contact` and `simulate` go
+//! through it; this module uses none of them.
 //!
 //! - **Chain.** `SerialArm::<N>::from_urdf(xml, base, tip)` with `N` the
 //!   number of moving joints between the two links
@@ -18,10 +21,10 @@
 //!   `FK(q0).p + ` [`TARGET_OFFSET`] = (0.1, 0.2, −0.1) m; rotation
 //!   `Rot((1,1,1)/√3, π − 0.01) · R0`, as on the UR5e.
 
-use super::args::{ReproduceOpts, Robot};
+use super::args::{ArmArgs, ReproduceOpts, Robot};
 use super::runs;
 use super::Failure;
-use gic::control::{Posture, DEFAULT_NULL_SPACE_DAMPING};
+use gic::control::{Limits, Posture, DEFAULT_NULL_SPACE_DAMPING};
 use gic::nalgebra::{SMatrix, SVector, Vector3};
 use gic::robot::SerialArm;
 use gic::sim::paper;
@@ -118,28 +121,20 @@ fn robot_name(path: &std::path::Path) -> String {
 /// # Errors
 /// [`Failure::Usage`] for `--q0` / `--target-position` with the UR5e, or an
 /// unreadable URDF file.
-pub fn source(opts: &ReproduceOpts) -> Result<Option<Source>, Failure> {
+pub fn source(opts: &ArmArgs) -> Result<Option<Source>, Failure> {
     let q0 = opts.q0.as_ref().map(|l| l.0.clone());
     let target = opts.target_position.map(|p| p.0);
     if let Some(path) = &opts.urdf {
-        let xml = std::fs::read_to_string(path)
-            .map_err(|e| Failure::Usage(format!("cannot read URDF {}: {e}", path.display())))?;
-        return Ok(Some(Source {
-            name: robot_name(path),
-            origin: format!("{}", path.display()),
-            xml,
-            base: opts.base.clone().unwrap_or_default(),
-            tip: opts.tip.clone().unwrap_or_default(),
+        return Ok(Some(Source::urdf_file(
+            path,
+            opts.base.as_deref().unwrap_or_default(),
+            opts.tip.as_deref().unwrap_or_default(),
             q0,
             target,
-            panda: false,
-        }));
+        )?));
     }
     match opts.robot.unwrap_or(Robot::Ur5e) {
         Robot::Ur5e => {
-            if opts.posture_stiffness.is_some() || opts.posture_damping.is_some() {
-                return Err(Failure::Usage(NO_NULL_SPACE.into()));
-            }
             if q0.is_some() || target.is_some() {
                 return Err(Failure::Usage(
                     "--q0 and --target-position apply to --robot panda and --urdf (the UR5e runs REFERENCE §5's start and target)".into(),
@@ -147,17 +142,93 @@ pub fn source(opts: &ReproduceOpts) -> Result<Option<Source>, Failure> {
             }
             Ok(None)
         }
-        Robot::Panda => Ok(Some(Source {
+        Robot::Panda => Ok(Some(Source::panda(q0, target))),
+    }
+}
+
+impl Source {
+    /// The embedded Panda, from `q0` (default its ready pose) to `target`.
+    pub fn panda(q0: Option<Vec<f64>>, target: Option<[f64; 3]>) -> Source {
+        Source {
             name: "panda".into(),
             origin: format!("example-robot-data panda.urdf, {PANDA_BASE} to {PANDA_TIP}"),
-            xml: panda_urdf()?.to_string(),
+            xml: PANDA_URDF.to_string(),
             base: PANDA_BASE.into(),
             tip: PANDA_TIP.into(),
             q0,
             target,
             panda: true,
-        })),
+        }
     }
+
+    /// The chain `base` → `tip` of the URDF file at `path`, named after
+    /// the file's stem.
+    ///
+    /// # Errors
+    /// [`Failure::Usage`] naming the file if it cannot be read.
+    pub fn urdf_file(
+        path: &std::path::Path,
+        base: &str,
+        tip: &str,
+        q0: Option<Vec<f64>>,
+        target: Option<[f64; 3]>,
+    ) -> Result<Source, Failure> {
+        let xml = std::fs::read_to_string(path)
+            .map_err(|e| Failure::Usage(format!("cannot read URDF {}: {e}", path.display())))?;
+        Ok(Source {
+            name: robot_name(path),
+            origin: format!("{}", path.display()),
+            xml,
+            base: base.into(),
+            tip: tip.into(),
+            q0,
+            target,
+            panda: false,
+        })
+    }
+}
+
+/// A command generic in the joint count: [`dispatch`] loads the arm and
+/// calls [`ForArm::run`] with `N = 6` or `N = 7`.
+pub trait ForArm {
+    /// What the command returns.
+    type Output;
+    /// Runs the command on `arm`.
+    fn run<const N: usize>(self, arm: &Arm<N>) -> Self::Output;
+}
+
+/// The one place where a `--robot` / `--urdf` choice (or a scenario's
+/// robot) becomes an arm of a known size: loads `src` and runs `command`
+/// on it.
+///
+/// # Errors
+/// [`Failure::Usage`] as [`load`].
+pub fn dispatch<C: ForArm>(src: &Source, command: C) -> Result<C::Output, Failure> {
+    Ok(match load(src)? {
+        Loaded::Six(arm) => command.run(arm.as_ref()),
+        Loaded::Seven(arm) => command.run(arm.as_ref()),
+    })
+}
+
+/// The safety layer's limits of an arm loaded from URDF: torque from each
+/// joint's `effort`, speed from its `velocity`.
+///
+/// # Errors
+/// A message naming the first joint without a finite, positive effort or
+/// velocity (or a file without `<limit>` tags).
+pub fn urdf_limits<const N: usize>(arm: &Arm<N>) -> Result<Limits<N>, String> {
+    let (_, _, velocity, effort) = arm.arm.limit_arrays().ok_or_else(|| {
+        format!(
+            "{}: the chain's joints carry no <limit effort velocity>, which the safety layer needs",
+            arm.origin
+        )
+    })?;
+    Limits::new(SVector::from(effort), SVector::from(velocity)).map_err(|e| {
+        format!(
+            "{}: the URDF's <limit effort velocity>: {e}",
+            arm.origin
+        )
+    })
 }
 
 /// One line: a loader's message may span several.
@@ -179,7 +250,7 @@ pub fn load(src: &Source) -> Result<Loaded, Failure> {
         6 => Ok(Loaded::Six(Box::new(build::<6>(src, &what)?))),
         7 => Ok(Loaded::Seven(Box::new(build::<7>(src, &what)?))),
         n => Err(Failure::Usage(format!(
-            "{what}: the chain has {n} moving joints; gic reproduce runs arms of 6 or 7"
+            "{what}: the chain has {n} moving joints; gic runs arms of 6 or 7"
         ))),
     }
 }
@@ -231,7 +302,8 @@ const NO_NULL_SPACE: &str = "--posture-stiffness and --posture-damping apply to 
 /// `D_n = D·I` (default [`DEFAULT_NULL_SPACE_DAMPING`]), `q_n = q0`.
 ///
 /// # Errors
-/// [`Failure::Usage`] for either option with `N = 6`; for gains the
+/// [`Failure::Usage`] for either option with `N = 6` (and
+/// [`check_posture_options`] for the UR5e path); for gains the
 /// control module refuses (the parser already takes only finite values
 /// ≥ 0).
 pub fn posture<const N: usize>(
@@ -257,6 +329,18 @@ pub fn posture<const N: usize>(
             "--posture-stiffness {k}, --posture-damping {d}: {e}"
         ))
     })
+}
+
+/// `--posture-stiffness` / `--posture-damping` on the UR5e path (no null
+/// space).
+///
+/// # Errors
+/// [`Failure::Usage`] if either is given.
+pub fn check_posture_options(opts: &ReproduceOpts) -> Result<(), Failure> {
+    if opts.posture_stiffness.is_some() || opts.posture_damping.is_some() {
+        return Err(Failure::Usage(NO_NULL_SPACE.into()));
+    }
+    Ok(())
 }
 
 /// The header line naming the null-space law of an `N > 6`-joint run
@@ -287,22 +371,13 @@ pub fn null_space_line<const N: usize>(posture: Option<&Posture<N>>) -> Option<S
     })
 }
 
-/// `gic reproduce` on a 7-joint arm ([`run_arm`](super::reproduce::run_arm)
-/// with `N = 7`: GIC with the control module's default null-space damping,
-/// or the posture task of [`posture`]).
-pub fn reproduce_seven(arm: &Arm<7>, opts: &ReproduceOpts) -> Result<String, Failure> {
-    super::reproduce::run_arm(arm, opts)
-}
-
 // ===================================================================== //
 // The URDF loader (`SerialArm::from_urdf`, `gic::robot::moving_joint_count`)
 // and the embedded Panda file.
 // ===================================================================== //
 
 /// The embedded Panda URDF (example-robot-data, `tests/data/README.md`).
-fn panda_urdf() -> Result<&'static str, Failure> {
-    Ok(include_str!("../../tests/data/panda.urdf"))
-}
+pub const PANDA_URDF: &str = include_str!("../../tests/data/panda.urdf");
 
 /// Moving joints from `base` to `tip`.
 fn joint_count(xml: &str, base: &str, tip: &str) -> Result<usize, String> {
@@ -318,6 +393,10 @@ fn from_urdf<const N: usize>(xml: &str, base: &str, tip: &str) -> Result<SerialA
 mod tests {
     use super::*;
     use crate::args::{parse, Command, Parsed};
+
+    fn arm_opts(args: &[&str]) -> ArmArgs {
+        opts(args).arm
+    }
 
     fn opts(args: &[&str]) -> ReproduceOpts {
         match parse(std::iter::once("reproduce").chain(args.iter().copied())) {
@@ -351,11 +430,11 @@ mod tests {
 
     #[test]
     fn the_ur5e_is_the_default_and_takes_no_start_or_target() {
-        assert_eq!(source(&opts(&[])).unwrap(), None);
-        assert_eq!(source(&opts(&["--robot", "ur5e"])).unwrap(), None);
-        let m = usage(source(&opts(&["--q0", "1,2,3,4,5,6"])));
+        assert_eq!(source(&arm_opts(&[])).unwrap(), None);
+        assert_eq!(source(&arm_opts(&["--robot", "ur5e"])).unwrap(), None);
+        let m = usage(source(&arm_opts(&["--q0", "1,2,3,4,5,6"])));
         assert!(m.contains("--q0 and --target-position apply to"), "{m}");
-        usage(source(&opts(&[
+        usage(source(&arm_opts(&[
             "--robot",
             "ur5e",
             "--target-position",
@@ -365,7 +444,7 @@ mod tests {
 
     #[test]
     fn an_unreadable_urdf_is_a_usage_error_naming_the_file() {
-        let m = usage(source(&opts(&[
+        let m = usage(source(&arm_opts(&[
             "--urdf",
             "/nonexistent/arm.urdf",
             "--base",
@@ -459,7 +538,7 @@ mod tests {
             &SVector::zeros(),
         ));
         assert_eq!(m, NO_NULL_SPACE);
-        let m = usage(source(&opts(&["--posture-damping", "2"])));
+        let m = usage(check_posture_options(&opts(&["--posture-damping", "2"])));
         assert_eq!(m, NO_NULL_SPACE);
     }
 

@@ -4,7 +4,7 @@
 //! `gic simulate` ([`write_outputs`]).
 
 use super::args::{Law, ReproduceOpts, SimSettings};
-use super::arm_source::{self, Arm, Loaded};
+use super::arm_source::{self, Arm, ForArm};
 use super::format::{self, RunSummary, CONTROLLERS, MODELS, SCENARIOS};
 use super::metrics::{self, Point};
 use super::outdir::Staging;
@@ -12,7 +12,7 @@ use super::plot::{self, Legend, Panel, Series, Style};
 use super::runs;
 use super::so2;
 use super::Failure;
-use gic::control::{Controller, Posture};
+use gic::control::Posture;
 use gic::nalgebra::SVector;
 use gic::sim::{paper, simulate_arm, ArmController, ControllerWithPosture, Trajectory};
 use rayon::prelude::*;
@@ -249,12 +249,22 @@ fn paper_jobs(models: &[&str]) -> Vec<Job> {
 /// ([`arm_source`]); returns the Markdown table. Every output is written
 /// even if a run fails; then the result is [`Failure::Runs`].
 pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
-    match arm_source::source(opts)? {
-        None => run_ur5e(opts),
-        Some(src) => match arm_source::load(&src)? {
-            Loaded::Six(arm) => run_arm(arm.as_ref(), opts),
-            Loaded::Seven(arm) => arm_source::reproduce_seven(arm.as_ref(), opts),
-        },
+    match arm_source::source(&opts.arm)? {
+        None => {
+            arm_source::check_posture_options(opts)?;
+            run_ur5e(opts)
+        }
+        Some(src) => arm_source::dispatch(&src, OnArm(opts))?,
+    }
+}
+
+/// `gic reproduce` as a command generic in the joint count.
+struct OnArm<'a>(&'a ReproduceOpts);
+
+impl ForArm for OnArm<'_> {
+    type Output = Result<String, Failure>;
+    fn run<const N: usize>(self, arm: &Arm<N>) -> Self::Output {
+        run_arm(arm, self.0)
     }
 }
 
@@ -351,10 +361,7 @@ pub fn arm_out_dir<const N: usize>(robot: &Arm<N>, opts: &ReproduceOpts) -> Path
 /// laws and the paper's gains: the same tables, `summary.json`, CSVs and
 /// plots as for the UR5e, in [`arm_out_dir`], the model named after the
 /// robot.
-pub fn run_arm<const N: usize>(robot: &Arm<N>, opts: &ReproduceOpts) -> Result<String, Failure>
-where
-    Controller: ArmController<N>,
-{
+pub fn run_arm<const N: usize>(robot: &Arm<N>, opts: &ReproduceOpts) -> Result<String, Failure> {
     let start = Instant::now();
     let posture = arm_source::posture(opts, &robot.case.q0)?;
     let out_dir = arm_out_dir(robot, opts);
@@ -432,15 +439,12 @@ pub fn null_space_table<const N: usize>(
 /// The runs of [`run_arm`]: each (case, law) held and continuous; with
 /// `posture`, each law runs as [`ControllerWithPosture`] (torque, Lyapunov
 /// function and dissipation with the posture task), else as the plain
-/// [`Controller`].
+/// [`Controller`](gic::control::Controller).
 pub fn arm_outcomes<const N: usize>(
     robot: &Arm<N>,
     settings: &SimSettings,
     posture: Option<&Posture<N>>,
-) -> Vec<Outcome>
-where
-    Controller: ArmController<N>,
-{
+) -> Vec<Outcome> {
     let held_cfg = runs::config(
         settings,
         Some(settings.period),
@@ -545,7 +549,7 @@ mod tests {
         assert_eq!(arm_out_dir(&robot, &o), PathBuf::from("res/r"));
     }
 
-    /// A 7-joint DH arm (iiwa-like kinematics) through `reproduce_seven`,
+    /// A 7-joint DH arm (iiwa-like kinematics) through `run_arm`,
     /// from a start whose two cases stay clear of singular configurations
     /// (from several others the tracking case runs into one and diverges):
     /// every run completes, the outputs land in
@@ -590,7 +594,7 @@ mod tests {
         let crate::args::Parsed::Run(crate::args::Command::Reproduce(o)) = o else {
             panic!()
         };
-        let table = arm_source::reproduce_seven(&robot, &o).unwrap();
+        let table = run_arm(&robot, &o).unwrap();
         assert!(table.contains("### regulation, model iiwa-dh"), "{table}");
         let out = dir.join("iiwa-dh");
         let json = std::fs::read_to_string(out.join("summary.json")).unwrap();
