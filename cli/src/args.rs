@@ -347,11 +347,13 @@ pub enum Command {
     /// (5 s), and a joint path through the wrist singularity q5 = 0 at t = 1 s (3 s).
     /// A plain run that fails (refused or diverged) is a result, not an error.
     Safety(SafetyOpts),
-    /// The UR5e tool pushed into a stiff wall (1e5 N/m), safe at 500 Hz, with the port identity.
+    /// The tool pushed into a stiff wall (1e5 N/m), safe at 500 Hz (UR5e) or 1 kHz, with the port identity.
     ///
-    /// The paper's regulation case on the ur5e model with a wall 3 cm beyond the
-    /// start toward the target, so the target lies behind it: for gic1, gic2 and
-    /// gic2-exact, a run with SafeController (UR5e limits, torque held for 2 ms)
+    /// The paper's regulation case on the ur5e model (or --robot panda, or --urdf)
+    /// with a wall 3 cm beyond the start toward the target, so the target lies
+    /// behind it: for gic1, gic2 and gic2-exact, a run with SafeController (UR5e
+    /// limits and 2 ms on the UR5e; the URDF's limits, SafeController::for_arm and
+    /// 1 ms on another arm)
     /// gives the contact force, penetration and rebound, and a companion run of
     /// the plain law with continuous control gives the residual of the port
     /// identity V(t) - V(0) + int e_V^T K_d e_V = int (V - V*_d)^T F_ext.

@@ -1,4 +1,7 @@
-//! `gic contact`: the UR5e tool pushed into a stiff wall (issue 13, item 4).
+//! `gic contact`: the tool pushed into a stiff wall (issue 13, item 4), on
+//! the UR5e (default), the Panda (`--robot panda`) or a URDF arm (`--urdf`),
+//! through [`arm_source::dispatch`]: the command is generic in the joint
+//! count.
 //!
 //! Geometry: the paper's regulation case (target position and the rotation
 //! error π − 0.01, from `q0` at rest) with a wall in the way. With `p₀` the
@@ -10,10 +13,14 @@
 //! [`WALL_DAMPING`].
 //!
 //! Two runs per controller, on the `ur5e` model (official link table +
-//! armature) with the paper's gains:
-//! - **safe**: `SafeController::new(law, Limits::ur5e(), 2 ms)`, torque held
-//!   for 2 ms (UR's 500 Hz), every command recorded. Contact force,
-//!   penetration and rebound come from this run.
+//! armature) or the chosen arm (0.1 kg·m² armature per joint) with the
+//! paper's gains:
+//! - **safe**: on the UR5e `SafeController::new(law, Limits::ur5e(), 2 ms)`,
+//!   torque held for 2 ms (UR's 500 Hz); on another arm
+//!   `SafeController::for_arm(law, limits, 1 ms, arm)` with the URDF's
+//!   `<limit effort velocity>`, torque held for 1 ms (libfranka's 1 kHz).
+//!   Every command recorded. Contact force, penetration and rebound come
+//!   from this run.
 //! - **companion**: the plain law with continuous control (Dormand–Prince
 //!   rtol = atol = 1e−11), for the port identity
 //!   `V(t) − V(0) + ∫e_VᵀK_d e_V = ∫(V − V*_d)ᵀF_ext`; its relative residual
@@ -23,25 +30,28 @@
 //!   GIC-2*; for the published GIC-2 it is the integral of its extra term.
 
 use super::args::{ContactOpts, Law, Model, SimSettings};
+use super::arm_source::{self, Arm, ForArm};
 use super::format::{controller_label, sig4, to_json_lines, CONTROLLERS};
 use super::outdir::Staging;
 use super::plot::{self, Legend, Panel, Series, Style};
 use super::runs;
 use super::Failure;
 use gic::control::{Limits, SafeController};
-use gic::nalgebra::{Vector3, Vector6};
+use gic::nalgebra::{SVector, Vector3};
 use gic::robot::SerialArm;
 use gic::sim::{
     paper, simulate_arm_with_environment, ArmController, ControlTiming, Integrator, Plant,
-    Recording, SimConfig, Wall,
+    Recording, Sample, SimConfig, Wall,
 };
 use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write;
 use std::time::Instant;
 
-/// Control period of the safe runs [s] (500 Hz).
+/// Control period of the safe runs on the UR5e [s] (500 Hz).
 pub const PERIOD: f64 = 0.002;
+/// Control period of the safe runs on any other arm [s] (1 kHz, libfranka's rate).
+pub const OTHER_PERIOD: f64 = 0.001;
 /// Distance from the start position to the wall's plane, toward the target [m].
 pub const WALL_OFFSET: f64 = 0.03;
 /// Wall stiffness [N/m].
@@ -54,20 +64,56 @@ pub const DURATION: f64 = paper::DURATION;
 pub const COMPANION_SAMPLE_PERIOD: f64 = PERIOD;
 /// Tolerance of the companion runs (rtol = atol).
 pub const COMPANION_TOL: f64 = 1e-11;
-/// Model of every run.
+/// Model of the default run.
 pub const MODEL: Model = Model::Ur5e;
 
-/// The wall of the scenario for `arm` (see the module docs).
-pub fn wall(arm: &SerialArm<6>) -> Result<Wall, String> {
-    let p0 = *arm.forward_kinematics(&paper::q0()).translation();
-    let pd = *paper::regulation_target(arm).translation();
+/// The default arm: the `ur5e` model with REFERENCE §5's case.
+pub fn ur5e() -> Arm<6> {
+    Arm {
+        name: MODEL.name().into(),
+        origin: format!(
+            "official UR5e link table + {} kg·m² armature per joint",
+            runs::ARMATURE
+        ),
+        arm: runs::arm(MODEL),
+        case: paper::ur5e_case(),
+    }
+}
+
+/// How the safe runs of an arm are set up.
+#[derive(Debug, Clone, Copy)]
+pub struct Setup<const N: usize> {
+    /// The limits the safety layer enforces.
+    pub limits: Limits<N>,
+    /// Control period [s].
+    pub period: f64,
+    /// `SafeController::for_arm` (another arm) or `new` (the UR5e).
+    pub for_arm: bool,
+    /// How the limits and the layer are described in the header.
+    pub limits_name: &'static str,
+}
+
+/// The UR5e's setup: `Limits::ur5e()`, 500 Hz, `SafeController::new`.
+pub fn ur5e_setup() -> Setup<6> {
+    Setup {
+        limits: Limits::ur5e(),
+        period: PERIOD,
+        for_arm: false,
+        limits_name: "Limits::ur5e()",
+    }
+}
+
+/// The wall of the scenario for `arm` from `case` (see the module docs).
+pub fn wall<const N: usize>(arm: &SerialArm<N>, case: &paper::Case<N>) -> Result<Wall, String> {
+    let p0 = *arm.forward_kinematics(&case.q0).translation();
+    let pd = case.target_position;
     let u = (pd - p0).normalize();
     Wall::new(p0 + u * WALL_OFFSET, -u, WALL_STIFFNESS, WALL_DAMPING).map_err(|e| e.to_string())
 }
 
-fn settings() -> SimSettings {
+fn settings(period: f64) -> SimSettings {
     SimSettings {
-        period: PERIOD,
+        period,
         ..SimSettings::default()
     }
 }
@@ -84,27 +130,27 @@ fn companion_config() -> SimConfig {
     }
 }
 
-fn simulate(
-    arm: &SerialArm<6>,
+fn simulate<const N: usize>(
+    robot: &Arm<N>,
     wall: &Wall,
-    law: &dyn ArmController,
+    law: &dyn ArmController<N>,
     config: &SimConfig,
-) -> Result<Recording, String> {
+) -> Result<Recording<N>, String> {
     simulate_arm_with_environment(
-        &Plant::new(arm),
+        &Plant::new(&robot.arm),
         wall,
-        arm,
+        &robot.arm,
         law,
-        &paper::regulation(arm),
-        &paper::q0(),
-        &Vector6::zeros(),
+        &robot.case.regulation(&robot.arm),
+        &robot.case.q0,
+        &SVector::zeros(),
         config,
     )
     .map_err(|e| e.to_string())
 }
 
 /// Residual of the port identity relative to the largest of its terms.
-pub fn relative_port_residual(rec: &Recording) -> f64 {
+pub fn relative_port_residual<const N: usize>(rec: &Recording<N>) -> f64 {
     let Some(first) = rec.samples.first() else {
         return f64::NAN;
     };
@@ -118,7 +164,7 @@ pub fn relative_port_residual(rec: &Recording) -> f64 {
 
 /// Magnitude of the contact force of a sample [N] (the wall's wrench is a
 /// pure force).
-fn force(s: &gic::sim::Sample) -> f64 {
+fn force<const N: usize>(s: &Sample<N>) -> f64 {
     s.external.fixed_rows::<3>(0).norm()
 }
 
@@ -140,7 +186,7 @@ pub struct ContactStats {
 }
 
 /// Contact statistics of `rec` against `wall`.
-pub fn stats(wall: &Wall, rec: &Recording) -> ContactStats {
+pub fn stats<const N: usize>(wall: &Wall, rec: &Recording<N>) -> ContactStats {
     let mut st = ContactStats {
         final_penetration: f64::NAN,
         max_penetration: f64::NEG_INFINITY,
@@ -199,20 +245,30 @@ pub struct Record {
     pub companion_final_penetration: f64,
 }
 
-struct Outcome {
+struct Outcome<const N: usize> {
     law: Law,
-    safe: Result<Recording, String>,
-    companion: Result<Recording, String>,
+    safe: Result<Recording<N>, String>,
+    companion: Result<Recording<N>, String>,
 }
 
-fn execute(arm: &SerialArm<6>, wall: &Wall, law: Law) -> Result<Outcome, String> {
+fn execute<const N: usize>(
+    robot: &Arm<N>,
+    setup: &Setup<N>,
+    wall: &Wall,
+    law: Law,
+) -> Result<Outcome<N>, String> {
     let c = runs::controller(law)?;
-    let safe_law = SafeController::new(c, Limits::ur5e(), PERIOD)
-        .map_err(|e| format!("{law}: safety layer: {e}"))?;
-    let safe_cfg = runs::config(&settings(), Some(PERIOD), DURATION, PERIOD);
+    let safe_law = if setup.for_arm {
+        SafeController::for_arm(c, setup.limits, setup.period, &robot.arm)
+    } else {
+        SafeController::new(c, setup.limits, setup.period)
+    }
+    .map_err(|e| format!("{law}: safety layer: {e}"))?;
+    let p = setup.period;
+    let safe_cfg = runs::config(&settings(p), Some(p), DURATION, p);
     let (safe, companion) = rayon::join(
-        || simulate(arm, wall, &safe_law, &safe_cfg),
-        || simulate(arm, wall, &c, &companion_config()),
+        || simulate(robot, wall, &safe_law, &safe_cfg),
+        || simulate(robot, wall, &c, &companion_config()),
     );
     Ok(Outcome {
         law,
@@ -221,14 +277,14 @@ fn execute(arm: &SerialArm<6>, wall: &Wall, law: Law) -> Result<Outcome, String>
     })
 }
 
-fn status(r: &Result<Recording, String>) -> String {
+fn status<const N: usize>(r: &Result<Recording<N>, String>) -> String {
     match r {
         Ok(_) => "completed".into(),
         Err(e) => format!("failed: {e}"),
     }
 }
 
-fn record(wall: &Wall, o: &Outcome) -> Record {
+fn record<const N: usize>(wall: &Wall, o: &Outcome<N>) -> Record {
     let nan = ContactStats {
         peak_force: f64::NAN,
         max_penetration: f64::NAN,
@@ -299,9 +355,9 @@ pub fn markdown(records: &[Record]) -> String {
     md
 }
 
-fn per_controller(
-    outcomes: &[Outcome],
-    f: &dyn Fn(&gic::sim::Sample) -> f64,
+fn per_controller<const N: usize>(
+    outcomes: &[Outcome<N>],
+    f: &dyn Fn(&Sample<N>) -> f64,
     companion: bool,
 ) -> Vec<Series> {
     outcomes
@@ -330,13 +386,13 @@ fn panel(title: String, y_label: &str, series: Vec<Series>, legend: Legend) -> P
     }
 }
 
-fn lyapunov_panels(outcomes: &[Outcome]) -> Vec<Panel> {
+fn lyapunov_panels<const N: usize>(outcomes: &[Outcome<N>]) -> Vec<Panel> {
     outcomes
         .iter()
         .filter_map(|o| {
             let r = o.companion.as_ref().ok()?;
             let v0 = r.samples.first()?.lyapunov;
-            let line = |label: &str, k: u8, f: &dyn Fn(&gic::sim::Sample) -> f64| {
+            let line = |label: &str, k: u8, f: &dyn Fn(&Sample<N>) -> f64| {
                 Series::line(
                     label,
                     Style::Palette(k),
@@ -374,45 +430,80 @@ fn lyapunov_panels(outcomes: &[Outcome]) -> Vec<Panel> {
         .collect()
 }
 
-/// Runs the scenario; returns the report. Exits non-zero after writing every
-/// output if a run failed.
+/// Runs the scenario on the arm the command line names; returns the
+/// report. Exits non-zero after writing every output if a run failed.
 pub fn run(opts: &ContactOpts) -> Result<String, Failure> {
+    match arm_source::source(&opts.arm)? {
+        None => run_on(&ur5e(), &ur5e_setup(), &opts.out.out),
+        Some(src) => arm_source::dispatch(&src, OnArm(opts))?,
+    }
+}
+
+/// `gic contact` as a command generic in the joint count: the URDF's
+/// limits, 1 kHz, `SafeController::for_arm`, outputs in `DIR/<robot>`.
+struct OnArm<'a>(&'a ContactOpts);
+
+impl ForArm for OnArm<'_> {
+    type Output = Result<String, Failure>;
+    fn run<const N: usize>(self, robot: &Arm<N>) -> Self::Output {
+        let limits = arm_source::urdf_limits(robot).map_err(Failure::Usage)?;
+        let setup = Setup {
+            limits,
+            period: OTHER_PERIOD,
+            for_arm: true,
+            limits_name: "the URDF's <limit effort velocity>",
+        };
+        run_on(robot, &setup, &self.0.out.out.join(&robot.name))
+    }
+}
+
+/// The wall scenario on `robot` with `setup`, outputs in `out_dir`.
+pub fn run_on<const N: usize>(
+    robot: &Arm<N>,
+    setup: &Setup<N>,
+    out_dir: &std::path::Path,
+) -> Result<String, Failure> {
     let start = Instant::now();
-    let mut out = Staging::new(&opts.out.out).map_err(Failure::Usage)?;
-    let arm = runs::arm(MODEL);
-    let wall = wall(&arm).map_err(Failure::Run)?;
-    let p0 = *arm.forward_kinematics(&paper::q0()).translation();
-    let pd = *paper::regulation_target(&arm).translation();
+    let mut out = Staging::new(out_dir).map_err(Failure::Usage)?;
+    let wall = wall(&robot.arm, &robot.case).map_err(Failure::Run)?;
+    let p0 = *robot.arm.forward_kinematics(&robot.case.q0).translation();
+    let pd = robot.case.target_position;
     let v = |x: Vector3<f64>| format!("({:.4}, {:.4}, {:.4})", x.x, x.y, x.z);
-    let s = settings();
+    let period = setup.period;
+    let s = settings(period);
+    let layer = if setup.for_arm { "for_arm" } else { "new" };
+    let limits = setup.limits_name;
+    let arm_arg = if setup.for_arm { ", arm" } else { "" };
     let header = format!(
         "# Contact with a stiff wall (`gic contact`)\n\n\
          - Scenario: the paper's regulation case (target position, rotation error π − 0.01, from q0 at rest, {DURATION} s) \
-         on the {MODEL} model (official UR5e link table + {} kg·m² armature per joint), the paper's gains, with a wall in the way.\n\
+         on the {} model ({} joints, {}), the paper's gains, with a wall in the way.\n\
          - Wall: start position p0 = {} m, target p_d = {} m ({} mm away); the plane passes {} mm from p0 toward p_d, \
          normal toward the start, stiffness {:e} N/m, damping {} N·s/m (unilateral: λ = max(0, kδ + cδ̇) while δ > 0).\n\
-         - safe run: `SafeController::new(law, Limits::ur5e(), {PERIOD})`, torque held for {} ms, Dormand–Prince 5(4) rtol {:e}, atol {:e}, \
+         - safe run: `SafeController::{layer}(law, {limits}, {period}{arm_arg})`, torque held for {} ms, Dormand–Prince 5(4) rtol {:e}, atol {:e}, \
          every command recorded. Contact columns and the passivity margin min_t(∫F_extᵀV + V_sat(0)) are from this run.\n\
          - Port residual: the plain law with continuous control (rtol = atol = {:e}), max over samples of \
          |V(t) − V(0) + ∫e_VᵀK_d e_V − ∫(V − V*_d)ᵀF_ext| relative to the largest of V(0), max|∫e_VᵀK_d e_V| and max|∫(V − V*_d)ᵀF_ext|; \
          rounding level for GIC-1 and GIC-2*, the integral of the extra term ξᵀK(𝓑 − I)e_V for the published GIC-2.\n\
          - Rebound: contact losses (contact → free space after the first contact) and the largest distance from the wall after the first contact.\n",
-        runs::ARMATURE,
+        robot.name,
+        N,
+        robot.origin,
         v(p0),
         v(pd),
         sig4((pd - p0).norm() * 1e3),
         WALL_OFFSET * 1e3,
         WALL_STIFFNESS,
         WALL_DAMPING,
-        PERIOD * 1e3,
+        period * 1e3,
         s.rtol,
         s.atol,
         COMPANION_TOL,
     );
     print!("{header}");
-    let outcomes: Vec<Outcome> = CONTROLLERS
+    let outcomes: Vec<Outcome<N>> = CONTROLLERS
         .par_iter()
-        .map(|&law| execute(&arm, &wall, law))
+        .map(|&law| execute(robot, setup, &wall, law))
         .collect::<Result<_, _>>()
         .map_err(Failure::Run)?;
     let records: Vec<Record> = outcomes.iter().map(|o| record(&wall, o)).collect();
@@ -423,7 +514,7 @@ pub fn run(opts: &ContactOpts) -> Result<String, Failure> {
 
     let force_panels = vec![
         panel(
-            "contact force, safe (500 Hz)".into(),
+            format!("contact force, safe ({} Hz)", (1.0 / period).round()),
             "‖F_ext‖ [N]",
             per_controller(&outcomes, &force, false),
             Legend::UpperRight,
@@ -435,10 +526,10 @@ pub fn run(opts: &ContactOpts) -> Result<String, Failure> {
             Legend::UpperRight,
         ),
     ];
-    let pen = |s: &gic::sim::Sample| wall.penetration(s.pose.translation()) * 1e3;
+    let pen = |s: &Sample<N>| wall.penetration(s.pose.translation()) * 1e3;
     let pen_panels = vec![
         panel(
-            "penetration, safe (500 Hz)".into(),
+            format!("penetration, safe ({} Hz)", (1.0 / period).round()),
             "δ [mm] (< 0: off the wall)",
             per_controller(&outcomes, &pen, false),
             Legend::LowerRight,
@@ -468,7 +559,7 @@ pub fn run(opts: &ContactOpts) -> Result<String, Failure> {
     println!(
         "wrote {} files to {} in {:.1} s",
         files.len(),
-        opts.out.out.display(),
+        out_dir.display(),
         start.elapsed().as_secs_f64()
     );
     let mut failed = Vec::new();
@@ -479,7 +570,7 @@ pub fn run(opts: &ContactOpts) -> Result<String, Failure> {
             }
         }
     }
-    super::check_runs(md, failed, 2 * outcomes.len(), &opts.out.out)
+    super::check_runs(md, failed, 2 * outcomes.len(), out_dir)
 }
 
 #[cfg(test)]
@@ -489,7 +580,7 @@ mod tests {
     #[test]
     fn wall_lies_between_start_and_target() {
         let arm = runs::arm(MODEL);
-        let w = wall(&arm).unwrap();
+        let w = wall(&arm, &paper::ur5e_case()).unwrap();
         let p0 = *arm.forward_kinematics(&paper::q0()).translation();
         let pd = *paper::regulation_target(&arm).translation();
         assert!((w.penetration(&p0) + WALL_OFFSET).abs() < 1e-12);
@@ -499,8 +590,8 @@ mod tests {
     #[test]
     fn a_failed_run_is_a_record_not_a_crash() {
         let arm = runs::arm(MODEL);
-        let w = wall(&arm).unwrap();
-        let o = Outcome {
+        let w = wall(&arm, &paper::ur5e_case()).unwrap();
+        let o = Outcome::<6> {
             law: Law::Gic2,
             safe: Err("diverged".into()),
             companion: Err("refused".into()),
