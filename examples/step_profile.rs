@@ -26,9 +26,9 @@ use std::hint::black_box;
 use gic::control::{
     f_g1, f_g2, f_g2_exact, Controller, Desired, Limits, Potential, SafeController,
 };
+use gic::nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector6};
 use gic::robot::SerialArm;
 use gic::se3::{self, Pose};
-use gic::nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector6};
 
 const POOL: usize = 256;
 

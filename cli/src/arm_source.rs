@@ -223,12 +223,8 @@ pub fn urdf_limits<const N: usize>(arm: &Arm<N>) -> Result<Limits<N>, String> {
             arm.origin
         )
     })?;
-    Limits::new(SVector::from(effort), SVector::from(velocity)).map_err(|e| {
-        format!(
-            "{}: the URDF's <limit effort velocity>: {e}",
-            arm.origin
-        )
-    })
+    Limits::new(SVector::from(effort), SVector::from(velocity))
+        .map_err(|e| format!("{}: the URDF's <limit effort velocity>: {e}", arm.origin))
 }
 
 /// One line: a loader's message may span several.

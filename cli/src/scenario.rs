@@ -13,10 +13,11 @@
 use super::args::{check_duration, check_period, check_tolerance, Law, Model, SimSettings};
 use clap::ValueEnum;
 use gic::control::{Controller, Limits, Potential};
-use gic::nalgebra::{Matrix3, Matrix6, Quaternion, Rotation3, UnitQuaternion, Vector3, Vector6};
+use gic::nalgebra::{Matrix3, Matrix6, Quaternion, Rotation3, UnitQuaternion, Vector3};
 use gic::sim::paper;
 use gic::so3;
 use serde::{Deserialize, Deserializer};
+use std::path::PathBuf;
 
 /// A scenario, checked.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -24,19 +25,21 @@ use serde::{Deserialize, Deserializer};
 pub struct Scenario {
     /// Heading of the tables and prefix of the output files.
     pub name: Name,
-    /// One robot preset or several.
+    /// One robot or several: a UR5e preset, `panda`, or a URDF chain.
     pub robot: Robots,
     /// The control laws to run (each on every robot).
     pub controllers: Controllers,
     /// Stiffness and damping (default: the paper's).
     #[serde(default)]
     pub gains: Gains,
-    /// Start configuration (default: the paper's `q₀`) [rad].
-    #[serde(default = "paper_q0")]
-    pub q0: Joints,
-    /// Start velocity (default: rest) [rad/s].
+    /// Start configuration [rad], one value per joint (default: the
+    /// paper's `q₀` on a UR5e preset, the ready pose on the Panda; required
+    /// for a URDF robot).
     #[serde(default)]
-    pub qd0: Joints,
+    pub q0: Option<Joints>,
+    /// Start velocity [rad/s] (default: rest).
+    #[serde(default)]
+    pub qd0: Option<Joints>,
     /// The goal pose; required unless the trajectory is a joint path.
     #[serde(default)]
     pub target: Option<Target>,
@@ -49,10 +52,9 @@ pub struct Scenario {
     /// Wrap every controller in the safety layer.
     #[serde(default)]
     pub safety: Option<Safety>,
-}
-
-fn paper_q0() -> Joints {
-    Joints(paper::q0())
+    /// The simulated robot's own physics (default: ideal, the controller's model).
+    #[serde(default)]
+    pub plant: Plant,
 }
 
 /// Reads a scenario: one line naming the line of the file and the field on
@@ -63,11 +65,34 @@ pub fn parse(text: &str) -> Result<Scenario, String> {
         let path = e.path().to_string();
         one_line(text, &path, e.inner())
     })?;
-    scenario.check().map_err(|(key, why)| {
-        let line = key_line(text, key).map_or(String::new(), |l| format!("line {l}: "));
-        format!("{line}{key}: {why}")
-    })?;
+    scenario
+        .check()
+        .map_err(|(key, why)| at_line(text, key, &why))?;
     Ok(scenario)
+}
+
+/// `line N: key: why` for a rule on `key` (`q0`, or `table.field` such as
+/// `safety.torque`): the line of the field inside its `[table]` if it is
+/// written there, else of the table (or top-level key); no line if neither
+/// is written.
+pub fn at_line(text: &str, key: &str, why: &str) -> String {
+    let line = match key.split_once('.') {
+        None => key_line(text, key),
+        Some((table, field)) => key_line(text, table).map(|t| {
+            text.lines()
+                .enumerate()
+                .skip(t)
+                .take_while(|(_, l)| !l.trim_start().starts_with('['))
+                .find(|(_, l)| {
+                    l.trim_start()
+                        .strip_prefix(field)
+                        .is_some_and(|rest| rest.trim_start().starts_with('='))
+                })
+                .map_or(t, |(i, _)| i + 1)
+        }),
+    };
+    let line = line.map_or(String::new(), |l| format!("line {l}: "));
+    format!("{line}{key}: {why}")
 }
 
 /// `line N: path: message` from a toml error. A table's own rule names its
@@ -132,6 +157,47 @@ impl Scenario {
             )),
             _ => Ok(()),
         }?;
+        let p = &self.plant;
+        if !(p.inertia_scale.is_finite() && p.inertia_scale > 0.0) {
+            return Err((
+                "plant.inertia_scale",
+                format!("{} must be finite and > 0", p.inertia_scale),
+            ));
+        }
+        if !(p.armature_scale.is_finite() && p.armature_scale >= 0.0) {
+            return Err((
+                "plant.armature_scale",
+                format!("{} must be finite and ≥ 0", p.armature_scale),
+            ));
+        }
+        let damping = match &p.joint_damping {
+            Some(PerJoint::All(x)) => vec![*x],
+            Some(PerJoint::Each(v)) => v.clone(),
+            None => vec![],
+        };
+        if let Some(i) = damping.iter().position(|b| !(b.is_finite() && *b >= 0.0)) {
+            return Err((
+                "plant.joint_damping",
+                format!(
+                    "entry {} is {} N·m·s/rad, not finite and ≥ 0",
+                    i + 1,
+                    damping[i]
+                ),
+            ));
+        }
+        if let Some(FromRobot::Given(v)) = &p.torque_limits {
+            PositiveList::try_from(v.clone()).map_err(|e| ("plant.torque_limits", e))?;
+        }
+        if let Some(FromRobot::Given(r)) = &p.joint_ranges {
+            let bad = r.lower.len() != r.upper.len()
+                || r.lower.iter().zip(&r.upper).any(|(lo, hi)| !(lo < hi));
+            if bad {
+                return Err((
+                    "plant.joint_ranges",
+                    "lower and upper need one value per joint each, with lower < upper".into(),
+                ));
+            }
+        }
         if let Some(Trajectory::Cubic { duration } | Trajectory::JointPath { duration, .. }) =
             &self.trajectory
         {
@@ -202,6 +268,83 @@ impl<'de> Deserialize<'de> for Model {
     }
 }
 
+/// A robot of a scenario.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RobotSpec {
+    /// A UR5e preset (`ur5e`, `ur5e-seo2024`, `ur5e-bare`).
+    Preset(Model),
+    /// `panda`: the embedded Franka Panda URDF, `panda_link0` to
+    /// `panda_link8`, 0.1 kg·m² armature per joint.
+    Panda,
+    /// `{ urdf = "FILE", base = "LINK", tip = "LINK" }`: a chain from a URDF
+    /// file (a relative path is relative to the scenario file's folder),
+    /// 0.1 kg·m² armature per joint.
+    Urdf {
+        /// The file, as written.
+        path: PathBuf,
+        /// Base link.
+        base: String,
+        /// Tip link.
+        tip: String,
+    },
+}
+
+impl std::fmt::Display for RobotSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RobotSpec::Preset(m) => write!(f, "{m}"),
+            RobotSpec::Panda => f.write_str("panda"),
+            RobotSpec::Urdf { path, base, tip } => {
+                write!(f, "{} ({base} to {tip})", path.display())
+            }
+        }
+    }
+}
+
+/// The `{ urdf, base, tip }` table as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct UrdfSpec {
+    urdf: PathBuf,
+    base: String,
+    tip: String,
+}
+
+impl<'de> Deserialize<'de> for RobotSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = RobotSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a robot name or a table { urdf, base, tip }")
+            }
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<RobotSpec, E> {
+                if s == "panda" {
+                    return Ok(RobotSpec::Panda);
+                }
+                Model::from_str(s, false).map(RobotSpec::Preset).map_err(|_| {
+                    E::custom(format!(
+                        "unknown robot '{s}': expected one of ur5e-seo2024, ur5e, ur5e-bare, panda, \
+                         or a table {{ urdf = \"FILE\", base = \"LINK\", tip = \"LINK\" }}"
+                    ))
+                })
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<RobotSpec, A::Error> {
+                let u = UrdfSpec::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+                Ok(RobotSpec::Urdf {
+                    path: u.urdf,
+                    base: u.base,
+                    tip: u.tip,
+                })
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 impl<'de> Deserialize<'de> for Law {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         value_enum(d, "controller")
@@ -210,8 +353,8 @@ impl<'de> Deserialize<'de> for Law {
 
 /// One or several robots, each at most once.
 #[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
-#[serde(try_from = "OneOrMany<Model>")]
-pub struct Robots(pub Vec<Model>);
+#[serde(try_from = "OneOrMany<RobotSpec>")]
+pub struct Robots(pub Vec<RobotSpec>);
 
 /// The laws, each at most once, at least one.
 #[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
@@ -238,6 +381,13 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
             }
             fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<Self::Value, E> {
                 T::deserialize(serde::de::value::StrDeserializer::<E>::new(s)).map(OneOrMany::One)
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<Self::Value, A::Error> {
+                T::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(OneOrMany::One)
             }
             fn visit_seq<A: serde::de::SeqAccess<'de>>(
                 self,
@@ -270,9 +420,9 @@ fn distinct<T: PartialEq + std::fmt::Display>(v: OneOrMany<T>) -> Result<Vec<T>,
     Ok(v)
 }
 
-impl TryFrom<OneOrMany<Model>> for Robots {
+impl TryFrom<OneOrMany<RobotSpec>> for Robots {
     type Error = String;
-    fn try_from(v: OneOrMany<Model>) -> Result<Self, String> {
+    fn try_from(v: OneOrMany<RobotSpec>) -> Result<Self, String> {
         distinct(v).map(Robots)
     }
 }
@@ -284,16 +434,40 @@ impl TryFrom<OneOrMany<Law>> for Controllers {
     }
 }
 
-/// Six finite joint values.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
-#[serde(try_from = "[f64; 6]")]
-pub struct Joints(pub Vector6<f64>);
+/// Finite joint values, one per joint (1 to 64; the count is checked
+/// against each robot's when the robot is loaded, [`Joints::of`]).
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(try_from = "Vec<f64>")]
+pub struct Joints(pub Vec<f64>);
 
-impl TryFrom<[f64; 6]> for Joints {
+impl TryFrom<Vec<f64>> for Joints {
     type Error = String;
-    fn try_from(v: [f64; 6]) -> Result<Self, String> {
+    fn try_from(v: Vec<f64>) -> Result<Self, String> {
+        if v.is_empty() || v.len() > 64 {
+            return Err(format!("expected 1 to 64 joint values, found {}", v.len()));
+        }
         finite(&v)?;
-        Ok(Joints(Vector6::from(v)))
+        Ok(Joints(v))
+    }
+}
+
+impl Joints {
+    /// The values as an `N`-vector.
+    ///
+    /// # Errors
+    /// A message naming both counts if there are not `N` values.
+    pub fn of<const N: usize>(
+        &self,
+        robot: &str,
+    ) -> Result<gic::nalgebra::SVector<f64, N>, String> {
+        if self.0.len() == N {
+            Ok(gic::nalgebra::SVector::from_column_slice(&self.0))
+        } else {
+            Err(format!(
+                "has {} values; robot {robot} has {N} joints",
+                self.0.len()
+            ))
+        }
     }
 }
 
@@ -560,11 +734,11 @@ impl TryFrom<RotationSpec> for TargetRotation {
 pub struct TrajectorySpec {
     kind: String,
     duration: f64,
-    end: Option<[f64; 6]>,
+    end: Option<Vec<f64>>,
 }
 
 /// A desired motion.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(try_from = "TrajectorySpec")]
 pub enum Trajectory {
     /// The paper's cubic from `FK(q₀)` to the target over `duration`, then held.
@@ -574,8 +748,8 @@ pub enum Trajectory {
     },
     /// `gic::sim::JointPath` from `q₀` to `end` over `duration`, then held.
     JointPath {
-        /// End configuration [rad].
-        end: Vector6<f64>,
+        /// End configuration [rad], one value per joint.
+        end: Joints,
         /// [s]
         duration: f64,
     },
@@ -592,14 +766,11 @@ impl TryFrom<TrajectorySpec> for Trajectory {
                 duration: t.duration,
             }),
             ("cubic", Some(_)) => Err("a cubic goes to the [target]: remove `end`".into()),
-            ("joint-path", Some(end)) => {
-                finite(&end)?;
-                Ok(Trajectory::JointPath {
-                    end: Vector6::from(end),
-                    duration: t.duration,
-                })
-            }
-            ("joint-path", None) => Err("a joint path needs `end` (six joint values)".into()),
+            ("joint-path", Some(end)) => Ok(Trajectory::JointPath {
+                end: Joints::try_from(end)?,
+                duration: t.duration,
+            }),
+            ("joint-path", None) => Err("a joint path needs `end` (one value per joint)".into()),
             (other, _) => Err(format!(
                 "unknown kind '{other}': expected cubic or joint-path"
             )),
@@ -660,50 +831,247 @@ impl TryFrom<SimulationSpec> for Simulation {
     }
 }
 
-/// The `[safety]` table as written.
-#[derive(Debug, Deserialize)]
+/// The `[safety]` table, checked entry by entry (finite and > 0) while
+/// read; the counts and the robot's own limits are applied per robot
+/// ([`Safety::limits`]).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SafetySpec {
-    torque: [f64; 6],
-    speed: [f64; 6],
-    torque_rate: Option<[f64; 6]>,
-    #[serde(default)]
-    for_arm: bool,
-}
-
-/// The safety layer: [`Limits`] built by [`Limits::new`] (and
-/// [`Limits::with_torque_rate`]), which refuse an entry that is not finite
-/// and > 0.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(try_from = "SafetySpec")]
 pub struct Safety {
-    /// Torque, speed and optional torque-rate limits.
-    pub limits: Limits,
+    /// Torque limits [N·m], one per joint; default: the robot's
+    /// (`Limits::ur5e()` on a UR5e preset, the URDF's `effort`).
+    #[serde(default)]
+    pub torque: Option<PositiveList>,
+    /// Speed limits [rad/s]; default: the robot's (π on a UR5e preset,
+    /// the URDF's `velocity`).
+    #[serde(default)]
+    pub speed: Option<PositiveList>,
+    /// Torque-rate limits [N·m/s] (optional).
+    #[serde(default)]
+    pub torque_rate: Option<PositiveList>,
     /// Fix the stiffness scale for the arm (`SafeController::for_arm`)
     /// instead of `SafeController::new`'s 1.
+    #[serde(default)]
     pub for_arm: bool,
 }
 
-impl TryFrom<SafetySpec> for Safety {
+/// Per-joint values, each finite and > 0 (1 to 64 of them).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(try_from = "Vec<f64>")]
+pub struct PositiveList(pub Vec<f64>);
+
+impl TryFrom<Vec<f64>> for PositiveList {
     type Error = String;
-    fn try_from(s: SafetySpec) -> Result<Self, String> {
-        let why = |e: gic::control::ControlError| match e {
-            gic::control::ControlError::BadLimit {
-                what,
-                joint: Some(j),
-                value,
-            } => format!("bad {what} at joint {}: {value}", j + 1),
-            other => other.to_string(),
-        };
-        let mut limits =
-            Limits::new(Vector6::from(s.torque), Vector6::from(s.speed)).map_err(why)?;
-        if let Some(rate) = s.torque_rate {
-            limits = limits.with_torque_rate(Vector6::from(rate)).map_err(why)?;
+    fn try_from(v: Vec<f64>) -> Result<Self, String> {
+        if v.is_empty() || v.len() > 64 {
+            return Err(format!("expected 1 to 64 values, found {}", v.len()));
         }
-        Ok(Safety {
-            limits,
-            for_arm: s.for_arm,
-        })
+        match v.iter().position(|x| !(x.is_finite() && *x > 0.0)) {
+            Some(i) => Err(format!("entry {} is {}, not finite and > 0", i + 1, v[i])),
+            None => Ok(PositiveList(v)),
+        }
+    }
+}
+
+impl PositiveList {
+    fn of<const N: usize>(&self, robot: &str) -> Result<gic::nalgebra::SVector<f64, N>, String> {
+        Joints(self.0.clone()).of::<N>(robot)
+    }
+}
+
+impl Safety {
+    /// The limits on an `N`-joint robot whose own limits are `own` (`None`
+    /// for an arm without them): `(field, why)` on an error.
+    pub fn limits<const N: usize>(
+        &self,
+        robot: &str,
+        own: Option<Limits<N>>,
+    ) -> Result<Limits<N>, (&'static str, String)> {
+        let pick = |field: &'static str,
+                    given: &Option<PositiveList>,
+                    own: Option<gic::nalgebra::SVector<f64, N>>| {
+            match (given, own) {
+                (Some(v), _) => v.of::<N>(robot).map_err(|e| (field, e)),
+                (None, Some(o)) => Ok(o),
+                (None, None) => Err((
+                    field,
+                    format!("robot {robot} has no limits of its own: give {field} (one value per joint)"),
+                )),
+            }
+        };
+        let torque = pick("torque", &self.torque, own.map(|l| *l.torque()))?;
+        let speed = pick("speed", &self.speed, own.map(|l| *l.joint_speed()))?;
+        let why = |e: gic::control::ControlError| ("torque", e.to_string());
+        let mut limits = Limits::new(torque, speed).map_err(why)?;
+        if let Some(rate) = &self.torque_rate {
+            let rate = rate.of::<N>(robot).map_err(|e| ("torque_rate", e))?;
+            limits = limits.with_torque_rate(rate).map_err(why)?;
+        }
+        Ok(limits)
+    }
+}
+
+/// Where a plant's per-joint values come from: the robot's own (`"robot"`:
+/// the URDF's `<limit>`, or `Limits::ur5e()` on a UR5e preset) or a list.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FromRobot<T> {
+    /// The robot's own.
+    Robot,
+    /// As given.
+    Given(T),
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for FromRobot<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw<T> {
+            Word(String),
+            Value(T),
+        }
+        match Raw::<T>::deserialize(d)? {
+            Raw::Word(w) if w == "robot" => Ok(FromRobot::Robot),
+            Raw::Word(w) => Err(serde::de::Error::custom(format!(
+                "'{w}': expected \"robot\" (the robot's own values) or the values themselves"
+            ))),
+            Raw::Value(v) => Ok(FromRobot::Given(v)),
+        }
+    }
+}
+
+/// One value for every joint, or one per joint.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum PerJoint {
+    /// The same for every joint.
+    All(f64),
+    /// One per joint.
+    Each(Vec<f64>),
+}
+
+impl PerJoint {
+    pub fn of<const N: usize>(
+        &self,
+        robot: &str,
+    ) -> Result<gic::nalgebra::SVector<f64, N>, String> {
+        match self {
+            PerJoint::All(x) => Ok(gic::nalgebra::SVector::repeat(*x)),
+            PerJoint::Each(v) => Joints(v.clone()).of::<N>(robot),
+        }
+    }
+}
+
+/// A payload on the last link: mass [kg], centre of mass [m] and the
+/// inertia about it [kg·m²] (diagonal `[ixx, iyy, izz]` or rows) in the
+/// flange frame, and whether the robot (and the controller's model) knows
+/// it.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadSpec {
+    /// Mass [kg].
+    pub mass: f64,
+    /// Centre of mass in the flange frame [m] (default: the origin).
+    #[serde(default)]
+    pub com: [f64; 3],
+    /// Inertia about the centre of mass [kg·m²] (default: zero, a point mass).
+    #[serde(default)]
+    pub inertia: Option<Gain3Any>,
+    /// Declared to the robot: the controller's model includes it and a
+    /// robot that compensates gravity adds its gravity. Default false.
+    #[serde(default)]
+    pub known: bool,
+}
+
+/// A 3 × 3 matrix as its diagonal or its rows (any sign: checked by the
+/// library's constructor that uses it).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(try_from = "GainSpec")]
+pub struct Gain3Any(pub Matrix3<f64>);
+
+impl TryFrom<GainSpec> for Gain3Any {
+    type Error = String;
+    fn try_from(g: GainSpec) -> Result<Self, String> {
+        Ok(Gain3Any(Matrix3::from_row_slice(&g.entries(3)?)))
+    }
+}
+
+/// Joint ranges as given.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RangesSpec {
+    /// Lower bounds [rad], one per joint.
+    pub lower: Vec<f64>,
+    /// Upper bounds [rad], one per joint.
+    pub upper: Vec<f64>,
+}
+
+/// What a joint does at an end of its range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AtRange {
+    /// A hard, inelastic stop (reported under the tables).
+    #[default]
+    Stop,
+    /// The run fails.
+    Fail,
+}
+
+/// The `[plant]` table: the simulated robot's own physics, apart from the
+/// controller's model (every key optional; defaults: the ideal plant).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plant {
+    /// The robot adds the gravity of what it believes it is (its own links,
+    /// plus the payload if `known`), as UR's `direct_torque` and
+    /// libfranka's torque interface do; the controller's command is sent
+    /// as `τ − G_model(q)`.
+    #[serde(default)]
+    pub gravity_compensation: bool,
+    /// A payload on the last link of the simulated robot.
+    #[serde(default)]
+    pub payload: Option<PayloadSpec>,
+    /// The simulated links' masses and inertias × this (> 0; default 1).
+    #[serde(default = "one")]
+    pub inertia_scale: f64,
+    /// The simulated armature × this (≥ 0; default 1).
+    #[serde(default = "one")]
+    pub armature_scale: f64,
+    /// Viscous joint friction [N·m·s/rad], ≥ 0: one value or one per joint.
+    #[serde(default)]
+    pub joint_damping: Option<PerJoint>,
+    /// Actuator clipping [N·m]: `"robot"` or one value per joint.
+    #[serde(default)]
+    pub torque_limits: Option<FromRobot<Vec<f64>>>,
+    /// Joint ranges [rad]: `"robot"` (the URDF's) or `{ lower, upper }`.
+    #[serde(default)]
+    pub joint_ranges: Option<FromRobot<RangesSpec>>,
+    /// At a range: `"stop"` (default) or `"fail"`.
+    #[serde(default)]
+    pub at_range: AtRange,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl Default for Plant {
+    fn default() -> Self {
+        Plant {
+            gravity_compensation: false,
+            payload: None,
+            inertia_scale: 1.0,
+            armature_scale: 1.0,
+            joint_damping: None,
+            torque_limits: None,
+            joint_ranges: None,
+            at_range: AtRange::Stop,
+        }
+    }
+}
+
+impl Plant {
+    /// Whether every key is at its default (the ideal plant).
+    pub fn is_ideal(&self) -> bool {
+        *self == Plant::default()
     }
 }
 

@@ -252,6 +252,47 @@ impl<const N: usize> SerialArm<N> {
         Ok(self.with_armature(arm))
     }
 
+    /// The same arm with every link's mass and inertia multiplied by `k`
+    /// (a model whose masses are off by a factor, for plant–model mismatch
+    /// studies); the armature and any payload are unchanged.
+    ///
+    /// ```
+    /// use gic::robot::SerialArm;
+    /// use gic::nalgebra::Vector6;
+    /// let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+    /// let heavy = SerialArm::ur5e().with_inertia_scale(1.2)?;
+    /// let g = SerialArm::ur5e().gravity(&q);
+    /// assert!((heavy.gravity(&q) - g * 1.2).amax() < 1e-12);
+    /// assert!(SerialArm::ur5e().with_inertia_scale(0.0).is_err());
+    /// # Ok::<(), gic::robot::ModelError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`ModelError::NonPositiveMass`] (link 0) unless `k` is finite and > 0.
+    pub fn with_inertia_scale(mut self, k: f64) -> Result<Self, ModelError> {
+        if !(k.is_finite() && k > 0.0) {
+            return Err(ModelError::NonPositiveMass { link: 0, mass: k });
+        }
+        for l in self.links.iter_mut() {
+            l.mass *= k;
+            l.inertia *= k;
+        }
+        if let Geometry::General(ch) = &mut self.geom {
+            for b in ch.bare.iter_mut() {
+                *b = Inertia {
+                    m: b.m * k,
+                    h: b.h * k,
+                    i: b.i * k,
+                };
+            }
+        }
+        self.body = core::array::from_fn(|i| self.bare_body(i));
+        match self.payload {
+            Some(p) => self.with_payload(p.mass, p.com, p.inertia),
+            None => Ok(self),
+        }
+    }
+
     /// The link table (without any payload: see [`SerialArm::payload`]).
     ///
     /// An arm on the general joint model ([`SerialArm::from_urdf`]) has no

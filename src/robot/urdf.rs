@@ -161,7 +161,11 @@ fn missing_link(
     };
     for (k, l) in nearest.iter().enumerate() {
         let sep = if k == 0 { "" } else { ", " };
-        let here = if k == 0 && at_nearest { " (this line)" } else { "" };
+        let here = if k == 0 && at_nearest {
+            " (this line)"
+        } else {
+            ""
+        };
         let _ = core::fmt::write(&mut w, format_args!("{sep}`{}`{here}", l.name));
     }
     e.detail = UrdfName::new(core::str::from_utf8(&w.out[..w.len]).unwrap_or(""));
