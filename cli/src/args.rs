@@ -6,7 +6,7 @@
 //! exit code 2.
 
 use clap::error::{ContextKind, ErrorKind};
-use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 use std::error::Error as _;
 use std::fmt;
 use std::path::PathBuf;
@@ -163,8 +163,8 @@ impl Default for SimSettings {
 /// The output folder option, shared by every subcommand.
 #[derive(Debug, Clone, PartialEq, Args)]
 pub struct OutDir {
-    /// Output folder (created if needed; files are replaced only once every output is written).
-    #[arg(long, value_name = "DIR", default_value = "results", value_parser = parse_out)]
+    /// Output folder [default: results/<command>] (created if needed; files are replaced only once every output is written, and files this folder's last run wrote that this run does not are removed).
+    #[arg(long, value_name = "DIR", default_value = DEFAULT_OUT_ROOT, hide_default_value = true, value_parser = parse_out)]
     pub out: PathBuf,
 }
 
@@ -381,6 +381,9 @@ pub struct Cli {
     pub command: Option<Command>,
 }
 
+/// The folder under which each command writes by default: `results/<command>`.
+pub const DEFAULT_OUT_ROOT: &str = "results";
+
 /// Default seed of `gic sweep` (fixed so the committed picture is reproducible).
 pub const DEFAULT_SEED: u64 = 2024;
 
@@ -401,17 +404,44 @@ where
 {
     let args: Vec<String> = args.into_iter().map(Into::into).collect();
     let argv = std::iter::once("gic".to_string()).chain(args.iter().cloned());
-    match Cli::try_parse_from(argv) {
-        Ok(Cli {
-            command: Some(command),
-        }) => Ok(Parsed::Run(command)),
-        Ok(Cli { command: None }) => {
+    let parsed = Cli::command()
+        .try_get_matches_from(argv)
+        .and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
+    match parsed {
+        Ok((
+            Cli {
+                command: Some(mut command),
+            },
+            m,
+        )) => {
+            // No --out: the command's own folder, results/<command>, so no
+            // command replaces or leaves files among another's.
+            if let Some((name, sub)) = m.subcommand() {
+                if sub.value_source("out") == Some(clap::parser::ValueSource::DefaultValue) {
+                    *out_of(&mut command) = PathBuf::from(DEFAULT_OUT_ROOT).join(name);
+                }
+            }
+            Ok(Parsed::Run(command))
+        }
+        Ok((Cli { command: None }, _)) => {
             Ok(Parsed::Print(Cli::command().render_long_help().to_string()))
         }
         Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {
             Ok(Parsed::Print(e.render().to_string()))
         }
         Err(e) => Err(UsageError(usage_line(&e, &args))),
+    }
+}
+
+/// The output folder of a command.
+fn out_of(command: &mut Command) -> &mut PathBuf {
+    match command {
+        Command::Reproduce(o) => &mut o.out.out,
+        Command::Sweep(o) => &mut o.out.out,
+        Command::Sensitivity(o) => &mut o.out.out,
+        Command::Safety(o) => &mut o.out.out,
+        Command::Contact(o) => &mut o.out.out,
+        Command::Simulate(o) => &mut o.out.out,
     }
 }
 
@@ -631,7 +661,7 @@ mod tests {
     fn defaults_and_values() {
         match p(&["reproduce"]).unwrap() {
             Command::Reproduce(o) => {
-                assert_eq!(o.out.out, PathBuf::from("results"));
+                assert_eq!(o.out.out, PathBuf::from("results/reproduce"));
                 assert_eq!(o.sim, SimSettings::default());
             }
             c => panic!("{c:?}"),
@@ -844,6 +874,26 @@ mod tests {
         );
         // --help wins over the other flags.
         assert!(printed(&["reproduce", "--out", "x", "--help"]).contains("Usage: gic reproduce"));
+    }
+
+    #[test]
+    fn each_command_has_its_own_default_folder() {
+        for c in ["reproduce", "sweep", "sensitivity", "safety", "contact"] {
+            let Parsed::Run(mut cmd) = parse([c]).unwrap() else {
+                panic!()
+            };
+            assert_eq!(*out_of(&mut cmd), PathBuf::from("results").join(c), "{c}");
+        }
+        let Parsed::Run(mut cmd) = parse(["simulate", "a.toml"]).unwrap() else {
+            panic!()
+        };
+        assert_eq!(*out_of(&mut cmd), PathBuf::from("results/simulate"));
+        // An explicit --out, even "results", is kept.
+        let Parsed::Run(mut cmd) = parse(["simulate", "a.toml", "--out", "results"]).unwrap()
+        else {
+            panic!()
+        };
+        assert_eq!(*out_of(&mut cmd), PathBuf::from("results"));
     }
 
     #[test]

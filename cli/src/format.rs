@@ -251,21 +251,25 @@ pub fn summary_json(runs: &[RunSummary]) -> String {
 /// Header of the per-run CSV of a six-joint arm, as it always was
 /// ([`csv_header`] must give it).
 #[cfg(test)]
-pub const CSV_HEADER: &str = "t,q1,q2,q3,q4,q5,q6,x,y,z,x_d,y_d,z_d,rotation_error,psi_so3,psi_se3,V,tau1,tau2,tau3,tau4,tau5,tau6";
+pub const CSV_HEADER: &str = "t,q1,q2,q3,q4,q5,q6,x,y,z,x_d,y_d,z_d,rotation_error,psi_so3,psi_se3,V,tau1,tau2,tau3,tau4,tau5,tau6,qd1,qd2,qd3,qd4,qd5,qd6";
 
 /// Header of the per-run CSV of an arm of `joints` joints.
 pub fn csv_header(joints: usize) -> String {
     let q: Vec<String> = (1..=joints).map(|j| format!("q{j}")).collect();
     let tau: Vec<String> = (1..=joints).map(|j| format!("tau{j}")).collect();
+    let qd: Vec<String> = (1..=joints).map(|j| format!("qd{j}")).collect();
     format!(
-        "t,{},x,y,z,x_d,y_d,z_d,rotation_error,psi_so3,psi_se3,V,{}",
+        "t,{},x,y,z,x_d,y_d,z_d,rotation_error,psi_so3,psi_se3,V,{},{}",
         q.join(","),
-        tau.join(",")
+        tau.join(","),
+        qd.join(",")
     )
 }
 
-/// Per-run CSV: time, joints, position and desired position, rotation error
-/// angle, both error functions, the Lyapunov function and the torques.
+/// Per-run CSV: time [s], joints [rad], position and desired position [m],
+/// rotation error angle [rad], both error functions, the Lyapunov function
+/// [J], the commanded torques `tau1…` [N·m] and the joint velocities
+/// `qd1…` [rad/s].
 pub fn run_csv(points: &[Point]) -> String {
     let mut out = String::with_capacity(points.len() * 400);
     out.push_str(&csv_header(points.first().map_or(6, |p| p.q.len())));
@@ -278,6 +282,7 @@ pub fn run_csv(points: &[Point]) -> String {
         cells.extend_from_slice(&s.p_d);
         cells.extend_from_slice(&[s.rotation_error, s.psi_so3, s.psi_se3, s.lyapunov]);
         cells.extend_from_slice(&s.tau);
+        cells.extend_from_slice(&s.qd);
         for (i, c) in cells.iter().enumerate() {
             if i > 0 {
                 out.push(',');
@@ -383,6 +388,7 @@ mod tests {
             t: 0.01,
             q: vec![1.0; 6],
             tau: vec![2.0; 6],
+            qd: vec![3.0; 6],
             p: [0.1, 0.2, 0.3],
             p_d: [0.0; 3],
             psi_so3: 1.0,
@@ -394,7 +400,7 @@ mod tests {
         };
         let c = run_csv(&[p.clone(), p.clone()]);
         let width = CSV_HEADER.split(',').count();
-        assert_eq!(width, 23);
+        assert_eq!(width, 29);
         assert_eq!(c.lines().next(), Some(CSV_HEADER));
         for line in c.lines() {
             assert_eq!(line.split(',').count(), width);
@@ -405,12 +411,14 @@ mod tests {
         let p7 = Point {
             q: vec![1.0; 7],
             tau: vec![2.0; 7],
+            qd: vec![3.0; 7],
             ..p
         };
         let c = run_csv(&[p7]);
         let header = c.lines().next().unwrap();
         assert_eq!(header, csv_header(7));
-        assert!(header.contains(",q7,x,") && header.ends_with(",tau6,tau7"));
-        assert_eq!(c.lines().nth(1).unwrap().split(',').count(), 25);
+        assert!(header.contains(",q7,x,") && header.contains(",tau6,tau7,qd1,"));
+        assert!(header.ends_with(",qd7"));
+        assert_eq!(c.lines().nth(1).unwrap().split(',').count(), 32);
     }
 }

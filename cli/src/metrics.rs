@@ -13,8 +13,11 @@ pub struct Point {
     pub t: f64,
     /// Joint angles [rad], one per joint.
     pub q: Vec<f64>,
-    /// Applied joint torques [N·m], one per joint.
+    /// Commanded joint torques [N·m], one per joint (the controller's
+    /// output; under a zero-order hold, the command held from here).
     pub tau: Vec<f64>,
+    /// Joint velocities [rad/s], one per joint.
+    pub qd: Vec<f64>,
     /// Flange position `p` [m].
     pub p: [f64; 3],
     /// Desired position `p_d` [m].
@@ -138,6 +141,7 @@ mod tests {
             t,
             q: vec![0.0; 6],
             tau: vec![0.0; 6],
+            qd: vec![0.0; 6],
             p: [pos, 0.0, 0.0],
             p_d: [0.0; 3],
             psi_so3: 0.0,

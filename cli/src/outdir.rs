@@ -3,10 +3,19 @@
 //! or interrupted run never leaves a half-written table, CSV or plot behind
 //! under its final name. A run killed by a signal leaves its hidden
 //! `.gic-partial-<pid>` folder behind; the next run in the same folder removes it.
+//!
+//! Each commit also lists the files it wrote in [`MANIFEST`]; the next
+//! commit into the same folder removes the files of that list it did not
+//! write again (only those: a file gic did not write is never touched), so
+//! a folder never holds a stale table, CSV or plot of an earlier run of any
+//! command beside fresh ones.
 
 use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
+
+/// The list of the files the last commit wrote into a folder, one name a line.
+pub const MANIFEST: &str = ".gic-files";
 
 /// A staging folder `DIR/.gic-partial-<pid>` for the files of one command.
 #[derive(Debug)]
@@ -68,8 +77,12 @@ impl Staging {
     }
 
     /// Moves every staged file into the target folder (replacing older
-    /// versions) and removes the staging folder.
+    /// versions), removes the files the folder's previous [`MANIFEST`] lists
+    /// that this run did not write, writes the new manifest, and removes the
+    /// staging folder.
     pub fn commit(mut self) -> Result<Vec<PathBuf>, String> {
+        let manifest = self.target.join(MANIFEST);
+        let previous = fs::read_to_string(&manifest).unwrap_or_default();
         let mut done = Vec::new();
         for name in &self.names {
             let from = self.tmp.join(name);
@@ -85,6 +98,19 @@ impl Staging {
             }
             done.push(to);
         }
+        for stale in previous.lines() {
+            let plain = !stale.is_empty()
+                && !stale.contains(['/', '\\'])
+                && !stale.starts_with('.')
+                && !self.names.iter().any(|n| n == stale);
+            if plain {
+                let _ = fs::remove_file(self.target.join(stale));
+            }
+        }
+        let mut list = self.names.join("\n");
+        list.push('\n');
+        fs::write(&manifest, list)
+            .map_err(|e| format!("could not write {}: {e}", manifest.display()))?;
         self.committed = true;
         let _ = fs::remove_dir_all(&self.tmp);
         Ok(done)
@@ -152,7 +178,35 @@ mod tests {
         drop(s);
         assert_eq!(fs::read(d.join("nested/a.txt")).unwrap(), b"one");
         let left: Vec<_> = fs::read_dir(d.join("nested")).unwrap().collect();
-        assert_eq!(left.len(), 2, "staging folder removed");
+        assert_eq!(
+            left.len(),
+            3,
+            "staging folder removed (a.txt, b.txt, the manifest)"
+        );
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_commit_removes_what_the_last_one_wrote_and_nothing_else() {
+        let d = scratch("stale-files");
+        fs::create_dir_all(&d).unwrap();
+        fs::write(d.join("mine.txt"), b"the user's").unwrap();
+        let mut s = Staging::new(&d).unwrap();
+        s.write("table.md", b"1").unwrap();
+        s.write("tracking_a.csv", b"1").unwrap();
+        s.commit().unwrap();
+        let mut s = Staging::new(&d).unwrap();
+        s.write("table.md", b"2").unwrap();
+        s.write("regulation_a.csv", b"2").unwrap();
+        s.commit().unwrap();
+        assert!(!d.join("tracking_a.csv").exists(), "stale file left");
+        assert_eq!(fs::read(d.join("table.md")).unwrap(), b"2");
+        assert!(d.join("regulation_a.csv").exists());
+        assert_eq!(fs::read(d.join("mine.txt")).unwrap(), b"the user's");
+        assert_eq!(
+            fs::read_to_string(d.join(MANIFEST)).unwrap(),
+            "table.md\nregulation_a.csv\n"
+        );
         fs::remove_dir_all(&d).unwrap();
     }
 

@@ -369,11 +369,14 @@ pub fn run_arm<const N: usize>(robot: &Arm<N>, opts: &ReproduceOpts) -> Result<S
     let header = arm_header(robot, &opts.sim, posture.as_ref());
     print!("{header}");
     let outcomes = arm_outcomes(robot, &opts.sim, posture.as_ref());
-    let footer = if N > 6 {
+    let mut footer = if N > 6 {
         null_space_table(&robot.name, &outcomes, &robot.case.q0)
     } else {
         String::new()
     };
+    if let Some((_, _, speed, effort)) = robot.arm.limit_arrays() {
+        footer.push_str(&limits_table(&robot.name, &outcomes, &effort, &speed));
+    }
     let (table, failed) = write_outputs(&mut out, &header, &outcomes, &footer)?;
     let files = out.commit().map_err(Failure::Io)?;
     print!("\n{table}");
@@ -384,6 +387,67 @@ pub fn run_arm<const N: usize>(robot: &Arm<N>, opts: &ReproduceOpts) -> Result<S
         start.elapsed().as_secs_f64()
     );
     super::check_runs(table, failed, 2 * outcomes.len(), &out_dir)
+}
+
+/// The largest `|xᵢ|/limitᵢ` over the points and joints, with its joint
+/// (1-based) and time; `None` without points.
+fn peak_ratio(
+    points: &[Point],
+    value: fn(&Point) -> &[f64],
+    limit: &[f64],
+) -> Option<(f64, usize, f64)> {
+    let mut best: Option<(f64, usize, f64)> = None;
+    for p in points {
+        for (j, (x, l)) in value(p).iter().zip(limit).enumerate() {
+            let r = x.abs() / l;
+            if best.is_none_or(|b| r > b.0) {
+                best = Some((r, j + 1, p.t));
+            }
+        }
+    }
+    best
+}
+
+/// The peak commanded torque and joint speed of each held run over the
+/// URDF's `<limit effort velocity>` (the plain laws are not limited; `gic
+/// safety` shows what the safety layer makes of the same commands).
+pub fn limits_table(robot: &str, outcomes: &[Outcome], effort: &[f64], speed: &[f64]) -> String {
+    let mut out = format!(
+        "### limits, robot {robot}\n\n\
+         The plain laws are not limited: peak commanded |τᵢ|/τ_max,i and |q̇ᵢ|/q̇_max,i of each held run over the URDF's \
+         <limit effort velocity> (joint, time); above 1 a real arm would clip or fault.\n\n| peak over the limit |"
+    );
+    for c in CONTROLLERS {
+        out.push_str(&format!(" {} |", format::controller_label(c)));
+    }
+    out.push_str("\n|---|");
+    for _ in CONTROLLERS {
+        out.push_str("---:|");
+    }
+    out.push('\n');
+    let rows: [(&str, fn(&Point) -> &[f64], &[f64]); 2] = [
+        ("τ/τ_max", |p| &p.tau, effort),
+        ("q̇/q̇_max", |p| &p.qd, speed),
+    ];
+    for scenario in SCENARIOS {
+        for (what, value, limit) in rows {
+            out.push_str(&format!("| {scenario}: {what} |"));
+            for c in CONTROLLERS {
+                let cell = outcomes
+                    .iter()
+                    .find(|o| o.job.scenario == scenario && o.job.controller == c)
+                    .and_then(|o| o.held.as_ref().ok())
+                    .and_then(|pts| peak_ratio(pts, value, limit))
+                    .map_or("n/a".into(), |(r, j, t)| {
+                        format!("{} (joint {j}, t = {t:.2} s)", format::sig4(r))
+                    });
+                out.push_str(&format!(" {cell} |"));
+            }
+            out.push('\n');
+        }
+    }
+    out.push('\n');
+    out
 }
 
 /// The joint-space table of a redundant arm's runs: the final `‖q − q0‖`
@@ -600,7 +664,11 @@ mod tests {
         let json = std::fs::read_to_string(out.join("summary.json")).unwrap();
         assert_eq!(json.matches("\"model\": \"iiwa-dh\"").count(), 6, "{json}");
         let csv = std::fs::read_to_string(out.join("tracking_iiwa-dh_gic1.csv")).unwrap();
-        assert!(csv.lines().next().unwrap().ends_with(",tau6,tau7"));
+        assert!(csv
+            .lines()
+            .next()
+            .unwrap()
+            .ends_with(",tau6,tau7,qd1,qd2,qd3,qd4,qd5,qd6,qd7"));
         let outcomes = arm_outcomes(&robot, &SimSettings::default(), None);
         for o in &outcomes {
             assert!(

@@ -84,6 +84,7 @@ pub fn points<const N: usize>(rec: &Recording<N>) -> Vec<Point> {
                 t: s.t,
                 q: s.q.iter().copied().collect(),
                 tau: s.tau.iter().copied().collect(),
+                qd: s.qd.iter().copied().collect(),
                 p: [p.x, p.y, p.z],
                 p_d: [p_d.x, p_d.y, p_d.z],
                 psi_so3: s.psi_so3,

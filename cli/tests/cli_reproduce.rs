@@ -168,7 +168,16 @@ fn reproduce_at_paper_settings() {
                 let mut lines = csv.lines();
                 let header: Vec<&str> = lines.next().unwrap().split(',').collect();
                 assert_eq!(header[0], "t");
-                for col in ["q1", "x", "x_d", "rotation_error", "psi_se3", "V", "tau6"] {
+                for col in [
+                    "q1",
+                    "x",
+                    "x_d",
+                    "rotation_error",
+                    "psi_se3",
+                    "V",
+                    "tau6",
+                    "qd6",
+                ] {
                     assert!(header.contains(&col), "{col}");
                 }
                 let rows: Vec<Vec<f64>> = lines

@@ -135,7 +135,7 @@ fn panda_runs_both_cases_into_its_own_folder() {
     let csv = std::fs::read_to_string(panda.join("regulation_panda_gic1.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(
-        header.contains(",q7,") && header.ends_with(",tau7"),
+        header.contains(",q7,") && header.contains(",tau7,qd1,") && header.ends_with(",qd7"),
         "{header}"
     );
     for f in [
