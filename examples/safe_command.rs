@@ -7,8 +7,9 @@
 //! ```
 //!
 //! The plant here is the simulator's `Plant` with `gravity_compensation`
-//! and the UR5e's torque limits, driven one 2 ms period at a time: it
-//! receives the command, adds its own `G(q)` and holds it. The target starts
+//! and the UR5e's torque limits, stepped one 2 ms period at a time with
+//! `Plant::step`: it receives the command, adds its own `G(q)` and holds
+//! it. The target starts
 //! half a turn away (GIC-2 alone would ask the wrists for 4.9× their limit,
 //! `gic safety`), and the path crosses nothing singular; the same loop runs
 //! through the wrist singularity (see `gic safety`).
@@ -20,51 +21,10 @@
 //! - `InvalidTarget`: the desired rotation is not a rotation. Keep the
 //!   previous target; build targets with the checked constructors.
 
-use gic::control::{ControlError, Controller, Desired, Limits, Potential, SafeController};
+use gic::control::{ControlError, Controller, Limits, Potential, SafeController};
 use gic::nalgebra::{Matrix3, Matrix6, Vector6};
 use gic::robot::SerialArm;
-use gic::sim::{
-    paper, simulate_arm_on, ArmController, ConstantPose, GravityCompensation, Plant, SimConfig,
-    Trajectory,
-};
-
-/// The robot's side of the interface for one period: it receives
-/// `command = τ − G_model(q)`, applies `command + G(q)` (clamped to its
-/// limits) and holds it. Implemented as an `ArmController` that always
-/// returns the command it was given plus the model's gravity, so that
-/// `Plant { gravity_compensation: GravityCompensation::Declared, .. }` sends exactly `command` on.
-struct Sent(Vector6<f64>);
-
-impl ArmController for Sent {
-    fn command(
-        &self,
-        arm: &SerialArm<6>,
-        q: &Vector6<f64>,
-        _qd: &Vector6<f64>,
-        _desired: &Desired,
-        _previous: Option<&Vector6<f64>>,
-    ) -> Result<Vector6<f64>, ControlError> {
-        Ok(self.0 + arm.gravity(q))
-    }
-    fn lyapunov(
-        &self,
-        _: &SerialArm<6>,
-        _: &Vector6<f64>,
-        _: &Vector6<f64>,
-        _: &Desired,
-    ) -> Result<f64, ControlError> {
-        Ok(0.0)
-    }
-    fn dissipation_rate(
-        &self,
-        _: &SerialArm<6>,
-        _: &Vector6<f64>,
-        _: &Vector6<f64>,
-        _: &Desired,
-    ) -> Result<f64, ControlError> {
-        Ok(0.0)
-    }
-}
+use gic::sim::{paper, GravityCompensation, Plant, PlantState, Trajectory};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     const PERIOD: f64 = 0.002; // UR direct_torque: 500 Hz
@@ -80,20 +40,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         torque_limits: Some(*limits.torque()),
         ..Plant::new(&arm)
     };
-    let one_period = SimConfig {
-        duration: PERIOD,
-        sample_period: PERIOD,
-        ..paper::sim_config()
+    let mut state = PlantState {
+        t: 0.0,
+        q: paper::q0(),
+        qd: Vector6::zeros(),
     };
-
-    let (mut q, mut qd) = (paper::q0(), Vector6::zeros());
     let mut last_sent = Vector6::zeros();
     let mut bad_readings = 0;
     let (mut peak_ratio, mut saturated) = (0.0f64, 0usize);
     for i in 0..STEPS {
         let t = i as f64 * PERIOD;
         let desired = target.desired(t);
-        let sent = match safe.step(&arm, &q, &qd, &desired) {
+        let sent = match safe.step(&arm, &state.q, &state.qd, &desired) {
             Ok(step) => {
                 bad_readings = 0;
                 saturated += usize::from(step.saturated);
@@ -114,19 +72,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         last_sent = sent;
         // The robot holds `sent` (plus its own gravity) for one period.
-        let rec = simulate_arm_on(
-            &robot,
-            &arm,
-            &Sent(sent),
-            &ConstantPose::new(desired.pose),
-            &q,
-            &qd,
-            &one_period,
-        )?;
-        let end = rec.samples.last().ok_or("no sample")?;
-        (q, qd) = (end.q, end.qd);
+        robot.step(&mut state, &sent, PERIOD)?;
     }
-    let g = arm.forward_kinematics(&q);
+    let g = arm.forward_kinematics(&state.q);
     let goal = target.desired(0.0).pose;
     let rotation = gic::so3::log(&(goal.rotation().inverse() * g.rotation())).norm();
     println!(
