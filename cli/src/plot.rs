@@ -10,13 +10,14 @@ use std::path::Path;
 /// Line style of a series: one per controller plus the reference.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Style {
-    /// GIC-1: red, solid.
+    /// GIC-1: red, solid, wide (drawn first of the controllers, so a curve
+    /// on top of it leaves a red rim).
     Gic1,
-    /// GIC-2 (published): blue, dashed.
+    /// GIC-2 (published): blue, dashed, medium.
     Gic2,
-    /// GIC-2 with the exact gradient: dark green, long dashes.
+    /// GIC-2 with the exact gradient: dark green, dotted, thin, on top.
     Gic2Exact,
-    /// Desired trajectory: black, dotted.
+    /// Desired trajectory: a wide light-grey band under every curve.
     Reference,
     /// The `i`-th curve of a family (joints of a group, quantities of one
     /// run): solid, colour `i` of a fixed palette (wraps after 6).
@@ -42,7 +43,7 @@ impl Style {
             Style::Gic1 => RGBColor(214, 39, 40),
             Style::Gic2 => RGBColor(31, 119, 180),
             Style::Gic2Exact => RGBColor(0, 128, 0),
-            Style::Reference => BLACK,
+            Style::Reference => RGBColor(170, 170, 170),
             Style::Palette(i) => PALETTE[usize::from(i) % PALETTE.len()],
             Style::Limit => RGBColor(110, 110, 110),
             Style::Statistic => BLACK,
@@ -51,23 +52,82 @@ impl Style {
 
     fn width(self) -> u32 {
         match self {
-            Style::Gic1 | Style::Gic2 | Style::Gic2Exact | Style::Palette(_) | Style::Statistic => {
-                2
-            }
-            Style::Reference | Style::Limit => 1,
+            Style::Gic1 => 4,
+            Style::Reference => 7,
+            Style::Gic2 | Style::Palette(_) | Style::Statistic => 2,
+            Style::Gic2Exact | Style::Limit => 1,
         }
     }
 
     /// Dash length and gap in pixels; `None` for solid.
     fn dashes(self) -> Option<(i32, i32)> {
         match self {
-            Style::Gic1 | Style::Palette(_) | Style::Statistic => None,
-            Style::Gic2 => Some((7, 4)),
-            Style::Gic2Exact => Some((14, 3)),
-            Style::Reference => Some((2, 3)),
+            Style::Gic1 | Style::Palette(_) | Style::Statistic | Style::Reference => None,
+            Style::Gic2 => Some((8, 5)),
+            Style::Gic2Exact => Some((2, 3)),
             Style::Limit => Some((9, 5)),
         }
     }
+
+    /// Drawing order: the reference band first, then the controllers from
+    /// the widest to the thinnest line, so coinciding curves all show.
+    fn layer(self) -> u8 {
+        match self {
+            Style::Reference => 0,
+            Style::Gic1 => 1,
+            Style::Gic2 => 2,
+            Style::Gic2Exact => 3,
+            _ => 4,
+        }
+    }
+
+    /// How the legend names the style, so the reader knows which line is
+    /// which where they coincide.
+    pub fn legend_note(self) -> &'static str {
+        match self {
+            Style::Gic1 => " (solid, wide)",
+            Style::Gic2 => " (dashed)",
+            Style::Gic2Exact => " (dotted, on top)",
+            Style::Reference => " (grey band)",
+            _ => "",
+        }
+    }
+}
+
+/// A tick label: at most 9 decimals, no trailing zeros, no `-0`
+/// (`300`, `0.25`, `-0.001`, `2e-7` for ticks below 1e−4).
+pub fn tick(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    if v == 0.0 || v.abs() < 1e-12 {
+        return "0".into();
+    }
+    if v.abs() < 1e-4 || v.abs() >= 1e7 {
+        let s = format!("{:.3e}", v);
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        return format!("{m}e{e}");
+    }
+    let s = format!("{v:.9}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
+}
+
+/// `points` without consecutive repeats (a zero-length dash or segment
+/// makes resvg's stroker fail).
+fn distinct(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::with_capacity(points.len());
+    for p in points {
+        if out.last() != Some(&p) {
+            out.push(p);
+        }
+    }
+    out
 }
 
 /// Colours of [`Style::Palette`]: purple, orange, teal, brown, pink, olive
@@ -309,7 +369,37 @@ pub fn write_svg(
         draw_panel(area, panel).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
+    drop(areas);
+    drop(root);
+    let svg = std::fs::read_to_string(path).map_err(|e| err(&e))?;
+    std::fs::write(path, without_degenerate_polylines(&svg)).map_err(|e| err(&e))?;
     Ok(())
+}
+
+/// `svg` without the `<polyline>`s whose points all coincide: the dashed
+/// series' rounding leaves zero-length dashes, which draw nothing and make
+/// resvg's stroker fail ("path stroking failed").
+pub fn without_degenerate_polylines(svg: &str) -> String {
+    let mut out = String::with_capacity(svg.len());
+    let mut rest = svg;
+    while let Some(i) = rest.find("<polyline") {
+        out.push_str(&rest[..i]);
+        let tail = &rest[i..];
+        let end = tail.find("/>").map_or(tail.len(), |e| e + 2);
+        let element = &tail[..end];
+        let points: Vec<&str> = element
+            .split("points=\"")
+            .nth(1)
+            .and_then(|p| p.split('"').next())
+            .map_or(Vec::new(), |p| p.split_whitespace().collect());
+        let degenerate = points.windows(2).all(|w| w[0] == w[1]);
+        if !degenerate {
+            out.push_str(element);
+        }
+        rest = &tail[end..];
+    }
+    out.push_str(rest);
+    out
 }
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
@@ -333,9 +423,13 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
         .bold_line_style(BLACK.mix(0.08))
         .x_labels(8)
         .y_labels(7)
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
         .draw()
         .map_err(|e| e.to_string())?;
-    for s in &panel.series {
+    let mut order: Vec<&Series> = panel.series.iter().collect();
+    order.sort_by_key(|s| s.style.layer());
+    for s in order {
         let color = s.style.color();
         let style = ShapeStyle::from(&color).stroke_width(s.style.width());
         match s.kind {
@@ -385,8 +479,8 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
             Kind::Line => {
                 let mut labelled = false;
                 for seg in &s.segments {
-                    let pts: Vec<(f64, f64)> = seg.iter().copied().filter(finite).collect();
-                    if pts.is_empty() {
+                    let pts = distinct(seg.iter().copied().filter(finite).collect());
+                    if pts.len() < 2 {
                         continue;
                     }
                     let anno = match s.style.dashes() {
@@ -400,9 +494,11 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
                     if !labelled && !s.label.is_empty() {
                         labelled = true;
                         let st = s.style;
-                        anno.label(s.label.as_str()).legend(move |(x, y)| {
+                        let label = format!("{}{}", s.label, st.legend_note());
+                        anno.label(label).legend(move |(x, y)| {
                             let style = ShapeStyle::from(&st.color()).stroke_width(st.width());
-                            let (dash, gap) = st.dashes().unwrap_or((24, 0));
+                            // A solid sample is one dash as long as the sample.
+                            let (dash, gap) = st.dashes().unwrap_or((24, 1));
                             DashedPathElement::new(vec![(x, y), (x + 24, y)], dash, gap, style)
                         });
                     }
@@ -458,10 +554,30 @@ mod tests {
         std::fs::remove_file(&path).unwrap();
         assert!(svg.starts_with("<svg"));
         assert_eq!(svg.matches(">\ntime t [s]\n<").count(), 2);
-        assert_eq!(svg.matches(">\nGIC-1\n<").count(), 2);
+        assert_eq!(svg.matches(">\nGIC-1 (solid, wide)\n<").count(), 2);
         // Red solid polyline present, all-NaN reference produced no curve.
         assert!(svg.contains("stroke=\"#D62728\""));
         assert!(!svg.contains(">\nref\n<"));
+    }
+
+    #[test]
+    fn ticks_are_clean_and_degenerate_polylines_go() {
+        for (v, want) in [
+            (300.0, "300"),
+            (-0.0, "0"),
+            (0.25, "0.25"),
+            (0.30000000000000004, "0.3"),
+            (-0.001, "-0.001"),
+            (2e-7, "2e-7"),
+            (-1e-13, "0"),
+        ] {
+            assert_eq!(tick(v), want, "{v}");
+        }
+        let svg = "<svg><polyline points=\"1,2 1,2 \"/><polyline points=\"1,2 3,4 \"/></svg>";
+        assert_eq!(
+            without_degenerate_polylines(svg),
+            "<svg><polyline points=\"1,2 3,4 \"/></svg>"
+        );
     }
 
     #[test]
