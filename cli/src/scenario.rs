@@ -1090,10 +1090,11 @@ mod tests {
     fn minimal_file_takes_the_paper_defaults() {
         let s = parse(MINIMAL).unwrap();
         assert_eq!(s.name.0, "t");
-        assert_eq!(s.robot.0, vec![Model::Ur5e]);
+        assert_eq!(s.robot.0, vec![RobotSpec::Preset(Model::Ur5e)]);
         assert_eq!(s.controllers.0, vec![Law::Gic2]);
-        assert_eq!(s.q0.0, paper::q0());
-        assert_eq!(s.qd0.0, Vector6::zeros());
+        // The start defaults per robot (the paper's q0 on a UR5e preset).
+        assert_eq!((&s.q0, &s.qd0), (&None, &None));
+        assert!(s.plant.is_ideal());
         assert_eq!(s.simulation, Simulation::default());
         assert_eq!(s.settings(), SimSettings::default());
         let [g1, g2, g2x] = paper::controllers().unwrap().map(|c| c.1);
@@ -1186,7 +1187,7 @@ mod tests {
                 "unknown controller 'gic3'",
             ),
             ("name = \"t\"", "name = \"a b\"", "not a name"),
-            ("name = \"t\"", "name = \"t\"\nq0 = [0, 0, 0, 0, 0]", "q0"),
+            ("name = \"t\"", "name = \"t\"\nq0 = []", "q0"),
             ("name = \"t\"", "name = \"t\"\nbogus = 1", "bogus"),
             (
                 "[target]",
@@ -1201,7 +1202,7 @@ mod tests {
             (
                 "[target]",
                 "[safety]\ntorque = [1, 1, 1, 1, 1, -1]\nspeed = [1, 1, 1, 1, 1, 1]\n[target]",
-                "joint 6",
+                "entry 6 is -1",
             ),
             (
                 "[target]",
@@ -1238,10 +1239,56 @@ mod tests {
     }
 
     #[test]
+    fn plant_options_are_read_and_checked() {
+        let with = |plant: &str| format!("{MINIMAL}[plant]\n{plant}\n");
+        let s = parse(&with(
+            "gravity_compensation = true\npayload = { mass = 1.0, com = [0, 0, 0.05], known = false }\n\
+             inertia_scale = 1.1\narmature_scale = 0.5\njoint_damping = [0.1, 0.1, 0.1, 0.1, 0.1, 0.1]\n\
+             torque_limits = \"robot\"\njoint_ranges = { lower = [-1, -1, -1, -1, -1, -1], upper = [1, 1, 1, 1, 1, 1] }\n\
+             at_range = \"fail\"",
+        ))
+        .unwrap();
+        let p = &s.plant;
+        assert!(p.gravity_compensation && !p.payload.as_ref().unwrap().known);
+        assert_eq!((p.inertia_scale, p.armature_scale), (1.1, 0.5));
+        assert_eq!(p.torque_limits, Some(FromRobot::Robot));
+        assert_eq!(p.at_range, AtRange::Fail);
+        assert!(!p.is_ideal());
+        for (plant, needle) in [
+            ("inertia_scale = 0", "line 8: plant.inertia_scale: 0 must be finite and > 0"),
+            ("armature_scale = -1", "plant.armature_scale"),
+            ("joint_damping = -0.5", "line 8: plant.joint_damping: entry 1 is -0.5"),
+            ("torque_limits = \"urdf\"", "expected \"robot\""),
+            ("torque_limits = [1, 0]", "plant.torque_limits: entry 2 is 0"),
+            ("joint_ranges = { lower = [1], upper = [0] }", "lower < upper"),
+            ("at_range = \"bounce\"", "at_range"),
+            ("bogus = 1", "bogus"),
+        ] {
+            let e = err(&with(plant));
+            assert!(e.contains(needle), "{plant}: {e}");
+            assert!(e.starts_with("line "), "{plant}: {e}");
+        }
+    }
+
+    #[test]
     fn names_match_the_command_line() {
         for m in [Model::Ur5eSeo2024, Model::Ur5e, Model::Ur5eBare] {
             let text = MINIMAL.replace("\"ur5e\"", &format!("\"{}\"", m.name()));
-            assert_eq!(parse(&text).unwrap().robot.0, vec![m]);
+            assert_eq!(parse(&text).unwrap().robot.0, vec![RobotSpec::Preset(m)]);
+        }
+        for (robot, want) in [
+            ("\"panda\"", RobotSpec::Panda),
+            (
+                "{ urdf = \"a.urdf\", base = \"b\", tip = \"t\" }",
+                RobotSpec::Urdf {
+                    path: "a.urdf".into(),
+                    base: "b".into(),
+                    tip: "t".into(),
+                },
+            ),
+        ] {
+            let text = MINIMAL.replace("\"ur5e\"", robot);
+            assert_eq!(parse(&text).unwrap().robot.0, vec![want]);
         }
         let text = MINIMAL.replace("\"gic2\"", "[\"gic1\", \"gic2\", \"gic2-exact\"]");
         assert_eq!(parse(&text).unwrap().controllers.0, Law::ALL.to_vec());
