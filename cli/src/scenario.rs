@@ -1255,12 +1255,24 @@ mod tests {
         assert_eq!(p.at_range, AtRange::Fail);
         assert!(!p.is_ideal());
         for (plant, needle) in [
-            ("inertia_scale = 0", "line 8: plant.inertia_scale: 0 must be finite and > 0"),
+            (
+                "inertia_scale = 0",
+                "line 8: plant.inertia_scale: 0 must be finite and > 0",
+            ),
             ("armature_scale = -1", "plant.armature_scale"),
-            ("joint_damping = -0.5", "line 8: plant.joint_damping: entry 1 is -0.5"),
+            (
+                "joint_damping = -0.5",
+                "line 8: plant.joint_damping: entry 1 is -0.5",
+            ),
             ("torque_limits = \"urdf\"", "expected \"robot\""),
-            ("torque_limits = [1, 0]", "plant.torque_limits: entry 2 is 0"),
-            ("joint_ranges = { lower = [1], upper = [0] }", "lower < upper"),
+            (
+                "torque_limits = [1, 0]",
+                "plant.torque_limits: entry 2 is 0",
+            ),
+            (
+                "joint_ranges = { lower = [1], upper = [0] }",
+                "lower < upper",
+            ),
             ("at_range = \"bounce\"", "at_range"),
             ("bogus = 1", "bogus"),
         ] {

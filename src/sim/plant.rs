@@ -363,7 +363,7 @@ impl<'a, const N: usize> Plant<'a, N> {
     ///
     /// let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
     /// // A 2 kg payload the robot was not told about.
-    /// let loaded = arm.with_payload(2.0, Vector3::new(0.0, 0.0, 0.05), Matrix3::identity() * 1e-3)?;
+    /// let loaded = arm.clone().with_payload(2.0, Vector3::new(0.0, 0.0, 0.05), Matrix3::identity() * 1e-3)?;
     /// let plant = Plant {
     ///     gravity_compensation: GravityCompensation::Of(&arm),
     ///     torque_limits: Some(Vector6::new(150.0, 150.0, 150.0, 28.0, 28.0, 28.0)),
