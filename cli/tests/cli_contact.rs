@@ -102,6 +102,79 @@ fn contact_help_and_usage_errors() {
     }
 }
 
+/// `gic contact --robot panda` and `--urdf`: the same wall on a 7-joint
+/// and on a URDF 6-joint arm, safe at 1 kHz with the URDF's limits; every
+/// safe run completes, presses into the wall, and stays passive at the
+/// port; the port identity closes to rounding for GIC-1 and GIC-2*.
+#[test]
+fn contact_runs_on_the_panda_and_a_urdf_arm() {
+    let d = scratch("any-arm");
+    let urdf = format!("{}/../tests/data/ur5e_dh.urdf", env!("CARGO_MANIFEST_DIR"));
+    let runs: [(&[&str], &str); 2] = [
+        (&["--robot", "panda"], "panda"),
+        (
+            &[
+                "--urdf",
+                &urdf,
+                "--base",
+                "base",
+                "--tip",
+                "flange",
+                "--q0",
+                "0.2,-0.5,0.4,0.6,-0.5,0.2",
+                "--target-position=-0.5,0.3,0.5",
+            ],
+            "ur5e_dh",
+        ),
+    ];
+    for (args, name) in runs {
+        let mut all = vec!["contact", "--out", d.to_str().unwrap()];
+        all.extend_from_slice(args);
+        let out = gic(&all);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let json = std::fs::read_to_string(d.join(name).join("contact.json")).unwrap();
+        let records: Vec<serde_json::Value> = serde_json::from_str(&json).unwrap();
+        assert_eq!(records.len(), 3);
+        for r in &records {
+            assert_eq!(r["safe_run"], "completed", "{name}: {r}");
+            assert!(
+                r["peak_contact_force"].as_f64().unwrap() > 0.0,
+                "{name}: {r}"
+            );
+            assert!(
+                r["passivity_margin"].as_f64().unwrap() >= 0.0,
+                "{name}: {r}"
+            );
+            let residual = r["port_residual"].as_f64().unwrap();
+            if r["controller"] != "gic2" {
+                assert!(residual < 1e-10, "{name}: {r}");
+            }
+        }
+        for f in [
+            "contact_force.svg",
+            "contact_penetration.svg",
+            "contact_lyapunov.svg",
+        ] {
+            assert!(d.join(name).join(f).exists(), "{name}: {f}");
+        }
+    }
+    // A UR5e with --q0 is refused (it runs REFERENCE §5's start).
+    let out = gic(&[
+        "contact",
+        "--q0",
+        "0,0,0,0,0,0",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 /// `gic sweep --matched`: the extra study writes `sweep_matched.md` with
 /// GIC-1 at GIC-2's static stiffness, and leaves the sweep's own outputs
 /// unchanged.

@@ -174,7 +174,27 @@ fn invalid_files_exit_2_naming_field_and_line_and_write_nothing() {
         (
             "controllers = \"gic2\"",
             "controllers = \"gic2\"\ngains = { kd = [1, 1, 1, 1, 1, -1] }",
-            "line 4: gains: K_d is not symmetric positive definite",
+            "line 4: gains: gain K_d is not positive definite: λ_min = -1e0 (needs > 0)",
+        ),
+        (
+            "controllers = \"gic2\"",
+            "controllers = \"gic2\"\ngains = { kb = [[1, 2, 0], [0, 1, 0], [0, 0, 1]] }",
+            "line 4: gains: gain K_b is not symmetric",
+        ),
+        (
+            "robot = \"ur5e\"",
+            "robot = \"panda\"\nq0 = [0, 0, 0, 0, 0, 0]",
+            "line 3: q0: has 6 values; robot panda has 7 joints",
+        ),
+        (
+            "robot = \"ur5e\"",
+            "robot = { urdf = \"missing.urdf\", base = \"a\", tip = \"b\" }",
+            "line 2: robot: cannot read URDF",
+        ),
+        (
+            "[simulation]",
+            "[plant]\njoint_ranges = \"robot\"\n[simulation]",
+            "line 5: plant.joint_ranges: \"robot\": robot ur5e has no URDF joint ranges",
         ),
         (
             "name = \"t\"",
@@ -303,4 +323,42 @@ fn safety_layer_and_joint_path_from_a_file() {
         }
     }
     std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// The shipped Panda scenario (an undeclared payload, the robot's own
+/// gravity compensation, clipping and ranges, the safety layer at 1 kHz)
+/// and a URDF UR5e run from files; a second run into the same folder
+/// leaves none of the first's files behind.
+#[test]
+fn panda_and_urdf_robots_run_from_files_and_leave_no_stale_files() {
+    let d = scratch("any-arm");
+    let panda =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/scenarios/panda_payload.toml");
+    let out_dir = d.join("out");
+    let out = out_dir.to_str().unwrap();
+    let stdout = run_ok(&["simulate", panda.to_str().unwrap(), "--out", out]);
+    assert!(
+        stdout.contains("### panda-payload, model panda"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("payload 1 kg"), "{stdout}");
+    let csv = std::fs::read_to_string(out_dir.join("panda-payload_panda_gic1.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().ends_with(",qd7"));
+    let urdf = format!("{}/../tests/data/ur5e_dh.urdf", env!("CARGO_MANIFEST_DIR"));
+    let text = VALID
+        .replace(
+            "robot = \"ur5e\"",
+            &format!("robot = {{ urdf = \"{urdf}\", base = \"base\", tip = \"flange\" }}\nq0 = [0.2, -0.5, 0.4, 0.6, -0.5, 0.2]"),
+        )
+        .replace("name = \"t\"", "name = \"u\"");
+    let file = d.join("urdf.toml");
+    std::fs::write(&file, text).unwrap();
+    let stdout = run_ok(&["simulate", file.to_str().unwrap(), "--out", out]);
+    assert!(stdout.contains("### u, model ur5e_dh"), "{stdout}");
+    assert!(out_dir.join("u_ur5e_dh_gic2.csv").exists());
+    assert!(
+        !out_dir.join("panda-payload_panda_gic1.csv").exists(),
+        "stale file"
+    );
+    let _ = std::fs::remove_dir_all(&d);
 }
