@@ -273,7 +273,9 @@ fn the_fields_carry_what_the_text_says() {
     match SerialArm::<7>::from_urdf(PANDA, "panda_link0", "panda_link9") {
         Err(RobotError::Urdf(e)) => {
             assert_eq!(e.kind, UrdfErrorKind::MissingLink);
-            assert!(e.detail.as_str().starts_with("`panda_link8`"), "{e}");
+            assert!(e.detail().starts_with("`panda_link8`"), "{e}");
+            assert_eq!(e.name.as_str(), "panda_link9");
+            assert!(std::mem::size_of::<RobotError>() <= 120);
         }
         other => panic!("{other:?}"),
     }

@@ -425,7 +425,8 @@ pub fn limits_table(robot: &str, outcomes: &[Outcome], effort: &[f64], speed: &[
         out.push_str("---:|");
     }
     out.push('\n');
-    let rows: [(&str, fn(&Point) -> &[f64], &[f64]); 2] = [
+    type Row<'a> = (&'a str, fn(&Point) -> &[f64], &'a [f64]);
+    let rows: [Row<'_>; 2] = [
         ("τ/τ_max", |p| &p.tau, effort),
         ("q̇/q̇_max", |p| &p.qd, speed),
     ];

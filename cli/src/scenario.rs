@@ -190,7 +190,10 @@ impl Scenario {
         }
         if let Some(FromRobot::Given(r)) = &p.joint_ranges {
             let bad = r.lower.len() != r.upper.len()
-                || r.lower.iter().zip(&r.upper).any(|(lo, hi)| !(lo < hi));
+                || r.lower
+                    .iter()
+                    .zip(&r.upper)
+                    .any(|(lo, hi)| lo.partial_cmp(hi) != Some(std::cmp::Ordering::Less));
             if bad {
                 return Err((
                     "plant.joint_ranges",

@@ -379,7 +379,7 @@ struct OnArm<'a> {
 }
 
 impl ForArm for OnArm<'_> {
-    type Output = Result<(Vec<Outcome>, Vec<String>), FieldError>;
+    type Output = RobotRuns;
     fn run<const N: usize>(self, arm: &Arm<N>) -> Self::Output {
         let prepared = prepare(self.sc, arm, self.preset)?;
         Ok(if self.run {
@@ -419,13 +419,11 @@ fn preset(model: Model) -> Arm<6> {
     }
 }
 
+/// A robot's outcomes and range-stop notes, or the field its check failed.
+type RobotRuns = Result<(Vec<Outcome>, Vec<String>), FieldError>;
+
 /// Checks (`run = false`) or runs `sc` on `spec`.
-fn on_robot(
-    sc: &Scenario,
-    spec: &RobotSpec,
-    path: &Path,
-    run: bool,
-) -> Result<Result<(Vec<Outcome>, Vec<String>), FieldError>, Failure> {
+fn on_robot(sc: &Scenario, spec: &RobotSpec, path: &Path, run: bool) -> Result<RobotRuns, Failure> {
     match (spec, source(spec, path)?) {
         (RobotSpec::Preset(m), _) => Ok(OnArm {
             sc,

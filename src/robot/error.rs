@@ -238,34 +238,65 @@ impl std::error::Error for RobotError {}
 
 /// A link, joint or parser message carried by a [`UrdfError`], stored
 /// inline (the error stays `Copy` and needs no allocation): up to 64 bytes,
-/// longer names cut at a character boundary.
+/// longer names cut at a character boundary; and, in the same 64-byte
+/// buffer after a NUL (which XML names cannot contain), the error's detail
+/// ([`UrdfName::detail`]), cut to what is left (the error stays as small
+/// as it was: `RobotError` is returned by every checked dynamics call).
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub struct UrdfName {
     buf: [u8; 64],
     len: u8,
 }
 
+/// `s` cut to at most `max` bytes at a character boundary.
+fn cut(s: &str, max: usize) -> &str {
+    let mut len = s.len().min(max);
+    // A UTF-8 character has at most 4 bytes: at most 3 steps back.
+    for _ in 0..4 {
+        if !s.is_char_boundary(len) {
+            len -= 1;
+        }
+    }
+    &s[..len]
+}
+
 impl UrdfName {
     /// `s`, cut to at most 64 bytes at a character boundary.
     pub fn new(s: &str) -> Self {
-        let mut len = s.len().min(64);
-        // A UTF-8 character has at most 4 bytes: at most 3 steps back.
-        for _ in 0..4 {
-            if !s.is_char_boundary(len) {
-                len -= 1;
-            }
-        }
+        Self::with_detail(s, "")
+    }
+
+    /// `name` (cut to 64 bytes) and `detail` (cut to the rest of the
+    /// 64 bytes; empty: none).
+    pub fn with_detail(name: &str, detail: &str) -> Self {
+        let name = cut(name, 64);
         let mut buf = [0; 64];
-        buf[..len].copy_from_slice(&s.as_bytes()[..len]);
+        buf[..name.len()].copy_from_slice(name.as_bytes());
+        let mut len = name.len();
+        if !detail.is_empty() && len + 1 < buf.len() {
+            let d = cut(detail, buf.len() - len - 1);
+            buf[len + 1..len + 1 + d.len()].copy_from_slice(d.as_bytes());
+            len += 1 + d.len();
+        }
         Self {
             buf,
             len: len as u8,
         }
     }
 
-    /// The stored text.
+    fn parts(&self) -> (&str, &str) {
+        let all = core::str::from_utf8(&self.buf[..usize::from(self.len)]).unwrap_or("");
+        all.split_once('\0').unwrap_or((all, ""))
+    }
+
+    /// The stored name (or message).
     pub fn as_str(&self) -> &str {
-        core::str::from_utf8(&self.buf[..usize::from(self.len)]).unwrap_or("")
+        self.parts().0
+    }
+
+    /// The stored detail (empty if none).
+    pub fn detail(&self) -> &str {
+        self.parts().1
     }
 }
 
@@ -378,10 +409,16 @@ pub struct UrdfError {
     pub subject: UrdfSubject,
     /// The link's or joint's name (or the parser's message).
     pub name: UrdfName,
+}
+
+impl UrdfError {
     /// What the message adds (empty if nothing): the joint type as written
     /// ([`UrdfErrorKind::UnknownJointType`]), the nearest link names,
-    /// comma-separated ([`UrdfErrorKind::MissingLink`]).
-    pub detail: UrdfName,
+    /// comma-separated ([`UrdfErrorKind::MissingLink`]). Stored with the
+    /// name ([`UrdfName::detail`]) to keep the error small.
+    pub fn detail(&self) -> &str {
+        self.name.detail()
+    }
 }
 
 impl fmt::Display for UrdfErrorKind {
@@ -437,12 +474,12 @@ impl fmt::Display for UrdfError {
                 f,
                 "unknown joint type `{}` (URDF's are revolute, continuous, prismatic, fixed, floating, planar; \
                  the chain may use revolute, continuous and fixed)",
-                self.detail
+                self.detail()
             ),
-            UrdfErrorKind::MissingLink if !self.detail.as_str().is_empty() => write!(
+            UrdfErrorKind::MissingLink if !self.detail().is_empty() => write!(
                 f,
                 "no <link> has this name; the nearest: {}",
-                self.detail
+                self.detail()
             ),
             kind => write!(f, "{kind}"),
         }

@@ -97,7 +97,6 @@ fn err(
         line,
         subject,
         name: UrdfName::new(name),
-        detail: UrdfName::new(""),
     }
 }
 
@@ -166,9 +165,15 @@ fn missing_link(
         } else {
             ""
         };
+        // Whole names only, as many as fit beside the missing name (64
+        // bytes in all, UrdfName); the first always, cut if it must be.
+        let room = 64usize.saturating_sub(name.len().min(64) + 1);
+        if k > 0 && w.len + sep.len() + l.name.len() + 2 + here.len() > room {
+            break;
+        }
         let _ = core::fmt::write(&mut w, format_args!("{sep}`{}`{here}", l.name));
     }
-    e.detail = UrdfName::new(core::str::from_utf8(&w.out[..w.len]).unwrap_or(""));
+    e.name = UrdfName::with_detail(name, core::str::from_utf8(&w.out[..w.len]).unwrap_or(""));
     e
 }
 
@@ -201,7 +206,6 @@ fn parse(xml: &str) -> Result<Document<'_>, RobotError> {
             line: e.pos().row,
             subject: UrdfSubject::Parser,
             name: msg,
-            detail: UrdfName::new(""),
         })
     })
 }
@@ -320,7 +324,7 @@ impl<'a, 'i> Model<'a, 'i> {
                 "floating" => Kind::Unsupported("floating"),
                 other => {
                     let mut e = err(UrdfErrorKind::UnknownJointType, Some(node), j, name);
-                    e.detail = UrdfName::new(other);
+                    e.name = UrdfName::with_detail(name, other);
                     return Err(e);
                 }
             };

@@ -280,7 +280,7 @@ impl<const N: usize> SafeController<N> {
     ///
     /// # Errors
     /// [`ControlError::BadLimit`] (`Period`) unless `period_s` is finite,
-    /// > 0 and at most [`MAX_CONTROL_PERIOD`](super::MAX_CONTROL_PERIOD)
+    /// positive and at most [`MAX_CONTROL_PERIOD`](super::MAX_CONTROL_PERIOD)
     /// (0.1 s: a period of 1000 is milliseconds typed as seconds).
     pub fn new(
         controller: Controller,
