@@ -332,17 +332,19 @@ pub(crate) fn lambda_min<const N: usize>(k: &SMatrix<f64, N, N>) -> f64 {
     for _ in 0..50 {
         let mut off = 0.0;
         for p in 0..N {
-            for q in p + 1..N {
-                off += a[(p, q)] * a[(p, q)];
+            for q in 0..N {
+                if q > p {
+                    off += a[(p, q)] * a[(p, q)];
+                }
             }
         }
         if libm::sqrt(off) <= 1e-15 * scale {
             break;
         }
         for p in 0..N {
-            for q in p + 1..N {
+            for q in 0..N {
                 let apq = a[(p, q)];
-                if apq == 0.0 {
+                if q <= p || apq == 0.0 {
                     continue;
                 }
                 let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);

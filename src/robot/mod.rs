@@ -278,8 +278,9 @@ impl<const N: usize> SerialArm<N> {
             l.inertia *= k;
         }
         if let Geometry::General(ch) = &mut self.geom {
-            for b in ch.bare.iter_mut() {
-                *b = Inertia {
+            for i in 0..N {
+                let b = ch.bare[i];
+                ch.bare[i] = Inertia {
                     m: b.m * k,
                     h: b.h * k,
                     i: b.i * k,
