@@ -72,6 +72,9 @@ pub struct Source {
     pub target: Option<[f64; 3]>,
     /// Whether the default start is the Panda's ready pose.
     pub panda: bool,
+    /// Whether the command needs the case's start (`--q0`): false for a
+    /// scenario file, which gives its own (the case's start is then zero).
+    pub needs_start: bool,
 }
 
 /// An arm with its paper case, ready to run.
@@ -158,6 +161,7 @@ impl Source {
             q0,
             target,
             panda: true,
+            needs_start: true,
         }
     }
 
@@ -184,6 +188,7 @@ impl Source {
             q0,
             target,
             panda: false,
+            needs_start: true,
         })
     }
 }
@@ -279,6 +284,7 @@ pub fn case<const N: usize>(arm: &SerialArm<N>, src: &Source) -> Result<paper::C
             )))
         }
         None if src.panda && N == PANDA_READY.len() => SVector::from_column_slice(&PANDA_READY),
+        None if !src.needs_start => SVector::zeros(),
         None => return Err(Failure::Usage("--q0 is required with --urdf".into())),
     };
     Ok(match src.target {
@@ -421,6 +427,7 @@ mod tests {
             q0,
             target,
             panda,
+            needs_start: true,
         }
     }
 

@@ -404,7 +404,10 @@ fn source(spec: &RobotSpec, path: &Path) -> Result<Option<Source>, Failure> {
                 Some(dir) if file.is_relative() => dir.join(file),
                 _ => file.clone(),
             };
-            Some(Source::urdf_file(&file, base, tip, None, None)?)
+            let mut src = Source::urdf_file(&file, base, tip, None, None)?;
+            // The scenario gives its own start (checked in `prepare`).
+            src.needs_start = false;
+            Some(src)
         }
     })
 }

@@ -202,7 +202,7 @@ fn urdf_errors_are_one_line_usage_errors() {
             "--q0",
             "0,0,0,0,0",
         ],
-        "has 5 moving joints; gic reproduce runs arms of 6 or 7",
+        "has 5 moving joints; gic runs arms of 6 or 7",
     );
     assert_usage_error(
         &[
