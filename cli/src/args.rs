@@ -6,7 +6,7 @@
 //! exit code 2.
 
 use clap::error::{ContextKind, ErrorKind};
-use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 use std::error::Error as _;
 use std::fmt;
 use std::path::PathBuf;
@@ -163,9 +163,34 @@ impl Default for SimSettings {
 /// The output folder option, shared by every subcommand.
 #[derive(Debug, Clone, PartialEq, Args)]
 pub struct OutDir {
-    /// Output folder (created if needed; files are replaced only once every output is written).
-    #[arg(long, value_name = "DIR", default_value = "results", value_parser = parse_out)]
+    /// Output folder [default: results/<command>] (created if needed; files are replaced only once every output is written, and files this folder's last run wrote that this run does not are removed).
+    #[arg(long, value_name = "DIR", default_value = DEFAULT_OUT_ROOT, hide_default_value = true, value_parser = parse_out)]
     pub out: PathBuf,
+}
+
+/// Which arm a command runs: `--robot` or `--urdf FILE --base L --tip L`,
+/// with its start and target. Shared by `reproduce` and `contact`; turned
+/// into a 6- or 7-joint arm in one place (`arm_source::dispatch`).
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct ArmArgs {
+    /// The robot [default: ur5e]: ur5e (reproduce: both UR5e models into DIR); panda (the Franka Panda, outputs in DIR/panda).
+    #[arg(long, value_name = "ROBOT", value_enum, conflicts_with = "urdf")]
+    pub robot: Option<Robot>,
+    /// Load the arm from this URDF file (6 or 7 moving joints from --base to --tip; 0.1 kg m^2 armature per joint; limits from its <limit> tags); outputs go to DIR/<file stem>.
+    #[arg(long, value_name = "FILE", requires_all = ["base", "tip", "q0"])]
+    pub urdf: Option<PathBuf>,
+    /// The URDF chain's base link.
+    #[arg(long, value_name = "LINK", requires = "urdf")]
+    pub base: Option<String>,
+    /// The URDF chain's tip link (the controlled frame).
+    #[arg(long, value_name = "LINK", requires = "urdf")]
+    pub tip: Option<String>,
+    /// Start configuration [rad], one value per joint (--urdf; for panda, default the ready pose).
+    #[arg(long, value_name = "RAD,...", value_parser = parse_joints, allow_hyphen_values = true)]
+    pub q0: Option<JointList>,
+    /// Target position [m], base frame (--urdf or panda; default FK(q0) + (0.1, 0.2, -0.1)).
+    #[arg(long = "target-position", value_name = "X,Y,Z", value_parser = parse_position, allow_hyphen_values = true)]
+    pub target_position: Option<Position>,
 }
 
 /// `gic reproduce` options.
@@ -181,24 +206,9 @@ pub struct ReproduceOpts {
     /// Hold period and tolerances.
     #[command(flatten)]
     pub sim: SimSettings,
-    /// The robot [default: ur5e]: ur5e runs both UR5e models into DIR; panda runs the Franka Panda into DIR/panda.
-    #[arg(long, value_name = "ROBOT", value_enum, conflicts_with = "urdf")]
-    pub robot: Option<Robot>,
-    /// Load the arm from this URDF file (6 or 7 moving joints from --base to --tip; 0.1 kg m^2 armature per joint); outputs go to DIR/<file stem>.
-    #[arg(long, value_name = "FILE", requires_all = ["base", "tip", "q0"])]
-    pub urdf: Option<PathBuf>,
-    /// The URDF chain's base link.
-    #[arg(long, value_name = "LINK", requires = "urdf")]
-    pub base: Option<String>,
-    /// The URDF chain's tip link (the controlled frame).
-    #[arg(long, value_name = "LINK", requires = "urdf")]
-    pub tip: Option<String>,
-    /// Start configuration [rad], one value per joint (--urdf; for panda, default the ready pose).
-    #[arg(long, value_name = "RAD,...", value_parser = parse_joints, allow_hyphen_values = true)]
-    pub q0: Option<JointList>,
-    /// Target position [m], base frame (--urdf or panda; default FK(q0) + (0.1, 0.2, -0.1)).
-    #[arg(long = "target-position", value_name = "X,Y,Z", value_parser = parse_position, allow_hyphen_values = true)]
-    pub target_position: Option<Position>,
+    /// The robot: the UR5e (default), the Panda, or a URDF arm.
+    #[command(flatten)]
+    pub arm: ArmArgs,
     /// Null-space posture stiffness [N m/rad] of an arm of more than 6 joints: K_n = K I toward q_n = q0 (default: none, damping only).
     #[arg(long = "posture-stiffness", value_name = "K", value_parser = parse_gain, allow_hyphen_values = true)]
     pub posture_stiffness: Option<f64>,
@@ -285,6 +295,9 @@ pub struct ContactOpts {
     #[command(flatten)]
     #[allow(missing_docs)]
     pub out: OutDir,
+    /// The robot: the UR5e (default), the Panda, or a URDF arm.
+    #[command(flatten)]
+    pub arm: ArmArgs,
 }
 
 /// `gic simulate` options.
@@ -366,11 +379,13 @@ pub enum Command {
     /// share of commands the governor cut and the lowest tank weight. A plain or clip
     /// run that fails (refused or diverged) is a result, not an error.
     Safety(SafetyOpts),
-    /// The UR5e tool pushed into a stiff wall (1e5 N/m), safe at 500 Hz, with the port identity.
+    /// The tool pushed into a stiff wall (1e5 N/m), safe at 500 Hz (UR5e) or 1 kHz, with the port identity.
     ///
-    /// The paper's regulation case on the ur5e model with a wall 3 cm beyond the
-    /// start toward the target, so the target lies behind it: for gic1, gic2 and
-    /// gic2-exact, a run with SafeController (UR5e limits, torque held for 2 ms)
+    /// The paper's regulation case on the ur5e model (or --robot panda, or --urdf)
+    /// with a wall 3 cm beyond the start toward the target, so the target lies
+    /// behind it: for gic1, gic2 and gic2-exact, a run with SafeController (UR5e
+    /// limits and 2 ms on the UR5e; the URDF's limits, SafeController::for_arm and
+    /// 1 ms on another arm)
     /// gives the contact force, penetration and rebound, and a companion run of
     /// the plain law with continuous control gives the residual of the port
     /// identity V(t) - V(0) + int e_V^T K_d e_V = int (V - V*_d)^T F_ext.
@@ -398,6 +413,9 @@ pub struct Cli {
     pub command: Option<Command>,
 }
 
+/// The folder under which each command writes by default: `results/<command>`.
+pub const DEFAULT_OUT_ROOT: &str = "results";
+
 /// Default seed of `gic sweep` (fixed so the committed picture is reproducible).
 pub const DEFAULT_SEED: u64 = 2024;
 
@@ -418,17 +436,44 @@ where
 {
     let args: Vec<String> = args.into_iter().map(Into::into).collect();
     let argv = std::iter::once("gic".to_string()).chain(args.iter().cloned());
-    match Cli::try_parse_from(argv) {
-        Ok(Cli {
-            command: Some(command),
-        }) => Ok(Parsed::Run(command)),
-        Ok(Cli { command: None }) => {
+    let parsed = Cli::command()
+        .try_get_matches_from(argv)
+        .and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
+    match parsed {
+        Ok((
+            Cli {
+                command: Some(mut command),
+            },
+            m,
+        )) => {
+            // No --out: the command's own folder, results/<command>, so no
+            // command replaces or leaves files among another's.
+            if let Some((name, sub)) = m.subcommand() {
+                if sub.value_source("out") == Some(clap::parser::ValueSource::DefaultValue) {
+                    *out_of(&mut command) = PathBuf::from(DEFAULT_OUT_ROOT).join(name);
+                }
+            }
+            Ok(Parsed::Run(command))
+        }
+        Ok((Cli { command: None }, _)) => {
             Ok(Parsed::Print(Cli::command().render_long_help().to_string()))
         }
         Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {
             Ok(Parsed::Print(e.render().to_string()))
         }
         Err(e) => Err(UsageError(usage_line(&e, &args))),
+    }
+}
+
+/// The output folder of a command.
+fn out_of(command: &mut Command) -> &mut PathBuf {
+    match command {
+        Command::Reproduce(o) => &mut o.out.out,
+        Command::Sweep(o) => &mut o.out.out,
+        Command::Sensitivity(o) => &mut o.out.out,
+        Command::Safety(o) => &mut o.out,
+        Command::Contact(o) => &mut o.out.out,
+        Command::Simulate(o) => &mut o.out.out,
     }
 }
 
@@ -668,7 +713,7 @@ mod tests {
     fn defaults_and_values() {
         match p(&["reproduce"]).unwrap() {
             Command::Reproduce(o) => {
-                assert_eq!(o.out.out, PathBuf::from("results"));
+                assert_eq!(o.out.out, PathBuf::from("results/reproduce"));
                 assert_eq!(o.sim, SimSettings::default());
             }
             c => panic!("{c:?}"),
@@ -712,9 +757,9 @@ mod tests {
     fn reproduce_robot_and_urdf_options() {
         match p(&["reproduce"]).unwrap() {
             Command::Reproduce(o) => {
-                assert_eq!(o.robot, None);
-                assert_eq!((o.urdf, o.base, o.tip), (None, None, None));
-                assert_eq!((o.q0, o.target_position), (None, None));
+                assert_eq!(o.arm.robot, None);
+                assert_eq!((o.arm.urdf, o.arm.base, o.arm.tip), (None, None, None));
+                assert_eq!((o.arm.q0, o.arm.target_position), (None, None));
             }
             c => panic!("{c:?}"),
         }
@@ -729,9 +774,9 @@ mod tests {
         .unwrap()
         {
             Command::Reproduce(o) => {
-                assert_eq!(o.robot, Some(Robot::Panda));
-                assert_eq!(o.q0, Some(JointList(vec![-0.5, 1.0, 0.2])));
-                assert_eq!(o.target_position, Some(Position([0.4, -0.2, 0.6])));
+                assert_eq!(o.arm.robot, Some(Robot::Panda));
+                assert_eq!(o.arm.q0, Some(JointList(vec![-0.5, 1.0, 0.2])));
+                assert_eq!(o.arm.target_position, Some(Position([0.4, -0.2, 0.6])));
             }
             c => panic!("{c:?}"),
         }
@@ -749,10 +794,10 @@ mod tests {
         .unwrap()
         {
             Command::Reproduce(o) => {
-                assert_eq!(o.urdf, Some(PathBuf::from("a.urdf")));
-                assert_eq!(o.base.as_deref(), Some("b0"));
-                assert_eq!(o.tip.as_deref(), Some("t"));
-                assert_eq!(o.q0.map(|q| q.0.len()), Some(6));
+                assert_eq!(o.arm.urdf, Some(PathBuf::from("a.urdf")));
+                assert_eq!(o.arm.base.as_deref(), Some("b0"));
+                assert_eq!(o.arm.tip.as_deref(), Some("t"));
+                assert_eq!(o.arm.q0.map(|q| q.0.len()), Some(6));
             }
             c => panic!("{c:?}"),
         }
@@ -881,6 +926,26 @@ mod tests {
         );
         // --help wins over the other flags.
         assert!(printed(&["reproduce", "--out", "x", "--help"]).contains("Usage: gic reproduce"));
+    }
+
+    #[test]
+    fn each_command_has_its_own_default_folder() {
+        for c in ["reproduce", "sweep", "sensitivity", "safety", "contact"] {
+            let Parsed::Run(mut cmd) = parse([c]).unwrap() else {
+                panic!()
+            };
+            assert_eq!(*out_of(&mut cmd), PathBuf::from("results").join(c), "{c}");
+        }
+        let Parsed::Run(mut cmd) = parse(["simulate", "a.toml"]).unwrap() else {
+            panic!()
+        };
+        assert_eq!(*out_of(&mut cmd), PathBuf::from("results/simulate"));
+        // An explicit --out, even "results", is kept.
+        let Parsed::Run(mut cmd) = parse(["simulate", "a.toml", "--out", "results"]).unwrap()
+        else {
+            panic!()
+        };
+        assert_eq!(*out_of(&mut cmd), PathBuf::from("results"));
     }
 
     #[test]

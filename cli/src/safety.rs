@@ -376,7 +376,7 @@ pub fn ur5e() -> Result<Setup<6>, Failure> {
 /// The Panda: the embedded URDF + armature, its URDF limits, 1 kHz;
 /// regulation at three target rotations, and tracking.
 pub fn panda() -> Result<Setup<7>, Failure> {
-    let xml = arm_source::panda_urdf()?;
+    let xml = arm_source::PANDA_URDF;
     let arm = SerialArm::<7>::from_urdf(xml, PANDA_BASE, PANDA_TIP)
         .map_err(|e| Failure::Run(format!("panda URDF: {e}")))?;
     let limits =
@@ -1628,10 +1628,12 @@ fn plant_arms<const N: usize>(
     let believed = if plant.inertia_scale == 1.0 {
         model.clone()
     } else {
+        // Links and armature alike: a plant heavier or lighter as a whole.
         model
             .clone()
             .with_inertia_scale(plant.inertia_scale)
             .map_err(|e| Failure::Usage(format!("--plant-inertia-scale: {e}")))?
+            .with_armature(&(model.armature() * plant.inertia_scale))
     };
     let truth = if plant.payload > 0.0 {
         let i = 0.4 * plant.payload * PAYLOAD_RADIUS * PAYLOAD_RADIUS;
@@ -2023,7 +2025,11 @@ mod tests {
         );
         let e = SimError::Control {
             t: 0.01,
-            error: ControlError::NonFiniteInput,
+            error: ControlError::NonFiniteInput {
+                input: gic::control::ControlInput::Velocity,
+                index: 0,
+                value: f64::NAN,
+            },
         };
         assert_eq!(stop(0.5, &e).kind, "controller_error");
     }

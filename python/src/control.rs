@@ -131,7 +131,7 @@ fn build(
     let kd: Matrix6<f64> = convert::gain::<6>(kd, "kd")?;
     let mut c = Controller::new(potential, kd).map_err(errors::control)?;
     if let Some(d) = null_space_damping {
-        c = c.with_null_space_damping(d);
+        c = c.with_null_space_damping(d).map_err(errors::control)?;
     }
     if let Some(t) = singularity_fallback {
         c = c.with_singularity_fallback(t);

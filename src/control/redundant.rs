@@ -10,7 +10,9 @@
 
 use nalgebra::{Cholesky, Matrix6, SMatrix, SVector, Vector6};
 
-use super::error::{symmetrised, ControlError, Gain};
+use super::error::{
+    lambda_min, non_finite, symmetrised, ControlError, ControlInput, Gain, GainDefect,
+};
 use crate::robot::{JointTrig, SerialArm};
 
 /// Default null-space damping of [`Controller`](super::Controller) (N·m·s/rad):
@@ -35,7 +37,7 @@ pub const DEFAULT_NULL_SPACE_DAMPING: f64 = 1.0;
 ///
 /// ```
 /// use gic::control::Posture;
-/// use nalgebra::{SMatrix, SVector};
+/// use gic::nalgebra::{SMatrix, SVector};
 ///
 /// let k = SMatrix::<f64, 7, 7>::identity() * 10.0;
 /// let d = SMatrix::<f64, 7, 7>::identity() * 2.0;
@@ -67,8 +69,15 @@ impl<const N: usize> Posture<N> {
         k_n: SMatrix<f64, N, N>,
         d_n: SMatrix<f64, N, N>,
     ) -> Result<Self, ControlError> {
-        if !q_n.iter().all(|x| x.is_finite()) {
-            return Err(ControlError::BadGain { gain: Gain::Qn });
+        if let Some(i) = q_n.iter().position(|x| !x.is_finite()) {
+            return Err(ControlError::BadGain {
+                gain: Gain::Qn,
+                defect: GainDefect::NonFinite {
+                    row: i,
+                    col: 0,
+                    value: q_n[i],
+                },
+            });
         }
         Ok(Self {
             q_n,
@@ -128,7 +137,13 @@ fn psd<const N: usize>(
     let shifted = sym + SMatrix::<f64, N, N>::identity() * (1e-12 * scale);
     match Cholesky::new(shifted) {
         Some(_) => Ok(sym),
-        None => Err(ControlError::BadGain { gain }),
+        None => Err(ControlError::BadGain {
+            gain,
+            defect: GainDefect::NotPositive {
+                lambda_min: lambda_min(&sym),
+                semidefinite: true,
+            },
+        }),
     }
 }
 
@@ -380,7 +395,7 @@ fn back_substitute<const N: usize>(
 /// ```
 /// use gic::control::dynamically_consistent_inverse;
 /// use gic::robot::SerialArm;
-/// use nalgebra::{Matrix6, Vector6};
+/// use gic::nalgebra::{Matrix6, Vector6};
 ///
 /// let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
 /// let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
@@ -398,8 +413,8 @@ pub fn dynamically_consistent_inverse<const N: usize>(
     arm: &SerialArm<N>,
     q: &SVector<f64, N>,
 ) -> Result<SMatrix<f64, N, 6>, ControlError> {
-    if !q.iter().all(|x| x.is_finite()) {
-        return Err(ControlError::NonFiniteInput);
+    if let Some(e) = non_finite(q, ControlInput::Position) {
+        return Err(e);
     }
     let trig = JointTrig::new(q);
     let (_, jb) = arm.kinematics_at(&trig);

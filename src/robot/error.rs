@@ -67,13 +67,6 @@ pub enum ModelError {
         /// The rejected value.
         value: f64,
     },
-    /// The factor given to
-    /// [`SerialArm::with_inertia_scale`](super::SerialArm::with_inertia_scale)
-    /// is not finite and > 0.
-    InvalidInertiaScale {
-        /// The rejected factor.
-        value: f64,
-    },
     /// The tool pose given to
     /// [`SerialArm::try_with_tool`](super::SerialArm::try_with_tool) is not
     /// a rigid transformation: a NaN or infinite entry in `R` or `p`
@@ -184,10 +177,6 @@ impl fmt::Display for ModelError {
                     "joint {link}: armature must be non-negative, got {value}"
                 )
             }
-            Self::InvalidInertiaScale { value } => write!(
-                f,
-                "inertia scale must be finite and > 0 (a factor on every mass, inertia and armature), got {value}"
-            ),
             Self::InvalidTool { reason } => write!(f, "tool pose: {reason}"),
             Self::InvalidPayload { reason } => write!(f, "payload: {reason}"),
         }
@@ -249,34 +238,65 @@ impl std::error::Error for RobotError {}
 
 /// A link, joint or parser message carried by a [`UrdfError`], stored
 /// inline (the error stays `Copy` and needs no allocation): up to 64 bytes,
-/// longer names cut at a character boundary.
+/// longer names cut at a character boundary; and, in the same 64-byte
+/// buffer after a NUL (which XML names cannot contain), the error's detail
+/// ([`UrdfName::detail`]), cut to what is left (the error stays as small
+/// as it was: `RobotError` is returned by every checked dynamics call).
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub struct UrdfName {
     buf: [u8; 64],
     len: u8,
 }
 
+/// `s` cut to at most `max` bytes at a character boundary.
+fn cut(s: &str, max: usize) -> &str {
+    let mut len = s.len().min(max);
+    // A UTF-8 character has at most 4 bytes: at most 3 steps back.
+    for _ in 0..4 {
+        if !s.is_char_boundary(len) {
+            len -= 1;
+        }
+    }
+    &s[..len]
+}
+
 impl UrdfName {
     /// `s`, cut to at most 64 bytes at a character boundary.
     pub fn new(s: &str) -> Self {
-        let mut len = s.len().min(64);
-        // A UTF-8 character has at most 4 bytes: at most 3 steps back.
-        for _ in 0..4 {
-            if !s.is_char_boundary(len) {
-                len -= 1;
-            }
-        }
+        Self::with_detail(s, "")
+    }
+
+    /// `name` (cut to 64 bytes) and `detail` (cut to the rest of the
+    /// 64 bytes; empty: none).
+    pub fn with_detail(name: &str, detail: &str) -> Self {
+        let name = cut(name, 64);
         let mut buf = [0; 64];
-        buf[..len].copy_from_slice(&s.as_bytes()[..len]);
+        buf[..name.len()].copy_from_slice(name.as_bytes());
+        let mut len = name.len();
+        if !detail.is_empty() && len + 1 < buf.len() {
+            let d = cut(detail, buf.len() - len - 1);
+            buf[len + 1..len + 1 + d.len()].copy_from_slice(d.as_bytes());
+            len += 1 + d.len();
+        }
         Self {
             buf,
             len: len as u8,
         }
     }
 
-    /// The stored text.
+    fn parts(&self) -> (&str, &str) {
+        let all = core::str::from_utf8(&self.buf[..usize::from(self.len)]).unwrap_or("");
+        all.split_once('\0').unwrap_or((all, ""))
+    }
+
+    /// The stored name (or message).
     pub fn as_str(&self) -> &str {
-        core::str::from_utf8(&self.buf[..usize::from(self.len)]).unwrap_or("")
+        self.parts().0
+    }
+
+    /// The stored detail (empty if none).
+    pub fn detail(&self) -> &str {
+        self.parts().1
     }
 }
 
@@ -322,7 +342,10 @@ pub enum UrdfErrorKind {
     /// Two `<link>`s or two `<joint>`s share the name.
     DuplicateName,
     /// No `<link>` has the name (the base or tip requested, or a joint's
-    /// parent or child).
+    /// parent or child). [`UrdfError::detail`] lists the nearest link names
+    /// (edit distance), and the line is the nearest one's `<link>` for a
+    /// requested base or tip (the `<parent>`/`<child>` element for a
+    /// joint's).
     MissingLink,
     /// The link is the child of more than one joint: the file is not a tree.
     MultipleParents,
@@ -335,7 +358,8 @@ pub enum UrdfErrorKind {
         /// The joint's type attribute.
         joint_type: &'static str,
     },
-    /// A joint's type is none of URDF's six.
+    /// A joint's type is none of URDF's six; [`UrdfError::detail`] holds
+    /// the type as written.
     UnknownJointType,
     /// The chain has `found` moving joints, the arm type `expected`.
     WrongJointCount {
@@ -387,6 +411,16 @@ pub struct UrdfError {
     pub name: UrdfName,
 }
 
+impl UrdfError {
+    /// What the message adds (empty if nothing): the joint type as written
+    /// ([`UrdfErrorKind::UnknownJointType`]), the nearest link names,
+    /// comma-separated ([`UrdfErrorKind::MissingLink`]). Stored with the
+    /// name ([`UrdfName::detail`]) to keep the error small.
+    pub fn detail(&self) -> &str {
+        self.name.detail()
+    }
+}
+
 impl fmt::Display for UrdfErrorKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
@@ -403,7 +437,11 @@ impl fmt::Display for UrdfErrorKind {
                 f,
                 "{joint_type} joints are unsupported on the chain (only revolute, continuous, fixed)"
             ),
-            Self::UnknownJointType => write!(f, "unknown joint type"),
+            Self::UnknownJointType => write!(
+                f,
+                "unknown joint type (URDF's are revolute, continuous, prismatic, fixed, floating, planar; \
+                 the chain may use revolute, continuous and fixed)"
+            ),
             Self::WrongJointCount { found, expected } => write!(
                 f,
                 "found {found} moving joints on the chain, the arm type has {expected}"
@@ -431,7 +469,20 @@ impl fmt::Display for UrdfError {
             UrdfSubject::Joint => write!(f, "joint `{}`: ", self.name)?,
             UrdfSubject::Parser => return write!(f, "{}: {}", self.kind, self.name),
         }
-        write!(f, "{}", self.kind)
+        match self.kind {
+            UrdfErrorKind::UnknownJointType => write!(
+                f,
+                "unknown joint type `{}` (URDF's are revolute, continuous, prismatic, fixed, floating, planar; \
+                 the chain may use revolute, continuous and fixed)",
+                self.detail()
+            ),
+            UrdfErrorKind::MissingLink if !self.detail().is_empty() => write!(
+                f,
+                "no <link> has this name; the nearest: {}",
+                self.detail()
+            ),
+            kind => write!(f, "{kind}"),
+        }
     }
 }
 

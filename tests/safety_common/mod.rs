@@ -55,7 +55,11 @@ impl<const N: usize> TestPlant<N> {
     /// Every mass, inertia and armature scaled by `k`, gravity compensated
     /// with the scaled arm (the robot knows itself).
     pub fn scaled(name: &'static str, model: &SerialArm<N>, k: f64) -> Self {
-        let arm = model.clone().with_inertia_scale(k).unwrap();
+        let arm = model
+            .clone()
+            .with_inertia_scale(k)
+            .unwrap()
+            .with_armature(&(model.armature() * k));
         Self {
             name,
             truth: arm.clone(),
