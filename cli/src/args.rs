@@ -384,7 +384,7 @@ pub enum Command {
     /// The paper's regulation case on the ur5e model (or --robot panda, or --urdf)
     /// with a wall 3 cm beyond the start toward the target, so the target lies
     /// behind it: for gic1, gic2 and gic2-exact, a run with SafeController (UR5e
-    /// limits and 2 ms on the UR5e; the URDF's limits, SafeController::for_arm and
+    /// limits and 2 ms on the UR5e; the URDF's limits, SafeController::new (arm-checked) and
     /// 1 ms on another arm)
     /// gives the contact force, penetration and rebound, and a companion run of
     /// the plain law with continuous control gives the residual of the port
