@@ -259,7 +259,7 @@ def test_nan_gives_the_library_errors(panda):
     c = laws()["gic1"]
     nan_q = Q6.copy()
     nan_q[3] = np.nan
-    with pytest.raises(gic.ControlError, match="NaN or infinite") as e:
+    with pytest.raises(gic.ControlError, match=r"joint position q entry 3 \(0-based\) is NaN") as e:
         c.torque(UR5E, nan_q, np.zeros(6), TARGET)
     assert e.value.kind == "NonFiniteInput"
     safe = gic.SafeController(c, gic.Limits.ur5e(), 0.002)
@@ -381,7 +381,7 @@ def test_any_float_state_is_a_torque_or_the_library_error(q, qd):
     if np.all(np.isfinite(q)) and np.all(np.isfinite(qd)):
         assert np.all(np.abs(safe.step(UR5E, q, qd, TARGET).tau) <= gic.Limits.ur5e().torque)
     else:
-        with pytest.raises(gic.ControlError, match="NaN or infinite"):
+        with pytest.raises(gic.ControlError, match=r"entry \d \(0-based\) is (NaN|inf|-inf): every input must be finite"):
             safe.step(UR5E, q, qd, TARGET)
 
 
