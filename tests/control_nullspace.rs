@@ -8,8 +8,8 @@ mod control_common;
 use control_common::redundant::{iiwa_like, q_home};
 use control_common::{blkdiag, flow};
 use gic::control::{
-    dynamically_consistent_inverse, ControlError, Controller, Desired, Gain, Posture, Potential,
-    DEFAULT_NULL_SPACE_DAMPING,
+    dynamically_consistent_inverse, ControlError, Controller, Desired, Gain, GainDefect, Posture,
+    Potential, DEFAULT_NULL_SPACE_DAMPING,
 };
 use gic::robot::SerialArm;
 use gic::se3::{self, Pose};
@@ -175,7 +175,7 @@ fn null_space_torque_does_not_reach_the_task() {
         };
         let p = posture(&mut rng, true);
         for (name, c) in controllers(&mut rng) {
-            let bare = c.with_null_space_damping(0.0);
+            let bare = c.with_null_space_damping(0.0).unwrap();
             let t0 = bare.torque(&arm, &q, &qd, &d).unwrap();
             let tp = c.torque_with_posture(&arm, &q, &qd, &d, &p).unwrap();
             let td = c.torque(&arm, &q, &qd, &d).unwrap();
@@ -436,7 +436,7 @@ fn six_joints_ignore_the_posture() {
                     c.lyapunov_rate(&arm, &q, &qd, &d),
                     c.lyapunov_rate_with_posture(&arm, &q, &qd, &d, &p)
                 );
-                let plain = c.with_null_space_damping(7.0);
+                let plain = c.with_null_space_damping(7.0).unwrap();
                 assert_eq!(plain.step(&arm, &q, &qd, &d), c.step(&arm, &q, &qd, &d));
             }
         }
@@ -449,38 +449,54 @@ fn six_joints_ignore_the_posture() {
 fn posture_is_checked_and_the_default_is_damping_only() {
     let z = V7::zeros();
     let i = M7::identity();
-    let bad = |g| Err(ControlError::BadGain { gain: g });
+    let bad = |g| Err::<(), _>(Some(g));
+    let gain_of = |r: Result<Posture<7>, ControlError>| match r {
+        Ok(_) => Ok(()),
+        Err(ControlError::BadGain { gain, .. }) => Err(Some(gain)),
+        Err(_) => Err(None),
+    };
     let mut nan = z;
     nan[3] = f64::NAN;
-    assert_eq!(Posture::new(nan, i, i), bad(Gain::Qn));
+    assert_eq!(gain_of(Posture::new(nan, i, i)), bad(Gain::Qn));
     let mut asym = i;
     asym[(0, 1)] = 0.5;
-    assert_eq!(Posture::new(z, asym, i), bad(Gain::Kn));
-    assert_eq!(Posture::new(z, i, asym), bad(Gain::Dn));
-    assert_eq!(Posture::new(z, -i, i), bad(Gain::Kn));
+    assert_eq!(gain_of(Posture::new(z, asym, i)), bad(Gain::Kn));
+    assert_eq!(gain_of(Posture::new(z, i, asym)), bad(Gain::Dn));
+    assert_eq!(gain_of(Posture::new(z, -i, i)), bad(Gain::Kn));
     let mut indefinite = i;
     indefinite[(6, 6)] = -1e-6;
-    assert_eq!(Posture::new(z, i, indefinite), bad(Gain::Dn));
+    assert_eq!(gain_of(Posture::new(z, i, indefinite)), bad(Gain::Dn));
     let mut inf = i;
     inf[(2, 2)] = f64::INFINITY;
-    assert_eq!(Posture::new(z, inf, i), bad(Gain::Kn));
+    assert_eq!(gain_of(Posture::new(z, inf, i)), bad(Gain::Kn));
     // Semidefinite (zero, rank-deficient) is fine.
     let mut rank1 = M7::zeros();
     rank1[(0, 0)] = 3.0;
     assert!(Posture::new(z, M7::zeros(), rank1).is_ok());
-    assert!(ControlError::BadGain { gain: Gain::Kn }
+    assert!(Posture::new(z, -i, i)
+        .unwrap_err()
         .to_string()
         .contains("semidefinite"));
-    assert!(ControlError::BadGain { gain: Gain::Qn }
+    assert!(Posture::new(nan, i, i)
+        .unwrap_err()
         .to_string()
-        .contains("q_n"));
+        .contains("q_n entry 3"));
 
     let k = Matrix3::identity() * 100.0;
     let c = Controller::new(Potential::lie_group(k, k), Matrix6::identity() * 50.0).unwrap();
     assert_eq!(c.null_space_damping(), DEFAULT_NULL_SPACE_DAMPING);
-    assert_eq!(c.with_null_space_damping(-1.0).null_space_damping(), 0.0);
+    // Negative or NaN damping is refused, not taken as 0.
+    for d in [-1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            c.with_null_space_damping(d),
+            Err(ControlError::BadGain {
+                gain: Gain::Dn,
+                defect: GainDefect::Negative { .. }
+            })
+        ));
+    }
     assert_eq!(
-        c.with_null_space_damping(f64::NAN).null_space_damping(),
+        c.with_null_space_damping(0.0).unwrap().null_space_damping(),
         0.0
     );
     // The plain step is the step with Posture::damping(d·I), and in
@@ -497,6 +513,7 @@ fn posture_is_checked_and_the_default_is_damping_only() {
     straight[0] = 0.3; // every other joint at 0: the iiwa's singular stretched pose
     assert!(c
         .with_null_space_damping(0.0)
+        .unwrap()
         .torque(&arm, &straight, &qd, &d)
         .is_ok());
     match c.torque(&arm, &straight, &qd, &d) {
@@ -533,11 +550,19 @@ fn layers7() -> Vec<(&'static str, SafeController<7>)> {
         ("GIC-2*", Potential::lie_algebra_exact(k, k)),
     ] {
         let c = Controller::new(p, kd).unwrap();
-        out.push((name, SafeController::new(c, limits7(), 1e-3).unwrap()));
-        out.push((name, SafeController::new(c, rate, 2e-3).unwrap()));
         out.push((
             name,
-            SafeController::new(c.with_null_space_damping(50.0), limits7(), 1e-3).unwrap(),
+            SafeController::new_unchecked(c, limits7(), 1e-3).unwrap(),
+        ));
+        out.push((name, SafeController::new_unchecked(c, rate, 2e-3).unwrap()));
+        out.push((
+            name,
+            SafeController::new_unchecked(
+                c.with_null_space_damping(50.0).unwrap(),
+                limits7(),
+                1e-3,
+            )
+            .unwrap(),
         ));
     }
     out
@@ -581,6 +606,7 @@ fn safe_redundant_torque_is_total_and_within_limits() {
                 &qd,
                 &d,
                 if i % 2 == 0 { Some(&prev) } else { None },
+                None,
             )
             .unwrap_or_else(|e| panic!("state {i}: {e}"));
         assert!(s.tau.iter().all(|t| t.is_finite()));
@@ -626,30 +652,33 @@ fn safe_redundant_energy_balance_in_regulation() {
             let qd = rng.vec::<7>(0.8);
             let err = rng.vec::<6>(0.2);
             let d = Desired::at_rest(arm.forward_kinematics(&q) * se3::exp(&err).inverse());
-            let s = layer.evaluate(&arm, &q, &qd, &d, None).unwrap();
+            let s = layer.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
             if s.saturated || s.clamped {
                 continue;
             }
             let qdd = arm.forward_dynamics(&q, &qd, &s.tau).unwrap();
             let v = |t: f64| {
                 layer
-                    .lyapunov(
+                    .evaluate(
                         &arm,
                         &(q + qd * t + qdd * (0.5 * t * t)),
                         &(qd + qdd * t),
                         &d,
+                        None,
+                        None,
                     )
                     .unwrap()
+                    .storage
             };
             let h = 1e-4;
             let fd = (8.0 * (v(h) - v(-h)) - (v(2.0 * h) - v(-2.0 * h))) / (12.0 * h);
-            let scale = s.dissipation.abs() + s.tau.amax() * qd.amax() + v(0.0);
-            let rel = (fd + s.dissipation).abs() / scale;
+            let scale = s.storage_rate.abs() + s.tau.amax() * qd.amax() + v(0.0);
+            let rel = (fd - s.storage_rate).abs() / scale;
             worst = worst.max(rel);
             assert!(
                 rel <= 1e-9,
-                "{name}: dV/dt {fd} vs −dissipation {}",
-                -s.dissipation
+                "{name}: dV/dt {fd} vs the booked V̇ {}",
+                s.storage_rate
             );
             // The null-space torque is weighted by the blend of `conditioning`
             // in regulation too.
@@ -692,7 +721,7 @@ fn sampled_limit_and_for_arm_on_seven_joints() {
     }
     let k = Matrix3::identity() * 100.0;
     let c = Controller::new(Potential::lie_group(k, k), kd).unwrap();
-    let safe = SafeController::for_arm(c, limits7(), 1e-3, &arm).unwrap();
+    let safe = SafeController::new(c, limits7(), 1e-3, &arm).unwrap();
     assert!(safe.stiffness_scale() > 0.0 && safe.stiffness_scale() <= 1.0);
 }
 
@@ -724,7 +753,7 @@ fn redundant_methods_are_total() {
     )
     .unwrap()
     .with_singularity_fallback(0.01);
-    let safe = SafeController::new(c, limits7(), 1e-3).unwrap();
+    let safe = SafeController::new_unchecked(c, limits7(), 1e-3).unwrap();
     let mut rng = Rng(31);
     let mut oks = 0usize;
     for i in 0..4000 {
@@ -768,7 +797,8 @@ fn redundant_methods_are_total() {
             c.dissipation_rate_with_posture(&arm, &q, &qd, &d, &p),
             c.lyapunov_rate(&arm, &q, &qd, &d),
             c.lyapunov_rate_with_posture(&arm, &q, &qd, &d, &p),
-            safe.evaluate(&arm, &q, &qd, &d, None).map(|s| all(&s.tau)),
+            safe.evaluate(&arm, &q, &qd, &d, None, None)
+                .map(|s| all(&s.tau)),
             safe.lyapunov(&arm, &q, &qd, &d),
         ];
         for v in results.into_iter().flatten() {
@@ -777,4 +807,179 @@ fn redundant_methods_are_total() {
         }
     }
     assert!(oks > 10_000, "{oks}");
+}
+
+/// The feed-forward blend at `0 < w < 1` on the 7-joint arm: along a sweep
+/// of joint 4 into its stretched singularity, with a moving target, every
+/// state whose conditioning lies between `DEFAULT_BLEND_OFF` and
+/// `DEFAULT_BLEND_ON` has a weight strictly inside (0, 1), and its torque is
+/// the passive law's plus `w` times the plain law's feed-forward (both
+/// computed by `Controller`, independently of the layer): the torque is
+/// affine in `w` (`M(wq̈_r) + C(wq̇_r)`), so a weight fixed at 0 or 1 fails.
+#[test]
+fn safe_redundant_feedforward_blend_is_partial_between_the_thresholds() {
+    let arm = iiwa_like();
+    let k = Matrix3::identity() * 100.0;
+    let kd = Matrix6::identity() * 50.0;
+    let c = Controller::new(Potential::lie_group(k, k), kd)
+        .unwrap()
+        .with_null_space_damping(0.0)
+        .unwrap()
+        .with_conditioning_threshold(0.0);
+    let passive = c.with_singularity_fallback(f64::INFINITY);
+    // No torque, speed or range limit in the way; a period short enough for K_d.
+    let limits = Limits::new(V7::repeat(1e6), V7::repeat(1e3)).unwrap();
+    let safe = SafeController::new_unchecked(c, limits, 1e-5).unwrap();
+    let qd = V7::from([0.1, -0.2, 0.1, 0.05, -0.1, 0.2, -0.1]);
+    let mut partial = 0;
+    for i in 0..400 {
+        let mut q = q_home();
+        q[3] = -0.2 * (i as f64) / 400.0;
+        let pose = arm.forward_kinematics(&q)
+            * se3::exp(&Vector6::new(0.02, -0.01, 0.03, 0.05, 0.02, -0.04));
+        let d = Desired {
+            pose,
+            velocity: Vector6::new(0.05, 0.02, -0.03, 0.1, -0.05, 0.02),
+            acceleration: Vector6::new(0.1, -0.1, 0.05, 0.0, 0.2, -0.1),
+        };
+        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
+        if s.conditioning <= gic::control::DEFAULT_BLEND_OFF
+            || s.conditioning >= gic::control::DEFAULT_BLEND_ON
+        {
+            continue;
+        }
+        partial += 1;
+        let w = s.feedforward_weight;
+        assert!(w > 0.0 && w < 1.0, "q4 {}: w {w}", q[3]);
+        assert_eq!(s.damping_scale, 1.0);
+        let plain = c.torque(&arm, &q, &qd, &d).unwrap();
+        let fallback = passive.torque(&arm, &q, &qd, &d).unwrap();
+        let expected = fallback + (plain - fallback) * w;
+        let err = (s.tau - expected).amax();
+        assert!(
+            err <= 1e-9 * plain.amax(),
+            "q4 {}: w {w}: |τ − τ_expected| = {err:e}",
+            q[3]
+        );
+    }
+    println!("{partial} states in the blend zone");
+    assert!(partial > 20, "{partial}");
+}
+
+/// The null-space damping cap on the 7-joint arm: with `d` large enough
+/// that `period·d·tr(M⁻¹)` exceeds `NULL_SPACE_SHARE` of the margin, the
+/// layer's null-space torque is the projection of `−d_eff q̇` with
+/// `d_eff = NULL_SPACE_SHARE·margin/(period·tr M⁻¹)` (computed here from
+/// `M` and compared with `Controller::torque` at `d_eff`), not at `d`;
+/// below the cap it is the projection at `d` itself.
+#[test]
+fn safe_redundant_null_space_damping_is_capped() {
+    let arm = iiwa_like();
+    let k = Matrix3::identity() * 100.0;
+    let kd = Matrix6::identity() * 50.0;
+    let base = Controller::new(Potential::lie_group(k, k), kd).unwrap();
+    let limits = Limits::new(V7::repeat(1e6), V7::repeat(1e3)).unwrap();
+    // Short enough that K_d keeps its full scale beside the null space's share.
+    let h = 2e-4;
+    let q = q_home();
+    let qd = V7::from([0.2, -0.1, 0.3, -0.2, 0.1, 0.2, -0.3]);
+    let d = Desired::at_rest(
+        arm.forward_kinematics(&q) * se3::exp(&Vector6::new(0.01, 0.0, -0.02, 0.03, 0.0, 0.01)),
+    );
+    let trace = arm.mass_matrix(&q).try_inverse().unwrap().trace();
+    let null = |damping: f64| {
+        let c = base.with_null_space_damping(damping).unwrap();
+        c.torque(&arm, &q, &qd, &d).unwrap()
+            - base
+                .with_null_space_damping(0.0)
+                .unwrap()
+                .torque(&arm, &q, &qd, &d)
+                .unwrap()
+    };
+    let layer = |damping: f64| {
+        SafeController::new_unchecked(base.with_null_space_damping(damping).unwrap(), limits, h)
+            .unwrap()
+            .evaluate(&arm, &q, &qd, &d, None, None)
+            .unwrap()
+    };
+    let zero = layer(0.0);
+    let cap_d =
+        gic::control::NULL_SPACE_SHARE * gic::control::DEFAULT_SAMPLING_MARGIN / (h * trace);
+    println!("tr M⁻¹ = {trace:.3}: the cap binds above d = {cap_d:.3} N·m·s/rad");
+    for damping in [0.5 * cap_d, 4.0 * cap_d, 100.0 * cap_d] {
+        let s = layer(damping);
+        assert!(s.conditioning >= gic::control::DEFAULT_BLEND_ON);
+        assert_eq!(
+            (s.damping_scale, zero.damping_scale),
+            (1.0, 1.0),
+            "K_d unscaled in both"
+        );
+        let applied = s.tau - zero.tau;
+        let expected = null(damping.min(cap_d));
+        let err = (applied - expected).amax();
+        println!(
+            "d = {damping:.3}: |τ_null − τ_null(d_eff)| = {err:e} (‖τ_null‖ {:.3e})",
+            applied.amax()
+        );
+        assert!(err <= 1e-10 * expected.amax(), "d = {damping}: {err:e}");
+        if damping > cap_d {
+            // Uncapped it would be larger by d/d_eff.
+            assert!((null(damping) - applied).amax() > 0.5 * expected.amax());
+        }
+        assert!(s.sampled_rate <= gic::control::DEFAULT_SAMPLING_MARGIN * (1.0 + 1e-12));
+    }
+}
+
+/// The posture task through the layer (`with_posture`, `N > 6`): in the
+/// interior the safe torque is `Controller::torque_with_posture` to 1e−12
+/// (relative); in closed loop on the Panda (1 kHz, regulation to a 1 rad
+/// turn) the posture keeps the null space from drifting: the final
+/// `‖q − q_n‖` with the posture is below that without.
+#[test]
+fn safe_redundant_posture_task_is_accepted() {
+    let arm = iiwa_like();
+    let k = Matrix3::identity() * 100.0;
+    let kd = Matrix6::identity() * 50.0;
+    let c = Controller::new(Potential::lie_group(k, k), kd).unwrap();
+    let q_n = q_home();
+    let posture = Posture::new(
+        q_n,
+        SMatrix::<f64, 7, 7>::identity() * 10.0,
+        SMatrix::<f64, 7, 7>::identity() * 2.0,
+    )
+    .unwrap();
+    let limits = Limits::new(V7::repeat(1e6), V7::repeat(1e3)).unwrap();
+    let safe = SafeController::new_unchecked(c, limits, 1e-3)
+        .unwrap()
+        .with_posture(posture);
+    let q = q_home() + V7::from([0.05, -0.05, 0.1, 0.05, -0.1, 0.05, 0.1]);
+    let qd = V7::from([0.1, -0.1, 0.05, 0.0, 0.1, -0.05, 0.1]);
+    let d = Desired::at_rest(arm.forward_kinematics(&q_home()));
+    let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
+    let plain = c.torque_with_posture(&arm, &q, &qd, &d, &posture).unwrap();
+    assert!(s.is_nominal(), "{s:?}");
+    assert!(
+        (s.tau - plain).amax() <= 1e-12 * plain.amax(),
+        "{} vs {plain}",
+        s.tau
+    );
+    // Closed loop: regulation from q_n to a target 1 rad away, with and without.
+    let target = Desired::at_rest(
+        arm.forward_kinematics(&q_n) * se3::exp(&Vector6::new(0.05, 0.05, 0.0, 0.0, 0.0, 1.0)),
+    );
+    let drift = |layer: SafeController<7>| {
+        let mut layer = layer;
+        let (mut q, mut qd) = (q_n, V7::zeros());
+        for _ in 0..3000 {
+            let tau = layer.step(&arm, &q, &qd, &target).unwrap().tau;
+            let qdd = arm.forward_dynamics(&q, &qd, &tau).unwrap();
+            qd += qdd * 1e-3;
+            q += qd * 1e-3;
+        }
+        (q - q_n).norm()
+    };
+    let with = drift(safe);
+    let without = drift(SafeController::new_unchecked(c, limits, 1e-3).unwrap());
+    println!("final ‖q − q_n‖: with the posture {with:.4} rad, without {without:.4} rad");
+    assert!(with < without, "{with} vs {without}");
 }

@@ -56,8 +56,8 @@ use std::cell::Cell;
 
 use gic::control::{
     conditioning, sampled_stability_limit, ControlError, Controller, Desired, LimitField, Limits,
-    SafeController, SafeStep, DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON, DEFAULT_ELASTIC_SHARE,
-    DEFAULT_SAMPLING_MARGIN, SPEED_GUARD_ONSET,
+    Potential, SafeController, SafeStep, DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON,
+    DEFAULT_ELASTIC_SHARE, DEFAULT_SAMPLING_MARGIN, SPEED_GUARD_ONSET,
 };
 use gic::lie::GeometryError;
 use gic::robot::SerialArm;
@@ -289,7 +289,7 @@ impl Layer {
             Some(r) => self.limits.with_torque_rate(r).unwrap(),
             None => self.limits,
         };
-        let mut safe = SafeController::new(c, limits, self.period).unwrap();
+        let mut safe = SafeController::new_unchecked(c, limits, self.period).unwrap();
         if let Some(m) = self.margin {
             safe = safe.with_sampling_margin(m).unwrap();
         }
@@ -398,6 +398,14 @@ fn check_total(
     prop_assert!(finite6(&s.f_g), "f_g {:?}", s.f_g);
     prop_assert!(s.potential.is_finite() && s.potential >= 0.0);
     prop_assert!(!s.dissipation.is_nan() && s.dissipation >= 0.0);
+    prop_assert!(!s.tank_rate.is_nan() && !s.storage.is_nan() && !s.storage_rate.is_nan());
+    prop_assert!(
+        s.tank >= 0.0 && s.tank_content <= safe.tank_reserve(),
+        "tank {} content {}",
+        s.tank,
+        s.tank_content
+    );
+    prop_assert!(in_unit(s.tank_weight));
     let moderate = qd.amax() <= 1e6 && d.velocity.amax() <= 1e3 && d.acceleration.amax() <= 1e3;
     if moderate {
         prop_assert!(s.dissipation.is_finite(), "dissipation {}", s.dissipation);
@@ -439,6 +447,17 @@ fn check_total(
 
 // ------------------------------------------------------------ 1 and 7: total
 
+/// The tank content `step` carries after `s`: `F + h·Ḟ` within `[−gap, reserve]`.
+fn stepper_tank(safe: &SafeController, s: &SafeStep) -> f64 {
+    let gap = s.tank - s.tank_content;
+    let next = s.tank_content + safe.period() * s.tank_rate;
+    if next.is_nan() {
+        s.tank_content
+    } else {
+        next.min(safe.tank_reserve()).max(-gap)
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(4000))]
 
@@ -456,16 +475,22 @@ proptest! {
         let arm = arm();
         let (_, safe, limits, margin) = layer.build();
         let d = Desired { pose: build_target(&arm, &q, &spec), velocity: v, acceleration: a };
-        let s = safe.evaluate(&arm, &q, &qd, &d, prev.as_ref());
+        let s = safe.evaluate(&arm, &q, &qd, &d, prev.as_ref(), None);
         prop_assert!(s.is_ok(), "{:?}", s);
         let s = s.unwrap();
         check_total(&arm, &safe, &limits, margin, &q, &qd, &d, prev.as_ref(), &s)?;
-        // The stateful step is the same evaluation, and keeps the torque.
+        // The stateful step is the same evaluation, its rate limit starting
+        // from G(q) (the default initial torque), and keeps the torque and
+        // the budget.
         let mut stepper = safe;
         let first = stepper.step(&arm, &q, &qd, &d).unwrap();
-        prop_assert_eq!(first, safe.evaluate(&arm, &q, &qd, &d, None).unwrap());
+        let hold = arm.gravity(&q);
+        prop_assert_eq!(first, safe.evaluate(&arm, &q, &qd, &d, Some(&hold), None).unwrap());
         let second = stepper.step(&arm, &q, &qd, &d).unwrap();
-        prop_assert_eq!(second, safe.evaluate(&arm, &q, &qd, &d, Some(&first.tau)).unwrap());
+        prop_assert_eq!(
+            second,
+            safe.evaluate(&arm, &q, &qd, &d, Some(&first.tau), Some(stepper_tank(&safe, &first))).unwrap()
+        );
     }
 }
 
@@ -498,7 +523,7 @@ fn total_on_extreme_finite_input() {
     let half_turn = so3::exp(&(Vector3::new(1.0, 2.0, -2.0) * (PI / 3.0)));
     let mut n = 0;
     for (name, c) in controllers() {
-        let safe = SafeController::new(c, limits, 1e-3).unwrap();
+        let safe = SafeController::new_unchecked(c, limits, 1e-3).unwrap();
         for q in joints {
             let r0 = *arm.forward_kinematics(&paper::q0()).rotation();
             for rot in [r0, r0 * half_turn] {
@@ -517,7 +542,14 @@ fn total_on_extreme_finite_input() {
                                     q[0]
                                 );
                                 let s = safe
-                                    .evaluate(&arm, &q, &qd, &d, Some(&Vector6::repeat(1e300)))
+                                    .evaluate(
+                                        &arm,
+                                        &q,
+                                        &qd,
+                                        &d,
+                                        Some(&Vector6::repeat(1e300)),
+                                        None,
+                                    )
                                     .unwrap_or_else(|e| panic!("{tag}: {e:?}"));
                                 for i in 0..6 {
                                     assert!(
@@ -663,10 +695,17 @@ proptest! {
                 d.pose = Pose::new(*d.pose.rotation(), p);
             }
         }
-        prop_assert_eq!(safe.evaluate(&arm, &q, &qd, &d, None), Err(ControlError::NonFiniteInput));
+        let nf = |e: ControlError| matches!(e, ControlError::NonFiniteInput { value, .. } if !value.is_finite());
+        prop_assert!(safe.evaluate(&arm, &q, &qd, &d, None, None).err().is_some_and(nf));
         let mut stepper = safe;
-        prop_assert_eq!(stepper.step(&arm, &q, &qd, &d), Err(ControlError::NonFiniteInput));
-        prop_assert_eq!(c.torque(&arm, &q, &qd, &d), Err(ControlError::NonFiniteInput));
+        prop_assert!(stepper.step(&arm, &q, &qd, &d).err().is_some_and(nf));
+        prop_assert!(c.torque(&arm, &q, &qd, &d).err().is_some_and(nf));
+        // The three name the same input and entry.
+        let at = |e: Option<ControlError>| match e {
+            Some(ControlError::NonFiniteInput { input, index, .. }) => Some((input, index)),
+            _ => None,
+        };
+        prop_assert_eq!(at(safe.evaluate(&arm, &q, &qd, &d, None, None).err()), at(c.torque(&arm, &q, &qd, &d).err()));
     }
 
     /// Claim 2: a scaled or reflected target rotation is rejected by both
@@ -697,7 +736,7 @@ proptest! {
         let scaled = target(r.matrix() * 1.05);
         let expect = 0.1025 * 3f64.sqrt();
         for got in [
-            safe.evaluate(&arm, &q, &qd, &scaled, None).map(|s| s.tau),
+            safe.evaluate(&arm, &q, &qd, &scaled, None, None).map(|s| s.tau),
             c.torque(&arm, &q, &qd, &scaled),
         ] {
             match got {
@@ -709,7 +748,7 @@ proptest! {
         }
         let reflected = target(-r.matrix());
         for got in [
-            safe.evaluate(&arm, &q, &qd, &reflected, None).map(|s| s.tau),
+            safe.evaluate(&arm, &q, &qd, &reflected, None, None).map(|s| s.tau),
             c.torque(&arm, &q, &qd, &reflected),
         ] {
             match got {
@@ -729,7 +768,7 @@ proptest! {
         });
         prop_assert!(so3::rotation_from_matrix(&rounded).is_ok());
         let ok = target(rounded);
-        prop_assert!(safe.evaluate(&arm, &q, &qd, &ok, None).is_ok());
+        prop_assert!(safe.evaluate(&arm, &q, &qd, &ok, None, None).is_ok());
         // The plain law may refuse a moving target for conditioning, never
         // for the rotation.
         match c.torque(&arm, &q, &qd, &ok) {
@@ -775,8 +814,8 @@ fn transparent_in_the_interior() {
                 acceleration: a,
             };
             for (name, c) in controllers() {
-                let safe = SafeController::new(c, Limits::ur5e(), 1e-3).unwrap();
-                let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+                let safe = SafeController::new_unchecked(c, Limits::ur5e(), 1e-3).unwrap();
+                let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
                 prop_assert_eq!(s.elastic_scale, 1.0, "{} inside the radius", name);
                 prop_assert_eq!(s.singularity_weight, 1.0);
                 total.set(total.get() + 1);
@@ -810,8 +849,8 @@ fn paper_start_is_nominal() {
     let d = gic::sim::Trajectory::desired(&paper::tracking_trajectory(&arm), 0.1);
     assert!(!d.is_at_rest());
     for (name, c) in controllers() {
-        let safe = SafeController::new(c, Limits::ur5e(), 1e-3).unwrap();
-        let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+        let safe = SafeController::new_unchecked(c, Limits::ur5e(), 1e-3).unwrap();
+        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
         let plain = c.step(&arm, &q, &qd, &d).unwrap();
         assert!(s.is_nominal(), "{name}: {s:?}");
         assert_eq!(s.feedforward_weight, 1.0);
@@ -828,8 +867,26 @@ fn paper_start_is_nominal() {
         assert!((s.f_g - plain.f_g).norm() <= 1e-12 * plain.f_g.norm());
         assert_eq!(s.gravity, arm.gravity(&q));
         assert_eq!(s.gravity_compensated(), s.tau - s.gravity);
+        // The storage falls at the damping's power, and the full tank spills it.
+        // (GIC-2's published wrench adds the defect (𝓑ᵀK_ξξ − K_ξξ)·e_V.)
         let kd_power = s.e_v.dot(&(c.kd() * s.e_v));
-        assert!((s.dissipation - kd_power).abs() <= 1e-12 * kd_power.max(1e-300));
+        let defect = match c.potential() {
+            Potential::LieAlgebra { k_xi } => {
+                let g = arm.forward_kinematics(&q);
+                (gic::control::f_g2_exact(&g, &d.pose, k_xi)
+                    - gic::control::f_g2(&g, &d.pose, k_xi))
+                .dot(&s.e_v)
+            }
+            _ => 0.0,
+        };
+        let scale = kd_power + s.f_g.dot(&s.e_v).abs() + defect.abs();
+        assert!(
+            (s.storage_rate + kd_power - defect).abs() <= 1e-12 * scale,
+            "{name}: V̇ {} vs {}",
+            s.storage_rate,
+            defect - kd_power
+        );
+        assert!((s.dissipation - (kd_power - defect).max(0.0)).abs() <= 1e-12 * scale);
     }
 }
 
@@ -850,7 +907,7 @@ proptest! {
         let arm = arm();
         let (c, safe, _, _) = layer.build();
         let d = Desired::at_rest(build_target(&arm, &q, &spec));
-        let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
         prop_assert_eq!(s.singularity_weight, 1.0);
         if s.saturated {
             prop_assert!(s.feedforward_weight <= 1.0);
@@ -880,8 +937,9 @@ fn regulation_is_never_refused_nor_blended() {
                 let d = Desired::at_rest(target);
                 for (name, c) in controllers() {
                     for period in [1e-3, 2e-3] {
-                        let safe = SafeController::new(c, Limits::ur5e(), period).unwrap();
-                        let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+                        let safe =
+                            SafeController::new_unchecked(c, Limits::ur5e(), period).unwrap();
+                        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
                         assert_eq!(s.singularity_weight, 1.0, "{sname} {name}");
                         assert!(s.conditioning < 1e-15);
                         if !s.saturated {
@@ -1038,9 +1096,9 @@ fn singularity_sweeps_are_smooth() {
                 .fold(0.0, f64::max);
             assert!(blowup > 10.0, "{sname} {name}: max |q̇_r| {blowup}");
 
-            let safe = SafeController::new(c, limits, 1e-3).unwrap();
+            let safe = SafeController::new_unchecked(c, limits, 1e-3).unwrap();
             let f = |q: &Vector6<f64>| {
-                let s = safe.evaluate(&arm, q, &qd, &d, None).unwrap();
+                let s = safe.evaluate(&arm, q, &qd, &d, None, None).unwrap();
                 assert!(!s.saturated, "{sname} {name}: torque limit acted at {q:?}");
                 (s.tau, s.feedforward_weight, s.singularity_weight)
             };
@@ -1145,10 +1203,10 @@ fn singularity_sweeps_with_ur5e_limits() {
         .flat_map(|l| sweep_cases().into_iter().map(move |c| (l, c)))
     {
         for (name, c) in controllers() {
-            let safe = SafeController::new(c, limits, 1e-3).unwrap();
+            let safe = SafeController::new_unchecked(c, limits, 1e-3).unwrap();
             let any_saturated = Cell::new(false);
             let f = |q: &Vector6<f64>| {
-                let s = safe.evaluate(&arm, q, &qd, &d, None).unwrap();
+                let s = safe.evaluate(&arm, q, &qd, &d, None, None).unwrap();
                 any_saturated.set(any_saturated.get() || s.saturated);
                 (s.tau, s.feedforward_weight, s.singularity_weight)
             };
@@ -1225,7 +1283,7 @@ fn singularity_sweeps_with_ur5e_limits() {
 fn torque_limit_stage_is_continuous() {
     let arm = arm();
     let [_, (_, c), _] = controllers();
-    let safe = SafeController::new(c, Limits::ur5e(), 1e-3).unwrap();
+    let safe = SafeController::new_unchecked(c, Limits::ur5e(), 1e-3).unwrap();
     let q = Vector6::new(
         0.8680807647738924,
         -2.562369076110498,
@@ -1271,8 +1329,8 @@ fn torque_limit_stage_is_continuous() {
     };
     let inside = with(&q, 1, -2.5622425261104977);
     let outside = with(&inside, 1, inside[1] - 5e-9);
-    let a = safe.evaluate(&arm, &inside, &qd, &d, None).unwrap();
-    let b = safe.evaluate(&arm, &outside, &qd, &d, None).unwrap();
+    let a = safe.evaluate(&arm, &inside, &qd, &d, None, None).unwrap();
+    let b = safe.evaluate(&arm, &outside, &qd, &d, None, None).unwrap();
     let jump = (a.tau - b.tau).norm();
     assert!(
         jump <= 1e-3,
@@ -1287,12 +1345,14 @@ fn torque_limit_stage_is_continuous() {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(400))]
 
-    /// Claim 6, bound: for GIC-1 and GIC-2 the force and the moment of `f_g`
-    /// are each `≤ 0.75·min(limit)` (default) or `≤ F` (`with_elastic_bound(F)`); `elastic_scale = 1` below the
-    /// saturation energy, and whenever it is 1, `f_g` is the nominal `f_G`.
+    /// Claim 6, bound: for GIC-1 the force and the moment of the passive
+    /// fallback's wrench (`passive_force`) are each `≤ 0.75·min(limit)`
+    /// (default) or `≤ F` (`with_elastic_bound(F)`); `elastic_scale = 1`
+    /// below the saturation energy, and whenever it is 1 the wrench is the
+    /// nominal `f_G`.
     #[test]
     fn elastic_wrench_is_bounded(
-        which in 0..2usize,
+        which in 0..1usize,
         limits in prop_oneof![Just(Limits::ur5e()), random_limits()],
         bound in proptest::option::of(log_uniform(3.0).prop_map(|x| x.abs() + 0.01)),
         q in joints_anywhere(),
@@ -1302,7 +1362,7 @@ proptest! {
     ) {
         let arm = arm();
         let c = controllers()[which].1;
-        let mut safe = SafeController::new(c, limits, 1e-3).unwrap();
+        let mut safe = SafeController::new_unchecked(c, limits, 1e-3).unwrap();
         let f_max = match bound {
             Some(f) => {
                 safe = safe.with_elastic_bound(f).unwrap();
@@ -1316,25 +1376,27 @@ proptest! {
             *psi *= scale.min(1.0);
         }
         let d = Desired::at_rest(build_target(&arm, &q, &spec));
-        let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
+        let f_pas = safe.passive_force(&arm.forward_kinematics(&q), &d.pose);
         // Force and moment each within the bound (the potential is saturated
         // part by part).
-        let (force, moment) = (s.f_g.fixed_rows::<3>(0).norm(), s.f_g.fixed_rows::<3>(3).norm());
+        let (force, moment) = (f_pas.fixed_rows::<3>(0).norm(), f_pas.fixed_rows::<3>(3).norm());
         prop_assert!(force <= f_max * (1.0 + 1e-12), "‖f‖ {force} > {f_max}");
         prop_assert!(moment <= f_max * (1.0 + 1e-12), "‖m‖ {moment} > {f_max}");
         let p = c.potential_energy(&arm.forward_kinematics(&q), &d.pose);
         if p <= safe.saturation_energy() {
             prop_assert_eq!(s.elastic_scale, 1.0);
             let f = c.elastic_force(&arm.forward_kinematics(&q), &d.pose);
-            prop_assert!((s.f_g - f).norm() <= 1e-12 * f.norm() + 1e-300);
-            prop_assert!((s.potential - p).abs() <= 1e-12 * p);
+            prop_assert!((f_pas - f).norm() <= 1e-12 * f.norm() + 1e-300);
+            let phi = safe.potential_energy(&arm.forward_kinematics(&q), &d.pose);
+            prop_assert!((phi - p).abs() <= 1e-12 * p);
         }
         // The scale is that of the most saturated part: in (0, 1], and 1
         // exactly when the wrench is the nominal one.
         prop_assert!(s.elastic_scale > 0.0 && s.elastic_scale <= 1.0);
         if s.elastic_scale == 1.0 {
             let f = c.elastic_force(&arm.forward_kinematics(&q), &d.pose);
-            prop_assert_eq!(s.f_g, f);
+            prop_assert_eq!(f_pas, f);
         }
     }
 
@@ -1355,7 +1417,7 @@ proptest! {
     ) {
         let arm = arm();
         let c = controllers()[if exact { 2 } else { 0 }].1;
-        let mut safe = SafeController::new(c, Limits::ur5e(), 1e-3).unwrap()
+        let mut safe = SafeController::new_unchecked(c, Limits::ur5e(), 1e-3).unwrap()
             .with_stiffness_scale(stiffness).unwrap();
         if let Some(f) = bound {
             safe = safe.with_elastic_bound(f).unwrap();
@@ -1364,7 +1426,7 @@ proptest! {
         let far = Vector6::new(far_p[0], far_p[1], far_p[2], far_r[0], far_r[1], far_r[2]);
         for (inside, xi) in [(true, near), (false, far)] {
             let g_d = g * se3::exp(&xi);
-            let s = safe.evaluate(&arm, &q, &Vector6::zeros(), &Desired::at_rest(g_d), None).unwrap();
+            let s = safe.evaluate(&arm, &q, &Vector6::zeros(), &Desired::at_rest(g_d), None, None).unwrap();
             let p = c.potential_energy(&g, &g_d);
             if inside {
                 prop_assume!(p <= safe.saturation_energy());
@@ -1377,13 +1439,15 @@ proptest! {
             let plus = safe.potential_energy(&(g * se3::exp(&(e * t))), &g_d);
             let minus = safe.potential_energy(&(g * se3::exp(&(e * -t))), &g_d);
             let fd = (plus - minus) / (2.0 * t);
-            let an = s.f_g.dot(&e);
-            let scale = s.f_g.norm() * e.norm();
+            let f_pas = safe.passive_force(&g, &g_d);
+            let an = f_pas.dot(&e);
+            let scale = f_pas.norm() * e.norm();
             prop_assert!(
                 (fd - an).abs() <= 1e-7 * scale + 1e-12,
                 "inside {inside}: fd {fd:e} vs f·e {an:e} (‖f‖‖e‖ {scale:e})"
             );
-            prop_assert!((safe.potential_energy(&g, &g_d) - s.potential).abs() <= 1e-12 * s.potential.max(1.0));
+            // The main path's potential is the wrapped law's cP.
+            prop_assert!((s.potential - c.potential_energy(&g, &g_d) * stiffness).abs() <= 1e-12 * s.potential.max(1.0));
         }
     }
 }
@@ -1405,9 +1469,9 @@ fn damping_scale_at_the_paper_start() {
     assert!((h_star - 2.0736e-3).abs() < 1e-7, "h* = {h_star:e}");
     let d = Desired::at_rest(arm.forward_kinematics(&q));
     for (name, c) in controllers() {
-        let s2 = SafeController::new(c, Limits::ur5e(), 2e-3)
+        let s2 = SafeController::new_unchecked(c, Limits::ur5e(), 2e-3)
             .unwrap()
-            .evaluate(&arm, &q, &Vector6::zeros(), &d, None)
+            .evaluate(&arm, &q, &Vector6::zeros(), &d, None, None)
             .unwrap();
         let predicted = 1.0 / (2.0 * 2e-3 / h_star);
         eprintln!(
@@ -1417,9 +1481,9 @@ fn damping_scale_at_the_paper_start() {
         assert!(s2.damping_scale <= predicted * (1.0 + 1e-12));
         assert!(s2.damping_scale >= 0.98 * predicted);
         assert!((s2.sampled_rate - DEFAULT_SAMPLING_MARGIN).abs() < 1e-12);
-        let s1 = SafeController::new(c, Limits::ur5e(), 1e-3)
+        let s1 = SafeController::new_unchecked(c, Limits::ur5e(), 1e-3)
             .unwrap()
-            .evaluate(&arm, &q, &Vector6::zeros(), &d, None)
+            .evaluate(&arm, &q, &Vector6::zeros(), &d, None, None)
             .unwrap();
         assert_eq!(s1.damping_scale, 1.0);
         assert!(s1.sampled_rate < 0.99 && s1.sampled_rate > 1e-3 * 2.0 / h_star);
@@ -1511,7 +1575,7 @@ fn speed_guard_ramps_in_monotonically() {
     let big = Limits::new(Vector6::repeat(1e6), *Limits::ur5e().joint_speed()).unwrap();
     for (limits, strict) in [(big, true), (Limits::ur5e(), false)] {
         for period in [1e-3, 2e-3] {
-            let safe = SafeController::new(c, limits, period).unwrap();
+            let safe = SafeController::new_unchecked(c, limits, period).unwrap();
             for i in 0..6 {
                 let l = limits.joint_speed()[i];
                 for sgn in [1.0, -1.0] {
@@ -1519,7 +1583,7 @@ fn speed_guard_ramps_in_monotonically() {
                     for k in 0..=3000 {
                         let speed = 2.0 * l * k as f64 / 3000.0;
                         let qd = with(&Vector6::zeros(), i, sgn * speed);
-                        let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+                        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
                         let b = s.guard_torque[i].abs();
                         assert!(s.guard_torque[i] * qd[i] <= 0.0, "joint {i} at {speed}");
                         for jj in (0..6).filter(|&jj| jj != i) {
@@ -1566,12 +1630,12 @@ proptest! {
         let arm = arm();
         let c = controllers()[which].1;
         let limits = Limits::new(Vector6::repeat(1e6), speeds).unwrap();
-        let safe = SafeController::new(c, limits, period).unwrap();
+        let safe = SafeController::new_unchecked(c, limits, period).unwrap();
         let mut spec = spec;
         spec.far = false;
         let d = Desired { pose: build_target(&arm, &q, &spec), velocity: v, acceleration: Vector6::zeros() };
         let qd = frac.component_mul(&speeds);
-        let s = safe.evaluate(&arm, &q, &qd, &d, None).unwrap();
+        let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
         for k in 0..6 {
             if qd[k].abs() <= SPEED_GUARD_ONSET * speeds[k] {
                 prop_assert_eq!(s.guard_torque[k], 0.0);
@@ -1581,17 +1645,32 @@ proptest! {
         }
         let guard_power: f64 = (0..6).map(|k| -s.guard_torque[k] * qd[k]).sum();
         prop_assert!(guard_power >= 0.0);
-        let kd_power = s.damping_scale * s.e_v.dot(&(c.kd() * s.e_v));
         prop_assert!(s.dissipation >= 0.0);
-        prop_assert!(s.dissipation >= guard_power * (1.0 - 1e-12));
-        prop_assert!(
-            (s.dissipation - kd_power - guard_power).abs() <= 1e-12 * s.dissipation.max(1e-300),
-            "dissipation {} vs {kd_power} + {guard_power}", s.dissipation
-        );
+        // In regulation (ė = q̇) the storage falls at the damping's and the
+        // guard's power, when nothing clips.
+        let r = safe.evaluate(&arm, &q, &qd, &Desired::at_rest(d.pose), None, None).unwrap();
+        if !r.saturated {
+            let guard_power: f64 = (0..6).map(|k| -r.guard_torque[k] * qd[k]).sum();
+            let kd_power = r.damping_scale * r.e_v.dot(&(c.kd() * r.e_v));
+            // GIC-2's published wrench is not the gradient of its potential:
+            // its storage carries the defect (𝓑ᵀK_ξξ − K_ξξ)·e_V.
+            let defect = match c.potential() {
+                Potential::LieAlgebra { k_xi } => {
+                    let g = arm.forward_kinematics(&q);
+                    (gic::control::f_g2_exact(&g, &d.pose, k_xi) - gic::control::f_g2(&g, &d.pose, k_xi)).dot(&r.e_v)
+                }
+                _ => 0.0,
+            };
+            let scale = kd_power + guard_power + defect.abs() + r.tau.amax() * qd.amax();
+            prop_assert!(
+                (r.storage_rate + kd_power + guard_power - defect).abs() <= 1e-10 * scale.max(1e-300),
+                "V̇ {} vs −({kd_power} + {guard_power}) + {defect}", r.storage_rate
+            );
+        }
         // Faster on joint i, others fixed: its damping does not decrease.
         if !s.saturated {
             let faster = with(&qd, i, qd[i].signum() * (qd[i].abs() + extra * speeds[i]));
-            let t = safe.evaluate(&arm, &q, &faster, &d, None).unwrap();
+            let t = safe.evaluate(&arm, &q, &faster, &d, None, None).unwrap();
             if !t.saturated {
                 prop_assert!(
                     t.guard_torque[i].abs() >= s.guard_torque[i].abs(),
@@ -1674,17 +1753,17 @@ fn limits_and_settings_are_validated() {
         .is_ok());
 
     let [(_, c), _, _] = controllers();
-    let make = || SafeController::new(c, Limits::ur5e(), 1e-3).unwrap();
+    let make = || SafeController::new_unchecked(c, Limits::ur5e(), 1e-3).unwrap();
     for bad in bad_values() {
         let msg = expect_bad(
-            SafeController::new(c, Limits::ur5e(), bad),
+            SafeController::new_unchecked(c, Limits::ur5e(), bad),
             LimitField::Period,
             None,
             bad,
         );
         assert!(msg.contains("control period"), "{msg}");
     }
-    assert!(SafeController::new(c, Limits::ur5e(), 1e-6).is_ok());
+    assert!(SafeController::new_unchecked(c, Limits::ur5e(), 1e-6).is_ok());
 
     for bad in [f64::NAN, 0.0, -0.0, -1.0, f64::NEG_INFINITY] {
         let msg = expect_bad(
@@ -1754,4 +1833,71 @@ fn limits_and_settings_are_validated() {
     assert!(make()
         .with_blend(DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON)
         .is_ok());
+}
+
+/// The first command respects the torque-rate limit, from the stated
+/// initial torque: the Panda (URDF limits, 1000 N·m/s, 1 kHz) half a turn
+/// from its target, where the unlimited first command is far from `G(q)`:
+/// with `InitialTorque::Gravity` (the default: a robot holding itself) the
+/// first torque is within 1 N·m of `G(q)`, with `Zero` within 1 N·m of 0,
+/// with `Given(τ₀)` of `τ₀`; each later step within 1 N·m of the one
+/// before; `reset` starts afresh from the initial torque.
+#[test]
+fn first_command_respects_the_rate_limit() {
+    use gic::control::InitialTorque;
+    use gic::nalgebra::SVector;
+    let panda = SerialArm::<7>::from_urdf(
+        include_str!("data/panda.urdf"),
+        "panda_link0",
+        "panda_link8",
+    )
+    .unwrap()
+    .with_armature(&SVector::repeat(0.1));
+    let limits = Limits::from_arm(&panda)
+        .unwrap()
+        .with_torque_rate(SVector::repeat(1000.0))
+        .unwrap();
+    let q = SVector::<f64, 7>::from([0.0, -0.785, 0.0, -2.356, -0.5, 1.571, 0.785]);
+    let qd = SVector::<f64, 7>::zeros();
+    let target = Desired::at_rest(
+        panda.forward_kinematics(&q) * se3::exp(&Vector6::new(0.1, 0.2, -0.1, 0.0, 0.0, 3.0)),
+    );
+    let g = panda.gravity(&q);
+    let given = SVector::<f64, 7>::from([1.0, -30.0, 2.0, 20.0, 0.5, 1.0, -0.5]);
+    for (name, c) in controllers() {
+        let free = SafeController::new(c, Limits::from_arm(&panda).unwrap(), 1e-3, &panda)
+            .unwrap()
+            .evaluate(&panda, &q, &qd, &target, None, None)
+            .unwrap();
+        assert!(
+            (free.tau - g).amax() > 5.0,
+            "{name}: the unlimited command is near G"
+        );
+        for (initial, start) in [
+            (InitialTorque::Gravity, g),
+            (InitialTorque::Zero, SVector::zeros()),
+            (InitialTorque::Given(given), given),
+        ] {
+            let mut safe = SafeController::new(c, limits, 1e-3, &panda)
+                .unwrap()
+                .with_initial_torque(initial);
+            let mut previous = start;
+            for k in 0..5 {
+                let s = safe.step(&panda, &q, &qd, &target).unwrap();
+                let jump = (s.tau - previous).amax();
+                assert!(
+                    jump <= 1.0 + 1e-12,
+                    "{name} {initial:?} step {k}: {jump} N·m"
+                );
+                assert!(s.rate_limited, "{name} {initial:?} step {k}");
+                previous = s.tau;
+            }
+            safe.reset();
+            let s = safe.step(&panda, &q, &qd, &target).unwrap();
+            assert!(
+                (s.tau - start).amax() <= 1.0 + 1e-12,
+                "{name} {initial:?} after reset"
+            );
+        }
+    }
 }

@@ -40,7 +40,7 @@ fn config(duration: f64, timing: ControlTiming) -> SimConfig {
 }
 
 fn safe(c: Controller, period: f64) -> SafeController {
-    SafeController::new(c, Limits::ur5e(), period).unwrap()
+    SafeController::new_unchecked(c, Limits::ur5e(), period).unwrap()
 }
 
 fn peak_speed_ratio(rec: &Recording) -> f64 {
@@ -59,19 +59,40 @@ fn peak_torque_ratio(rec: &Recording) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// `V_sat(t) − V_sat(0) + ∫ dissipation` over `V_sat(0)` on the paper's
-/// regulation case under continuous control, with the layer's stages active:
-/// the start is far outside the saturation radius (elastic scale ≈ 0.05 at
-/// t = 0), the period is 2 ms (damping scale ≈ 0.5), and joint 4 starts at
-/// 3 rad/s (speed guard engaged). Measured: see the assertion messages.
+/// The storage identity of the layer with its stages active, under
+/// continuous control: `(V + F)(t) − (V + F)(0) + ∫spill` over `(V + F)(0)`,
+/// `V` the plain law's storage with the range barrier and `F` the tank's
+/// content integrated with the ODE from the power the layer books, on the
+/// paper's regulation case for all three laws, with a declared 3 kg payload
+/// (model and plant carry it), the elbow's lower range at 0.25 rad (it
+/// starts at 0.4, inside the barrier's zone), joint 4 starting at 3 rad/s
+/// (the speed guard engaged) and a 2 ms period (damping scale ≈ 0.5). The
+/// governor or the torque limits, the barrier and the guard each act at some
+/// recorded instant, and the tank's level stays ≥ 0. GIC-2's storage is its
+/// potential's, whose rate the tank books exactly (the published wrench's
+/// defect included). Measured: see the assertion messages.
 #[test]
-fn lyapunov_identity_with_the_layer_active() {
-    let arm = ur5e();
+fn storage_identity_with_the_layer_active() {
+    let arm = ur5e()
+        .with_payload(
+            3.0,
+            gic::nalgebra::Vector3::new(0.0, 0.0, 0.05),
+            gic::nalgebra::Matrix3::identity() * 2e-3,
+        )
+        .unwrap();
     let target = paper::regulation(&arm);
     let qd0 = Vector6::new(0.0, 0.0, 0.0, 3.0, 0.0, 0.0);
-    let [(_, gic1), _, (_, gic2x)] = paper::controllers().unwrap();
-    for (name, c) in [("GIC-1", gic1), ("GIC-2*", gic2x)] {
-        let layer = safe(c, 0.002);
+    let (mut lower, upper) = {
+        let (l, u) = Limits::ur5e()
+            .joint_ranges()
+            .map(|(l, u)| (*l, *u))
+            .unwrap();
+        (l, u)
+    };
+    lower[2] = 0.25;
+    let limits = Limits::ur5e().with_joint_ranges(lower, upper).unwrap();
+    for (name, c) in paper::controllers().unwrap() {
+        let layer = SafeController::new(c, limits, 0.002, &arm).unwrap();
         let first = layer
             .evaluate(
                 &arm,
@@ -79,12 +100,12 @@ fn lyapunov_identity_with_the_layer_active() {
                 &qd0,
                 &gic::sim::Trajectory::desired(&target, 0.0),
                 None,
+                None,
             )
             .unwrap();
-        assert!(first.elastic_scale < 0.1, "{name}: {}", first.elastic_scale);
         assert!(first.damping_scale < 0.6, "{name}: {}", first.damping_scale);
         assert!(
-            first.guard_torque[3] < 0.0 && !first.clamped,
+            first.guard_torque[3] < 0.0 && first.barrier_torque[2] > 0.0,
             "{name}: {first:?}"
         );
         let rec = simulate_arm(
@@ -96,13 +117,36 @@ fn lyapunov_identity_with_the_layer_active() {
             &config(2.0, ControlTiming::Continuous),
         )
         .unwrap();
+        let (mut governed, mut barrier, mut min_level) = (0, 0, f64::INFINITY);
+        for smp in &rec.samples {
+            let st = layer
+                .evaluate(
+                    &arm,
+                    &smp.q,
+                    &smp.qd,
+                    &gic::sim::Trajectory::desired(&target, smp.t),
+                    None,
+                    smp.internal_state,
+                )
+                .unwrap();
+            governed += usize::from(st.governed);
+            barrier += usize::from(st.barrier_torque.amax() > 0.0);
+            min_level = min_level.min(st.tank);
+            assert!(st.tank_content <= layer.tank_reserve() * (1.0 + 1e-12));
+        }
         let v0 = rec.samples[0].lyapunov;
         let residual = rec.lyapunov_residual() / v0;
-        let dissipated = rec.samples.last().unwrap().dissipated;
-        println!("{name}: V(0) = {v0:.6} J, dissipated {dissipated:.6} J, residual {residual:e}");
-        // The saturated pull is slow (measured 12.6 J of 53.5 J dissipated
-        // in 2 s for GIC-1): the identity is checked on a run that moves.
-        assert!(dissipated > 0.01 * v0, "{name}: the layer barely acted");
+        let spilled = rec.samples.last().unwrap().dissipated;
+        println!(
+            "{name}: (V + F)(0) = {v0:.6} J, spilled {spilled:.6} J, residual {residual:e}; governed at {governed}, barrier at {barrier} of {} samples; tank ≥ {min_level:.3} J",
+            rec.samples.len()
+        );
+        assert!(
+            governed > 0 && barrier > 0,
+            "{name}: the stages did not act"
+        );
+        assert!(min_level >= 0.0, "{name}: tank {min_level}");
+        assert!(spilled > 0.01 * v0, "{name}: the tank barely filled");
         assert!(residual < 1e-9, "{name}: residual {residual:e}");
     }
 }
@@ -368,71 +412,71 @@ fn no_chatter_at_500_hz() {
     }
 }
 
-/// The stiffness scale fixed at construction (`SafeController::for_arm`):
-/// on the bare link table, near the goal (quadratic region of the potential),
-/// `new` (stiffness scale 1) leaves runs that leave the simulator's speed
-/// bound within the first periods (measured: 7 of the 9, every controller at
-/// 2 and 4 ms and GIC-1 at 1 ms), because the damping the sampled loop allows is too weak for
-/// the stiffness (Jury `β > α/2`); each of them is one that `for_arm`
-/// scales, and with `for_arm` every run completes its 2 s and ends within
-/// 0.02 m and 0.005 rad of the goal (measured at most 0.0173 m and
-/// 3.2e−3 rad).
+/// The arm check of `SafeController::new`: the bare link table (wrist 3:
+/// 2.6e−4 kg·m²) at 1 and 2 ms and the Panda URDF as shipped (no armature)
+/// at 1 kHz are refused with `ArmTooLight`, which names an armature per
+/// joint and a period that would do; with that armature (or at that
+/// period) `new` accepts the arm, and the paper's regulation at the
+/// accepted settings keeps every torque within its limit and every joint
+/// within 1.2× its speed limit, where the unchecked layer on the bare table
+/// reaches several times its speed limit (`bare_link_table_does_not_diverge_with_the_layer`).
 #[test]
-fn stiffness_scale_for_arm_keeps_the_bare_table_stable() {
-    let arm = SerialArm::ur5e();
+fn new_refuses_an_arm_too_light_for_the_period_and_says_what_would_do() {
+    let bare = SerialArm::ur5e();
     let q0 = paper::q0();
-    let offset = Vector6::new(0.02, -0.02, 0.02, 0.03, -0.03, 0.05);
-    let target = gic::sim::ConstantPose::new(arm.forward_kinematics(&(q0 + offset)));
-    let mut divergences = 0;
-    for h in [1e-3, 2e-3, 4e-3] {
-        let mut cfg = config(2.0, ControlTiming::ZeroOrderHold { period: h });
-        cfg.integrator = Integrator::DormandPrince {
-            rtol: 1e-9,
-            atol: 1e-9,
-        };
-        cfg.sample_period = 0.02;
+    let target = paper::regulation(&bare);
+    for h in [1e-3, 2e-3] {
         for (name, c) in paper::controllers().unwrap() {
-            let plain_scale = safe(c, h);
-            let fitted = SafeController::for_arm(c, Limits::ur5e(), h, &arm).unwrap();
-            let unfitted = simulate_arm(&arm, &plain_scale, &target, &q0, &Vector6::zeros(), &cfg);
-            let diverged = matches!(unfitted, Err(SimError::Diverged { .. }));
-            // Every run that `new` leaves diverging is one `for_arm` scales.
+            let Err(gic::control::ControlError::ArmTooLight {
+                armature,
+                period,
+                joint,
+                damping_scale,
+            }) = SafeController::new(c, Limits::ur5e(), h, &bare)
+            else {
+                panic!("h = {h} {name}: the bare table was accepted")
+            };
+            println!("h = {h} {name}: refused (joint {joint}, s_min {damping_scale:.4}); armature {armature:.4e} kg·m² or period {period:.3e} s");
+            assert_eq!(joint, 5, "wrist 3 is the light one");
+            assert!(armature > 0.0 && armature < 0.1 && period > 0.0 && period < h);
+            let heavier = bare
+                .clone()
+                .with_armature(&Vector6::repeat(armature * 1.01));
+            let layer = SafeController::new(c, Limits::ur5e(), h, &heavier).unwrap();
+            assert!(SafeController::new(c, Limits::ur5e(), period * 0.99, &bare).is_ok());
+            // Just below the armature it names, it is refused.
+            let lighter = bare.clone().with_armature(&Vector6::repeat(armature * 0.9));
+            assert!(SafeController::new(c, Limits::ur5e(), h, &lighter).is_err());
+            let rec = simulate_arm(
+                &heavier,
+                &layer,
+                &target,
+                &q0,
+                &Vector6::zeros(),
+                &config(3.0, ControlTiming::ZeroOrderHold { period: h }),
+            )
+            .unwrap();
+            let (speed, torque) = (peak_speed_ratio(&rec), peak_torque_ratio(&rec));
+            println!("  with that armature: peak |q̇|/v_max {speed:.3}, peak |τ|/τ_max {torque:.3}");
             assert!(
-                !diverged || fitted.stiffness_scale() < 1.0,
-                "h = {h} {name}: diverged unscaled"
+                speed <= 1.2 && torque <= 1.0,
+                "h = {h} {name}: {speed} {torque}"
             );
-            assert!(diverged || unfitted.is_ok(), "h = {h} {name}: {unfitted:?}");
-            divergences += usize::from(diverged);
-            let rec = simulate_arm(&arm, &fitted, &target, &q0, &Vector6::zeros(), &cfg).unwrap();
-            let end = rec.samples.last().unwrap();
-            println!(
-                "h = {h} {name}: c = {:.3}, final {:.2e} m, {:.2e} rad",
-                fitted.stiffness_scale(),
-                end.position_error.norm(),
-                end.rotation_error_angle
-            );
-            assert!(
-                end.position_error.norm() < 0.02 && end.rotation_error_angle < 5e-3,
-                "h = {h} {name}"
-            );
-            let step = fitted
-                .evaluate(
-                    &arm,
-                    &end.q,
-                    &end.qd,
-                    &gic::sim::Trajectory::desired(&target, 2.0),
-                    None,
-                )
-                .unwrap();
-            if !step.saturated {
-                assert!(
-                    step.stiffness_margin >= 2.0 * (1.0 - 1e-12),
-                    "h = {h} {name}: {}",
-                    step.stiffness_margin
-                );
-            }
         }
     }
-    println!("runs that diverge without the stiffness scale: {divergences} of 9");
-    assert!(divergences >= 4, "{divergences}");
+    let panda = SerialArm::<7>::from_urdf(
+        include_str!("data/panda.urdf"),
+        "panda_link0",
+        "panda_link8",
+    )
+    .unwrap();
+    let limits = Limits::from_arm(&panda).unwrap();
+    let [(_, gic1), _, _] = paper::controllers().unwrap();
+    let err = SafeController::new(gic1, limits, 1e-3, &panda).unwrap_err();
+    println!("Panda as shipped at 1 kHz: {err}");
+    let gic::control::ControlError::ArmTooLight { armature, .. } = err else {
+        panic!("{err:?}")
+    };
+    let fixed = panda.with_armature(&gic::nalgebra::SVector::repeat(armature * 1.01));
+    assert!(SafeController::new(gic1, limits, 1e-3, &fixed).is_ok());
 }

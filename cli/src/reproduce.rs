@@ -4,7 +4,7 @@
 //! `gic simulate` ([`write_outputs`]).
 
 use super::args::{Law, ReproduceOpts, SimSettings};
-use super::arm_source::{self, Arm, Loaded};
+use super::arm_source::{self, Arm, ForArm};
 use super::format::{self, RunSummary, CONTROLLERS, MODELS, SCENARIOS};
 use super::metrics::{self, Point};
 use super::outdir::Staging;
@@ -12,7 +12,7 @@ use super::plot::{self, Legend, Panel, Series, Style};
 use super::runs;
 use super::so2;
 use super::Failure;
-use gic::control::{Controller, Posture};
+use gic::control::Posture;
 use gic::nalgebra::SVector;
 use gic::sim::{paper, simulate_arm, ArmController, ControllerWithPosture, Trajectory};
 use rayon::prelude::*;
@@ -249,12 +249,22 @@ fn paper_jobs(models: &[&str]) -> Vec<Job> {
 /// ([`arm_source`]); returns the Markdown table. Every output is written
 /// even if a run fails; then the result is [`Failure::Runs`].
 pub fn run(opts: &ReproduceOpts) -> Result<String, Failure> {
-    match arm_source::source(opts)? {
-        None => run_ur5e(opts),
-        Some(src) => match arm_source::load(&src)? {
-            Loaded::Six(arm) => run_arm(arm.as_ref(), opts),
-            Loaded::Seven(arm) => arm_source::reproduce_seven(arm.as_ref(), opts),
-        },
+    match arm_source::source(&opts.arm)? {
+        None => {
+            arm_source::check_posture_options(opts)?;
+            run_ur5e(opts)
+        }
+        Some(src) => arm_source::dispatch(&src, OnArm(opts))?,
+    }
+}
+
+/// `gic reproduce` as a command generic in the joint count.
+struct OnArm<'a>(&'a ReproduceOpts);
+
+impl ForArm for OnArm<'_> {
+    type Output = Result<String, Failure>;
+    fn run<const N: usize>(self, arm: &Arm<N>) -> Self::Output {
+        run_arm(arm, self.0)
     }
 }
 
@@ -351,10 +361,7 @@ pub fn arm_out_dir<const N: usize>(robot: &Arm<N>, opts: &ReproduceOpts) -> Path
 /// laws and the paper's gains: the same tables, `summary.json`, CSVs and
 /// plots as for the UR5e, in [`arm_out_dir`], the model named after the
 /// robot.
-pub fn run_arm<const N: usize>(robot: &Arm<N>, opts: &ReproduceOpts) -> Result<String, Failure>
-where
-    Controller: ArmController<N>,
-{
+pub fn run_arm<const N: usize>(robot: &Arm<N>, opts: &ReproduceOpts) -> Result<String, Failure> {
     let start = Instant::now();
     let posture = arm_source::posture(opts, &robot.case.q0)?;
     let out_dir = arm_out_dir(robot, opts);
@@ -362,11 +369,14 @@ where
     let header = arm_header(robot, &opts.sim, posture.as_ref());
     print!("{header}");
     let outcomes = arm_outcomes(robot, &opts.sim, posture.as_ref());
-    let footer = if N > 6 {
+    let mut footer = if N > 6 {
         null_space_table(&robot.name, &outcomes, &robot.case.q0)
     } else {
         String::new()
     };
+    if let Some((_, _, speed, effort)) = robot.arm.limit_arrays() {
+        footer.push_str(&limits_table(&robot.name, &outcomes, &effort, &speed));
+    }
     let (table, failed) = write_outputs(&mut out, &header, &outcomes, &footer)?;
     let files = out.commit().map_err(Failure::Io)?;
     print!("\n{table}");
@@ -377,6 +387,68 @@ where
         start.elapsed().as_secs_f64()
     );
     super::check_runs(table, failed, 2 * outcomes.len(), &out_dir)
+}
+
+/// The largest `|xᵢ|/limitᵢ` over the points and joints, with its joint
+/// (1-based) and time; `None` without points.
+fn peak_ratio(
+    points: &[Point],
+    value: fn(&Point) -> &[f64],
+    limit: &[f64],
+) -> Option<(f64, usize, f64)> {
+    let mut best: Option<(f64, usize, f64)> = None;
+    for p in points {
+        for (j, (x, l)) in value(p).iter().zip(limit).enumerate() {
+            let r = x.abs() / l;
+            if best.is_none_or(|b| r > b.0) {
+                best = Some((r, j + 1, p.t));
+            }
+        }
+    }
+    best
+}
+
+/// The peak commanded torque and joint speed of each held run over the
+/// URDF's `<limit effort velocity>` (the plain laws are not limited; `gic
+/// safety` shows what the safety layer makes of the same commands).
+pub fn limits_table(robot: &str, outcomes: &[Outcome], effort: &[f64], speed: &[f64]) -> String {
+    let mut out = format!(
+        "### limits, robot {robot}\n\n\
+         The plain laws are not limited: peak commanded |τᵢ|/τ_max,i and |q̇ᵢ|/q̇_max,i of each held run over the URDF's \
+         <limit effort velocity> (joint, time); above 1 a real arm would clip or fault.\n\n| peak over the limit |"
+    );
+    for c in CONTROLLERS {
+        out.push_str(&format!(" {} |", format::controller_label(c)));
+    }
+    out.push_str("\n|---|");
+    for _ in CONTROLLERS {
+        out.push_str("---:|");
+    }
+    out.push('\n');
+    type Row<'a> = (&'a str, fn(&Point) -> &[f64], &'a [f64]);
+    let rows: [Row<'_>; 2] = [
+        ("τ/τ_max", |p| &p.tau, effort),
+        ("q̇/q̇_max", |p| &p.qd, speed),
+    ];
+    for scenario in SCENARIOS {
+        for (what, value, limit) in rows {
+            out.push_str(&format!("| {scenario}: {what} |"));
+            for c in CONTROLLERS {
+                let cell = outcomes
+                    .iter()
+                    .find(|o| o.job.scenario == scenario && o.job.controller == c)
+                    .and_then(|o| o.held.as_ref().ok())
+                    .and_then(|pts| peak_ratio(pts, value, limit))
+                    .map_or("n/a".into(), |(r, j, t)| {
+                        format!("{} (joint {j}, t = {t:.2} s)", format::sig4(r))
+                    });
+                out.push_str(&format!(" {cell} |"));
+            }
+            out.push('\n');
+        }
+    }
+    out.push('\n');
+    out
 }
 
 /// The joint-space table of a redundant arm's runs: the final `‖q − q0‖`
@@ -432,15 +504,12 @@ pub fn null_space_table<const N: usize>(
 /// The runs of [`run_arm`]: each (case, law) held and continuous; with
 /// `posture`, each law runs as [`ControllerWithPosture`] (torque, Lyapunov
 /// function and dissipation with the posture task), else as the plain
-/// [`Controller`].
+/// [`Controller`](gic::control::Controller).
 pub fn arm_outcomes<const N: usize>(
     robot: &Arm<N>,
     settings: &SimSettings,
     posture: Option<&Posture<N>>,
-) -> Vec<Outcome>
-where
-    Controller: ArmController<N>,
-{
+) -> Vec<Outcome> {
     let held_cfg = runs::config(
         settings,
         Some(settings.period),
@@ -545,7 +614,7 @@ mod tests {
         assert_eq!(arm_out_dir(&robot, &o), PathBuf::from("res/r"));
     }
 
-    /// A 7-joint DH arm (iiwa-like kinematics) through `reproduce_seven`,
+    /// A 7-joint DH arm (iiwa-like kinematics) through `run_arm`,
     /// from a start whose two cases stay clear of singular configurations
     /// (from several others the tracking case runs into one and diverges):
     /// every run completes, the outputs land in
@@ -590,13 +659,17 @@ mod tests {
         let crate::args::Parsed::Run(crate::args::Command::Reproduce(o)) = o else {
             panic!()
         };
-        let table = arm_source::reproduce_seven(&robot, &o).unwrap();
+        let table = run_arm(&robot, &o).unwrap();
         assert!(table.contains("### regulation, model iiwa-dh"), "{table}");
         let out = dir.join("iiwa-dh");
         let json = std::fs::read_to_string(out.join("summary.json")).unwrap();
         assert_eq!(json.matches("\"model\": \"iiwa-dh\"").count(), 6, "{json}");
         let csv = std::fs::read_to_string(out.join("tracking_iiwa-dh_gic1.csv")).unwrap();
-        assert!(csv.lines().next().unwrap().ends_with(",tau6,tau7"));
+        assert!(csv
+            .lines()
+            .next()
+            .unwrap()
+            .ends_with(",tau6,tau7,qd1,qd2,qd3,qd4,qd5,qd6,qd7"));
         let outcomes = arm_outcomes(&robot, &SimSettings::default(), None);
         for o in &outcomes {
             assert!(

@@ -135,7 +135,7 @@ fn panda_runs_both_cases_into_its_own_folder() {
     let csv = std::fs::read_to_string(panda.join("regulation_panda_gic1.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(
-        header.contains(",q7,") && header.ends_with(",tau7"),
+        header.contains(",q7,") && header.contains(",tau7,qd1,") && header.ends_with(",qd7"),
         "{header}"
     );
     for f in [
@@ -202,7 +202,7 @@ fn urdf_errors_are_one_line_usage_errors() {
             "--q0",
             "0,0,0,0,0",
         ],
-        "has 5 moving joints; gic reproduce runs arms of 6 or 7",
+        "has 5 moving joints; gic runs arms of 6 or 7",
     );
     assert_usage_error(
         &[

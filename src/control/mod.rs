@@ -11,7 +11,7 @@
 //! ```
 //! use gic::control::{Controller, Desired, Potential};
 //! use gic::robot::SerialArm;
-//! use nalgebra::{Matrix3, Matrix6, Vector6};
+//! use gic::nalgebra::{Matrix3, Matrix6, Vector6};
 //!
 //! let arm = SerialArm::ur5e();
 //! let k = Matrix3::identity() * 100.0;
@@ -35,14 +35,16 @@ pub mod safety;
 mod stiffness;
 mod velocity;
 
-pub use error::{ControlError, Gain, LimitField};
+pub use error::{ControlError, ControlInput, Gain, GainDefect, LimitField, MAX_CONTROL_PERIOD};
 pub use law::{Controller, Desired, Step, DEFAULT_MIN_CONDITIONING};
 pub use potential::{f_g1, f_g2, f_g2_exact, p_1, p_2, psi_1, psi_2, psi_so3, Potential};
 pub use redundant::{dynamically_consistent_inverse, Posture, DEFAULT_NULL_SPACE_DAMPING};
 pub use safety::{
-    conditioning, sampled_stability_limit, Limits, SafeController, SafeStep, DEFAULT_BLEND_OFF,
-    DEFAULT_BLEND_ON, DEFAULT_ELASTIC_SHARE, DEFAULT_SAMPLING_MARGIN, NULL_SPACE_SHARE,
-    SPEED_GUARD_ONSET, SPEED_GUARD_SHARE,
+    conditioning, sampled_stability_limit, InitialTorque, Limits, SafeController, SafeStep,
+    BARRIER_SHARE, BARRIER_WIDTH, DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON, DEFAULT_ELASTIC_SHARE,
+    DEFAULT_SAMPLING_MARGIN, DEFAULT_TANK_RESERVE, GOVERNOR_GAIN, GOVERNOR_RANGE_MARGIN,
+    MIN_DAMPING_SCALE, NULL_SPACE_SHARE, RANGE_DAMPING_SHARE, SPEED_GUARD_ONSET, SPEED_GUARD_SHARE,
+    TANK_LOW_SHARE, TANK_TOP_SHARE,
 };
 pub use stiffness::{
     match_lie_algebra, match_lie_group, match_stiffness, MatchedGains, StiffnessError,

@@ -9,6 +9,7 @@ use super::{series, so3, GeometryError};
 
 /// A rigid transformation `g = (R, p)`, acting as `x ↦ R x + p`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Pose {
     rotation: Rotation3<f64>,
     translation: Vector3<f64>,
@@ -53,7 +54,7 @@ impl Pose {
     ///
     /// ```
     /// use gic::se3::Pose;
-    /// use nalgebra::Matrix4;
+    /// use gic::nalgebra::Matrix4;
     /// let mut m = Matrix4::identity();
     /// m[(0, 3)] = 0.5;
     /// assert!(Pose::from_homogeneous(&m).is_ok());
