@@ -60,7 +60,7 @@ pub enum Robot {
     /// The UR5e (reproduce: both models, ur5e-seo2024 and ur5e; safety: the ur5e model), REFERENCE §5's start and target.
     #[value(name = "ur5e")]
     Ur5e,
-    /// The Franka Panda (example-robot-data URDF, panda_link0 to panda_link8), from its ready pose.
+    /// The Franka Panda (example-robot-data URDF, panda_link0 to panda_link8), from the ready pose with joint 5 at -0.5 rad.
     #[value(name = "panda")]
     Panda,
 }
@@ -185,7 +185,7 @@ pub struct ArmArgs {
     /// The URDF chain's tip link (the controlled frame).
     #[arg(long, value_name = "LINK", requires = "urdf")]
     pub tip: Option<String>,
-    /// Start configuration [rad], one value per joint (--urdf; for panda, default the ready pose).
+    /// Start configuration [rad], one value per joint (--urdf; for panda, default the ready pose with joint 5 at -0.5 rad).
     #[arg(long, value_name = "RAD,...", value_parser = parse_joints, allow_hyphen_values = true)]
     pub q0: Option<JointList>,
     /// Target position [m], base frame (--urdf or panda; default FK(q0) + (0.1, 0.2, -0.1)).
@@ -329,7 +329,7 @@ pub enum Command {
     /// (zero-order hold); each hold interval is integrated by Dormand-Prince 5(4).
     /// A companion run with continuous control gives the Lyapunov residual.
     /// With --robot panda or --urdf the same cases run on that arm (0.1 kg m^2
-    /// armature per joint) from --q0 (Panda: its ready pose) to the target position
+    /// armature per joint) from --q0 (Panda: the ready pose with joint 5 at -0.5 rad) to the target position
     /// (default FK(q0) + (0.1, 0.2, -0.1) m) with the rotation Rot((1,1,1)/sqrt 3, pi - 0.01) R0.
     /// On a 7-joint arm the null space is damped (1 N m s/rad per joint); --posture-stiffness K
     /// adds the posture task -K (q - q0) (and --posture-damping D sets the damping).

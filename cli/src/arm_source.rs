@@ -15,8 +15,9 @@
 //!   K_d = 50 I at a 1 ms hold is beyond the sampled loop's limit for light
 //!   wrist links, see `gic sensitivity`).
 //! - **Start.** `--q0` (one value per joint; required with `--urdf`); for
-//!   the Panda the ready pose [`PANDA_READY`] =
-//!   (0, −π/4, 0, −3π/4, 0, π/2, π/4) rad.
+//!   the Panda [`PANDA_START`] = (0, −π/4, 0, −3π/4, −0.5, π/2, π/4) rad,
+//!   the ready pose [`PANDA_READY`] with joint 5 at −0.5 rad, from which
+//!   every case stays inside the joint ranges.
 //! - **Target.** Position `--target-position`, default
 //!   `FK(q0).p + ` [`TARGET_OFFSET`] = (0.1, 0.2, −0.1) m; rotation
 //!   `Rot((1,1,1)/√3, π − 0.01) · R0`, as on the UR5e.
@@ -35,7 +36,7 @@ pub const PANDA_BASE: &str = "panda_link0";
 /// … to this one (the flange; the hand and fingers hang below it and are
 /// lumped into it by the loader).
 pub const PANDA_TIP: &str = "panda_link8";
-/// The Panda's "ready" pose (rad), the start of its cases.
+/// The Panda's "ready" pose (rad).
 pub const PANDA_READY: [f64; 7] = [
     0.0,
     -FRAC_PI_4,
@@ -45,21 +46,17 @@ pub const PANDA_READY: [f64; 7] = [
     FRAC_PI_2,
     FRAC_PI_4,
 ];
-/// The start of the Panda's safety cases (rad): the ready pose with joint 5
+/// The start of the Panda's cases (rad): the ready pose with joint 5
 /// at −0.5 rad. From the ready pose itself the README offset's π − 0.01
 /// target drives joint 6 onto its lower range (−0.0175 rad); from here the
 /// plain law reaches the offset's targets rotated by 1.0, 2.0 and π − 0.01
 /// rad 0.3 rad inside every range (a search over 54 starts near the ready
 /// pose, `proofs-notes/safety.md` §11).
-pub const PANDA_START: [f64; 7] = [
-    0.0,
-    -FRAC_PI_4,
-    0.0,
-    -3.0 * FRAC_PI_4,
-    -0.5,
-    FRAC_PI_2,
-    FRAC_PI_4,
-];
+pub const PANDA_START: [f64; 7] = {
+    let mut q = PANDA_READY;
+    q[4] = -0.5;
+    q
+};
 /// Default target position: the start's flange position plus this (m,
 /// base frame). Chosen on the Panda from its ready pose among eleven
 /// offsets of 0.1–0.2 m so that all six runs (two cases × three laws) are
@@ -85,7 +82,7 @@ pub struct Source {
     pub q0: Option<Vec<f64>>,
     /// `--target-position`, if given.
     pub target: Option<[f64; 3]>,
-    /// Whether the default start is the Panda's ready pose.
+    /// Whether the default start is the Panda's [`PANDA_START`].
     pub panda: bool,
     /// Whether the command needs the case's start (`--q0`): false for a
     /// scenario file, which gives its own (the case's start is then zero).
@@ -165,7 +162,7 @@ pub fn source(opts: &ArmArgs) -> Result<Option<Source>, Failure> {
 }
 
 impl Source {
-    /// The embedded Panda, from `q0` (default its ready pose) to `target`.
+    /// The embedded Panda, from `q0` (default [`PANDA_START`]) to `target`.
     pub fn panda(q0: Option<Vec<f64>>, target: Option<[f64; 3]>) -> Source {
         Source {
             name: "panda".into(),
@@ -305,7 +302,7 @@ pub fn case<const N: usize>(arm: &SerialArm<N>, src: &Source) -> Result<paper::C
                 v.len()
             )))
         }
-        None if src.panda && N == PANDA_READY.len() => SVector::from_column_slice(&PANDA_READY),
+        None if src.panda && N == PANDA_START.len() => SVector::from_column_slice(&PANDA_START),
         None if !src.needs_start => SVector::zeros(),
         None => return Err(Failure::Usage("--q0 is required with --urdf".into())),
     };
@@ -502,7 +499,7 @@ mod tests {
         assert_eq!(m, "--q0 has 7 values; the arm has 6 joints");
         let m = usage(case::<6>(&arm, &src(None, None, false)));
         assert_eq!(m, "--q0 is required with --urdf");
-        // The ready pose is the Panda's (7 joints) only.
+        // The default start is the Panda's (7 joints) only.
         usage(case::<6>(&arm, &src(None, None, true)));
     }
 

@@ -33,7 +33,7 @@ pub struct Scenario {
     #[serde(default)]
     pub gains: Gains,
     /// Start configuration [rad], one value per joint (default: the
-    /// paper's `q₀` on a UR5e preset, the ready pose on the Panda; required
+    /// paper's `q₀` on a UR5e preset, `PANDA_START` (the ready pose with joint 5 at −0.5 rad) on the Panda; required
     /// for a URDF robot).
     #[serde(default)]
     pub q0: Option<Joints>,

@@ -124,8 +124,8 @@ pub fn prepare<const N: usize>(
     let q0 = match &sc.q0 {
         Some(q) => q.of::<N>(name).map_err(|e| ("q0", e))?,
         None if preset => SVector::from_column_slice(gic::sim::paper::q0().as_slice()),
-        None if N == arm_source::PANDA_READY.len() && name == "panda" => {
-            SVector::from_column_slice(&arm_source::PANDA_READY)
+        None if N == arm_source::PANDA_START.len() && name == "panda" => {
+            SVector::from_column_slice(&arm_source::PANDA_START)
         }
         None => {
             return Err((

@@ -22,8 +22,9 @@ fn panda_urdf() -> String {
     format!("{}/../tests/data/panda.urdf", env!("CARGO_MANIFEST_DIR"))
 }
 
-const READY: &str =
-    "0,-0.7853981633974483,0,-2.356194490192345,0,1.5707963267948966,0.7853981633974483";
+/// The Panda's default start (`arm_source::PANDA_START`).
+const START: &str =
+    "0,-0.7853981633974483,0,-2.356194490192345,-0.5,1.5707963267948966,0.7853981633974483";
 
 /// Exit code 2, nothing on stdout, one stderr line containing `needle`.
 fn assert_usage_error(args: &[&str], needle: &str) {
@@ -171,7 +172,7 @@ fn the_panda_urdf_file_gives_the_embedded_panda() {
         "--tip",
         "panda_link8",
         "--q0",
-        READY,
+        START,
         "--out",
         b.to_str().unwrap(),
     ]);
@@ -214,7 +215,7 @@ fn urdf_errors_are_one_line_usage_errors() {
             "--tip",
             "no_such_link",
             "--q0",
-            READY,
+            START,
         ],
         "no_such_link",
     );
