@@ -121,8 +121,64 @@ pub struct Run {
     pub governed: usize,
     /// Failed steps of the law (must be 0).
     pub failures: usize,
+    /// Periods whose command was lost (the robot held its last one).
+    pub lost: usize,
     /// The final joint positions.
     pub q_end: [f64; 16],
+}
+
+/// What goes wrong between the loop and the robot (all off in
+/// [`Faults::NONE`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Faults {
+    /// Encoder resolution (rad): the law sees `q` rounded to it.
+    pub quantization: f64,
+    /// Measurement noise on `q̇` (rad/s): uniform in `±velocity_noise`.
+    pub velocity_noise: f64,
+    /// The command computed from one period's measurement reaches the
+    /// robot one period later.
+    pub delay: bool,
+    /// Probability per period that a burst of lost commands starts; the
+    /// robot then holds its last command for 1 to `burst` periods.
+    pub loss_start: f64,
+    /// Longest burst of lost commands (periods).
+    pub burst: usize,
+    /// Seed of the fault sequence.
+    pub seed: u64,
+    /// Not a fault: the layer's `with_sampling_margin` chosen for them
+    /// (`None`: the default).
+    pub sampling_margin: Option<f64>,
+}
+
+impl Faults {
+    /// No fault.
+    pub const NONE: Faults = Faults {
+        quantization: 0.0,
+        velocity_noise: 0.0,
+        delay: false,
+        loss_start: 0.0,
+        burst: 0,
+        seed: 0,
+        sampling_margin: None,
+    };
+}
+
+/// SplitMix64: the fault sequence, independent of any crate's generator.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[0, 1)`.
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
 }
 
 /// The baseline's limiter (ros2_control `joint_soft_limiter` style):
@@ -169,6 +225,35 @@ pub fn run<const N: usize>(
     trajectory: &dyn Trajectory,
     q0: SVector<f64, N>,
 ) -> Run {
+    run_with(
+        law,
+        controller,
+        model,
+        plant,
+        limits,
+        h,
+        duration,
+        trajectory,
+        q0,
+        &Faults::NONE,
+    )
+}
+
+/// [`run`] with `faults` between the loop and the robot. The errors and the
+/// peaks are measured on the true state; the law sees the measured one.
+#[allow(clippy::too_many_arguments)]
+pub fn run_with<const N: usize>(
+    law: Law,
+    controller: Controller,
+    model: &SerialArm<N>,
+    plant: &TestPlant<N>,
+    limits: &Limits<N>,
+    h: f64,
+    duration: f64,
+    trajectory: &dyn Trajectory,
+    q0: SVector<f64, N>,
+    faults: &Faults,
+) -> Run {
     let ranges = limits
         .joint_ranges()
         .map(|(lo, hi)| JointRanges::stops(*lo, *hi));
@@ -181,6 +266,9 @@ pub fn run<const N: usize>(
         ..Plant::new(&plant.truth)
     };
     let mut safe = SafeController::new(controller, *limits, h, model).unwrap();
+    if let Some(m) = faults.sampling_margin {
+        safe = safe.with_sampling_margin(m).unwrap();
+    }
     let mut s = PlantState {
         t: 0.0,
         q: q0,
@@ -200,10 +288,17 @@ pub fn run<const N: usize>(
         min_tank_weight: 1.0,
         governed: 0,
         failures: 0,
+        lost: 0,
         q_end: [0.0; 16],
     };
     let mut last_out = 0.0;
     let (tl, vl) = (limits.torque(), limits.joint_speed());
+    let mut rng = Rng(faults.seed);
+    // The robot's last received command (it compensates gravity from its
+    // own joint positions) and the one in flight under a delay.
+    let mut held = SVector::<f64, N>::zeros();
+    let mut in_flight: Option<SVector<f64, N>> = None;
+    let mut burst_left = 0usize;
     for k in 0..=steps {
         let t = k as f64 * h;
         let d: Desired = trajectory.desired(t);
@@ -220,15 +315,26 @@ pub fn run<const N: usize>(
         if k == steps {
             break;
         }
+        // What the law measures.
+        let q_m = if faults.quantization > 0.0 {
+            s.q.map(|x| (x / faults.quantization).round() * faults.quantization)
+        } else {
+            s.q
+        };
+        let qd_m = if faults.velocity_noise > 0.0 {
+            s.qd.map(|x| x + faults.velocity_noise * (2.0 * rng.unit() - 1.0))
+        } else {
+            s.qd
+        };
         let plain = || {
             controller
-                .torque(model, &s.q, &s.qd, &d)
-                .unwrap_or_else(|_| model.gravity(&s.q))
+                .torque(model, &q_m, &qd_m, &d)
+                .unwrap_or_else(|_| model.gravity(&q_m))
         };
         let tau = match law {
             Law::Plain => plain(),
-            Law::Clip => clip(&plain(), &s.q, &s.qd, limits),
-            Law::Safe => match safe.step(model, &s.q, &s.qd, &d) {
+            Law::Clip => clip(&plain(), &q_m, &qd_m, limits),
+            Law::Safe => match safe.step(model, &q_m, &qd_m, &d) {
                 Ok(st) => {
                     out.min_tank = out.min_tank.min(st.tank);
                     out.min_tank_weight = out.min_tank_weight.min(st.tank_weight);
@@ -237,7 +343,7 @@ pub fn run<const N: usize>(
                 }
                 Err(_) => {
                     out.failures += 1;
-                    model.gravity(&s.q)
+                    model.gravity(&q_m)
                 }
             },
         };
@@ -245,8 +351,23 @@ pub fn run<const N: usize>(
             out.peak_torque = out.peak_torque.max(tau[i].abs() / tl[i]);
             out.peak_speed = out.peak_speed.max(s.qd[i].abs() / vl[i]);
         }
-        let sent = tau - model.gravity(&s.q);
-        let step = robot.step(&mut s, &sent, h).unwrap();
+        // Sent as τ − G_model(q_measured); a delay holds it back one period.
+        let computed = tau - model.gravity(&q_m);
+        let arriving = if faults.delay {
+            in_flight.replace(computed)
+        } else {
+            Some(computed)
+        };
+        if burst_left == 0 && faults.burst > 0 && rng.unit() < faults.loss_start {
+            burst_left = 1 + (rng.next() % faults.burst as u64) as usize;
+        }
+        if burst_left > 0 {
+            burst_left -= 1;
+            out.lost += 1;
+        } else if let Some(c) = arriving {
+            held = c;
+        }
+        let step = robot.step(&mut s, &held, h).unwrap();
         for i in 0..N {
             out.peak_applied = out.peak_applied.max(step.applied[i].abs() / tl[i]);
         }

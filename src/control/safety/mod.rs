@@ -103,7 +103,10 @@ pub use tank::{DEFAULT_TANK_RESERVE, TANK_LOW_SHARE, TANK_TOP_SHARE};
 /// Default sampled-loop margin: `period · λ_max(M⁻¹D) ≤ 1` for the applied
 /// joint-space damping `D`. Half the zero-order-hold limit of 2, which is
 /// also the limit with a one-sample delay, and leaves room for a plant
-/// whose inertia is up to 2× lighter than the model.
+/// whose inertia is up to 2× lighter than the model: one or the other, not
+/// both. For a loop with a known one-period delay choose 0.8 or less
+/// ([`SafeController::with_sampling_margin`]; measured under delay and lost
+/// commands in `proofs-notes/safety.md` §12).
 pub const DEFAULT_SAMPLING_MARGIN: f64 = 1.0;
 
 /// Share of the sampled-loop margin that the joint-speed guard may use.
