@@ -11,9 +11,10 @@
 //! ×2 plant, regulation and tracking also settle within 8 s with every speed
 //! within 1.2× its limit (the clipped baseline, printed beside, never settles
 //! on the model UR5e under these faults). The ×0.5 plant with the delay is
-//! past the sampled loop's margin (`DEFAULT_SAMPLING_MARGIN` is the limit
-//! with a one-period delay on the model, or without delay on a plant 2×
-//! lighter, not both): there only the first claims hold. The wrist crossing
+//! past the sampled loop's default margin (`DEFAULT_SAMPLING_MARGIN` is the
+//! limit with a one-period delay on the model, or without delay on a plant
+//! 2× lighter, not both; it needs a margin below 0.5): there only the first
+//! claims hold. The wrist crossing
 //! completes under the faults with `with_sampling_margin(0.8)`; at the
 //! default margin the delay and the lost bursts together leave a limit cycle
 //! of a few cm at its end pose, where the damping scale acts

@@ -104,7 +104,8 @@ pub use tank::{DEFAULT_TANK_RESERVE, TANK_LOW_SHARE, TANK_TOP_SHARE};
 /// joint-space damping `D`. Half the zero-order-hold limit of 2, which is
 /// also the limit with a one-sample delay, and leaves room for a plant
 /// whose inertia is up to 2× lighter than the model: one or the other, not
-/// both. For a loop with a known one-period delay choose 0.8 or less
+/// both. For a loop with a known one-period delay choose 0.8 or less, and
+/// below 0.5 if the plant may also be up to 2× lighter than the model
 /// ([`SafeController::with_sampling_margin`]; measured under delay and lost
 /// commands in `proofs-notes/safety.md` §12).
 pub const DEFAULT_SAMPLING_MARGIN: f64 = 1.0;
