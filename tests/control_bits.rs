@@ -9,7 +9,7 @@
 //! unchanged, on `main` at 3b612da (before any change to `src/control`):
 //!
 //! ```text
-//! GIC_PRINT_HASH=1 cargo test --release --test control_bits -- --nocapture
+//! GIC_PRINT_HASH=1 cargo test --release --test all control_bits:: -- --nocapture
 //! ```
 //!
 //! The states mix moving and resting targets, the UR5e with and without

@@ -3,7 +3,7 @@
 //! differences along the joint dynamics, the kinetic-energy identity,
 //! singularities, bad input and the authors' fallback.
 
-mod control_common;
+use crate::control_common;
 
 use control_common::*;
 use gic::control::*;

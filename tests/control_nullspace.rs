@@ -3,7 +3,7 @@
 //! (`proofs-notes/control.md` §12), on a 7-joint standard-DH arm
 //! (`control_common/redundant.rs`, iiwa-like) until the library has a Panda.
 
-mod control_common;
+use crate::control_common;
 
 use control_common::redundant::{iiwa_like, q_home};
 use control_common::{blkdiag, flow};

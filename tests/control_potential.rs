@@ -2,7 +2,7 @@
 //! literal definitions, left-invariance, `Ṗ = f_Gᵀ e_V` by central
 //! differences, the SO(2) example, and `V̇*_d` against finite differences.
 
-mod control_common;
+use crate::control_common;
 
 use control_common::*;
 use gic::control::*;

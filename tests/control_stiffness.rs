@@ -2,7 +2,7 @@
 //! finite-difference Hessian of the potential and against the Jacobian of the
 //! elastic wrench, the paper's equal gains, and gain matching.
 
-mod control_common;
+use crate::control_common;
 
 use control_common::*;
 use gic::control::*;

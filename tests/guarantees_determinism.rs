@@ -174,14 +174,14 @@ fn bit_identical_across_calls_threads_and_processes() {
         assert!(t.join().unwrap() == fp, "a fresh thread differs");
     }
     let exe = std::env::current_exe().unwrap();
+    // The test's name in its binary: its module path without the crate.
+    let name = match module_path!().split_once("::") {
+        Some((_, module)) => format!("{module}::bit_identical_across_calls_threads_and_processes"),
+        None => "bit_identical_across_calls_threads_and_processes".to_string(),
+    };
     for _ in 0..2 {
         let out = std::process::Command::new(&exe)
-            .args([
-                "--exact",
-                "bit_identical_across_calls_threads_and_processes",
-                "--nocapture",
-                "--test-threads=1",
-            ])
+            .args(["--exact", name.as_str(), "--nocapture", "--test-threads=1"])
             .env(CHILD, "1")
             .output()
             .unwrap();

@@ -9,7 +9,7 @@ use gic::se3::Pose;
 use nalgebra::{Matrix3, SVector, Vector3, Vector6};
 use proptest::prelude::*;
 
-mod guarantees_common;
+use crate::guarantees_common;
 use guarantees_common::*;
 
 /// Every kinematics and dynamics method; with `finite` set, every output

@@ -14,7 +14,7 @@
 // `&a * &b` is exercised on purpose: it is one of the two public products.
 #![allow(clippy::op_ref)]
 
-mod guarantees_common;
+use crate::guarantees_common;
 
 use core::f64::consts::PI;
 

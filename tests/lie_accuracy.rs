@@ -14,9 +14,9 @@
 //! `−ψ_ref(2π − θ)/θ` (with the `b` that matches it).
 //!
 //! Regenerate the table of `proofs-notes/accuracy.md` with
-//! `cargo test --release --test lie_accuracy -- --nocapture`.
+//! `cargo test --release --test all lie_accuracy:: -- --nocapture`.
 
-mod common;
+use crate::common;
 
 use common::hp::{self, Hp, Rng};
 use gic::{se3, so3};

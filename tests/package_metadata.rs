@@ -54,3 +54,35 @@ fn declared_rust_version_is_honoured_by_every_dependency() {
     );
     assert!(too_new.is_empty(), "above the MSRV 1.89: {too_new:?}");
 }
+
+/// With `autotests = false`, a test file that no target names never runs:
+/// every `tests/*.rs` is a module of `tests/all.rs` or a `[[test]]` of its
+/// own in `Cargo.toml`.
+#[test]
+fn every_test_file_is_compiled() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests");
+    let all = std::fs::read_to_string(format!("{dir}/all.rs")).unwrap();
+    let manifest =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml")).unwrap();
+    let mut files = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        let (Some(stem), Some("rs")) = (
+            path.file_stem().and_then(|s| s.to_str()),
+            path.extension().and_then(|s| s.to_str()),
+        ) else {
+            continue;
+        };
+        if stem == "all" {
+            continue;
+        }
+        files += 1;
+        let module = format!("#[path = \"{stem}.rs\"]\nmod {stem};");
+        let target = format!("path = \"tests/{stem}.rs\"");
+        assert!(
+            all.contains(&module) || manifest.contains(&target),
+            "tests/{stem}.rs is in neither tests/all.rs nor a [[test]] of Cargo.toml"
+        );
+    }
+    assert!(files > 40, "only {files} test files found");
+}

@@ -7,7 +7,7 @@ use gic::robot::{DhLink, SerialArm};
 use nalgebra::{Matrix2, SMatrix, SVector, SymmetricEigen, Vector2, Vector6};
 use proptest::prelude::*;
 
-mod robot_common;
+use crate::robot_common;
 use robot_common::joints;
 
 type M6 = SMatrix<f64, 6, 6>;

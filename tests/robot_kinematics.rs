@@ -7,7 +7,7 @@ use gic::se3;
 use nalgebra::{Matrix6, Vector6};
 use proptest::prelude::*;
 
-mod robot_common;
+use crate::robot_common;
 use robot_common::joints;
 
 fn velocities() -> impl Strategy<Value = Vector6<f64>> {

@@ -18,7 +18,7 @@ use gic::se3::Pose;
 use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, Vector3, Vector6};
 use proptest::prelude::*;
 
-mod robot_common;
+use crate::robot_common;
 use robot_common::joints;
 
 type V4 = SVector<f64, 4>;

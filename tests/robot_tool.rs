@@ -15,7 +15,7 @@ use gic::se3::{self, Pose};
 use nalgebra::{Matrix3, Matrix6, Rotation3, SVector, Vector3, Vector6};
 use proptest::prelude::*;
 
-mod robot_common;
+use crate::robot_common;
 use robot_common::joints;
 
 /// π/2 typed to 8 digits: the misrounding this report exists for (and

@@ -22,7 +22,7 @@
 //!
 //! "Settles" = within 5 mm and 0.05 rad from then on (sampled every 10 ms).
 
-mod safety_common;
+use crate::safety_common;
 
 use gic::control::{Controller, Limits};
 use gic::nalgebra::{SVector, Vector3, Vector6};
