@@ -17,7 +17,7 @@ use gic::control::{Controller, Limits};
 use gic::nalgebra::{SVector, Vector3};
 use gic::robot::SerialArm;
 use gic::sim::{paper, Trajectory};
-use safety_common::{panda, run, settle, ur5e, Law, Run, TestPlant};
+use safety_common::{assert_always_safe, panda, run, settle, ur5e, Law, Run, TestPlant};
 use std::f64::consts::PI;
 
 /// One case's three runs and the claims on them.
@@ -73,11 +73,8 @@ fn check_case<const N: usize>(
         safe.final_rotation
     );
     let at = format!("{label} on {}", plant.name);
-    assert_eq!(safe.failures, 0, "{at}: failed steps");
-    assert!(safe.peak_torque <= 1.0, "{at}: torque {}", safe.peak_torque);
+    assert_always_safe(&at, &safe);
     assert!(safe.peak_speed <= 1.2, "{at}: speed {}", safe.peak_speed);
-    assert_eq!(safe.stops, 0, "{at}: a joint reached its range");
-    assert!(safe.min_tank >= 0.0, "{at}: tank {}", safe.min_tank);
     if regulation {
         assert!(safe.settle.is_some_and(|t| t <= 8.0), "{at}: never settled");
     }

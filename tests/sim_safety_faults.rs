@@ -28,22 +28,23 @@ use gic::control::{Controller, Limits};
 use gic::nalgebra::{SVector, Vector3, Vector6};
 use gic::robot::SerialArm;
 use gic::sim::{paper, JointPath, Trajectory};
-use safety_common::{panda, run_with, settle, ur5e, Faults, Law, Run, TestPlant};
+use safety_common::{
+    assert_always_safe, panda, run_with, settle, ur5e, Faults, Law, Run, TestPlant,
+};
 use std::f64::consts::PI;
 
 /// The faults of every run here: a burst starts with probability 0.0132
 /// per period and lasts 1–7 periods (4 on average), so about 5 % of the
 /// commands are lost.
 fn faults(seed: u64) -> Faults {
-    let only = std::env::var("GIC_FAULT").unwrap_or("qndl".into());
     Faults {
-        quantization: if only.contains('q') { 1e-4 } else { 0.0 },
-        velocity_noise: if only.contains('n') { 0.01 } else { 0.0 },
-        delay: only.contains('d'),
-        loss_start: if only.contains('l') { 0.0132 } else { 0.0 },
+        quantization: 1e-4,
+        velocity_noise: 0.01,
+        delay: true,
+        loss_start: 0.0132,
         burst: 7,
         seed,
-        sampling_margin: std::env::var("GIC_MARGIN").ok().map(|m| m.parse().unwrap()),
+        sampling_margin: None,
     }
 }
 
@@ -87,12 +88,8 @@ fn check<const N: usize>(
     );
     let at = format!("{label} on {}", plant.name);
     // The faults were there: 3–7 % of the commands lost.
-
-    assert_eq!(safe.failures, 0, "{at}: failed steps");
-    assert!(safe.peak_torque <= 1.0, "{at}: torque {}", safe.peak_torque);
-
-    assert_eq!(safe.stops, 0, "{at}: a joint reached its range");
-    assert!(safe.min_tank >= 0.0, "{at}: tank {}", safe.min_tank);
+    assert!((0.03..0.07).contains(&lost), "{at}: lost {lost}");
+    assert_always_safe(&at, &safe);
     safe
 }
 

@@ -396,6 +396,16 @@ pub fn ur5e() -> SerialArm<6> {
     SerialArm::ur5e().with_armature(&SVector::repeat(0.1))
 }
 
+/// The claims on every safe run: no failed step, every commanded torque
+/// within its limit, no joint at the end of its range, the tank never
+/// empty. `at` names the run in the messages.
+pub fn assert_always_safe(at: &str, safe: &Run) {
+    assert_eq!(safe.failures, 0, "{at}: failed steps");
+    assert!(safe.peak_torque <= 1.0, "{at}: torque {}", safe.peak_torque);
+    assert_eq!(safe.stops, 0, "{at}: a joint reached its range");
+    assert!(safe.min_tank >= 0.0, "{at}: tank {}", safe.min_tank);
+}
+
 /// Settle time in words.
 pub fn settle(t: Option<f64>) -> String {
     t.map_or("never".into(), |t| format!("{t:.2} s"))
