@@ -14,8 +14,24 @@
 //! 2); `k_p,i = a_i/v_i` with the braking deceleration
 //! `a_i = ½τ_limit,i (M⁻¹)ᵢᵢ` stops a joint at full speed within
 //! `vᵢ²/aᵢ`. Then the torque limits. Derivation: `proofs-notes/safety.md` §8.
+//!
+//! **Stage 3 of the safe step** (`SafeController::main_torque`): the main
+//! torque `τ_des = M(wq̈_r) + C(wq̇_r) + G − J_bᵀ(c f_G + s K_d e_V) + (the
+//! passive joint terms)` clamped joint by joint into the governor's
+//! interval, which lies within `±τ_limit`. Contract: `|τ_main,i| ≤
+//! limitᵢ`, finite for finite input (a NaN entry becomes the nearer bound),
+//! and `τ_des` unchanged bit for bit where it is inside the interval.
+//! Derivation: `proofs-notes/safety.md` §1, §8. Tests:
+//! `control_safety::total_on_finite_input`,
+//! `control_safety::transparent_in_the_interior`,
+//! `sim_safety::joint_speeds_stay_within_1_2x_the_limit`,
+//! `sim_safety_effective::*` (speeds ≤ 1.2×, no range stop).
 
-use nalgebra::SVector;
+use nalgebra::{SVector, Vector6};
+
+use super::law_terms::{LawTerms, Model};
+use super::passive::PassiveTerms;
+use super::SafeController;
 
 /// Share of a speed excess the governor's brake removes per period.
 pub const GOVERNOR_GAIN: f64 = 0.5;
@@ -100,5 +116,51 @@ impl<const N: usize> Governor<N> {
             out[i] = t;
         }
         Governed { tau: out, acted }
+    }
+}
+
+/// Stage 3's output: the main torque and the damping it applied.
+pub(super) struct Main<const N: usize> {
+    /// The governed main torque, and whether it was cut.
+    pub governed: Governed<N>,
+    /// `s K_d e_V` (body frame; N, N·m).
+    pub damp_task: Vector6<f64>,
+}
+
+impl<const N: usize> SafeController<N> {
+    /// Stage 3: the main torque from stage 1's `law` and stage 2's
+    /// `passive`, governed and within the torque limits (see the
+    /// [module docs](self) for the contract).
+    #[inline(always)]
+    pub(super) fn main_torque(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        model: &Model<'_, N>,
+        law: &LawTerms<N>,
+        passive: &PassiveTerms<N>,
+    ) -> Main<N> {
+        let damp_task = (self.controller.kd() * model.k.e_v) * passive.damping.s;
+        let mut desired_tau = law.id - model.jb.tr_mul(&(law.f_law + damp_task));
+        if passive.joint_terms.iter().any(|x| *x != 0.0) {
+            desired_tau += passive.joint_terms;
+        }
+        if N > 6 {
+            desired_tau += passive.null;
+        }
+        let governor = Governor::new(
+            q,
+            qd,
+            &law.gravity,
+            self.limits.torque(),
+            self.limits.joint_speed(),
+            self.limits.joint_ranges(),
+            &passive.damping.minv,
+            self.period,
+        );
+        Main {
+            governed: governor.apply(&desired_tau),
+            damp_task,
+        }
     }
 }

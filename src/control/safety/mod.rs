@@ -9,7 +9,19 @@
 //! `N`-sized, task-space pieces 6; for `N > 6` see [`SafeController`] and
 //! `proofs-notes/safety.md` §7.
 //!
-//! One step, in order (each stage reported in [`SafeStep`]):
+//! One step, in order (each stage reported in [`SafeStep`]). Each stage is
+//! one function in its own module (private; its doc comment states the
+//! stage's contract, its `proofs-notes/safety.md` section and its tests), and
+//! the step is the sequence of the five calls, after the model at `q`
+//! (kinematics, `M` and its Cholesky factor) is computed once:
+//!
+//! | stage | function (module) | `safety.md` | tests |
+//! |---|---|---|---|
+//! | 1. law's terms | `law_terms` (`law_terms`) | §1, §2, §6 | `control_safety::transparent_in_the_interior`, `elastic_wrench_is_the_gradient` |
+//! | 2. passive joint terms | `passive_terms` (`passive`; `speed`, `barrier`, `sampled`) | §4, §6, §7, §8 | `control_safety::speed_guard_is_passive_and_monotone`, `total_on_finite_input` (claim 7) |
+//! | 3. governor and limits | `main_torque` (`governor`) | §1, §8 | `control_safety::total_on_finite_input`, `sim_safety::joint_speeds_stay_within_1_2x_the_limit` |
+//! | 4. tank | `tank_stage`, `Tanked::book` (`tank`; `saturation`, `elastic`) | §2, §3, §9 | `sim_safety::storage_identity_with_the_layer_active` |
+//! | 5. rate limit | `rate_stage` (`rate`) | §9 | `control_safety::first_command_respects_the_rate_limit`, `total_on_finite_input` |
 //!
 //! 1. **The plain law's terms**: the elastic wrench `f_G` (times the
 //!    constant stiffness scale `c`, 1 by default), the feed-forward with its
@@ -74,20 +86,21 @@
 mod barrier;
 mod elastic;
 mod governor;
+mod law_terms;
 mod limits;
+mod passive;
+mod rate;
 mod sampled;
 mod saturation;
 mod singularity;
 mod speed;
 mod tank;
 
-use nalgebra::{SMatrix, SVector, Vector6};
+use nalgebra::{SVector, Vector6};
 
 use super::error::{ControlError, LimitField};
-use super::law::{manipulability, Controller, Desired};
-use super::lu::Lu6;
+use super::law::{Controller, Desired};
 use super::redundant::{Consistent, Posture};
-use super::velocity::acceleration_star;
 use super::Potential;
 use crate::lie::se3::{self, Pose};
 use crate::robot::SerialArm;
@@ -313,18 +326,6 @@ fn bad(what: LimitField, value: f64) -> ControlError {
     }
 }
 
-/// The arm's characteristic length (m) for the conditioning measure, or 1
-/// if it is not a positive finite number.
-#[inline(always)]
-fn length_scale<const N: usize>(arm: &SerialArm<N>) -> f64 {
-    let length = arm.characteristic_length();
-    if length.is_finite() && length > 0.0 {
-        length
-    } else {
-        1.0
-    }
-}
-
 /// The 3125-point grid of [`SafeController::new`]: `q₂ … q₆` each in
 /// `{−π, −π/2, 0, π/2, 3π/4}`, further joints `k` at the grid value
 /// `(i + k) mod 5`.
@@ -347,20 +348,6 @@ fn grid_configuration<const N: usize>(i: usize) -> SVector<f64, N> {
         }
     }
     q
-}
-
-/// The damping stage's outputs.
-struct Damping<const N: usize> {
-    /// Scale of `K_d`.
-    s: f64,
-    /// The speed guard's `ψ(q̇)` (applied as `−ψ`).
-    guard: SVector<f64, N>,
-    /// The barrier's damping gains `dᵢ` (applied as `−dᵢq̇ᵢ`).
-    range: SVector<f64, N>,
-    /// `period · u` of everything applied.
-    rate: f64,
-    /// `diag M⁻¹`, for the governor.
-    minv: SVector<f64, N>,
 }
 
 impl<const N: usize> SafeController<N> {
@@ -782,35 +769,10 @@ impl<const N: usize> SafeController<N> {
         first: bool,
     ) -> Result<SafeStep<N>, ControlError> {
         Controller::check_inputs(q, qd, desired)?;
+        // The model at q (kinematics, M, its Cholesky, N > 6: J̄) and the errors.
         let trig = crate::robot::JointTrig::new(q);
         let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
         let k = Controller::errors(&g, &jb, qd, desired);
-        let potential = self.controller.potential();
-        let (p, f_nominal, xi) = potential.energy_and_force_de(&k.err);
-        let c = self.stiffness_scale;
-        let el = self
-            .saturation
-            .apply(potential, &k.err, &xi, p, &f_nominal, c);
-        // The wrapped law's wrench and potential, with the stiffness scale;
-        // an overflowed one (targets beyond ~1e150 m) is dropped.
-        let (f_law, p_law) = if el.dropped {
-            (Vector6::zeros(), 0.0)
-        } else if c == 1.0 {
-            (f_nominal, p)
-        } else {
-            (f_nominal * c, p * c)
-        };
-        // Exact gradients of cP and cΦ, for the storage's rate: the
-        // published GIC-2's wrench is not one (`proofs-notes/control.md` §4).
-        let (grad_law, grad_sat) = match potential {
-            Potential::LieAlgebra { .. } => {
-                let b = se3::bernoulli(&xi);
-                (b.tr_mul(&f_law), b.tr_mul(&el.force))
-            }
-            _ => (f_law, el.force),
-        };
-
-        // M, its Cholesky and (N > 6) the dynamically consistent inverse.
         let m = arm.mass_matrix_at(&trig);
         let chol = sampled::JointCholesky::new(&m);
         let consistent = if N > 6 {
@@ -818,340 +780,51 @@ impl<const N: usize> SafeController<N> {
         } else {
             None
         };
-        let length = length_scale(arm);
-        let lu = if N == 6 { Some(Lu6::new(&jb)) } else { None };
-        let cond = match &lu {
-            Some(lu) => conditioning(&jb, lu.determinant(), length),
-            None => conditioning(&jb, manipulability(&jb), length),
+        let model = law_terms::Model {
+            trig: &trig,
+            k: &k,
+            jb: &jb,
+            jdot: &jdot,
+            m: &m,
+            chol: chol.as_ref(),
+            consistent: consistent.as_ref(),
         };
-
-        // Feed-forward: none needed in regulation; else blended on conditioning.
-        let mut qd_r = SVector::<f64, N>::zeros();
-        let mut qdd_r = SVector::<f64, N>::zeros();
-        let (sing_w, w) = match (&lu, &consistent) {
-            (Some(lu), _) => {
-                self.feedforward(cond, desired, &k, &jdot, &mut qd_r, &mut qdd_r, |x| {
-                    lu.solve(x)
-                })
-            }
-            (None, Some(cs)) if cs.is_factored() => {
-                self.feedforward(cond, desired, &k, &jdot, &mut qd_r, &mut qdd_r, |x| {
-                    cs.jbar(x)
-                })
-            }
-            // No usable Λ: no feed-forward and no projection.
-            _ => (0.0, 0.0),
-        };
-        if w == 0.0 {
-            qd_r = SVector::zeros();
-            qdd_r = SVector::zeros();
-        } else if w != 1.0 {
-            qd_r *= w;
-            qdd_r *= w;
-        }
-
-        // The ranges' barrier.
-        let limit = self.limits.torque();
-        let bar = match self.limits.joint_ranges() {
-            Some((lo, hi)) => barrier::Barrier::at(q, lo, hi, limit),
-            None => barrier::Barrier::none(),
-        };
-
-        // Null space (N > 6): damping or posture, and the barrier through it.
-        let sing_weight = singularity::blend_weight(cond, self.blend_off, self.blend_on);
-        let (null_reserved, tau0) = self.null_space_torque(q, qd, chol.as_ref(), sing_weight);
-
-        // Damping: guard, barrier damping, K_d scaled into the rest.
-        let damping = self.damping(chol.as_ref(), &jb, qd, &bar.engagement, null_reserved);
-        let null = match (&consistent, tau0) {
-            (Some(cs), Some(t0)) if cs.is_factored() && sing_weight > 0.0 => {
-                cs.project_torque(&jb, &t0) * sing_weight
-            }
-            _ => SVector::zeros(),
-        };
-
-        // The main torque: the plain law's terms, the passive joint terms,
-        // then the governor and the torque limits.
-        let damp_task = (self.controller.kd() * k.e_v) * damping.s;
-        let id = arm.inverse_dynamics_ref_at(&trig, qd, &qd_r, &qdd_r);
-        let gravity = arm.gravity_at(&trig);
-        let mut joint_terms = -damping.guard;
-        let mut barrier_torque = SVector::<f64, N>::zeros();
-        if bar.engagement.iter().any(|x| *x > 0.0) {
-            // Finite at absurd speeds, as the guard: beyond 1e12 limits it is clamped anyway.
-            barrier_torque = (-bar.gradient - damping.range.component_mul(qd))
-                .zip_map(limit, |t, l| t.clamp(-1e12 * l, 1e12 * l));
-            joint_terms += barrier_torque;
-        }
-        let mut desired_tau = id - jb.tr_mul(&(f_law + damp_task));
-        if joint_terms.iter().any(|x| *x != 0.0) {
-            desired_tau += joint_terms;
-        }
-        if N > 6 {
-            desired_tau += null;
-        }
-        let governor = governor::Governor::new(
-            q,
-            qd,
-            &gravity,
-            limit,
-            self.limits.joint_speed(),
-            self.limits.joint_ranges(),
-            &damping.minv,
-            self.period,
-        );
-        let main = governor.apply(&desired_tau);
-
-        // The storage's rate for a torque τ: V̇ = ėᵀ(τ − id) + ∂(cP)·e_V + q̇ᵀ∂B (+ posture).
-        let e = qd - qd_r;
-        let posture_rate = match (&self.posture, N > 6) {
-            (Some(pst), true) => qd.dot(&(pst.k_n() * (q - pst.q_n()))),
-            _ => 0.0,
-        };
-        let base_rate = grad_law.dot(&k.e_v) + qd.dot(&bar.gradient) + posture_rate;
-        let v_rate = |tau: &SVector<f64, N>| e.dot(&(tau - id)) + base_rate;
-        let gap_rate = (grad_law - grad_sat).dot(&k.e_v);
-        let gap = if el.dropped {
-            0.0
-        } else {
-            p_law - el.potential
-        };
-        let kinetic = 0.5 * e.dot(&(m * e));
-        let posture_energy = match (&self.posture, N > 6) {
-            (Some(pst), true) => pst.energy(q),
-            _ => 0.0,
-        };
-        // Not representable at absurd speeds (an infinite kinetic energy).
-        let v = match kinetic + p_law + bar.energy + posture_energy {
-            x if x.is_nan() => f64::INFINITY,
-            x => x,
-        };
-        // The content, kept within [−gap, reserve].
-        let content = match tank {
-            Some(f) if f.is_finite() => f.min(self.reserve).max(-gap),
-            _ => self.reserve,
-        };
-        let level = (content + gap).max(0.0);
-
-        // The tank: blend toward the passive law while it is low.
-        let v_main = v_rate(&main.tau);
-        let mut alpha = 1.0;
-        let mut tau = main.tau;
-        let mut f_applied = f_law;
-        let mut clamped = el.dropped;
-        if level < tank::TANK_LOW_SHARE * self.reserve && v_main - gap_rate > 0.0 {
-            let statics = gravity - jb.tr_mul(&grad_sat)
-                + if bar.energy > 0.0 {
-                    -bar.gradient
-                } else {
-                    SVector::zeros()
-                };
-            let damp = -jb.tr_mul(&damp_task) - damping.guard - damping.range.component_mul(qd);
-            let ff = id - gravity;
-            let passive = saturation::enforce(&statics, &damp, &ff, limit);
-            clamped |= passive.clamped;
-            let v_passive = v_rate(&passive.tau);
-            alpha = tank::weight(level, self.reserve, v_main - gap_rate, v_passive - gap_rate);
-            if alpha < 1.0 {
-                tau = passive.tau + (main.tau - passive.tau) * alpha;
-                f_applied = grad_sat + (f_law - grad_sat) * alpha;
-            }
-        }
-
-        // The torque rate, from the previous command or the initial torque.
-        let mut rate_limited = false;
-        let start = match previous {
-            Some(p) => Some(*p),
-            None if first => Some(gravity),
-            None => None,
-        };
-        if let (Some(rate), Some(prev)) = (self.limits.torque_rate(), start) {
-            (tau, rate_limited) = saturation::limit_rate(&tau, &prev, rate, self.period, limit);
-        }
-
-        let v_dot = match v_rate(&tau) {
-            x if x.is_nan() => 0.0,
-            x => x,
-        };
-        let spill = tank::spill(v_dot, content, self.reserve);
+        // The five stages.
+        let law = self.law_terms(arm, &model, qd, desired);
+        let passive = self.passive_terms(q, qd, &model, &law);
+        let main = self.main_torque(q, qd, &model, &law, &passive);
+        let tanked = self.tank_stage(q, qd, tank, &model, &law, &passive, &main);
+        let (tau, rate_limited) = self.rate_stage(&tanked.tau, previous, first, &law.gravity);
+        let booked = tanked.book(&tau, self.reserve);
+        let clamped = tanked.clamped;
         Ok(SafeStep {
             tau,
-            gravity,
-            feedforward_weight: w,
-            damping_scale: damping.s,
-            saturated: main.acted || alpha < 1.0 || rate_limited || clamped,
-            governed: main.acted,
+            gravity: law.gravity,
+            feedforward_weight: law.w,
+            damping_scale: passive.damping.s,
+            saturated: main.governed.acted || tanked.alpha < 1.0 || rate_limited || clamped,
+            governed: main.governed.acted,
             clamped,
             rate_limited,
-            tank_weight: alpha,
-            tank: level,
-            tank_content: content,
-            // inf − inf at absurd speeds: nothing booked.
-            tank_rate: match -v_dot - spill {
-                x if x.is_nan() => 0.0,
-                x => x,
-            },
-            storage: v,
-            storage_rate: v_dot,
-            elastic_scale: el.scale,
-            conditioning: cond,
-            singularity_weight: sing_w,
-            guard_torque: -damping.guard,
-            barrier_torque,
-            sampled_rate: damping.rate,
+            tank_weight: tanked.alpha,
+            tank: tanked.level,
+            tank_content: tanked.content,
+            tank_rate: booked.tank_rate,
+            storage: tanked.storage,
+            storage_rate: booked.v_dot,
+            elastic_scale: law.el.scale,
+            conditioning: law.cond,
+            singularity_weight: law.sing_w,
+            guard_torque: -passive.damping.guard,
+            barrier_torque: passive.barrier_torque,
+            sampled_rate: passive.damping.rate,
             e_v: k.e_v,
-            f_g: f_applied,
-            potential: p_law,
-            dissipation: spill,
-            stiffness_margin: damping.s * self.kd_min
+            f_g: tanked.f_applied,
+            potential: law.p_law,
+            dissipation: booked.spill,
+            stiffness_margin: passive.damping.s * self.kd_min
                 / (self.stiffness_scale * self.stiffness * 0.5 * self.period),
         })
-    }
-
-    /// `N > 6`: the null-space torque `τ₀` before projection (the posture
-    /// task or the damping `−d_eff q̇`, plus the barrier over twice its
-    /// width) and the share of the sampled-loop margin its damping takes;
-    /// `(0, None)` for `N = 6` or without a usable `M`.
-    fn null_space_torque(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        chol: Option<&sampled::JointCholesky<N>>,
-        weight: f64,
-    ) -> (f64, Option<SVector<f64, N>>) {
-        let Some(chol) = chol.filter(|_| N > 6 && weight > 0.0) else {
-            return (0.0, None);
-        };
-        let mut trace = 0.0;
-        for i in 0..N {
-            trace += chol.inverse_diagonal(i);
-        }
-        // λ_max(M⁻¹(I − J_bᵀJ̄ᵀ)) ≤ λ_max(M⁻¹) ≤ tr M⁻¹.
-        let cap = NULL_SPACE_SHARE * self.margin;
-        let h = self.period;
-        let (mut tau0, d) = match &self.posture {
-            Some(p) => {
-                let d = self.posture_damping;
-                let u = h * d * weight * trace;
-                let scale = if u <= cap { 1.0 } else { cap / u };
-                (
-                    -(p.k_n() * (q - p.q_n())) - (p.d_n() * qd) * scale,
-                    d * scale,
-                )
-            }
-            None => {
-                let d = self.controller.null_space_damping();
-                let u = h * d * weight * trace;
-                let d_eff = if u <= cap { d } else { d * cap / u };
-                (-(qd * d_eff), d_eff)
-            }
-        };
-        if let Some((lo, hi)) = self.limits.joint_ranges() {
-            // The barrier twice as wide, through the null space first.
-            let wide = barrier::Barrier::at_width(q, lo, hi, self.limits.torque(), 2.0);
-            tau0 -= wide.gradient;
-        }
-        (h * d * weight * trace, Some(tau0))
-    }
-
-    /// The damping stage: the speed guard `ψ` (slopes `ψᵢ' = bᵢρᵢ`), the
-    /// barrier's damping gains, and `s` so that the applied incremental
-    /// damping keeps `period · λ_max(M⁻¹D) ≤ margin`, with `reserved`
-    /// already taken by the null space.
-    fn damping(
-        &self,
-        chol: Option<&sampled::JointCholesky<N>>,
-        jb: &SMatrix<f64, 6, N>,
-        qd: &SVector<f64, N>,
-        range: &SVector<f64, N>,
-        reserved: f64,
-    ) -> Damping<N> {
-        let Some(chol) = chol else {
-            // No usable inertia: no damping can be certified stable.
-            return Damping {
-                s: 0.0,
-                guard: SVector::zeros(),
-                range: SVector::zeros(),
-                rate: 0.0,
-                minv: SVector::repeat(f64::NAN),
-            };
-        };
-        let h = self.period;
-        let minv = chol.inverse_diagonals();
-        let speed = self.limits.joint_speed();
-        let rho = qd.zip_map(speed, speed::engagement);
-        let mut guard = SVector::<f64, N>::zeros();
-        let mut used = 0.0;
-        let total: f64 = rho.sum();
-        if total > 0.0 {
-            // Each engaged joint alone may use the guard's share; together no
-            // more. The slope ψ' = bρ is what the sampled loop sees.
-            let share = SPEED_GUARD_SHARE * self.margin / total.max(1.0);
-            let limit = self.limits.torque();
-            for i in 0..N {
-                if rho[i] > 0.0 {
-                    let b = share / (h * minv[i]);
-                    // Finite at absurd speeds: beyond 1e12 limits it is clamped anyway.
-                    let cap = 1e12 * limit[i];
-                    guard[i] = (b * speed::guard_profile(qd[i], speed[i])).clamp(-cap, cap);
-                }
-            }
-            used += SPEED_GUARD_SHARE * self.margin * total.min(1.0);
-        }
-        let mut range_gain = SVector::<f64, N>::zeros();
-        let engaged: f64 = range.sum();
-        if engaged > 0.0 {
-            let share = RANGE_DAMPING_SHARE * self.margin / engaged.max(1.0);
-            for i in 0..N {
-                if range[i] > 0.0 {
-                    range_gain[i] = share / (h * minv[i]) * range[i];
-                }
-            }
-            used += RANGE_DAMPING_SHARE * self.margin * engaged.min(1.0);
-        }
-        let u = h * sampled::damping_rate_bound(chol, jb, &self.kd_factor);
-        let room = self.margin - used - reserved;
-        let s = if u <= room { 1.0 } else { room / u };
-        Damping {
-            s,
-            guard,
-            range: range_gain,
-            rate: s * u + used + reserved,
-            minv,
-        }
-    }
-
-    /// Weights of the feed-forward `(singularity, total)`, filling `q̇_r`,
-    /// `q̈_r` from `solve` (`J_b⁻¹`, or `J̄` for `N > 6`) when it is used.
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn feedforward(
-        &self,
-        cond: f64,
-        desired: &Desired,
-        k: &super::law::Kinematics,
-        jdot: &SMatrix<f64, 6, N>,
-        qd_r: &mut SVector<f64, N>,
-        qdd_r: &mut SVector<f64, N>,
-        solve: impl Fn(&Vector6<f64>) -> SVector<f64, N>,
-    ) -> (f64, f64) {
-        if desired.is_at_rest() {
-            (1.0, 1.0)
-        } else {
-            let sw = singularity::blend_weight(cond, self.blend_off, self.blend_on);
-            if sw > 0.0 {
-                *qd_r = solve(&k.v_star);
-                let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
-                *qdd_r = solve(&(vdot_star - jdot * *qd_r));
-                let speed_w = qd_r
-                    .iter()
-                    .zip(self.limits.joint_speed().iter())
-                    .fold(1.0, |acc, (v, l)| acc * (1.0 - speed::engagement(*v, *l)));
-                (sw, sw * speed_w)
-            } else {
-                (0.0, 0.0)
-            }
-        }
     }
 
     /// The passive fallback's saturated potential `cΦ` at `(g, g_d)` (J).

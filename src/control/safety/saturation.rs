@@ -63,7 +63,11 @@ fn combine<const N: usize>(
     }
 }
 
-fn clamp_to<const N: usize>(tau: &SVector<f64, N>, limit: &SVector<f64, N>) -> SVector<f64, N> {
+/// `tau` clamped into `±limit`, joint by joint.
+pub(super) fn clamp_to<const N: usize>(
+    tau: &SVector<f64, N>,
+    limit: &SVector<f64, N>,
+) -> SVector<f64, N> {
     tau.zip_map(limit, |t, l| t.clamp(-l, l))
 }
 
@@ -91,29 +95,4 @@ pub(crate) fn enforce<const N: usize>(
         damping: lambda,
         clamped: !feasible,
     }
-}
-
-/// Moves `tau` by at most `rate·period` per joint from `previous`, then
-/// back within `limit`; returns whether the rate bound acted.
-pub(crate) fn limit_rate<const N: usize>(
-    tau: &SVector<f64, N>,
-    previous: &SVector<f64, N>,
-    rate: &SVector<f64, N>,
-    period: f64,
-    limit: &SVector<f64, N>,
-) -> (SVector<f64, N>, bool) {
-    let mut out = *tau;
-    let mut acted = false;
-    for i in 0..N {
-        let step = rate[i] * period;
-        let p = if previous[i].is_finite() {
-            previous[i]
-        } else {
-            0.0
-        };
-        let t = tau[i].clamp(p - step, p + step);
-        acted |= t != tau[i];
-        out[i] = t;
-    }
-    (clamp_to(&out, limit), acted)
 }

@@ -15,8 +15,28 @@
 //! falls below [`TANK_LOW_SHARE`] of the reserve, and caps `F` at the
 //! reserve (`T ≤ reserve + c(P − Φ)`). Derivation:
 //! `proofs-notes/safety.md` §9.
+//!
+//! **Stage 4 of the safe step** (`SafeController::tank_stage`): the storage
+//! `V` and the rate `V̇(τ) = ėᵀ(τ − M q̈_r^w − C q̇_r^w − G) + ∂(cP)·e_V +
+//! q̇ᵀ∂B (+ posture)` for any torque, the content `F` kept in `[−gap,
+//! reserve]`, the level `T = (F + gap)⁺`, and while `T < TANK_LOW_SHARE ·
+//! reserve` and the main torque draws on the tank, the blend `τ = τ_pas +
+//! α(τ_main − τ_pas)` toward the passive law (`super::saturation::enforce`).
+//! Contract: `α ∈ [0, 1]`, `α = 1` (and the main torque unchanged bit for
+//! bit) unless the tank is low and drawn on; at `T = 0` the blend draws
+//! nothing; `|τᵢ| ≤ limitᵢ`. Then, after the rate limit, `Tanked::book`
+//! gives `V̇` under the torque sent and the spill. Tests:
+//! `sim_safety::storage_identity_with_the_layer_active`,
+//! `control_nullspace::safe_redundant_energy_balance_in_regulation`,
+//! `control_safety::total_on_finite_input` (`tank ≥ 0`).
 
+use nalgebra::{SVector, Vector6};
+
+use super::governor::Main;
+use super::law_terms::{LawTerms, Model};
+use super::passive::PassiveTerms;
 use super::speed::smoothstep;
+use super::{saturation, SafeController};
 
 /// Default tank reserve (J): the most the tank holds beyond the gap
 /// `c(P − Φ)`, and its starting content. Stack-of-Tasks' TSID uses 5 J.
@@ -66,4 +86,166 @@ pub(crate) fn spill(v_dot: f64, free: f64, reserve: f64) -> f64 {
     }
     let band = TANK_TOP_SHARE * reserve;
     inflow * smoothstep((free - (reserve - band)) / band)
+}
+
+/// The storage's rate for any torque: `V̇(τ) = ėᵀ(τ − id) + base` (W).
+pub(super) struct StorageRate<const N: usize> {
+    /// `ė = q̇ − w q̇_r` (rad/s).
+    e: SVector<f64, N>,
+    /// `M(wq̈_r) + C(wq̇_r) + G` (N·m).
+    id: SVector<f64, N>,
+    /// `∂(cP)·e_V + q̇ᵀ∂B (+ posture)` (W).
+    base: f64,
+}
+
+impl<const N: usize> StorageRate<N> {
+    /// `V̇` (W) under the torque `tau` (N·m).
+    #[inline(always)]
+    pub(super) fn at(&self, tau: &SVector<f64, N>) -> f64 {
+        self.e.dot(&(tau - self.id)) + self.base
+    }
+}
+
+/// Stage 4's output.
+pub(super) struct Tanked<const N: usize> {
+    /// The torque after the blend (N·m).
+    pub tau: SVector<f64, N>,
+    /// The blend weight `α`.
+    pub alpha: f64,
+    /// The applied elastic wrench (body frame; N, N·m).
+    pub f_applied: Vector6<f64>,
+    /// An elastic wrench dropped, or the passive law clamped.
+    pub clamped: bool,
+    /// `V̇(τ)` for any torque.
+    pub rate: StorageRate<N>,
+    /// `V` (J).
+    pub storage: f64,
+    /// The content `F` (J), within `[−gap, reserve]`.
+    pub content: f64,
+    /// The level `T` (J), ≥ 0.
+    pub level: f64,
+}
+
+/// What the tank books for the torque sent.
+pub(super) struct Booked {
+    /// `V̇` (W), 0 if not representable.
+    pub v_dot: f64,
+    /// The spill (W), ≥ 0.
+    pub spill: f64,
+    /// `Ḟ = −V̇ − spill` (W), 0 if not representable.
+    pub tank_rate: f64,
+}
+
+impl<const N: usize> Tanked<N> {
+    /// `V̇`, the spill and `Ḟ` under the torque sent, `tau`, with the
+    /// reserve `reserve` (J).
+    #[inline(always)]
+    pub(super) fn book(&self, tau: &SVector<f64, N>, reserve: f64) -> Booked {
+        let v_dot = match self.rate.at(tau) {
+            x if x.is_nan() => 0.0,
+            x => x,
+        };
+        let spill = spill(v_dot, self.content, reserve);
+        Booked {
+            v_dot,
+            spill,
+            // inf − inf at absurd speeds: nothing booked.
+            tank_rate: match -v_dot - spill {
+                x if x.is_nan() => 0.0,
+                x => x,
+            },
+        }
+    }
+}
+
+impl<const N: usize> SafeController<N> {
+    /// Stage 4: the storage, the tank's level and the blend toward the
+    /// passive law while it is low, at `(q, q̇)` with the content `tank`
+    /// carried from the previous step (`None`: full), from stages 1–3 (see
+    /// the [module docs](self) for the contract).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(super) fn tank_stage(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tank: Option<f64>,
+        model: &Model<'_, N>,
+        law: &LawTerms<N>,
+        passive: &PassiveTerms<N>,
+        main: &Main<N>,
+    ) -> Tanked<N> {
+        let (el, bar, damping) = (&law.el, &passive.bar, &passive.damping);
+        // The storage's rate for a torque τ: V̇ = ėᵀ(τ − id) + ∂(cP)·e_V + q̇ᵀ∂B (+ posture).
+        let e = qd - law.qd_r;
+        let posture_rate = match (&self.posture, N > 6) {
+            (Some(pst), true) => qd.dot(&(pst.k_n() * (q - pst.q_n()))),
+            _ => 0.0,
+        };
+        let base_rate = law.grad_law.dot(&model.k.e_v) + qd.dot(&bar.gradient) + posture_rate;
+        let rate = StorageRate {
+            e,
+            id: law.id,
+            base: base_rate,
+        };
+        let gap_rate = (law.grad_law - law.grad_sat).dot(&model.k.e_v);
+        let gap = if el.dropped {
+            0.0
+        } else {
+            law.p_law - el.potential
+        };
+        let kinetic = 0.5 * e.dot(&(model.m * e));
+        let posture_energy = match (&self.posture, N > 6) {
+            (Some(pst), true) => pst.energy(q),
+            _ => 0.0,
+        };
+        // Not representable at absurd speeds (an infinite kinetic energy).
+        let v = match kinetic + law.p_law + bar.energy + posture_energy {
+            x if x.is_nan() => f64::INFINITY,
+            x => x,
+        };
+        // The content, kept within [−gap, reserve].
+        let content = match tank {
+            Some(f) if f.is_finite() => f.min(self.reserve).max(-gap),
+            _ => self.reserve,
+        };
+        let level = (content + gap).max(0.0);
+
+        // The tank: blend toward the passive law while it is low.
+        let main_tau = &main.governed.tau;
+        let v_main = rate.at(main_tau);
+        let mut alpha = 1.0;
+        let mut tau = *main_tau;
+        let mut f_applied = law.f_law;
+        let mut clamped = el.dropped;
+        if level < TANK_LOW_SHARE * self.reserve && v_main - gap_rate > 0.0 {
+            let statics = law.gravity - model.jb.tr_mul(&law.grad_sat)
+                + if bar.energy > 0.0 {
+                    -bar.gradient
+                } else {
+                    SVector::zeros()
+                };
+            let damp =
+                -model.jb.tr_mul(&main.damp_task) - damping.guard - damping.range.component_mul(qd);
+            let ff = law.id - law.gravity;
+            let passive_law = saturation::enforce(&statics, &damp, &ff, self.limits.torque());
+            clamped |= passive_law.clamped;
+            let v_passive = rate.at(&passive_law.tau);
+            alpha = weight(level, self.reserve, v_main - gap_rate, v_passive - gap_rate);
+            if alpha < 1.0 {
+                tau = passive_law.tau + (*main_tau - passive_law.tau) * alpha;
+                f_applied = law.grad_sat + (law.f_law - law.grad_sat) * alpha;
+            }
+        }
+        Tanked {
+            tau,
+            alpha,
+            f_applied,
+            clamped,
+            rate,
+            storage: v,
+            content,
+            level,
+        }
+    }
 }

@@ -1,0 +1,201 @@
+//! Stage 1 of the safe step: the plain law's terms at one state.
+//!
+//! **Contract.** From `(q, q̇)` and the desired state: the pose and velocity
+//! errors (`g_de`, `e_V`, `V*_d`), the wrapped law's elastic wrench and
+//! potential times the constant stiffness scale (`c f_G`, `cP`; dropped if
+//! they overflowed), the exact gradients of `cP` and of the passive
+//! fallback's saturated `cΦ` (for the storage's rate), `M` and its
+//! Cholesky factor (and `J̄` for `N > 6`), the dimensionless
+//! [`conditioning`], the feed-forward weight `w` (singularity blend times
+//! the reference-speed fade; 1 in regulation) with `w q̇_r`, `w q̈_r`, and
+//! the Slotine–Li pass `M(wq̈_r) + C(wq̇_r) + G` and `G(q)` itself. The
+//! damping `s K_d e_V` is the law's term too, but its scale `s` is set by
+//! the sampled-loop budget of stage 2 ([`super::passive`]). Nothing here
+//! is limited: with `w = c = 1` these are the plain law's terms bit for bit.
+//!
+//! Derivation: `proofs-notes/safety.md` §1 (the law), §2 (the saturated
+//! potential), §6 (the blend). Tests: `control_safety::transparent_in_the_interior`,
+//! `control_safety::elastic_wrench_is_the_gradient`,
+//! `control_safety::singularity_sweeps_are_smooth`.
+
+use nalgebra::{SMatrix, SVector, Vector6};
+
+use super::{conditioning, elastic, sampled, singularity, speed, SafeController};
+use crate::control::law::{manipulability, Desired, Kinematics};
+use crate::control::lu::Lu6;
+use crate::control::redundant::Consistent;
+use crate::control::velocity::acceleration_star;
+use crate::control::Potential;
+use crate::lie::se3;
+use crate::robot::{JointTrig, SerialArm};
+
+/// The model at one configuration, computed once per step and borrowed by
+/// every stage (held by the caller: the factors are up to ~1 kB each, and a
+/// stage's output that moved them would copy them).
+pub(super) struct Model<'a, const N: usize> {
+    /// The sines and cosines of `q`.
+    pub trig: &'a JointTrig<N>,
+    /// The pose and velocity errors `g_de`, `e_V`, `V*_d`.
+    pub k: &'a Kinematics,
+    /// The body Jacobian `J_b` and `J̇_b`.
+    pub jb: &'a SMatrix<f64, 6, N>,
+    pub jdot: &'a SMatrix<f64, 6, N>,
+    /// `M(q)` (kg·m²) and its Cholesky factor, `None` if not positive definite.
+    pub m: &'a SMatrix<f64, N, N>,
+    pub chol: Option<&'a sampled::JointCholesky<N>>,
+    /// `N > 6`: the dynamically consistent inverse.
+    pub consistent: Option<&'a Consistent<N>>,
+}
+
+/// The plain law's terms at one state (stage 1's output).
+pub(super) struct LawTerms<const N: usize> {
+    /// The passive fallback's saturated potential and wrench.
+    pub el: elastic::Elastic,
+    /// The wrapped law's wrench `c f_G` (body frame; N, N·m) and potential
+    /// `cP` (J); zero if they overflowed.
+    pub f_law: Vector6<f64>,
+    pub p_law: f64,
+    /// Exact gradients of `cP` and `cΦ` (body frame; N, N·m).
+    pub grad_law: Vector6<f64>,
+    pub grad_sat: Vector6<f64>,
+    /// The dimensionless conditioning of `J_b`.
+    pub cond: f64,
+    /// The singularity part of the feed-forward weight, and the whole `w`.
+    pub sing_w: f64,
+    pub w: f64,
+    /// `w q̇_r` (rad/s); zero when `w = 0`.
+    pub qd_r: SVector<f64, N>,
+    /// `M(wq̈_r) + C(wq̇_r) + G` (N·m).
+    pub id: SVector<f64, N>,
+    /// `G(q)` (N·m).
+    pub gravity: SVector<f64, N>,
+}
+
+/// The arm's characteristic length (m) for the conditioning measure, or 1
+/// if it is not a positive finite number.
+#[inline(always)]
+fn length_scale<const N: usize>(arm: &SerialArm<N>) -> f64 {
+    let length = arm.characteristic_length();
+    if length.is_finite() && length > 0.0 {
+        length
+    } else {
+        1.0
+    }
+}
+
+impl<const N: usize> SafeController<N> {
+    /// Stage 1: the plain law's terms at `(q, q̇)` (with the `model` at `q`)
+    /// for `desired` (see the [module docs](self) for the contract).
+    #[inline(always)]
+    pub(super) fn law_terms(
+        &self,
+        arm: &SerialArm<N>,
+        model: &Model<'_, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+    ) -> LawTerms<N> {
+        let (trig, jb, jdot, k) = (model.trig, model.jb, model.jdot, model.k);
+        let potential = self.controller.potential();
+        let (p, f_nominal, xi) = potential.energy_and_force_de(&k.err);
+        let c = self.stiffness_scale;
+        let el = self
+            .saturation
+            .apply(potential, &k.err, &xi, p, &f_nominal, c);
+        // The wrapped law's wrench and potential, with the stiffness scale;
+        // an overflowed one (targets beyond ~1e150 m) is dropped.
+        let (f_law, p_law) = if el.dropped {
+            (Vector6::zeros(), 0.0)
+        } else if c == 1.0 {
+            (f_nominal, p)
+        } else {
+            (f_nominal * c, p * c)
+        };
+        // Exact gradients of cP and cΦ, for the storage's rate: the
+        // published GIC-2's wrench is not one (`proofs-notes/control.md` §4).
+        let (grad_law, grad_sat) = match potential {
+            Potential::LieAlgebra { .. } => {
+                let b = se3::bernoulli(&xi);
+                (b.tr_mul(&f_law), b.tr_mul(&el.force))
+            }
+            _ => (f_law, el.force),
+        };
+
+        let length = length_scale(arm);
+        let lu = if N == 6 { Some(Lu6::new(jb)) } else { None };
+        let cond = match &lu {
+            Some(lu) => conditioning(jb, lu.determinant(), length),
+            None => conditioning(jb, manipulability(jb), length),
+        };
+
+        // Feed-forward: none needed in regulation; else blended on conditioning.
+        let mut qd_r = SVector::<f64, N>::zeros();
+        let mut qdd_r = SVector::<f64, N>::zeros();
+        let (sing_w, w) = match (&lu, model.consistent) {
+            (Some(lu), _) => self.feedforward(cond, desired, k, jdot, &mut qd_r, &mut qdd_r, |x| {
+                lu.solve(x)
+            }),
+            (None, Some(cs)) if cs.is_factored() => {
+                self.feedforward(cond, desired, k, jdot, &mut qd_r, &mut qdd_r, |x| {
+                    cs.jbar(x)
+                })
+            }
+            // No usable Λ: no feed-forward and no projection.
+            _ => (0.0, 0.0),
+        };
+        if w == 0.0 {
+            qd_r = SVector::zeros();
+            qdd_r = SVector::zeros();
+        } else if w != 1.0 {
+            qd_r *= w;
+            qdd_r *= w;
+        }
+        let id = arm.inverse_dynamics_ref_at(trig, qd, &qd_r, &qdd_r);
+        let gravity = arm.gravity_at(trig);
+        LawTerms {
+            el,
+            f_law,
+            p_law,
+            grad_law,
+            grad_sat,
+            cond,
+            sing_w,
+            w,
+            qd_r,
+            id,
+            gravity,
+        }
+    }
+
+    /// Weights of the feed-forward `(singularity, total)`, filling `q̇_r`,
+    /// `q̈_r` from `solve` (`J_b⁻¹`, or `J̄` for `N > 6`) when it is used.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn feedforward(
+        &self,
+        cond: f64,
+        desired: &Desired,
+        k: &Kinematics,
+        jdot: &SMatrix<f64, 6, N>,
+        qd_r: &mut SVector<f64, N>,
+        qdd_r: &mut SVector<f64, N>,
+        solve: impl Fn(&Vector6<f64>) -> SVector<f64, N>,
+    ) -> (f64, f64) {
+        if desired.is_at_rest() {
+            (1.0, 1.0)
+        } else {
+            let sw = singularity::blend_weight(cond, self.blend_off, self.blend_on);
+            if sw > 0.0 {
+                *qd_r = solve(&k.v_star);
+                let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
+                *qdd_r = solve(&(vdot_star - jdot * *qd_r));
+                let speed_w = qd_r
+                    .iter()
+                    .zip(self.limits.joint_speed().iter())
+                    .fold(1.0, |acc, (v, l)| acc * (1.0 - speed::engagement(*v, *l)));
+                (sw, sw * speed_w)
+            } else {
+                (0.0, 0.0)
+            }
+        }
+    }
+}
