@@ -61,7 +61,11 @@ fn arm_records<const N: usize>(
     record(out, "target", &row_major(&target.pose.to_homogeneous()));
     for (q, _) in states {
         let q = SVector::from(*q);
-        record(out, "fk", &row_major(&arm.forward_kinematics(&q).to_homogeneous()));
+        record(
+            out,
+            "fk",
+            &row_major(&arm.forward_kinematics(&q).to_homogeneous()),
+        );
         record(out, "jb", &row_major(&arm.body_jacobian(&q)));
         record(out, "m", &row_major(&arm.mass_matrix(&q)));
         record(out, "g", arm.gravity(&q).as_slice());
@@ -90,18 +94,28 @@ fn arm_records<const N: usize>(
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let path = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/rust_fixture.txt").into());
+    let path = std::env::args().nth(1).unwrap_or_else(|| {
+        concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/rust_fixture.txt").into()
+    });
     let mut out = String::new();
 
     // The UR5e (DH, closed forms) with 0.1 kg·m² armature, UR's limits, 500 Hz.
     let ur5e = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
     let states6 = [
-        ([0.2, -0.5, 0.4, 0.6, -0.5, 0.2], [0.1, -0.2, 0.3, -0.4, 0.5, -0.6]),
+        (
+            [0.2, -0.5, 0.4, 0.6, -0.5, 0.2],
+            [0.1, -0.2, 0.3, -0.4, 0.5, -0.6],
+        ),
         ([0.1, -1.2, 1.4, -1.6, -1.4, 0.3], [0.0; 6]),
     ];
-    arm_records(&mut out, &ur5e, Limits::ur5e(), 0.002, &states6, [0.3, -0.6, 0.5, 0.5, -0.6, 0.1]);
+    arm_records(
+        &mut out,
+        &ur5e,
+        Limits::ur5e(),
+        0.002,
+        &states6,
+        [0.3, -0.6, 0.5, 0.5, -0.6, 0.1],
+    );
 
     // The Panda from its URDF with 0.1 kg·m² armature, its URDF limits and
     // Franka's 1000 N·m/s, 1 kHz.
@@ -110,10 +124,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .with_armature(&SVector::<f64, 7>::repeat(0.1));
     let limits = Limits::from_arm(&panda)?.with_torque_rate(SVector::<f64, 7>::repeat(1000.0))?;
     let states7 = [
-        ([0.0, -0.785, 0.0, -2.356, -0.5, 1.571, 0.785], [0.1, -0.1, 0.2, -0.2, 0.3, -0.3, 0.1]),
+        (
+            [0.0, -0.785, 0.0, -2.356, -0.5, 1.571, 0.785],
+            [0.1, -0.1, 0.2, -0.2, 0.3, -0.3, 0.1],
+        ),
         ([0.2, -0.5, 0.1, -2.0, -0.4, 1.8, 0.5], [0.0; 7]),
     ];
-    arm_records(&mut out, &panda, limits, 0.001, &states7, [0.1, -0.685, 0.1, -2.256, -0.4, 1.671, 0.885]);
+    arm_records(
+        &mut out,
+        &panda,
+        limits,
+        0.001,
+        &states7,
+        [0.1, -0.685, 0.1, -2.256, -0.4, 1.671, 0.885],
+    );
 
     std::fs::write(&path, out)?;
     println!("wrote {path}");

@@ -2,7 +2,7 @@
 //! joints) built through its checked constructor, holding its own copy of
 //! the arm model; `GicSafeStep`, what one step commanded.
 
-use gic::control::{InitialTorque, SafeController, SafeStep};
+use gic::control::{Desired, InitialTorque, SafeController, SafeStep};
 use gic::nalgebra::SVector;
 
 use crate::arm::{ArmN, GicArm};
@@ -102,7 +102,8 @@ fn six(v: &gic::nalgebra::Vector6<f64>) -> [f64; 6] {
     out
 }
 
-/// The C face of a `SafeStep`.
+/// The C face of a `SafeStep` (inlined: built in the caller's buffer).
+#[inline(always)]
 pub(crate) fn step_out<const N: usize>(s: &SafeStep<N>) -> GicSafeStep {
     let mut flags = 0;
     for (on, bit) in [
@@ -158,6 +159,19 @@ pub struct GicSafe {
     settings: Settings,
     /// The last full torque commanded, for a rebuild's initial torque.
     last_tau: Option<[f64; GIC_MAX_JOINTS]>,
+    /// The last target accepted and its checked form: a step with the same
+    /// bits (regulation, or a 100 Hz stream in a 1 kHz loop) skips the
+    /// check, which costs about as many instructions as the rest of the ABI.
+    last_target: Option<(GicTarget, Desired)>,
+}
+
+/// Whether two targets have the same bits (so `-0.0` and `0.0` differ and a
+/// NaN never matches).
+fn same_bits(a: &GicTarget, b: &GicTarget) -> bool {
+    fn eq(x: &[f64], y: &[f64]) -> bool {
+        x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits())
+    }
+    eq(&a.pose, &b.pose) && eq(&a.velocity, &b.velocity) && eq(&a.acceleration, &b.acceleration)
 }
 
 fn initial<const N: usize>(kind: u32, t: &[f64]) -> Result<InitialTorque<N>, Failure> {
@@ -239,6 +253,7 @@ pub unsafe extern "C" fn gic_safe_new(
                 arm: arm.inner.clone(),
                 settings,
                 last_tau: None,
+                last_target: None,
             },
         );
         Ok(())
@@ -430,7 +445,14 @@ pub unsafe extern "C" fn gic_safe_step(
         }
         // SAFETY: `q`, `qd` valid for `n` reads.
         let (q, qd) = unsafe { (ptr::input(q, n, "q")?, ptr::input(qd, n, "qd")?) };
-        let d = desired(target)?;
+        let d = match &safe.last_target {
+            Some((t, d)) if same_bits(t, target) => *d,
+            _ => {
+                let d = desired(target)?;
+                safe.last_target = Some((*target, d));
+                d
+            }
+        };
         let result = match (&mut safe.inner, &safe.arm) {
             (SafeN::J6(s), ArmN::J6(a)) => {
                 step_out(&s.step(a, &vector::<6>(q), &vector::<6>(qd), &d)?)

@@ -297,12 +297,26 @@ fn report(err: *mut GicError, status: GicStatus, message: fmt::Arguments<'_>) {
     }
 }
 
+/// Marks `*err` (if not NULL and aligned) as a success: status and an empty message.
+fn clear(err: *mut GicError) {
+    if err.is_null() || !err.is_aligned() {
+        return;
+    }
+    // SAFETY: as in `report`: NULL or a writable GicError, checked non-NULL and aligned.
+    unsafe {
+        core::ptr::addr_of_mut!((*err).status).write(GicStatus::GIC_OK);
+        core::ptr::addr_of_mut!((*err).message)
+            .cast::<c_char>()
+            .write(0);
+    }
+}
+
 /// The boundary of every entry point: runs `body` under `catch_unwind`
 /// (no panic crosses into C), reports into `err` and returns the status.
 pub(crate) fn guard(err: *mut GicError, body: impl FnOnce() -> Result<(), Failure>) -> GicStatus {
     match catch_unwind(AssertUnwindSafe(body)) {
         Ok(Ok(())) => {
-            report(err, GicStatus::GIC_OK, format_args!(""));
+            clear(err);
             GicStatus::GIC_OK
         }
         Ok(Err(failure)) => {
