@@ -91,4 +91,9 @@ cp capi/tests/consumer/consumer.cpp capi/tests/consumer/CMakeLists.txt "$user/"
 (cd "$user" && g++ -std=c++17 consumer.cpp $(pkg-config --cflags --libs gic) -o consumer_pc && ./consumer_pc)
 (cd "$user" && "$cmake" -S . -B build -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release >/dev/null &&
     "$cmake" --build build >/dev/null && ./build/consumer)
+
+echo "-- the README's C++ example, as written"
+awk '/^```cpp/{f=1;next} /^```/{if(f){f=0;exit}} f' README.md >"$user/readme.cpp"
+test -s "$user/readme.cpp"
+g++ "${strict_cxx[@]}" "$user/readme.cpp" "${gic_flags[@]}" -o "$user/readme" && "$user/readme"
 cd "$root"
