@@ -168,8 +168,11 @@ pub struct GicSafe {
 /// Whether two targets have the same bits (so `-0.0` and `0.0` differ and a
 /// NaN never matches).
 fn same_bits(a: &GicTarget, b: &GicTarget) -> bool {
+    // No early exit: the compiler compares the bits in vector registers.
     fn eq(x: &[f64], y: &[f64]) -> bool {
-        x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits())
+        x.iter()
+            .zip(y)
+            .fold(true, |same, (p, q)| same & (p.to_bits() == q.to_bits()))
     }
     eq(&a.pose, &b.pose) && eq(&a.velocity, &b.velocity) && eq(&a.acceleration, &b.acceleration)
 }

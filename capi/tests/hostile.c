@@ -430,6 +430,55 @@ int main(int argc, char **argv) {
         if (k % 500 == 0) CHECK(gic_safe_reset(safe, &err), GIC_OK);
     }
 
+    /* ---- the same at 7 joints (the Panda from its URDF, 1 kHz, 1000 N·m/s) ---- */
+    {
+        GicSafe *safe7 = NULL;
+        GicTarget t7;
+        const double q7[7] = {0.0, -0.785, 0.0, -2.356, -0.5, 1.571, 0.785};
+        const double qd7[7] = {0.1, -0.1, 0.2, -0.2, 0.3, -0.3, 0.1};
+        const double rate[7] = {1000, 1000, 1000, 1000, 1000, 1000, 1000};
+        const double panda_limit[7] = {87, 87, 87, 87, 12, 12, 12};
+        CHECK(gic_arm_set_armature(panda, armature, 7, &err), GIC_OK);
+        CHECK(gic_limits_set_torque_rate(panda_limits, rate, 7, &err), GIC_OK);
+        CHECK(gic_safe_new(law, panda_limits, 0.001, panda, &safe7, &err), GIC_OK);
+        CHECK(gic_arm_forward_kinematics(panda, q7, 7, buf, &err), GIC_OK);
+        CHECK(gic_target_from_pose(buf, NULL, NULL, &t7, &err), GIC_OK);
+        CHECK(gic_safe_step(safe7, q7, qd7, 6, &t7, &step, &err), GIC_ERROR_WRONG_DOF);
+        CHECK(gic_safe_step(safe7, q7, qd7, 8, &t7, &step, &err), GIC_ERROR_WRONG_DOF);
+        CHECK(gic_arm_gravity(panda, q7, 7, buf, 6, &err), GIC_ERROR_BUFFER_TOO_SMALL);
+        CHECK(gic_arm_body_jacobian(panda, q7, 7, buf, 41, &err), GIC_ERROR_BUFFER_TOO_SMALL);
+        CHECK(gic_arm_mass_matrix(panda, q7, 7, buf, 48, &err), GIC_ERROR_BUFFER_TOO_SMALL);
+        for (size_t h = 0; h < sizeof hostile / sizeof hostile[0]; ++h)
+            for (int j = 0; j < 7; ++j) {
+                double qq[7], qqd[7];
+                memcpy(qq, q7, sizeof qq);
+                memcpy(qqd, qd7, sizeof qqd);
+                qq[j] = hostile[h];
+                qqd[j] = hostile[h];
+                CHECK(gic_safe_step(safe7, qq, qd7, 7, &t7, &step, &err), GIC_ERROR_NON_FINITE);
+                CHECK(gic_safe_step(safe7, q7, qqd, 7, &t7, &step, &err), GIC_ERROR_NON_FINITE);
+                CHECK(gic_arm_mass_matrix(panda, qq, 7, buf, 64, &err), GIC_ERROR_NON_FINITE);
+            }
+        double prev[7] = {0};
+        for (int k = 0; k < 500; ++k) {
+            double qq[7], qqd[7];
+            for (int j = 0; j < 7; ++j) {
+                qq[j] = (next_u64() % 3) ? q7[j] : huge[next_u64() % (sizeof huge / sizeof huge[0])];
+                qqd[j] = (next_u64() % 3) ? qd7[j] : huge[next_u64() % (sizeof huge / sizeof huge[0])];
+            }
+            CHECK(gic_safe_step(safe7, qq, qqd, 7, &t7, &step, &err), GIC_OK);
+            int ok = step.n == 7 && isfinite(step.tank) && step.tank >= 0.0 && step.tau[6] == step.tau[6];
+            for (int j = 0; j < 7; ++j) {
+                ok &= isfinite(step.tau[j]) && fabs(step.tau[j]) <= panda_limit[j];
+                /* The torque-rate limit: at most 1000 N·m/s × 1 ms per step (and rounding). */
+                if (k > 0) ok &= fabs(step.tau[j] - prev[j]) <= 1.0 + 1e-9;
+                prev[j] = step.tau[j];
+            }
+            CLAIM(ok);
+        }
+        gic_safe_free(safe7);
+    }
+
     /* ---- the provisional law change, and clean up ---- */
     CHECK(gic_law_new_isotropic(GIC_LAW_GIC1, 300, 30, 40, &tmp_law, &err), GIC_OK);
     CHECK(gic_safe_set_law(safe, tmp_law, &err), GIC_OK);
