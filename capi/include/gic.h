@@ -14,11 +14,11 @@
  * Threads: one handle is used by one thread at a time; it may be handed to
  * another thread (Send-like, not Sync). Distinct handles are independent.
  *
- * Errors: every function but gic_*_free and gic_version returns a GicStatus,
- * GIC_OK (0) on success. Its last argument is a GicError* (may be NULL): on an
- * error it receives the status and a NUL-terminated UTF-8 message naming the
- * bad input and its value; on success it is cleared. Nothing is allocated for
- * it. A NULL pointer, a wrong n, a NaN or infinite input and a non-orthogonal
+ * Errors: every function but gic_*_free, gic_version and gic_status_name
+ * returns a GicStatus, GIC_OK (0) on success. Its last argument is a
+ * GicError* (may be NULL): on an error it receives the status and a
+ * NUL-terminated UTF-8 message naming the bad input and its value; on success
+ * it is cleared. Nothing is allocated for it. A NULL pointer, a wrong n, a NaN or infinite input and a non-orthogonal
  * target each have their own code.
  *
  * Panics: every entry point runs under Rust's catch_unwind; a panic (a bug in
@@ -97,8 +97,9 @@
 // of the output structs have this many entries; entries `n..7` are 0.
 #define GIC_MAX_JOINTS 7
 
-// What a call did. Every `gic_*` function but the `*_free` ones and
-// `gic_version` returns one; `GIC_OK` is 0, every error is positive.
+// What a call did. Every `gic_*` function but the `*_free` ones,
+// `gic_version` and `gic_status_name` returns one; `GIC_OK` is 0, every
+// error is positive.
 typedef enum GicStatus {
   // Success.
   GIC_OK = 0,

@@ -20,8 +20,9 @@ pub const GIC_ERROR_MESSAGE_LEN: usize = 512;
 /// of the output structs have this many entries; entries `n..7` are 0.
 pub const GIC_MAX_JOINTS: usize = 7;
 
-/// What a call did. Every `gic_*` function but the `*_free` ones and
-/// `gic_version` returns one; `GIC_OK` is 0, every error is positive.
+/// What a call did. Every `gic_*` function but the `*_free` ones,
+/// `gic_version` and `gic_status_name` returns one; `GIC_OK` is 0, every
+/// error is positive.
 #[repr(C)]
 #[allow(non_camel_case_types)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
