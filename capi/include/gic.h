@@ -18,8 +18,8 @@
  * returns a GicStatus, GIC_OK (0) on success. Its last argument is a
  * GicError* (may be NULL): on an error it receives the status and a
  * NUL-terminated UTF-8 message naming the bad input and its value; on success
- * it is cleared. Nothing is allocated for it. A NULL pointer, a wrong n, a NaN or infinite input and a non-orthogonal
- * target each have their own code.
+ * it is cleared. Nothing is allocated for it. A NULL pointer, a wrong n, a
+ * NaN or infinite input and a non-orthogonal target each have their own code.
  *
  * Panics: every entry point runs under Rust's catch_unwind; a panic (a bug in
  * gic) returns GIC_ERROR_PANIC and never unwinds into the caller.
