@@ -6,6 +6,7 @@
 //! <file stem>::`.
 
 // Helpers shared by several files (`use crate::…` there).
+#[macro_use]
 mod common;
 mod control_common;
 mod guarantees_common;

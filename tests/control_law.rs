@@ -106,7 +106,7 @@ fn literal_torque(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(300)))]
 
     /// `τ = M q̈_r + C q̇_r + G − J_bᵀ(f_G + K_d e_V)` equals
     /// `J_bᵀ(M̃ V̇*_d + C̃ V*_d + G̃ − f_G − K_d e_V)` to ≤ 1e−10 relative.
@@ -126,7 +126,7 @@ proptest! {
             prop_assume!(step.conditioning > 1e-3);
             let lit = literal_torque(&arm, &c, &q, &qd, &d);
             let rel = (step.tau - lit).norm() / lit.norm();
-            prop_assert!(rel <= 1e-10, "{name}: relative difference {rel:e}");
+            prop_assert!(within!("control_law::fast_path_matches_operational_space_formula:129", rel, 1e-10, false), "{name}: relative difference {rel:e}");
         }
     }
 
@@ -165,10 +165,10 @@ proptest! {
             };
             let scale = damping + step.f_g.norm() * e.norm() + v_at(0.0);
             let tol = 1e-6 * scale;
-            prop_assert!((fd - (-damping + extra)).abs() <= tol,
+            prop_assert!(within!("control_law::closed_loop_lyapunov_rate:168", (fd - (-damping + extra)).abs(), tol, false),
                 "{name}: dV/dt {fd} vs predicted {} (extra {extra})", -damping + extra);
-            prop_assert!((c.lyapunov_rate(&arm, &q, &qd, &d).unwrap() - fd).abs() <= tol);
-            prop_assert!((c.dissipation_rate(&arm, &q, &qd, &d).unwrap() - damping).abs() <= 1e-12 * (1.0 + damping));
+            prop_assert!(within!("control_law::closed_loop_lyapunov_rate:170", (c.lyapunov_rate(&arm, &q, &qd, &d).unwrap() - fd).abs(), tol, false));
+            prop_assert!(within!("control_law::closed_loop_lyapunov_rate:171", (c.dissipation_rate(&arm, &q, &qd, &d).unwrap() - damping).abs(), 1e-12 * (1.0 + damping), false));
         }
     }
 
@@ -193,7 +193,7 @@ proptest! {
         let e = velocity_error(&g, &(j * qd), &d.pose, &d.velocity);
         let kin = 0.5 * e.dot(&(ji.transpose() * arm.mass_matrix(&q) * ji * e));
         let lit = kin + c.potential_energy(&g, &d.pose);
-        prop_assert!((v - lit).abs() <= 1e-10 * lit, "{v} vs {lit}");
+        prop_assert!(within!("control_law::kinetic_energy_identity:196", (v - lit).abs(), 1e-10 * lit, false), "{v} vs {lit}");
     }
 
     /// The conditioning measure's promise: `κ₂(J_b) ≤ 216 / c`.
@@ -209,13 +209,13 @@ proptest! {
         let kappa = sv.max() / sv.min();
         match step {
             Ok(s) => {
-                prop_assert!(kappa <= 216.0 / s.conditioning * (1.0 + 1e-12), "κ = {kappa}, c = {}", s.conditioning);
+                prop_assert!(within!("control_law::conditioning_bounds_the_condition_number:212", kappa, 216.0 / s.conditioning * (1.0 + 1e-12), false), "κ = {kappa}, c = {}", s.conditioning);
                 // Pin the measure itself: |det J_b| / (‖J_b‖²_F / 6)³ from the
                 // singular values (independent of the LU), and c ≤ 1 (AM–GM).
                 let f = sv.iter().map(|x| x * x).sum::<f64>() / 6.0;
                 let want = sv.iter().product::<f64>() / (f * f * f);
-                prop_assert!((s.conditioning - want).abs() <= 1e-9 * want, "c = {}, want {want}", s.conditioning);
-                prop_assert!(s.conditioning <= 1.0 + 1e-12);
+                prop_assert!(within!("control_law::conditioning_bounds_the_condition_number:217", (s.conditioning - want).abs(), 1e-9 * want, false), "c = {}, want {want}", s.conditioning);
+                prop_assert!(within!("control_law::conditioning_bounds_the_condition_number:218", s.conditioning, 1.0 + 1e-12, false));
             }
             Err(ControlError::IllConditionedJacobian { conditioning, .. }) => prop_assert!(conditioning == 0.0),
             Err(e) => prop_assert!(false, "{e}"),

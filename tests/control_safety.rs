@@ -379,7 +379,12 @@ fn check_total(
         "sw = {}",
         s.singularity_weight
     );
-    prop_assert!(s.feedforward_weight <= s.singularity_weight);
+    prop_assert!(within!(
+        "control_safety::check_total:382",
+        s.feedforward_weight,
+        s.singularity_weight,
+        false
+    ));
     prop_assert!(
         s.conditioning.is_finite() && s.conditioning >= 0.0 && s.conditioning <= 1.0 + 1e-12,
         "conditioning {}",
@@ -422,7 +427,12 @@ fn check_total(
                 if p[i].abs() <= lim[i] {
                     let step = rate[i] * safe.period();
                     prop_assert!(
-                        (s.tau[i] - p[i]).abs() <= step + 1e-12 * (p[i].abs() + step),
+                        within!(
+                            "control_safety::check_total:424",
+                            (s.tau[i] - p[i]).abs(),
+                            step + 1e-12 * (p[i].abs() + step),
+                            false
+                        ),
                         "joint {i}: moved {} > {step}",
                         (s.tau[i] - p[i]).abs()
                     );
@@ -437,7 +447,12 @@ fn check_total(
         let h_star = sampled_stability_limit(arm, q, safe.controller().kd()).unwrap();
         let exact = safe.period() * 2.0 / h_star * s.damping_scale;
         prop_assert!(
-            exact <= s.sampled_rate * (1.0 + 1e-12),
+            within!(
+                "control_safety::check_total:439",
+                exact,
+                s.sampled_rate * (1.0 + 1e-12),
+                false
+            ),
             "exact {exact} > bound {}",
             s.sampled_rate
         );
@@ -459,7 +474,7 @@ fn stepper_tank(safe: &SafeController, s: &SafeStep) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(4000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(4000)))]
 
     /// Claim 1 (and the per-state parts of claim 7).
     #[test]
@@ -659,7 +674,7 @@ fn poison() -> impl Strategy<Value = f64> + Clone {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(600))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(600)))]
 
     /// Claim 2: one non-finite entry anywhere → `NonFiniteInput`, from the
     /// layer (evaluate and step) and from the plain controller.
@@ -741,7 +756,7 @@ proptest! {
         ] {
             match got {
                 Err(ControlError::InvalidTarget(GeometryError::NotOrthogonal { deviation })) => {
-                    prop_assert!((deviation - expect).abs() < 1e-9, "deviation {deviation}");
+                    prop_assert!(within!("control_safety::invalid_target_rotations:744", (deviation - expect).abs(), 1e-9, true), "deviation {deviation}");
                 }
                 other => prop_assert!(false, "scaled rotation: {other:?}"),
             }
@@ -753,7 +768,7 @@ proptest! {
         ] {
             match got {
                 Err(ControlError::InvalidTarget(GeometryError::Reflection { det })) => {
-                    prop_assert!((det + 1.0).abs() < 1e-9, "det {det}");
+                    prop_assert!(within!("control_safety::invalid_target_rotations:756", (det + 1.0).abs(), 1e-9, true), "det {det}");
                 }
                 other => prop_assert!(false, "reflection: {other:?}"),
             }
@@ -799,7 +814,7 @@ fn transparent_in_the_interior() {
         vec6(-0.1..0.1f64),
     );
     let (total, nominal) = (Cell::new(0usize), Cell::new(0usize));
-    let mut runner = TestRunner::new(Config::with_cases(700));
+    let mut runner = TestRunner::new(Config::with_cases(crate::common::cases(700)));
     runner
         .run(&strategy, |(q, qd, off, v, a)| {
             if q[4].sin().abs() < 0.3
@@ -893,7 +908,7 @@ fn paper_start_is_nominal() {
 // ---------------------------------------------- 4: regulation never refused
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(300)))]
 
     /// Claim 4 on random exact singularities (random other joints, speeds,
     /// targets, limits): regulation is Ok, weight 1, never blended.
@@ -910,7 +925,7 @@ proptest! {
         let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
         prop_assert_eq!(s.singularity_weight, 1.0);
         if s.saturated {
-            prop_assert!(s.feedforward_weight <= 1.0);
+            prop_assert!(within!("control_safety::regulation_at_exact_singularities:913", s.feedforward_weight, 1.0, false));
         } else {
             prop_assert_eq!(s.feedforward_weight, 1.0);
         }
@@ -1343,7 +1358,7 @@ fn torque_limit_stage_is_continuous() {
 // ------------------------------------------------- 6: saturated elastic wrench
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(400))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(400)))]
 
     /// Claim 6, bound: for GIC-1 the force and the moment of the passive
     /// fallback's wrench (`passive_force`) are each `≤ 0.75·min(limit)`
@@ -1381,15 +1396,15 @@ proptest! {
         // Force and moment each within the bound (the potential is saturated
         // part by part).
         let (force, moment) = (f_pas.fixed_rows::<3>(0).norm(), f_pas.fixed_rows::<3>(3).norm());
-        prop_assert!(force <= f_max * (1.0 + 1e-12), "‖f‖ {force} > {f_max}");
-        prop_assert!(moment <= f_max * (1.0 + 1e-12), "‖m‖ {moment} > {f_max}");
+        prop_assert!(within!("control_safety::elastic_wrench_is_bounded:1384", force, f_max * (1.0 + 1e-12), false), "‖f‖ {force} > {f_max}");
+        prop_assert!(within!("control_safety::elastic_wrench_is_bounded:1385", moment, f_max * (1.0 + 1e-12), false), "‖m‖ {moment} > {f_max}");
         let p = c.potential_energy(&arm.forward_kinematics(&q), &d.pose);
         if p <= safe.saturation_energy() {
             prop_assert_eq!(s.elastic_scale, 1.0);
             let f = c.elastic_force(&arm.forward_kinematics(&q), &d.pose);
-            prop_assert!((f_pas - f).norm() <= 1e-12 * f.norm() + 1e-300);
+            prop_assert!(within!("control_safety::elastic_wrench_is_bounded:1390", (f_pas - f).norm(), 1e-12 * f.norm() + 1e-300, false));
             let phi = safe.potential_energy(&arm.forward_kinematics(&q), &d.pose);
-            prop_assert!((phi - p).abs() <= 1e-12 * p);
+            prop_assert!(within!("control_safety::elastic_wrench_is_bounded:1392", (phi - p).abs(), 1e-12 * p, false));
         }
         // The scale is that of the most saturated part: in (0, 1], and 1
         // exactly when the wrench is the nominal one.
@@ -1442,12 +1457,11 @@ proptest! {
             let f_pas = safe.passive_force(&g, &g_d);
             let an = f_pas.dot(&e);
             let scale = f_pas.norm() * e.norm();
-            prop_assert!(
-                (fd - an).abs() <= 1e-7 * scale + 1e-12,
+            prop_assert!(within!("control_safety::elastic_wrench_is_the_gradient:1445", (fd - an).abs(), 1e-7 * scale + 1e-12, false),
                 "inside {inside}: fd {fd:e} vs f·e {an:e} (‖f‖‖e‖ {scale:e})"
             );
             // The main path's potential is the wrapped law's cP.
-            prop_assert!((s.potential - c.potential_energy(&g, &g_d) * stiffness).abs() <= 1e-12 * s.potential.max(1.0));
+            prop_assert!(within!("control_safety::elastic_wrench_is_the_gradient:1450", (s.potential - c.potential_energy(&g, &g_d) * stiffness).abs(), 1e-12 * s.potential.max(1.0), false));
         }
     }
 }
@@ -1608,7 +1622,7 @@ fn speed_guard_ramps_in_monotonically() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1000)))]
 
     /// Claim 8 on random states: no guard while every `|q̇ᵢ| ≤ 0.8·limitᵢ`,
     /// guard on exactly the joints beyond (when the damping is not scaled
@@ -1640,7 +1654,7 @@ proptest! {
             if qd[k].abs() <= SPEED_GUARD_ONSET * speeds[k] {
                 prop_assert_eq!(s.guard_torque[k], 0.0);
             } else if !s.saturated {
-                prop_assert!(s.guard_torque[k] * qd[k] < 0.0);
+                prop_assert!(within!("control_safety::speed_guard_is_passive_and_monotone:1643", s.guard_torque[k] * qd[k], 0.0, true));
             }
         }
         let guard_power: f64 = (0..6).map(|k| -s.guard_torque[k] * qd[k]).sum();
@@ -1662,8 +1676,7 @@ proptest! {
                 _ => 0.0,
             };
             let scale = kd_power + guard_power + defect.abs() + r.tau.amax() * qd.amax();
-            prop_assert!(
-                (r.storage_rate + kd_power + guard_power - defect).abs() <= 1e-10 * scale.max(1e-300),
+            prop_assert!(within!("control_safety::speed_guard_is_passive_and_monotone:1665", (r.storage_rate + kd_power + guard_power - defect).abs(), 1e-10 * scale.max(1e-300), false),
                 "V̇ {} vs −({kd_power} + {guard_power}) + {defect}", r.storage_rate
             );
         }

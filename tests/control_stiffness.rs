@@ -63,7 +63,7 @@ fn potentials(kp: Matrix3<f64>, kr: Matrix3<f64>, k_xi: Matrix6<f64>) -> [Potent
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1000)))]
 
     /// `static_stiffness` equals the central-difference Hessian of
     /// `ε ↦ P(g_d exp(ε̂), g_d)`, `h = 1e−4`, random SPD gains (not multiples
@@ -79,7 +79,7 @@ proptest! {
             // rotational diagonal (the energy is (1 − cos t)·k along an axis);
             // GIC-2: P₂ is exactly quadratic here, rounding only.
             let tol = if matches!(pot, Potential::LieGroup { .. }) { 5e-9 } else { 1e-11 };
-            prop_assert!(r <= tol, "{pot:?}: relative residual {r:e}");
+            prop_assert!(within!("control_stiffness::static_stiffness_is_the_finite_difference_hessian:82", r, tol, false), "{pot:?}: relative residual {r:e}");
         }
         let k1 = Potential::lie_group(kp, kr).static_stiffness();
         prop_assert_eq!(k1, blkdiag(&kp, &(Matrix3::identity() * kr.trace() - kr)));
@@ -102,7 +102,7 @@ proptest! {
             let r = rel(&fd_force_jacobian(&pot, &g_d, 1e-5), &k);
             // Truncation h²/6·|f'''| = 1.7e−11 (GIC-1, f_R ∝ sin t along an
             // axis) plus rounding ~ ε/h.
-            prop_assert!(r <= 5e-11, "{pot:?}: relative residual {r:e}");
+            prop_assert!(within!("control_stiffness::elastic_wrench_jacobian_at_the_goal_is_the_static_stiffness:105", r, 5e-11, false), "{pot:?}: relative residual {r:e}");
             // On the goal the wrench is zero.
             prop_assert!(pot.force(&g_d, &g_d).amax() == 0.0);
         }
@@ -122,11 +122,11 @@ proptest! {
         for s in [1e-1, 1e-2, 1e-3] {
             let d = eps * s;
             let rem = energy_at(&p1, &g_d, &d) - 0.5 * d.dot(&(k1 * d));
-            prop_assert!(rem.abs() <= 10.0 * scale * s * s * s, "s = {s}: {rem:e}");
+            prop_assert!(within!("control_stiffness::remainder_is_third_order:125", rem.abs(), 10.0 * scale * s * s * s, false), "s = {s}: {rem:e}");
         }
         for pot in [p2, p2x] {
             let q = 0.5 * eps.dot(&(k_xi * eps));
-            prop_assert!((energy_at(&pot, &g_d, &eps) - q).abs() <= 1e-10 * q);
+            prop_assert!(within!("control_stiffness::remainder_is_third_order:129", (energy_at(&pot, &g_d, &eps) - q).abs(), 1e-10 * q, false));
         }
     }
 }
@@ -161,7 +161,7 @@ fn realizable(kp: &Matrix3<f64>, kr: &Matrix3<f64>) -> Matrix6<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1000)))]
 
     /// Matched gains: `static_stiffness` of each returned potential equals
     /// `K*` to 1e−12 relative (GIC-1 on block-diagonal realizable `K*`,
@@ -175,7 +175,7 @@ proptest! {
         let m = match_stiffness(&k_star).unwrap();
         for pot in [m.gic1, m.gic2, m.gic2_exact] {
             let r = rel(&pot.static_stiffness(), &k_star);
-            prop_assert!(r <= 1e-12, "{pot:?}: {r:e}");
+            prop_assert!(within!("control_stiffness::matched_gains_realize_the_desired_stiffness:178", r, 1e-12, false), "{pot:?}: {r:e}");
             prop_assert!(Controller::new(pot, Matrix6::identity()).is_ok());
         }
         let (kp2, kr2) = match_lie_group(&k_star).unwrap();
@@ -321,7 +321,7 @@ fn special() -> impl Strategy<Value = f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(3000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(3000)))]
 
     /// Gain matching is total: on arbitrary matrices (symmetrised or not,
     /// made SPD by `AAᵀ + cI` or not) it never panics; every `Ok` realizes
@@ -349,7 +349,7 @@ proptest! {
             Ok(k_xi) => {
                 prop_assert!(finite);
                 let pot = Potential::LieAlgebra { k_xi };
-                prop_assert!(rel(&pot.static_stiffness(), &k) <= 1e-12);
+                prop_assert!(within!("control_stiffness::gain_matching_is_total:352", rel(&pot.static_stiffness(), &k), 1e-12, false));
                 prop_assert!(Controller::new(pot, Matrix6::identity()).is_ok());
             }
             Err(StiffnessError::NonFinite) => prop_assert!(!finite),
@@ -360,7 +360,7 @@ proptest! {
         match match_stiffness(&k) {
             Ok(m) => {
                 for pot in [m.gic1, m.gic2, m.gic2_exact] {
-                    prop_assert!(rel(&pot.static_stiffness(), &k) <= 1e-12);
+                    prop_assert!(within!("control_stiffness::gain_matching_is_total:363", rel(&pot.static_stiffness(), &k), 1e-12, false));
                     prop_assert!(Controller::new(pot, Matrix6::identity()).is_ok());
                 }
             }

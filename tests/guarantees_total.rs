@@ -69,7 +69,7 @@ fn wide_finite() -> impl Strategy<Value = f64> + Clone {
 // ---------------------------------------------------------------- lie ----
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(3000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(3000)))]
 
     /// so3 fast paths: hat, vee, exp, log, left_jacobian, left_jacobian_inv.
     #[test]
@@ -104,7 +104,7 @@ proptest! {
         }
         if moderate(r.matrix().iter()) {
             prop_assert!(all_finite(l.iter()));
-            prop_assert!(l.norm() <= PI * (1.0 + 4.0 * f64::EPSILON));
+            prop_assert!(within!("guarantees_total::so3_fast_paths_are_total:107", l.norm(), PI * (1.0 + 4.0 * f64::EPSILON), false));
         }
         if has_nan(r.matrix().iter()) {
             prop_assert!(l.iter().all(|x| x.is_nan()));
@@ -202,7 +202,7 @@ proptest! {
 // ------------------------------------------------- lie constructors ----
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(2000)))]
 
     /// Arbitrary 3×3 input: the error kind matches the input and an `Ok`
     /// is a rotation to the documented tolerance, stored unchanged.
@@ -211,7 +211,7 @@ proptest! {
         match so3::rotation_from_matrix(&m) {
             Ok(r) => {
                 prop_assert_eq!(*r.matrix(), m);
-                prop_assert!((m.transpose() * m - Matrix3::identity()).norm() <= so3::ORTHOGONALITY_TOLERANCE);
+                prop_assert!(within!("guarantees_total::rotation_from_matrix_on_arbitrary_input:214", (m.transpose() * m - Matrix3::identity()).norm(), so3::ORTHOGONALITY_TOLERANCE, false));
                 prop_assert!(m.determinant() >= 0.0);
             }
             Err(GeometryError::NonFinite) => prop_assert!(!all_finite(m.iter())),
@@ -265,8 +265,8 @@ proptest! {
             Ok(r) => {
                 let q = r.matrix();
                 prop_assert!(all_finite(m.iter()));
-                prop_assert!((q.transpose() * q - Matrix3::identity()).norm() <= 1e-14);
-                prop_assert!((q.determinant() - 1.0).abs() <= 1e-14);
+                prop_assert!(within!("guarantees_total::project_to_rotation_on_arbitrary_input:268", (q.transpose() * q - Matrix3::identity()).norm(), 1e-14, false));
+                prop_assert!(within!("guarantees_total::project_to_rotation_on_arbitrary_input:269", (q.determinant() - 1.0).abs(), 1e-14, false));
             }
             Err(GeometryError::NonFinite) => prop_assert!(!all_finite(m.iter())),
             Err(GeometryError::RankDeficient) => {
@@ -293,10 +293,10 @@ proptest! {
         let r = so3::project_to_rotation(&m);
         prop_assert!(r.is_ok(), "{:?} for {}", r, m);
         let r = r.unwrap();
-        prop_assert!((r.matrix().transpose() * r.matrix() - Matrix3::identity()).norm() <= 1e-14);
+        prop_assert!(within!("guarantees_total::project_to_rotation_accepts_valid:296", (r.matrix().transpose() * r.matrix() - Matrix3::identity()).norm(), 1e-14, false));
         if !flip {
             // The polar factor of a positive-determinant matrix is Q P.
-            prop_assert!((r.matrix() - q.matrix() * p.matrix()).norm() <= 1e-8);
+            prop_assert!(within!("guarantees_total::project_to_rotation_accepts_valid:299", (r.matrix() - q.matrix() * p.matrix()).norm(), 1e-8, false));
         }
     }
 
@@ -526,7 +526,7 @@ fn drive_arm<const N: usize>(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1500))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1500)))]
 
     #[test]
     fn serial_arm_methods_are_total(
@@ -649,7 +649,7 @@ proptest! {
         match (got, want) {
             (Err(ModelError::NotPositiveDefinite { link, minor }), ModelError::NotPositiveDefinite { .. }) => {
                 prop_assert_eq!(link, k);
-                prop_assert!(minor <= 0.0);
+                prop_assert!(within!("guarantees_total::serial_arm_new_rejects_invalid:652", minor, 0.0, false));
             }
             (Err(ModelError::NonPositiveMass { link, mass }), ModelError::NonPositiveMass { .. }) => {
                 prop_assert_eq!(link, k);
@@ -717,7 +717,7 @@ fn desired_finite(d: &Desired) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(2000)))]
 
     /// Every `Controller` method on arbitrary states and desired motions.
     #[test]
@@ -1084,7 +1084,7 @@ fn check_recording(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(300)))]
 
     /// Arbitrary configurations and start states: `simulate_arm` refuses
     /// exactly the configurations the rule forbids, and every recorded
@@ -1131,7 +1131,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(300)))]
 
     /// Arbitrary plant fields on a short held run (seo2024 table as the plant
     /// of an official-UR5e-with-armature model): `InvalidConfig` exactly when
@@ -1212,7 +1212,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1500))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1500)))]
 
     /// Rigid body: constructors reject exactly non-finite, non-symmetric or
     /// non-SPD inertias; methods never panic; the GIC wrench law and the

@@ -33,7 +33,7 @@ fn is_rotation(r: &Rotation3<f64>, tol: f64) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1000)))]
 
     /// Rotations, also perturbed by up to 1e−9 per entry (a data-file level
     /// defect), are accepted and stored unchanged.
@@ -103,7 +103,7 @@ proptest! {
             r * d
         };
         match so3::rotation_from_matrix(&m) {
-            Err(GeometryError::Reflection { det }) => prop_assert!((det + 1.0).abs() < 1e-12),
+            Err(GeometryError::Reflection { det }) => prop_assert!(within!("lie_constructors::rejects_reflections:106", (det + 1.0).abs(), 1e-12, true)),
             other => prop_assert!(false, "expected Reflection, got {:?}", other),
         }
     }
@@ -146,7 +146,7 @@ proptest! {
         let got = so3::project_to_rotation(&(r.matrix() * p)).unwrap();
         prop_assert!(is_rotation(&got, 16.0 * EPS));
         let e = (got.matrix() - r.matrix()).norm();
-        prop_assert!(e <= 400.0 * 100.0 * EPS, "error {e:e}");
+        prop_assert!(within!("lie_constructors::projection_recovers_polar_factor:149", e, 400.0 * 100.0 * EPS, false), "error {e:e}");
     }
 
     /// For det < 0 the sign fix gives the nearest rotation:
@@ -162,7 +162,7 @@ proptest! {
         let got = so3::project_to_rotation(&m).unwrap();
         prop_assert!(is_rotation(&got, 16.0 * EPS));
         let e = (got.matrix() - r.matrix()).norm();
-        prop_assert!(e <= 1e-12, "error {e:e}");
+        prop_assert!(within!("lie_constructors::projection_fixes_reflections:165", e, 1e-12, false), "error {e:e}");
     }
 
     /// The projection is no farther from M than nearby rotations are.
@@ -172,9 +172,31 @@ proptest! {
             prop_assert!(is_rotation(&r, 16.0 * EPS));
             let best = (m - r.matrix()).norm();
             let other = r * so3::exp(&(d * 0.01));
-            prop_assert!(best <= (m - other.matrix()).norm() + 1e-12);
+            prop_assert!(within!("lie_constructors::projection_is_nearest:175", best, (m - other.matrix()).norm() + 1e-12, false));
         }
     }
+}
+
+/// The input of issue 26 (a CI failure): the SVD's `U Vᵀ` had
+/// `‖RᵀR − I‖_F = 16.1ε`, over the claim; re-orthonormalised through its
+/// quaternion it is within 4ε.
+#[test]
+fn projection_of_the_issue_26_input_is_orthogonal() {
+    let psi = Vector3::new(
+        -2.5504499847274302,
+        -1.7134193345137805,
+        -1.2393526001334598,
+    );
+    let q = Vector3::new(-1.5897042679040276, 2.130500061787134, -2.8334057659256957);
+    let s = Vector3::new(6.87684591344002, 9.860964777092587, 5.353401541415815);
+    let r = so3::exp(&psi);
+    let u = *so3::exp(&q).matrix();
+    let p = u * Matrix3::from_diagonal(&s) * u.transpose();
+    let got = so3::project_to_rotation(&(r.matrix() * p)).unwrap();
+    let m = got.matrix();
+    let defect = (m.transpose() * m - Matrix3::identity()).norm();
+    assert!(defect <= 4.0 * EPS, "defect {:.2} ε", defect / EPS);
+    assert!((m - r.matrix()).norm() <= 400.0 * 100.0 * EPS);
 }
 
 #[test]

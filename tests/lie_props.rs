@@ -91,7 +91,7 @@ fn exact_gram_defect(m: &Matrix3<f64>) -> Matrix3<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(2000)))]
 
     /// exp(log R) = R. log is accurate to a few ulps in ψ (‖ψ‖ ≤ π) and exp
     /// is 1-Lipschitz with a few ulps of rounding, so 16ε is a loose-enough
@@ -101,7 +101,7 @@ proptest! {
         let r = so3::exp(&psi);
         let back = so3::exp(&so3::log(&r));
         let e = (back.matrix() - r.matrix()).norm();
-        prop_assert!(e <= 16.0 * EPS, "error {e:e}");
+        prop_assert!(within!("lie_props::exp_log_so3:104", e, 16.0 * EPS, false), "error {e:e}");
     }
 
     /// exp(log g) = g on SE(3) (|p| up to ~30): error relative to 1 + |p|.
@@ -109,7 +109,7 @@ proptest! {
     fn exp_log_se3(g in pose()) {
         let back = se3::exp(&se3::log(&g));
         let e = (back.to_homogeneous() - g.to_homogeneous()).norm();
-        prop_assert!(e <= 32.0 * EPS * (1.0 + g.translation().norm()), "error {e:e}");
+        prop_assert!(within!("lie_props::exp_log_se3:112", e, 32.0 * EPS * (1.0 + g.translation().norm()), false), "error {e:e}");
     }
 
     /// log(exp ψ) = ψ for ‖ψ‖ < π. Within 1e−13 of π the skew part of
@@ -121,9 +121,9 @@ proptest! {
         if PI - psi.norm() < 1e-13 {
             e = e.min((back - antipode(&psi)).norm());
         }
-        prop_assert!(e <= 16.0 * EPS * psi.norm(), "error {e:e} at θ = {}", psi.norm());
+        prop_assert!(within!("lie_props::log_exp_so3:124", e, 16.0 * EPS * psi.norm(), false), "error {e:e} at θ = {}", psi.norm());
         // ‖ψ‖ ≤ π up to the rounding of the norm.
-        prop_assert!(back.norm() <= PI * (1.0 + 4.0 * EPS));
+        prop_assert!(within!("lie_props::log_exp_so3:126", back.norm(), PI * (1.0 + 4.0 * EPS), false));
     }
 
     /// log(exp ξ) = ξ on SE(3) for ‖ψ‖ < π − 1e−13.
@@ -132,7 +132,7 @@ proptest! {
         let back = se3::log(&se3::exp(&xi));
         let e = (back - xi).norm();
         // b = A⁻¹(ψ) p: its error is ‖∂b/∂ψ‖·δψ ≲ ‖p‖·δψ plus rounding.
-        prop_assert!(e <= 64.0 * EPS * xi.norm(), "error {e:e}");
+        prop_assert!(within!("lie_props::log_exp_se3:135", e, 64.0 * EPS * xi.norm(), false), "error {e:e}");
     }
 
     /// A(ψ) A⁻¹(ψ) = I; ‖A‖‖A⁻¹‖ ≤ π/2 + 1 on ‖ψ‖ ≤ π.
@@ -140,7 +140,7 @@ proptest! {
     fn jacobian_times_inverse(psi in rotvec()) {
         let p = so3::left_jacobian(&psi) * so3::left_jacobian_inv(&psi);
         let e = (p - Matrix3::identity()).norm();
-        prop_assert!(e <= 16.0 * EPS, "error {e:e}");
+        prop_assert!(within!("lie_props::jacobian_times_inverse:143", e, 16.0 * EPS, false), "error {e:e}");
     }
 
     /// The closed form equals the defining series (101 terms) for ‖ψ‖ ≤ 3.
@@ -153,7 +153,7 @@ proptest! {
         let closed = se3::bernoulli(&xi);
         let series = se3::bernoulli_series(&xi, 101);
         let e = (closed - series).norm() / series.norm();
-        prop_assert!(e <= 4e-15, "relative error {e:e}");
+        prop_assert!(within!("lie_props::bernoulli_equals_series:156", e, 4e-15, false), "relative error {e:e}");
     }
 
     /// 𝓑_ξ ξ = ξ (ad_ξ ξ = 0).
@@ -161,7 +161,7 @@ proptest! {
     fn bernoulli_fixes_xi(xi in twist_with(rotvec())) {
         let b = se3::bernoulli(&xi);
         let e = (b * xi - xi).norm();
-        prop_assert!(e <= 2.0 * EPS * b.norm() * xi.norm(), "error {e:e}");
+        prop_assert!(within!("lie_props::bernoulli_fixes_xi:164", e, 2.0 * EPS * b.norm() * xi.norm(), false), "error {e:e}");
     }
 
     /// d/dt log(g exp(tV̂)) at t = 0 equals 𝓑_ξ V, ξ = log g, by a central
@@ -185,7 +185,7 @@ proptest! {
         let fd = (f(h) - f(-h)) / (2.0 * h);
         let exact = se3::bernoulli(&xi) * vv;
         let e = (fd - exact).norm();
-        prop_assert!(e <= 1e-9 * (1.0 + xi.norm()), "error {e:e}");
+        prop_assert!(within!("lie_props::bernoulli_is_derivative_of_log:188", e, 1e-9 * (1.0 + xi.norm()), false), "error {e:e}");
     }
 
     /// Ad_{gh} = Ad_g Ad_h.
@@ -194,7 +194,7 @@ proptest! {
         let lhs = se3::adjoint(&(g * h));
         let rhs = se3::adjoint(&g) * se3::adjoint(&h);
         let e = (lhs - rhs).norm();
-        prop_assert!(e <= 4.0 * EPS * se3::adjoint(&g).norm() * se3::adjoint(&h).norm(), "error {e:e}");
+        prop_assert!(within!("lie_props::adjoint_is_homomorphism:197", e, 4.0 * EPS * se3::adjoint(&g).norm() * se3::adjoint(&h).norm(), false), "error {e:e}");
     }
 
     /// (g V̂ g⁻¹)^∨ = Ad_g V.
@@ -203,7 +203,7 @@ proptest! {
         let vv = join(&v, &w);
         let m = g.to_homogeneous() * hat6(&vv) * g.inverse().to_homogeneous();
         let e = (vee6(&m) - se3::adjoint(&g) * vv).norm();
-        prop_assert!(e <= 4.0 * EPS * se3::adjoint(&g).norm() * vv.norm(), "error {e:e}");
+        prop_assert!(within!("lie_props::adjoint_conjugates_twists:206", e, 4.0 * EPS * se3::adjoint(&g).norm() * vv.norm(), false), "error {e:e}");
     }
 
     /// Ad_g ad_V Ad_g⁻¹ = ad_{Ad_g V}.
@@ -214,7 +214,7 @@ proptest! {
         let lhs = ag * se3::ad(&vv) * se3::adjoint(&g.inverse());
         let rhs = se3::ad(&(ag * vv));
         let e = (lhs - rhs).norm();
-        prop_assert!(e <= 2.0 * EPS * ag.norm() * ag.norm() * vv.norm(), "error {e:e}");
+        prop_assert!(within!("lie_props::adjoint_intertwines_ad:217", e, 2.0 * EPS * ag.norm() * ag.norm() * vv.norm(), false), "error {e:e}");
     }
 
     /// exp outputs are orthogonal to 4ε: the spectral norm of RᵀR − I,
@@ -224,7 +224,7 @@ proptest! {
     fn exp_is_orthogonal(psi in rotvec(), scale in prop_oneof![Just(1.0), 1.0..100.0f64]) {
         let r = so3::exp(&(psi * scale));
         let e = exact_gram_defect(r.matrix()).symmetric_eigenvalues().amax();
-        prop_assert!(e <= 4.0 * EPS, "‖RᵀR − I‖₂ = {e:e}");
+        prop_assert!(within!("lie_props::exp_is_orthogonal:227", e, 4.0 * EPS, false), "‖RᵀR − I‖₂ = {e:e}");
         prop_assert!(r.matrix().determinant() > 0.0);
     }
 
@@ -232,7 +232,7 @@ proptest! {
     #[test]
     fn ad_annihilates_itself(v in vec3(5.0), w in vec3(5.0)) {
         let vv = join(&v, &w);
-        prop_assert!((se3::ad(&vv) * vv).norm() <= 8.0 * EPS * vv.norm_squared());
+        prop_assert!(within!("lie_props::ad_annihilates_itself:235", (se3::ad(&vv) * vv).norm(), 8.0 * EPS * vv.norm_squared(), false));
         let m: Matrix6<f64> = se3::ad(&vv);
         prop_assert_eq!(m.fixed_view::<3, 3>(3, 0).into_owned(), Matrix3::zeros());
     }

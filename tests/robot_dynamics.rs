@@ -49,7 +49,7 @@ fn christoffel_fd(arm: &SerialArm<6>, q: &Vector6<f64>, qd: &Vector6<f64>) -> M6
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(2000)))]
 
     /// RNEA = M q̈ + C q̇ + G (≤ 1e−12 relative to the size of the terms).
     #[test]
@@ -61,7 +61,7 @@ proptest! {
             let (a, b) = (m * qdd, c * qd);
             let scale = a.amax() + b.amax() + g.amax();
             let tau = arm.inverse_dynamics(&q, &qd, &qdd);
-            prop_assert!(rel_err(&tau, &(a + b + g), scale) <= 1e-12);
+            prop_assert!(within!("robot_dynamics::rnea_equals_matrix_form:64", rel_err(&tau, &(a + b + g), scale), 1e-12, false));
         }
     }
 
@@ -78,10 +78,10 @@ proptest! {
             let (a, b) = (m * qddr, c * qdr);
             let scale = a.amax() + b.amax() + g.amax();
             let tau = arm.inverse_dynamics_ref(&q, &qd, &qdr, &qddr);
-            prop_assert!(rel_err(&tau, &(a + b + g), scale) <= 1e-12);
+            prop_assert!(within!("robot_dynamics::slotine_li_matches_definition:81", rel_err(&tau, &(a + b + g), scale), 1e-12, false));
             let same = arm.inverse_dynamics_ref(&q, &qd, &qd, &qddr);
             let rnea = arm.inverse_dynamics(&q, &qd, &qddr);
-            prop_assert!(rel_err(&same, &rnea, rnea.amax() + scale) <= 1e-13);
+            prop_assert!(within!("robot_dynamics::slotine_li_matches_definition:84", rel_err(&same, &rnea, rnea.amax() + scale), 1e-13, false));
         }
     }
 
@@ -93,11 +93,11 @@ proptest! {
             let c = arm.coriolis_matrix(&q, &qd);
             let scale = 1.0 + c.amax();
             let ref_c = christoffel_fd(&arm, &q, &qd);
-            prop_assert!((c - ref_c).amax() <= 1e-7 * scale, "C vs Γ: {:e}", (c - ref_c).amax());
+            prop_assert!(within!("robot_dynamics::coriolis_is_christoffel:96", (c - ref_c).amax(), 1e-7 * scale, false), "C vs Γ: {:e}", (c - ref_c).amax());
             let h = 1e-6;
             let mdot = (arm.mass_matrix(&(q + qd * h)) - arm.mass_matrix(&(q - qd * h))) / (2.0 * h);
             let e = (mdot - c - c.transpose()).amax();
-            prop_assert!(e <= 1e-7 * scale, "Ṁ − C − Cᵀ: {e:e}");
+            prop_assert!(within!("robot_dynamics::coriolis_is_christoffel:100", e, 1e-7 * scale, false), "Ṁ − C − Cᵀ: {e:e}");
             prop_assert_eq!(arm.coriolis_matrix(&q, &Vector6::zeros()), M6::zeros());
         }
     }
@@ -116,7 +116,7 @@ proptest! {
                 let mut e = Vector6::zeros();
                 e[j] = 1.0;
                 let col = arm.inverse_dynamics(&q, &Vector6::zeros(), &e) - g;
-                prop_assert!((col - m.column(j)).amax() <= 1e-13 * (1.0 + g.amax()));
+                prop_assert!(within!("robot_dynamics::mass_matrix_spd_and_matches_rnea:119", (col - m.column(j)).amax(), 1e-13 * (1.0 + g.amax()), false));
             }
         }
     }
@@ -133,10 +133,10 @@ proptest! {
                 let mut qm = q;
                 qm[i] -= h;
                 let fd = (arm.potential_energy(&qp) - arm.potential_energy(&qm)) / (2.0 * h);
-                prop_assert!((g[i] - fd).abs() <= 1e-7, "G[{i}] {} vs ∂U {}", g[i], fd);
+                prop_assert!(within!("robot_dynamics::gravity_is_gradient_of_potential:136", (g[i] - fd).abs(), 1e-7, false), "G[{i}] {} vs ∂U {}", g[i], fd);
             }
             let rnea = arm.inverse_dynamics(&q, &Vector6::zeros(), &Vector6::zeros());
-            prop_assert!((rnea - g).amax() <= 1e-13 * (1.0 + g.amax()));
+            prop_assert!(within!("robot_dynamics::gravity_is_gradient_of_potential:139", (rnea - g).amax(), 1e-13 * (1.0 + g.amax()), false));
         }
     }
 
@@ -146,7 +146,7 @@ proptest! {
         for arm in arms() {
             let t = arm.kinetic_energy(&q, &qd);
             let tm = 0.5 * qd.dot(&(arm.mass_matrix(&q) * qd));
-            prop_assert!((t - tm).abs() <= 1e-13 * (1.0 + tm.abs()));
+            prop_assert!(within!("robot_dynamics::kinetic_energy_matches_mass_matrix:149", (t - tm).abs(), 1e-13 * (1.0 + tm.abs()), false));
         }
     }
 
@@ -158,15 +158,15 @@ proptest! {
         let arm = bare.clone().with_armature(&a);
         prop_assert_eq!(arm.armature(), &a);
         let tol = 1e-13;
-        prop_assert!((arm.mass_matrix(&q) - bare.mass_matrix(&q) - M6::from_diagonal(&a)).amax() <= tol);
+        prop_assert!(within!("robot_dynamics::armature_is_consistent:161", (arm.mass_matrix(&q) - bare.mass_matrix(&q) - M6::from_diagonal(&a)).amax(), tol, false));
         let d = arm.inverse_dynamics(&q, &qd, &qdd) - bare.inverse_dynamics(&q, &qd, &qdd);
-        prop_assert!((d - a.component_mul(&qdd)).amax() <= 1e-12);
+        prop_assert!(within!("robot_dynamics::armature_is_consistent:163", (d - a.component_mul(&qdd)).amax(), 1e-12, false));
         let d = arm.inverse_dynamics_ref(&q, &qd, &qdr, &qdd) - bare.inverse_dynamics_ref(&q, &qd, &qdr, &qdd);
-        prop_assert!((d - a.component_mul(&qdd)).amax() <= 1e-12);
+        prop_assert!(within!("robot_dynamics::armature_is_consistent:165", (d - a.component_mul(&qdd)).amax(), 1e-12, false));
         prop_assert_eq!(arm.coriolis_matrix(&q, &qd), bare.coriolis_matrix(&q, &qd));
         prop_assert_eq!(arm.gravity(&q), bare.gravity(&q));
         let dt = arm.kinetic_energy(&q, &qd) - bare.kinetic_energy(&q, &qd);
-        prop_assert!((dt - 0.5 * qd.dot(&a.component_mul(&qd))).abs() <= tol);
+        prop_assert!(within!("robot_dynamics::armature_is_consistent:169", (dt - 0.5 * qd.dot(&a.component_mul(&qd))).abs(), tol, false));
         prop_assert_eq!(arm.potential_energy(&q), bare.potential_energy(&q));
     }
 
@@ -177,9 +177,9 @@ proptest! {
             let tau = arm.inverse_dynamics(&q, &qd, &qdd);
             let back = arm.forward_dynamics(&q, &qd, &tau).unwrap();
             // M⁻¹ amplifies by cond(M) (≈ 1e4 bare at the wrist).
-            prop_assert!((back - qdd).amax() <= 1e-8 * (1.0 + qdd.amax()), "{:e}", (back - qdd).amax());
+            prop_assert!(within!("robot_dynamics::forward_dynamics_inverts_rnea:180", (back - qdd).amax(), 1e-8 * (1.0 + qdd.amax()), false), "{:e}", (back - qdd).amax());
             let tau2 = arm.inverse_dynamics(&q, &qd, &back);
-            prop_assert!((tau2 - tau).amax() <= 1e-12 * (1.0 + tau.amax()));
+            prop_assert!(within!("robot_dynamics::forward_dynamics_inverts_rnea:182", (tau2 - tau).amax(), 1e-12 * (1.0 + tau.amax()), false));
         }
     }
 }
@@ -237,7 +237,7 @@ fn two_link_planar_arm_matches_textbook() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(200))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(200)))]
 
     /// The `*_at` variants on a shared `JointTrig` are the same computation.
     #[test]
@@ -261,7 +261,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(500))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(500)))]
 
     /// The task-space feed-forward of paper eq. robot_dynamics_eef,
     /// `J_bᵀ(M̃ V̇ + C̃ V + G̃)` with `M̃ = J⁻ᵀMJ⁻¹`, `C̃ = J⁻ᵀ(C − MJ⁻¹J̇)J⁻¹`,
@@ -286,6 +286,6 @@ proptest! {
         let qddr = ji * (vdot - jd * qdr);
         let rhs = arm.inverse_dynamics_ref(&q, &qd, &qdr, &qddr);
         let scale = (m * qddr).amax() + (c * qdr).amax() + g.amax();
-        prop_assert!((lhs - rhs).amax() <= 1e-9 * scale, "{:e}", (lhs - rhs).amax() / scale);
+        prop_assert!(within!("robot_dynamics::task_space_feedforward_matches_slotine_li:289", (lhs - rhs).amax(), 1e-9 * scale, false), "{:e}", (lhs - rhs).amax() / scale);
     }
 }

@@ -55,7 +55,7 @@ fn v4(r: f64) -> impl Strategy<Value = V4> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(2000)))]
 
     #[test]
     fn generic_arm_identities(q in v4(3.2), qd in v4(2.0), qdr in v4(2.0), qdd in v4(5.0)) {
@@ -68,15 +68,15 @@ proptest! {
         let scale = (m * qdd).amax() + (c * qdr).amax() + g.amax();
         // RNEA and Slotine–Li against the matrix form.
         let tau = arm.inverse_dynamics(&q, &qd, &qdd);
-        prop_assert!((tau - (m * qdd + c * qd + g)).amax() <= 1e-12 * scale.max(1.0));
+        prop_assert!(within!("robot_generic::generic_arm_identities:71", (tau - (m * qdd + c * qd + g)).amax(), 1e-12 * scale.max(1.0), false));
         let taur = arm.inverse_dynamics_ref(&q, &qd, &qdr, &qdd);
-        prop_assert!((taur - (m * qdd + c * qdr + g)).amax() <= 1e-12 * scale.max(1.0));
+        prop_assert!(within!("robot_generic::generic_arm_identities:73", (taur - (m * qdd + c * qdr + g)).amax(), 1e-12 * scale.max(1.0), false));
         // M columns from the RNEA; SPD.
         for j in 0..4 {
             let mut e = V4::zeros();
             e[j] = 1.0;
             let col = arm.inverse_dynamics(&q, &V4::zeros(), &e) - g;
-            prop_assert!((col - m.column(j)).amax() <= 1e-13 * (1.0 + g.amax()));
+            prop_assert!(within!("robot_generic::generic_arm_identities:79", (col - m.column(j)).amax(), 1e-13 * (1.0 + g.amax()), false));
         }
         prop_assert!(m.cholesky().is_some());
         // C is the Christoffel matrix of M.
@@ -90,7 +90,7 @@ proptest! {
         let gamma = M4::from_fn(|i, j| {
             (0..4).map(|k| 0.5 * (dm[k][(i, j)] + dm[j][(i, k)] - dm[i][(j, k)]) * qd[k]).sum()
         });
-        prop_assert!((c - gamma).amax() <= 1e-7 * (1.0 + c.amax()), "{:e}", (c - gamma).amax());
+        prop_assert!(within!("robot_generic::generic_arm_identities:93", (c - gamma).amax(), 1e-7 * (1.0 + c.amax()), false), "{:e}", (c - gamma).amax());
         // G = ∂U/∂q, T = ½ q̇ᵀ M q̇.
         for i in 0..4 {
             let mut qp = q;
@@ -98,10 +98,10 @@ proptest! {
             let mut qm = q;
             qm[i] -= h;
             let fd = (arm.potential_energy(&qp) - arm.potential_energy(&qm)) / (2.0 * h);
-            prop_assert!((g[i] - fd).abs() <= 1e-7);
+            prop_assert!(within!("robot_generic::generic_arm_identities:101", (g[i] - fd).abs(), 1e-7, false));
         }
         let t = arm.kinetic_energy(&q, &qd);
-        prop_assert!((t - 0.5 * qd.dot(&(m * qd))).abs() <= 1e-13 * (1.0 + t));
+        prop_assert!(within!("robot_generic::generic_arm_identities:104", (t - 0.5 * qd.dot(&(m * qd))).abs(), 1e-13 * (1.0 + t), false));
         // J_b against log differences; J̇_b against differences of J_b.
         let g_inv = arm.forward_kinematics(&q).inverse();
         let j = arm.body_jacobian(&q);
@@ -112,15 +112,15 @@ proptest! {
             qm[i] -= 1e-5;
             let xp = se3::log(&(g_inv * arm.forward_kinematics(&qp)));
             let xm = se3::log(&(g_inv * arm.forward_kinematics(&qm)));
-            prop_assert!((j.column(i) - (xp - xm) / 2e-5).amax() <= 1e-8);
+            prop_assert!(within!("robot_generic::generic_arm_identities:115", (j.column(i) - (xp - xm) / 2e-5).amax(), 1e-8, false));
         }
         let jd = arm.body_jacobian_dot(&q, &qd);
         let j_at = |t: f64| arm.body_jacobian(&(q + qd * t));
         let h = 1e-4;
         let fd = (j_at(-2.0 * h) - j_at(-h) * 8.0 + j_at(h) * 8.0 - j_at(2.0 * h)) / (12.0 * h);
-        prop_assert!((jd - fd).amax() <= 1e-9);
+        prop_assert!(within!("robot_generic::generic_arm_identities:121", (jd - fd).amax(), 1e-9, false));
         // Forward dynamics inverts the RNEA.
         let back = arm.forward_dynamics(&q, &qd, &tau).unwrap();
-        prop_assert!((back - qdd).amax() <= 1e-9 * (1.0 + qdd.amax()));
+        prop_assert!(within!("robot_generic::generic_arm_identities:124", (back - qdd).amax(), 1e-9 * (1.0 + qdd.amax()), false));
     }
 }

@@ -19,7 +19,7 @@ fn arms() -> [SerialArm<6>; 2] {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(2000)))]
 
     /// The UR5e closed forms reproduce the generic chain to ≤ 1e−14 (entries
     /// are O(1): metres and direction cosines).
@@ -39,7 +39,7 @@ proptest! {
             prop_assert_eq!(p3, p1);
             prop_assert_eq!(arm.body_jacobian(&q), j1);
             let dr3 = (arm.forward_kinematics(&q).rotation().matrix() - chain.forward_kinematics(&q).rotation().matrix()).amax();
-            prop_assert!(dr3 <= 1e-14);
+            prop_assert!(within!("robot_kinematics::closed_form_matches_chain:42", dr3, 1e-14, false));
         }
     }
 
@@ -63,7 +63,7 @@ proptest! {
                     fd.set_column(i, &((xp - xm) / (2.0 * h)));
                 }
                 let err = (j - fd).amax();
-                prop_assert!(err <= 2e-10, "J_b vs FD: {err:e}");
+                prop_assert!(within!("robot_kinematics::body_jacobian_matches_log_differences:66", err, 2e-10, false), "J_b vs FD: {err:e}");
             }
         }
     }
@@ -80,9 +80,9 @@ proptest! {
             let j_at = |t: f64| arm.body_jacobian(&(q + qd * t));
             let fd = (j_at(-2.0 * h) - j_at(-h) * 8.0 + j_at(h) * 8.0 - j_at(2.0 * h)) / (12.0 * h);
             let err = (jd - fd).amax();
-            prop_assert!(err <= 1e-10, "J̇_b vs FD: {err:e}");
+            prop_assert!(within!("robot_kinematics::jacobian_dot_matches_differences:83", err, 1e-10, false), "J̇_b vs FD: {err:e}");
             let generic = arm.clone().without_closed_form().body_jacobian_dot(&q, &qd);
-            prop_assert!((generic - jd).amax() <= 1e-13);
+            prop_assert!(within!("robot_kinematics::jacobian_dot_matches_differences:85", (generic - jd).amax(), 1e-13, false));
         }
     }
 
@@ -95,7 +95,7 @@ proptest! {
         let xp = se3::log(&(g_inv * arm.forward_kinematics(&(q + qd * h))));
         let xm = se3::log(&(g_inv * arm.forward_kinematics(&(q - qd * h))));
         let v = arm.body_jacobian(&q) * qd;
-        prop_assert!((v - (xp - xm) / (2.0 * h)).amax() <= 1e-8);
+        prop_assert!(within!("robot_kinematics::body_twist_is_left_trivialised_velocity:98", (v - (xp - xm) / (2.0 * h)).amax(), 1e-8, false));
     }
 }
 

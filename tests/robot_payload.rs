@@ -103,12 +103,25 @@ fn check_identities<const N: usize>(
     let tau = arm.inverse_dynamics(q, qd, qdd);
     let err = (tau - (m * qdd + c * qd + g)).amax();
     prop_assert!(
-        err <= 1e-12 * scale.max(1.0),
+        within!(
+            "robot_payload::check_identities:105",
+            err,
+            1e-12 * scale.max(1.0),
+            false
+        ),
         "RNEA vs M q̈ + C q̇ + G: {err:e}"
     );
     let taur = arm.inverse_dynamics_ref(q, qd, qdd, qd);
     let err = (taur - (m * qd + c * qdd + g)).amax();
-    prop_assert!(err <= 1e-12 * scale.max(1.0), "Slotine–Li: {err:e}");
+    prop_assert!(
+        within!(
+            "robot_payload::check_identities:111",
+            err,
+            1e-12 * scale.max(1.0),
+            false
+        ),
+        "Slotine–Li: {err:e}"
+    );
     prop_assert!(m.cholesky().is_some());
     // C is the Christoffel matrix of M.
     let h = 1e-6;
@@ -125,11 +138,29 @@ fn check_identities<const N: usize>(
             .sum()
     });
     let err = (c - gamma).amax();
-    prop_assert!(err <= 1e-7 * (1.0 + c.amax()), "C vs Christoffel: {err:e}");
+    prop_assert!(
+        within!(
+            "robot_payload::check_identities:128",
+            err,
+            1e-7 * (1.0 + c.amax()),
+            false
+        ),
+        "C vs Christoffel: {err:e}"
+    );
     let t = arm.kinetic_energy(q, qd);
-    prop_assert!((t - 0.5 * qd.dot(&(m * qd))).abs() <= 1e-13 * (1.0 + t));
+    prop_assert!(within!(
+        "robot_payload::check_identities:130",
+        (t - 0.5 * qd.dot(&(m * qd))).abs(),
+        1e-13 * (1.0 + t),
+        false
+    ));
     let back = arm.forward_dynamics(q, qd, &tau).unwrap();
-    prop_assert!((back - qdd).amax() <= 1e-9 * (1.0 + qdd.amax()));
+    prop_assert!(within!(
+        "robot_payload::check_identities:132",
+        (back - qdd).amax(),
+        1e-9 * (1.0 + qdd.amax()),
+        false
+    ));
     Ok(())
 }
 
@@ -167,7 +198,7 @@ fn tool() -> Pose {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1000))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1000)))]
 
     /// `½q̇ᵀM_p q̇ − ½q̇ᵀM q̇` is the payload's own kinetic energy, to 1e−13
     /// of the arm's (also with a tool set: `com` stays in the flange frame).
@@ -182,10 +213,10 @@ proptest! {
             let (with_ke, bare_ke) = (ke(&with), ke(&bare));
             let want = payload_kinetic(&bare, &q, &qd, &p);
             let err = ((with_ke - bare_ke) - want).abs();
-            prop_assert!(err <= 1e-13 * (1.0 + with_ke), "ΔT {:e} vs {want:e}: {err:e}", with_ke - bare_ke);
+            prop_assert!(within!("robot_payload::payload_kinetic_energy_is_the_bodys_own:185", err, 1e-13 * (1.0 + with_ke), false), "ΔT {:e} vs {want:e}: {err:e}", with_ke - bare_ke);
             // The body-twist energy agrees too.
             let err = (with.kinetic_energy(&q, &qd) - bare.kinetic_energy(&q, &qd) - want).abs();
-            prop_assert!(err <= 1e-13 * (1.0 + with_ke), "{err:e}");
+            prop_assert!(within!("robot_payload::payload_kinetic_energy_is_the_bodys_own:188", err, 1e-13 * (1.0 + with_ke), false), "{err:e}");
         }
     }
 
@@ -203,11 +234,11 @@ proptest! {
             let mut qm = q;
             qm[i] -= h;
             let fd = (payload_potential(&bare, &qp, &p) - payload_potential(&bare, &qm, &p)) / (2.0 * h);
-            prop_assert!((dg[i] - fd).abs() <= 1e-7 * (1.0 + p.0), "joint {i}: {:e} vs {fd:e}", dg[i]);
+            prop_assert!(within!("robot_payload::payload_gravity_is_gradient_of_its_potential:206", (dg[i] - fd).abs(), 1e-7 * (1.0 + p.0), false), "joint {i}: {:e} vs {fd:e}", dg[i]);
         }
         let du = with.potential_energy(&q) - bare.potential_energy(&q);
         let want = payload_potential(&bare, &q, &p);
-        prop_assert!((du - want).abs() <= 1e-12 * (1.0 + want.abs()), "{du:e} vs {want:e}");
+        prop_assert!(within!("robot_payload::payload_gravity_is_gradient_of_its_potential:210", (du - want).abs(), 1e-12 * (1.0 + want.abs()), false), "{du:e} vs {want:e}");
     }
 
     /// The matrix-form identities still hold with a payload (UR5e through
@@ -226,7 +257,7 @@ proptest! {
         check_identities(&arm4, &q4, &v4, &a4)?;
         let want = payload_kinetic(&bare4, &q4, &v4, &p);
         let dt = arm4.kinetic_energy(&q4, &v4) - bare4.kinetic_energy(&q4, &v4);
-        prop_assert!((dt - want).abs() <= 1e-13 * (1.0 + dt.abs()));
+        prop_assert!(within!("robot_payload::payload_rnea_equals_matrix_form:229", (dt - want).abs(), 1e-13 * (1.0 + dt.abs()), false));
     }
 
     /// The composition rule by hand: the last link with the payload merged
@@ -250,12 +281,12 @@ proptest! {
         let with = bare.with_payload(m, c, i).unwrap();
         let rel = |a: f64, b: f64| (a - b).abs() / (1.0 + b.abs());
         let mm = (with.mass_matrix(&q) - merged.mass_matrix(&q)).amax();
-        prop_assert!(mm <= 1e-13 * (1.0 + merged.mass_matrix(&q).amax()), "M: {mm:e}");
+        prop_assert!(within!("robot_payload::payload_equals_hand_composed_link:253", mm, 1e-13 * (1.0 + merged.mass_matrix(&q).amax()), false), "M: {mm:e}");
         let cq = (with.coriolis_matrix(&q, &qd) * qd - merged.coriolis_matrix(&q, &qd) * qd).amax();
-        prop_assert!(cq <= 1e-13 * (1.0 + (merged.coriolis_matrix(&q, &qd) * qd).amax()), "C q̇: {cq:e}");
+        prop_assert!(within!("robot_payload::payload_equals_hand_composed_link:255", cq, 1e-13 * (1.0 + (merged.coriolis_matrix(&q, &qd) * qd).amax()), false), "C q̇: {cq:e}");
         let g = (with.gravity(&q) - merged.gravity(&q)).amax();
-        prop_assert!(g <= 1e-13 * (1.0 + merged.gravity(&q).amax()), "G: {g:e}");
-        prop_assert!(rel(with.kinetic_energy(&q, &qd), merged.kinetic_energy(&q, &qd)) <= 1e-13);
+        prop_assert!(within!("robot_payload::payload_equals_hand_composed_link:257", g, 1e-13 * (1.0 + merged.gravity(&q).amax()), false), "G: {g:e}");
+        prop_assert!(within!("robot_payload::payload_equals_hand_composed_link:258", rel(with.kinetic_energy(&q, &qd), merged.kinetic_energy(&q, &qd)), 1e-13, false));
     }
 }
 

@@ -62,7 +62,7 @@ fn tooled() -> Vec<(SerialArm<6>, SerialArm<6>, Pose)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(500))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(500)))]
 
     /// The TCP pose is the flange pose times `T`, exactly, from every entry
     /// point (single, combined, `*_at`).
@@ -100,10 +100,10 @@ proptest! {
                 fd.set_column(i, &((xp - xm) / (2.0 * h)));
             }
             let err = (j - fd).amax();
-            prop_assert!(err <= 2e-10, "J_tcp vs FD: {err:e}");
+            prop_assert!(within!("robot_tool::tool_jacobian_matches_log_differences:103", err, 2e-10, false), "J_tcp vs FD: {err:e}");
             let ad = se3::adjoint(&t.inverse()) * bare.body_jacobian(&q);
             let err = (j - ad).amax();
-            prop_assert!(err <= 1e-15, "J_tcp vs Ad J: {err:e}");
+            prop_assert!(within!("robot_tool::tool_jacobian_matches_log_differences:106", err, 1e-15, false), "J_tcp vs Ad J: {err:e}");
         }
     }
 
@@ -122,9 +122,9 @@ proptest! {
             let j_at = |s: f64| arm.body_jacobian(&(q + qd * s));
             let fd = (j_at(-2.0 * h) - j_at(-h) * 8.0 + j_at(h) * 8.0 - j_at(2.0 * h)) / (12.0 * h);
             let err = (jd - fd).amax();
-            prop_assert!(err <= 1e-10, "J̇_tcp vs FD: {err:e}");
+            prop_assert!(within!("robot_tool::tool_jacobian_dot_matches_differences:125", err, 1e-10, false), "J̇_tcp vs FD: {err:e}");
             let ad = se3::adjoint(&t.inverse()) * bare.body_jacobian_dot(&q, &qd);
-            prop_assert!((jd - ad).amax() <= 1e-14, "J̇_tcp vs Ad J̇: {:e}", (jd - ad).amax());
+            prop_assert!(within!("robot_tool::tool_jacobian_dot_matches_differences:127", (jd - ad).amax(), 1e-14, false), "J̇_tcp vs Ad J̇: {:e}", (jd - ad).amax());
         }
     }
 

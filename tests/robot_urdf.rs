@@ -443,7 +443,7 @@ mod no_panic {
     use proptest::prelude::*;
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(300))]
+        #![proptest_config(ProptestConfig::with_cases(crate::common::cases(300)))]
         /// A loaded Panda's methods are finite for finite joints, and its
         /// `J_b` does not read `q₁` even with the general model.
         #[test]

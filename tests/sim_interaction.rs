@@ -491,7 +491,7 @@ fn profile(kind: u8, a: f64, b: f64) -> PushProfile {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: crate::common::cases(24), ..ProptestConfig::default() })]
 
     /// Claim 6: `∫F_extᵀV ≥ −V(0)` in regulation (GIC-1 and GIC-2*), under
     /// a random push together with a random wall (stiffness up to 1e5 N/m,
@@ -529,8 +529,8 @@ proptest! {
         prop_assert!(margin >= -1e-9 * v0, "margin {margin:e}, V(0) {v0:e}");
         // In regulation V*_d = 0, so both port integrals agree.
         let worst = rec.samples.iter().map(|s| (s.port_work - s.port_work_error).abs()).fold(0.0, f64::max);
-        prop_assert!(worst <= 1e-12 * v0);
-        prop_assert!(relative_port_residual(&rec) <= 1e-9);
+        prop_assert!(within!("sim_interaction::wrench:532", worst, 1e-12 * v0, false));
+        prop_assert!(within!("sim_interaction::wrench:533", relative_port_residual(&rec), 1e-9, false));
     }
 }
 

@@ -177,7 +177,7 @@ fn random_home() -> Vector6<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(8))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(8)))]
     /// Random starts and reachable targets away from singularities, 1 s.
     #[test]
     fn random_regulation_and_tracking(
@@ -211,7 +211,7 @@ proptest! {
             let v0 = rec.samples[0].lyapunov;
             prop_assert!(v0 > 1e-3, "V(0) = {}", v0);
             let r = rec.lyapunov_residual() / v0;
-            prop_assert!(r < 1e-6, "residual {:e}", r);
+            prop_assert!(within!("sim_lyapunov::random_regulation_and_tracking:214", r, 1e-6, true), "residual {:e}", r);
         }
     }
 }

@@ -281,7 +281,7 @@ impl gic::sim::WrenchLaw for WithGravity<'_> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(6))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(6)))]
     /// Closed-loop equivariance: from (g_l g₀, g_l g_d(t)) the body follows
     /// g_l g(t), for all three controllers, over 2 s.
     #[test]
@@ -314,7 +314,7 @@ proptest! {
                 worst = worst.max((sm.pose.to_homogeneous() - expect).abs().max());
             }
             // Measured ≤ 3e−12.
-            prop_assert!(worst < 1e-9, "{}: {:e}", name, worst);
+            prop_assert!(within!("sim_rigid_body::closed_loop_is_left_equivariant:317", worst, 1e-9, true), "{}: {:e}", name, worst);
             // The motion is not trivial: the body travels far from g₀.
             let last = a.samples.last().unwrap().pose;
             prop_assert!(se3::log(&(g0.inverse() * last)).norm() > 0.5);

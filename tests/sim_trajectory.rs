@@ -141,7 +141,7 @@ fn constant_pose_is_at_rest() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(256)))]
     #[test]
     fn random_cubics_velocity_and_acceleration(
         a in prop::array::uniform3(-1.5f64..1.5),
@@ -155,9 +155,9 @@ proptest! {
         let t = frac * big_t;
         let d = tr.desired(t);
         let fd_v = group_velocity(&tr, t, 1e-4 * big_t);
-        prop_assert!((d.velocity - fd_v).norm() < 1e-6 * d.velocity.norm().max(1.0));
+        prop_assert!(within!("sim_trajectory::random_cubics_velocity_and_acceleration:158", (d.velocity - fd_v).norm(), 1e-6 * d.velocity.norm().max(1.0), true));
         let fd_a = group_acceleration(&tr, t, 1e-4 * big_t);
-        prop_assert!((d.acceleration - fd_a).norm() < 1e-4 * d.acceleration.norm().max(1.0));
+        prop_assert!(within!("sim_trajectory::random_cubics_velocity_and_acceleration:160", (d.acceleration - fd_a).norm(), 1e-4 * d.acceleration.norm().max(1.0), true));
     }
 }
 

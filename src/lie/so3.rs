@@ -97,7 +97,17 @@ pub(crate) fn exp_with_half_angle(psi: &Vector3<f64>) -> (Rotation3<f64>, f64, f
     let (s, c) = libm::sincos(h);
     // sin(θ/2)/θ = sinc(θ/2)/2, finite at θ = 0.
     let k = 0.5 * series::sinc_with(h, s);
-    let (w, x, y, z) = (c, psi.x * k, psi.y * k, psi.z * k);
+    let m = from_quaternion(c, psi.x * k, psi.y * k, psi.z * k);
+    (Rotation3::from_matrix_unchecked(m), theta, s, c)
+}
+
+/// The rotation of the (not necessarily unit) quaternion `(w, x, y, z)`:
+/// `((w² − ‖v‖²) I + 2vvᵀ + 2w v̂) / ‖q‖²`, with `‖q‖²` summed without
+/// rounding error (Dekker's exact squares), so the result is orthogonal to
+/// a few ulps (`‖RᵀR − I‖₂ ≤ 4ε` measured, `tests/lie_props.rs`) whatever
+/// the quaternion's length. Entries up to 1e150 in magnitude.
+#[inline(always)]
+fn from_quaternion(w: f64, x: f64, y: f64, z: f64) -> Matrix3<f64> {
     let (ww, ew) = exact_square(w);
     let (xx, ex) = exact_square(x);
     let (yy, ey) = exact_square(y);
@@ -117,7 +127,7 @@ pub(crate) fn exp_with_half_angle(psi: &Vector3<f64>) -> (Rotation3<f64>, f64, f
         2.0 * (y * z + w * x),
         ww - xx - yy + zz,
     );
-    (Rotation3::from_matrix_unchecked(m / n2), theta, s, c)
+    m / n2
 }
 
 /// `(a², e)` with `a² = p + e` exactly (Dekker's product, `|a| ≤ 1e150`).
@@ -341,7 +351,15 @@ pub fn project_to_rotation(m: &Matrix3<f64>) -> Result<Rotation3<f64>, GeometryE
     if d < 0.0 {
         u.column_mut(k).neg_mut();
     }
-    Ok(Rotation3::from_matrix_unchecked(u * v_t))
+    // `U Vᵀ` is a product of two SVD factors, each orthogonal only to
+    // rounding: its defect `‖RᵀR − I‖_F` reached 18ε over 2·10⁵ inputs.
+    // Its quaternion, turned back into a matrix with the exactly summed
+    // norm, is orthogonal to a few ulps and moves the result by about that
+    // defect (`proofs-notes/property-margins.md`).
+    let (w, q) = quaternion(&(u * v_t));
+    Ok(Rotation3::from_matrix_unchecked(from_quaternion(
+        w, q.x, q.y, q.z,
+    )))
 }
 
 /// The largest and the middle of three numbers.
