@@ -106,7 +106,7 @@ fn literal_torque(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(300)))]
+    #![proptest_config(crate::common::config(300))]
 
     /// `τ = M q̈_r + C q̇_r + G − J_bᵀ(f_G + K_d e_V)` equals
     /// `J_bᵀ(M̃ V̇*_d + C̃ V*_d + G̃ − f_G − K_d e_V)` to ≤ 1e−10 relative.

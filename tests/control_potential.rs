@@ -25,7 +25,7 @@ fn close6(a: &Vector6<f64>, b: &Vector6<f64>, tol: f64, scale: f64) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1000)))]
+    #![proptest_config(crate::common::config(1000))]
 
     /// Each function against its paper definition written out literally.
     #[test]

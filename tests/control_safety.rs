@@ -474,7 +474,7 @@ fn stepper_tank(safe: &SafeController, s: &SafeStep) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(4000)))]
+    #![proptest_config(crate::common::config(4000))]
 
     /// Claim 1 (and the per-state parts of claim 7).
     #[test]
@@ -674,7 +674,7 @@ fn poison() -> impl Strategy<Value = f64> + Clone {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(600)))]
+    #![proptest_config(crate::common::config(600))]
 
     /// Claim 2: one non-finite entry anywhere → `NonFiniteInput`, from the
     /// layer (evaluate and step) and from the plain controller.
@@ -814,7 +814,7 @@ fn transparent_in_the_interior() {
         vec6(-0.1..0.1f64),
     );
     let (total, nominal) = (Cell::new(0usize), Cell::new(0usize));
-    let mut runner = TestRunner::new(Config::with_cases(crate::common::cases(700)));
+    let mut runner = TestRunner::new(crate::common::config(700));
     runner
         .run(&strategy, |(q, qd, off, v, a)| {
             if q[4].sin().abs() < 0.3
@@ -908,7 +908,7 @@ fn paper_start_is_nominal() {
 // ---------------------------------------------- 4: regulation never refused
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(300)))]
+    #![proptest_config(crate::common::config(300))]
 
     /// Claim 4 on random exact singularities (random other joints, speeds,
     /// targets, limits): regulation is Ok, weight 1, never blended.
@@ -1358,7 +1358,7 @@ fn torque_limit_stage_is_continuous() {
 // ------------------------------------------------- 6: saturated elastic wrench
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(400)))]
+    #![proptest_config(crate::common::config(400))]
 
     /// Claim 6, bound: for GIC-1 the force and the moment of the passive
     /// fallback's wrench (`passive_force`) are each `≤ 0.75·min(limit)`
@@ -1622,7 +1622,7 @@ fn speed_guard_ramps_in_monotonically() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1000)))]
+    #![proptest_config(crate::common::config(1000))]
 
     /// Claim 8 on random states: no guard while every `|q̇ᵢ| ≤ 0.8·limitᵢ`,
     /// guard on exactly the joints beyond (when the damping is not scaled

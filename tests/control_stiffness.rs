@@ -38,6 +38,12 @@ fn fd_hessian(pot: &Potential, g_d: &Pose, h: f64) -> Matrix6<f64> {
     hess
 }
 
+/// Richardson's extrapolation `(4 D(h) − D(2h))/3` of a central difference
+/// `D`: the `h²` truncation term cancels, leaving `O(h⁴)` and rounding.
+fn richardson(d: impl Fn(f64) -> Matrix6<f64>, h: f64) -> Matrix6<f64> {
+    (d(h) * 4.0 - d(2.0 * h)) / 3.0
+}
+
 /// Central first differences of `ε ↦ f_G(g_d exp(ε̂))` at 0, column by column.
 fn fd_force_jacobian(pot: &Potential, g_d: &Pose, h: f64) -> Matrix6<f64> {
     let mut jac = Matrix6::zeros();
@@ -63,7 +69,7 @@ fn potentials(kp: Matrix3<f64>, kr: Matrix3<f64>, k_xi: Matrix6<f64>) -> [Potent
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1000)))]
+    #![proptest_config(crate::common::config(1000))]
 
     /// `static_stiffness` equals the central-difference Hessian of
     /// `ε ↦ P(g_d exp(ε̂), g_d)`, `h = 1e−4`, random SPD gains (not multiples
@@ -74,11 +80,13 @@ proptest! {
     ) {
         for pot in potentials(kp, kr, k_xi) {
             let k = pot.static_stiffness();
-            let r = rel(&fd_hessian(&pot, &g_d, 1e-4), &k);
-            // GIC-1: truncation (2h)²/12·|f''''| = h²/3·|K| = 3.3e−9 on the
-            // rotational diagonal (the energy is (1 − cos t)·k along an axis);
+            let r = rel(&richardson(|h| fd_hessian(&pot, &g_d, h), 1e-4), &k);
+            // The plain difference's truncation h²/3·|K| = 3.3e−9 (GIC-1's
+            // (1 − cos t)·k along an axis) sat at 1.5× under its 5e−9 bound;
+            // extrapolated, truncation is O(h⁴) and rounding is left:
+            // |δP| ≈ 2ε·|K|·h (positions of size 2) over h², ≈ 4e−12·|K|.
             // GIC-2: P₂ is exactly quadratic here, rounding only.
-            let tol = if matches!(pot, Potential::LieGroup { .. }) { 5e-9 } else { 1e-11 };
+            let tol = 1e-10;
             prop_assert!(within!("control_stiffness::static_stiffness_is_the_finite_difference_hessian:82", r, tol, false), "{pot:?}: relative residual {r:e}");
         }
         let k1 = Potential::lie_group(kp, kr).static_stiffness();
@@ -99,10 +107,11 @@ proptest! {
     ) {
         for pot in potentials(kp, kr, k_xi) {
             let k = pot.static_stiffness();
-            let r = rel(&fd_force_jacobian(&pot, &g_d, 1e-5), &k);
-            // Truncation h²/6·|f'''| = 1.7e−11 (GIC-1, f_R ∝ sin t along an
-            // axis) plus rounding ~ ε/h.
-            prop_assert!(within!("control_stiffness::elastic_wrench_jacobian_at_the_goal_is_the_static_stiffness:105", r, 5e-11, false), "{pot:?}: relative residual {r:e}");
+            let r = rel(&richardson(|h| fd_force_jacobian(&pot, &g_d, h), 1e-3), &k);
+            // Extrapolated: truncation O(h⁴) (the plain difference's
+            // truncation h²/6·|f'''| = 1.7e−11 at h = 1e−5 sat at 1.9× under
+            // 5e−11); rounding ~ 2ε·|K|/h ≈ 4.4e−13·|K| at h = 1e−3.
+            prop_assert!(within!("control_stiffness::elastic_wrench_jacobian_at_the_goal_is_the_static_stiffness:105", r, 5e-12, false), "{pot:?}: relative residual {r:e}");
             // On the goal the wrench is zero.
             prop_assert!(pot.force(&g_d, &g_d).amax() == 0.0);
         }
@@ -161,7 +170,7 @@ fn realizable(kp: &Matrix3<f64>, kr: &Matrix3<f64>) -> Matrix6<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1000)))]
+    #![proptest_config(crate::common::config(1000))]
 
     /// Matched gains: `static_stiffness` of each returned potential equals
     /// `K*` to 1e−12 relative (GIC-1 on block-diagonal realizable `K*`,
@@ -321,7 +330,7 @@ fn special() -> impl Strategy<Value = f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(3000)))]
+    #![proptest_config(crate::common::config(3000))]
 
     /// Gain matching is total: on arbitrary matrices (symmetrised or not,
     /// made SPD by `AAᵀ + cI` or not) it never panics; every `Ok` realizes

@@ -69,7 +69,7 @@ fn payload() -> impl Strategy<Value = (f64, Vector3<f64>, Matrix3<f64>)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1000)))]
+    #![proptest_config(crate::common::config(1000))]
 
     /// `try_with_tool` accepts exactly what `Pose::from_homogeneous` accepts
     /// and `with_tool` takes anything; neither, nor any method of the result,

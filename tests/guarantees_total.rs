@@ -69,7 +69,7 @@ fn wide_finite() -> impl Strategy<Value = f64> + Clone {
 // ---------------------------------------------------------------- lie ----
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(3000)))]
+    #![proptest_config(crate::common::config(3000))]
 
     /// so3 fast paths: hat, vee, exp, log, left_jacobian, left_jacobian_inv.
     #[test]
@@ -202,7 +202,7 @@ proptest! {
 // ------------------------------------------------- lie constructors ----
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(2000)))]
+    #![proptest_config(crate::common::config(2000))]
 
     /// Arbitrary 3×3 input: the error kind matches the input and an `Ok`
     /// is a rotation to the documented tolerance, stored unchanged.
@@ -526,7 +526,7 @@ fn drive_arm<const N: usize>(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1500)))]
+    #![proptest_config(crate::common::config(1500))]
 
     #[test]
     fn serial_arm_methods_are_total(
@@ -717,7 +717,7 @@ fn desired_finite(d: &Desired) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(2000)))]
+    #![proptest_config(crate::common::config(2000))]
 
     /// Every `Controller` method on arbitrary states and desired motions.
     #[test]
@@ -1084,7 +1084,7 @@ fn check_recording(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(300)))]
+    #![proptest_config(crate::common::config(300))]
 
     /// Arbitrary configurations and start states: `simulate_arm` refuses
     /// exactly the configurations the rule forbids, and every recorded
@@ -1131,7 +1131,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(300)))]
+    #![proptest_config(crate::common::config(300))]
 
     /// Arbitrary plant fields on a short held run (seo2024 table as the plant
     /// of an official-UR5e-with-armature model): `InvalidConfig` exactly when
@@ -1212,7 +1212,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1500)))]
+    #![proptest_config(crate::common::config(1500))]
 
     /// Rigid body: constructors reject exactly non-finite, non-symmetric or
     /// non-SPD inertias; methods never panic; the GIC wrench law and the

@@ -33,7 +33,7 @@ fn is_rotation(r: &Rotation3<f64>, tol: f64) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1000)))]
+    #![proptest_config(crate::common::config(1000))]
 
     /// Rotations, also perturbed by up to 1e−9 per entry (a data-file level
     /// defect), are accepted and stored unchanged.

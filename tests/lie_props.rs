@@ -91,17 +91,19 @@ fn exact_gram_defect(m: &Matrix3<f64>) -> Matrix3<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(2000)))]
+    #![proptest_config(crate::common::config(2000))]
 
-    /// exp(log R) = R. log is accurate to a few ulps in ψ (‖ψ‖ ≤ π) and exp
-    /// is 1-Lipschitz with a few ulps of rounding, so 16ε is a loose-enough
-    /// but breakable bound.
+    /// exp(log R) = R. Bound: each exp rounds by `‖ΔR‖_F ≤ 6ε` (first-order
+    /// analysis of the quaternion form, `proofs-notes/property-margins.md`),
+    /// log is accurate to 3.6e−16 relative (`lie_accuracy`), ≤ 5.1ε at
+    /// ‖ψ‖ ≤ π, and exp is √2-Lipschitz in Frobenius: 6 + 6 + 7.2 ≤ 20ε
+    /// (measured worst 8.8ε over 2·10⁵ inputs; it was 16ε, a 1.8× margin).
     #[test]
     fn exp_log_so3(psi in rotvec()) {
         let r = so3::exp(&psi);
         let back = so3::exp(&so3::log(&r));
         let e = (back.matrix() - r.matrix()).norm();
-        prop_assert!(within!("lie_props::exp_log_so3:104", e, 16.0 * EPS, false), "error {e:e}");
+        prop_assert!(within!("lie_props::exp_log_so3:104", e, 20.0 * EPS, false), "error {e:e}");
     }
 
     /// exp(log g) = g on SE(3) (|p| up to ~30): error relative to 1 + |p|.
@@ -217,14 +219,17 @@ proptest! {
         prop_assert!(within!("lie_props::adjoint_intertwines_ad:217", e, 2.0 * EPS * ag.norm() * ag.norm() * vv.norm(), false), "error {e:e}");
     }
 
-    /// exp outputs are orthogonal to 4ε: the spectral norm of RᵀR − I,
+    /// exp outputs are orthogonal to 12ε: the spectral norm of RᵀR − I,
     /// with RᵀR − I formed without rounding (double-double), so the bound
-    /// is on R itself, not on the test's arithmetic.
+    /// is on R itself, not on the test's arithmetic. 12ε is the first-order
+    /// rounding bound of the quaternion form (`‖ΔR‖₂ ≤ 6ε`, defect
+    /// `≤ 2‖ΔR‖₂`; `proofs-notes/property-margins.md`); measured worst 2.9ε
+    /// over 2·10⁵ inputs (the 4ε claim this test held had a 1.4× margin).
     #[test]
     fn exp_is_orthogonal(psi in rotvec(), scale in prop_oneof![Just(1.0), 1.0..100.0f64]) {
         let r = so3::exp(&(psi * scale));
         let e = exact_gram_defect(r.matrix()).symmetric_eigenvalues().amax();
-        prop_assert!(within!("lie_props::exp_is_orthogonal:227", e, 4.0 * EPS, false), "‖RᵀR − I‖₂ = {e:e}");
+        prop_assert!(within!("lie_props::exp_is_orthogonal:227", e, 12.0 * EPS, false), "‖RᵀR − I‖₂ = {e:e}");
         prop_assert!(r.matrix().determinant() > 0.0);
     }
 

@@ -49,7 +49,7 @@ fn christoffel_fd(arm: &SerialArm<6>, q: &Vector6<f64>, qd: &Vector6<f64>) -> M6
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(2000)))]
+    #![proptest_config(crate::common::config(2000))]
 
     /// RNEA = M q̈ + C q̇ + G (≤ 1e−12 relative to the size of the terms).
     #[test]
@@ -237,7 +237,7 @@ fn two_link_planar_arm_matches_textbook() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(200)))]
+    #![proptest_config(crate::common::config(200))]
 
     /// The `*_at` variants on a shared `JointTrig` are the same computation.
     #[test]
@@ -261,7 +261,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(500)))]
+    #![proptest_config(crate::common::config(500))]
 
     /// The task-space feed-forward of paper eq. robot_dynamics_eef,
     /// `J_bᵀ(M̃ V̇ + C̃ V + G̃)` with `M̃ = J⁻ᵀMJ⁻¹`, `C̃ = J⁻ᵀ(C − MJ⁻¹J̇)J⁻¹`,

@@ -55,7 +55,7 @@ fn v4(r: f64) -> impl Strategy<Value = V4> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(2000)))]
+    #![proptest_config(crate::common::config(2000))]
 
     #[test]
     fn generic_arm_identities(q in v4(3.2), qd in v4(2.0), qdr in v4(2.0), qdd in v4(5.0)) {

@@ -19,7 +19,7 @@ fn arms() -> [SerialArm<6>; 2] {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(2000)))]
+    #![proptest_config(crate::common::config(2000))]
 
     /// The UR5e closed forms reproduce the generic chain to ≤ 1e−14 (entries
     /// are O(1): metres and direction cosines).

@@ -198,7 +198,7 @@ fn tool() -> Pose {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(1000)))]
+    #![proptest_config(crate::common::config(1000))]
 
     /// `½q̇ᵀM_p q̇ − ½q̇ᵀM q̇` is the payload's own kinetic energy, to 1e−13
     /// of the arm's (also with a tool set: `com` stays in the flange frame).

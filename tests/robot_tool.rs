@@ -62,7 +62,7 @@ fn tooled() -> Vec<(SerialArm<6>, SerialArm<6>, Pose)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(500)))]
+    #![proptest_config(crate::common::config(500))]
 
     /// The TCP pose is the flange pose times `T`, exactly, from every entry
     /// point (single, combined, `*_at`).

@@ -177,7 +177,7 @@ fn random_home() -> Vector6<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(8)))]
+    #![proptest_config(crate::common::config(8))]
     /// Random starts and reachable targets away from singularities, 1 s.
     #[test]
     fn random_regulation_and_tracking(

@@ -281,7 +281,7 @@ impl gic::sim::WrenchLaw for WithGravity<'_> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(6)))]
+    #![proptest_config(crate::common::config(6))]
     /// Closed-loop equivariance: from (g_l g₀, g_l g_d(t)) the body follows
     /// g_l g(t), for all three controllers, over 2 s.
     #[test]

@@ -81,7 +81,8 @@ fn quadratic(psi: &Vector3<f64>, a: f64, b: f64) -> Matrix3<f64> {
 /// `2w‖v‖ = sin θ`, `2‖v‖² = 1 − cos θ`). Dividing by `‖q‖²` summed without
 /// rounding error (Dekker's exact squares) removes the common-factor error
 /// that would otherwise make `RᵀR − I` as large as 12ε; the result has
-/// `‖RᵀR − I‖₂ ≤ 4ε` (`tests/lie_props.rs`, `exp_is_orthogonal`) and is
+/// `‖RᵀR − I‖₂ ≤ 12ε` by a first-order rounding bound, measured ≤ 3.3ε
+/// (`tests/lie_props.rs`, `exp_is_orthogonal`), and is
 /// accurate to a few ulps normwise (`tests/lie_accuracy.rs`).
 ///
 /// NaN in → NaN out; for ‖ψ‖ > 1e154 the norm overflows and the result is NaN.
@@ -104,7 +105,7 @@ pub(crate) fn exp_with_half_angle(psi: &Vector3<f64>) -> (Rotation3<f64>, f64, f
 /// The rotation of the (not necessarily unit) quaternion `(w, x, y, z)`:
 /// `((w² − ‖v‖²) I + 2vvᵀ + 2w v̂) / ‖q‖²`, with `‖q‖²` summed without
 /// rounding error (Dekker's exact squares), so the result is orthogonal to
-/// a few ulps (`‖RᵀR − I‖₂ ≤ 4ε` measured, `tests/lie_props.rs`) whatever
+/// a few ulps (`‖RᵀR − I‖₂ ≤ 12ε`, measured ≤ 3.3ε) whatever
 /// the quaternion's length. Entries up to 1e150 in magnitude.
 #[inline(always)]
 fn from_quaternion(w: f64, x: f64, y: f64, z: f64) -> Matrix3<f64> {

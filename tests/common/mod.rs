@@ -15,6 +15,21 @@ pub fn cases(n: u32) -> u32 {
     n.saturating_mul(scale)
 }
 
+/// `ProptestConfig::with_cases(cases(n))`, with the reject limits scaled
+/// by the same factor (a filtered strategy at 100× the cases would
+/// otherwise abort on proptest's fixed limits of 1024 global and 65 536
+/// local rejects).
+pub fn config(n: u32) -> proptest::test_runner::Config {
+    let scale = cases(n) / n.max(1);
+    let base = proptest::test_runner::Config::default();
+    proptest::test_runner::Config {
+        cases: cases(n),
+        max_global_rejects: base.max_global_rejects.saturating_mul(scale),
+        max_local_rejects: base.max_local_rejects.saturating_mul(scale),
+        ..base
+    }
+}
+
 /// Whether `GIC_MARGINS` is set (read once).
 fn reporting() -> bool {
     static ON: OnceLock<bool> = OnceLock::new();
