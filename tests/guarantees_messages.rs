@@ -9,7 +9,7 @@ use gic::control::{
     Limits, Posture, Potential, SafeController,
 };
 use gic::nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector6};
-use gic::robot::{RobotError, SerialArm, UrdfErrorKind};
+use gic::robot::{ModelError, RobotError, SerialArm, UrdfErrorKind};
 
 const PANDA: &str = include_str!("data/panda.urdf");
 
@@ -52,6 +52,25 @@ fn every_message_names_input_index_value_and_what_is_accepted() {
         "<child link=\"panda_lnk4\"/>",
         1,
     );
+    let j4_limit =
+        "<limit effort=\"87.0\" lower=\"-3.0718\" upper=\"-0.0698\" velocity=\"2.175\"/>";
+    let mimic = PANDA.replacen(
+        j4_limit,
+        &format!("{j4_limit}\n        <mimic joint=\"panda_joint3\" multiplier=\"1\"/>"),
+        1,
+    );
+    let degrees = PANDA.replacen(
+        "<limit effort=\"87.0\" lower=\"-2.8973\" upper=\"2.8973\" velocity=\"2.175\"/>",
+        "<limit effort=\"87.0\" lower=\"-166\" upper=\"166\" velocity=\"2.175\"/>",
+        1,
+    );
+    let no_effort = PANDA.replacen(
+        "<limit effort=\"87.0\" lower=\"-1.7628\"",
+        "<limit lower=\"-1.7628\"",
+        1,
+    );
+    let no_effort_arm =
+        SerialArm::<7>::from_urdf(&no_effort, "panda_link0", "panda_link8").unwrap();
     let mut q_nan = q0;
     q_nan[3] = f64::NAN;
     let mut moving = hold;
@@ -104,6 +123,79 @@ fn every_message_names_input_index_value_and_what_is_accepted() {
                 "link `panda_lnk4`".into(),
                 "nearest: `panda_link4`".into(),
             ],
+        ),
+        (
+            "URDF: a mimic joint on the chain",
+            urdf7(&mimic, "panda_link0", "panda_link8"),
+            vec![
+                format!(
+                    "URDF line {}",
+                    line_of(&mimic, "<mimic joint=\"panda_joint3\"")
+                ),
+                "joint `panda_joint4`".into(),
+                "a <mimic> joint is on the chain".into(),
+                "it mimics `panda_joint3`".into(),
+            ],
+        ),
+        (
+            "URDF: a revolute range in degrees",
+            urdf7(&degrees, "panda_link0", "panda_link8"),
+            vec![
+                format!("URDF line {}", line_of(&degrees, "lower=\"-166\"")),
+                "joint `panda_joint1`".into(),
+                "[-166, 166] rad is wider than ±4π: degrees?".into(),
+                "type=\"continuous\"".into(),
+            ],
+        ),
+        (
+            "URDF: a file path given as the XML text",
+            urdf7("robots/panda.urdf", "panda_link0", "panda_link8"),
+            vec![
+                "`robots/panda.urdf`".into(),
+                "this looks like a file path".into(),
+                "SerialArm::from_urdf_file".into(),
+            ],
+        ),
+        (
+            "URDF: a base link not in the file suggests the chains' roots",
+            urdf7(PANDA, "base_link", "panda_link8"),
+            vec![
+                format!(
+                    "URDF line {}",
+                    line_of(PANDA, "<link name=\"panda_link0\">")
+                ),
+                "link `base_link`".into(),
+                "`panda_link0` (root, this line)".into(),
+            ],
+        ),
+        (
+            "URDF: a file that cannot be read",
+            match SerialArm::<7>::from_urdf_file(
+                "/no/such/dir/panda.urdf",
+                "panda_link0",
+                "panda_link8",
+            ) {
+                Err(e) => e.to_string(),
+                Ok(_) => panic!("accepted"),
+            },
+            vec![
+                "URDF file `/no/such/dir/panda.urdf`: cannot be read".into(),
+                "not found".into(),
+            ],
+        ),
+        (
+            "safety: a URDF joint without `effort` (loaded as +∞)",
+            err(Limits::<7>::from_arm(&no_effort_arm)).to_string(),
+            vec![
+                "torque limit".into(),
+                "joint index 1 (0-based): inf".into(),
+                "without `effort`".into(),
+            ],
+        ),
+        (
+            "safety: limits from an arm that has none",
+            err(Limits::<6>::from_arm(&arm)).to_string(),
+            vec!["the arm has no joint limits".into(), "Limits::new".into()],
         ),
         (
             "control: a NaN joint position",
@@ -183,12 +275,55 @@ fn every_message_names_input_index_value_and_what_is_accepted() {
             vec!["posture q_n entry 5 (0-based) is inf (rad)".into()],
         ),
         (
-            "safety: a control period in milliseconds",
+            "safety: a control rate in hertz given as the period",
             err(SafeController::new_unchecked(c, Limits::ur5e(), 1000.0)).to_string(),
             vec![
-                "control period (s".into(),
+                "bad control period: 1000 s".into(),
                 "at most 0.1 s".into(),
-                ": 1000".into(),
+                "did you mean 0.001 s (1000 Hz)?".into(),
+            ],
+        ),
+        (
+            "safety: a control period in milliseconds",
+            err(SafeController::new_unchecked(c, Limits::ur5e(), 1.0)).to_string(),
+            vec![
+                "bad control period: 1 s".into(),
+                "did you mean 0.001 s (1 ms)?".into(),
+            ],
+        ),
+        (
+            "safety: a period that is milliseconds or hertz",
+            err(SafeController::new_unchecked(c, Limits::ur5e(), 50.0)).to_string(),
+            vec!["did you mean 0.05 s (50 ms) or 0.02 s (50 Hz)?".into()],
+        ),
+        (
+            "safety: a zero control period",
+            err(SafeController::new_unchecked(c, Limits::ur5e(), 0.0)).to_string(),
+            vec![
+                "bad control period: 0 s".into(),
+                "must be finite and > 0".into(),
+            ],
+        ),
+        (
+            "safety: a negative control period",
+            err(SafeController::new_unchecked(c, Limits::ur5e(), -0.001)).to_string(),
+            vec![
+                "bad control period: -0.001 s".into(),
+                "must be finite and > 0".into(),
+            ],
+        ),
+        (
+            "safety: a negative armature (the unchecked with_armature)",
+            err(SafeController::new(
+                c,
+                Limits::ur5e(),
+                0.001,
+                &SerialArm::ur5e().with_armature(&Vector6::new(0.1, 0.1, -0.1, 0.1, 0.1, 0.1)),
+            ))
+            .to_string(),
+            vec![
+                "the arm model is not physical".into(),
+                "joint 2: armature must be non-negative, got -0.1".into(),
             ],
         ),
         (
@@ -221,8 +356,18 @@ fn every_message_names_input_index_value_and_what_is_accepted() {
             }
         }
     }
+    // No hint that does not fit: a zero or negative period is not a unit slip.
+    for (what, message, _) in &rows {
+        if what.contains("zero control period") || what.contains("negative control period") {
+            if message.contains("did you mean") {
+                failures.push(format!(
+                    "{what}: a unit hint for a non-positive period: {message}"
+                ));
+            }
+        }
+    }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    assert_eq!(rows.len(), 15);
+    assert_eq!(rows.len(), 27);
 }
 
 /// The structured errors carry the same facts as their text: a caller can
@@ -276,6 +421,15 @@ fn the_fields_carry_what_the_text_says() {
             assert!(e.detail().starts_with("`panda_link8`"), "{e}");
             assert_eq!(e.name.as_str(), "panda_link9");
             assert!(std::mem::size_of::<RobotError>() <= 120);
+        }
+        other => panic!("{other:?}"),
+    }
+    // A negative armature is named with its joint and value, before the
+    // arm is measured (it used to come out as ArmTooLight at period 0).
+    let light = SerialArm::ur5e().with_armature(&Vector6::new(0.1, 0.1, 0.1, 0.1, -0.1, f64::NAN));
+    match SafeController::new(gic1(), Limits::ur5e(), 0.001, &light).err() {
+        Some(ControlError::InvalidArm(ModelError::NegativeArmature { link: 4, value })) => {
+            assert_eq!(value, -0.1)
         }
         other => panic!("{other:?}"),
     }

@@ -443,7 +443,7 @@ mod no_panic {
     use proptest::prelude::*;
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(crate::common::cases(300)))]
+        #![proptest_config(crate::common::config(300))]
         /// A loaded Panda's methods are finite for finite joints, and its
         /// `J_b` does not read `q₁` even with the general model.
         #[test]
@@ -520,5 +520,138 @@ fn tool_armature_and_length_on_a_urdf_arm() {
             b.forward_dynamics(&q, &qd, &qdd).unwrap(),
         );
         assert!(rel(&ta, &tb) < 1e-12);
+    }
+}
+
+/// Moving joints off the chain are listed on the loaded arm (frozen at 0);
+/// a mimic joint is refused on the chain but accepted off it (the Panda's
+/// second finger mimics the first); the file's roots and leaves are listed;
+/// the file can be read by path.
+#[test]
+fn frozen_joints_mimic_chain_ends_and_files() {
+    use gic::robot::urdf::chain_ends;
+    let names = |a: &SerialArm<7>| -> Vec<String> {
+        a.frozen_joints()
+            .names()
+            .iter()
+            .map(|n| n.as_str().to_string())
+            .collect()
+    };
+    for tip in ["panda_link7", "panda_link8", "panda_hand"] {
+        let arm = SerialArm::<7>::from_urdf(PANDA, "panda_link0", tip).unwrap();
+        assert_eq!(
+            names(&arm),
+            ["panda_finger_joint1", "panda_finger_joint2"],
+            "{tip}"
+        );
+        assert_eq!(arm.frozen_joints().count(), 2);
+    }
+    // Cut the fingers off: nothing is frozen.
+    let end = PANDA.find("    <joint name=\"panda_hand_joint\"").unwrap();
+    let stripped = format!("{}</robot>\n", &PANDA[..end]);
+    let bare = SerialArm::<7>::from_urdf(&stripped, "panda_link0", "panda_link8").unwrap();
+    assert!(bare.frozen_joints().is_empty());
+    let ur5e = SerialArm::<6>::from_urdf(UR5E, "base", "flange").unwrap();
+    assert!(ur5e.frozen_joints().is_empty() && SerialArm::ur5e().frozen_joints().is_empty());
+    // More frozen joints than names kept: all are counted.
+    let mut many = stripped.replace("</robot>\n", "");
+    for k in 0..11 {
+        many.push_str(&format!(
+            "<link name=\"extra{k}\"/><joint name=\"extra_joint{k}\" type=\"revolute\"><parent link=\"panda_link{}\"/><child link=\"extra{k}\"/><limit effort=\"1\" velocity=\"1\" lower=\"-1\" upper=\"1\"/></joint>\n",
+            1 + k % 7
+        ));
+    }
+    many.push_str("</robot>\n");
+    let arm = SerialArm::<7>::from_urdf(&many, "panda_link0", "panda_link8").unwrap();
+    assert_eq!(arm.frozen_joints().count(), 11);
+    assert_eq!(arm.frozen_joints().names().len(), 8);
+
+    // A mimic joint on the chain: refused, naming it and the line of <mimic>.
+    let with_mimic = PANDA.replacen(
+        "<joint name=\"panda_joint2\" type=\"revolute\">",
+        "<joint name=\"panda_joint2\" type=\"revolute\">\n        <mimic joint=\"panda_joint1\"/>",
+        1,
+    );
+    let e = urdf_err::<7>(&with_mimic, "panda_link0", "panda_link8");
+    assert_eq!(e.kind, UrdfErrorKind::MimicJoint);
+    assert_eq!(
+        (e.name.as_str(), e.detail()),
+        ("panda_joint2", "panda_joint1")
+    );
+    assert_eq!(
+        e.line,
+        line_of(&with_mimic, "<mimic joint=\"panda_joint1\"/>")
+    );
+    // A chain that ends before it loads.
+    assert!(SerialArm::<1>::from_urdf(&with_mimic, "panda_link0", "panda_link1").is_ok());
+
+    // Degrees: refused beyond ±4π; ±2π (UR's multi-turn joints) accepted.
+    let deg = UR5E.replacen("lower=\"-6.283185307179586\"", "lower=\"-360\"", 1);
+    assert_ne!(deg, UR5E);
+    let e = urdf_err::<6>(&deg, "base", "flange");
+    assert!(matches!(e.kind, UrdfErrorKind::RangeTooWide { lower, .. } if lower == -360.0));
+    let tp = std::f64::consts::TAU;
+    let wide = PANDA.replacen(
+        "lower=\"-2.8973\" upper=\"2.8973\"",
+        &format!("lower=\"{}\" upper=\"{}\"", -2.0 * tp, 2.0 * tp),
+        1,
+    );
+    assert!(SerialArm::<7>::from_urdf(&wide, "panda_link0", "panda_link8").is_ok());
+    let wider = PANDA.replacen(
+        "lower=\"-2.8973\" upper=\"2.8973\"",
+        "lower=\"-12.6\" upper=\"1\"",
+        1,
+    );
+    let e = urdf_err::<7>(&wider, "panda_link0", "panda_link8");
+    assert_eq!(
+        e.kind,
+        UrdfErrorKind::RangeTooWide {
+            lower: -12.6,
+            upper: 1.0
+        }
+    );
+
+    // Roots and leaves.
+    let ends = chain_ends(PANDA).unwrap();
+    assert_eq!(ends.roots, ["panda_link0"]);
+    let mut leaves = ends.leaves.clone();
+    leaves.sort();
+    assert_eq!(
+        leaves,
+        ["panda_hand_tcp", "panda_leftfinger", "panda_rightfinger"]
+    );
+    let ends = chain_ends(UR5E).unwrap();
+    assert_eq!((ends.roots.len(), ends.leaves.len()), (1, 1));
+    assert!(SerialArm::<6>::from_urdf(UR5E, &ends.roots[0], &ends.leaves[0]).is_ok());
+    assert!(chain_ends("<robot><link name=\"a\"/><link name=\"a\"/></robot>").is_err());
+
+    // A path where the text is expected; and the file read by path.
+    for path in [
+        "tests/data/panda.urdf",
+        "panda.URDF",
+        "C:\\robots\\arm.xml",
+        " ./x ",
+    ] {
+        let e = urdf_err::<7>(path, "panda_link0", "panda_link8");
+        assert_eq!(
+            (e.kind, e.subject),
+            (UrdfErrorKind::LooksLikePath, UrdfSubject::File),
+            "{path}"
+        );
+    }
+    assert_eq!(urdf_err::<7>("not xml", "a", "b").kind, UrdfErrorKind::Xml);
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/panda.urdf");
+    let from_file = SerialArm::<7>::from_urdf_file(path, "panda_link0", "panda_link8").unwrap();
+    let from_text = SerialArm::<7>::from_urdf(PANDA, "panda_link0", "panda_link8").unwrap();
+    assert_eq!(from_file, from_text);
+    match SerialArm::<7>::from_urdf_file("/no/such.urdf", "panda_link0", "panda_link8") {
+        Err(RobotError::Urdf(e)) => {
+            assert_eq!(
+                (e.kind, e.subject),
+                (UrdfErrorKind::Unreadable, UrdfSubject::File)
+            );
+            assert_eq!(e.name.as_str(), "/no/such.urdf");
+        }
+        other => panic!("{other:?}"),
     }
 }

@@ -203,6 +203,12 @@ pub enum ControlError {
         /// The longest period (s) at which the arm is usable as it is.
         period: f64,
     },
+    /// The arm model given to [`SafeController::new`](super::SafeController::new)
+    /// is not physical: a negative (or NaN) armature from the unchecked
+    /// [`SerialArm::with_armature`](crate::robot::SerialArm::with_armature)
+    /// ([`ModelError::NegativeArmature`](crate::robot::ModelError::NegativeArmature),
+    /// with the joint and the value). Fix the model; no layer is built.
+    InvalidArm(crate::robot::ModelError),
     /// All inputs were finite but the torque overflowed (velocities or gains
     /// of absurd size). Also returned by `lyapunov`, `dissipation_rate` and
     /// `lyapunov_rate` when their value overflows. Stop the arm; the
@@ -244,9 +250,7 @@ impl fmt::Display for LimitField {
             Self::Torque => "torque limit (N·m, finite, > 0)",
             Self::JointSpeed => "joint-speed limit (rad/s, finite, > 0)",
             Self::TorqueRate => "torque-rate limit (N·m/s, finite, > 0)",
-            Self::Period => {
-                "control period (s, finite, > 0 and at most 0.1 s: 1000 means 1000 s, not 1 ms)"
-            }
+            Self::Period => "control period (s, finite, > 0 and at most 0.1 s)",
             Self::Saturation => "saturation energy or elastic wrench bound (finite, > 0)",
             Self::StiffnessScale => "stiffness scale (in (0, 1])",
             Self::SamplingMargin => "sampled-loop margin (in (0, 2))",
@@ -304,6 +308,34 @@ impl fmt::Display for ControlError {
                 "{input} entry {index} (0-based) is {value}: every input must be finite"
             ),
             Self::InvalidTarget(e) => write!(f, "desired rotation rejected: {e}"),
+            Self::BadLimit {
+                what: LimitField::Period,
+                value,
+                ..
+            } => period_message(f, *value),
+            Self::BadLimit {
+                what: what @ (LimitField::Torque | LimitField::JointSpeed),
+                joint: Some(j),
+                value,
+            } if *value == f64::INFINITY => {
+                let attribute = if *what == LimitField::Torque {
+                    "effort"
+                } else {
+                    "velocity"
+                };
+                write!(
+                    f,
+                    "bad {what} at joint index {j} (0-based): inf, as a URDF <limit> without `{attribute}` (or a joint without <limit>) loads: give `{attribute}` in the file, or the limits to Limits::new"
+                )
+            }
+            Self::BadLimit {
+                what: LimitField::Torque,
+                joint: None,
+                ..
+            } => write!(
+                f,
+                "the arm has no joint limits (it was not loaded from a URDF file): give them to Limits::new"
+            ),
             Self::BadLimit { what, joint, value } => match joint {
                 Some(j) => write!(f, "bad {what} at joint index {j} (0-based): {value}"),
                 None => write!(f, "bad {what}: {value}"),
@@ -325,6 +357,7 @@ impl fmt::Display for ControlError {
                 f,
                 "the arm is too light for this control period: the sampled loop would cut K_d to {damping_scale:.3} of itself somewhere in the workspace (joint {joint}, 0-based, is the lightest for its torque); add armature of at least {armature:.3e} kg·m² on every joint, or use a control period of at most {period:.3e} s"
             ),
+            Self::InvalidArm(e) => write!(f, "the arm model is not physical: {e} (kg·m²)"),
             Self::NonFiniteTorque => write!(f, "the computed torque is not finite"),
         }
     }
@@ -332,6 +365,34 @@ impl fmt::Display for ControlError {
 
 #[cfg(feature = "std")]
 impl std::error::Error for ControlError {}
+
+/// The message of a refused control period, with a hint that fits the
+/// value: NaN, ±∞, 0 and negatives get the plain rule; a period above
+/// [`MAX_CONTROL_PERIOD`] is taken for milliseconds typed as seconds
+/// (`v/1000` s, while that is within the bound) or for a rate in hertz
+/// (`1/v` s, for `v ≥ 10`), and the period meant is suggested.
+fn period_message(f: &mut fmt::Formatter<'_>, value: f64) -> fmt::Result {
+    if value.is_nan() || value <= 0.0 || value.is_infinite() {
+        return write!(
+            f,
+            "bad control period: {value} s (it must be finite and > 0, e.g. 0.001 for 1 kHz)"
+        );
+    }
+    write!(
+        f,
+        "bad control period: {value} s (it must be at most {MAX_CONTROL_PERIOD} s)"
+    )?;
+    let ms = value / 1000.0;
+    let hz = 1.0 / value;
+    match (ms <= MAX_CONTROL_PERIOD, value >= 10.0) {
+        (true, true) => write!(
+            f,
+            "; did you mean {ms} s ({value} ms) or {hz} s ({value} Hz)?"
+        ),
+        (true, false) => write!(f, "; did you mean {ms} s ({value} ms)?"),
+        (false, _) => write!(f, "; did you mean {hz} s ({value} Hz)?"),
+    }
+}
 
 /// Longest control period [`SafeController::new`](super::SafeController::new)
 /// accepts (s): 10 Hz. Far slower than any torque loop (500 Hz to 1 kHz);

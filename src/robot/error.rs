@@ -261,6 +261,12 @@ fn cut(s: &str, max: usize) -> &str {
 }
 
 impl UrdfName {
+    /// The empty name.
+    pub const EMPTY: Self = Self {
+        buf: [0; 64],
+        len: 0,
+    };
+
     /// `s`, cut to at most 64 bytes at a character boundary.
     pub fn new(s: &str) -> Self {
         Self::with_detail(s, "")
@@ -323,6 +329,9 @@ pub enum UrdfSubject {
     Joint,
     /// The XML parser's message.
     Parser,
+    /// A file path ([`SerialArm::from_urdf_file`](super::SerialArm::from_urdf_file)),
+    /// or the start of a text that looks like one.
+    File,
 }
 
 /// Why a URDF file was rejected (inside [`UrdfError`]).
@@ -394,6 +403,27 @@ pub enum UrdfErrorKind {
     },
     /// A link's principal moments violate the triangle inequality.
     TriangleInequality,
+    /// A joint on the chain has a `<mimic>` element: its angle is a function
+    /// of another joint's, which the serial model cannot express (loading it
+    /// as an independent joint would give the wrong kinematics).
+    /// [`UrdfError::detail`] holds the joint it mimics.
+    MimicJoint,
+    /// A revolute joint's range reaches beyond `±4π` rad: almost surely
+    /// degrees written as radians (URDF limits are in radians; a joint
+    /// without position limits is `type="continuous"`).
+    RangeTooWide {
+        /// `lower` as written (rad).
+        lower: f64,
+        /// `upper` as written (rad).
+        upper: f64,
+    },
+    /// The text given as URDF is a file path, not XML (the name holds its
+    /// start): read the file first, or call
+    /// [`SerialArm::from_urdf_file`](super::SerialArm::from_urdf_file).
+    LooksLikePath,
+    /// The file could not be read ([`SerialArm::from_urdf_file`](super::SerialArm::from_urdf_file));
+    /// the name holds the path, [`UrdfError::detail`] the reason.
+    Unreadable,
 }
 
 /// A rejected URDF file: what is wrong, where (the 1-based line of the
@@ -456,18 +486,43 @@ impl fmt::Display for UrdfErrorKind {
             Self::TriangleInequality => {
                 write!(f, "principal moments violate the triangle inequality")
             }
+            Self::MimicJoint => write!(
+                f,
+                "a <mimic> joint is on the chain (its angle follows another joint's; the serial model has independent joints only)"
+            ),
+            Self::RangeTooWide { lower, upper } => write!(
+                f,
+                "the range [{lower}, {upper}] rad is wider than ±4π: degrees? URDF limits are in radians (a joint without limits is type=\"continuous\")"
+            ),
+            Self::LooksLikePath => write!(
+                f,
+                "this looks like a file path, not URDF text: read the file first, or use SerialArm::from_urdf_file"
+            ),
+            Self::Unreadable => write!(f, "the file cannot be read"),
         }
     }
 }
 
 impl fmt::Display for UrdfError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.subject == UrdfSubject::File {
+            return match self.kind {
+                UrdfErrorKind::Unreadable => write!(
+                    f,
+                    "URDF file `{}`: cannot be read: {}",
+                    self.name,
+                    self.detail()
+                ),
+                kind => write!(f, "URDF text `{}`: {kind}", self.name),
+            };
+        }
         write!(f, "URDF line {}: ", self.line)?;
         match self.subject {
             UrdfSubject::None => {}
             UrdfSubject::Link => write!(f, "link `{}`: ", self.name)?,
             UrdfSubject::Joint => write!(f, "joint `{}`: ", self.name)?,
             UrdfSubject::Parser => return write!(f, "{}: {}", self.kind, self.name),
+            UrdfSubject::File => {}
         }
         match self.kind {
             UrdfErrorKind::UnknownJointType => write!(
@@ -479,6 +534,12 @@ impl fmt::Display for UrdfError {
             UrdfErrorKind::MissingLink if !self.detail().is_empty() => write!(
                 f,
                 "no <link> has this name; the nearest: {}",
+                self.detail()
+            ),
+            UrdfErrorKind::MimicJoint => write!(
+                f,
+                "{} (it mimics `{}`): refused; end the chain before it, or model the coupling yourself",
+                self.kind,
                 self.detail()
             ),
             kind => write!(f, "{kind}"),

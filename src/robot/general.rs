@@ -17,6 +17,7 @@
 
 use nalgebra::{SVector, Vector3};
 
+use super::error::UrdfName;
 use super::spatial::{rz_t, ChainStep, Inertia, Placement};
 use super::{DhLink, Geometry, SerialArm};
 
@@ -32,6 +33,54 @@ pub struct JointLimit {
     /// Torque bound `|τ| ≤ effort` (N·m); `f64::INFINITY` when the file
     /// gives none.
     pub effort: f64,
+}
+
+/// The moving joints of a URDF file that are not on the loaded chain but
+/// hang from it (side branches such as fingers, and joints below the tip):
+/// the loader freezes each at `q = 0` and lumps what hangs from it into the
+/// chain link it hangs from ([`SerialArm::frozen_joints`]). Up to
+/// [`FrozenJoints::CAPACITY`] names are kept (stored inline, no allocation);
+/// [`FrozenJoints::count`] is the full number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrozenJoints {
+    names: [UrdfName; FrozenJoints::CAPACITY],
+    stored: usize,
+    count: usize,
+}
+
+impl FrozenJoints {
+    /// How many names are kept.
+    pub const CAPACITY: usize = 8;
+
+    pub(crate) const NONE: Self = Self {
+        names: [UrdfName::EMPTY; Self::CAPACITY],
+        stored: 0,
+        count: 0,
+    };
+
+    #[cfg_attr(not(feature = "urdf"), allow(dead_code))]
+    pub(crate) fn push(&mut self, name: &str) {
+        if self.stored < Self::CAPACITY {
+            self.names[self.stored] = UrdfName::new(name);
+            self.stored += 1;
+        }
+        self.count += 1;
+    }
+
+    /// The number of frozen joints (0 for an arm not read from a URDF file).
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// Whether no joint was frozen.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// The first [`FrozenJoints::CAPACITY`] frozen joints' names, in file order.
+    pub fn names(&self) -> &[UrdfName] {
+        &self.names[..self.stored]
+    }
 }
 
 /// The general chain's constant geometry.
@@ -80,6 +129,7 @@ impl<const N: usize> SerialArm<N> {
         steps: [Placement; N],
         body: [Inertia; N],
         limits: Option<[JointLimit; N]>,
+        frozen: FrozenJoints,
     ) -> Self {
         let chain = GeneralChain {
             steps: steps.map(|s| ChainStep::new(&s)),
@@ -98,6 +148,7 @@ impl<const N: usize> SerialArm<N> {
             tool: None,
             payload: None,
             limits,
+            frozen,
         }
     }
 
@@ -106,6 +157,22 @@ impl<const N: usize> SerialArm<N> {
     /// layer, use [`SerialArm::limit_arrays`].
     pub fn joint_limits(&self) -> Option<&[JointLimit; N]> {
         self.limits.as_ref()
+    }
+
+    /// The moving joints of the URDF file that hang from the chain but are
+    /// not on it (a gripper's fingers, say): frozen at `q = 0`, their links
+    /// lumped into the chain link they hang from. Empty for an arm built
+    /// from a DH table.
+    ///
+    /// ```
+    /// use gic::robot::SerialArm;
+    /// let xml = include_str!("../../tests/data/panda.urdf");
+    /// let arm = SerialArm::<7>::from_urdf(xml, "panda_link0", "panda_link8").unwrap();
+    /// let names: Vec<&str> = arm.frozen_joints().names().iter().map(|n| n.as_str()).collect();
+    /// assert_eq!(names, ["panda_finger_joint1", "panda_finger_joint2"]);
+    /// ```
+    pub fn frozen_joints(&self) -> &FrozenJoints {
+        &self.frozen
     }
 
     /// The joint limits as plain arrays `(lower, upper, velocity, effort)`

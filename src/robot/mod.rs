@@ -105,14 +105,14 @@ pub use error::{
     UrdfName, UrdfSubject,
 };
 use general::GeneralChain;
-pub use general::JointLimit;
+pub use general::{FrozenJoints, JointLimit};
 pub use kinematics::JointTrig;
 use spatial::{DhGeom, Inertia};
 pub use tool::Payload;
 use tool::ToolFrame;
 pub use ur5e::{DhParameter, NearMiss};
 #[cfg(feature = "urdf")]
-pub use urdf::moving_joint_count;
+pub use urdf::{chain_ends, moving_joint_count, ChainEnds};
 
 /// Gravitational acceleration, m/s², acting along `−ẑ₀`.
 pub const GRAVITY: f64 = 9.81;
@@ -170,6 +170,8 @@ pub struct SerialArm<const N: usize> {
     payload: Option<Payload>,
     /// Joint limits from a URDF file.
     limits: Option<[JointLimit; N]>,
+    /// The URDF file's moving joints hanging from the chain, frozen at 0.
+    frozen: general::FrozenJoints,
 }
 
 /// The constant geometry, chosen once at construction; every public call
@@ -221,6 +223,7 @@ impl<const N: usize> SerialArm<N> {
             tool: None,
             payload: None,
             limits: None,
+            frozen: general::FrozenJoints::NONE,
         }
     }
 

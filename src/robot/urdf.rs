@@ -46,7 +46,7 @@ use nalgebra::{Matrix3, Vector3};
 use roxmltree::{Document, Node};
 
 use super::error::{RobotError, UrdfError, UrdfErrorKind, UrdfName, UrdfSubject};
-use super::general::JointLimit;
+use super::general::{FrozenJoints, JointLimit};
 use super::spatial::{Inertia, Placement};
 use super::{satisfies_triangle_inequality, SerialArm};
 
@@ -131,21 +131,32 @@ fn char_gap(a: &str, b: &str) -> u32 {
 /// [`UrdfErrorKind::MissingLink`] for `name`, with the (up to three)
 /// nearest link names in [`UrdfError::detail`]; for a requested base or
 /// tip (`at_nearest`) the line is the nearest link's.
+///
+/// `roots` (link indices) are listed first, marked "(root)": for a
+/// requested base, the chains' roots are the likelier meant names than the
+/// nearest by spelling.
 fn missing_link(
     links: &[Link<'_, '_>],
     name: &str,
     node: Node<'_, '_>,
     at_nearest: bool,
+    roots: &[usize],
 ) -> UrdfError {
     let mut order: Vec<(usize, u32, usize)> = links
         .iter()
         .enumerate()
+        .filter(|(i, _)| !roots.contains(i))
         .map(|(i, l)| (edit_distance(name, l.name), char_gap(name, l.name), i))
         .collect();
     order.sort();
-    let nearest: Vec<&Link<'_, '_>> = order.iter().take(3).map(|&(_, _, i)| &links[i]).collect();
+    let nearest: Vec<(&Link<'_, '_>, bool)> = roots
+        .iter()
+        .map(|&i| (&links[i], true))
+        .chain(order.iter().map(|&(_, _, i)| (&links[i], false)))
+        .take(3)
+        .collect();
     let line_node = match (at_nearest, nearest.first()) {
-        (true, Some(l)) => l.node,
+        (true, Some((l, _))) => l.node,
         _ => node,
     };
     let mut e = err(
@@ -158,12 +169,13 @@ fn missing_link(
         out: [0; 64],
         len: 0,
     };
-    for (k, l) in nearest.iter().enumerate() {
+    for (k, &(l, root)) in nearest.iter().enumerate() {
         let sep = if k == 0 { "" } else { ", " };
-        let here = if k == 0 && at_nearest {
-            " (this line)"
-        } else {
-            ""
+        let here = match (k == 0 && at_nearest, root) {
+            (true, true) => " (root, this line)",
+            (true, false) => " (this line)",
+            (false, true) => " (root)",
+            (false, false) => "",
         };
         // Whole names only, as many as fit beside the missing name (64
         // bytes in all, UrdfName); the first always, cut if it must be.
@@ -175,6 +187,51 @@ fn missing_link(
     }
     e.name = UrdfName::with_detail(name, core::str::from_utf8(&w.out[..w.len]).unwrap_or(""));
     e
+}
+
+/// Links that are no joint's child (the trees' roots).
+fn roots(links: &[Link<'_, '_>], joints: &[Joint<'_, '_>]) -> Vec<usize> {
+    (0..links.len())
+        .filter(|&l| !joints.iter().any(|j| j.child == l))
+        .collect()
+}
+
+/// The candidate ends of a chain in a URDF file ([`chain_ends`]), in file
+/// order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ChainEnds {
+    /// Links that are no joint's child: where a chain can start (the
+    /// `base_link` of [`SerialArm::from_urdf`]).
+    pub roots: Vec<alloc::string::String>,
+    /// Links that are no joint's parent: where a chain can end (a tip;
+    /// an arm's flange is often an inner link with a gripper below it).
+    pub leaves: Vec<alloc::string::String>,
+}
+
+/// The root and leaf links of a URDF file, to find the `base_link` and
+/// `tip_link` to pass to [`SerialArm::from_urdf`].
+///
+/// ```
+/// let xml = include_str!("../../tests/data/panda.urdf");
+/// let ends = gic::robot::urdf::chain_ends(xml).unwrap();
+/// assert_eq!(ends.roots, ["panda_link0"]);
+/// assert!(ends.leaves.iter().any(|l| l == "panda_leftfinger"));
+/// ```
+///
+/// # Errors
+/// [`RobotError::Urdf`] for a file that is not XML or not a tree of links
+/// and joints (as [`SerialArm::from_urdf`]).
+pub fn chain_ends(xml: &str) -> Result<ChainEnds, RobotError> {
+    let doc = parse(xml)?;
+    let (links, joints) = Model::tree(&doc).map_err(RobotError::Urdf)?;
+    let name = |i: usize| alloc::string::String::from(links[i].name);
+    Ok(ChainEnds {
+        roots: roots(&links, &joints).into_iter().map(name).collect(),
+        leaves: (0..links.len())
+            .filter(|&l| !joints.iter().any(|j| j.parent == l))
+            .map(name)
+            .collect(),
+    })
 }
 
 /// The number of moving (revolute and continuous) joints on the chain from
@@ -192,7 +249,30 @@ pub fn moving_joint_count(xml: &str, base_link: &str, tip_link: &str) -> Result<
     Ok(model.moving())
 }
 
+/// Whether `text` is a file path rather than XML: one line, no `<`, and a
+/// path separator or a `.urdf`/`.xml` ending.
+fn looks_like_path(text: &str) -> bool {
+    let t = text.trim();
+    let lower = |suffix: &str| {
+        t.len() >= suffix.len()
+            && t.is_char_boundary(t.len() - suffix.len())
+            && t[t.len() - suffix.len()..].eq_ignore_ascii_case(suffix)
+    };
+    !t.is_empty()
+        && !t.contains('<')
+        && !t.contains('\n')
+        && (t.contains('/') || t.contains('\\') || lower(".urdf") || lower(".xml"))
+}
+
 fn parse(xml: &str) -> Result<Document<'_>, RobotError> {
+    if looks_like_path(xml) {
+        return Err(RobotError::Urdf(UrdfError {
+            kind: UrdfErrorKind::LooksLikePath,
+            line: 1,
+            subject: UrdfSubject::File,
+            name: UrdfName::new(xml.trim()),
+        }));
+    }
     Document::parse(xml).map_err(|e| {
         // The parser's message, cut to the inline buffer.
         let mut w = Cut {
@@ -273,7 +353,9 @@ impl<'a, 'i> Model<'a, 'i> {
         Self::build(doc, base, tip).map_err(RobotError::Urdf)
     }
 
-    fn build(doc: &'a Document<'i>, base: &str, tip: &str) -> Res<Self> {
+    /// The links and joints of the file, checked as a tree.
+    #[allow(clippy::type_complexity)]
+    fn tree(doc: &'a Document<'i>) -> Res<(Vec<Link<'a, 'i>>, Vec<Joint<'a, 'i>>)> {
         let robot = doc.root_element();
         if !robot.has_tag_name("robot") {
             return Err(err(
@@ -299,11 +381,11 @@ impl<'a, 'i> Model<'a, 'i> {
             }
             links.push(Link { node, name });
         }
-        let find = |name: &str, node: Node<'_, '_>, requested: bool| {
+        let find = |name: &str, node: Node<'_, '_>| {
             links
                 .iter()
                 .position(|l| l.name == name)
-                .ok_or_else(|| missing_link(&links, name, node, requested))
+                .ok_or_else(|| missing_link(&links, name, node, false, &[]))
         };
         let mut joints: Vec<Joint<'a, 'i>> = Vec::new();
         for node in robot
@@ -342,7 +424,7 @@ impl<'a, 'i> Model<'a, 'i> {
                 };
                 let el = child(node, tag).ok_or_else(missing)?;
                 let l = el.attribute("link").ok_or_else(missing)?;
-                find(l, el, false)
+                find(l, el)
             };
             let parent = link_of("parent")?;
             let ch = link_of("child")?;
@@ -362,8 +444,21 @@ impl<'a, 'i> Model<'a, 'i> {
                 child: ch,
             });
         }
-        let base_i = find(base, robot, true)?;
-        let tip_i = find(tip, robot, true)?;
+        Ok((links, joints))
+    }
+
+    fn build(doc: &'a Document<'i>, base: &str, tip: &str) -> Res<Self> {
+        let robot = doc.root_element();
+        let (links, joints) = Self::tree(doc)?;
+        let roots = roots(&links, &joints);
+        let find = |name: &str, roots: &[usize]| {
+            links
+                .iter()
+                .position(|l| l.name == name)
+                .ok_or_else(|| missing_link(&links, name, robot, true, roots))
+        };
+        let base_i = find(base, &roots)?;
+        let tip_i = find(tip, &[])?;
         // Walk up from the tip; each link has at most one parent joint, and
         // more steps than joints would mean a cycle.
         let mut path = Vec::new();
@@ -397,6 +492,18 @@ impl<'a, 'i> Model<'a, 'i> {
                     joints[j].name,
                 ));
             }
+            // A coupled joint loaded as an independent one gives the wrong FK.
+            let moving = matches!(joints[j].kind, Kind::Revolute | Kind::Continuous);
+            if let (true, Some(m)) = (moving, child(joints[j].node, "mimic")) {
+                let mut e = err(
+                    UrdfErrorKind::MimicJoint,
+                    Some(m),
+                    UrdfSubject::Joint,
+                    joints[j].name,
+                );
+                e.name = UrdfName::with_detail(joints[j].name, m.attribute("joint").unwrap_or("?"));
+                return Err(e);
+            }
         }
         Ok(Self {
             links,
@@ -416,7 +523,13 @@ impl<'a, 'i> Model<'a, 'i> {
     /// The inertia of `link` and everything hanging from it at zero joint
     /// positions, except the chain's next joint `skip`, in the frame `to`
     /// (`to` maps the link frame into the target frame).
-    fn lumped(&self, link: usize, to: &Placement, skip: Option<usize>) -> Res<Inertia> {
+    fn lumped(
+        &self,
+        link: usize,
+        to: &Placement,
+        skip: Option<usize>,
+        frozen: &mut FrozenJoints,
+    ) -> Res<Inertia> {
         let mut total = Inertia::ZERO;
         let mut stack = Vec::new();
         stack.push((link, *to));
@@ -429,6 +542,9 @@ impl<'a, 'i> Model<'a, 'i> {
             total = total.add(&self.body(l, &frame)?);
             for (k, j) in self.joints.iter().enumerate() {
                 if j.parent == l && Some(k) != skip {
+                    if j.kind != Kind::Fixed {
+                        frozen.push(j.name);
+                    }
                     let o = origin(j.node, j.name)?;
                     stack.push((j.child, frame.then(&o)));
                 }
@@ -688,6 +804,18 @@ fn limit(j: &Joint<'_, '_>) -> Res<JointLimit> {
         Kind::Revolute => Some((opt("lower", 0.0)?, opt("upper", 0.0)?)),
         _ => None,
     };
+    // ±4π leaves room for multi-turn joints; ±180 is degrees.
+    const WIDEST: f64 = 4.0 * core::f64::consts::PI;
+    if let Some((lower, upper)) = position {
+        if libm::fabs(lower) > WIDEST || libm::fabs(upper) > WIDEST {
+            return Err(err(
+                UrdfErrorKind::RangeTooWide { lower, upper },
+                Some(el),
+                s,
+                j.name,
+            ));
+        }
+    }
     Ok(JointLimit {
         position,
         velocity: opt("velocity", f64::INFINITY)?,
@@ -732,6 +860,42 @@ impl<const N: usize> SerialArm<N> {
     }
 }
 
+#[cfg(feature = "std")]
+impl<const N: usize> SerialArm<N> {
+    /// [`SerialArm::from_urdf`] on the file at `path` (feature `std`).
+    ///
+    /// ```
+    /// use gic::robot::SerialArm;
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/panda.urdf");
+    /// let arm = SerialArm::<7>::from_urdf_file(path, "panda_link0", "panda_link8").unwrap();
+    /// assert_eq!(arm.frozen_joints().count(), 2);
+    /// let e = SerialArm::<7>::from_urdf_file("no/such.urdf", "a", "b").unwrap_err();
+    /// assert!(e.to_string().starts_with("URDF file `no/such.urdf`: cannot be read"));
+    /// ```
+    ///
+    /// # Errors
+    /// [`RobotError::Urdf`] with [`UrdfErrorKind::Unreadable`] (the path and
+    /// the reason) for a file that cannot be read as UTF-8 text, and every
+    /// error of [`SerialArm::from_urdf`].
+    pub fn from_urdf_file(
+        path: impl AsRef<std::path::Path>,
+        base_link: &str,
+        tip_link: &str,
+    ) -> Result<Self, RobotError> {
+        let path = path.as_ref();
+        let xml = std::fs::read_to_string(path).map_err(|e| {
+            let why = std::format!("{}", e.kind());
+            RobotError::Urdf(UrdfError {
+                kind: UrdfErrorKind::Unreadable,
+                line: 0,
+                subject: UrdfSubject::File,
+                name: UrdfName::with_detail(&path.to_string_lossy(), &why),
+            })
+        })?;
+        Self::from_urdf(&xml, base_link, tip_link)
+    }
+}
+
 impl Model<'_, '_> {
     fn arm<const N: usize>(&self) -> Res<SerialArm<N>> {
         let found = self.moving();
@@ -755,13 +919,14 @@ impl Model<'_, '_> {
         // `acc` maps the current link's frame into the reference frame: the
         // base link's before the first moving joint, then J_k's.
         let mut acc = Placement::IDENTITY;
+        let mut frozen = FrozenJoints::NONE;
         let mut k = 0;
         for &ji in &self.path {
             let j = &self.joints[ji];
             let o = origin(j.node, j.name)?;
             if k > 0 {
                 // The parent link (moving with J_k) and what hangs from it.
-                let add = self.lumped(j.parent, &acc, Some(ji))?;
+                let add = self.lumped(j.parent, &acc, Some(ji), &mut frozen)?;
                 body[k - 1] = body[k - 1].add(&add);
             }
             match j.kind {
@@ -788,10 +953,16 @@ impl Model<'_, '_> {
         }
         // The tip link and everything below it.
         if let Some(last) = N.checked_sub(1) {
-            let add = self.lumped(self.tip, &acc, None)?;
+            let add = self.lumped(self.tip, &acc, None, &mut frozen)?;
             body[last] = body[last].add(&add);
             steps[last] = acc;
         }
-        Ok(SerialArm::from_general(base, steps, body, Some(limits)))
+        Ok(SerialArm::from_general(
+            base,
+            steps,
+            body,
+            Some(limits),
+            frozen,
+        ))
     }
 }

@@ -271,6 +271,15 @@ impl<const N: usize> SafeStep<N> {
 /// barrier pushed through the null space over twice its width (so the
 /// redundancy keeps a joint from its range before the task feels it),
 /// weighted by the singularity blend.
+///
+/// **Fewer than six joints** are refused when the code is generated: a
+/// constant assertion in [`SafeController::new_unchecked`] (which `new`
+/// calls) fails for `N < 6`, so `cargo build` stops with "needs N >= 6
+/// joints", and the compiler's note "the above error was encountered while
+/// instantiating `fn SafeController::<5>::new_unchecked`" points at the
+/// caller's line. `cargo check` does not see it: Rust evaluates such
+/// constants only at monomorphisation, and stable Rust cannot bound a const
+/// generic (`N >= 6`) in the type.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SafeController<const N: usize = 6> {
     controller: Controller,
@@ -407,6 +416,7 @@ impl<const N: usize> SafeController<N> {
     /// # Errors
     /// - [`ControlError::BadLimit`] (`Period`) unless `period_s` is finite
     ///   and > 0;
+    /// - [`ControlError::InvalidArm`] for a negative or NaN armature;
     /// - [`ControlError::ArmTooLight`] for an arm too light for the period,
     ///   with the armature per joint or the period that would do.
     pub fn new(
@@ -416,6 +426,11 @@ impl<const N: usize> SafeController<N> {
         arm: &SerialArm<N>,
     ) -> Result<Self, ControlError> {
         let mut safe = Self::new_unchecked(controller, limits, period_s)?;
+        if let Some(link) = arm.armature().iter().position(|a| !(*a >= 0.0)) {
+            let value = arm.armature()[link];
+            let e = crate::robot::ModelError::NegativeArmature { link, value };
+            return Err(ControlError::InvalidArm(e));
+        }
         let s_min = safe.smallest_damping_scale(arm, period_s);
         // NaN (no usable M somewhere) refuses too.
         if s_min.partial_cmp(&MIN_DAMPING_SCALE) == Some(core::cmp::Ordering::Less)
