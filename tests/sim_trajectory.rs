@@ -2,7 +2,7 @@
 //! differences of the pose itself.
 
 use gic::se3::{self, Pose};
-use gic::sim::{ConstantPose, JointPath, PaperCubic, SimError, Trajectory};
+use gic::sim::{Circle, ConstantPose, JointPath, MinimumJerk, PaperCubic, SimError, Trajectory};
 use gic::so3;
 use nalgebra::{Vector3, Vector6};
 use proptest::prelude::*;
@@ -141,7 +141,7 @@ fn constant_pose_is_at_rest() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(crate::common::cases(256)))]
+    #![proptest_config(crate::common::config(256))]
     #[test]
     fn random_cubics_velocity_and_acceleration(
         a in prop::array::uniform3(-1.5f64..1.5),
@@ -198,4 +198,159 @@ fn joint_path_is_checked_and_consistent() {
             "{t}"
         );
     }
+}
+
+/// Worst relative error of `V_d` (central group difference) and `V̇_d`
+/// (second group difference, and central difference of the analytic `V_d`)
+/// at `n` instants inside `(t0, t1)`.
+fn worst_derivative_errors(tr: &dyn Trajectory, t0: f64, t1: f64, n: usize) -> (f64, f64, f64) {
+    let (mut ev, mut ea, mut ea2) = (0.0f64, 0.0f64, 0.0f64);
+    for k in 1..n {
+        let t = t0 + (t1 - t0) * k as f64 / n as f64;
+        let d = tr.desired(t);
+        let fd_v = group_velocity(tr, t, 1e-4);
+        ev = ev.max((d.velocity - fd_v).norm() / d.velocity.norm().max(1.0));
+        let fd_a = group_acceleration(tr, t, 1e-4);
+        ea = ea.max((d.acceleration - fd_a).norm() / d.acceleration.norm().max(1.0));
+        let h = 1e-5;
+        let fd_a2 = (tr.desired(t + h).velocity - tr.desired(t - h).velocity) / (2.0 * h);
+        ea2 = ea2.max((d.acceleration - fd_a2).norm() / d.acceleration.norm().max(1.0));
+    }
+    (ev, ea, ea2)
+}
+
+#[test]
+fn minimum_jerk_matches_differences_and_rests_at_both_ends() {
+    let start = pose([0.3, -1.1, 0.7], [-0.63, -0.33, 0.34]);
+    let goal = pose([-0.9, 0.4, 1.6], [-0.5, 0.3, 0.5]);
+    let tr = MinimumJerk::new(start, goal, 2.0).unwrap();
+    let (ev, ea, ea2) = worst_derivative_errors(&tr, 0.0, 2.0, 40);
+    assert!(
+        ev < 1e-7 && ea < 1e-5 && ea2 < 1e-8,
+        "{ev:e} {ea:e} {ea2:e}"
+    );
+    // The cross term −ω × Rᵀṗ is present and large enough to be checked.
+    let d = tr.desired(0.7);
+    let v = Vector3::new(d.velocity[0], d.velocity[1], d.velocity[2]);
+    let w = Vector3::new(d.velocity[3], d.velocity[4], d.velocity[5]);
+    assert!(w.cross(&v).norm() > 0.05, "{}", w.cross(&v).norm());
+    // (s, ṡ, s̈) are each other's derivatives (central differences of s).
+    for k in 1..20 {
+        let t = 0.1 * k as f64;
+        let h = 1e-6;
+        let (s, sd, sdd) = tr.time_scaling(t);
+        let (sp, sdp, _) = tr.time_scaling(t + h);
+        let (sm, sdm, _) = tr.time_scaling(t - h);
+        assert!(((sp - sm) / (2.0 * h) - sd).abs() < 1e-9, "ṡ at {t}");
+        assert!(((sdp - sdm) / (2.0 * h) - sdd).abs() < 1e-8, "s̈ at {t}");
+        assert!((0.0..=1.0).contains(&s));
+    }
+    // Rest at both ends: V and V̇ vanish, so the feed-forward does not jump.
+    let dist = |a: &Pose, b: &Pose| se3::log(&(&a.inverse() * b)).norm();
+    for (t, g) in [(-1.0, start), (0.0, start), (2.0, goal), (3.0, goal)] {
+        let d = tr.desired(t);
+        assert!(dist(&d.pose, &g) < 1e-14, "pose at {t}");
+        assert_eq!(d.velocity, Vector6::zeros(), "V at {t}");
+        assert_eq!(d.acceleration, Vector6::zeros(), "V̇ at {t}");
+    }
+    // Halfway s = ½ and s̈ = 0; peak speed ṡ = 15/(8T).
+    let (s, sd, sdd) = tr.time_scaling(1.0);
+    assert!((s - 0.5).abs() < 1e-15 && (sd - 15.0 / 16.0).abs() < 1e-15 && sdd.abs() < 1e-15);
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            MinimumJerk::new(start, goal, bad),
+            Err(SimError::InvalidConfig(_))
+        ));
+    }
+}
+
+#[test]
+fn circle_matches_differences_and_keeps_its_radius() {
+    let start = pose([0.3, -1.1, 0.7], [0.5, 0.1, 0.4]);
+    let center = Vector3::new(0.4, 0.0, 0.35);
+    let axis = Vector3::new(0.2, -0.3, 1.0);
+    for period in [4.0, -2.5] {
+        let tr = Circle::new(start, center, axis, period).unwrap();
+        assert!((tr.angular_rate() - 2.0 * std::f64::consts::PI / period).abs() < 1e-15);
+        let (ev, ea, ea2) = worst_derivative_errors(&tr, -1.0, 5.0, 60);
+        assert!(
+            ev < 1e-7 && ea < 1e-5 && ea2 < 1e-8,
+            "{ev:e} {ea:e} {ea2:e}"
+        );
+        let n = axis.normalize();
+        let r0 = start.translation() - center;
+        for k in 0..20 {
+            let t = 0.37 * k as f64;
+            let d = tr.desired(t);
+            assert_eq!(d.pose.rotation(), start.rotation());
+            let r = d.pose.translation() - center;
+            // Same distance from the axis, same height along it.
+            assert!((r.dot(&n) - r0.dot(&n)).abs() < 1e-15);
+            assert!((r.norm() - r0.norm()).abs() < 1e-15);
+        }
+        // One period brings it back.
+        let back = tr.desired(period.abs()).pose.translation() - start.translation();
+        assert!(back.norm() < 1e-15, "{back}");
+    }
+    for (c, a, p) in [
+        (center, Vector3::zeros(), 1.0),
+        (center, axis, 0.0),
+        (center, axis, f64::NAN),
+        (Vector3::new(f64::NAN, 0.0, 0.0), axis, 1.0),
+        (center, Vector3::new(f64::INFINITY, 0.0, 0.0), 1.0),
+    ] {
+        assert!(matches!(
+            Circle::new(start, c, a, p),
+            Err(SimError::InvalidConfig(_))
+        ));
+    }
+}
+
+/// `Desired`, `Limits` and `PlantState` serialise (feature `serde`) with
+/// their fields by name and every number as given.
+#[cfg(feature = "serde")]
+#[test]
+fn desired_limits_and_plant_state_serialise() {
+    use gic::control::{Desired, Limits};
+    use gic::sim::PlantState;
+    let tr = MinimumJerk::new(
+        pose([0.1, 0.2, 0.3], [0.4, 0.5, 0.6]),
+        pose([0.3, -0.2, 0.1], [0.4, 0.1, 0.6]),
+        1.5,
+    )
+    .unwrap();
+    let d: Desired = tr.desired(0.4);
+    let v = serde_json::to_value(d).unwrap();
+    let nums = |x: &serde_json::Value| -> Vec<f64> {
+        let mut out = Vec::new();
+        fn walk(x: &serde_json::Value, out: &mut Vec<f64>) {
+            match x {
+                serde_json::Value::Number(n) => out.push(n.as_f64().unwrap()),
+                serde_json::Value::Array(a) => a.iter().for_each(|y| walk(y, out)),
+                serde_json::Value::Object(o) => o.values().for_each(|y| walk(y, out)),
+                _ => {}
+            }
+        }
+        walk(x, &mut out);
+        out
+    };
+    assert_eq!(nums(&v["velocity"]), d.velocity.as_slice());
+    assert_eq!(nums(&v["acceleration"]), d.acceleration.as_slice());
+    assert!(v.get("pose").is_some(), "{v}");
+    let limits = Limits::ur5e()
+        .with_torque_rate(Vector6::repeat(1000.0))
+        .unwrap();
+    let l = serde_json::to_value(limits).unwrap();
+    assert_eq!(nums(&l["torque"]), limits.torque().as_slice());
+    assert_eq!(nums(&l["joint_speed"]), limits.joint_speed().as_slice());
+    assert_eq!(nums(&l["torque_rate"]), vec![1000.0; 6]);
+    let s = PlantState {
+        t: 0.25,
+        q: Vector6::new(0.1, -0.2, 0.3, -0.4, 0.5, -0.6),
+        qd: Vector6::repeat(0.01),
+    };
+    let j = serde_json::to_value(s).unwrap();
+    assert_eq!(j["t"].as_f64(), Some(0.25));
+    assert_eq!(nums(&j["q"]), s.q.as_slice());
+    assert_eq!(nums(&j["qd"]), s.qd.as_slice());
 }

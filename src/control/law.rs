@@ -27,6 +27,7 @@ use crate::robot::{JointTrig, SerialArm};
 /// The desired motion at one instant: `g_d`, its body twist `V_d` and the
 /// twist's time derivative `V̇_d` (both body-frame, `ġ_d = g_d V̂_d`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Desired {
     /// `g_d`.
     pub pose: Pose,

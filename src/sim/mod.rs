@@ -86,7 +86,7 @@ pub use rigid_body::{
     simulate_rigid_body, FreeMotion, RigidBody, RigidBodyGic, RigidBodyRecording, RigidBodySample,
     WrenchLaw,
 };
-pub use trajectory::{ConstantPose, JointPath, PaperCubic, Trajectory};
+pub use trajectory::{Circle, ConstantPose, JointPath, MinimumJerk, PaperCubic, Trajectory};
 
 /// Which integrator advances the state.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -167,6 +167,7 @@ pub struct Plant<'a, const N: usize = 6> {
 
 /// The state of a robot stepped by [`Plant::step`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PlantState<const N: usize = 6> {
     /// Time (s).
     pub t: f64,

@@ -111,19 +111,8 @@ impl PaperCubic {
 
 impl Trajectory for PaperCubic {
     fn desired(&self, t: f64) -> Desired {
-        let (s, sd, sdd) = self.time_scaling(t);
         let dp = self.pf - self.p0;
-        let r = self.r0 * so3::exp(&(self.w_f * s));
-        let rt = r.inverse();
-        let v = rt * (dp * sd);
-        let w = self.w_f * sd;
-        let vd = rt * (dp * sdd) - w.cross(&v);
-        let wd = self.w_f * sdd;
-        Desired {
-            pose: Pose::new(r, self.p0 + dp * s),
-            velocity: Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z),
-            acceleration: Vector6::new(vd.x, vd.y, vd.z, wd.x, wd.y, wd.z),
-        }
+        geodesic(&self.p0, &dp, &self.r0, &self.w_f, self.time_scaling(t))
     }
 }
 
@@ -201,6 +190,206 @@ impl<const N: usize> Trajectory for JointPath<N> {
             pose: g,
             velocity: j * qd,
             acceleration: j * qdd + jdot * qd,
+        }
+    }
+}
+
+/// `(g_d, V_d, V̇_d)` of `p = p₀ + s·Δp`, `R = R₀ exp(s ŵ_f)` for a time
+/// scaling `(s, ṡ, s̈)`: `V_d = [Rᵀṗ; ṡ w_f]`,
+/// `V̇_d = [Rᵀp̈ − ω × Rᵀṗ; s̈ w_f]` (see [`PaperCubic`]).
+fn geodesic(
+    p0: &Vector3<f64>,
+    dp: &Vector3<f64>,
+    r0: &Rotation3<f64>,
+    w_f: &Vector3<f64>,
+    (s, sd, sdd): (f64, f64, f64),
+) -> Desired {
+    let r = r0 * so3::exp(&(w_f * s));
+    let rt = r.inverse();
+    let v = rt * (dp * sd);
+    let w = w_f * sd;
+    let vd = rt * (dp * sdd) - w.cross(&v);
+    let wd = w_f * sdd;
+    Desired {
+        pose: Pose::new(r, p0 + dp * s),
+        velocity: Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z),
+        acceleration: Vector6::new(vd.x, vd.y, vd.z, wd.x, wd.y, wd.z),
+    }
+}
+
+/// A minimum-jerk move from one pose to another: over `[0, T]`
+/// `p_d = p₀ + s(τ)(p_f − p₀)`, `R_d = R₀ exp(s(τ) ŵ_f)`, `w_f = log(R₀ᵀR_f)`,
+/// with the quintic `s = 10τ³ − 15τ⁴ + 6τ⁵`, `τ = t/T`, whose velocity and
+/// acceleration are zero at both ends (Flash and Hogan's minimum-jerk
+/// profile along the geodesic). `V_d`, `V̇_d` are exact and body-frame, as
+/// for [`PaperCubic`]; unlike the cubic, `V̇_d` is continuous (zero at
+/// `t = 0` and `t = T`), so the feed-forward torque does not jump. The start
+/// is held for `t < 0`, the goal for `t ≥ T`.
+///
+/// ```
+/// use gic::sim::{MinimumJerk, Trajectory};
+/// use gic::se3::Pose;
+/// use gic::nalgebra::{Rotation3, Vector3};
+/// let a = Pose::new(Rotation3::identity(), Vector3::new(0.4, 0.0, 0.3));
+/// let b = Pose::new(Rotation3::from_euler_angles(0.0, 0.0, 1.0), Vector3::new(0.4, 0.2, 0.3));
+/// let mj = MinimumJerk::new(a, b, 2.0)?;
+/// let mid = mj.desired(1.0);
+/// assert!((mid.pose.translation().y - 0.1).abs() < 1e-15); // s(½) = ½
+/// assert!(mj.desired(0.0).acceleration.norm() == 0.0);
+/// # Ok::<(), gic::sim::SimError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MinimumJerk {
+    p0: Vector3<f64>,
+    pf: Vector3<f64>,
+    r0: Rotation3<f64>,
+    w_f: Vector3<f64>,
+    duration: f64,
+}
+
+impl MinimumJerk {
+    /// From `start` to `goal` over `duration` seconds (finite, > 0), along
+    /// the shortest rotation `log(R₀ᵀR_f)` (at exactly π, the direction
+    /// `so3::log` picks).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidConfig`] for a duration that is not finite and > 0.
+    pub fn new(start: Pose, goal: Pose, duration: f64) -> Result<Self, SimError> {
+        if !(duration > 0.0 && duration.is_finite()) {
+            return Err(SimError::InvalidConfig(
+                "trajectory duration must be finite and > 0",
+            ));
+        }
+        let r0 = *start.rotation();
+        Ok(Self {
+            p0: *start.translation(),
+            pf: *goal.translation(),
+            r0,
+            w_f: so3::log(&(r0.inverse() * goal.rotation())),
+            duration,
+        })
+    }
+
+    /// `T` (s).
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// `(s, ṡ, s̈)` of the quintic at `t` (held outside `[0, T)`):
+    /// `s = τ³(10 − 15τ + 6τ²)`, `ṡ = 30τ²(1 − τ)²/T`,
+    /// `s̈ = 60τ(1 − τ)(1 − 2τ)/T²`.
+    pub fn time_scaling(&self, t: f64) -> (f64, f64, f64) {
+        let big_t = self.duration;
+        if t.is_nan() {
+            return (f64::NAN, f64::NAN, f64::NAN);
+        }
+        if t < 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        if t >= big_t {
+            return (1.0, 0.0, 0.0);
+        }
+        let tau = t / big_t;
+        let u = 1.0 - tau;
+        (
+            tau * tau * tau * (10.0 + tau * (6.0 * tau - 15.0)),
+            30.0 * tau * tau * u * u / big_t,
+            60.0 * tau * u * (1.0 - 2.0 * tau) / (big_t * big_t),
+        )
+    }
+}
+
+impl Trajectory for MinimumJerk {
+    fn desired(&self, t: f64) -> Desired {
+        let dp = self.pf - self.p0;
+        geodesic(&self.p0, &dp, &self.r0, &self.w_f, self.time_scaling(t))
+    }
+}
+
+/// A circle at constant speed with the orientation held: the position
+/// turns about the axis through `center` along the unit `axis` (right-hand
+/// rule) at `Ω = 2π/period` rad/s, `p_d(t) = c + Rot(a, Ωt)(p₀ − c)`, from
+/// the start pose's position `p₀`; `R_d = R₀` throughout (all in the base
+/// frame, m and s). With `r = p_d − c`:
+/// `V_d = [R₀ᵀ(Ω a × r); 0]`, `V̇_d = [R₀ᵀ(Ω² a × (a × r)); 0]` (a constant
+/// rotation adds no cross term). The motion starts at full speed: `V_d`
+/// jumps at `t = 0` from rest, so start the arm moving or blend in (a
+/// [`MinimumJerk`] onto the circle's start is the common lead-in). For
+/// `p₀ − c` not orthogonal to `a` the path is the circle of the cone about
+/// `a`, still exact.
+///
+/// ```
+/// use gic::sim::{Circle, Trajectory};
+/// use gic::se3::Pose;
+/// use gic::nalgebra::{Rotation3, Vector3};
+/// let start = Pose::new(Rotation3::identity(), Vector3::new(0.5, 0.0, 0.3));
+/// let c = Circle::new(start, Vector3::new(0.4, 0.0, 0.3), Vector3::z(), 4.0)?;
+/// let quarter = c.desired(1.0).pose; // a quarter turn about +z
+/// assert!((quarter.translation() - Vector3::new(0.4, 0.1, 0.3)).norm() < 1e-15);
+/// assert!((c.desired(0.3).velocity.norm() - 0.1 * c.angular_rate()).abs() < 1e-15);
+/// # Ok::<(), gic::sim::SimError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Circle {
+    r0: Rotation3<f64>,
+    center: Vector3<f64>,
+    radius0: Vector3<f64>,
+    axis: Vector3<f64>,
+    rate: f64,
+}
+
+impl Circle {
+    /// The circle through `start`'s position about the line through
+    /// `center` along `axis` (normalised; m), one turn per `period` seconds
+    /// (a negative period turns the other way).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidConfig`] for a non-finite centre or axis, a zero
+    /// axis, or a period that is not finite and non-zero.
+    pub fn new(
+        start: Pose,
+        center: Vector3<f64>,
+        axis: Vector3<f64>,
+        period: f64,
+    ) -> Result<Self, SimError> {
+        if !(period.is_finite() && period != 0.0) {
+            return Err(SimError::InvalidConfig(
+                "circle period must be finite and non-zero",
+            ));
+        }
+        let n = axis.norm();
+        if !(center.iter().all(|x| x.is_finite()) && n.is_finite() && n > 0.0) {
+            return Err(SimError::InvalidConfig(
+                "circle centre and axis must be finite, the axis non-zero",
+            ));
+        }
+        Ok(Self {
+            r0: *start.rotation(),
+            center,
+            radius0: start.translation() - center,
+            axis: axis / n,
+            rate: 2.0 * core::f64::consts::PI / period,
+        })
+    }
+
+    /// `Ω` (rad/s), signed.
+    pub fn angular_rate(&self) -> f64 {
+        self.rate
+    }
+}
+
+impl Trajectory for Circle {
+    fn desired(&self, t: f64) -> Desired {
+        let r = so3::exp(&(self.axis * (self.rate * t))) * self.radius0;
+        let rt = self.r0.inverse();
+        let pd = self.axis.cross(&r) * self.rate;
+        let pdd = self.axis.cross(&pd) * self.rate;
+        let v = rt * pd;
+        let a = rt * pdd;
+        Desired {
+            pose: Pose::new(self.r0, self.center + r),
+            velocity: Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0),
+            acceleration: Vector6::new(a.x, a.y, a.z, 0.0, 0.0, 0.0),
         }
     }
 }

@@ -25,6 +25,7 @@ use crate::robot::SerialArm;
 /// # Ok::<(), gic::control::ControlError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Limits<const N: usize = 6> {
     torque: SVector<f64, N>,
     joint_speed: SVector<f64, N>,
