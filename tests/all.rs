@@ -15,6 +15,8 @@ mod safety_common;
 
 #[path = "control_bits.rs"]
 mod control_bits;
+#[path = "control_gains.rs"]
+mod control_gains;
 #[path = "control_law.rs"]
 mod control_law;
 #[path = "control_nullspace.rs"]

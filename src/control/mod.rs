@@ -27,6 +27,7 @@
 //! ```
 
 mod error;
+mod gains;
 mod law;
 mod lu;
 mod potential;
@@ -36,6 +37,7 @@ mod stiffness;
 mod velocity;
 
 pub use error::{ControlError, ControlInput, Gain, GainDefect, LimitField, MAX_CONTROL_PERIOD};
+pub use gains::{scaled_paper_gains, ScaledGains, PAPER_DAMPING, PAPER_STIFFNESS};
 pub use law::{Controller, Desired, Step, DEFAULT_MIN_CONDITIONING};
 pub use potential::{f_g1, f_g2, f_g2_exact, p_1, p_2, psi_1, psi_2, psi_so3, Potential};
 pub use redundant::{dynamically_consistent_inverse, Posture, DEFAULT_NULL_SPACE_DAMPING};
