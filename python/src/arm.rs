@@ -72,6 +72,9 @@ fn qdd_arg<const N: usize>(qdd: &Bound<'_, PyAny>) -> PyResult<SVector<f64, N>> 
 #[pyclass(name = "Arm", module = "gic", frozen)]
 pub struct PyArm {
     pub inner: ArmN,
+    /// The chain's moving-joint and link names (from the URDF file, or UR's
+    /// ROS names for the UR5e presets).
+    names: std::sync::Arc<(Vec<String>, Vec<String>)>,
 }
 
 /// The limits a URDF file gives, one entry per moving joint.
@@ -118,9 +121,45 @@ fn urdf_text(ob: &Bound<'_, PyAny>) -> PyResult<String> {
     text?.extract()
 }
 
+/// UR's ROS names (ur_description) of the UR5e's joints and links.
+fn ur_names() -> (Vec<String>, Vec<String>) {
+    let joints = [
+        "shoulder_pan_joint",
+        "shoulder_lift_joint",
+        "elbow_joint",
+        "wrist_1_joint",
+        "wrist_2_joint",
+        "wrist_3_joint",
+    ];
+    let links = [
+        "base_link",
+        "shoulder_link",
+        "upper_arm_link",
+        "forearm_link",
+        "wrist_1_link",
+        "wrist_2_link",
+        "wrist_3_link",
+    ];
+    (
+        joints.iter().map(|s| s.to_string()).collect(),
+        links.iter().map(|s| s.to_string()).collect(),
+    )
+}
+
 impl PyArm {
-    fn wrap(inner: ArmN) -> Self {
-        Self { inner }
+    fn wrap(inner: ArmN, names: (Vec<String>, Vec<String>)) -> Self {
+        Self {
+            inner,
+            names: std::sync::Arc::new(names),
+        }
+    }
+
+    /// A changed model of this arm, with the same names.
+    fn derive(&self, inner: ArmN) -> Self {
+        Self {
+            inner,
+            names: self.names.clone(),
+        }
     }
 }
 
@@ -132,14 +171,14 @@ impl PyArm {
     /// frame 6.
     #[staticmethod]
     fn ur5e() -> Self {
-        Self::wrap(ArmN::J6(SerialArm::ur5e()))
+        Self::wrap(ArmN::J6(SerialArm::ur5e()), ur_names())
     }
 
     /// The UR5e model of Seo et al.'s published comparison (their values,
     /// including their link-3 copy slip), for reproducing their figures.
     #[staticmethod]
     fn ur5e_seo2024() -> Self {
-        Self::wrap(ArmN::J6(SerialArm::ur5e_seo2024()))
+        Self::wrap(ArmN::J6(SerialArm::ur5e_seo2024()), ur_names())
     }
 
     /// Arm.from_urdf(path_or_xml, base, tip): the chain of revolute,
@@ -169,7 +208,35 @@ impl PyArm {
                 })
             }
         };
-        Ok(Self::wrap(arm))
+        let names = gic::robot::chain_names(&xml, base, tip).map_err(errors::robot)?;
+        Ok(Self::wrap(arm, (names.joints, names.links)))
+    }
+
+    /// The names of the moving joints, in the order of q (entry i is q[i]):
+    /// from the URDF file for Arm.from_urdf, UR's ROS names
+    /// (shoulder_pan_joint, …, wrist_3_joint) for the UR5e presets. To map q
+    /// to a simulator's joint order, look these up there (MuJoCo:
+    /// model.joint(name).qposadr).
+    fn joint_names(&self) -> Vec<String> {
+        self.names.0.clone()
+    }
+
+    /// The names of the chain's links from the base link to the tip link
+    /// (links after fixed joints included); N + 1 entries for the presets.
+    fn link_names(&self) -> Vec<String> {
+        self.names.1.clone()
+    }
+
+    /// The URDF file's moving joints off the chain (a gripper's fingers),
+    /// frozen at 0 and lumped into the chain link they hang from; empty for
+    /// the presets.
+    fn frozen_joints(&self) -> Vec<String> {
+        dispatch!(&self.inner, ArmN, a, N => a
+            .frozen_joints()
+            .names()
+            .iter()
+            .map(|n| n.as_str().to_string())
+            .collect())
     }
 
     /// The number of joints N.
@@ -186,7 +253,7 @@ impl PyArm {
         dispatch!(&self.inner, ArmN, a, N => {
             let v = convert::vector_or_scalar::<N>(armature, "armature")?;
             let arm = a.clone().try_with_armature(&v).map_err(errors::model)?;
-            Ok(Self::wrap(arm.into()))
+            Ok(self.derive(arm.into()))
         })
     }
 
@@ -198,7 +265,7 @@ impl PyArm {
         let pose = pose_arg(tool, "tool")?;
         dispatch!(&self.inner, ArmN, a, N => {
             let arm = a.clone().try_with_tool(pose).map_err(errors::model)?;
-            Ok(Self::wrap(arm.into()))
+            Ok(self.derive(arm.into()))
         })
     }
 
@@ -216,7 +283,7 @@ impl PyArm {
         let i = convert::matrix::<3, 3>(inertia, "inertia")?;
         dispatch!(&self.inner, ArmN, a, N => {
             let arm = a.clone().with_payload(mass, c, i).map_err(errors::model)?;
-            Ok(Self::wrap(arm.into()))
+            Ok(self.derive(arm.into()))
         })
     }
 

@@ -155,9 +155,10 @@ fn gains3(
 impl PyController {
     /// GIC-1: the Lie-group potential P₁ = tr(K_R(I − R_dᵀR)) + ½ p_eᵀK_p p_e
     /// with stiffness kp (N/m) and kr (N·m), each 3×3 symmetric positive
-    /// definite or a number k for k·I; damping kd (6×6, translation first,
+    /// definite, a diagonal (shape (3,)) or a number k for k·I; damping kd
+    /// (6×6 or a diagonal of 6, translation first,
     /// N·s/m and N·m·s/rad, or a number). Options: null_space_damping
-    /// (N·m·s/rad, the default posture of N > 6 arms, default 2),
+    /// (N·m·s/rad, the default posture of N > 6 arms, default 1),
     /// singularity_fallback (the authors' |det J_b| threshold, off by
     /// default), conditioning_threshold (default 2.16e−8). Raises
     /// gic.ControlError for a gain that is not symmetric positive definite.

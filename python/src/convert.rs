@@ -125,12 +125,19 @@ pub fn matrix<const R: usize, const C: usize>(
     Ok(SMatrix::from_fn(|i, j| v[[i, j]]))
 }
 
-/// A gain: an `N × N` matrix, or a number `k` meaning `k·I`.
+/// A gain: an `N × N` matrix, a diagonal of `N` entries (`diag(k)`, the
+/// common form), or a number `k` meaning `k·I`.
 pub fn gain<const N: usize>(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<SMatrix<f64, N, N>> {
     if let Some(k) = scalar(ob) {
         return Ok(SMatrix::<f64, N, N>::identity() * k);
     }
-    matrix::<N, N>(ob, &format!("{name} (or a number k for k·I)"))
+    if let Ok(d) = vector::<N>(ob, name) {
+        return Ok(SMatrix::<f64, N, N>::from_diagonal(&d));
+    }
+    matrix::<N, N>(
+        ob,
+        &format!("{name} (or its diagonal, shape ({N},), or a number k for k·I)"),
+    )
 }
 
 /// An `N`-vector, or a number `x` meaning `x` in every entry.

@@ -295,6 +295,18 @@ impl PyLimits {
 #[pyclass(name = "SafeController", module = "gic")]
 pub struct PySafeController {
     inner: SafeN,
+    /// The arm `SafeController(…, arm=…)` checked (kept alive, so its
+    /// identity is a cheap test in `step`).
+    checked: Option<Py<PyArm>>,
+}
+
+/// Whether two arms are the same model (every field of `SerialArm`).
+fn same_model(a: &ArmN, b: &ArmN) -> bool {
+    match (a, b) {
+        (ArmN::J6(x), ArmN::J6(y)) => x == y,
+        (ArmN::J7(x), ArmN::J7(y)) => x == y,
+        _ => false,
+    }
 }
 
 /// The builder options of every joint count.
@@ -356,7 +368,7 @@ impl PySafeController {
         controller: &PyController,
         limits: &PyLimits,
         period: f64,
-        arm: Option<&PyArm>,
+        arm: Option<Bound<'_, PyArm>>,
         elastic_bound: Option<f64>,
         stiffness_scale: Option<f64>,
         sampling_margin: Option<f64>,
@@ -373,7 +385,8 @@ impl PySafeController {
             blend,
             tank_reserve,
         };
-        let mut inner = match arm {
+        let checked = arm.as_ref().map(|a| a.clone().unbind());
+        let mut inner = match arm.as_ref().map(|a| a.get()) {
             None => dispatch!(&limits.inner, LimitsN, l, N => {
                 let s = SafeController::new_unchecked(c, *l, period).map_err(errors::control)?;
                 SafeN::from(configure(s, &o)?)
@@ -392,7 +405,7 @@ impl PySafeController {
                 "posture has {np} joints but the limits have {ns}"
             ))));
         }
-        Ok(Self { inner })
+        Ok(Self { inner, checked })
     }
 
     /// step(arm, q, qd, pose, velocity=None, acceleration=None) → SafeStep.
@@ -423,6 +436,17 @@ impl PySafeController {
         velocity: Option<&Bound<'_, PyAny>>,
         acceleration: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PySafeStep> {
+        // The same object (one pointer comparison), else the same model.
+        if let Some(c) = &self.checked {
+            let c = c.get();
+            if !core::ptr::eq(c, arm) && !same_model(&c.inner, &arm.inner) {
+                return Err(PyValueError::new_err(
+                    "step: arm is not the model SafeController(…, arm=…) checked \
+                     (a different arm, armature, tool or payload); pass that arm, \
+                     or build a SafeController for this one",
+                ));
+            }
+        }
         let d = desired(pose, velocity, acceleration)?;
         pair!(&arm.inner, ArmN, &mut self.inner, SafeN, a, s, N => {
             let (q, qd) = (convert::vector::<N>(q, "q")?, convert::vector::<N>(qd, "qd")?);

@@ -250,7 +250,8 @@ def test_every_public_callable_is_in_the_hostile_table(panda, panda_xml):
                 assert f"gic2.{attr}" in covered or f"gic1.{attr}" in covered, attr
                 continue
             # Constructors without arguments and argument-free accessors cannot take hostile input.
-            if attr in {"ur5e", "ur5e_seo2024", "identity", "matrix", "inverse", "reset"}:
+            if attr in {"ur5e", "ur5e_seo2024", "identity", "matrix", "inverse", "reset",
+                        "joint_names", "link_names", "frozen_joints"}:
                 continue
             assert f"{cls.__name__}.{attr}" in covered, f"{cls.__name__}.{attr} is not tested"
 
@@ -310,7 +311,7 @@ def test_shape_errors_name_the_argument_and_the_shape():
         UR5E.gravity(np.zeros((2, 3)))
     with pytest.raises(ValueError, match=r"^velocity: expected shape \(6,\), got \(0,\)$"):
         c.torque(UR5E, Q6, Q6, TARGET, [])
-    with pytest.raises(ValueError, match=r"^kd \(or a number k for k·I\): expected shape \(6, 6\), got \(3, 3\)$"):
+    with pytest.raises(ValueError, match=r"^kd \(or its diagonal, shape \(6,\), or a number k for k·I\): expected shape \(6, 6\), got \(3, 3\)$"):
         gic.Controller.lie_group(1.0, 1.0, np.eye(3))
     with pytest.raises(TypeError, match=r"^q: expected a real-valued array-like of shape \(6,\).*complex128"):
         UR5E.gravity(np.full(6, 1j))

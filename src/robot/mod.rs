@@ -112,7 +112,7 @@ pub use tool::Payload;
 use tool::ToolFrame;
 pub use ur5e::{DhParameter, NearMiss};
 #[cfg(feature = "urdf")]
-pub use urdf::{chain_ends, moving_joint_count, ChainEnds};
+pub use urdf::{chain_ends, chain_names, moving_joint_count, ChainEnds, ChainNames};
 
 /// Gravitational acceleration, m/s², acting along `−ẑ₀`.
 pub const GRAVITY: f64 = 9.81;

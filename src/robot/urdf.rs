@@ -234,6 +234,58 @@ pub fn chain_ends(xml: &str) -> Result<ChainEnds, RobotError> {
     })
 }
 
+/// The names along a chain ([`chain_names`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ChainNames {
+    /// The moving joints from the base to the tip: entry `i` is joint `i`
+    /// of the loaded arm (`q[i]`).
+    pub joints: Vec<alloc::string::String>,
+    /// The links from the base link to the tip link, fixed-joint links
+    /// included.
+    pub links: Vec<alloc::string::String>,
+}
+
+/// The joint and link names of the chain from `base_link` to `tip_link`,
+/// in the order of [`SerialArm::from_urdf`]'s joints (to map `q` to
+/// another program's joint order, a simulator's say).
+///
+/// ```
+/// let xml = include_str!("../../tests/data/panda.urdf");
+/// let names = gic::robot::urdf::chain_names(xml, "panda_link0", "panda_link8").unwrap();
+/// assert_eq!(names.joints[0], "panda_joint1");
+/// assert_eq!(names.joints.len(), 7);
+/// assert_eq!(names.links.first().map(|s| s.as_str()), Some("panda_link0"));
+/// assert_eq!(names.links.last().map(|s| s.as_str()), Some("panda_link8"));
+/// ```
+///
+/// # Errors
+/// As [`moving_joint_count`].
+pub fn chain_names(xml: &str, base_link: &str, tip_link: &str) -> Result<ChainNames, RobotError> {
+    let doc = parse(xml)?;
+    let model = Model::new(&doc, base_link, tip_link)?;
+    let name = |s: &str| alloc::string::String::from(s);
+    let mut links = Vec::new();
+    match model.path.first() {
+        Some(&j) => links.push(name(model.links[model.joints[j].parent].name)),
+        None => links.push(name(model.links[model.tip].name)),
+    }
+    links.extend(
+        model
+            .path
+            .iter()
+            .map(|&j| name(model.links[model.joints[j].child].name)),
+    );
+    Ok(ChainNames {
+        joints: model
+            .path
+            .iter()
+            .filter(|&&j| matches!(model.joints[j].kind, Kind::Revolute | Kind::Continuous))
+            .map(|&j| name(model.joints[j].name))
+            .collect(),
+        links,
+    })
+}
+
 /// The number of moving (revolute and continuous) joints on the chain from
 /// `base_link` to `tip_link`: the `N` for which
 /// [`SerialArm::<N>::from_urdf`](SerialArm::from_urdf) succeeds (a program
