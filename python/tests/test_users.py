@@ -85,3 +85,30 @@ def test_stated_defaults_are_the_code_s():
     safe = gic.SafeController(c, gic.Limits.ur5e(), 0.002, arm=arm)
     doc = gic.SafeController.__doc__ or ""
     assert _stated_default(doc, "tank_reserve") == safe.tank_reserve
+
+
+def test_stubs_carry_the_runtime_docstrings():
+    """Every class, method and property in _gic.pyi has a docstring (what
+    editors show), and it is the extension's own (regenerate the stubs'
+    docstrings when a Rust doc comment changes)."""
+    import ast
+    import inspect
+    import pathlib
+
+    stub = pathlib.Path(gic.__file__).with_name("_gic.pyi")
+    tree = ast.parse(stub.read_text())
+    checked = 0
+    for cls in [n for n in tree.body if isinstance(n, ast.ClassDef)]:
+        runtime = getattr(gic._gic, cls.name)
+        assert ast.get_docstring(cls), f"{cls.name} has no docstring in the stub"
+        for f in [n for n in cls.body if isinstance(n, ast.FunctionDef)]:
+            if f.name.startswith("__") and f.name != "__new__":
+                continue
+            obj = runtime.__dict__.get(f.name)
+            obj = getattr(obj, "__func__", obj)
+            want = inspect.cleandoc(obj.__doc__ or "") if obj is not None else ""
+            if f.name == "__new__" or not want:
+                continue
+            assert ast.get_docstring(f) == want, f"{cls.name}.{f.name}: stub docstring differs"
+            checked += 1
+    assert checked >= 80, checked

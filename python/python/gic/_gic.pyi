@@ -39,20 +39,26 @@ __all__ = [
 ]
 
 class GicError(ValueError):
+    """Base class of the errors the gic library reports (a subclass of ValueError)."""
     kind: str
 
-class GeometryError(GicError): ...
+class GeometryError(GicError):
+    """A matrix rejected by a checked constructor: NaN or infinite entries, not orthogonal (carries the deviation), a reflection, a bad last row."""
 class ControlError(GicError):
     # Set on kind "ArmTooLight" only: what would make the arm usable.
+    """A controller that could not be built (a gain that is not symmetric positive definite, a bad limit, an arm too light for the control period: kind 'ArmTooLight' with attributes armature, period, joint, damping_scale) or a step that was refused (non-finite input, invalid target, ill-conditioned Jacobian, overflow)."""
     joint: int
     damping_scale: float
     armature: float
     period: float
 
-class RobotError(GicError): ...
-class ModelError(RobotError): ...
+class RobotError(GicError):
+    """A robot computation that refused its input: a NaN or infinite joint value (naming the input and the joint), a result that overflowed, a singular mass matrix."""
+class ModelError(RobotError):
+    """An arm model rejected: a negative or non-finite armature, a tool pose that is not rigid, a payload that is not a physical rigid body."""
 
 class UrdfError(RobotError):
+    """A URDF file rejected by Arm.from_urdf: the message names the line, the link or joint and what is wrong; attributes `line` (1-based) and `name`."""
     line: int
     name: str
 
@@ -62,78 +68,180 @@ class Pose:
 
     def __new__(
         cls, rotation: Optional[ArrayLike] = None, translation: Optional[ArrayLike] = None
-    ) -> "Pose": ...
+    ) -> "Pose":
+        """Create and return a new object.  See help(type) for accurate signature."""
     @staticmethod
-    def from_matrix(m: ArrayLike) -> "Pose": ...
+    def from_matrix(m: ArrayLike) -> "Pose":
+        """Pose.from_matrix(m): a checked pose from a 4×4 homogeneous matrix
+        [[R, p], [0, 1]] (p in metres). Raises gic.GeometryError for NaN or
+        infinite entries, a last row that is not exactly [0, 0, 0, 1], an R
+        that is not orthogonal within 1e−6 (the message carries ‖RᵀR − I‖_F)
+        or a reflection.
+        """
     @staticmethod
-    def identity() -> "Pose": ...
+    def identity() -> "Pose":
+        """The identity pose (I, 0)."""
     @property
-    def rotation(self) -> _FloatArray: ...
+    def rotation(self) -> _FloatArray:
+        """R, a new 3×3 float64 array."""
     @property
-    def translation(self) -> _FloatArray: ...
+    def translation(self) -> _FloatArray:
+        """p (m), a new float64 array of shape (3,)."""
     @property
-    def homogeneous(self) -> _FloatArray: ...
-    def matrix(self) -> _FloatArray: ...
-    def inverse(self) -> "Pose": ...
-    def __mul__(self, other: _PoseLike, /) -> "Pose": ...
+    def homogeneous(self) -> _FloatArray:
+        """The same as matrix(), as a property (Pinocchio's name)."""
+    def matrix(self) -> _FloatArray:
+        """The 4×4 homogeneous matrix [[R, p], [0, 1]] (p in metres), a new array."""
+    def inverse(self) -> "Pose":
+        """g⁻¹ = (Rᵀ, −Rᵀp)."""
+    def __mul__(self, other: _PoseLike, /) -> "Pose":
+        """Return self*value."""
 
 @final
 class JointLimits:
     """A URDF file's joint limits (rad, rad, rad/s, N·m), shape (N,) each."""
 
     @property
-    def lower(self) -> _FloatArray: ...
+    def lower(self) -> _FloatArray:
+        """Lower position bounds (rad); −inf for a continuous joint."""
     @property
-    def upper(self) -> _FloatArray: ...
+    def upper(self) -> _FloatArray:
+        """Upper position bounds (rad); +inf for a continuous joint."""
     @property
-    def velocity(self) -> _FloatArray: ...
+    def velocity(self) -> _FloatArray:
+        """Speed bounds |q̇| ≤ velocity (rad/s); +inf where the file gives none."""
     @property
-    def effort(self) -> _FloatArray: ...
+    def effort(self) -> _FloatArray:
+        """Torque bounds |τ| ≤ effort (N·m); +inf where the file gives none."""
 
 @final
 class Arm:
     """A serial arm: kinematics and dynamics (rad, rad/s, N·m; J_b rows [v; ω])."""
 
     @staticmethod
-    def ur5e() -> "Arm": ...
+    def ur5e() -> "Arm":
+        """The UR5e from Universal Robots' published DH table (masses, centres
+        of mass) with CAD inertias; no joint armature (add it with
+        with_armature(0.1) for the closed-loop model). 6 joints, flange = DH
+        frame 6.
+        """
     @staticmethod
-    def ur5e_seo2024() -> "Arm": ...
+    def ur5e_seo2024() -> "Arm":
+        """The UR5e model of Seo et al.'s published comparison (their values,
+        including their link-3 copy slip), for reproducing their figures.
+        """
     @staticmethod
-    def from_urdf(path_or_xml: Any, base: str, tip: str) -> "Arm": ...
+    def from_urdf(path_or_xml: Any, base: str, tip: str) -> "Arm":
+        """Arm.from_urdf(path_or_xml, base, tip): the chain of revolute,
+        continuous and fixed joints from link `base` to link `tip` of a URDF
+        file (a path, or the XML text itself when the string contains "<").
+        Side branches are lumped into their chain link; the file's joint
+        limits are kept (Arm.limits). Poses and J_b are those of the tip
+        link's frame in the base link's frame.
+
+        Supports chains of 6 and 7 moving joints. Raises gic.UrdfError (with
+        `line` and `name`) for a file the library rejects or another joint
+        count, OSError for a path that cannot be read.
+        """
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """The number of joints N."""
     @property
-    def armature(self) -> _FloatArray: ...
+    def armature(self) -> _FloatArray:
+        """The joint armature (kg·m²), shape (N,)."""
     @property
-    def limits(self) -> Optional[JointLimits]: ...
-    def with_armature(self, armature: _GainLike) -> "Arm": ...
-    def with_tool(self, tool: _PoseLike) -> "Arm": ...
-    def with_payload(self, mass: float, com: ArrayLike, inertia: ArrayLike) -> "Arm": ...
-    def joint_names(self) -> List[str]: ...
-    def link_names(self) -> List[str]: ...
-    def frozen_joints(self) -> List[str]: ...
-    def forward_kinematics(self, q: ArrayLike) -> Pose: ...
-    def body_jacobian(self, q: ArrayLike) -> _FloatArray: ...
-    def body_jacobian_dot(self, q: ArrayLike, qd: ArrayLike) -> _FloatArray: ...
-    def mass_matrix(self, q: ArrayLike) -> _FloatArray: ...
-    def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> _FloatArray: ...
-    def gravity(self, q: ArrayLike) -> _FloatArray: ...
-    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> _FloatArray: ...
-    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> _FloatArray: ...
+    def limits(self) -> Optional[JointLimits]:
+        """The URDF file's joint limits (a gic.JointLimits), or None for an arm
+        built from a DH table (the UR5e presets: use gic.Limits.ur5e()).
+        """
+    def with_armature(self, armature: _GainLike) -> "Arm":
+        """The same arm with joint armature (reflected rotor inertia, kg·m²)
+        added to M's diagonal and every dynamics method: an array of shape
+        (N,) or one number for every joint. Raises gic.ModelError for a
+        negative or non-finite entry.
+        """
+    def with_tool(self, tool: _PoseLike) -> "Arm":
+        """The same arm controlled at a tool centre point: `tool` is the TCP's
+        pose in the flange (tip) frame (a gic.Pose or a 4×4 matrix, metres).
+        Kinematics then refer to the TCP; dynamics are unchanged (a tool is
+        massless).
+        """
+    def with_payload(self, mass: float, com: ArrayLike, inertia: ArrayLike) -> "Arm":
+        """The same arm carrying a rigid payload on its last link: `mass` (kg),
+        centre of mass `com` in the flange frame (m, shape (3,)), inertia
+        about that centre of mass in flange axes (kg·m², 3×3). Raises
+        gic.ModelError for a body that is not physical.
+        """
+    def joint_names(self) -> List[str]:
+        """The names of the moving joints, in the order of q (entry i is q[i]):
+        from the URDF file for Arm.from_urdf, UR's ROS names
+        (shoulder_pan_joint, …, wrist_3_joint) for the UR5e presets. To map q
+        to a simulator's joint order, look these up there (MuJoCo:
+        model.joint(name).qposadr).
+        """
+    def link_names(self) -> List[str]:
+        """The names of the chain's links from the base link to the tip link
+        (links after fixed joints included); N + 1 entries for the presets.
+        """
+    def frozen_joints(self) -> List[str]:
+        """The URDF file's moving joints off the chain (a gripper's fingers),
+        frozen at 0 and lumped into the chain link they hang from; empty for
+        the presets.
+        """
+    def forward_kinematics(self, q: ArrayLike) -> Pose:
+        """forward_kinematics(q) → Pose: the tip frame (flange, or TCP with a
+        tool) in the base frame. q: joint values (rad), shape (N,).
+        """
+    def body_jacobian(self, q: ArrayLike) -> _FloatArray:
+        """body_jacobian(q) → J_b, shape (6, N): the tip's body twist
+        [v (m/s); ω (rad/s)] in the tip frame is J_b q̇. q (rad), shape (N,).
+        """
+    def body_jacobian_dot(self, q: ArrayLike, qd: ArrayLike) -> _FloatArray:
+        """body_jacobian_dot(q, qd) → J̇_b, shape (6, N): the time derivative of
+        J_b along q̇. q (rad), qd (rad/s), shape (N,) each.
+        """
+    def mass_matrix(self, q: ArrayLike) -> _FloatArray:
+        """mass_matrix(q) → M(q) (kg·m²), shape (N, N), armature on the
+        diagonal; symmetric positive definite. q (rad), shape (N,).
+        """
+    def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> _FloatArray:
+        """coriolis_matrix(q, qd) → C(q, q̇) (N·m·s/rad), shape (N, N): the
+        Christoffel-consistent Coriolis matrix (Ṁ = C + Cᵀ). q (rad), qd
+        (rad/s), shape (N,) each.
+        """
+    def gravity(self, q: ArrayLike) -> _FloatArray:
+        """gravity(q) → G(q) (N·m), shape (N,): the joint torque that holds the
+        arm still against gravity (0, 0, −9.81) m/s². q (rad), shape (N,).
+        """
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> _FloatArray:
+        """inverse_dynamics(q, qd, qdd) → τ = M(q) q̈ + C(q, q̇) q̇ + G(q) (N·m),
+        shape (N,), by recursive Newton–Euler, armature included. q (rad),
+        qd (rad/s), qdd (rad/s²), shape (N,) each.
+        """
+    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> _FloatArray:
+        """forward_dynamics(q, qd, tau) → q̈ = M⁻¹(τ − C q̇ − G) (rad/s²), shape
+        (N,). q (rad), qd (rad/s), tau (N·m), shape (N,) each. Raises
+        gic.RobotError for non-finite input or a result that overflows.
+        """
 
 @final
 class Posture:
     """Null-space task τ₀ = −K_n(q − q_n) − D_n q̇ for N > 6 arms."""
 
-    def __new__(cls, q_n: ArrayLike, k_n: _GainLike, d_n: _GainLike) -> "Posture": ...
+    def __new__(cls, q_n: ArrayLike, k_n: _GainLike, d_n: _GainLike) -> "Posture":
+        """Create and return a new object.  See help(type) for accurate signature."""
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """The number of joints N."""
     @property
-    def q_n(self) -> _FloatArray: ...
+    def q_n(self) -> _FloatArray:
+        """q_n (rad), shape (N,)."""
     @property
-    def k_n(self) -> _FloatArray: ...
+    def k_n(self) -> _FloatArray:
+        """K_n (N·m/rad), shape (N, N), symmetrised."""
     @property
-    def d_n(self) -> _FloatArray: ...
+    def d_n(self) -> _FloatArray:
+        """D_n (N·m·s/rad), shape (N, N), symmetrised."""
 
 @final
 class Controller:
@@ -148,7 +256,17 @@ class Controller:
         null_space_damping: Optional[float] = None,
         singularity_fallback: Optional[float] = None,
         conditioning_threshold: Optional[float] = None,
-    ) -> "Controller": ...
+    ) -> "Controller":
+        """GIC-1: the Lie-group potential P₁ = tr(K_R(I − R_dᵀR)) + ½ p_eᵀK_p p_e
+        with stiffness kp (N/m) and kr (N·m), each 3×3 symmetric positive
+        definite, a diagonal (shape (3,)) or a number k for k·I; damping kd
+        (6×6 or a diagonal of 6, translation first,
+        N·s/m and N·m·s/rad, or a number). Options: null_space_damping
+        (N·m·s/rad, the default posture of N > 6 arms, default 1),
+        singularity_fallback (the authors' |det J_b| threshold, off by
+        default), conditioning_threshold (default 2.16e−8). Raises
+        gic.ControlError for a gain that is not symmetric positive definite.
+        """
     @staticmethod
     def lie_algebra(
         kb: _GainLike,
@@ -158,7 +276,12 @@ class Controller:
         null_space_damping: Optional[float] = None,
         singularity_fallback: Optional[float] = None,
         conditioning_threshold: Optional[float] = None,
-    ) -> "Controller": ...
+    ) -> "Controller":
+        """GIC-2 as published: P₂ = ½ ξᵀK_ξ ξ, ξ = log(g_d⁻¹g), K_ξ =
+        blkdiag(kb, kpsi), force f_G2 = K_ξ ξ (not the gradient of P₂ on
+        SE(3)). kb (N/m), kpsi (N·m/rad): 3×3 or numbers; kd and the options
+        as Controller.lie_group.
+        """
     @staticmethod
     def lie_algebra_exact(
         kb: _GainLike,
@@ -168,13 +291,20 @@ class Controller:
         null_space_damping: Optional[float] = None,
         singularity_fallback: Optional[float] = None,
         conditioning_threshold: Optional[float] = None,
-    ) -> "Controller": ...
+    ) -> "Controller":
+        """GIC-2*: P₂ as Controller.lie_algebra with its exact gradient
+        f_G2* = 𝓑_ξᵀK_ξ ξ (V̇ = −e_VᵀK_d e_V holds exactly). Arguments as
+        Controller.lie_algebra.
+        """
     @property
-    def law(self) -> str: ...
+    def law(self) -> str:
+        """"gic1", "gic2" or "gic2_exact"."""
     @property
-    def kd(self) -> _FloatArray: ...
+    def kd(self) -> _FloatArray:
+        """K_d (symmetrised), shape (6, 6)."""
     @property
-    def null_space_damping(self) -> float: ...
+    def null_space_damping(self) -> float:
+        """The null-space damping of N > 6 arms without a posture (N·m·s/rad)."""
     def torque(
         self,
         arm: Arm,
@@ -184,7 +314,21 @@ class Controller:
         velocity: Optional[ArrayLike] = None,
         acceleration: Optional[ArrayLike] = None,
         posture: Optional[Posture] = None,
-    ) -> _FloatArray: ...
+    ) -> _FloatArray:
+        """torque(arm, q, qd, pose, velocity=None, acceleration=None, posture=None)
+        → τ (N·m), shape (N,).
+
+        arm: a gic.Arm of N joints; q (rad), qd (rad/s): shape (N,); pose: the
+        desired pose g_d (gic.Pose or 4×4); velocity: its body twist
+        V_d = [v; ω] (m/s, rad/s), acceleration: V̇_d (m/s², rad/s²), shape
+        (6,) each, None for zero (regulation, which needs no J_b⁻¹ and is
+        never refused for conditioning); posture: a gic.Posture for N > 6.
+
+        Raises gic.ControlError: non-finite input, an invalid target
+        rotation, an ill-conditioned J_b (moving targets), an overflowed
+        torque. On an error a real arm should get the passive law of
+        gic.SafeController, which never refuses a finite state.
+        """
     def lyapunov(
         self,
         arm: Arm,
@@ -194,9 +338,17 @@ class Controller:
         velocity: Optional[ArrayLike] = None,
         acceleration: Optional[ArrayLike] = None,
         posture: Optional[Posture] = None,
-    ) -> float: ...
-    def potential_energy(self, g: _PoseLike, g_d: _PoseLike) -> float: ...
-    def elastic_force(self, g: _PoseLike, g_d: _PoseLike) -> _FloatArray: ...
+    ) -> float:
+        """lyapunov(arm, q, qd, pose, velocity=None, acceleration=None, posture=None)
+        → V (J): ½ e_Vᵀ M̃ e_V + P (with ½(q − q_n)ᵀK_n(q − q_n) for a posture).
+        Arguments and errors as torque().
+        """
+    def potential_energy(self, g: _PoseLike, g_d: _PoseLike) -> float:
+        """potential_energy(g, g_d) → P(g, g_d) (J) of this controller's
+        potential; g, g_d: gic.Pose or 4×4.
+        """
+    def elastic_force(self, g: _PoseLike, g_d: _PoseLike) -> _FloatArray:
+        """elastic_force(g, g_d) → f_G (body frame; N, N·m), shape (6,)."""
 
 @final
 class Limits:
@@ -210,21 +362,41 @@ class Limits:
         torque_rate: Optional[ArrayLike] = None,
         lower: Optional[ArrayLike] = None,
         upper: Optional[ArrayLike] = None,
-    ) -> "Limits": ...
+    ) -> "Limits":
+        """Create and return a new object.  See help(type) for accurate signature."""
     @staticmethod
-    def ur5e() -> "Limits": ...
+    def ur5e() -> "Limits":
+        """The UR5e's published limits: torque 150, 150, 150, 28, 28, 28 N·m
+        (base, shoulder, elbow, wrists 1–3), π rad/s on every joint, and the
+        joint ranges of UR's joint_limits.yaml: ±2π rad on every joint but
+        the elbow, ±π rad there. No torque-rate limit.
+        """
     @staticmethod
-    def from_arm(arm: Arm, torque_rate: Optional[ArrayLike] = None) -> "Limits": ...
+    def from_arm(arm: Arm, torque_rate: Optional[ArrayLike] = None) -> "Limits":
+        """The limits of an arm loaded from URDF (gic::control::Limits::from_arm):
+        its joints' effort (N·m) and velocity (rad/s) bounds and their lower
+        and upper position bounds (rad) as the joint ranges (±inf for a
+        continuous joint), optionally with torque_rate (N·m/s, shape (N,)).
+        Raises ValueError for an arm without URDF limits (the DH presets: use
+        Limits.ur5e()), gic.ControlError for a joint whose file gives no (or
+        a non-positive) effort or velocity, or a lower bound not below its
+        upper one.
+        """
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """The number of joints N."""
     @property
-    def torque(self) -> _FloatArray: ...
+    def torque(self) -> _FloatArray:
+        """Torque limits (N·m), shape (N,)."""
     @property
-    def joint_speed(self) -> _FloatArray: ...
+    def joint_speed(self) -> _FloatArray:
+        """Joint-speed limits (rad/s), shape (N,)."""
     @property
-    def torque_rate(self) -> Optional[_FloatArray]: ...
+    def torque_rate(self) -> Optional[_FloatArray]:
+        """Torque-rate limits (N·m/s), shape (N,), or None."""
     @property
-    def joint_ranges(self) -> Optional[Tuple[_FloatArray, _FloatArray]]: ...
+    def joint_ranges(self) -> Optional[Tuple[_FloatArray, _FloatArray]]:
+        """Joint position ranges (lower, upper) (rad), each shape (N,), or None."""
 
 @final
 class SafeStep:
@@ -232,60 +404,93 @@ class SafeStep:
 
     FIELDS: ClassVar[list[str]]
     @property
-    def tau(self) -> _FloatArray: ...
+    def tau(self) -> _FloatArray:
+        """The full joint torque τ (N·m), shape (N,), |τᵢ| ≤ limitᵢ."""
     @property
-    def gravity(self) -> _FloatArray: ...
+    def gravity(self) -> _FloatArray:
+        """The model's gravity torque G(q) (N·m), shape (N,)."""
     @property
-    def feedforward_weight(self) -> float: ...
+    def feedforward_weight(self) -> float:
+        """Weight w of the feed-forward M q̈_r + C q̇_r: 1 nominal, 0 the passive law. The singularity blend times the reference-speed fade."""
     @property
-    def damping_scale(self) -> float: ...
+    def damping_scale(self) -> float:
+        """Scale s of K_d from the sampled-loop bound: 1 means the full K_d."""
     @property
-    def saturated(self) -> bool: ...
+    def saturated(self) -> bool:
+        """Whether the governor or the torque limits cut a joint's torque, the tank blended toward the passive law, or the torque-rate limit acted."""
     @property
-    def governed(self) -> bool: ...
+    def governed(self) -> bool:
+        """Whether the governor or the torque limits cut a joint's torque."""
     @property
-    def clamped(self) -> bool: ...
+    def clamped(self) -> bool:
+        """Whether a joint had to be clamped because its gravity and elastic torque alone exceeded the limit in the passive law, or the elastic wrench overflowed and was dropped: outside the energy argument."""
     @property
-    def rate_limited(self) -> bool: ...
+    def rate_limited(self) -> bool:
+        """Whether the torque-rate limit acted."""
     @property
-    def tank_weight(self) -> float: ...
+    def tank_weight(self) -> float:
+        """The weight α ∈ [0, 1] of the main torque against the passive law: 1 unless the tank is low."""
     @property
-    def tank(self) -> float: ...
+    def tank(self) -> float:
+        """The tank's level T = F + c(P − Φ) (J), ≥ 0: what the layer may still add beyond the passive law."""
     @property
-    def tank_content(self) -> float: ...
+    def tank_content(self) -> float:
+        """The tank's content F (J) at this step, kept in [−c(P − Φ), reserve] (the gap c(P − Φ) is tank − tank_content)."""
     @property
-    def tank_rate(self) -> float: ...
+    def tank_rate(self) -> float:
+        """Ḟ = −V̇ − dissipation (W): the rate step() integrates over the period, so that V + F changes only by the spill and by the work of forces from outside (a payload, a contact)."""
     @property
-    def storage(self) -> float: ...
+    def storage(self) -> float:
+        """The plain law's storage at this state (J): V = ½ėᵀMė + cP + B (+ ½(q − q_n)ᵀK_n(q − q_n) with a posture), ė = q̇ − w q̇_r, B the joint-range barrier."""
     @property
-    def storage_rate(self) -> float: ...
+    def storage_rate(self) -> float:
+        """V̇ (W) under the commanded torque, from the power balance ėᵀ(τ − M q̈_r − C q̇_r − G) + ∂(cP)·e_V + q̇ᵀ∂B (exact under continuous control when w is constant, e.g. in regulation)."""
     @property
-    def elastic_scale(self) -> float: ...
+    def elastic_scale(self) -> float:
+        """The smaller of φ_t'(P_t), φ_r'(P_r) of the passive fallback's saturated potential, in (0, 1] (1 inside its quadratic region); 0 only where an overflowed wrench was dropped."""
     @property
-    def conditioning(self) -> float: ...
+    def conditioning(self) -> float:
+        """The dimensionless conditioning of J_b (length-scaled; 0 at a singularity)."""
     @property
-    def singularity_weight(self) -> float: ...
+    def singularity_weight(self) -> float:
+        """The singularity part of the feed-forward weight, before the speed fade (1 in regulation)."""
     @property
-    def guard_torque(self) -> _FloatArray: ...
+    def guard_torque(self) -> _FloatArray:
+        """The joint-speed guard's torque (N·m), shape (N,): −ψᵢ(q̇ᵢ), zero while |q̇ᵢ| ≤ 0.8 × limitᵢ, opposing q̇ᵢ."""
     @property
-    def barrier_torque(self) -> _FloatArray: ...
+    def barrier_torque(self) -> _FloatArray:
+        """The joint-range barrier's torque (N·m), shape (N,): −∂B/∂q and its damping near the ends of the ranges; zero away from them."""
     @property
-    def sampled_rate(self) -> float: ...
+    def sampled_rate(self) -> float:
+        """period · u, u ≥ λ_max(M⁻¹D) for the applied incremental damping D (K_d through J_b, the guard's and the barrier's): below the sampling margin by construction (stable below 2)."""
     @property
-    def e_v(self) -> _FloatArray: ...
+    def e_v(self) -> _FloatArray:
+        """Velocity error e_V = V − V*_d (body frame; m/s, rad/s), shape (6,)."""
     @property
-    def f_g(self) -> _FloatArray: ...
+    def f_g(self) -> _FloatArray:
+        """The applied elastic wrench (body frame; N, N·m), shape (6,): c f_G, blended toward the saturated one by 1 − tank_weight."""
     @property
-    def potential(self) -> float: ...
+    def potential(self) -> float:
+        """The potential cP of the wrapped law at this state (J)."""
     @property
-    def dissipation(self) -> float: ...
+    def dissipation(self) -> float:
+        """Power the tank spills at its top (W), ≥ 0: under continuous control V + F + ∫dissipation changes only by the external work."""
     @property
-    def stiffness_margin(self) -> float: ...
+    def stiffness_margin(self) -> float:
+        """s·λ_min(K_d)/(c·κ·period/2): the sampled loop's stiffness check (Jury's condition for the stiffest mode with the weakest damping); the arm-aware constructor fixes c so that it stays ≥ 2."""
     @property
-    def dof(self) -> int: ...
-    def gravity_compensated(self) -> _FloatArray: ...
-    def is_nominal(self) -> bool: ...
-    def as_dict(self) -> dict[str, Any]: ...
+    def dof(self) -> int:
+        """The number of joints N."""
+    def gravity_compensated(self) -> _FloatArray:
+        """τ − G(q) (N·m), shape (N,): the command for a robot that compensates
+        gravity itself (UR direct_torque, Franka's torque interface).
+        """
+    def is_nominal(self) -> bool:
+        """Whether no limit, blend, guard, barrier, tank or damping adjustment
+        acted: then tau is bit for bit Controller.torque (for N = 6).
+        """
+    def as_dict(self) -> dict[str, Any]:
+        """Every field in a new dict (arrays as new float64 arrays)."""
 
 @final
 class SafeController:
@@ -307,7 +512,8 @@ class SafeController:
         tank_reserve: Optional[float] = None,
         initial_torque: Union[Literal["gravity", "zero"], ArrayLike, None] = None,
         posture: Optional[Posture] = None,
-    ) -> "SafeController": ...
+    ) -> "SafeController":
+        """Create and return a new object.  See help(type) for accurate signature."""
     def step(
         self,
         arm: Arm,
@@ -316,8 +522,30 @@ class SafeController:
         pose: _PoseLike,
         velocity: Optional[ArrayLike] = None,
         acceleration: Optional[ArrayLike] = None,
-    ) -> SafeStep: ...
-    def reset(self) -> None: ...
+    ) -> SafeStep:
+        """step(arm, q, qd, pose, velocity=None, acceleration=None) → SafeStep.
+
+        One step of the safety layer at the joint state q (rad), qd (rad/s),
+        shape (N,) each, towards the desired pose g_d (gic.Pose or 4×4) with
+        body twist velocity = V_d (m/s, rad/s) and acceleration = V̇_d
+        (m/s², rad/s²), shape (6,), None for zero (regulation). The torque
+        (for the next step's torque-rate limit) and the energy tank's content
+        (tank_content) are carried to the next step; reset() forgets both.
+
+        Returns a gic.SafeStep: tau (N·m, |τᵢ| ≤ limitᵢ), gravity G(q), the
+        stage weights, flags and the tank; gravity_compensated() = τ − G is
+        the command for a robot that compensates gravity itself (UR
+        direct_torque, Franka).
+
+        Total on finite input. Raises gic.ControlError for a NaN or infinite
+        input (command the previous torque at most one more period, then
+        stop the arm) or a desired rotation that is not orthogonal (keep the
+        previous target); nothing is carried then.
+        """
+    def reset(self) -> None:
+        """Forget the previous torque and the tank: the next step starts afresh
+        (the torque-rate limit from the initial torque, a full tank).
+        """
     def lyapunov(
         self,
         arm: Arm,
@@ -326,18 +554,38 @@ class SafeController:
         pose: _PoseLike,
         velocity: Optional[ArrayLike] = None,
         acceleration: Optional[ArrayLike] = None,
-    ) -> float: ...
+    ) -> float:
+        """lyapunov(arm, q, qd, pose, velocity=None, acceleration=None) → V_sat
+        (J) = ½ q̇_eᵀM q̇_e + cΦ + B, the passive law's storage (q̇_e = q̇ −
+        q̇_r, q̇ in regulation; cΦ = c(φ_t(P_t) + φ_r(P_r)) the saturated
+        potential; B the joint-range barrier). With the tank, V_sat + tank =
+        storage + tank_content (SafeStep). Arguments as step(); raises
+        gic.ControlError as Controller.lyapunov for moving targets.
+        """
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """The number of joints N."""
     @property
-    def period(self) -> float: ...
+    def period(self) -> float:
+        """The control period (s)."""
     @property
-    def limits(self) -> Limits: ...
+    def limits(self) -> Limits:
+        """The limits, a gic.Limits."""
     @property
-    def saturation_energy(self) -> float: ...
+    def saturation_energy(self) -> float:
+        """The saturation energy (J) of the passive fallback's potential: below
+        it Φ = P.
+        """
     @property
-    def stiffness_scale(self) -> float: ...
+    def stiffness_scale(self) -> float:
+        """The constant stiffness scale c ∈ (0, 1]."""
     @property
-    def tank_reserve(self) -> float: ...
+    def tank_reserve(self) -> float:
+        """The energy tank's reserve (J): its starting content and the most it
+        holds beyond the gap c(P − Φ).
+        """
     @property
-    def tank_content(self) -> Optional[float]: ...
+    def tank_content(self) -> Optional[float]:
+        """The tank's content F (J) carried to the next step; None before the
+        first step and after reset() (a full tank: tank_reserve).
+        """
