@@ -14,6 +14,7 @@ mod control;
 mod convert;
 mod dof;
 mod errors;
+mod helpers;
 mod lie;
 mod safety;
 
@@ -30,6 +31,10 @@ fn _gic(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<safety::PyLimits>()?;
     m.add_class::<safety::PySafeController>()?;
     m.add_class::<safety::PySafeStep>()?;
+    m.add_class::<helpers::PyTrajectory>()?;
+    m.add_function(wrap_pyfunction!(helpers::match_lie_group, m)?)?;
+    m.add_function(wrap_pyfunction!(helpers::match_lie_algebra, m)?)?;
+    m.add_function(wrap_pyfunction!(helpers::scaled_paper_gains, m)?)?;
     m.add("SUPPORTED_DOF", (6usize, 7usize))?;
     Ok(())
 }

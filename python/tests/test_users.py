@@ -112,3 +112,59 @@ def test_stubs_carry_the_runtime_docstrings():
             assert ast.get_docstring(f) == want, f"{cls.name}.{f.name}: stub docstring differs"
             checked += 1
     assert checked >= 80, checked
+
+
+def _group_velocity(tr, t, h=1e-4):
+    a, b = tr.desired(t - h)[0], tr.desired(t + h)[0]
+    return gic.se3.log(a.inverse() * b) / (2 * h)
+
+
+def test_trajectories_match_finite_differences():
+    start = gic.Pose(gic.so3.exp([0.3, -1.1, 0.7]), [0.5, 0.1, 0.4])
+    goal = gic.Pose(gic.so3.exp([-0.9, 0.4, 1.6]), [-0.5, 0.3, 0.5])
+    for tr in [gic.Trajectory.minimum_jerk(start, goal, 2.0),
+               gic.Trajectory.paper_cubic(start, goal, 2.0),
+               gic.Trajectory.circle(start, [0.4, 0.0, 0.35], [0.2, -0.3, 1.0], 4.0)]:
+        for t in np.linspace(0.1, 1.9, 10):
+            pose, v, a = tr.desired(t)
+            assert isinstance(pose, gic.Pose) and v.shape == (6,) and a.shape == (6,)
+            np.testing.assert_allclose(v, _group_velocity(tr, t), rtol=0, atol=1e-7 * max(1, np.linalg.norm(v)))
+            h = 1e-5
+            fd_a = (tr.desired(t + h)[1] - tr.desired(t - h)[1]) / (2 * h)
+            np.testing.assert_allclose(a, fd_a, rtol=0, atol=1e-7 * max(1, np.linalg.norm(a)))
+    mj = gic.Trajectory.minimum_jerk(start, goal, 2.0)
+    for t in [0.0, 2.0, 3.0]:
+        assert not mj.desired(t)[1].any() and not mj.desired(t)[2].any()
+    held = gic.Trajectory.constant(goal).desired(5.0)
+    np.testing.assert_array_equal(held[0].matrix(), goal.matrix())
+    with pytest.raises(ValueError, match="duration"):
+        gic.Trajectory.minimum_jerk(start, goal, 0.0)
+    with pytest.raises(ValueError, match="axis"):
+        gic.Trajectory.circle(start, [0, 0, 0], [0, 0, 0], 1.0)
+
+
+def test_stiffness_matching_and_scaled_gains():
+    kp, kr = np.diag([300.0, 200.0, 100.0]), np.diag([30.0, 20.0, 25.0])
+    k_star = np.zeros((6, 6))
+    k_star[:3, :3] = kp
+    k_star[3:, 3:] = np.trace(kr) * np.eye(3) - kr   # GIC-1's static stiffness
+    got_kp, got_kr = gic.match_lie_group(k_star)
+    np.testing.assert_allclose(got_kp, kp, rtol=1e-15)
+    np.testing.assert_allclose(got_kr, kr, rtol=1e-14)
+    np.testing.assert_array_equal(gic.match_lie_algebra(k_star), k_star)
+    coupled = k_star.copy()
+    coupled[0, 3] = coupled[3, 0] = 5.0
+    with pytest.raises(gic.ControlError, match="stiffness"):
+        gic.match_lie_group(coupled)
+    panda = gic.Arm.from_urdf(str(DATA / "panda.urdf"), "panda_link0", "panda_link8")
+    q = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8])
+    g = gic.scaled_paper_gains(panda, q, panda.limits.effort, 0.1, 0.5)
+    assert 0 < g["scale"] < 1 and g["joint"] >= 4
+    assert g["stiffness"] == 100 * g["scale"] and g["damping"] == pytest.approx(50 * g["scale"] ** 0.5, rel=1e-15)
+    # The rule: the bound on every joint's pull is share · limit at the worst joint.
+    jb = panda.body_jacobian(q)
+    pull = g["stiffness"] * (np.linalg.norm(jb[:3], axis=0) * 0.1 + 2 * np.linalg.norm(jb[3:], axis=0) * 0.5)
+    assert np.all(pull <= 0.5 * panda.limits.effort * (1 + 1e-12))
+    assert np.max(pull / panda.limits.effort) == pytest.approx(0.5, rel=1e-12)
+    with pytest.raises(gic.ControlError):
+        gic.scaled_paper_gains(panda, q, panda.limits.effort, 0.1, 0.5, share=2.0)

@@ -11,6 +11,10 @@ SI units (m, rad, s, kg, N, N·m); gravity (0, 0, −9.81) m/s² in the base fra
 - ``gic.Controller``: GIC-1 (Lie group), GIC-2 (Lie algebra, as published),
   GIC-2* (exact gradient); ``gic.Posture`` for the null space of a 7-joint arm.
 - ``gic.Limits``, ``gic.SafeController``, ``gic.SafeStep``: the safety layer.
+- ``gic.Trajectory``: desired motions with exact V_d, V̇_d (constant,
+  the paper's cubic, minimum-jerk, circle); ``gic.match_lie_group``,
+  ``gic.match_lie_algebra`` (gains for a stiffness), ``gic.scaled_paper_gains``
+  (the paper's gains for another arm's torque limits).
 - Errors: ``gic.GicError`` (a ``ValueError``) and its subclasses
   ``GeometryError``, ``ControlError``, ``RobotError``, ``ModelError``,
   ``UrdfError``.
@@ -31,7 +35,11 @@ from ._gic import (
     RobotError,
     SafeController,
     SafeStep,
+    Trajectory,
     UrdfError,
+    match_lie_algebra,
+    match_lie_group,
+    scaled_paper_gains,
 )
 from . import se3, so3
 
@@ -50,7 +58,11 @@ __all__ = [
     "RobotError",
     "SafeController",
     "SafeStep",
+    "Trajectory",
     "UrdfError",
+    "match_lie_algebra",
+    "match_lie_group",
+    "scaled_paper_gains",
     "se3",
     "so3",
 ]

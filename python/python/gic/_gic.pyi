@@ -33,7 +33,11 @@ __all__ = [
     "SUPPORTED_DOF",
     "SafeController",
     "SafeStep",
+    "Trajectory",
     "UrdfError",
+    "match_lie_algebra",
+    "match_lie_group",
+    "scaled_paper_gains",
     "se3",
     "so3",
 ]
@@ -589,3 +593,73 @@ class SafeController:
         """The tank's content F (J) carried to the next step; None before the
         first step and after reset() (a full tank: tank_reserve).
         """
+
+@final
+class Trajectory:
+    """A desired motion t ↦ (g_d, V_d, V̇_d) with exact body-frame twist V_d
+    (m/s, rad/s; ġ_d = g_d V̂_d) and its derivative V̇_d, translation first
+    (gic::sim's trajectories). Build one with Trajectory.constant,
+    Trajectory.paper_cubic, Trajectory.minimum_jerk or Trajectory.circle;
+    desired(t) returns (pose, velocity, acceleration) for SafeController.step.
+    """
+
+    @staticmethod
+    def constant(pose: _PoseLike) -> "Trajectory":
+        """Hold pose (V_d = V̇_d = 0)."""
+    @staticmethod
+    def paper_cubic(start: _PoseLike, goal: _PoseLike, duration: float) -> "Trajectory":
+        """The paper's cubic from start to goal over duration (s): position
+        and rotation (along log(R₀ᵀR_f)) scaled by s = 3τ² − 2τ³, τ = t/T;
+        V̇_d jumps at both ends. Raises ValueError for a duration that is not
+        finite and > 0.
+        """
+    @staticmethod
+    def minimum_jerk(start: _PoseLike, goal: _PoseLike, duration: float) -> "Trajectory":
+        """A minimum-jerk move from start to goal over duration (s): the
+        quintic s = 10τ³ − 15τ⁴ + 6τ⁵ along the SE(3) geodesic, at rest
+        (V_d = V̇_d = 0) at both ends. Raises ValueError for a duration that
+        is not finite and > 0.
+        """
+    @staticmethod
+    def circle(start: _PoseLike, center: ArrayLike, axis: ArrayLike, period: float) -> "Trajectory":
+        """A circle at constant speed from start's position about the line
+        through center (m, shape (3,)) along axis (shape (3,), right-hand
+        rule), one turn per period seconds (negative: the other way), with
+        start's orientation held. V_d jumps from rest at t = 0 (lead in with
+        a minimum_jerk). Raises ValueError for a zero or non-finite axis or
+        period.
+        """
+    def desired(self, t: float) -> Tuple[Pose, _FloatArray, _FloatArray]:
+        """desired(t) → (pose, velocity, acceleration) at time t (s): g_d as a
+        gic.Pose, V_d and V̇_d as arrays of shape (6,).
+        """
+
+def match_lie_group(k_star: ArrayLike) -> Tuple[_FloatArray, _FloatArray]:
+    """match_lie_group(k_star) → (kp, kr): the GIC-1 gains whose static
+    stiffness at the goal is the 6×6 k_star (translation first, N/m and
+    N·m/rad): kp = K*_pp, kr = ½tr(K*_rr)I − K*_rr. Raises gic.ControlError
+    when k_star is not symmetric positive definite, couples translation and
+    rotation, or its rotational eigenvalues break the triangle inequality.
+    """
+def match_lie_algebra(k_star: ArrayLike) -> _FloatArray:
+    """match_lie_algebra(k_star) → k_xi: the GIC-2 / GIC-2* gain for the
+    static stiffness k_star (K_ξ = K*, symmetrised). Raises gic.ControlError
+    when k_star is not symmetric positive definite.
+    """
+def scaled_paper_gains(
+    arm: Arm,
+    q: ArrayLike,
+    torque_limits: ArrayLike,
+    position_error: float,
+    rotation_error: float,
+    share: float = 0.5,
+) -> dict[str, Any]:
+    """scaled_paper_gains(arm, q, torque_limits, position_error, rotation_error,
+    share=0.5) → dict(scale, stiffness, damping, joint, paper_pull): the
+    paper's GIC-1 gains (K_p = K_R = 100, K_d = 50) scaled by
+    c = min(1, minᵢ share·τᵢ / (100(‖vᵢ‖e_p + 2‖ωᵢ‖e_R))) so that a pose
+    error of position_error (m) and rotation_error (rad), in any direction,
+    pulls every joint with at most share of its torque limit (N·m) at q;
+    stiffness = 100c, damping = 50√c (the damping ratio kept). Build the
+    controller with gic.Controller.lie_group(stiffness, stiffness, damping).
+    """
