@@ -66,7 +66,7 @@ use gic::sim::{paper, simulate_arm, ConstantPose, ControlTiming, Integrator, Sim
 use gic::so3;
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::TestRunner;
 
 // ---------------------------------------------------------------- helpers
 

@@ -6,10 +6,10 @@
 
 use gic::control::{
     sampled_stability_limit, ControlError, ControlInput, Controller, Desired, Gain, GainDefect,
-    Limits, Posture, Potential, SafeController,
+    LimitField, Limits, Posture, Potential, SafeController,
 };
 use gic::nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector6};
-use gic::robot::{ModelError, RobotError, SerialArm, UrdfErrorKind};
+use gic::robot::{RobotError, SerialArm, UrdfErrorKind};
 
 const PANDA: &str = include_str!("data/panda.urdf");
 
@@ -322,8 +322,8 @@ fn every_message_names_input_index_value_and_what_is_accepted() {
             ))
             .to_string(),
             vec![
-                "the arm model is not physical".into(),
-                "joint 2: armature must be non-negative, got -0.1".into(),
+                "bad joint armature (kg·m², finite, ≥ 0".into(),
+                "at joint index 2 (0-based): -0.1".into(),
             ],
         ),
         (
@@ -358,12 +358,12 @@ fn every_message_names_input_index_value_and_what_is_accepted() {
     }
     // No hint that does not fit: a zero or negative period is not a unit slip.
     for (what, message, _) in &rows {
-        if what.contains("zero control period") || what.contains("negative control period") {
-            if message.contains("did you mean") {
-                failures.push(format!(
-                    "{what}: a unit hint for a non-positive period: {message}"
-                ));
-            }
+        let non_positive =
+            what.contains("zero control period") || what.contains("negative control period");
+        if non_positive && message.contains("did you mean") {
+            failures.push(format!(
+                "{what}: a unit hint for a non-positive period: {message}"
+            ));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
@@ -428,9 +428,11 @@ fn the_fields_carry_what_the_text_says() {
     // arm is measured (it used to come out as ArmTooLight at period 0).
     let light = SerialArm::ur5e().with_armature(&Vector6::new(0.1, 0.1, 0.1, 0.1, -0.1, f64::NAN));
     match SafeController::new(gic1(), Limits::ur5e(), 0.001, &light).err() {
-        Some(ControlError::InvalidArm(ModelError::NegativeArmature { link: 4, value })) => {
-            assert_eq!(value, -0.1)
-        }
+        Some(ControlError::BadLimit {
+            what: LimitField::Armature,
+            joint: Some(4),
+            value,
+        }) => assert_eq!(value, -0.1),
         other => panic!("{other:?}"),
     }
     // Periods up to 0.1 s are accepted, beyond refused.

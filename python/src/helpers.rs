@@ -135,6 +135,7 @@ fn stiffness(e: control::StiffnessError) -> PyErr {
 /// when k_star is not symmetric positive definite, couples translation and
 /// rotation, or its rotational eigenvalues break the triangle inequality.
 #[pyfunction]
+#[allow(clippy::type_complexity)]
 pub fn match_lie_group<'py>(
     py: Python<'py>,
     k_star: &Bound<'py, PyAny>,

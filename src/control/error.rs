@@ -203,12 +203,6 @@ pub enum ControlError {
         /// The longest period (s) at which the arm is usable as it is.
         period: f64,
     },
-    /// The arm model given to [`SafeController::new`](super::SafeController::new)
-    /// is not physical: a negative (or NaN) armature from the unchecked
-    /// [`SerialArm::with_armature`](crate::robot::SerialArm::with_armature)
-    /// ([`ModelError::NegativeArmature`](crate::robot::ModelError::NegativeArmature),
-    /// with the joint and the value). Fix the model; no layer is built.
-    InvalidArm(crate::robot::ModelError),
     /// All inputs were finite but the torque overflowed (velocities or gains
     /// of absurd size). Also returned by `lyapunov`, `dissipation_rate` and
     /// `lyapunov_rate` when their value overflows. Stop the arm; the
@@ -242,6 +236,12 @@ pub enum LimitField {
     JointRange,
     /// The energy tank's reserve (J), finite and > 0.
     TankReserve,
+    /// A joint armature of the arm given to
+    /// [`SafeController::new`](super::SafeController::new) (kg·m²): finite
+    /// and ≥ 0 (the unchecked
+    /// [`SerialArm::with_armature`](crate::robot::SerialArm::with_armature)
+    /// takes any value; a negative one makes the arm lighter than its links).
+    Armature,
 }
 
 impl fmt::Display for LimitField {
@@ -257,6 +257,7 @@ impl fmt::Display for LimitField {
             Self::Blend => "feed-forward blend thresholds (0 < off < on ≤ 1)",
             Self::JointRange => "joint range (rad, lower < upper; the value is lower)",
             Self::TankReserve => "energy tank reserve (J, finite, > 0)",
+            Self::Armature => "joint armature (kg·m², finite, ≥ 0; a negative one makes the arm lighter than its links)",
         })
     }
 }
@@ -357,7 +358,6 @@ impl fmt::Display for ControlError {
                 f,
                 "the arm is too light for this control period: the sampled loop would cut K_d to {damping_scale:.3} of itself somewhere in the workspace (joint {joint}, 0-based, is the lightest for its torque); add armature of at least {armature:.3e} kg·m² on every joint, or use a control period of at most {period:.3e} s"
             ),
-            Self::InvalidArm(e) => write!(f, "the arm model is not physical: {e} (kg·m²)"),
             Self::NonFiniteTorque => write!(f, "the computed torque is not finite"),
         }
     }

@@ -85,7 +85,7 @@ impl ScaledGains {
 /// # Errors
 /// [`ControlError::NonFiniteInput`] for a non-finite `q`;
 /// [`ControlError::BadLimit`] for a torque limit that is not finite and
-/// > 0 (`Torque`, with the joint), an error that is negative, NaN or
+/// positive (`Torque`, with the joint), an error that is negative, NaN or
 /// infinite, or both zero, or a share outside `(0, 1]` (`Saturation`).
 pub fn scaled_paper_gains<const N: usize>(
     arm: &SerialArm<N>,

@@ -416,7 +416,8 @@ impl<const N: usize> SafeController<N> {
     /// # Errors
     /// - [`ControlError::BadLimit`] (`Period`) unless `period_s` is finite
     ///   and > 0;
-    /// - [`ControlError::InvalidArm`] for a negative or NaN armature;
+    /// - [`ControlError::BadLimit`] (`Armature`) for a negative or
+    ///   non-finite armature;
     /// - [`ControlError::ArmTooLight`] for an arm too light for the period,
     ///   with the armature per joint or the period that would do.
     pub fn new(
@@ -426,10 +427,16 @@ impl<const N: usize> SafeController<N> {
         arm: &SerialArm<N>,
     ) -> Result<Self, ControlError> {
         let mut safe = Self::new_unchecked(controller, limits, period_s)?;
-        if let Some(link) = arm.armature().iter().position(|a| !(*a >= 0.0)) {
-            let value = arm.armature()[link];
-            let e = crate::robot::ModelError::NegativeArmature { link, value };
-            return Err(ControlError::InvalidArm(e));
+        if let Some(j) = arm
+            .armature()
+            .iter()
+            .position(|a| !a.is_finite() || *a < 0.0)
+        {
+            return Err(ControlError::BadLimit {
+                what: LimitField::Armature,
+                joint: Some(j),
+                value: arm.armature()[j],
+            });
         }
         let s_min = safe.smallest_damping_scale(arm, period_s);
         // NaN (no usable M somewhere) refuses too.
