@@ -6,6 +6,7 @@
 //! <file stem>::`.
 
 // Helpers shared by several files (`use crate::…` there).
+#[macro_use]
 mod common;
 mod control_common;
 mod guarantees_common;
@@ -14,6 +15,8 @@ mod safety_common;
 
 #[path = "control_bits.rs"]
 mod control_bits;
+#[path = "control_gains.rs"]
+mod control_gains;
 #[path = "control_law.rs"]
 mod control_law;
 #[path = "control_nullspace.rs"]
