@@ -7,6 +7,7 @@
 
 // Helpers shared by several files (`use crate::…` there).
 mod common;
+mod contact_common;
 mod control_common;
 mod guarantees_common;
 mod robot_common;
@@ -74,6 +75,8 @@ mod robot_urdf;
 mod sim_any_arm;
 #[path = "sim_arm.rs"]
 mod sim_arm;
+#[path = "sim_contact.rs"]
+mod sim_contact;
 #[path = "sim_integrate.rs"]
 mod sim_integrate;
 #[path = "sim_interaction.rs"]

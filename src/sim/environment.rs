@@ -210,12 +210,28 @@ impl Environment for Push {
 /// `λ = max(0, kδ + cδ̇)` while `δ > 0` and `0` otherwise: the damper acts
 /// only in contact and never pulls. The base-frame force `λn` acts at the
 /// origin, so the body wrench is `[λ Rᵀn; 0]`.
+///
+/// **Friction** ([`Wall::with_friction`], none by default): Coulomb's law
+/// with a smooth regularisation, the tangential force
+/// `f_t = −μλ tanh(‖v_t‖/v_ε) v_t/‖v_t‖` (`v_t = ṗ − (n·ṗ)n`, base frame),
+/// so the body wrench is `[Rᵀ(λn + f_t); 0]`. Its power
+/// `f_t·ṗ = −μλ‖v_t‖ tanh(‖v_t‖/v_ε) ≤ 0` ([`Wall::friction_power`]) is part
+/// of the port power `VᵀF_ext` that the simulator integrates
+/// ([`Sample::port_work`](super::Sample::port_work)): the surface only
+/// takes energy out through it. Near `v_t = 0` it is the viscous
+/// `−(μλ/v_ε) v_t`, which keeps the force smooth (no stick–slip switch for
+/// the integrator) at the price of a creep speed `v_ε` under a tangential
+/// load below `μλ`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Wall {
     point: Vector3<f64>,
     normal: Vector3<f64>,
     stiffness: f64,
     damping: f64,
+    /// Coulomb coefficient `μ ≥ 0` (0: frictionless).
+    friction: f64,
+    /// Regularisation speed `v_ε > 0` (m/s).
+    slip_speed: f64,
 }
 
 impl Wall {
@@ -252,7 +268,84 @@ impl Wall {
             normal: normal / n,
             stiffness,
             damping,
+            friction: 0.0,
+            slip_speed: Self::DEFAULT_SLIP_SPEED,
         })
+    }
+
+    /// Default regularisation speed `v_ε` of the friction (m/s): 1 mm/s.
+    pub const DEFAULT_SLIP_SPEED: f64 = 1e-3;
+
+    /// The wall with Coulomb friction `friction` (`μ`, dimensionless) smoothed
+    /// over `slip_speed` (`v_ε`, m/s; see the type's docs).
+    ///
+    /// ```
+    /// use gic::sim::Wall;
+    /// use gic::nalgebra::Vector3;
+    ///
+    /// let table = Wall::new(Vector3::zeros(), Vector3::z(), 1e5, 200.0)?.with_friction(0.3, 1e-3)?;
+    /// // 1 mm deep, sliding at 0.1 m/s along x: 100 N normal, ≈ 30 N against the motion.
+    /// let (p, v) = (Vector3::new(0.0, 0.0, -1e-3), Vector3::new(0.1, 0.0, 0.0));
+    /// let f = table.force(&p, &v);
+    /// assert!((f.z - 100.0).abs() < 1e-9 && (f.x + 30.0).abs() < 1e-9 && f.y == 0.0);
+    /// assert!((table.friction_power(&p, &v) - f.x * 0.1).abs() < 1e-12);
+    /// # Ok::<(), gic::sim::SimError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`SimError::InvalidConfig`] unless `friction` is finite and in
+    /// `[0, 10]` and `slip_speed` finite and > 0.
+    pub fn with_friction(mut self, friction: f64, slip_speed: f64) -> Result<Self, SimError> {
+        if !(friction.is_finite() && (0.0..=10.0).contains(&friction))
+            || !(slip_speed.is_finite() && slip_speed > 0.0)
+        {
+            return Err(SimError::InvalidConfig(
+                "wall friction must be in [0, 10] and its slip speed finite and > 0 m/s",
+            ));
+        }
+        self.friction = friction;
+        self.slip_speed = slip_speed;
+        Ok(self)
+    }
+
+    /// The unit normal `n` (base frame), pointing into free space.
+    pub fn normal(&self) -> Vector3<f64> {
+        self.normal
+    }
+
+    /// The Coulomb coefficient `μ` (0 without friction).
+    pub fn friction(&self) -> f64 {
+        self.friction
+    }
+
+    /// The friction force `f_t` (N, base frame) at position `p` moving at
+    /// `p_dot`: zero off the wall or without friction.
+    pub fn friction_force(&self, p: &Vector3<f64>, p_dot: &Vector3<f64>) -> Vector3<f64> {
+        let lambda = self.normal_force(p, p_dot);
+        self.tangential(lambda, p_dot)
+    }
+
+    fn tangential(&self, lambda: f64, p_dot: &Vector3<f64>) -> Vector3<f64> {
+        if self.friction == 0.0 || lambda == 0.0 {
+            return Vector3::zeros();
+        }
+        let vt = p_dot - self.normal * self.normal.dot(p_dot);
+        let speed = vt.norm();
+        let x = speed / self.slip_speed;
+        // tanh(x)/x → 1 as x → 0: the viscous limit, without 0/0.
+        let ratio = if x < 1e-8 { 1.0 } else { x.tanh() / x };
+        vt * (-self.friction * lambda * ratio / self.slip_speed)
+    }
+
+    /// The power of the friction force (W): `f_t·ṗ ≤ 0`.
+    pub fn friction_power(&self, p: &Vector3<f64>, p_dot: &Vector3<f64>) -> f64 {
+        self.friction_force(p, p_dot).dot(p_dot)
+    }
+
+    /// The whole contact force `λn + f_t` (N, base frame).
+    pub fn force(&self, p: &Vector3<f64>, p_dot: &Vector3<f64>) -> Vector3<f64> {
+        let lambda = self.normal_force(p, p_dot);
+        self.normal * lambda + self.tangential(lambda, p_dot)
     }
 
     /// The penetration `δ = (p₀ − p)·n` of a point `p` (m); > 0 in contact.
@@ -279,8 +372,8 @@ impl Environment for Wall {
         let lambda = self.normal_force(g.translation(), &p_dot);
         let mut w = Vector6::zeros();
         if lambda > 0.0 {
-            w.fixed_rows_mut::<3>(0)
-                .copy_from(&(r.inverse() * (self.normal * lambda)));
+            let f = self.normal * lambda + self.tangential(lambda, &p_dot);
+            w.fixed_rows_mut::<3>(0).copy_from(&(r.inverse() * f));
         }
         w
     }
