@@ -80,6 +80,7 @@ fn states(arm: &SerialArm<6>, rng: &mut Rng, angle: Option<(f64, f64)>) -> Vec<S
                 pose,
                 velocity: rng.vec6(0.5),
                 acceleration: rng.vec6(0.5),
+                wrench: Default::default(),
             },
         });
     }
@@ -229,6 +230,7 @@ fn bench(c: &mut Criterion) {
                 pose,
                 velocity: rng.vec6(0.5),
                 acceleration: rng.vec6(0.5),
+                wrench: Default::default(),
             };
             (q, qd, desired)
         })

@@ -219,6 +219,7 @@ fn random_cases<const N: usize>(
                     pose: g,
                     velocity,
                     acceleration,
+                    wrench: Default::default(),
                 },
             }
         })
@@ -275,6 +276,7 @@ fn main() {
             pose: paper_target,
             velocity: rng.vec::<6>(0.5),
             acceleration: rng.vec::<6>(0.5),
+            wrench: Default::default(),
         },
     });
     safe_cases6.push(Case {
@@ -314,6 +316,7 @@ fn main() {
                     * se3::exp(&Vector6::new(0.025, -0.002, -0.011, -0.036, 0.034, 0.013)),
                 velocity: Vector6::new(1.23, 1.3, -0.95, -1.97, -0.83, -0.85),
                 acceleration: Vector6::new(1.23, 1.3, -0.95, -1.97, -0.83, -0.85),
+                wrench: Default::default(),
             },
         });
     }

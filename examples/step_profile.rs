@@ -74,6 +74,7 @@ fn pool(arm: &SerialArm<6>, angle: Option<(f64, f64)>) -> Vec<State> {
                 pose: g * se3::exp(&err).inverse(),
                 velocity: Vector6::from_fn(|_, _| next(0.5)),
                 acceleration: Vector6::from_fn(|_, _| next(0.5)),
+                wrench: Default::default(),
             },
         });
     }
@@ -119,6 +120,7 @@ fn pool7(arm: &SerialArm<7>) -> Vec<State7> {
                     pose: arm.forward_kinematics(&q) * se3::exp(&err).inverse(),
                     velocity: Vector6::from_fn(|_, _| next(0.5)),
                     acceleration: Vector6::from_fn(|_, _| next(0.5)),
+                    wrench: Default::default(),
                 },
             }
         })

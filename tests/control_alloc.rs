@@ -102,6 +102,7 @@ fn safe_step_allocates_nothing() {
             pose: target * se3::exp(&(twist * s)),
             velocity: twist,
             acceleration: twist * 0.1,
+            wrench: Default::default(),
         };
         if i % 7 == 0 {
             d = Desired::at_rest(d.pose);
@@ -177,6 +178,7 @@ fn control_step_allocates_nothing() {
             pose: target * se3::exp(&(twist * s)),
             velocity: twist,
             acceleration: twist * 0.1,
+            wrench: Default::default(),
         };
         if i % 97 == 0 {
             d.velocity[2] = f64::NAN;
@@ -279,6 +281,7 @@ fn redundant_step_allocates_nothing() {
             pose: target * se3::exp(&(twist * s)),
             velocity: twist,
             acceleration: twist * 0.1,
+            wrench: Default::default(),
         };
         if i % 5 == 0 {
             d = Desired::at_rest(d.pose);

@@ -112,6 +112,7 @@ fn cases(arms: &[SerialArm<6>]) -> Vec<Case> {
                     pose,
                     velocity: rng.vec6(0.5),
                     acceleration: rng.vec6(0.5),
+                    wrench: Default::default(),
                 }
             };
             Case {

@@ -28,6 +28,7 @@ impl Motion {
             pose: flow(&flow(&self.g0, &self.y1, t), &self.y2, t),
             velocity: back * self.y1 + self.y2,
             acceleration: -(se3::ad(&self.y2) * back * self.y1),
+            wrench: Default::default(),
         }
     }
 }
@@ -361,6 +362,7 @@ fn singularity_fallback_is_opt_in() {
         pose: arm.forward_kinematics(&Vector6::new(0.1, -1.0, 1.0, 0.3, 0.8, 0.2)),
         velocity: Vector6::new(0.1, 0.0, -0.2, 0.3, 0.1, 0.0),
         acceleration: Vector6::new(0.0, 0.5, 0.0, 0.1, 0.0, -0.1),
+        wrench: Default::default(),
     };
     let qd = Vector6::new(0.1, 0.2, -0.3, 0.4, 0.1, -0.2);
     for c in controllers(

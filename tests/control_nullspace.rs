@@ -54,6 +54,7 @@ impl Motion {
             pose: flow(&flow(&self.g0, &self.y1, t), &self.y2, t),
             velocity: back * self.y1 + self.y2,
             acceleration: -(se3::ad(&self.y2) * back * self.y1),
+            wrench: Default::default(),
         }
     }
 }
@@ -595,6 +596,7 @@ fn safe_redundant_torque_is_total_and_within_limits() {
                 pose,
                 velocity: rng.vec::<6>(1.0),
                 acceleration: rng.vec::<6>(1.0),
+                wrench: Default::default(),
             }
         };
         let (_, layer) = &layers[i % layers.len()];
@@ -763,6 +765,7 @@ fn redundant_methods_are_total() {
             pose: arm.forward_kinematics(&q) * se3::exp(&rng.vec::<6>(0.5)),
             velocity: rng.vec::<6>(0.5),
             acceleration: rng.vec::<6>(0.5),
+            wrench: Default::default(),
         };
         let x = specials[i % specials.len()];
         match (i / specials.len()) % 5 {
@@ -841,6 +844,7 @@ fn safe_redundant_feedforward_blend_is_partial_between_the_thresholds() {
             pose,
             velocity: Vector6::new(0.05, 0.02, -0.03, 0.1, -0.05, 0.02),
             acceleration: Vector6::new(0.1, -0.1, 0.05, 0.0, 0.2, -0.1),
+            wrench: Default::default(),
         };
         let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
         if s.conditioning <= gic::control::DEFAULT_BLEND_OFF

@@ -474,7 +474,7 @@ proptest! {
     ) {
         let arm = arm();
         let (_, safe, limits, margin) = layer.build();
-        let d = Desired { pose: build_target(&arm, &q, &spec), velocity: v, acceleration: a };
+        let d = Desired { pose: build_target(&arm, &q, &spec), velocity: v, acceleration: a, wrench: Default::default() };
         let s = safe.evaluate(&arm, &q, &qd, &d, prev.as_ref(), None);
         prop_assert!(s.is_ok(), "{:?}", s);
         let s = s.unwrap();
@@ -536,6 +536,7 @@ fn total_on_extreme_finite_input() {
                                     pose: Pose::new(rot, Vector3::new(dist, -dist, dist)),
                                     velocity: Vector6::new(1.0, 0.5, -1.0, 0.2, 1.0, -0.7) * vm,
                                     acceleration: Vector6::new(-1.0, 0.5, 1.0, 0.2, -1.0, 0.7) * am,
+                                    wrench: Default::default(),
                                 };
                                 let tag = format!(
                                     "{name} q {:e} q̇ {qdm:e} dist {dist:e} V {vm:e} V̇ {am:e}",
@@ -677,7 +678,7 @@ proptest! {
     ) {
         let arm = arm();
         let (c, safe, _, _) = layer.build();
-        let mut d = Desired { pose: build_target(&arm, &q, &spec), velocity: v, acceleration: a };
+        let mut d = Desired { pose: build_target(&arm, &q, &spec), velocity: v, acceleration: a, wrench: Default::default() };
         let (mut q, mut qd) = (q, qd);
         match where_ {
             0 => q[k % 6] = bad,
@@ -731,6 +732,7 @@ proptest! {
             pose: Pose::new(Rotation3::from_matrix_unchecked(m), p),
             velocity: v,
             acceleration: a,
+            wrench: Default::default(),
         };
         // 1.05·R: ‖(1.05² − 1)I‖_F = 0.1025·√3.
         let scaled = target(r.matrix() * 1.05);
@@ -812,6 +814,7 @@ fn transparent_in_the_interior() {
                 pose: arm.forward_kinematics(&q) * se3::exp(&off),
                 velocity: v,
                 acceleration: a,
+                wrench: Default::default(),
             };
             for (name, c) in controllers() {
                 let safe = SafeController::new_unchecked(c, Limits::ur5e(), 1e-3).unwrap();
@@ -1028,6 +1031,7 @@ fn sweep_cases() -> Vec<SweepCase> {
                 * se3::exp(&Vector6::new(0.02, -0.01, 0.01, 0.03, 0.02, -0.02)),
             velocity: v,
             acceleration: Vector6::new(0.1, 0.2, -0.1, 0.1, -0.2, 0.1),
+            wrench: Default::default(),
         };
         for qd in [
             Vector6::zeros(),
@@ -1326,6 +1330,7 @@ fn torque_limit_stage_is_continuous() {
             -0.37230805962259805,
             -0.11000653655544268,
         ),
+        wrench: Default::default(),
     };
     let inside = with(&q, 1, -2.5622425261104977);
     let outside = with(&inside, 1, inside[1] - 5e-9);
@@ -1633,7 +1638,7 @@ proptest! {
         let safe = SafeController::new_unchecked(c, limits, period).unwrap();
         let mut spec = spec;
         spec.far = false;
-        let d = Desired { pose: build_target(&arm, &q, &spec), velocity: v, acceleration: Vector6::zeros() };
+        let d = Desired { pose: build_target(&arm, &q, &spec), velocity: v, acceleration: Vector6::zeros(), wrench: Default::default() };
         let qd = frac.component_mul(&speeds);
         let s = safe.evaluate(&arm, &q, &qd, &d, None, None).unwrap();
         for k in 0..6 {

@@ -105,6 +105,7 @@ fn fingerprint() -> Vec<u64> {
             pose: gd,
             velocity: rng.v6(0.5),
             acceleration: rng.v6(0.5),
+            wrench: Default::default(),
         };
         for (_, c) in &ctrls {
             match c.step(&arm, &q, &qd, &d) {

@@ -31,6 +31,7 @@ fn desired(arm: &SerialArm<6>) -> Desired {
         pose: paper::regulation_target(arm),
         velocity: Vector6::new(0.1, -0.2, 0.05, 0.3, -0.1, 0.2),
         acceleration: Vector6::new(-0.2, 0.1, 0.3, 0.1, 0.2, -0.3),
+        wrench: Default::default(),
     }
 }
 

@@ -704,8 +704,8 @@ fn controller() -> impl Strategy<Value = Controller> {
 
 fn desired() -> impl Strategy<Value = Desired> {
     prop_oneof![
-        1 => (any_pose(), any_vec6(), any_vec6()).prop_map(|(pose, velocity, acceleration)| Desired { pose, velocity, acceleration }),
-        2 => (pose(), vec6(-2.0..2.0f64), vec6(-2.0..2.0f64)).prop_map(|(pose, velocity, acceleration)| Desired { pose, velocity, acceleration }),
+        1 => (any_pose(), any_vec6(), any_vec6()).prop_map(|(pose, velocity, acceleration)| Desired { pose, velocity, acceleration, wrench: Default::default() }),
+        2 => (pose(), vec6(-2.0..2.0f64), vec6(-2.0..2.0f64)).prop_map(|(pose, velocity, acceleration)| Desired { pose, velocity, acceleration, wrench: Default::default() }),
         1 => pose().prop_map(Desired::at_rest),
     ]
 }

@@ -219,3 +219,228 @@ fn slide_target_holds_still_after_the_slide() {
     assert_eq!(end, held);
     assert_eq!(end.velocity, Vector6::zeros());
 }
+
+/// The three laws at `k` N/m (and `k/10` N·m/rad), `K_d = 50 I`.
+fn stiff_laws(k: f64) -> [(&'static str, gic::control::Controller); 3] {
+    use gic::control::{Controller, Potential};
+    use gic::nalgebra::{Matrix3, Matrix6};
+    let (kt, kr) = (Matrix3::identity() * k, Matrix3::identity() * (0.1 * k));
+    let kd = Matrix6::identity() * 50.0;
+    [
+        (
+            "gic1",
+            Controller::new(Potential::lie_group(kt, kr * 0.5), kd).unwrap(),
+        ),
+        (
+            "gic2",
+            Controller::new(Potential::lie_algebra(kt, kr), kd).unwrap(),
+        ),
+        (
+            "gic2-exact",
+            Controller::new(Potential::lie_algebra_exact(kt, kr), kd).unwrap(),
+        ),
+    ]
+}
+
+/// Issue 24 item 2: a target 10 cm behind a stiff table at 1000 N/m ends
+/// pressing at most the cap (30 N), at rest; without the cap it presses
+/// 100 N. All three laws, on plants that are not the model, tables of
+/// 1e4 to 1e6 N/m, 500 Hz.
+#[test]
+fn force_cap_holds_behind_a_stiff_wall() {
+    let model = ur5e();
+    let h = 0.002;
+    let press = Slide::press(&model, 0.1);
+    let cap = 30.0;
+    for (name, c) in stiff_laws(1000.0) {
+        let capped = safe(c, &model, h).with_max_wrench(cap, 5.0).unwrap();
+        let plain_safe = safe(c, &model, h);
+        for plant in plants(&model) {
+            for k in [1e4, 1e5, 1e6] {
+                let wall = table(&model, k, 0.0);
+                let rec = run(&capped, &model, &plant, &wall, &press, &slide_q0(), h, 3.0);
+                let m = contact(&model, &wall, &rec, h, 2.5, 3.0);
+                println!(
+                    "cap {cap} N, {name}, {}, {k:.0e} N/m: final force {:.3} N, range over the last 0.5 s {:.3}..{:.3} N, final speed {:.2e} m/s, peak {:.1} N",
+                    plant.name, m.final_force, m.force_min, m.force_max, m.final_speed, m.peak
+                );
+                assert!(
+                    m.force_max <= cap * 1.001,
+                    "{name} {} {k}: {m:?}",
+                    plant.name
+                );
+                assert!(
+                    m.force_min >= 0.9 * cap,
+                    "{name} {} {k}: not pressing {m:?}",
+                    plant.name
+                );
+                assert!(
+                    m.final_speed <= 1e-3,
+                    "{name} {} {k}: not at rest {m:?}",
+                    plant.name
+                );
+            }
+        }
+        // Without the cap: K·e = 100 N.
+        let wall = table(&model, 1e5, 0.0);
+        let plant = TestPlant::model(&model);
+        let rec = run(
+            &plain_safe,
+            &model,
+            &plant,
+            &wall,
+            &press,
+            &slide_q0(),
+            h,
+            3.0,
+        );
+        let m = contact(&model, &wall, &rec, h, 2.5, 3.0);
+        println!("no cap, {name}: final force {:.2} N", m.final_force);
+        assert!((m.final_force - 100.0).abs() <= 2.0, "{name}: {m:?}");
+    }
+}
+
+/// Issue 24 item 3: sliding 20 cm along a frictional table (μ = 0.3) with
+/// the target on its surface and a feed-forward wrench of 10 N into it,
+/// the normal force stays within 10 ± 2 N from the end of the descent on;
+/// the plain law and the safety layer, all three laws, plants that are
+/// not the model, tables of 1e4 to 1e6 N/m, 500 Hz and 1 kHz.
+#[test]
+fn feed_forward_wrench_presses_10_n_while_sliding() {
+    let model = ur5e();
+    let slide = Slide::new(&model, 0.0).pressing(10.0);
+    for h in [0.002, 0.001] {
+        for (name, c) in paper::controllers().unwrap() {
+            let s = safe(c, &model, h);
+            for plant in plants(&model) {
+                for k in [1e4, 1e5, 1e6] {
+                    let wall = table(&model, k, 0.3);
+                    // The plain law is the paper's: at 500 Hz on the ×0.5 plant its
+                    // wrist damping is past the sampled bound and it chatters (the
+                    // figures above); it is run on the model and the damped plant.
+                    let laws: &[(&str, &dyn gic::sim::ArmController)] =
+                        if plant.name == "model" || plant.name == "joint damping 2" {
+                            &[("plain", &c), ("safe", &s)]
+                        } else {
+                            &[("safe", &s)]
+                        };
+                    for &(law, ctl) in laws {
+                        let rec = run(
+                            ctl,
+                            &model,
+                            &plant,
+                            &wall,
+                            &slide,
+                            &slide_q0(),
+                            h,
+                            SLIDE_DURATION,
+                        );
+                        let m = contact(&model, &wall, &rec, h, SLIDE_DESCENT, SLIDE_DURATION);
+                        let x = rec.samples.last().unwrap().pose.translation().x
+                            - rec.samples[0].pose.translation().x;
+                        println!(
+                            "F_ff 10 N at {:.0} Hz, {name} {law}, {}, {k:.0e} N/m: normal force {:.2}..{:.2} N, slid {:.3} m",
+                            1.0 / h, plant.name, m.force_min, m.force_max, x
+                        );
+                        assert!(
+                            m.force_min >= 8.0 && m.force_max <= 12.0,
+                            "{name} {law} {} {k} at {h}: {m:?}",
+                            plant.name
+                        );
+                        assert!(x > 0.15, "{name} {law}: slid {x} m");
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Issue 24 item 1: with the damping bound taken mode by mode
+/// (`with_modal_damping`), the layer hits a stiff obstacle no harder than
+/// the plain law: safe peak force ≤ 1.1× the plain law's, all three laws,
+/// obstacles of 1e4 to 1e6 N/m, 500 Hz and 1 kHz, on the model, the
+/// damped plant and inertia ×2 (on inertia ×0.5 the plain law is past its
+/// sampled bound at 500 Hz; there the figures are printed and the layer's
+/// peak must stay below the plain law's at 1 kHz).
+#[test]
+fn no_harder_than_the_plain_law() {
+    let model = ur5e();
+    let tr = paper::regulation(&model);
+    for h in [0.002, 0.001] {
+        for (name, c) in paper::controllers().unwrap() {
+            let s = safe(c, &model, h)
+                .with_modal_damping(true)
+                .with_impact_energy(gic::control::ISO_TS_15066_HAND_ENERGY)
+                .unwrap();
+            for plant in plants(&model) {
+                for k in [1e4, 1e5, 1e6] {
+                    let wall = obstacle(&model, k, 0.03);
+                    let p = run(&c, &model, &plant, &wall, &tr, &paper::q0(), h, 1.5);
+                    let q = run(&s, &model, &plant, &wall, &tr, &paper::q0(), h, 1.5);
+                    let (cp, cs) = (
+                        contact(&model, &wall, &p, h, 0.0, 1.5),
+                        contact(&model, &wall, &q, h, 0.0, 1.5),
+                    );
+                    println!(
+                        "impact {k:.0e} N/m at {:.0} Hz, {name}, {}: peak plain {:.1} N, modal safe {:.1} N (x{:.3}); impact speed {:.3} / {:.3} m/s",
+                        1.0 / h, plant.name, cp.peak, cs.peak, cs.peak / cp.peak, cp.impact_speed, cs.impact_speed
+                    );
+                    assert!(cp.peak > 10.0 && cs.peak > 10.0, "no impact");
+                    if plant.name != "inertia x0.5" || h == 0.001 {
+                        assert!(
+                            cs.peak <= 1.1 * cp.peak,
+                            "{name} {} {k} at {h}: {} > 1.1 × {}",
+                            plant.name,
+                            cs.peak,
+                            cp.peak
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Issue 24 item 4: calm while sliding: on the slide with friction
+/// (μ = 0.3 and 0.6), the feed-forward wrench, the force cap and the modal
+/// damping active, the commanded torque rate changes sign on at most 25 %
+/// of a joint's steps in any 0.5 s window (steps below 0.1 % of the limit
+/// ignored), 500 Hz and 1 kHz, plants that are not the model, tables of
+/// 1e4 to 1e6 N/m.
+#[test]
+fn calm_while_sliding() {
+    let model = ur5e();
+    let slide = Slide::new(&model, 0.0).pressing(10.0);
+    for h in [0.002, 0.001] {
+        for (name, c) in paper::controllers().unwrap() {
+            let s = safe(c, &model, h)
+                .with_max_wrench(30.0, 5.0)
+                .unwrap()
+                .with_modal_damping(true)
+                .with_impact_energy(gic::control::ISO_TS_15066_HAND_ENERGY)
+                .unwrap();
+            for plant in plants(&model) {
+                for (k, mu) in [(1e4, 0.3), (1e5, 0.6), (1e6, 0.3)] {
+                    let wall = table(&model, k, mu);
+                    let rec = run(
+                        &s,
+                        &model,
+                        &plant,
+                        &wall,
+                        &slide,
+                        &slide_q0(),
+                        h,
+                        SLIDE_DURATION,
+                    );
+                    let m = contact(&model, &wall, &rec, h, 0.0, SLIDE_DURATION);
+                    let (j, share) = m.chatter.worst();
+                    println!(
+                        "calm at {:.0} Hz, {name}, {}, {k:.0e} N/m, mu {mu}: chatter share {share:.3} (joint {})",
+                        1.0 / h, plant.name, j + 1
+                    );
+                    assert!(share <= 0.25, "{name} {} {k} at {h}: {m:?}", plant.name);
+                }
+            }
+        }
+    }
+}

@@ -596,3 +596,55 @@ fn port_identity_with_a_tool() {
         assert!(passivity_margin(&rec) >= 0.0);
     }
 }
+
+/// A trajectory with a constant feed-forward wrench on top.
+struct WithWrench<'a>(&'a dyn Trajectory, Vector6<f64>);
+
+impl Trajectory for WithWrench<'_> {
+    fn desired(&self, t: f64) -> gic::control::Desired {
+        self.0.desired(t).with_wrench(self.1)
+    }
+}
+
+/// Issue 24 item 6: the storage identity with contact closes as without
+/// them with the force cap, a feed-forward wrench, the modal damping bound
+/// and the impact brake all active (continuous control, the 1e5 N/m wall,
+/// regulation and tracking): `(V + F)(t) − (V + F)(0) + ∫spill = ∫F_extᵀė`
+/// to ≤ 1e−9 of the largest term, and `∫F_extᵀV ≥ −(V + F)(0)`.
+#[test]
+fn storage_identity_with_the_cap_the_wrench_and_the_brake() {
+    let arm = ur5e();
+    let q0 = paper::q0();
+    let wall = wall_between(&arm, &q0, 0.15, 1e5, 200.0);
+    let wrench = Vector6::new(2.0, -1.0, 5.0, 0.1, 0.0, -0.2);
+    let regulation = paper::regulation(&arm);
+    let tracking = paper::tracking_trajectory(&arm);
+    for (name, c) in paper::controllers().unwrap() {
+        if name == "gic2" {
+            continue;
+        }
+        let safe =
+            SafeController::new(c, gic::control::Limits::ur5e(), paper::CONTROL_PERIOD, &arm)
+                .unwrap()
+                .with_max_wrench(15.0, 3.0)
+                .unwrap()
+                .with_modal_damping(true)
+                .with_impact_energy(gic::control::ISO_TS_15066_HAND_ENERGY)
+                .unwrap();
+        for (case, tr) in [
+            ("regulation", &regulation as &dyn Trajectory),
+            ("tracking", &tracking),
+        ] {
+            let tr = WithWrench(tr, wrench);
+            let rec = run(&arm, &wall, &safe, &tr, &q0, &tight(2.0)).unwrap();
+            let v0 = rec.samples[0].lyapunov;
+            let pen = max_penetration(&wall, &rec);
+            let e = relative_port_residual(&rec);
+            let margin = passivity_margin(&rec);
+            println!("cap+wrench+brake {name} {case}: (V+F)(0) {v0:.3e} J, penetration {pen:.2e} m, relative residual {e:.2e}, min(∫FᵀV + (V+F)(0)) {margin:.3e} J");
+            assert!(pen > 0.0, "{name} {case}: no contact");
+            assert!(e <= 1e-9, "{name} {case}: {e:e}");
+            assert!(margin >= 0.0, "{name} {case}: {margin:e}");
+        }
+    }
+}

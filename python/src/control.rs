@@ -24,6 +24,7 @@ pub fn desired(
         pose: pose_arg(pose, "pose")?,
         velocity: convert::vector_or_zero::<6>(velocity, "velocity")?,
         acceleration: convert::vector_or_zero::<6>(acceleration, "acceleration")?,
+        wrench: Default::default(),
     })
 }
 

@@ -100,6 +100,8 @@ pub enum ControlInput {
     DesiredVelocity,
     /// Its derivative `V̇_d` (m/s², rad/s²).
     DesiredAcceleration,
+    /// The feed-forward wrench `F_ff` (N, N·m; translation first).
+    DesiredWrench,
 }
 
 impl fmt::Display for ControlInput {
@@ -111,6 +113,7 @@ impl fmt::Display for ControlInput {
             Self::DesiredPosition => "desired position p_d",
             Self::DesiredVelocity => "desired twist V_d",
             Self::DesiredAcceleration => "desired twist rate V̇_d",
+            Self::DesiredWrench => "feed-forward wrench F_ff",
         })
     }
 }
@@ -236,6 +239,10 @@ pub enum LimitField {
     JointRange,
     /// The energy tank's reserve (J), finite and > 0.
     TankReserve,
+    /// A bound of the force cap (N, N·m), > 0 (`+∞`: no bound).
+    MaxWrench,
+    /// The impact brake's kinetic energy limit (J), finite and > 0.
+    ImpactEnergy,
 }
 
 impl fmt::Display for LimitField {
@@ -253,6 +260,8 @@ impl fmt::Display for LimitField {
             Self::Blend => "feed-forward blend thresholds (0 < off < on ≤ 1)",
             Self::JointRange => "joint range (rad, lower < upper; the value is lower)",
             Self::TankReserve => "energy tank reserve (J, finite, > 0)",
+            Self::MaxWrench => "force cap (N or N·m, > 0)",
+            Self::ImpactEnergy => "impact kinetic energy limit (J, finite, > 0)",
         })
     }
 }

@@ -25,7 +25,9 @@ use crate::lie::so3;
 use crate::robot::{JointTrig, SerialArm};
 
 /// The desired motion at one instant: `g_d`, its body twist `V_d` and the
-/// twist's time derivative `V̇_d` (both body-frame, `ġ_d = g_d V̂_d`).
+/// twist's time derivative `V̇_d` (both body-frame, `ġ_d = g_d V̂_d`), and
+/// a feed-forward wrench `F_ff` (zero unless asked for with
+/// [`Desired::with_wrench`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Desired {
     /// `g_d`.
@@ -34,16 +36,58 @@ pub struct Desired {
     pub velocity: Vector6<f64>,
     /// `V̇_d`.
     pub acceleration: Vector6<f64>,
+    /// The feed-forward wrench `F_ff = [f; m]` (N, N·m): what the tool is to
+    /// exert on its environment, in the controlled frame's axes (body
+    /// frame, force at its origin, translation first). The law adds
+    /// `J_bᵀF_ff`; against a surface at rest it presses with `F_ff` on top
+    /// of the impedance's `f_G`. Not passive by itself (its power is
+    /// `F_ffᵀV`): [`SafeController`](super::SafeController) books it in its
+    /// tank. Zero: the plain law, bit for bit.
+    pub wrench: Vector6<f64>,
 }
 
 impl Desired {
-    /// A pose held still: `V_d = V̇_d = 0` (regulation).
+    /// A pose held still: `V_d = V̇_d = 0` (regulation), no feed-forward
+    /// wrench.
     pub fn at_rest(pose: Pose) -> Self {
         Self {
             pose,
             velocity: Vector6::zeros(),
             acceleration: Vector6::zeros(),
+            wrench: Vector6::zeros(),
         }
+    }
+
+    /// A motion `(g_d, V_d, V̇_d)` (body twists) without a feed-forward wrench.
+    pub fn moving(pose: Pose, velocity: Vector6<f64>, acceleration: Vector6<f64>) -> Self {
+        Self {
+            pose,
+            velocity,
+            acceleration,
+            wrench: Vector6::zeros(),
+        }
+    }
+
+    /// This target with the feed-forward wrench `F_ff = [f; m]` (N, N·m,
+    /// body frame; see [`Desired::wrench`]).
+    ///
+    /// ```
+    /// use gic::control::Desired;
+    /// use gic::lie::se3::Pose;
+    /// use gic::nalgebra::Vector6;
+    ///
+    /// // Press with 10 N along the tool's z axis.
+    /// let d = Desired::at_rest(Pose::identity()).with_wrench(Vector6::new(0.0, 0.0, 10.0, 0.0, 0.0, 0.0));
+    /// assert!(d.is_at_rest() && d.wrench.z == 10.0);
+    /// ```
+    pub fn with_wrench(mut self, wrench: Vector6<f64>) -> Self {
+        self.wrench = wrench;
+        self
+    }
+
+    /// Whether a feed-forward wrench is set (`F_ff ≠ 0`).
+    pub fn has_wrench(&self) -> bool {
+        self.wrench.iter().any(|x| *x != 0.0)
     }
 
     /// Whether `V_d = V̇_d = 0` exactly (regulation): then `q̇_r = q̈_r = 0`
@@ -60,6 +104,7 @@ impl Desired {
             && self.pose.translation().iter().all(|x| x.is_finite())
             && self.velocity.iter().all(|x| x.is_finite())
             && self.acceleration.iter().all(|x| x.is_finite())
+            && self.wrench.iter().all(|x| x.is_finite())
     }
 }
 
@@ -209,6 +254,7 @@ pub(crate) fn first_non_finite<const N: usize>(
         .or_else(|| non_finite(desired.pose.translation(), ControlInput::DesiredPosition))
         .or_else(|| non_finite(&desired.velocity, ControlInput::DesiredVelocity))
         .or_else(|| non_finite(&desired.acceleration, ControlInput::DesiredAcceleration))
+        .or_else(|| non_finite(&desired.wrench, ControlInput::DesiredWrench))
         .unwrap_or(ControlError::NonFiniteInput {
             input: ControlInput::Position,
             index: 0,
@@ -463,7 +509,11 @@ impl Controller {
         let (g, jb, jdot) = arm.kinematics_and_derivative_at(&trig, qd);
         let k = Self::errors(&g, &jb, qd, desired);
         let f_g = self.potential.force_de(&k.err);
-        let elastic = f_g + self.kd * k.e_v;
+        let mut elastic = f_g + self.kd * k.e_v;
+        // τ = … − J_bᵀ(f_G + K_d e_V) + J_bᵀF_ff.
+        if desired.has_wrench() {
+            elastic -= desired.wrench;
+        }
         if N != 6 {
             return self.redundant_step(arm, &trig, q, qd, desired, &jb, &jdot, &k, f_g, posture);
         }
@@ -520,7 +570,10 @@ impl Controller {
         f_g: Vector6<f64>,
         posture: Option<&Posture<N>>,
     ) -> Result<Step<N>, ControlError> {
-        let elastic = f_g + self.kd * k.e_v;
+        let mut elastic = f_g + self.kd * k.e_v;
+        if desired.has_wrench() {
+            elastic -= desired.wrench;
+        }
         let c =
             Consistent::new(&arm.mass_matrix_at(trig), jb).ok_or(ControlError::NonFiniteTorque)?;
         let mut out = Step {

@@ -123,6 +123,7 @@ impl Trajectory for PaperCubic {
             pose: Pose::new(r, self.p0 + dp * s),
             velocity: Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z),
             acceleration: Vector6::new(vd.x, vd.y, vd.z, wd.x, wd.y, wd.z),
+            wrench: Default::default(),
         }
     }
 }
@@ -201,6 +202,7 @@ impl<const N: usize> Trajectory for JointPath<N> {
             pose: g,
             velocity: j * qd,
             acceleration: j * qdd + jdot * qd,
+            wrench: Default::default(),
         }
     }
 }

@@ -195,13 +195,16 @@ pub fn table(model: &SerialArm<6>, k: f64, mu: f64) -> Wall {
 }
 
 /// The slide's target: down to `depth` m below the table over
-/// [`SLIDE_DESCENT`], then [`SLIDE_LENGTH`] along x by [`SLIDE_END`]
-/// (cubic blends, zero end velocities), the start's rotation throughout;
-/// `wrench` the feed-forward body wrench.
+/// [`SLIDE_DESCENT`], then `length` m along x by [`SLIDE_END`] (cubic
+/// blends, zero end velocities), the start's rotation throughout; a
+/// feed-forward wrench pressing `press` N into the table (along base −z,
+/// in the target's axes), blended in with the descent.
 #[derive(Debug, Clone, Copy)]
 pub struct Slide {
     pub start: Pose,
     pub depth: f64,
+    pub length: f64,
+    pub press: f64,
 }
 
 /// `(s, ṡ, s̈)` of the cubic blend `3τ² − 2τ³` over `[a, b]`.
@@ -219,10 +222,29 @@ fn blend(t: f64, a: f64, b: f64) -> (f64, f64, f64) {
 }
 
 impl Slide {
+    /// [`SLIDE_LENGTH`] along the table, `depth` m behind it, no wrench.
     pub fn new(model: &SerialArm<6>, depth: f64) -> Self {
         Self {
             start: model.forward_kinematics(&slide_q0()),
             depth,
+            length: SLIDE_LENGTH,
+            press: 0.0,
+        }
+    }
+
+    /// Straight down onto the table and held there (no slide).
+    pub fn press(model: &SerialArm<6>, depth: f64) -> Self {
+        Self {
+            length: 0.0,
+            ..Self::new(model, depth)
+        }
+    }
+
+    /// With a feed-forward wrench of `newtons` into the table.
+    pub fn pressing(self, newtons: f64) -> Self {
+        Self {
+            press: newtons,
+            ..self
         }
     }
 }
@@ -232,22 +254,23 @@ impl Trajectory for Slide {
         let (sz, vz, az) = blend(t, 0.0, SLIDE_DESCENT);
         let (sx, vx, ax) = blend(t, SLIDE_DESCENT, SLIDE_END);
         let down = SLIDE_GAP + self.depth;
-        let p = self.start.translation() + Vector3::new(SLIDE_LENGTH * sx, 0.0, -down * sz);
+        let l = self.length;
+        let p = self.start.translation() + Vector3::new(l * sx, 0.0, -down * sz);
         let rt = self.start.rotation().inverse();
-        let v = rt * Vector3::new(SLIDE_LENGTH * vx, 0.0, -down * vz);
-        let a = rt * Vector3::new(SLIDE_LENGTH * ax, 0.0, -down * az);
+        let v = rt * Vector3::new(l * vx, 0.0, -down * vz);
+        let a = rt * Vector3::new(l * ax, 0.0, -down * az);
         let pose = Pose::new(*self.start.rotation(), p);
+        let mut wrench = Vector6::zeros();
+        wrench
+            .fixed_rows_mut::<3>(0)
+            .copy_from(&(rt * Vector3::new(0.0, 0.0, -self.press * sz)));
         if v == Vector3::zeros() && a == Vector3::zeros() {
-            return Desired::at_rest(pose);
+            return Desired::at_rest(pose).with_wrench(wrench);
         }
         let mut vel = Vector6::zeros();
         vel.fixed_rows_mut::<3>(0).copy_from(&v);
         let mut acc = Vector6::zeros();
         acc.fixed_rows_mut::<3>(0).copy_from(&a);
-        Desired {
-            pose,
-            velocity: vel,
-            acceleration: acc,
-        }
+        Desired::moving(pose, vel, acc).with_wrench(wrench)
     }
 }

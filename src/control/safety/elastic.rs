@@ -96,6 +96,32 @@ impl Saturation {
         }
     }
 
+    /// Saturation energies so that, for GIC-1 and GIC-2, the elastic force
+    /// stays within `force` (N) and the elastic moment within `moment`
+    /// (N·m): [`Saturation::for_bound`] with a bound per part. A coupled
+    /// `K_ξ` is saturated as a whole at the smaller of the two.
+    pub(crate) fn for_wrench(potential: &Potential, force: f64, moment: f64) -> Self {
+        match Self::for_bound(potential, 1.0) {
+            Self::Split([t, r]) => Self::Split([t * force * force, r * moment * moment]),
+            Self::Joint(p0) => {
+                let b = force.min(moment);
+                Self::Joint(p0 * b * b)
+            }
+        }
+    }
+
+    /// Part by part the smaller saturation energy of `self` and `other`
+    /// (both built for the same potential): `φ` is increasing in `P₀`, so
+    /// the result's potential is at most either's.
+    pub(crate) fn tighter(&self, other: &Self) -> Self {
+        match (self, other) {
+            (Self::Split([a, b]), Self::Split([c, d])) => Self::Split([a.min(*c), b.min(*d)]),
+            (Self::Joint(a), Self::Joint(b)) => Self::Joint(a.min(*b)),
+            // Not built for the same potential: the smaller overall energy.
+            _ => Self::Joint(self.energy().min(other.energy())),
+        }
+    }
+
     /// The energy (J) below which the potential is unmodified: the smaller
     /// part's `P₀` (each part is at most the whole potential).
     pub(crate) fn energy(&self) -> f64 {

@@ -140,8 +140,15 @@ impl<const N: usize> SafeController<N> {
         law: &LawTerms<N>,
         passive: &PassiveTerms<N>,
     ) -> Main<N> {
-        let damp_task = (self.controller.kd() * model.k.e_v) * passive.damping.s;
+        let damp_task = match &passive.damping.kd {
+            Some(kd) => kd * model.k.e_v,
+            None => (self.controller.kd() * model.k.e_v) * passive.damping.s,
+        };
         let mut desired_tau = law.id - model.jb.tr_mul(&(law.f_law + damp_task));
+        // The feed-forward wrench J_bᵀF_ff: its power is in V̇, so the tank books it.
+        if let Some(w) = &law.wrench {
+            desired_tau += model.jb.tr_mul(w);
+        }
         if passive.joint_terms.iter().any(|x| *x != 0.0) {
             desired_tau += passive.joint_terms;
         }

@@ -69,6 +69,8 @@ pub(super) struct LawTerms<const N: usize> {
     pub id: SVector<f64, N>,
     /// `G(q)` (N·m).
     pub gravity: SVector<f64, N>,
+    /// The feed-forward wrench `F_ff` (body frame; N, N·m), if one is set.
+    pub wrench: Option<Vector6<f64>>,
 }
 
 /// The arm's characteristic length (m) for the conditioning measure, or 1
@@ -101,14 +103,24 @@ impl<const N: usize> SafeController<N> {
         let el = self
             .saturation
             .apply(potential, &k.err, &xi, p, &f_nominal, c);
+        // The force cap: the law of the capped potential P_cap.
+        let (p_cap, f_cap) = match &self.cap {
+            Some(cap) => {
+                let capped = cap
+                    .saturation
+                    .apply(potential, &k.err, &xi, p, &f_nominal, 1.0);
+                (capped.potential, capped.force)
+            }
+            None => (p, f_nominal),
+        };
         // The wrapped law's wrench and potential, with the stiffness scale;
         // an overflowed one (targets beyond ~1e150 m) is dropped.
         let (f_law, p_law) = if el.dropped {
             (Vector6::zeros(), 0.0)
         } else if c == 1.0 {
-            (f_nominal, p)
+            (f_cap, p_cap)
         } else {
-            (f_nominal * c, p * c)
+            (f_cap * c, p_cap * c)
         };
         // Exact gradients of cP and cΦ, for the storage's rate: the
         // published GIC-2's wrench is not one (`proofs-notes/control.md` §4).
@@ -163,6 +175,7 @@ impl<const N: usize> SafeController<N> {
             qd_r,
             id,
             gravity,
+            wrench: desired.has_wrench().then_some(desired.wrench),
         }
     }
 

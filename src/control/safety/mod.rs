@@ -85,9 +85,12 @@
 
 mod barrier;
 mod elastic;
+mod force_cap;
 mod governor;
+mod impact;
 mod law_terms;
 mod limits;
+mod modal;
 mod passive;
 mod rate;
 mod sampled;
@@ -107,7 +110,9 @@ use crate::robot::SerialArm;
 
 pub use barrier::{BARRIER_SHARE, BARRIER_WIDTH};
 pub use governor::{GOVERNOR_GAIN, GOVERNOR_RANGE_MARGIN};
+pub use impact::{IMPACT_BRAKE_SHARE, ISO_TS_15066_HAND_ENERGY};
 pub use limits::Limits;
+pub use modal::MODAL_TARGET_SHARE;
 pub use sampled::sampled_stability_limit;
 pub use singularity::{conditioning, DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON};
 pub use speed::SPEED_GUARD_ONSET;
@@ -225,6 +230,9 @@ pub struct SafeStep<const N: usize = 6> {
     /// The barrier's joint torque near the ends of the ranges (N·m):
     /// `−∂B/∂q` and its damping; zero away from them.
     pub barrier_torque: SVector<f64, N>,
+    /// The impact brake's joint torque (N·m,
+    /// [`SafeController::with_impact_energy`]): `J_vᵀF_b`, zero without it.
+    pub brake_torque: SVector<f64, N>,
     /// `period · u`, `u ≥ λ_max(M⁻¹D)` for the applied incremental damping
     /// `D = sJ_bᵀK_dJ_b + diag(ψᵢ') + (barrier damping)`: below the margin by
     /// construction; the loop is stable below 2.
@@ -262,6 +270,7 @@ impl<const N: usize> SafeStep<N> {
             && self.tank_weight == 1.0
             && self.guard_torque == SVector::<f64, N>::zeros()
             && self.barrier_torque == SVector::<f64, N>::zeros()
+            && self.brake_torque == SVector::<f64, N>::zeros()
     }
 }
 
@@ -306,6 +315,12 @@ pub struct SafeController<const N: usize = 6> {
     previous: Option<SVector<f64, N>>,
     /// The tank's content `F` (J); `None` before the first step.
     tank: Option<f64>,
+    /// The force cap (`with_max_wrench`).
+    cap: Option<force_cap::ForceCap>,
+    /// The damping bound mode by mode (`with_modal_damping`).
+    modal: bool,
+    /// `E_max` (J) of the impact brake (`with_impact_energy`).
+    impact_energy: Option<f64>,
 }
 
 /// Rejects `N < 6` at compile time.
@@ -464,6 +479,9 @@ impl<const N: usize> SafeController<N> {
             posture_damping: 0.0,
             previous: None,
             tank: None,
+            cap: None,
+            modal: false,
+            impact_energy: None,
         })
     }
 
@@ -555,6 +573,98 @@ impl<const N: usize> SafeController<N> {
             return Err(bad(LimitField::Saturation, bound));
         }
         self.saturation = elastic::Saturation::for_bound(self.controller.potential(), bound);
+        if let Some(cap) = &self.cap {
+            self.saturation = self.saturation.tighter(&cap.saturation);
+        }
+        Ok(self)
+    }
+
+    /// Cap the law's elastic wrench: its force within `force` (N) and its
+    /// moment within `moment` (N·m), by saturating the law's potential part
+    /// by part ([`force_cap`](self) docs: exact for GIC-1 and GIC-2, for
+    /// GIC-2* at the goal's orientation and within `(θ/2)/sin(θ/2)`
+    /// elsewhere). The wrench stays the gradient of one fixed potential, so
+    /// every energy argument holds; near the goal nothing changes. A target
+    /// behind an obstacle then presses with at most `force`. The passive
+    /// fallback's elastic bound is lowered to the cap where the cap is
+    /// tighter. `f64::INFINITY` leaves a part uncapped.
+    ///
+    /// Choosing it: below the quasi-static contact force limit of ISO/TS
+    /// 15066 (Annex A) for the body regions the task may clamp (e.g. 140 N
+    /// hands and chest, 110 N abdomen, 65 N face), less any feed-forward
+    /// wrench; SERL's and CRISP's pose-error clips amount to 20 N and 90 N
+    /// per axis at their gains (REFERENCE §10).
+    ///
+    /// ```
+    /// use gic::control::{Limits, SafeController};
+    /// use gic::robot::SerialArm;
+    /// use gic::nalgebra::Vector6;
+    ///
+    /// let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+    /// let [(_, gic1), _, _] = gic::sim::paper::controllers()?;
+    /// let safe = SafeController::new(gic1, Limits::ur5e(), 0.002, &arm)?.with_max_wrench(30.0, 5.0)?;
+    /// // 1 m from the goal at 100 N/m: the cap's 30 N instead of 100 N.
+    /// let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+    /// let g = arm.forward_kinematics(&q);
+    /// let goal = gic::se3::Pose::new(*g.rotation(), g.translation() + gic::nalgebra::Vector3::new(1.0, 0.0, 0.0));
+    /// let target = gic::control::Desired::at_rest(goal);
+    /// let step = safe.evaluate(&arm, &q, &Vector6::zeros(), &target, None, None)?;
+    /// assert!((step.f_g.fixed_rows::<3>(0).norm() - 30.0).abs() < 1e-9);
+    /// # Ok::<(), gic::control::ControlError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`ControlError::BadLimit`] (`MaxWrench`) unless both are > 0 (NaN
+    /// rejected).
+    pub fn with_max_wrench(mut self, force: f64, moment: f64) -> Result<Self, ControlError> {
+        for x in [force, moment] {
+            if x.is_nan() || x <= 0.0 {
+                return Err(bad(LimitField::MaxWrench, x));
+            }
+        }
+        let cap = force_cap::ForceCap::new(self.controller.potential(), force, moment);
+        self.saturation = self.saturation.tighter(&cap.saturation);
+        self.cap = Some(cap);
+        Ok(self)
+    }
+
+    /// The force cap `(force, moment)` (N, N·m) of
+    /// [`SafeController::with_max_wrench`], if any.
+    pub fn max_wrench(&self) -> Option<(f64, f64)> {
+        self.cap.map(|c| (c.force, c.moment))
+    }
+
+    /// Take the sampled-loop damping bound mode by mode (default off): where
+    /// `K_d`'s fastest modes are too fast for the period, only those are
+    /// cut, to the largest rate the margin allows, instead of scaling all of
+    /// `K_d` by one `s` (module `modal`; `proofs-notes/safety.md` §14). The
+    /// tool's translation (a heavy mode) then keeps the plain law's damping,
+    /// and the layer approaches an obstacle no faster than the plain law
+    /// (`tests/sim_contact.rs`). [`SafeStep::damping_scale`] reports the
+    /// smallest factor of a mode. Costs one 6 × 6 symmetric eigen
+    /// decomposition on the steps where the scalar bound would cut.
+    pub fn with_modal_damping(mut self, on: bool) -> Self {
+        self.modal = on;
+        self
+    }
+
+    /// Brake the tool's translational kinetic energy `½v_tᵀΛ_tv_t` toward
+    /// `e_max` (J) with a passive damper of the tool's own inertia (module
+    /// `impact`, `proofs-notes/safety.md` §14): the layer then carries the
+    /// tool into an obstacle with about `e_max` at most, whatever the
+    /// sampled-loop bound did to `K_d`. A guide from ISO/TS 15066's transfer
+    /// energies: [`ISO_TS_15066_HAND_ENERGY`] (0.52 J) where hands may be
+    /// hit, 1.3–1.6 J for the arms and the chest. The brake is a damper: it
+    /// only takes energy out, and uses at most [`IMPACT_BRAKE_SHARE`] of
+    /// the sampled-loop margin (`K_d` gets the rest).
+    ///
+    /// # Errors
+    /// [`ControlError::BadLimit`] (`ImpactEnergy`) unless finite and > 0.
+    pub fn with_impact_energy(mut self, e_max: f64) -> Result<Self, ControlError> {
+        if !(e_max.is_finite() && e_max > 0.0) {
+            return Err(bad(LimitField::ImpactEnergy, e_max));
+        }
+        self.impact_energy = Some(e_max);
         Ok(self)
     }
 
@@ -817,6 +927,7 @@ impl<const N: usize> SafeController<N> {
             singularity_weight: law.sing_w,
             guard_torque: -passive.damping.guard,
             barrier_torque: passive.barrier_torque,
+            brake_torque: passive.damping.brake,
             sampled_rate: passive.damping.rate,
             e_v: k.e_v,
             f_g: tanked.f_applied,

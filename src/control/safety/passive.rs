@@ -28,7 +28,10 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::law_terms::{LawTerms, Model};
-use super::{barrier, sampled, singularity, speed, SafeController};
+use super::{
+    barrier, impact, modal, sampled, singularity, speed, SafeController, IMPACT_BRAKE_SHARE,
+    MODAL_TARGET_SHARE,
+};
 use super::{NULL_SPACE_SHARE, RANGE_DAMPING_SHARE, SPEED_GUARD_SHARE};
 
 /// The damping budget's outputs.
@@ -43,6 +46,12 @@ pub(super) struct Damping<const N: usize> {
     pub rate: f64,
     /// `diag M⁻¹`, for the governor.
     pub minv: SVector<f64, N>,
+    /// The task damping cut mode by mode, replacing `s K_d`
+    /// ([`SafeController::with_modal_damping`]).
+    pub kd: Option<nalgebra::Matrix6<f64>>,
+    /// The impact brake's joint torque `τ_b` (N·m; zero without it,
+    /// [`SafeController::with_impact_energy`]).
+    pub brake: SVector<f64, N>,
 }
 
 /// The passive joint terms at one state (stage 2's output).
@@ -90,7 +99,7 @@ impl<const N: usize> SafeController<N> {
             _ => SVector::zeros(),
         };
 
-        let mut joint_terms = -damping.guard;
+        let mut joint_terms = damping.brake - damping.guard;
         let mut barrier_torque = SVector::<f64, N>::zeros();
         if bar.engagement.iter().any(|x| *x > 0.0) {
             // Finite at absurd speeds, as the guard: beyond 1e12 limits it is clamped anyway.
@@ -173,6 +182,8 @@ impl<const N: usize> SafeController<N> {
                 range: SVector::zeros(),
                 rate: 0.0,
                 minv: SVector::repeat(f64::NAN),
+                kd: None,
+                brake: SVector::zeros(),
             };
         };
         let h = self.period;
@@ -208,8 +219,39 @@ impl<const N: usize> SafeController<N> {
             }
             used += RANGE_DAMPING_SHARE * self.margin * engaged.min(1.0);
         }
+        let mut brake = SVector::<f64, N>::zeros();
+        if let Some(e_max) = self.impact_energy {
+            let avail = (self.margin - used - reserved).max(0.0);
+            let beta_max = IMPACT_BRAKE_SHARE * self.margin / (3.0 * h);
+            if let Some(b) = impact::brake(chol, jb, qd, e_max, beta_max, h) {
+                // At most half of what the guard, the barrier and the null space left.
+                let scale = if b.rate > 0.5 * avail {
+                    0.5 * avail / b.rate
+                } else {
+                    1.0
+                };
+                brake = b.torque * scale;
+                used += b.rate * scale;
+            }
+        }
         let u = h * sampled::damping_rate_bound(chol, jb, &self.kd_factor);
         let room = self.margin - used - reserved;
+        let target = MODAL_TARGET_SHARE * room;
+        if self.modal && u > target && target > 0.0 {
+            if let Some(md) =
+                modal::cut(chol, jb, self.controller.kd(), &self.kd_factor, target / h)
+            {
+                return Damping {
+                    s: md.smallest,
+                    guard,
+                    range: range_gain,
+                    rate: h * md.rate + used + reserved,
+                    minv,
+                    kd: (md.smallest < 1.0).then_some(md.kd),
+                    brake,
+                };
+            }
+        }
         let s = if u <= room { 1.0 } else { room / u };
         Damping {
             s,
@@ -217,6 +259,8 @@ impl<const N: usize> SafeController<N> {
             range: range_gain,
             rate: s * u + used + reserved,
             minv,
+            kd: None,
+            brake,
         }
     }
 }

@@ -125,7 +125,7 @@ impl<const N: usize> JointCholesky<N> {
     /// entry accumulates over `k` in increasing order, as a column-by-column
     /// substitution does; the `K` columns of a row advance together, so the
     /// inner loop runs over contiguous memory.
-    fn solve_lower<const K: usize>(&self, x: &[[f64; K]; N]) -> [[f64; K]; N] {
+    pub(crate) fn solve_lower<const K: usize>(&self, x: &[[f64; K]; N]) -> [[f64; K]; N] {
         let mut y = [[0.0f64; K]; N];
         for i in 0..N {
             let mut acc = x[i];

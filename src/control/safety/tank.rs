@@ -226,7 +226,8 @@ impl<const N: usize> SafeController<N> {
                     SVector::zeros()
                 };
             let damp =
-                -model.jb.tr_mul(&main.damp_task) - damping.guard - damping.range.component_mul(qd);
+                -model.jb.tr_mul(&main.damp_task) - damping.guard - damping.range.component_mul(qd)
+                    + damping.brake;
             let ff = law.id - law.gravity;
             let passive_law = saturation::enforce(&statics, &damp, &ff, self.limits.torque());
             clamped |= passive_law.clamped;
