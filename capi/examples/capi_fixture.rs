@@ -57,6 +57,7 @@ fn arm_records<const N: usize>(
         pose: arm.forward_kinematics(&SVector::from(q_target)),
         velocity: Vector6::new(0.01, 0.02, -0.01, 0.05, -0.02, 0.03),
         acceleration: Vector6::new(0.1, 0.0, 0.0, 0.0, 0.1, 0.0),
+        wrench: Default::default(),
     };
     record(out, "target", &row_major(&target.pose.to_homogeneous()));
     for (q, _) in states {

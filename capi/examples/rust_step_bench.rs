@@ -32,6 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         pose: arm.forward_kinematics(&Vector6::new(0.3, -0.6, 0.5, 0.5, -0.6, 0.1)),
         velocity: Vector6::new(0.01, 0.02, -0.01, 0.05, -0.02, 0.03),
         acceleration: Vector6::new(0.1, 0.0, 0.0, 0.0, 0.1, 0.0),
+        wrench: Default::default(),
     };
     let states: Vec<(Vector6<f64>, Vector6<f64>)> = (0..STATES)
         .map(|k| {

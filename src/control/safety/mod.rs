@@ -617,10 +617,12 @@ impl<const N: usize> SafeController<N> {
     /// [`ControlError::BadLimit`] (`MaxWrench`) unless both are > 0 (NaN
     /// rejected).
     pub fn with_max_wrench(mut self, force: f64, moment: f64) -> Result<Self, ControlError> {
-        for x in [force, moment] {
-            if x.is_nan() || x <= 0.0 {
-                return Err(bad(LimitField::MaxWrench, x));
-            }
+        // NaN fails both comparisons.
+        if !(force > 0.0) {
+            return Err(bad(LimitField::MaxWrench, force));
+        }
+        if !(moment > 0.0) {
+            return Err(bad(LimitField::MaxWrench, moment));
         }
         let cap = force_cap::ForceCap::new(self.controller.potential(), force, moment);
         self.saturation = self.saturation.tighter(&cap.saturation);
