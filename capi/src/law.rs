@@ -59,6 +59,7 @@ pub(crate) fn desired(target: &GicTarget) -> Result<Desired, Failure> {
         pose,
         velocity: Vector6::from_column_slice(&target.velocity),
         acceleration: Vector6::from_column_slice(&target.acceleration),
+        wrench: Vector6::zeros(),
     })
 }
 

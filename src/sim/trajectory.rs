@@ -190,6 +190,7 @@ impl<const N: usize> Trajectory for JointPath<N> {
             pose: g,
             velocity: j * qd,
             acceleration: j * qdd + jdot * qd,
+            wrench: Default::default(),
         }
     }
 }
@@ -214,6 +215,7 @@ fn geodesic(
         pose: Pose::new(r, p0 + dp * s),
         velocity: Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z),
         acceleration: Vector6::new(vd.x, vd.y, vd.z, wd.x, wd.y, wd.z),
+        wrench: Default::default(),
     }
 }
 
@@ -390,6 +392,7 @@ impl Trajectory for Circle {
             pose: Pose::new(self.r0, self.center + r),
             velocity: Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0),
             acceleration: Vector6::new(a.x, a.y, a.z, 0.0, 0.0, 0.0),
+            wrench: Default::default(),
         }
     }
 }
