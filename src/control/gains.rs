@@ -113,10 +113,11 @@ pub fn scaled_paper_gains<const N: usize>(
         joint: None,
         value,
     };
-    for e in [position_error, rotation_error] {
-        if !(e.is_finite() && e >= 0.0) {
-            return Err(bad(e));
-        }
+    if !(position_error.is_finite() && position_error >= 0.0) {
+        return Err(bad(position_error));
+    }
+    if !(rotation_error.is_finite() && rotation_error >= 0.0) {
+        return Err(bad(rotation_error));
     }
     if position_error == 0.0 && rotation_error == 0.0 {
         return Err(bad(0.0));

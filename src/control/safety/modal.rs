@@ -154,9 +154,9 @@ mod tests {
         let u_max = 0.5 * full[5];
         let c = cut(&chol, &jb, &kd, &kf, u_max).unwrap();
         let after = rates(&c.kd);
-        for (b, a) in full.iter().zip(after.iter()) {
-            let want = b.min(u_max);
-            assert!((a - want).abs() <= 1e-9 * full[5], "{a} {want}");
+        for i in 0..6 {
+            let want = full[i].min(u_max);
+            assert!((after[i] - want).abs() <= 1e-9 * full[5], "{} {want}", after[i]);
         }
         assert!((c.rate - u_max).abs() <= 1e-12 * u_max);
         assert!(c.smallest > 0.0 && c.smallest < 1.0);
