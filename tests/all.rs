@@ -48,6 +48,8 @@ mod lie_props;
 mod lie_series;
 #[path = "package_docs.rs"]
 mod package_docs;
+#[path = "package_layers.rs"]
+mod package_layers;
 #[path = "package_metadata.rs"]
 mod package_metadata;
 #[path = "robot_dh_bits.rs"]
@@ -74,6 +76,8 @@ mod robot_urdf;
 mod sim_any_arm;
 #[path = "sim_arm.rs"]
 mod sim_arm;
+#[path = "sim_clipped.rs"]
+mod sim_clipped;
 #[path = "sim_integrate.rs"]
 mod sim_integrate;
 #[path = "sim_interaction.rs"]
@@ -98,6 +102,8 @@ mod sim_safety_effective;
 mod sim_safety_faults;
 #[path = "sim_safety_panda.rs"]
 mod sim_safety_panda;
+#[path = "sim_settle.rs"]
+mod sim_settle;
 #[path = "sim_stiffness.rs"]
 mod sim_stiffness;
 #[path = "sim_trajectory.rs"]

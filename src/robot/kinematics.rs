@@ -5,19 +5,10 @@
 
 use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, Vector3};
 
-use super::spatial::{Motion, Placement, Step};
-use super::tool::ToolFrame;
+use super::mounted::ToolFrame;
+use super::spatial::{trig, Motion, Placement, Step};
 use super::{out_of_line, Geometry, SerialArm};
 use crate::se3::Pose;
-
-/// `(cos q_k, sin q_k)` for every joint.
-#[inline(always)]
-pub(crate) fn trig<const N: usize>(q: &SVector<f64, N>) -> [(f64, f64); N] {
-    core::array::from_fn(|k| {
-        let (s, c) = libm::sincos(q[k]);
-        (c, s)
-    })
-}
 
 /// [`trig`] without joint 1: the dynamics recursions never read `q₁`
 /// (the base rotation about gravity changes none of them), so its `sincos`

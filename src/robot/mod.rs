@@ -87,19 +87,23 @@
 // The recursions walk several per-joint arrays in step; index loops say so.
 #![allow(clippy::needless_range_loop)]
 
+mod dh_link;
 mod dynamics;
 mod error;
 mod general;
 mod kinematics;
+mod mounted;
 pub(crate) mod spatial;
 pub mod tool;
 pub mod ur5e;
 #[cfg(feature = "urdf")]
 #[cfg_attr(docsrs, doc(cfg(feature = "urdf")))]
 pub mod urdf;
+mod urdf_arm;
 
-use nalgebra::{Matrix3, SVector, Vector3};
+use nalgebra::{Matrix3, SVector};
 
+pub use dh_link::DhLink;
 pub use error::{
     LinkField, ModelError, PayloadDefect, RobotError, StateInput, UrdfError, UrdfErrorKind,
     UrdfName, UrdfSubject,
@@ -107,49 +111,15 @@ pub use error::{
 use general::GeneralChain;
 pub use general::JointLimit;
 pub use kinematics::JointTrig;
+pub use mounted::Payload;
+use mounted::ToolFrame;
 use spatial::{DhGeom, Inertia};
-pub use tool::Payload;
-use tool::ToolFrame;
 pub use ur5e::{DhParameter, NearMiss};
 #[cfg(feature = "urdf")]
 pub use urdf::moving_joint_count;
 
 /// Gravitational acceleration, m/s², acting along `−ẑ₀`.
 pub const GRAVITY: f64 = 9.81;
-
-/// One row of a link table: standard DH parameters and the link's inertial
-/// parameters, COM and inertia expressed in the link's own DH frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DhLink {
-    /// Link length `a_i` (m).
-    pub a: f64,
-    /// Link offset `d_i` (m).
-    pub d: f64,
-    /// Link twist `α_i` (rad).
-    pub alpha: f64,
-    /// Mass (kg).
-    pub mass: f64,
-    /// Centre of mass in frame `{i}` (m).
-    pub com: Vector3<f64>,
-    /// Inertia about the COM, axes of frame `{i}` (kg·m²).
-    pub inertia: Matrix3<f64>,
-}
-
-impl DhLink {
-    /// A link from its DH row, mass, COM and the six inertia entries
-    /// `(Ixx, Ixy, Ixz, Iyy, Iyz, Izz)` about the COM.
-    pub fn new(a: f64, d: f64, alpha: f64, mass: f64, com: [f64; 3], inertia: [f64; 6]) -> Self {
-        let [xx, xy, xz, yy, yz, zz] = inertia;
-        Self {
-            a,
-            d,
-            alpha,
-            mass,
-            com: Vector3::from(com),
-            inertia: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz),
-        }
-    }
-}
 
 /// A serial arm of `N` revolute joints (see the [module docs](self)),
 /// optionally with a tool frame and a payload ([`tool`]).

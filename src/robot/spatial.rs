@@ -2,7 +2,16 @@
 //! wrenches `[f; n]` as pairs of 3-vectors, body inertias in (m, h = m c,
 //! I_O) form, and the joint transform of one standard-DH link.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, SVector, Vector3};
+
+/// `(cos q_k, sin q_k)` for every joint.
+#[inline(always)]
+pub(crate) fn trig<const N: usize>(q: &SVector<f64, N>) -> [(f64, f64); N] {
+    core::array::from_fn(|k| {
+        let (s, c) = libm::sincos(q[k]);
+        (c, s)
+    })
+}
 
 /// `Rz(θ) Rx(α)`: a DH link's rotation from `cos α`, `sin α`, `cos θ`,
 /// `sin θ` (kept here, beside the placements that use it, so that

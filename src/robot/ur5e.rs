@@ -18,7 +18,7 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
-use super::DhLink;
+use super::dh_link::DhLink;
 
 /// The pattern: `α`, and which `a` and `d` are zero.
 const ALPHA: [f64; 6] = {
@@ -193,12 +193,12 @@ impl Ur5eGeometry {
 
     /// Flange pose `(R₀₆, p₀₆)` at joint angles `q`.
     pub fn forward_kinematics(&self, q: &Vector6<f64>) -> (Matrix3<f64>, Vector3<f64>) {
-        self.fk_cs(&super::kinematics::trig(q))
+        self.fk_cs(&super::spatial::trig(q))
     }
 
     /// Flange body Jacobian at `q` (rows `[v; ω]` in the flange frame).
     pub fn body_jacobian(&self, q: &Vector6<f64>) -> Matrix6<f64> {
-        self.jacobian_cs(&super::kinematics::trig(q))
+        self.jacobian_cs(&super::spatial::trig(q))
     }
 
     /// `R₁₆` and `p₁₆` (frame {1} to flange).

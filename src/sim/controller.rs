@@ -2,7 +2,7 @@
 
 use nalgebra::SVector;
 
-use crate::control::{ControlError, Controller, Desired, Posture, SafeController};
+use crate::control::{ControlError, Controller, Desired, Limits, Posture, SafeController};
 use crate::robot::SerialArm;
 
 /// A joint-torque control law the arm simulator can run
@@ -332,5 +332,151 @@ impl<const N: usize> ArmController<N> for ControllerWithPosture<N> {
     ) -> Result<f64, ControlError> {
         self.controller
             .dissipation_rate_with_posture(arm, q, qd, desired, &self.posture)
+    }
+}
+
+/// [`Clipped`]'s soft limits sit this far inside each joint range (rad).
+pub const CLIP_SOFT_MARGIN: f64 = 0.1;
+/// [`Clipped`]'s position gain `k_p` (1/s): the soft speed toward a soft
+/// limit is `k_p ×` the distance to it.
+pub const CLIP_K_POSITION: f64 = 10.0;
+/// [`Clipped`]'s brake slope is `k_v,i = τ_max,i / (share · v_max,i)`
+/// (N·m·s/rad): the brake reaches the full torque limit at this share of
+/// the speed limit beyond the soft speed.
+pub const CLIP_BRAKE_SHARE: f64 = 0.2;
+
+/// The baseline a user would write instead of the safety layer: the plain
+/// law clipped the way ros2_control's `joint_soft_limiter` limits an effort
+/// command (REFERENCE §9). Joint by joint, on `u = τ − G(q)` (N·m, the
+/// command a robot that compensates gravity itself is sent):
+///
+/// - soft speeds `v⁻ = clamp(−k_p(q − (lower + m)), ±v_max)` and
+///   `v⁺ = clamp(−k_p(q − (upper − m)), ±v_max)` (rad/s; `k_p` =
+///   [`CLIP_K_POSITION`], soft limits `m` = [`CLIP_SOFT_MARGIN`] inside the
+///   range, its midpoint for a range narrower than `2m`; `±v_max` without a
+///   range);
+/// - `u` clamped into `[−k_v(q̇ − v⁻), −k_v(q̇ − v⁺)]`, `k_v = τ_max/(`
+///   [`CLIP_BRAKE_SHARE`]` · v_max)`: no push beyond the soft speed, a brake
+///   past it;
+/// - then the full torque `τ = u + G` clamped to `±τ_max` (ros2 clamps its
+///   soft efforts to the effort limit; here the limit is the actuators', on
+///   the full torque).
+///
+/// No energy argument, no certificate: the Lyapunov function and
+/// dissipation it reports are the plain law's. Allocates nothing.
+///
+/// ```
+/// use gic::control::Limits;
+/// use gic::nalgebra::Vector6;
+/// use gic::sim::{paper, Clipped};
+///
+/// let [(_, law), _, _] = paper::controllers()?;
+/// let clip = Clipped::new(law, &Limits::ur5e());
+/// let tau = Vector6::new(10.0, 200.0, -170.0, 30.0, -1.0, 0.5);
+/// // At rest mid-range only the torque limits (150, 150, 150, 28, 28, 28 N·m) act.
+/// let out = clip.clip(&paper::q0(), &Vector6::zeros(), &Vector6::zeros(), &tau);
+/// assert_eq!(out, Vector6::new(10.0, 150.0, -150.0, 28.0, -1.0, 0.5));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clipped<const N: usize = 6> {
+    law: Controller,
+    torque: SVector<f64, N>,
+    speed: SVector<f64, N>,
+    soft: (SVector<f64, N>, SVector<f64, N>),
+}
+
+impl<const N: usize> Clipped<N> {
+    /// `law` clipped to `limits`: their torque and speed limits, and their
+    /// joint ranges, if any, for the soft limits.
+    pub fn new(law: Controller, limits: &Limits<N>) -> Self {
+        let soft = match limits.joint_ranges() {
+            Some((lo, hi)) => {
+                let mut a = lo.add_scalar(CLIP_SOFT_MARGIN);
+                let mut b = hi.add_scalar(-CLIP_SOFT_MARGIN);
+                for i in 0..N {
+                    if a[i] > b[i] {
+                        let mid = 0.5 * (lo[i] + hi[i]);
+                        (a[i], b[i]) = (mid, mid);
+                    }
+                }
+                (a, b)
+            }
+            None => (
+                SVector::repeat(f64::NEG_INFINITY),
+                SVector::repeat(f64::INFINITY),
+            ),
+        };
+        Self {
+            law,
+            torque: *limits.torque(),
+            speed: *limits.joint_speed(),
+            soft,
+        }
+    }
+
+    /// The law it clips.
+    pub fn law(&self) -> &Controller {
+        &self.law
+    }
+
+    /// The clipped torque (N·m) for the plain law's `tau` (N·m) at `q`
+    /// (rad), `q̇` (rad/s), with gravity torque `gravity` (N·m).
+    pub fn clip(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        gravity: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        SVector::from_fn(|i, _| {
+            let (l, v) = (self.torque[i], self.speed[i]);
+            let kv = l / (CLIP_BRAKE_SHARE * v);
+            // An infinite soft limit gives ∓∞ here, clamped to ∓v.
+            let v_lo = (-CLIP_K_POSITION * (q[i] - self.soft.0[i])).clamp(-v, v);
+            let v_hi = (-CLIP_K_POSITION * (q[i] - self.soft.1[i])).clamp(-v, v);
+            let u_lo = -kv * (qd[i] - v_lo);
+            let u_hi = -kv * (qd[i] - v_hi);
+            let u = (tau[i] - gravity[i]).clamp(u_lo.min(u_hi), u_hi.max(u_lo));
+            (u + gravity[i]).clamp(-l, l)
+        })
+    }
+}
+
+impl<const N: usize> ArmController<N> for Clipped<N> {
+    /// [`Controller::torque`], then [`Clipped::clip`] with the model's
+    /// gravity; `previous` is ignored.
+    fn command(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        _previous: Option<&SVector<f64, N>>,
+    ) -> Result<SVector<f64, N>, ControlError> {
+        let tau = self.law.torque(arm, q, qd, desired)?;
+        Ok(self.clip(q, qd, &arm.gravity(q), &tau))
+    }
+
+    /// The plain law's [`Controller::lyapunov`].
+    fn lyapunov(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        self.law.lyapunov(arm, q, qd, desired)
+    }
+
+    /// The plain law's [`Controller::dissipation_rate`].
+    fn dissipation_rate(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        self.law.dissipation_rate(arm, q, qd, desired)
     }
 }

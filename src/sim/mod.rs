@@ -66,16 +66,21 @@ pub mod integrate;
 pub mod paper;
 
 mod arm;
+mod arm_state;
 mod controller;
 mod driver;
 mod environment;
 mod error;
 mod plant;
 mod rigid_body;
+mod settle;
 mod trajectory;
 
 pub use arm::{simulate_arm, simulate_arm_on, simulate_arm_with_environment, Recording, Sample};
-pub use controller::{ArmController, ControllerWithPosture, StatefulCommand};
+pub use controller::{
+    ArmController, Clipped, ControllerWithPosture, StatefulCommand, CLIP_BRAKE_SHARE,
+    CLIP_K_POSITION, CLIP_SOFT_MARGIN,
+};
 pub use environment::{CompliantContact, Environment, Push, PushFrame, PushProfile, Wall};
 pub use error::{Divergence, SimError};
 pub use plant::{
@@ -86,6 +91,7 @@ pub use rigid_body::{
     simulate_rigid_body, FreeMotion, RigidBody, RigidBodyGic, RigidBodyRecording, RigidBodySample,
     WrenchLaw,
 };
+pub use settle::{settle_index, settle_time, PoseError, PoseTolerance};
 pub use trajectory::{ConstantPose, JointPath, PaperCubic, Trajectory};
 
 /// Which integrator advances the state.

@@ -5,7 +5,7 @@
 
 use nalgebra::SVector;
 
-use super::arm::ArmState;
+use super::arm_state::ArmState;
 use super::error::{Divergence, SimError};
 use super::integrate::rk4;
 use crate::robot::SerialArm;
