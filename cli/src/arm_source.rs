@@ -24,7 +24,7 @@
 
 use super::args::{ArmArgs, ReproduceOpts, Robot};
 use super::runs;
-use super::Failure;
+use crate::failure::Failure;
 use gic::control::{Limits, Posture, DEFAULT_NULL_SPACE_DAMPING};
 use gic::nalgebra::{SMatrix, SVector, Vector3};
 use gic::robot::SerialArm;

@@ -1,6 +1,8 @@
 //! Metrics of one closed-loop run, computed over plain samples so they can be
 //! checked without the simulator.
 
+use gic::sim::{settle_index, PoseError, PoseTolerance};
+
 /// Rotation-error threshold of the convergence time [rad].
 pub const ROT_TOL: f64 = 0.01;
 /// Position-error threshold of the convergence time [m].
@@ -73,13 +75,19 @@ fn rms(values: impl Iterator<Item = f64>) -> f64 {
 /// First sample time after which (inclusive) the rotation error stays below
 /// `rot_tol` and the position error below `pos_tol` up to the last sample;
 /// `None` if the last sample is not within both (a NaN counts as outside).
+///
+/// The library's [`settle_index`] with bounds one ulp below the thresholds:
+/// its bounds are inclusive, these strict (`x < t` is `x ≤ t.next_down()`).
 pub fn convergence_time(points: &[Point], rot_tol: f64, pos_tol: f64) -> Option<f64> {
-    let inside = |s: &Point| s.rotation_error < rot_tol && s.position_error < pos_tol;
-    let first_of_tail = match points.iter().rposition(|s| !inside(s)) {
-        Some(last_outside) => last_outside + 1,
-        None => 0,
+    let tolerance = PoseTolerance {
+        position: pos_tol.next_down(),
+        rotation: rot_tol.next_down(),
     };
-    points.get(first_of_tail).map(|s| s.t)
+    let errors = points.iter().map(|s| PoseError {
+        position: s.position_error,
+        rotation: s.rotation_error,
+    });
+    settle_index(errors, &tolerance).map(|i| points[i].t)
 }
 
 /// Table-I metrics over every sample (the recording is taken every 10 ms).

@@ -14,6 +14,8 @@ use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 
+use crate::failure::Failure;
+
 /// The list of the files the last commit wrote into a folder, one name a line.
 pub const MANIFEST: &str = ".gic-files";
 
@@ -149,6 +151,16 @@ impl Drop for Staging {
             let _ = fs::remove_dir_all(&self.tmp);
         }
     }
+}
+
+/// Writes a staged file; on failure nothing under the final names changes.
+pub fn write(out: &mut Staging, name: &str, contents: &[u8]) -> Result<(), Failure> {
+    out.write(name, contents).map_err(|e| {
+        Failure::Io(format!(
+            "cannot write {}: {e}; no output files were replaced",
+            out.final_path(name).display()
+        ))
+    })
 }
 
 #[cfg(test)]

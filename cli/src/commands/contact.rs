@@ -29,13 +29,13 @@
 //!   `tests/sim_interaction.rs`. It is at rounding level for GIC-1 and
 //!   GIC-2*; for the published GIC-2 it is the integral of its extra term.
 
-use super::args::{ContactOpts, Law, Model, SimSettings};
-use super::arm_source::{self, Arm, ForArm};
-use super::format::{controller_label, sig4, to_json_lines, CONTROLLERS};
-use super::outdir::Staging;
-use super::plot::{self, Legend, Panel, Series, Style};
-use super::runs;
-use super::Failure;
+use crate::args::{ContactOpts, Law, Model, SimSettings};
+use crate::arm_source::{self, Arm, ForArm};
+use crate::failure::Failure;
+use crate::format::{controller_label, sig4, to_json_lines, CONTROLLERS};
+use crate::outdir::Staging;
+use crate::plot::{self, Legend, Panel, Series, Style};
+use crate::runs;
 use gic::control::{Limits, SafeController};
 use gic::nalgebra::{SVector, Vector3};
 use gic::robot::SerialArm;
@@ -501,8 +501,8 @@ pub fn run_on<const N: usize>(
     let records: Vec<Record> = outcomes.iter().map(|o| record(&wall, o)).collect();
     let table = markdown(&records);
     let md = format!("{header}\n{table}");
-    super::write(&mut out, "contact.md", md.as_bytes())?;
-    super::write(&mut out, "contact.json", to_json_lines(&records).as_bytes())?;
+    crate::outdir::write(&mut out, "contact.md", md.as_bytes())?;
+    crate::outdir::write(&mut out, "contact.json", to_json_lines(&records).as_bytes())?;
 
     let force_panels = vec![
         panel(
@@ -562,7 +562,7 @@ pub fn run_on<const N: usize>(
             }
         }
     }
-    super::check_runs(md, failed, 2 * outcomes.len(), out_dir)
+    crate::failure::check_runs(md, failed, 2 * outcomes.len(), out_dir)
 }
 
 #[cfg(test)]

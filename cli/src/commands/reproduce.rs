@@ -3,15 +3,15 @@
 //! beside the published laws; and the outputs it shares with
 //! `gic simulate` ([`write_outputs`]).
 
-use super::args::{Law, ReproduceOpts, SimSettings};
-use super::arm_source::{self, Arm, ForArm};
-use super::format::{self, RunSummary, CONTROLLERS, MODELS, SCENARIOS};
-use super::metrics::{self, Point};
-use super::outdir::Staging;
-use super::plot::{self, Legend, Panel, Series, Style};
-use super::runs;
-use super::so2;
-use super::Failure;
+use crate::args::{Law, ReproduceOpts, SimSettings};
+use crate::arm_source::{self, Arm, ForArm};
+use crate::failure::Failure;
+use crate::format::{self, RunSummary, CONTROLLERS, MODELS, SCENARIOS};
+use crate::metrics::{self, Point};
+use crate::outdir::Staging;
+use crate::plot::{self, Legend, Panel, Series, Style};
+use crate::runs;
+use crate::so2;
 use gic::control::Posture;
 use gic::nalgebra::SVector;
 use gic::sim::{paper, simulate_arm, ArmController, ControllerWithPosture, Trajectory};
@@ -125,7 +125,7 @@ pub fn write_outputs(
         let name = format!("{}_{}_{}", o.job.scenario, o.job.model, o.job.controller);
         let m = match &o.held {
             Ok(pts) => {
-                super::write(out, &format!("{name}.csv"), format::run_csv(pts).as_bytes())?;
+                crate::outdir::write(out, &format!("{name}.csv"), format::run_csv(pts).as_bytes())?;
                 metrics::metrics(pts)
             }
             Err(e) => {
@@ -159,8 +159,8 @@ pub fn write_outputs(
         table.push('\n');
     }
     let table_md = format!("{header}\n{table}");
-    super::write(out, "table.md", table_md.as_bytes())?;
-    super::write(
+    crate::outdir::write(out, "table.md", table_md.as_bytes())?;
+    crate::outdir::write(
         out,
         "summary.json",
         format::summary_json(&summaries).as_bytes(),
@@ -311,7 +311,7 @@ fn run_ur5e(opts: &ReproduceOpts) -> Result<String, Failure> {
         out_dir.display(),
         start.elapsed().as_secs_f64()
     );
-    super::check_runs(table, failed, 2 * outcomes.len(), out_dir)
+    crate::failure::check_runs(table, failed, 2 * outcomes.len(), out_dir)
 }
 
 /// `[a, b, c]` with four decimals.
@@ -386,7 +386,7 @@ pub fn run_arm<const N: usize>(robot: &Arm<N>, opts: &ReproduceOpts) -> Result<S
         out_dir.display(),
         start.elapsed().as_secs_f64()
     );
-    super::check_runs(table, failed, 2 * outcomes.len(), &out_dir)
+    crate::failure::check_runs(table, failed, 2 * outcomes.len(), &out_dir)
 }
 
 /// The largest `|xᵢ|/limitᵢ` over the points and joints, with its joint

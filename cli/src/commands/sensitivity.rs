@@ -9,13 +9,13 @@
 //! `D = J_bᵀ K_d J_b`, and the first condition becomes
 //! `h < 2 / λ_max(M⁻¹ D)`.
 
-use super::args::{Law, Model, SensitivityOpts, SimSettings};
-use super::format::{controller_label, sig4, CONTROLLERS};
-use super::metrics;
-use super::outdir::Staging;
-use super::runs;
-use super::runs::Ending;
-use super::Failure;
+use crate::args::{Law, Model, SensitivityOpts, SimSettings};
+use crate::failure::Failure;
+use crate::format::{controller_label, sig4, CONTROLLERS};
+use crate::metrics;
+use crate::outdir::Staging;
+use crate::runs;
+use crate::runs::Ending;
 use gic::nalgebra::{Matrix6, SymmetricEigen, Vector6};
 use gic::robot::SerialArm;
 use gic::sim::{paper, ConstantPose};
@@ -424,7 +424,7 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
             let _ = writeln!(md, "- {f}");
         }
     }
-    super::write(&mut out, "sensitivity.md", md.as_bytes())?;
+    crate::outdir::write(&mut out, "sensitivity.md", md.as_bytes())?;
     out.commit().map_err(Failure::Io)?;
     print!("\n{md}");
     println!(
@@ -432,7 +432,7 @@ pub fn run(opts: &SensitivityOpts) -> Result<String, Failure> {
         out_dir.display(),
         start.elapsed().as_secs_f64()
     );
-    super::check_runs(md, failed, total, out_dir)
+    crate::failure::check_runs(md, failed, total, out_dir)
 }
 
 #[cfg(test)]

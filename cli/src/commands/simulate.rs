@@ -10,17 +10,17 @@
 //! it, before the output folder is touched: an invalid file leaves
 //! nothing behind.
 
-use super::args::{Law, Model, SimulateOpts};
-use super::arm_source::{self, Arm, ForArm, Source};
-use super::metrics::Point;
-use super::outdir::Staging;
 use super::reproduce::{self, Job, Outcome};
-use super::runs;
-use super::scenario::{
+use crate::args::{Law, Model, SimulateOpts};
+use crate::arm_source::{self, Arm, ForArm, Source};
+use crate::failure::Failure;
+use crate::metrics::Point;
+use crate::outdir::Staging;
+use crate::runs;
+use crate::scenario::{
     self, AtRange, Frame, FromRobot, Joints, Plant as PlantSpec, RobotSpec, Scenario,
     Trajectory as Motion,
 };
-use super::Failure;
 use gic::control::{Limits, SafeController};
 use gic::nalgebra::SVector;
 use gic::robot::SerialArm;
@@ -527,7 +527,7 @@ pub fn run(opts: &SimulateOpts) -> Result<String, Failure> {
         out_dir.display(),
         start.elapsed().as_secs_f64()
     );
-    super::check_runs(table, failed, 2 * outcomes.len(), out_dir)
+    crate::failure::check_runs(table, failed, 2 * outcomes.len(), out_dir)
 }
 
 /// One line naming the plant options that differ from the ideal plant.

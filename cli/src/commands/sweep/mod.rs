@@ -1,13 +1,15 @@
 //! `gic sweep`: convergence time against the initial rotation error.
 
-use super::args::{Law, SweepOpts};
-use super::format::{controller_label, CONTROLLERS};
-use super::metrics::{convergence_time, POS_TOL, ROT_TOL};
-use super::outdir::Staging;
-use super::plot::{self, Legend, Panel, Series, Style};
-use super::runs;
-use super::sweep_stats::{self, SweepCase, BINS};
-use super::Failure;
+use crate::args::{Law, SweepOpts};
+use crate::failure::Failure;
+use crate::format::{controller_label, CONTROLLERS};
+use crate::metrics::{convergence_time, POS_TOL, ROT_TOL};
+use crate::outdir::Staging;
+use crate::plot::{self, Legend, Panel, Series, Style};
+use crate::runs;
+use stats::{SweepCase, BINS};
+mod stats;
+
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::fmt::Write;
@@ -50,7 +52,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
         .map(|c| runs::controller(*c).map(|k| (*c, k)))
         .collect::<Result<_, _>>()
         .map_err(Failure::Run)?;
-    let cases = sweep_stats::cases(opts.n, opts.seed);
+    let cases = stats::cases(opts.n, opts.seed);
     let jobs: Vec<(SweepCase, usize)> = cases
         .iter()
         .flat_map(|c| (0..controllers.len()).map(move |k| (*c, k)))
@@ -118,7 +120,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
             r.case.index, r.case.theta0, a[0], a[1], a[2], r.controller
         );
     }
-    super::write(&mut out, "sweep.csv", csv.as_bytes())?;
+    crate::outdir::write(&mut out, "sweep.csv", csv.as_bytes())?;
 
     // (controller, θ₀, time) for either criterion; a failed run counts as never.
     let pick = |rot: bool| -> Vec<(Law, f64, Option<f64>)> {
@@ -148,7 +150,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
         "Convergence time (rotation error < {ROT_TOL} rad and position error < {} mm from then on):\n\n",
         POS_TOL * 1e3
     );
-    summary.push_str(&sweep_stats::summary_table(
+    summary.push_str(&stats::summary_table(
         &CONTROLLERS,
         &pick(false),
         opts.duration,
@@ -157,7 +159,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
         summary,
         "\nRotation alone (rotation error < {ROT_TOL} rad from then on):\n"
     );
-    summary.push_str(&sweep_stats::summary_table(
+    summary.push_str(&stats::summary_table(
         &CONTROLLERS,
         &pick(true),
         opts.duration,
@@ -174,7 +176,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
             String::new()
         }
     );
-    super::write(
+    crate::outdir::write(
         &mut out,
         "sweep_summary.md",
         format!("{header}\n{summary}").as_bytes(),
@@ -183,7 +185,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
     let mut matched_report = String::new();
     if opts.matched {
         let (report, failures) = matched_study(opts, &cases, &cfg, &rows)?;
-        super::write(
+        crate::outdir::write(
             &mut out,
             "sweep_matched.md",
             format!("{header}\n{report}").as_bytes(),
@@ -215,7 +217,7 @@ pub fn run(opts: &SweepOpts) -> Result<String, Failure> {
         })
         .chain(matched_failures)
         .collect();
-    super::check_runs(summary, failures, total, out_dir)
+    crate::failure::check_runs(summary, failures, total, out_dir)
 }
 
 /// GIC-1 at the gains that give it GIC-2's static stiffness at the goal
@@ -290,11 +292,11 @@ fn matched_study(
             .map(|(_, r)| r.as_ref().ok().and_then(|(f, o)| if rot { *o } else { *f }))
             .collect()
     };
-    let cell = |times: &[Option<f64>]| match sweep_stats::median_worst(times) {
+    let cell = |times: &[Option<f64>]| match stats::median_worst(times) {
         Some((m, w)) => format!(
             "{} / {} ({}/{})",
-            sweep_stats::show(m),
-            sweep_stats::show(w),
+            stats::show(m),
+            stats::show(w),
             times.iter().filter(|t| t.is_some()).count(),
             times.len()
         ),
@@ -317,7 +319,7 @@ fn matched_study(
         md.push_str(
             "| θ₀ band [rad] | GIC-1 (paper gains) | GIC-1 (matched to GIC-2) | GIC-2 | GIC-2* |\n|---|---:|---:|---:|---:|\n",
         );
-        for (lo, hi, name) in sweep_stats::BANDS {
+        for (lo, hi, name) in stats::BANDS {
             let _ = writeln!(
                 md,
                 "| {name} | {} | {} | {} | {} |",
@@ -358,13 +360,13 @@ fn sweep_panel(law: Law, rot: bool, data: &[(Law, f64, Option<f64>)], opts: &Swe
     let mut series = Vec::new();
     let mut medians = Vec::new();
     let mut labelled = false;
-    for (lo, hi) in sweep_stats::bins() {
+    for (lo, hi) in stats::bins() {
         let times: Vec<Option<f64>> = mine
             .iter()
             .filter(|(th, _)| *th >= lo && *th < hi)
             .map(|d| d.1)
             .collect();
-        let Some([q1, median, q3]) = sweep_stats::quartiles(&times) else {
+        let Some([q1, median, q3]) = stats::quartiles(&times) else {
             continue;
         };
         series.push(Series::band(

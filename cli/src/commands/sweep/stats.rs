@@ -6,7 +6,7 @@
 //! the recorded seeds give the same axes, so the documented figures stay
 //! reproducible.
 
-use super::args::Law;
+use crate::args::Law;
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use rand_xoshiro::SplitMix64;
 use std::f64::consts::PI;
@@ -155,7 +155,7 @@ pub fn summary_table(
             let _ = writeln!(
                 out,
                 "| {} | {name} | {} | {converged} | {} | {} |",
-                super::format::controller_label(*c),
+                crate::format::controller_label(*c),
                 times.len(),
                 show(median),
                 show(worst)
