@@ -6,7 +6,9 @@
 //! <file stem>::`.
 
 // Helpers shared by several files (`use crate::…` there).
+#[macro_use]
 mod common;
+mod contact_common;
 mod control_common;
 mod guarantees_common;
 mod robot_common;
@@ -14,6 +16,8 @@ mod safety_common;
 
 #[path = "control_bits.rs"]
 mod control_bits;
+#[path = "control_gains.rs"]
+mod control_gains;
 #[path = "control_law.rs"]
 mod control_law;
 #[path = "control_nullspace.rs"]
@@ -78,6 +82,8 @@ mod sim_any_arm;
 mod sim_arm;
 #[path = "sim_clipped.rs"]
 mod sim_clipped;
+#[path = "sim_contact.rs"]
+mod sim_contact;
 #[path = "sim_integrate.rs"]
 mod sim_integrate;
 #[path = "sim_interaction.rs"]

@@ -17,6 +17,7 @@
 
 use nalgebra::Vector3;
 
+use super::error::UrdfName;
 use super::spatial::{rz_t, ChainStep, Inertia, Placement};
 
 /// One joint's limits, as a URDF `<limit>` element gives them.
@@ -31,6 +32,54 @@ pub struct JointLimit {
     /// Torque bound `|τ| ≤ effort` (N·m); `f64::INFINITY` when the file
     /// gives none.
     pub effort: f64,
+}
+
+/// The moving joints of a URDF file that are not on the loaded chain but
+/// hang from it (side branches such as fingers, and joints below the tip):
+/// the loader freezes each at `q = 0` and lumps what hangs from it into the
+/// chain link it hangs from ([`SerialArm::frozen_joints`]). Up to
+/// [`FrozenJoints::CAPACITY`] names are kept (stored inline, no allocation);
+/// [`FrozenJoints::count`] is the full number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrozenJoints {
+    names: [UrdfName; FrozenJoints::CAPACITY],
+    stored: usize,
+    count: usize,
+}
+
+impl FrozenJoints {
+    /// How many names are kept.
+    pub const CAPACITY: usize = 8;
+
+    pub(crate) const NONE: Self = Self {
+        names: [UrdfName::EMPTY; Self::CAPACITY],
+        stored: 0,
+        count: 0,
+    };
+
+    #[cfg_attr(not(feature = "urdf"), allow(dead_code))]
+    pub(crate) fn push(&mut self, name: &str) {
+        if self.stored < Self::CAPACITY {
+            self.names[self.stored] = UrdfName::new(name);
+            self.stored += 1;
+        }
+        self.count += 1;
+    }
+
+    /// The number of frozen joints (0 for an arm not read from a URDF file).
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// Whether no joint was frozen.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// The first [`FrozenJoints::CAPACITY`] frozen joints' names, in file order.
+    pub fn names(&self) -> &[UrdfName] {
+        &self.names[..self.stored]
+    }
 }
 
 /// The general chain's constant geometry.

@@ -5,7 +5,7 @@
 
 use nalgebra::{SVector, Vector3};
 
-use super::general::{GeneralChain, JointLimit};
+use super::general::{FrozenJoints, GeneralChain, JointLimit};
 use super::spatial::{ChainStep, Inertia, Placement};
 use super::{DhLink, Geometry, SerialArm};
 
@@ -18,6 +18,7 @@ impl<const N: usize> SerialArm<N> {
         steps: [Placement; N],
         body: [Inertia; N],
         limits: Option<[JointLimit; N]>,
+        frozen: FrozenJoints,
     ) -> Self {
         let chain = GeneralChain {
             steps: steps.map(|s| ChainStep::new(&s)),
@@ -36,6 +37,7 @@ impl<const N: usize> SerialArm<N> {
             tool: None,
             payload: None,
             limits,
+            frozen,
         }
     }
 
@@ -44,6 +46,22 @@ impl<const N: usize> SerialArm<N> {
     /// layer, use [`SerialArm::limit_arrays`].
     pub fn joint_limits(&self) -> Option<&[JointLimit; N]> {
         self.limits.as_ref()
+    }
+
+    /// The moving joints of the URDF file that hang from the chain but are
+    /// not on it (a gripper's fingers, say): frozen at `q = 0`, their links
+    /// lumped into the chain link they hang from. Empty for an arm built
+    /// from a DH table.
+    ///
+    /// ```
+    /// use gic::robot::SerialArm;
+    /// let xml = include_str!("../../tests/data/panda.urdf");
+    /// let arm = SerialArm::<7>::from_urdf(xml, "panda_link0", "panda_link8").unwrap();
+    /// let names: Vec<&str> = arm.frozen_joints().names().iter().map(|n| n.as_str()).collect();
+    /// assert_eq!(names, ["panda_finger_joint1", "panda_finger_joint2"]);
+    /// ```
+    pub fn frozen_joints(&self) -> &FrozenJoints {
+        &self.frozen
     }
 
     /// The joint limits as plain arrays `(lower, upper, velocity, effort)`

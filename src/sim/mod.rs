@@ -62,6 +62,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod chatter;
 pub mod integrate;
 pub mod paper;
 
@@ -92,7 +93,7 @@ pub use rigid_body::{
     WrenchLaw,
 };
 pub use settle::{settle_index, settle_time, PoseError, PoseTolerance};
-pub use trajectory::{ConstantPose, JointPath, PaperCubic, Trajectory};
+pub use trajectory::{Circle, ConstantPose, JointPath, MinimumJerk, PaperCubic, Trajectory};
 
 /// Which integrator advances the state.
 #[derive(Debug, Clone, Copy, PartialEq)]
