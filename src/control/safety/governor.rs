@@ -30,8 +30,8 @@
 use nalgebra::{SVector, Vector6};
 
 use super::law_terms::{LawTerms, Model};
+use super::layer::SafeController;
 use super::passive::PassiveTerms;
-use super::SafeController;
 
 /// Share of a speed excess the governor's brake removes per period.
 pub const GOVERNOR_GAIN: f64 = 0.5;

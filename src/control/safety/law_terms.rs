@@ -20,7 +20,8 @@
 
 use nalgebra::{SMatrix, SVector, Vector6};
 
-use super::{conditioning, elastic, sampled, singularity, speed, SafeController};
+use super::layer::SafeController;
+use super::{conditioning, elastic, sampled, singularity, speed};
 use crate::control::law::{manipulability, Desired, Kinematics};
 use crate::control::lu::Lu6;
 use crate::control::redundant::Consistent;

@@ -27,12 +27,11 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use super::impact::IMPACT_BRAKE_SHARE;
 use super::law_terms::{LawTerms, Model};
-use super::{
-    barrier, impact, modal, sampled, singularity, speed, SafeController, IMPACT_BRAKE_SHARE,
-    MODAL_TARGET_SHARE,
-};
-use super::{NULL_SPACE_SHARE, RANGE_DAMPING_SHARE, SPEED_GUARD_SHARE};
+use super::layer::{SafeController, NULL_SPACE_SHARE, RANGE_DAMPING_SHARE, SPEED_GUARD_SHARE};
+use super::modal::MODAL_TARGET_SHARE;
+use super::{barrier, impact, modal, sampled, singularity, speed};
 
 /// The damping budget's outputs.
 pub(super) struct Damping<const N: usize> {

@@ -34,9 +34,10 @@ use nalgebra::{SVector, Vector6};
 
 use super::governor::Main;
 use super::law_terms::{LawTerms, Model};
+use super::layer::SafeController;
 use super::passive::PassiveTerms;
+use super::saturation;
 use super::speed::smoothstep;
-use super::{saturation, SafeController};
 
 /// Default tank reserve (J): the most the tank holds beyond the gap
 /// `c(P − Φ)`, and its starting content. Stack-of-Tasks' TSID uses 5 J.
