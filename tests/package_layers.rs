@@ -620,6 +620,40 @@ fn the_command_line_has_no_circle_and_looks_down() {
     ));
 }
 
+/// The command line by role (issue 27): every subcommand is a module of
+/// `cli/src/commands/`, and no file of `cli/src` is over 800 lines.
+#[test]
+fn the_command_line_is_laid_out_by_command() {
+    let dir = manifest().join("cli/src");
+    for command in [
+        "reproduce",
+        "sweep",
+        "sensitivity",
+        "safety",
+        "contact",
+        "simulate",
+    ] {
+        let flat = dir.join(format!("commands/{command}.rs"));
+        let folder = dir.join(format!("commands/{command}/mod.rs"));
+        assert!(
+            flat.exists() != folder.exists(),
+            "gic {command}: no single module in commands/"
+        );
+    }
+    let mut long = Vec::new();
+    for (path, text) in read_tree(&dir) {
+        let lines = text.lines().count();
+        let cap = 800;
+        if lines > cap {
+            long.push(format!(
+                "{} has {lines} lines (at most {cap})",
+                path.display()
+            ));
+        }
+    }
+    assert!(long.is_empty(), "{long:#?}");
+}
+
 fn synthetic(files: &[(&str, &str)]) -> BTreeMap<PathBuf, BTreeSet<PathBuf>> {
     let files: BTreeMap<PathBuf, String> = files
         .iter()
