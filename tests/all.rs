@@ -52,6 +52,8 @@ mod lie_props;
 mod lie_series;
 #[path = "package_docs.rs"]
 mod package_docs;
+#[path = "package_layers.rs"]
+mod package_layers;
 #[path = "package_metadata.rs"]
 mod package_metadata;
 #[path = "robot_dh_bits.rs"]
@@ -78,6 +80,8 @@ mod robot_urdf;
 mod sim_any_arm;
 #[path = "sim_arm.rs"]
 mod sim_arm;
+#[path = "sim_clipped.rs"]
+mod sim_clipped;
 #[path = "sim_contact.rs"]
 mod sim_contact;
 #[path = "sim_integrate.rs"]
@@ -104,6 +108,8 @@ mod sim_safety_effective;
 mod sim_safety_faults;
 #[path = "sim_safety_panda.rs"]
 mod sim_safety_panda;
+#[path = "sim_settle.rs"]
+mod sim_settle;
 #[path = "sim_stiffness.rs"]
 mod sim_stiffness;
 #[path = "sim_trajectory.rs"]

@@ -29,13 +29,13 @@
 //!   `tests/sim_interaction.rs`. It is at rounding level for GIC-1 and
 //!   GIC-2*; for the published GIC-2 it is the integral of its extra term.
 
-use super::args::{ContactOpts, Law, Model, SimSettings};
-use super::arm_source::{self, Arm, ForArm};
-use super::format::{controller_label, sig4, to_json_lines, CONTROLLERS};
-use super::outdir::Staging;
-use super::plot::{self, Legend, Panel, Series, Style};
-use super::runs;
-use super::Failure;
+use crate::args::{ContactOpts, Law, Model, SimSettings};
+use crate::arm_source::{self, Arm, ForArm};
+use crate::failure::Failure;
+use crate::format::{controller_label, sig4, to_json_lines, CONTROLLERS};
+use crate::outdir::Staging;
+use crate::plot::{self, Legend, Panel, Series, Style};
+use crate::runs;
 use gic::control::{Limits, SafeController};
 use gic::nalgebra::{SVector, Vector3};
 use gic::robot::SerialArm;
@@ -47,6 +47,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write;
 use std::time::Instant;
+
+#[cfg(test)]
+mod tests;
 
 /// Control period of the safe runs on the UR5e [s] (500 Hz).
 pub const PERIOD: f64 = 0.002;
@@ -501,8 +504,8 @@ pub fn run_on<const N: usize>(
     let records: Vec<Record> = outcomes.iter().map(|o| record(&wall, o)).collect();
     let table = markdown(&records);
     let md = format!("{header}\n{table}");
-    super::write(&mut out, "contact.md", md.as_bytes())?;
-    super::write(&mut out, "contact.json", to_json_lines(&records).as_bytes())?;
+    crate::outdir::write(&mut out, "contact.md", md.as_bytes())?;
+    crate::outdir::write(&mut out, "contact.json", to_json_lines(&records).as_bytes())?;
 
     let force_panels = vec![
         panel(
@@ -562,39 +565,5 @@ pub fn run_on<const N: usize>(
             }
         }
     }
-    super::check_runs(md, failed, 2 * outcomes.len(), out_dir)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn wall_lies_between_start_and_target() {
-        let arm = runs::arm(MODEL);
-        let w = wall(&arm, &paper::ur5e_case()).unwrap();
-        let p0 = *arm.forward_kinematics(&paper::q0()).translation();
-        let pd = *paper::regulation_target(&arm).translation();
-        assert!((w.penetration(&p0) + WALL_OFFSET).abs() < 1e-12);
-        assert!(w.penetration(&pd) > 0.0);
-    }
-
-    #[test]
-    fn a_failed_run_is_a_record_not_a_crash() {
-        let arm = runs::arm(MODEL);
-        let w = wall(&arm, &paper::ur5e_case()).unwrap();
-        let o = Outcome::<6> {
-            law: Law::Gic2,
-            safe: Err("diverged".into()),
-            companion: Err("refused".into()),
-        };
-        let r = record(&w, &o);
-        assert_eq!(r.controller, "gic2");
-        assert_eq!(r.safe_run, "failed: diverged");
-        assert_eq!(r.companion_run, "failed: refused");
-        assert!(r.peak_contact_force.is_nan() && r.port_residual.is_nan());
-        let md = markdown(&[r]);
-        assert!(md.contains("| GIC-2 | failed: diverged |"), "{md}");
-        assert!(to_json_lines(&[record(&w, &o)]).contains("\"peak_contact_force\": null"));
-    }
+    crate::failure::check_runs(md, failed, 2 * outcomes.len(), out_dir)
 }
