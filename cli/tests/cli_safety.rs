@@ -324,6 +324,83 @@ fn panda_runs_and_writes_its_files() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `--urdf` (issue 26): the Panda's URDF file from the embedded Panda's
+/// start gives the embedded Panda's runs record for record (an independent
+/// path: the embedded setup builds its arm, limits and cases itself), and a
+/// UR10 file runs with the options it was given.
+#[test]
+fn a_urdf_arm_runs_the_comparison() {
+    let dir = scratch("urdf");
+    let data = format!("{}/../tests/data", env!("CARGO_MANIFEST_DIR"));
+    let (embedded, file) = (dir.join("embedded"), dir.join("file"));
+    run_ok(&["--robot", "panda"], &embedded);
+    let panda = format!("{data}/panda.urdf");
+    let q0 = "--q0=0,-0.7853981633974483,0,-2.356194490192345,-0.5,1.5707963267948966,0.7853981633974483";
+    let stdout = run_ok(
+        &[
+            "--urdf",
+            &panda,
+            "--base",
+            "panda_link0",
+            "--tip",
+            "panda_link8",
+            q0,
+        ],
+        &file,
+    );
+    let md = std::fs::read_to_string(file.join("panda/safety.md")).unwrap();
+    assert!(stdout.contains(&md[md.find("### ").unwrap()..]));
+    assert!(
+        md.contains(&format!(
+            "(`gic safety --urdf {panda} --base panda_link0 --tip panda_link8`)"
+        )),
+        "{md}"
+    );
+    let (a, b) = (
+        records(&embedded.join("panda")),
+        records(&file.join("panda")),
+    );
+    assert_eq!(a.len(), PANDA_CASES.len() * 9);
+    assert_eq!(a, b, "the URDF file's runs are the embedded Panda's");
+
+    let ur10 = format!("{data}/ur10_robot.urdf");
+    let stdout = run_ok(
+        &[
+            "--urdf",
+            &ur10,
+            "--base",
+            "base_link",
+            "--tip",
+            "tool0",
+            "--q0=0,-1.2,1.2,-1.5,-1.5,0",
+            "--target-position=0.9,0.3,0.5",
+            "--armature",
+            "0.2",
+        ],
+        &file,
+    );
+    let out = file.join("ur10_robot");
+    let md = std::fs::read_to_string(out.join("safety.md")).unwrap();
+    assert!(stdout.contains("wrote 18 files"), "{stdout}");
+    for needle in [
+        "6 joints + 0.2 kg·m² armature per joint",
+        "from q0 = (0, -1.2, 1.2, -1.5, -1.5, 0) rad, target position (0.9, 0.3, 0.5) m",
+        // The UR10's URDF limits, not the UR5e's.
+        "torque 330.0, 330.0, 150.0, 54.00, 54.00, 54.00 N·m",
+        "torque computed every 1 ms",
+    ] {
+        assert!(md.contains(needle), "{needle}: {md}");
+    }
+    let all = records(&out);
+    assert_eq!(all.len(), PANDA_CASES.len() * 9);
+    for r in all.iter().filter(|r| r["law"] == "safe") {
+        assert_eq!(r["completed"], true, "{r}");
+        assert!(num(r, "peak_torque_ratio") <= 1.0, "{r}");
+        assert!(num(r, "min_tank") >= 0.0, "{r}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn an_undeclared_payload_sags_the_arm_by_its_weight_over_the_stiffness() {
     let dir = scratch("payload");
@@ -389,6 +466,8 @@ fn help_and_usage_errors() {
             "--plant-inertia-scale <K>",
             "--plant-joint-damping <B>",
             "--payload <KG>",
+            "--urdf <FILE>",
+            "--armature <KG_M2>",
             "[default: results/safety]",
         ] {
             assert!(text.contains(flag), "{flag}: {text}");
@@ -402,6 +481,16 @@ fn help_and_usage_errors() {
     let out_arg = out_dir.to_str().unwrap();
     for (args, needle) in [
         (vec!["safety", "--bogus"], "unknown option '--bogus'"),
+        (
+            vec!["safety", "--out", out_arg, "--armature", "0.1"],
+            "--armature applies to --robot panda and --urdf",
+        ),
+        (
+            vec![
+                "safety", "--out", out_arg, "--robot", "panda", "--q0", "0,0",
+            ],
+            "--q0",
+        ),
         (
             vec!["safety", "--period", "0.001"],
             "unknown option '--period'",

@@ -17,9 +17,9 @@ mod values;
 
 pub use values::{check_duration, check_period, check_tolerance, JointList, Position};
 use values::{
-    parse_count, parse_duration, parse_gain, parse_inertia_scale, parse_joint_damping,
-    parse_joints, parse_out, parse_payload, parse_period, parse_position, parse_seed,
-    parse_tolerance,
+    parse_armature, parse_count, parse_duration, parse_gain, parse_inertia_scale,
+    parse_joint_damping, parse_joints, parse_out, parse_payload, parse_period, parse_position,
+    parse_seed, parse_tolerance,
 };
 
 /// A command-line mistake: reported as one line on stderr, exit code 2.
@@ -247,9 +247,12 @@ pub struct SafetyOpts {
     /// Output folder (created if needed; files are replaced only once every output is written).
     #[arg(long, value_name = "DIR", default_value = "results/safety", value_parser = parse_out)]
     pub out: PathBuf,
-    /// The robot: ur5e (500 Hz, UR's limits) or panda (1 kHz, the URDF's limits); panda writes into DIR/panda.
-    #[arg(long, value_name = "ROBOT", value_enum, default_value = "ur5e")]
-    pub robot: Robot,
+    /// The robot: the UR5e (default; 500 Hz, UR's limits), the Panda (1 kHz, the URDF's limits, into DIR/panda) or a URDF arm (1 kHz, its URDF's limits and ranges, into DIR/<file stem>).
+    #[command(flatten)]
+    pub arm: ArmArgs,
+    /// Armature added to every joint of a --urdf or --robot panda model [kg m^2] (default 0.1): URDFs carry none, and the safety layer refuses an arm too light for its period.
+    #[arg(long, value_name = "KG_M2", value_parser = parse_armature, allow_hyphen_values = true)]
+    pub armature: Option<f64>,
     /// The plant's inertia (every link's mass and inertia, and the armature) is K × the model's; the robot compensates its own gravity.
     #[arg(long = "plant-inertia-scale", value_name = "K", default_value = "1", value_parser = parse_inertia_scale, allow_hyphen_values = true)]
     pub plant_inertia_scale: f64,
@@ -326,7 +329,7 @@ pub enum Command {
     /// for each model, and reruns the published-model regulation case at several
     /// hold periods and integrator tolerances.
     Sensitivity(SensitivityOpts),
-    /// The safety layer against the plain law and a clipped baseline, on the UR5e or the Panda.
+    /// The safety layer against the plain law and a clipped baseline, on the UR5e, the Panda or a URDF arm.
     ///
     /// For gic1, gic2 and gic2-exact with the paper's gains, runs every case three
     /// ways: plain (the law as it is), clip (its torque limited by a ros2_control-style
@@ -348,6 +351,12 @@ pub enum Command {
     /// armature, the URDF's limits, 1 ms (1 kHz); from the ready pose with joint 5 at -0.5 rad, regulation to
     /// FK(q0) + (0.1, 0.2, -0.1) m with the target rotated by 1, 2 and pi - 0.01 rad
     /// about (1,1,1)/sqrt 3 (8 s each), and tracking (5 s).
+    ///
+    /// --urdf FILE --base LINK --tip LINK --q0 RAD,...: any arm of 6 or 7 moving joints,
+    /// its URDF's limits and ranges, plus --armature (default 0.1 kg m^2) per joint,
+    /// 1 ms (1 kHz); the Panda's cases from --q0 to --target-position (default FK(q0) +
+    /// (0.1, 0.2, -0.1) m), written into DIR/<file stem>. --q0, --target-position and
+    /// --armature also apply to --robot panda.
     ///
     /// The table gives per case and controller the settle time of the three laws (the
     /// first time from which the error stays within 5 mm and 0.05 rad, checked every

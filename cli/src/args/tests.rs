@@ -265,9 +265,18 @@ fn each_command_has_its_own_default_folder() {
 
 #[test]
 fn safety_options_and_their_defaults() {
+    let none = ArmArgs {
+        robot: None,
+        urdf: None,
+        base: None,
+        tip: None,
+        q0: None,
+        target_position: None,
+    };
     let want = SafetyOpts {
         out: PathBuf::from("results/safety"),
-        robot: Robot::Ur5e,
+        arm: none.clone(),
+        armature: None,
         plant_inertia_scale: 1.0,
         plant_joint_damping: 0.0,
         payload: 0.0,
@@ -288,10 +297,44 @@ fn safety_options_and_their_defaults() {
         .unwrap(),
         Command::Safety(SafetyOpts {
             out: PathBuf::from("x/y"),
-            robot: Robot::Panda,
+            arm: ArmArgs {
+                robot: Some(Robot::Panda),
+                ..none.clone()
+            },
+            armature: None,
             plant_inertia_scale: 1.5,
             plant_joint_damping: 0.25,
             payload: 2.0,
+        })
+    );
+    assert_eq!(
+        p(&[
+            "safety",
+            "--urdf",
+            "ur10.urdf",
+            "--base",
+            "base_link",
+            "--tip",
+            "tool0",
+            "--q0",
+            "0,-1.5,1.5,-1.5,-1.5,0",
+            "--target-position",
+            "0.5,0.2,0.6",
+            "--armature",
+            "0.05",
+        ])
+        .unwrap(),
+        Command::Safety(SafetyOpts {
+            arm: ArmArgs {
+                urdf: Some(PathBuf::from("ur10.urdf")),
+                base: Some("base_link".into()),
+                tip: Some("tool0".into()),
+                q0: Some(JointList(vec![0.0, -1.5, 1.5, -1.5, -1.5, 0.0])),
+                target_position: Some(Position([0.5, 0.2, 0.6])),
+                ..none.clone()
+            },
+            armature: Some(0.05),
+            ..want.clone()
         })
     );
     // Zero friction and no payload are the defaults, so accepted as values.
@@ -307,6 +350,20 @@ fn safety_options_and_their_defaults() {
         (
             &["safety", "--robot", "kuka"],
             "expected one of ur5e, panda",
+        ),
+        (
+            &["safety", "--armature", "-0.1"],
+            "invalid value '-0.1' for '--armature': expected an armature in kg m^2, finite and ≥ 0",
+        ),
+        (&["safety", "--armature", "nan"], "'--armature'"),
+        (
+            &["safety", "--urdf", "arm.urdf", "--base", "b", "--tip", "t"],
+            "--q0",
+        ),
+        (&["safety", "--base", "b"], "--urdf"),
+        (
+            &["safety", "--robot", "panda", "--urdf", "a.urdf"],
+            "option '--robot' given twice or with a conflicting option",
         ),
         (
             &["safety", "--plant-inertia-scale", "0"],

@@ -111,6 +111,11 @@ pub(super) fn parse_joint_damping(value: &str) -> Result<f64, String> {
     non_negative(value, "a finite number ≥ 0 [N m s/rad]")
 }
 
+/// `--armature`: finite and ≥ 0 [kg m²].
+pub(super) fn parse_armature(value: &str) -> Result<f64, String> {
+    non_negative(value, "an armature in kg m^2, finite and ≥ 0")
+}
+
 /// `--payload`: finite and ≥ 0 [kg] (0: none).
 pub(super) fn parse_payload(value: &str) -> Result<f64, String> {
     non_negative(value, "a mass in kg, finite and ≥ 0 (0: none)")

@@ -57,7 +57,8 @@ mod setup;
 #[cfg(test)]
 mod tests;
 
-use crate::args::{Law, Robot, SafetyOpts, SimSettings};
+use crate::args::{Law, SafetyOpts, SimSettings};
+use crate::arm_source::{self, Arm, ForArm};
 use crate::failure::Failure;
 use crate::format::{controller_label, sig4, CONTROLLERS};
 use crate::outdir::Staging;
@@ -83,9 +84,36 @@ use std::time::Instant;
 /// (`Failure::Run`) after writing every output if a safe run failed or
 /// exceeded a limit. The one place that chooses the robot.
 pub fn run(opts: &SafetyOpts) -> Result<String, Failure> {
-    match opts.robot {
-        Robot::Ur5e => run_robot(&ur5e()?, opts, &opts.out),
-        Robot::Panda => run_robot(&panda()?, opts, &opts.out.join("panda")),
+    match arm_source::source(&opts.arm)? {
+        None if opts.armature.is_some() => Err(Failure::Usage(
+            "--armature applies to --robot panda and --urdf (the ur5e model carries UR's 0.1 kg m^2)"
+                .into(),
+        )),
+        None => run_robot(&ur5e()?, opts, &opts.out),
+        Some(src)
+            if src.panda && src.q0.is_none() && src.target.is_none() && opts.armature.is_none() =>
+        {
+            run_robot(&panda()?, opts, &opts.out.join("panda"))
+        }
+        Some(src) => arm_source::dispatch(&src, OnArm(opts))?,
+    }
+}
+
+/// `gic safety` on an arm loaded by [`arm_source`].
+struct OnArm<'a>(&'a SafetyOpts);
+
+impl ForArm for OnArm<'_> {
+    type Output = Result<String, Failure>;
+    fn run<const N: usize>(self, arm: &Arm<N>) -> Self::Output {
+        let a = &self.0.arm;
+        let option = match (&a.urdf, &a.base, &a.tip) {
+            (Some(file), Some(base), Some(tip)) => {
+                format!("--urdf {} --base {base} --tip {tip}", file.display())
+            }
+            _ => "--robot panda".into(),
+        };
+        let setup = of_arm(arm, option, self.0.armature)?;
+        run_robot(&setup, self.0, &self.0.out.join(&arm.name))
     }
 }
 
@@ -213,7 +241,7 @@ fn run_robot<const N: usize>(
     crate::outdir::write(
         &mut out,
         "safety.json",
-        json(setup.name, &plant_opts, &rows).as_bytes(),
+        json(&setup.name, &plant_opts, &rows).as_bytes(),
     )?;
     for (i, c) in setup.cases.iter().enumerate() {
         let svg = |out: &mut Staging, kind: &str, panels: &[Panel], columns, size| {

@@ -354,7 +354,7 @@ pub(super) fn header<const N: usize>(
         .map(|(lo, hi)| format!("[{}, {}]", sig4(*lo), sig4(*hi)))
         .collect();
     format!(
-        "# Safety layer against the plain law and a clipped baseline (`gic safety --robot {}`)\n\n\
+        "# Safety layer against the plain law and a clipped baseline (`gic safety {}`)\n\n\
          - Robot: {}; {} controllers (the paper's gains) × {} cases × plain/clip/safe.\n\
          - Limits: torque {} N·m, speed {} rad/s, ranges {} rad.\n\
          - Timing: torque computed every {} ms and held ({}); adaptive Dormand–Prince 5(4), rtol {:e}, atol {:e}, \
@@ -372,7 +372,7 @@ pub(super) fn header<const N: usize>(
          (a joint held against its stop over consecutive holds counts once), the first joint and time; final errors at the end; safe: the smallest tank level T (J), the share of commands \
          at which the governor or a torque limit cut a joint, the smallest tank weight α (1: the governed torque, 0: the \
          passive fallback).\n",
-        setup.name,
+        setup.option,
         setup.description,
         CONTROLLERS.len(),
         setup.cases.len(),

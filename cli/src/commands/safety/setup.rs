@@ -2,7 +2,7 @@
 //! with their cases.
 
 use crate::args::{Law, Model};
-use crate::arm_source::{self, PANDA_BASE, PANDA_START, PANDA_TIP, TARGET_OFFSET};
+use crate::arm_source::{self, Arm, PANDA_BASE, PANDA_START, PANDA_TIP, TARGET_OFFSET};
 use crate::failure::Failure;
 use crate::plot::Style;
 use crate::runs;
@@ -109,8 +109,10 @@ pub struct Case {
 
 /// A robot as the comparison runs it.
 pub struct Setup<const N: usize> {
-    /// Name in the outputs (`ur5e`, `panda`).
-    pub name: &'static str,
+    /// Name in the outputs (`ur5e`, `panda`, a URDF file's stem).
+    pub name: String,
+    /// The options that choose it, for the report's title (`--robot ur5e`).
+    pub option: String,
     /// The model, in words, for the report's header.
     pub description: String,
     /// The controllers' model.
@@ -174,7 +176,8 @@ pub fn ur5e() -> Result<Setup<6>, Failure> {
         },
     ];
     Ok(Setup {
-        name: "ur5e",
+        name: "ur5e".into(),
+        option: "--robot ur5e".into(),
         description: format!(
             "UR5e, the `ur5e` model (official link table + {} kg·m² armature per joint), from the paper's q0",
             runs::ARMATURE
@@ -202,33 +205,10 @@ pub fn panda() -> Result<Setup<7>, Failure> {
     let model = arm.with_armature(&SVector::repeat(runs::ARMATURE));
     let (q0, offset) = panda_start_and_offset();
     let base = paper::Case::with_offset(&model, q0, offset);
-    let mut cases = Vec::new();
-    for (id, label, angle) in [
-        ("regulation-1rad", "1", 1.0),
-        ("regulation-2rad", "2", 2.0),
-        (
-            "regulation-pi",
-            "π − 0.01",
-            std::f64::consts::PI - paper::ROTATION_EPSILON,
-        ),
-    ] {
-        cases.push(Case {
-            id: id.into(),
-            title: regulation_title(label, REGULATION_DURATION),
-            short: format!("regulation {label} rad"),
-            trajectory: Box::new(base.with_rotation_angle(angle).regulation(&model)),
-            duration: REGULATION_DURATION,
-        });
-    }
-    cases.push(Case {
-        id: "tracking".into(),
-        title: format!("tracking (2 s cubic to the π − 0.01 rad target, {TRACKING_DURATION} s)"),
-        short: "tracking".into(),
-        trajectory: Box::new(base.tracking(&model)),
-        duration: TRACKING_DURATION,
-    });
+    let cases = arm_cases(&base, &model);
     Ok(Setup {
-        name: "panda",
+        name: "panda".into(),
+        option: "--robot panda".into(),
         description: format!(
             "Franka Panda, example-robot-data URDF {PANDA_BASE} to {PANDA_TIP} + {} kg·m² armature per joint, \
              from the ready pose with joint 5 at −0.5 rad, q0 = (0, −π/4, 0, −3π/4, −0.5, π/2, π/4), target position FK(q0) + ({}, {}, {}) m",
@@ -244,5 +224,87 @@ pub fn panda() -> Result<Setup<7>, Failure> {
         interface: "libfranka's 1 kHz",
         q0,
         cases,
+    })
+}
+
+/// The cases of an arm other than the UR5e, from `base`'s start to its
+/// target position: regulation with the target rotated by 1, 2 and π − 0.01
+/// rad about (1,1,1)/√3 ([`REGULATION_DURATION`] each), and tracking.
+fn arm_cases<const N: usize>(base: &paper::Case<N>, model: &SerialArm<N>) -> Vec<Case> {
+    let mut cases = Vec::new();
+    for (id, label, angle) in [
+        ("regulation-1rad", "1", 1.0),
+        ("regulation-2rad", "2", 2.0),
+        (
+            "regulation-pi",
+            "π − 0.01",
+            std::f64::consts::PI - paper::ROTATION_EPSILON,
+        ),
+    ] {
+        cases.push(Case {
+            id: id.into(),
+            title: regulation_title(label, REGULATION_DURATION),
+            short: format!("regulation {label} rad"),
+            trajectory: Box::new(base.with_rotation_angle(angle).regulation(model)),
+            duration: REGULATION_DURATION,
+        });
+    }
+    cases.push(Case {
+        id: "tracking".into(),
+        title: format!("tracking (2 s cubic to the π − 0.01 rad target, {TRACKING_DURATION} s)"),
+        short: "tracking".into(),
+        trajectory: Box::new(base.tracking(model)),
+        duration: TRACKING_DURATION,
+    });
+    cases
+}
+
+/// Numbers as `(a, b, c)`.
+fn tuple(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+    format!("({})", parts.join(", "))
+}
+
+/// A URDF arm (`--urdf`, or the Panda with `--q0`, `--target-position` or
+/// `--armature`): its URDF's limits and ranges ([`Limits::from_arm`]) and
+/// `armature` (default [`runs::ARMATURE`]) on every joint, 1 kHz, the
+/// Panda's cases from `arm`'s start to its target position.
+///
+/// # Errors
+/// [`Failure::Usage`] naming the file if its limits are unusable (a
+/// missing `effort` or `velocity`, say) or it gives no joint ranges.
+pub fn of_arm<const N: usize>(
+    arm: &Arm<N>,
+    option: String,
+    armature: Option<f64>,
+) -> Result<Setup<N>, Failure> {
+    let limits = Limits::from_arm(&arm.arm)
+        .map_err(|e| Failure::Usage(format!("{}: its URDF limits: {e}", arm.origin)))?;
+    let ranges = JointRanges::of_arm(&arm.arm).ok_or_else(|| {
+        Failure::Usage(format!(
+            "{}: the chain's joints carry no <limit lower upper>, which gic safety needs",
+            arm.origin
+        ))
+    })?;
+    let a = armature.unwrap_or(runs::ARMATURE);
+    let model = arm.arm.clone().with_armature(&SVector::repeat(a));
+    let q0 = arm.case.q0;
+    let target = arm.case.target_position;
+    Ok(Setup {
+        name: arm.name.clone(),
+        option,
+        description: format!(
+            "{}, {N} joints + {a} kg·m² armature per joint, from q0 = {} rad, target position {} m",
+            arm.origin,
+            tuple(q0.as_slice()),
+            tuple(target.as_slice()),
+        ),
+        cases: arm_cases(&arm.case, &model),
+        model,
+        limits,
+        ranges,
+        period: 0.001,
+        interface: "a 1 kHz torque interface",
+        q0,
     })
 }
