@@ -424,6 +424,9 @@ pub fn without_degenerate_polylines(svg: &str) -> String {
     out
 }
 
+/// What a panel without a finite point shows.
+pub const NO_DATA: &str = "no data: no run reached this plot (see the table)";
+
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
 
 fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::Error + 'static>> {
@@ -449,6 +452,22 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
         .y_label_formatter(&|v| tick(*v))
         .draw()
         .map_err(|e| e.to_string())?;
+    let drawn = panel
+        .series
+        .iter()
+        .flat_map(|s| s.segments.iter().flatten())
+        .any(finite);
+    if !drawn {
+        // An empty panel says so rather than showing bare axes.
+        let style = ("sans-serif", 20).into_font().color(&BLACK.mix(0.6));
+        chart
+            .draw_series(std::iter::once(Text::new(
+                NO_DATA,
+                (x0 + 0.05 * (x1 - x0), 0.5 * (y0 + y1)),
+                style,
+            )))
+            .map_err(|e| e.to_string())?;
+    }
     let mut order: Vec<&Series> = panel.series.iter().collect();
     order.sort_by_key(|s| s.style.layer());
     for s in order {
@@ -547,6 +566,43 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_panel_without_data_says_so() {
+        let dir = std::env::temp_dir().join(format!("gic-plot-empty-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let panel = |series| Panel {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            series,
+            legend: Legend::default(),
+            y_range: None,
+        };
+        let nan = vec![(0.0, f64::NAN), (1.0, f64::NAN)];
+        for (k, (series, empty)) in [
+            (vec![], true),
+            (vec![Series::line("a", Style::Reference, vec![])], true),
+            (vec![Series::line("a", Style::Reference, nan)], true),
+            (
+                vec![Series::line(
+                    "a",
+                    Style::Reference,
+                    vec![(0.0, 1.0), (1.0, 2.0)],
+                )],
+                false,
+            ),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let path = dir.join(format!("{k}.svg"));
+            write_svg(&path, &[panel(series)], 1, (400, 300)).unwrap();
+            let svg = std::fs::read_to_string(&path).unwrap();
+            assert_eq!(svg.contains(NO_DATA), empty, "case {k}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn svg_has_labels_and_one_path_per_style() {

@@ -492,6 +492,13 @@ impl TryFrom<RotationSpec> for TargetRotation {
                         "the axis must be a non-zero finite vector and the angle finite".into(),
                     );
                 }
+                if angle.abs() > std::f64::consts::TAU {
+                    return Err(format!(
+                        "angle = {angle} is beyond 2π: angles are in radians \
+                         ({angle}° would be {:.6} rad)",
+                        angle.to_radians()
+                    ));
+                }
                 // The axis is normalised (as the paper's (1, 1, 1)/√3).
                 so3::exp(&(axis.normalize() * angle))
             }

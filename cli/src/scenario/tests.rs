@@ -76,6 +76,33 @@ fn rotations_are_checked() {
     );
     let e = err(&with("{ axis = [0, 0, 0], angle = 1 }"));
     assert!(e.contains("non-zero"), "{e}");
+    // Angles are radians: beyond ±2π is refused with the hint; 2π itself,
+    // −2π and 6.2 pass.
+    for (angle, fails) in [
+        ("90", true),
+        ("-90", true),
+        ("6.2832", true),
+        ("360", true),
+        ("6.283185307179586", false),
+        ("-6.283185307179586", false),
+        ("6.2", false),
+        ("-3", false),
+    ] {
+        let text = with(&format!("{{ axis = [0, 0, 1], angle = {angle} }}"));
+        match (parse(&text), fails) {
+            (Err(e), true) => assert!(
+                e.contains("line 6")
+                    && e.contains(&format!(
+                        "angle = {angle} is beyond 2π: angles are in radians"
+                    )),
+                "{angle}: {e}"
+            ),
+            (Ok(_), false) => {}
+            (r, _) => panic!("angle = {angle}: {r:?}"),
+        }
+    }
+    let e = err(&with("{ axis = [0, 0, 1], angle = 90 }"));
+    assert!(e.contains("(90° would be 1.570796 rad)"), "{e}");
     let e = err(&with("{ axis = [0, 0, 1] }"));
     assert!(e.contains("either axis and angle"), "{e}");
     let e = err(&with(

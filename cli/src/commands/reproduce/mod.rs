@@ -44,6 +44,21 @@ pub struct Outcome {
     pub continuous: Result<Vec<Point>, String>,
 }
 
+/// A title's note naming the runs that failed and so are not drawn
+/// (empty if none did): a plot without their curves says why.
+fn failed_note(outcomes: &[&Outcome]) -> String {
+    let failed: Vec<&str> = outcomes
+        .iter()
+        .filter(|o| o.held.is_err())
+        .map(|o| format::controller_label(o.job.controller))
+        .collect();
+    if failed.is_empty() {
+        String::new()
+    } else {
+        format!(" ({} failed: not drawn, see table.md)", failed.join(", "))
+    }
+}
+
 fn xyz_panels(scenario: &str, model: &str, outcomes: &[&Outcome]) -> Vec<Panel> {
     let moving = outcomes.iter().any(|o| o.job.moving);
     let axes = ["x", "y", "z"];
@@ -67,7 +82,11 @@ fn xyz_panels(scenario: &str, model: &str, outcomes: &[&Outcome]) -> Vec<Panel> 
                 ));
             }
             Panel {
-                title: format!("{scenario}, {model}: {} of the flange", axes[k]),
+                title: format!(
+                    "{scenario}, {model}: {} of the flange{}",
+                    axes[k],
+                    failed_note(outcomes)
+                ),
                 x_label: "time t [s]".into(),
                 y_label: format!("{} [m]", axes[k]),
                 series,
@@ -92,7 +111,7 @@ fn error_panel(
     f: fn(&Point) -> f64,
 ) -> Panel {
     Panel {
-        title: format!("{scenario}, {model}: {what}"),
+        title: format!("{scenario}, {model}: {what}{}", failed_note(outcomes)),
         x_label: "time t [s]".into(),
         y_label: format!("{what} {unit}"),
         series: outcomes
