@@ -75,21 +75,30 @@ const ROWS: [Row; 9] = [
             None => "never".into(),
         }
     }),
-    ("Lyapunov residual (continuous)", |r| {
-        match r.lyapunov_residual.relative {
-            Some(x) => sig4(x),
-            None => format!(
-                "n/a, V(0) = 0 (abs. {} J)",
-                sig4(r.lyapunov_residual.absolute)
-            ),
-        }
+    (LYAPUNOV_PLAIN, |r| match r.lyapunov_residual.relative {
+        Some(x) => sig4(x),
+        None => format!(
+            "n/a, V(0) = 0 (abs. {} J)",
+            sig4(r.lyapunov_residual.absolute)
+        ),
     }),
 ];
+
+/// The Lyapunov row's label for the laws as they are: the residual of the
+/// law's own `V` (the paper's).
+pub const LYAPUNOV_PLAIN: &str = "Lyapunov residual (continuous)";
+
+/// The Lyapunov row's label for laws wrapped in the safety layer: the
+/// residual is of the layer's storage, not the paper's `V`.
+pub const LYAPUNOV_SAFETY: &str =
+    "Lyapunov residual of the safety layer's V_sat = ½ q̇ₑᵀ M q̇ₑ + cΦ + B (continuous)";
 
 /// One Markdown table per (scenario, model), in the order the pairs first
 /// appear in `runs`: rows as in the paper's Table I (plus convergence and
 /// the Lyapunov residual), one column per controller in [`CONTROLLERS`] order.
-pub fn markdown_tables(runs: &[RunSummary]) -> String {
+/// The Lyapunov row is labelled `lyapunov` (which function the residual
+/// is of: [`LYAPUNOV_PLAIN`], [`LYAPUNOV_SAFETY`]).
+pub fn markdown_tables_with(runs: &[RunSummary], lyapunov: &str) -> String {
     let mut out = String::new();
     let mut groups: Vec<(&str, &str)> = Vec::new();
     for r in runs {
@@ -116,6 +125,11 @@ pub fn markdown_tables(runs: &[RunSummary]) -> String {
         }
         out.push('\n');
         for (label, value) in ROWS {
+            let label = if label == LYAPUNOV_PLAIN {
+                lyapunov
+            } else {
+                label
+            };
             let _ = write!(out, "| {label} |");
             for c in &cols {
                 let _ = write!(out, " {} |", value(c));
@@ -342,7 +356,15 @@ mod tests {
             summary("regulation", Law::Gic2, None),
             summary("regulation", Law::Gic2Exact, Some(0.25)),
         ];
-        let t = markdown_tables(&runs);
+        let t = markdown_tables_with(&runs, LYAPUNOV_PLAIN);
+        // Under the safety layer the row names the layer's function instead.
+        let safe = markdown_tables_with(&runs, LYAPUNOV_SAFETY);
+        assert_eq!(safe, t.replace(LYAPUNOV_PLAIN, LYAPUNOV_SAFETY));
+        assert!(t.contains(&format!("| {LYAPUNOV_PLAIN} |")), "{t}");
+        assert!(
+            !safe.contains(LYAPUNOV_PLAIN) && safe.contains("V_sat"),
+            "{safe}"
+        );
         assert!(t.starts_with("### regulation, model ur5e\n"));
         assert!(t.contains("| RMS values | GIC-1 | GIC-2 | GIC-2* |"));
         assert!(t.contains("| RMS(x − x_d) [m] | 0.1250 | 0.1250 | 0.1250 |"));

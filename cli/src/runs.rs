@@ -135,7 +135,42 @@ pub fn run(
         config,
     )
     .map(|rec| points(&rec))
-    .map_err(|e| e.to_string())
+    .map_err(|e| sim_error(&e))
+}
+
+/// The simulator's error in the command line's words: joints numbered from
+/// 1 (`J1` … `J7`), as in every table and plot, where the library's
+/// [`SimError`] gives the 0-based index.
+pub fn sim_error(e: &SimError) -> String {
+    match *e {
+        SimError::Diverged {
+            t,
+            quantity,
+            joint,
+            value,
+            bound,
+        } => {
+            let (what, unit) = match quantity {
+                Divergence::JointSpeed => ("speed", "rad/s"),
+                Divergence::Torque => ("commanded torque", "N·m"),
+            };
+            format!(
+                "diverged at t = {t}: J{} {what} {value:e} {unit} exceeds the bound {bound:e} {unit}",
+                joint + 1
+            )
+        }
+        SimError::JointRange {
+            t,
+            joint,
+            position,
+            lower,
+            upper,
+        } => format!(
+            "J{} at {position} rad left its range [{lower}, {upper}] rad at t = {t} s",
+            joint + 1
+        ),
+        _ => e.to_string(),
+    }
 }
 
 /// Runs a paper scenario.
@@ -204,7 +239,7 @@ pub fn run_held_until(
                 quantity: Divergence::JointSpeed,
                 ..
             }) => return (out, Ending::Diverged(t0 + t)),
-            Err(e) => return (out, Ending::Failed(t0, e.to_string())),
+            Err(e) => return (out, Ending::Failed(t0, sim_error(&e))),
         };
         let offset = out.last().map_or(0.0, |p| p.dissipated);
         let skip = usize::from(k > 0); // first sample repeats the previous chunk's last
@@ -222,4 +257,65 @@ pub fn run_held_until(
         }
     }
     (out, Ending::Completed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Joints are numbered from 1 in the command line's failure lines, as
+    /// in its tables: the library's message with `joint k` read as `J{k+1}`.
+    #[test]
+    fn failure_lines_number_joints_from_one() {
+        let cases = [
+            (
+                SimError::Diverged {
+                    t: 1.069,
+                    quantity: Divergence::Torque,
+                    joint: 0,
+                    value: 2.09e5,
+                    bound: 1e5,
+                },
+                "diverged at t = 1.069: J1 commanded torque 2.09e5 N·m exceeds the bound 1e5 N·m",
+                Some(0),
+            ),
+            (
+                SimError::Diverged {
+                    t: 0.5,
+                    quantity: Divergence::JointSpeed,
+                    joint: 6,
+                    value: 51.0,
+                    bound: 50.0,
+                },
+                "diverged at t = 0.5: J7 speed 5.1e1 rad/s exceeds the bound 5e1 rad/s",
+                Some(6),
+            ),
+            (
+                SimError::JointRange {
+                    t: 2.0,
+                    joint: 2,
+                    position: 3.2,
+                    lower: -3.14,
+                    upper: 3.14,
+                },
+                "J3 at 3.2 rad left its range [-3.14, 3.14] rad at t = 2 s",
+                Some(2),
+            ),
+            (SimError::StepSizeTooSmall { t: 0.25, h: 1e-15 }, "", None),
+        ];
+        for (e, want, joint) in cases {
+            let got = sim_error(&e);
+            let lib = e.to_string();
+            match joint {
+                Some(k) => {
+                    assert_eq!(got, want);
+                    assert_eq!(
+                        got,
+                        lib.replacen(&format!("joint {k}"), &format!("J{}", k + 1), 1)
+                    );
+                }
+                None => assert_eq!(got, lib),
+            }
+        }
+    }
 }

@@ -301,6 +301,14 @@ fn safety_layer_and_joint_path_from_a_file() {
         stdout.contains("safety layer: SafeController::new(law, limits"),
         "{stdout}"
     );
+    // The Lyapunov row names the function it measures: the layer's own.
+    let table = std::fs::read_to_string(out_dir.join("table.md")).unwrap();
+    assert!(
+        table.contains("| Lyapunov residual of the safety layer's V_sat")
+            && !table.contains("| Lyapunov residual (continuous) |")
+            && table.contains("of the safety layer's own storage V_sat"),
+        "{table}"
+    );
     for c in ["gic1", "gic2", "gic2-exact"] {
         let csv = std::fs::read_to_string(out_dir.join(format!("wrist_ur5e_{c}.csv"))).unwrap();
         let mut lines = csv.lines();

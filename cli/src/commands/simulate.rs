@@ -319,7 +319,7 @@ fn run_one<const N: usize>(sc: &Scenario, robot: &Prepared<N>, law: Law, held: b
             .collect();
         (runs::points(&rec), stops)
     })
-    .map_err(|e| e.to_string())
+    .map_err(|e| runs::sim_error(&e))
 }
 
 /// Every (law, held/continuous) run of `sc` on one robot, in parallel,
@@ -496,13 +496,18 @@ pub fn run(opts: &SimulateOpts) -> Result<String, Failure> {
     };
     let header = format!(
         "gic simulate {}: scenario {}, robots {}, controllers {}, {} s each\n{}\n{safety}\n{plant}\
-         Lyapunov residual: companion run of each combination with continuous control (same integrator)\n",
+         Lyapunov residual: companion run of each combination with continuous control (same integrator){}\n",
         path.display(),
         sc.name.0,
         robots.join(", "),
         laws.join(", "),
         sc.simulation.duration,
         runs::describe(&sc.settings()),
+        if sc.safety.is_some() {
+            ", of the safety layer's own storage V_sat (its passive law's), not the paper's V"
+        } else {
+            ""
+        },
     );
     print!("{header}");
 
@@ -518,7 +523,13 @@ pub fn run(opts: &SimulateOpts) -> Result<String, Failure> {
     } else {
         format!("Joint range stops:\n\n{}\n\n", notes.join("\n"))
     };
-    let (table, failed) = reproduce::write_outputs(&mut out, &header, &outcomes, &footer)?;
+    let lyapunov = if sc.safety.is_some() {
+        crate::format::LYAPUNOV_SAFETY
+    } else {
+        crate::format::LYAPUNOV_PLAIN
+    };
+    let (table, failed) =
+        reproduce::write_outputs(&mut out, &header, &outcomes, &footer, lyapunov)?;
     let files = out.commit().map_err(Failure::Io)?;
     print!("\n{table}");
     println!(

@@ -146,7 +146,7 @@ fn simulate<const N: usize>(
         &SVector::zeros(),
         config,
     )
-    .map_err(|e| e.to_string())
+    .map_err(|e| crate::runs::sim_error(&e))
 }
 
 /// Residual of the port identity relative to the largest of its terms.

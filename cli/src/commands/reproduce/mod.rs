@@ -140,6 +140,7 @@ pub fn write_outputs(
     header: &str,
     outcomes: &[Outcome],
     footer: &str,
+    lyapunov: &str,
 ) -> Result<(String, Vec<String>), Failure> {
     let mut failed = Vec::new();
     let mut summaries = Vec::new();
@@ -171,7 +172,7 @@ pub fn write_outputs(
         });
     }
 
-    let mut table = format::markdown_tables(&summaries);
+    let mut table = format::markdown_tables_with(&summaries, lyapunov);
     table.push_str(footer);
     if !failed.is_empty() {
         table.push_str("Failed runs (their cells are NaN, null in summary.json):\n\n");
@@ -321,7 +322,7 @@ fn run_ur5e(opts: &ReproduceOpts) -> Result<String, Failure> {
         runs::run_scenario(&j.scenario, model, j.controller, cfg)
     });
 
-    let (table, failed) = write_outputs(&mut out, &header, &outcomes, "")?;
+    let (table, failed) = write_outputs(&mut out, &header, &outcomes, "", format::LYAPUNOV_PLAIN)?;
     let path = out.path("so2.svg");
     plot::write_svg(&path, &so2::panels(721), 2, (560, 400)).map_err(Failure::Io)?;
 
@@ -399,7 +400,13 @@ pub fn run_arm<const N: usize>(robot: &Arm<N>, opts: &ReproduceOpts) -> Result<S
     if let Some((_, _, speed, effort)) = robot.arm.limit_arrays() {
         footer.push_str(&limits_table(&robot.name, &outcomes, &effort, &speed));
     }
-    let (table, failed) = write_outputs(&mut out, &header, &outcomes, &footer)?;
+    let (table, failed) = write_outputs(
+        &mut out,
+        &header,
+        &outcomes,
+        &footer,
+        format::LYAPUNOV_PLAIN,
+    )?;
     let files = out.commit().map_err(Failure::Io)?;
     print!("\n{table}");
     println!(
@@ -562,6 +569,6 @@ pub fn arm_outcomes<const N: usize>(
             cfg,
         )
         .map(|rec| runs::points(&rec))
-        .map_err(|e| e.to_string())
+        .map_err(|e| runs::sim_error(&e))
     })
 }
