@@ -319,6 +319,31 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     (x, y)
 }
 
+/// Gives every panel of `panels` one vertical range, the union of their
+/// own (padded, or fixed) ranges, so that panels meant to be compared side
+/// by side are read on one scale. Panels without data keep theirs out of
+/// the union.
+pub fn share_y(panels: &mut [Panel]) {
+    let has_data = |p: &Panel| {
+        p.series
+            .iter()
+            .flat_map(|s| s.segments.iter().flatten())
+            .any(finite)
+    };
+    let (lo, hi) = panels
+        .iter()
+        .filter(|p| has_data(p))
+        .map(|p| bounds(p).1)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (a, b)| {
+            (lo.min(a), hi.max(b))
+        });
+    if lo < hi {
+        for p in panels {
+            p.y_range = Some((lo, hi));
+        }
+    }
+}
+
 /// The parts of the polyline `points` with `lo ≤ y ≤ hi`, each piece ending
 /// where the curve crosses a bound (linear interpolation), so that a curve
 /// leaving a fixed [`Panel::y_range`] stops at its edge instead of being
@@ -566,6 +591,33 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn compared_panels_share_one_y_scale() {
+        let panel = |pts: Vec<(f64, f64)>| Panel {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            series: vec![Series::line("a", Style::Reference, pts)],
+            legend: Legend::default(),
+            y_range: None,
+        };
+        let mut panels = vec![
+            panel(vec![(0.0, 0.0), (1.0, 30.0)]),
+            panel(vec![(0.0, 0.0), (1.0, 99.0)]),
+            panel(vec![]),
+        ];
+        let own: Vec<(f64, f64)> = panels.iter().map(|p| bounds(p).1).collect();
+        assert!(own[0].1 < own[1].1, "different before: {own:?}");
+        share_y(&mut panels);
+        let shared = panels[0].y_range.unwrap();
+        for p in &panels {
+            assert_eq!(p.y_range, Some(shared));
+            assert_eq!(bounds(p).1, shared);
+        }
+        // The union of the two with data: the empty one adds nothing.
+        assert_eq!(shared, (own[0].0.min(own[1].0), own[1].1));
+    }
 
     #[test]
     fn a_panel_without_data_says_so() {

@@ -507,7 +507,7 @@ pub fn run_on<const N: usize>(
     crate::outdir::write(&mut out, "contact.md", md.as_bytes())?;
     crate::outdir::write(&mut out, "contact.json", to_json_lines(&records).as_bytes())?;
 
-    let force_panels = vec![
+    let mut force_panels = vec![
         panel(
             format!("contact force, safe ({} Hz)", (1.0 / period).round()),
             "‖F_ext‖ [N]",
@@ -522,7 +522,7 @@ pub fn run_on<const N: usize>(
         ),
     ];
     let pen = |s: &Sample<N>| wall.penetration(s.pose.translation()) * 1e3;
-    let pen_panels = vec![
+    let mut pen_panels = vec![
         panel(
             format!("penetration, safe ({} Hz)", (1.0 / period).round()),
             "δ [mm] (< 0: off the wall)",
@@ -536,6 +536,9 @@ pub fn run_on<const N: usize>(
             Legend::LowerRight,
         ),
     ];
+    // The safe and the plain panels are compared: one scale each.
+    plot::share_y(&mut force_panels);
+    plot::share_y(&mut pen_panels);
     for (name, panels, cols, size) in [
         ("contact_force.svg", force_panels, 2, (640, 380)),
         ("contact_penetration.svg", pen_panels, 2, (640, 380)),
