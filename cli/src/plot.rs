@@ -319,6 +319,31 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     (x, y)
 }
 
+/// Gives every panel of `panels` one vertical range, the union of their
+/// own (padded, or fixed) ranges, so that panels meant to be compared side
+/// by side are read on one scale. Panels without data keep theirs out of
+/// the union.
+pub fn share_y(panels: &mut [Panel]) {
+    let has_data = |p: &Panel| {
+        p.series
+            .iter()
+            .flat_map(|s| s.segments.iter().flatten())
+            .any(finite)
+    };
+    let (lo, hi) = panels
+        .iter()
+        .filter(|p| has_data(p))
+        .map(|p| bounds(p).1)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (a, b)| {
+            (lo.min(a), hi.max(b))
+        });
+    if lo < hi {
+        for p in panels {
+            p.y_range = Some((lo, hi));
+        }
+    }
+}
+
 /// The parts of the polyline `points` with `lo ≤ y ≤ hi`, each piece ending
 /// where the curve crosses a bound (linear interpolation), so that a curve
 /// leaving a fixed [`Panel::y_range`] stops at its edge instead of being
@@ -424,6 +449,9 @@ pub fn without_degenerate_polylines(svg: &str) -> String {
     out
 }
 
+/// What a panel without a finite point shows.
+pub const NO_DATA: &str = "no data: no run reached this plot (see the table)";
+
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
 
 fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::Error + 'static>> {
@@ -449,6 +477,22 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
         .y_label_formatter(&|v| tick(*v))
         .draw()
         .map_err(|e| e.to_string())?;
+    let drawn = panel
+        .series
+        .iter()
+        .flat_map(|s| s.segments.iter().flatten())
+        .any(finite);
+    if !drawn {
+        // An empty panel says so rather than showing bare axes.
+        let style = ("sans-serif", 20).into_font().color(&BLACK.mix(0.6));
+        chart
+            .draw_series(std::iter::once(Text::new(
+                NO_DATA,
+                (x0 + 0.05 * (x1 - x0), 0.5 * (y0 + y1)),
+                style,
+            )))
+            .map_err(|e| e.to_string())?;
+    }
     let mut order: Vec<&Series> = panel.series.iter().collect();
     order.sort_by_key(|s| s.style.layer());
     for s in order {
@@ -547,6 +591,70 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn compared_panels_share_one_y_scale() {
+        let panel = |pts: Vec<(f64, f64)>| Panel {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            series: vec![Series::line("a", Style::Reference, pts)],
+            legend: Legend::default(),
+            y_range: None,
+        };
+        let mut panels = vec![
+            panel(vec![(0.0, 0.0), (1.0, 30.0)]),
+            panel(vec![(0.0, 0.0), (1.0, 99.0)]),
+            panel(vec![]),
+        ];
+        let own: Vec<(f64, f64)> = panels.iter().map(|p| bounds(p).1).collect();
+        assert!(own[0].1 < own[1].1, "different before: {own:?}");
+        share_y(&mut panels);
+        let shared = panels[0].y_range.unwrap();
+        for p in &panels {
+            assert_eq!(p.y_range, Some(shared));
+            assert_eq!(bounds(p).1, shared);
+        }
+        // The union of the two with data: the empty one adds nothing.
+        assert_eq!(shared, (own[0].0.min(own[1].0), own[1].1));
+    }
+
+    #[test]
+    fn a_panel_without_data_says_so() {
+        let dir = std::env::temp_dir().join(format!("gic-plot-empty-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let panel = |series| Panel {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            series,
+            legend: Legend::default(),
+            y_range: None,
+        };
+        let nan = vec![(0.0, f64::NAN), (1.0, f64::NAN)];
+        for (k, (series, empty)) in [
+            (vec![], true),
+            (vec![Series::line("a", Style::Reference, vec![])], true),
+            (vec![Series::line("a", Style::Reference, nan)], true),
+            (
+                vec![Series::line(
+                    "a",
+                    Style::Reference,
+                    vec![(0.0, 1.0), (1.0, 2.0)],
+                )],
+                false,
+            ),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let path = dir.join(format!("{k}.svg"));
+            write_svg(&path, &[panel(series)], 1, (400, 300)).unwrap();
+            let svg = std::fs::read_to_string(&path).unwrap();
+            assert_eq!(svg.contains(NO_DATA), empty, "case {k}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn svg_has_labels_and_one_path_per_style() {
