@@ -296,9 +296,7 @@ impl Wall {
     /// [`SimError::InvalidConfig`] unless `friction` is finite and in
     /// `[0, 10]` and `slip_speed` finite and > 0.
     pub fn with_friction(mut self, friction: f64, slip_speed: f64) -> Result<Self, SimError> {
-        if !(friction.is_finite() && (0.0..=10.0).contains(&friction))
-            || !(slip_speed.is_finite() && slip_speed > 0.0)
-        {
+        if !(0.0..=10.0).contains(&friction) || !slip_speed.is_finite() || slip_speed <= 0.0 {
             return Err(SimError::InvalidConfig(
                 "wall friction must be in [0, 10] and its slip speed finite and > 0 m/s",
             ));

@@ -639,11 +639,11 @@ impl<const N: usize> SafeController<N> {
     /// [`ControlError::BadLimit`] (`MaxWrench`) unless both are > 0 (NaN
     /// rejected).
     pub fn with_max_wrench(mut self, force: f64, moment: f64) -> Result<Self, ControlError> {
-        // NaN fails both comparisons.
-        if !(force > 0.0) {
+        // NaN is refused by name.
+        if force.is_nan() || force <= 0.0 {
             return Err(bad(LimitField::MaxWrench, force));
         }
-        if !(moment > 0.0) {
+        if moment.is_nan() || moment <= 0.0 {
             return Err(bad(LimitField::MaxWrench, moment));
         }
         let cap = force_cap::ForceCap::new(self.controller.potential(), force, moment);
