@@ -28,8 +28,11 @@ use nalgebra::{Matrix3, Matrix6, Vector6};
 
 /// Recorded on main (3b612da), see the module docs.
 const EXPECTED_CONTROLLER: u64 = 0xcd49_86f7_9d2b_a3b7;
-/// Recorded after the issue-17 redesign, see the module docs.
-const EXPECTED_SAFE: u64 = 0x0b36_a5d5_5adf_93b7;
+/// Recorded after the issue-17 redesign, see the module docs; changed by
+/// issue 24's tank fix (`storage_rate` and `tank_rate` book `−ẇėᵀMq̇_r`
+/// where the feed-forward weight moves; every case runs with a full tank,
+/// so `α = 1` and the torques are those of before).
+const EXPECTED_SAFE: u64 = 0xc72c_c0c2_b829_89d7;
 
 const STATES: usize = 10_000;
 

@@ -609,8 +609,22 @@ impl Trajectory for WithWrench<'_> {
 /// Issue 24 item 6: the storage identity with contact closes as without
 /// them with the force cap, a feed-forward wrench, the modal damping bound
 /// and the impact brake all active (continuous control, the 1e5 N/m wall,
-/// regulation and tracking): `(V + F)(t) − (V + F)(0) + ∫spill = ∫F_extᵀė`
-/// to ≤ 1e−9 of the largest term, and `∫F_extᵀV ≥ −(V + F)(0)`.
+/// regulation and tracking): `(V + F)(t) − (V + F)(0) + ∫spill = ∫F_extᵀJ_bė`,
+/// `J_bė = V − wV*_d` the layer's own port velocity (`w` its feed-forward
+/// weight, [`ArmController::port_weight`]), to ≤ 1e−9 of the largest term,
+/// and `∫F_extᵀV ≥ −(V + F)(0)`.
+///
+/// In regulation the whole run closes and nothing is flagged. In tracking
+/// the speed fade takes `w` to 0 mid-way (the target keeps moving into the
+/// wall while the arm is held) and the tank runs empty: the moving target
+/// then does work `(1 − w)∇Φ·V*_d` on the passive law's storage that no
+/// torque can refuse, and the layer flags it (`SafeStep::clamped`, outside
+/// the energy argument). The claim checked there is the layer's: between
+/// consecutive samples that are not flagged the residual does not move (the
+/// sum of those increments ≤ 1e−9 of the largest term), and the run is
+/// flagged somewhere (else the whole run must close). rtol = atol = 1e−12 in
+/// tracking: `w`'s smoothstep ramp leaves the tank's rate only continuous
+/// in time (see `sim_safety::storage_identity_in_tracking_while_the_weight_moves`).
 #[test]
 fn storage_identity_with_the_cap_the_wrench_and_the_brake() {
     let arm = ur5e();
@@ -619,6 +633,11 @@ fn storage_identity_with_the_cap_the_wrench_and_the_brake() {
     let wrench = Vector6::new(2.0, -1.0, 5.0, 0.1, 0.0, -0.2);
     let regulation = paper::regulation(&arm);
     let tracking = paper::tracking_trajectory(&arm);
+    let mut tighter = tight(2.0);
+    tighter.integrator = Integrator::DormandPrince {
+        rtol: 1e-12,
+        atol: 1e-12,
+    };
     for (name, c) in paper::controllers().unwrap() {
         if name == "gic2" {
             continue;
@@ -631,20 +650,54 @@ fn storage_identity_with_the_cap_the_wrench_and_the_brake() {
                 .with_modal_damping(true)
                 .with_impact_energy(gic::control::ISO_TS_15066_HAND_ENERGY)
                 .unwrap();
-        for (case, tr) in [
-            ("regulation", &regulation as &dyn Trajectory),
-            ("tracking", &tracking),
+        for (case, tr, config) in [
+            ("regulation", &regulation as &dyn Trajectory, tight(2.0)),
+            ("tracking", &tracking, tighter),
         ] {
             let tr = WithWrench(tr, wrench);
-            let rec = run(&arm, &wall, &safe, &tr, &q0, &tight(2.0)).unwrap();
+            let rec = run(&arm, &wall, &safe, &tr, &q0, &config).unwrap();
             let v0 = rec.samples[0].lyapunov;
             let pen = max_penetration(&wall, &rec);
-            let e = relative_port_residual(&rec);
             let margin = passivity_margin(&rec);
-            println!("cap+wrench+brake {name} {case}: (V+F)(0) {v0:.3e} J, penetration {pen:.2e} m, relative residual {e:.2e}, min(∫FᵀV + (V+F)(0)) {margin:.3e} J");
+            let scale = rec
+                .samples
+                .iter()
+                .map(|s| s.dissipated.abs().max(s.port_work_error.abs()))
+                .fold(v0.abs(), f64::max);
+            let flagged: Vec<bool> = rec
+                .samples
+                .iter()
+                .map(|s| {
+                    safe.evaluate(&arm, &s.q, &s.qd, &tr.desired(s.t), None, s.internal_state)
+                        .unwrap()
+                        .clamped
+                })
+                .collect();
+            let residual =
+                |s: &gic::sim::Sample| s.lyapunov - v0 + s.dissipated - s.port_work_error;
+            // The residual's moves between unflagged samples, and across flagged ones.
+            let (mut unflagged, mut across) = (0.0, 0.0);
+            for (k, pair) in rec.samples.windows(2).enumerate() {
+                let step = (residual(&pair[1]) - residual(&pair[0])).abs();
+                if flagged[k] || flagged[k + 1] {
+                    across += step;
+                } else {
+                    unflagged += step;
+                }
+            }
+            let n_flagged = flagged.iter().filter(|f| **f).count();
+            let e = relative_port_residual(&rec);
+            println!("cap+wrench+brake {name} {case}: (V+F)(0) {v0:.3e} J, penetration {pen:.2e} m, relative residual {e:.2e}, unflagged moves {:.2e}, flagged at {n_flagged} samples (moves {across:.3e} J), min(∫FᵀV + (V+F)(0)) {margin:.3e} J", unflagged / scale);
             assert!(pen > 0.0, "{name} {case}: no contact");
-            assert!(e <= 1e-9, "{name} {case}: {e:e}");
             assert!(margin >= 0.0, "{name} {case}: {margin:e}");
+            assert!(unflagged <= 1e-9 * scale, "{name} {case}: {:e}", unflagged / scale);
+            match case {
+                "regulation" => {
+                    assert_eq!(n_flagged, 0, "{name} {case}");
+                    assert!(e <= 1e-9, "{name} {case}: {e:e}");
+                }
+                _ => assert!(n_flagged > 0 || e <= 1e-9, "{name} {case}: {e:e} unflagged"),
+            }
         }
     }
 }

@@ -151,6 +151,58 @@ fn storage_identity_with_the_layer_active() {
     }
 }
 
+/// The storage identity in tracking, where the feed-forward weight `w`
+/// moves: on the paper's tracking case the reference joint speed `q̇_r`
+/// nears the limits mid-way and the speed fade takes `w` from 1 to 0 and
+/// back (t ≈ 1.05–1.65 s). The storage's `½ėᵀMė`, `ė = q̇ − wq̇_r`, then also
+/// changes by `−ẇ ėᵀMq̇_r`, which the tank must book: before it did, `V + F`
+/// rose by 1.44 J as `w` fell and the residual was 0.30 of `(V + F)(0)`.
+/// Continuous control at rtol = atol = 1e−12: `w`'s smoothstep makes the
+/// tank's rate only continuous in time, where Dormand–Prince's error
+/// follows the tolerance (measured 2.4e−8, 3.2e−9, 4.2e−11 of `(V + F)(0)`
+/// at 1e−10, 1e−11, 1e−12 for GIC-1: an integration error, not a booking
+/// one). Measured: see the messages.
+#[test]
+fn storage_identity_in_tracking_while_the_weight_moves() {
+    let arm = ur5e();
+    let tracking = paper::tracking_trajectory(&arm);
+    let mut tight = config(2.0, ControlTiming::Continuous);
+    tight.integrator = Integrator::DormandPrince {
+        rtol: 1e-12,
+        atol: 1e-12,
+    };
+    for (name, c) in paper::controllers().unwrap() {
+        let layer = SafeController::new(c, Limits::ur5e(), paper::CONTROL_PERIOD, &arm).unwrap();
+        let rec = simulate_arm(&arm, &layer, &tracking, &paper::q0(), &Vector6::zeros(), &tight)
+            .unwrap();
+        let (mut w_min, mut flagged, mut min_level) = (f64::INFINITY, 0, f64::INFINITY);
+        for smp in &rec.samples {
+            let st = layer
+                .evaluate(
+                    &arm,
+                    &smp.q,
+                    &smp.qd,
+                    &gic::sim::Trajectory::desired(&tracking, smp.t),
+                    None,
+                    smp.internal_state,
+                )
+                .unwrap();
+            w_min = w_min.min(st.feedforward_weight);
+            flagged += usize::from(st.clamped);
+            min_level = min_level.min(st.tank);
+        }
+        let v0 = rec.samples[0].lyapunov;
+        let residual = rec.lyapunov_residual() / v0;
+        println!(
+            "{name}: min w {w_min:.3}, (V + F)(0) = {v0:.6} J, residual {residual:e}, tank ≥ {min_level:.3} J, flagged at {flagged} samples"
+        );
+        assert!(w_min < 0.5, "{name}: the weight did not move ({w_min})");
+        assert_eq!(flagged, 0, "{name}: outside the energy argument");
+        assert!(min_level > 0.0, "{name}: tank {min_level}");
+        assert!(residual <= 1e-9, "{name}: residual {residual:e}");
+    }
+}
+
 /// The official link table without armature (`h*` = 10.3 µs) under the
 /// paper's 1 ms hold: the plain law diverges within 5 ms; with the layer
 /// (period 1 ms) the paper's regulation case runs its 5 s within the

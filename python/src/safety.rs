@@ -633,9 +633,9 @@ safe_step! {
     tank_weight: "The weight α ∈ [0, 1] of the main torque against the passive law: 1 unless the tank is low.";
     tank: "The tank's level T = F + c(P − Φ) (J), ≥ 0: what the layer may still add beyond the passive law.";
     tank_content: "The tank's content F (J) at this step, kept in [−c(P − Φ), reserve] (the gap c(P − Φ) is tank − tank_content).";
-    tank_rate: "Ḟ = −V̇ − dissipation (W): the rate step() integrates over the period, so that V + F changes only by the spill and by the work of forces from outside (a payload, a contact).";
+    tank_rate: "Ḟ = −V̇ − dissipation (W): the rate step() integrates over the period, so that V + F changes only by the spill and by the work of forces from outside (a payload, a contact); while the tank is overdrawn (flagged in clamped), −d(c(P − Φ))/dt, the level staying at 0.";
     storage: "The plain law's storage at this state (J): V = ½ėᵀMė + cP + B (+ ½(q − q_n)ᵀK_n(q − q_n) with a posture), ė = q̇ − w q̇_r, B the joint-range barrier.";
-    storage_rate: "V̇ (W) under the commanded torque, from the power balance ėᵀ(τ − M q̈_r − C q̇_r − G) + ∂(cP)·e_V + q̇ᵀ∂B (exact under continuous control when w is constant, e.g. in regulation).";
+    storage_rate: "V̇ (W) under the commanded torque, from the power balance ėᵀ(τ − M q̈_r − C q̇_r − G) + ∂(cP)·e_V + q̇ᵀ∂B − ẇ ėᵀM q̇_r (exact under continuous control).";
     elastic_scale: "The smaller of φ_t'(P_t), φ_r'(P_r) of the passive fallback's saturated potential, in (0, 1] (1 inside its quadratic region); 0 only where an overflowed wrench was dropped.";
     conditioning: "The dimensionless conditioning of J_b (length-scaled; 0 at a singularity).";
     singularity_weight: "The singularity part of the feed-forward weight, before the speed fade (1 in regulation).";

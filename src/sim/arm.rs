@@ -57,11 +57,12 @@ pub struct Sample<const N: usize = 6> {
     /// controlled frame at this instant ([`simulate_arm_with_environment`]); zero
     /// without an environment.
     pub external: Vector6<f64>,
-    /// `∫₀ᵗ (V − V*_d)ᵀF_ext ds` (J): the work of the environment on the
+    /// `∫₀ᵗ (V − wV*_d)ᵀF_ext ds` (J): the work of the environment on the
     /// velocity error, integrated as an extra state (zero without an
     /// environment). `V*_d` is the desired twist seen from the actual frame
     /// ([`desired_velocity_star`](crate::control::desired_velocity_star)),
-    /// on the plant's kinematics.
+    /// on the plant's kinematics; `w` is the law's
+    /// [`ArmController::port_weight`] (1 for the plain law: `(V − V*_d)ᵀF_ext`).
     pub port_work_error: f64,
     /// `∫₀ᵗ VᵀF_ext ds` (J): the work of the environment on the arm,
     /// integrated as an extra state (zero without an environment).
@@ -279,7 +280,7 @@ pub fn simulate_arm_on<const N: usize>(
 /// `plant.arm` (`g = FK(q)`, `V = J_b q̇`; flange, or TCP with a tool). The
 /// external torque is added after the actuators: torque limits do not clip
 /// it. Besides `(q, q̇, D)` the state carries the port integrals
-/// `∫(V − V*_d)ᵀF_ext` and `∫VᵀF_ext` ([`Sample::port_work_error`],
+/// `∫(V − wV*_d)ᵀF_ext` (`w` the law's [`ArmController::port_weight`]) and `∫VᵀF_ext` ([`Sample::port_work_error`],
 /// [`Sample::port_work`]), and every sample records the wrench
 /// ([`Sample::external`]). The environment is called in every integrator
 /// stage and at every recorded sample.
@@ -312,7 +313,7 @@ struct Port<const N: usize> {
     wrench: Vector6<f64>,
     /// `J_bᵀF_ext`.
     torque: SVector<f64, N>,
-    /// `(V − V*_d)ᵀF_ext`.
+    /// `(V − wV*_d)ᵀF_ext`, `w` the law's port weight.
     power_error: f64,
     /// `VᵀF_ext`.
     power: f64,
@@ -325,6 +326,7 @@ fn port<const N: usize>(
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
     desired: &Desired,
+    weight: f64,
 ) -> Result<Port<N>, SimError> {
     let g = plant.arm.forward_kinematics(q);
     let jb = plant.arm.body_jacobian(q);
@@ -336,6 +338,12 @@ fn port<const N: usize>(
         ));
     }
     let e_v = velocity_error(&g, &v, &desired.pose, &desired.velocity);
+    // V − wV*_d = e_V + (1 − w)V*_d, V*_d = V − e_V.
+    let e_v = if weight == 1.0 {
+        e_v
+    } else {
+        e_v + (v - e_v) * (1.0 - weight)
+    };
     Ok(Port {
         torque: jb.transpose() * wrench,
         power_error: e_v.dot(&wrench),
@@ -400,7 +408,10 @@ fn run<const N: usize, const E: usize>(
                 plant.arm, model, controller, t, &q, &qd, &tau, &desired, y.extra[0], x,
             );
             if let Some(env) = env {
-                sample.external = port(plant, env, t, &q, &qd, &desired)?.wrench;
+                let w = controller
+                    .port_weight(model, &q, &qd, &desired)
+                    .map_err(|error| SimError::Control { t, error })?;
+                sample.external = port(plant, env, t, &q, &qd, &desired, w)?.wrench;
                 sample.port_work_error = y.extra[1];
                 sample.port_work = y.extra[2];
             }
@@ -437,7 +448,10 @@ fn run<const N: usize, const E: usize>(
             let mut applied = plant.actuate(&q, &sent);
             let mut out = ArmState::<N, E>::zeros();
             if let Some(env) = env {
-                let p = port(plant, env, s, &q, &qd, &d)?;
+                let w = controller
+                    .port_weight(model, &q, &qd, &d)
+                    .map_err(|error| SimError::Control { t: s, error })?;
+                let p = port(plant, env, s, &q, &qd, &d, w)?;
                 applied += p.torque;
                 out.extra[1] = p.power_error;
                 out.extra[2] = p.power;

@@ -47,6 +47,24 @@ pub trait ArmController<const N: usize = 6> {
         desired: &Desired,
     ) -> Result<f64, ControlError>;
 
+    /// The share `w ∈ [0, 1]` of the desired twist in the reference the
+    /// law's storage measures the interaction port against: its storage
+    /// changes by the environment's work `∫(V − wV*_d)ᵀF_ext`, which the
+    /// simulator integrates into
+    /// [`Sample::port_work_error`](super::Sample::port_work_error). 1 (the
+    /// default) for the plain law, whose port is `(e_V, F_ext)`; the safety
+    /// layer's feed-forward weight for [`SafeController`], whose storage
+    /// `½ėᵀMė`, `ė = q̇ − wq̇_r`, sees `J_bė = V − wV*_d`.
+    fn port_weight(
+        &self,
+        _arm: &SerialArm<N>,
+        _q: &SVector<f64, N>,
+        _qd: &SVector<f64, N>,
+        _desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        Ok(1.0)
+    }
+
     /// The law's internal state at the start of a run (one number `x`, such
     /// as an energy tank's content in J), or `None` (the default) for a law
     /// without one. With a state, the simulator carries `x`: integrated
@@ -192,6 +210,21 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
     ) -> Result<f64, ControlError> {
         self.evaluate(arm, q, qd, desired, None, None)
             .map(|s| s.dissipation)
+    }
+
+    /// [`SafeStep::feedforward_weight`](crate::control::SafeStep::feedforward_weight)
+    /// `w`: the layer's storage takes the port's work on `V − wV*_d`
+    /// (`proofs-notes/safety.md` §9), which is `e_V` in regulation and
+    /// wherever the feed-forward is whole.
+    fn port_weight(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+    ) -> Result<f64, ControlError> {
+        self.evaluate(arm, q, qd, desired, None, None)
+            .map(|s| s.feedforward_weight)
     }
 
     /// The tank's content carried by this controller

@@ -442,13 +442,13 @@ class SafeStep:
         """The tank's content F (J) at this step, kept in [−c(P − Φ), reserve] (the gap c(P − Φ) is tank − tank_content)."""
     @property
     def tank_rate(self) -> float:
-        """Ḟ = −V̇ − dissipation (W): the rate step() integrates over the period, so that V + F changes only by the spill and by the work of forces from outside (a payload, a contact)."""
+        """Ḟ = −V̇ − dissipation (W): the rate step() integrates over the period, so that V + F changes only by the spill and by the work of forces from outside (a payload, a contact); while the tank is overdrawn (flagged in clamped), −d(c(P − Φ))/dt, the level staying at 0."""
     @property
     def storage(self) -> float:
         """The plain law's storage at this state (J): V = ½ėᵀMė + cP + B (+ ½(q − q_n)ᵀK_n(q − q_n) with a posture), ė = q̇ − w q̇_r, B the joint-range barrier."""
     @property
     def storage_rate(self) -> float:
-        """V̇ (W) under the commanded torque, from the power balance ėᵀ(τ − M q̈_r − C q̇_r − G) + ∂(cP)·e_V + q̇ᵀ∂B (exact under continuous control when w is constant, e.g. in regulation)."""
+        """V̇ (W) under the commanded torque, from the power balance ėᵀ(τ − M q̈_r − C q̇_r − G) + ∂(cP)·e_V + q̇ᵀ∂B − ẇ ėᵀM q̇_r (exact under continuous control)."""
     @property
     def elastic_scale(self) -> float:
         """The smaller of φ_t'(P_t), φ_r'(P_r) of the passive fallback's saturated potential, in (0, 1] (1 inside its quadratic region); 0 only where an overflowed wrench was dropped."""

@@ -65,6 +65,9 @@ pub(super) struct LawTerms<const N: usize> {
     pub w: f64,
     /// `w q̇_r` (rad/s); zero when `w = 0`.
     pub qd_r: SVector<f64, N>,
+    /// `ẇ q̇_r` (rad/s²): with `w q̈_r`, the rate of `w q̇_r`; zero while
+    /// `w` is constant (regulation, away from the blend and the speed fade).
+    pub qd_r_drift: SVector<f64, N>,
     /// `M(wq̈_r) + C(wq̇_r) + G` (N·m).
     pub id: SVector<f64, N>,
     /// `G(q)` (N·m).
@@ -142,17 +145,45 @@ impl<const N: usize> SafeController<N> {
         // Feed-forward: none needed in regulation; else blended on conditioning.
         let mut qd_r = SVector::<f64, N>::zeros();
         let mut qdd_r = SVector::<f64, N>::zeros();
-        let (sing_w, w) = match (&lu, model.consistent) {
-            (Some(lu), _) => self.feedforward(cond, desired, k, jdot, &mut qd_r, &mut qdd_r, |x| {
-                lu.solve(x)
+        // d ln|det|/dt for the conditioning's rate, needed only inside the blend.
+        let dlog_det = || match &lu {
+            Some(lu) => (0..6).fold(0.0, |acc, i| {
+                acc + lu.solve::<6>(&jdot.fixed_columns::<1>(i).into_owned())[i]
             }),
+            None => {
+                let jjt = jb * jb.transpose();
+                let rate = jdot * jb.transpose();
+                let lu = Lu6::new(&jjt);
+                (0..6).fold(0.0, |acc, i| {
+                    acc + lu.solve::<6>(&rate.fixed_columns::<1>(i).into_owned())[i]
+                })
+            }
+        };
+        let rates = ConditioningRate {
+            jb,
+            jdot,
+            length,
+            dlog_det,
+        };
+        let (sing_w, w, w_rate) = match (&lu, model.consistent) {
+            (Some(lu), _) => {
+                self.feedforward(cond, &rates, desired, k, &mut qd_r, &mut qdd_r, |x| {
+                    lu.solve(x)
+                })
+            }
             (None, Some(cs)) if cs.is_factored() => {
-                self.feedforward(cond, desired, k, jdot, &mut qd_r, &mut qdd_r, |x| {
+                self.feedforward(cond, &rates, desired, k, &mut qd_r, &mut qdd_r, |x| {
                     cs.jbar(x)
                 })
             }
             // No usable Λ: no feed-forward and no projection.
-            _ => (0.0, 0.0),
+            _ => (0.0, 0.0, 0.0),
+        };
+        // ẇ q̇_r: the part of d(w q̇_r)/dt that w q̈_r leaves out.
+        let qd_r_drift = if w_rate == 0.0 {
+            SVector::zeros()
+        } else {
+            qd_r * w_rate
         };
         if w == 0.0 {
             qd_r = SVector::zeros();
@@ -173,42 +204,78 @@ impl<const N: usize> SafeController<N> {
             sing_w,
             w,
             qd_r,
+            qd_r_drift,
             id,
             gravity,
             wrench: desired.has_wrench().then_some(desired.wrench),
         }
     }
 
-    /// Weights of the feed-forward `(singularity, total)`, filling `q̇_r`,
-    /// `q̈_r` from `solve` (`J_b⁻¹`, or `J̄` for `N > 6`) when it is used.
+    /// Weights of the feed-forward `(singularity, total, total's rate ẇ
+    /// in 1/s)`, filling `q̇_r`, `q̈_r` from `solve` (`J_b⁻¹`, or `J̄` for
+    /// `N > 6`) when it is used. `ẇ` is the exact rate along the motion of the
+    /// weight `w(q, t)`: the conditioning's rate through the blend and `q̈_r`
+    /// through the speed fade (zero where neither ramps).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn feedforward(
         &self,
         cond: f64,
+        rates: &ConditioningRate<'_, N, impl Fn() -> f64>,
         desired: &Desired,
         k: &Kinematics,
-        jdot: &SMatrix<f64, 6, N>,
         qd_r: &mut SVector<f64, N>,
         qdd_r: &mut SVector<f64, N>,
         solve: impl Fn(&Vector6<f64>) -> SVector<f64, N>,
-    ) -> (f64, f64) {
+    ) -> (f64, f64, f64) {
         if desired.is_at_rest() {
-            (1.0, 1.0)
+            (1.0, 1.0, 0.0)
         } else {
             let sw = singularity::blend_weight(cond, self.blend_off, self.blend_on);
             if sw > 0.0 {
                 *qd_r = solve(&k.v_star);
                 let vdot_star = acceleration_star(&k.err, &k.e_v, &k.v_star, &desired.acceleration);
-                *qdd_r = solve(&(vdot_star - jdot * *qd_r));
-                let speed_w = qd_r
+                *qdd_r = solve(&(vdot_star - rates.jdot * *qd_r));
+                // The speed fade Π(1 − ρᵢ) and its rate, factor by factor.
+                let (speed_w, speed_w_rate) = qd_r
                     .iter()
+                    .zip(qdd_r.iter())
                     .zip(self.limits.joint_speed().iter())
-                    .fold(1.0, |acc, (v, l)| acc * (1.0 - speed::engagement(*v, *l)));
-                (sw, sw * speed_w)
+                    .fold((1.0, 0.0), |(p, p_dot), ((v, a), l)| {
+                        let factor = 1.0 - speed::engagement(*v, *l);
+                        let factor_rate = -speed::engagement_rate(*v, *a, *l);
+                        (p * factor, p_dot * factor + p * factor_rate)
+                    });
+                let sw_rate = if sw < 1.0 {
+                    let c_dot = singularity::conditioning_rate(
+                        rates.jb,
+                        rates.jdot,
+                        (rates.dlog_det)(),
+                        rates.length,
+                        cond,
+                    );
+                    singularity::blend_weight_rate(cond, c_dot, self.blend_off, self.blend_on)
+                } else {
+                    0.0
+                };
+                let w_rate = match sw_rate * speed_w + sw * speed_w_rate {
+                    // An overflowed reference speed: nothing to book.
+                    x if x.is_finite() => x,
+                    _ => 0.0,
+                };
+                (sw, sw * speed_w, w_rate)
             } else {
-                (0.0, 0.0)
+                (0.0, 0.0, 0.0)
             }
         }
     }
+}
+
+/// What the conditioning's rate needs: `J_b`, `J̇_b`, the length scale and
+/// `d ln|det|/dt`, evaluated only inside the blend.
+struct ConditioningRate<'a, const N: usize, D: Fn() -> f64> {
+    jb: &'a SMatrix<f64, 6, N>,
+    jdot: &'a SMatrix<f64, 6, N>,
+    length: f64,
+    dlog_det: D,
 }

@@ -189,8 +189,11 @@ pub struct SafeStep<const N: usize = 6> {
     /// Whether the governor or the torque limits cut a joint's torque.
     pub governed: bool,
     /// Whether a joint had to be clamped because its gravity and elastic
-    /// torque alone exceeded the limit in the passive law, or the elastic
-    /// wrench overflowed and was dropped. Outside the energy argument.
+    /// torque alone exceeded the limit in the passive law, the elastic
+    /// wrench overflowed and was dropped, or the tank was empty and the
+    /// torque still drew on it (only in tracking with `w < 1`, where the
+    /// moving target does work on `cΦ` that no torque refuses; the content
+    /// is held at `−c(P − Φ)`). Outside the energy argument.
     pub clamped: bool,
     /// Whether the torque-rate limit acted.
     pub rate_limited: bool,
@@ -205,15 +208,18 @@ pub struct SafeStep<const N: usize = 6> {
     pub tank_content: f64,
     /// `Ḟ = −V̇ − dissipation` (W): the rate [`SafeController::step`]
     /// integrates over the period, so that `V + F` changes only by the spill
-    /// and by the work of forces from outside (a payload, a contact).
+    /// and by the work of forces from outside (a payload, a contact). While
+    /// the tank is overdrawn (flagged in [`Self::clamped`]) it is the rate
+    /// of the content's floor, `−d(c(P − Φ))/dt`: the level stays at 0.
     pub tank_rate: f64,
     /// The plain law's storage at this state (J):
     /// `V = ½ėᵀMė + cP + B (+ ½(q − q_n)ᵀK_n(q − q_n))`, `ė = q̇ − w q̇_r`,
     /// `B` the range barrier.
     pub storage: f64,
     /// `V̇` (W) under the commanded torque, from the power balance
-    /// `ėᵀ(τ − M q̈_r − C q̇_r − G) + ∂(cP)·e_V + q̇ᵀ∂B` (exact under
-    /// continuous control when `w` is constant, e.g. in regulation).
+    /// `ėᵀ(τ − M q̈_r − C q̇_r − G) + ∂(cP)·e_V + q̇ᵀ∂B − ẇ ėᵀM q̇_r` (exact
+    /// under continuous control; `q̇_r`, `q̈_r` weighted by `w`, `ẇ q̇_r` the
+    /// weight's own move).
     pub storage_rate: f64,
     /// The smaller of `φ_t'(P_t)`, `φ_r'(P_r)` of the passive fallback's
     /// saturated potential, in `(0, 1]` (1 inside its quadratic region).
@@ -930,7 +936,7 @@ impl<const N: usize> SafeController<N> {
         let tanked = self.tank_stage(q, qd, tank, &model, &law, &passive, &main);
         let (tau, rate_limited) = self.rate_stage(&tanked.tau, previous, first, &law.gravity);
         let booked = tanked.book(&tau, self.reserve);
-        let clamped = tanked.clamped;
+        let clamped = tanked.clamped || booked.overdrawn;
         Ok(SafeStep {
             tau,
             gravity: law.gravity,

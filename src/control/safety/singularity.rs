@@ -6,7 +6,7 @@
 
 use nalgebra::SMatrix;
 
-use super::speed::smoothstep;
+use super::speed::{smoothstep, smoothstep_slope};
 
 /// Default full-feed-forward threshold of [`conditioning`]: the weight is 1
 /// for `c ≥ 3e−3`.
@@ -47,6 +47,25 @@ pub fn conditioning<const N: usize>(jb: &SMatrix<f64, 6, N>, det: f64, length: f
     det.abs() * inv * inv * inv / (f * f * f)
 }
 
+/// `ċ`, the rate of [`conditioning`] along the motion (1/s): `c · (d ln|det|/dt
+/// − 3ḟ/f)`, `f = ‖J_s‖²_F/6`, from `J̇_b` and `dlog_det = d ln|det|/dt`
+/// (`tr(J_b⁻¹J̇_b)` for `N = 6`, `tr((J_bJ_bᵀ)⁻¹J̇_bJ_bᵀ)` for `N > 6`).
+pub(crate) fn conditioning_rate<const N: usize>(
+    jb: &SMatrix<f64, 6, N>,
+    jdot: &SMatrix<f64, 6, N>,
+    dlog_det: f64,
+    length: f64,
+    c: f64,
+) -> f64 {
+    let inv2 = 1.0 / (length * length);
+    let f = (jb.fixed_rows::<3>(0).norm_squared() * inv2 + jb.fixed_rows::<3>(3).norm_squared())
+        / 6.0;
+    let f_dot = (jb.fixed_rows::<3>(0).dot(&jdot.fixed_rows::<3>(0)) * inv2
+        + jb.fixed_rows::<3>(3).dot(&jdot.fixed_rows::<3>(3)))
+        / 3.0;
+    c * (dlog_det - 3.0 * f_dot / f)
+}
+
 /// The singularity part of the feed-forward weight: `S((c − off)/(on − off))`
 /// with the C¹ smoothstep `S`, so 0 for `c ≤ off`, 1 for `c ≥ on`; 0 for NaN.
 pub(crate) fn blend_weight(c: f64, off: f64, on: f64) -> f64 {
@@ -54,4 +73,9 @@ pub(crate) fn blend_weight(c: f64, off: f64, on: f64) -> f64 {
         return 0.0;
     }
     smoothstep((c - off) / (on - off))
+}
+
+/// The rate of [`blend_weight`] (1/s) at `c` moving at `c_dot` (1/s).
+pub(crate) fn blend_weight_rate(c: f64, c_dot: f64, off: f64, on: f64) -> f64 {
+    smoothstep_slope((c - off) / (on - off)) * c_dot / (on - off)
 }

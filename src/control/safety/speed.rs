@@ -22,6 +22,27 @@ pub(crate) fn smoothstep(x: f64) -> f64 {
     }
 }
 
+/// `S'(x) = 6x(1 − x)` on `(0, 1)`, 0 elsewhere (NaN: 0).
+pub(crate) fn smoothstep_slope(x: f64) -> f64 {
+    if x > 0.0 && x < 1.0 {
+        6.0 * x * (1.0 - x)
+    } else {
+        0.0
+    }
+}
+
+/// The rate of [`engagement`] (1/s) at `speed` changing at `accel`
+/// (rad/s²): `S'(x)·sign(speed)·accel / (limit(1 − onset))`.
+pub(crate) fn engagement_rate(speed: f64, accel: f64, limit: f64) -> f64 {
+    let width = 1.0 - SPEED_GUARD_ONSET;
+    let x = (speed.abs() / limit - SPEED_GUARD_ONSET) / width;
+    let slope = smoothstep_slope(x);
+    if slope == 0.0 {
+        return 0.0;
+    }
+    slope * speed.signum() * accel / (limit * width)
+}
+
 /// The ramp `ρ ∈ [0, 1]` at `|q̇| = speed` for limit `limit`: 0 up to
 /// [`SPEED_GUARD_ONSET`]·limit, 1 from the limit on, C¹ between. A NaN
 /// speed (a reference speed `J_b⁻¹V*_d` that overflowed) counts as past the

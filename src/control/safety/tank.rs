@@ -52,8 +52,14 @@ pub const TANK_TOP_SHARE: f64 = 0.1;
 /// The weight `α ∈ [0, 1]` of the layer's main torque against the passive
 /// law's, at level `level` (J) with the reserve `reserve`, when the main
 /// torque draws `p_main` (W) from the tank and the passive law `p_passive`
-/// (`≤ 0`, W). 1 when the main torque fills the tank or the level is above
-/// the low mark; at level 0 the largest `α` that draws nothing.
+/// (W). 1 when the main torque fills the tank or the level is above the
+/// low mark; at level 0 the largest `α` that draws nothing (`p_passive ≤
+/// 0`, always so in regulation). In tracking with `w < 1` the passive law
+/// can draw too (`p_passive > 0`: the moving target's work on `cΦ`, which
+/// no torque refuses); then `α* = p_passive/(p_main + p_passive)`, which
+/// draws at most twice the lesser of the two and keeps `α` continuous in
+/// both rates (1 as `p_main → 0⁺`, 0 as `p_passive → 0⁺`), so that a
+/// continuous-time run does not switch between the two laws.
 pub(crate) fn weight(level: f64, reserve: f64, p_main: f64, p_passive: f64) -> f64 {
     let low = TANK_LOW_SHARE * reserve;
     if p_main <= 0.0 || level >= low {
@@ -62,6 +68,12 @@ pub(crate) fn weight(level: f64, reserve: f64, p_main: f64, p_passive: f64) -> f
     // p_main > 0 ≥ p_passive: the mix draws nothing at α*.
     let neutral = if p_passive < 0.0 {
         (-p_passive / (p_main - p_passive)).clamp(0.0, 1.0)
+    } else if p_passive > 0.0 {
+        // ∞/∞ at absurd speeds: the passive law.
+        match p_passive / (p_main + p_passive) {
+            x if x.is_nan() => 0.0,
+            x => x.clamp(0.0, 1.0),
+        }
     } else {
         0.0
     };
@@ -124,15 +136,21 @@ pub(super) struct Tanked<const N: usize> {
     pub content: f64,
     /// The level `T` (J), ≥ 0.
     pub level: f64,
+    /// The gap's rate `d(c(P − Φ))/dt` (W).
+    pub gap_rate: f64,
 }
 
 /// What the tank books for the torque sent.
 pub(super) struct Booked {
+    /// The tank is empty (`T = 0`) and the torque sent still draws on it
+    /// (`Ṫ < 0`): the content is then held at `−gap`, outside the balance.
+    pub overdrawn: bool,
     /// `V̇` (W), 0 if not representable.
     pub v_dot: f64,
     /// The spill (W), ≥ 0.
     pub spill: f64,
-    /// `Ḟ = −V̇ − spill` (W), 0 if not representable.
+    /// `Ḟ = −V̇ − spill` (W), `−d(gap)/dt` while overdrawn, 0 if not
+    /// representable.
     pub tank_rate: f64,
 }
 
@@ -146,11 +164,20 @@ impl<const N: usize> Tanked<N> {
             x => x,
         };
         let spill = spill(v_dot, self.content, reserve);
+        let overdrawn = self.level <= 0.0 && -v_dot - spill + self.gap_rate < 0.0;
+        // Overdrawn, the content follows its floor −gap (the level stays 0),
+        // so that an integrated content never runs below what is kept.
+        let rate = if overdrawn {
+            -self.gap_rate
+        } else {
+            -v_dot - spill
+        };
         Booked {
+            overdrawn,
             v_dot,
             spill,
             // inf − inf at absurd speeds: nothing booked.
-            tank_rate: match -v_dot - spill {
+            tank_rate: match rate {
                 x if x.is_nan() => 0.0,
                 x => x,
             },
@@ -182,7 +209,16 @@ impl<const N: usize> SafeController<N> {
             (Some(pst), true) => qd.dot(&(pst.k_n() * (q - pst.q_n()))),
             _ => 0.0,
         };
-        let base_rate = law.grad_law.dot(&model.k.e_v) + qd.dot(&bar.gradient) + posture_rate;
+        // A weight w that changes moves the reference w q̇_r by ẇ q̇_r too.
+        let drift_rate = if law.qd_r_drift == SVector::<f64, N>::zeros() {
+            0.0
+        } else {
+            -e.dot(&(model.m * law.qd_r_drift))
+        };
+        let base_rate = law.grad_law.dot(&model.k.e_v)
+            + qd.dot(&bar.gradient)
+            + posture_rate
+            + drift_rate;
         let rate = StorageRate {
             e,
             id: law.id,
@@ -247,6 +283,7 @@ impl<const N: usize> SafeController<N> {
             storage: v,
             content,
             level,
+            gap_rate,
         }
     }
 }
