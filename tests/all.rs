@@ -96,8 +96,12 @@ mod sim_safety;
 mod sim_safety_effective;
 #[path = "sim_safety_faults.rs"]
 mod sim_safety_faults;
+#[path = "sim_safety_gravity.rs"]
+mod sim_safety_gravity;
 #[path = "sim_safety_panda.rs"]
 mod sim_safety_panda;
+#[path = "sim_safety_rate.rs"]
+mod sim_safety_rate;
 #[path = "sim_stiffness.rs"]
 mod sim_stiffness;
 #[path = "sim_trajectory.rs"]

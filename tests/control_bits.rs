@@ -20,6 +20,11 @@
 //! (issue 17: the governor, the range barrier and the energy tank; every
 //! `SafeStep` field, the new ones included), on branch `safety` at the
 //! commit that adds this note: from then on it guards those bits.
+//!
+//! Recorded again for issue 23.1 (branch `stages`): with a torque-rate
+//! limit the governor now plans its brake for the rate (`safety::brake`),
+//! which changes the rate-limited states' torque; the states without a rate
+//! limit are bit for bit as before.
 
 use gic::control::{Controller, Desired, Limits, Potential, SafeController};
 use gic::robot::SerialArm;
@@ -28,8 +33,9 @@ use nalgebra::{Matrix3, Matrix6, Vector6};
 
 /// Recorded on main (3b612da), see the module docs.
 const EXPECTED_CONTROLLER: u64 = 0xcd49_86f7_9d2b_a3b7;
-/// Recorded after the issue-17 redesign, see the module docs.
-const EXPECTED_SAFE: u64 = 0x0b36_a5d5_5adf_93b7;
+/// Recorded after the issue-17 redesign and again for issue 23.1's
+/// rate-aware brake, see the module docs.
+const EXPECTED_SAFE: u64 = 0xa95a_9512_1815_8ab2;
 
 const STATES: usize = 10_000;
 

@@ -17,7 +17,9 @@ use gic::control::{Controller, Limits};
 use gic::nalgebra::{SVector, Vector3};
 use gic::robot::SerialArm;
 use gic::sim::{paper, Trajectory};
-use safety_common::{assert_always_safe, panda, run, settle, ur5e, Law, Run, TestPlant};
+use safety_common::{
+    assert_always_safe, panda, panda_start, run, settle, ur5e, Law, Run, TestPlant,
+};
 use std::f64::consts::PI;
 
 /// One case's three runs and the claims on them.
@@ -148,23 +150,6 @@ fn ur5e_reaches_the_goal_as_the_baseline_does() {
             );
         }
     }
-}
-
-/// The Panda's start: the ready pose with joint 5 at −0.5 rad, from which
-/// the README offset's targets (rotations of 1.0, 2.0 and π − 0.01 rad about
-/// (1, 1, 1)/√3) are reached by the plain law 0.3 rad inside every joint
-/// range (a search over 54 starts near the ready pose, where the ready pose
-/// itself drives joint 6 onto its lower range).
-fn panda_start() -> SVector<f64, 7> {
-    SVector::<f64, 7>::from([
-        0.0,
-        -PI / 4.0,
-        0.0,
-        -3.0 * PI / 4.0,
-        -0.5,
-        PI / 2.0,
-        PI / 4.0,
-    ])
 }
 
 fn panda_plants(model: &SerialArm<7>) -> Vec<TestPlant<7>> {

@@ -40,11 +40,11 @@ pub use law::{Controller, Desired, Step, DEFAULT_MIN_CONDITIONING};
 pub use potential::{f_g1, f_g2, f_g2_exact, p_1, p_2, psi_1, psi_2, psi_so3, Potential};
 pub use redundant::{dynamically_consistent_inverse, Posture, DEFAULT_NULL_SPACE_DAMPING};
 pub use safety::{
-    conditioning, sampled_stability_limit, InitialTorque, Limits, SafeController, SafeStep,
-    BARRIER_SHARE, BARRIER_WIDTH, DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON, DEFAULT_ELASTIC_SHARE,
-    DEFAULT_SAMPLING_MARGIN, DEFAULT_TANK_RESERVE, GOVERNOR_GAIN, GOVERNOR_RANGE_MARGIN,
-    MIN_DAMPING_SCALE, NULL_SPACE_SHARE, RANGE_DAMPING_SHARE, SPEED_GUARD_ONSET, SPEED_GUARD_SHARE,
-    TANK_LOW_SHARE, TANK_TOP_SHARE,
+    conditioning, sampled_stability_limit, InitialTorque, Limits, RobotGravity, SafeController,
+    SafeStep, BARRIER_SHARE, BARRIER_WIDTH, DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON,
+    DEFAULT_ELASTIC_SHARE, DEFAULT_SAMPLING_MARGIN, DEFAULT_TANK_RESERVE, GOVERNOR_GAIN,
+    GOVERNOR_RANGE_MARGIN, MIN_DAMPING_SCALE, NULL_SPACE_SHARE, RANGE_DAMPING_SHARE,
+    RATE_BRAKE_INERTIA_SHARE, SPEED_GUARD_ONSET, SPEED_GUARD_SHARE, TANK_LOW_SHARE, TANK_TOP_SHARE,
 };
 pub use stiffness::{
     match_lie_algebra, match_lie_group, match_stiffness, MatchedGains, StiffnessError,

@@ -83,6 +83,24 @@ impl<const N: usize> SerialArm<N> {
         self.gravity_pass(&self.dyn_trig(q))
     }
 
+    /// The gravity torque of the arm alone, without the payload of
+    /// [`SerialArm::with_payload`] (N·m): what a robot that compensates only
+    /// its own links adds. Equal to [`SerialArm::gravity`] bit for bit when
+    /// no payload is set.
+    ///
+    /// ```
+    /// use gic::robot::SerialArm;
+    /// use gic::nalgebra::{Matrix3, Vector3, Vector6};
+    /// let bare = SerialArm::ur5e();
+    /// let loaded = bare.clone().with_payload(1.0, Vector3::new(0.0, 0.0, 0.05), Matrix3::zeros()).unwrap();
+    /// let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+    /// assert!((loaded.arm_gravity(&q) - bare.gravity(&q)).norm() < 1e-12);
+    /// assert_eq!(bare.arm_gravity(&q), bare.gravity(&q));
+    /// ```
+    pub fn arm_gravity(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
+        self.arm_gravity_at(&JointTrig::new(q))
+    }
+
     /// Kinetic energy `T = ½ Σ V_iᵀ M_i V_i + ½ Σ I_a,i q̇_i²` from the body
     /// twists (equal to `½ q̇ᵀ M(q) q̇`).
     pub fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
@@ -226,6 +244,25 @@ impl<const N: usize> SerialArm<N> {
         self.gravity_pass(&t.cs)
     }
 
+    /// [`SerialArm::arm_gravity`] on precomputed [`JointTrig`].
+    pub fn arm_gravity_at(&self, t: &JointTrig<N>) -> SVector<f64, N> {
+        if self.payload.is_none() || N == 0 {
+            return self.gravity_pass(&t.cs);
+        }
+        let cs = &t.cs;
+        match &self.geom {
+            Geometry::Dh(geo) => {
+                self.gravity_in_of::<_, true, true>(geo, cs, Vector3::new(0.0, 0.0, GRAVITY))
+            }
+            Geometry::General(ch) if ch.vertical() => out_of_line(|| {
+                self.gravity_in_of::<_, true, true>(&ch.steps, cs, Vector3::new(0.0, 0.0, GRAVITY))
+            }),
+            Geometry::General(ch) => out_of_line(|| {
+                self.gravity_in_of::<_, false, true>(&ch.steps, cs, ch.gravity_j1(cs, GRAVITY))
+            }),
+        }
+    }
+
     /// RNEA on precomputed trigonometry; `g` is the gravity magnitude.
     pub(crate) fn rnea(
         &self,
@@ -342,6 +379,17 @@ impl<const N: usize> SerialArm<N> {
         cs: &[(f64, f64); N],
         g1: Vector3<f64>,
     ) -> SVector<f64, N> {
+        self.gravity_in_of::<G, VB, false>(geom, cs, g1)
+    }
+
+    /// [`Self::gravity_in`]; with `BARE` the last link without its payload.
+    #[inline(always)]
+    fn gravity_in_of<G: Step, const VB: bool, const BARE: bool>(
+        &self,
+        geom: &[G; N],
+        cs: &[(f64, f64); N],
+        g1: Vector3<f64>,
+    ) -> SVector<f64, N> {
         let mut a = g1;
         let mut f = [Force::ZERO; N];
         for k in 0..N {
@@ -350,7 +398,13 @@ impl<const N: usize> SerialArm<N> {
                 a = geom[k - 1].jrot_t(c, s, &a);
             }
             // M [a; 0] = [m a; h × a].
-            let body = &self.body[k];
+            let bare;
+            let body = if BARE && k + 1 == N {
+                bare = self.bare_body(k);
+                &bare
+            } else {
+                &self.body[k]
+            };
             f[k] = Force {
                 f: a * body.m,
                 n: body.h.cross(&a),

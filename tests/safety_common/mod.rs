@@ -13,6 +13,8 @@
 use gic::control::{Controller, Desired, Limits, SafeController};
 use gic::nalgebra::{Matrix3, SVector, Vector3};
 use gic::robot::SerialArm;
+use std::f64::consts::PI;
+
 use gic::sim::{GravityCompensation, JointRanges, Plant, PlantState, Trajectory};
 
 /// Which law drives the loop.
@@ -125,6 +127,10 @@ pub struct Run {
     pub lost: usize,
     /// The final joint positions.
     pub q_end: [f64; 16],
+    /// Largest change of the command sent (`τ − G_model(q)`, N·m) from one
+    /// period to the next on any joint, from 0 before the first (the robot
+    /// holding itself).
+    pub peak_command_step: f64,
 }
 
 /// What goes wrong between the loop and the robot (all off in
@@ -290,7 +296,9 @@ pub fn run_with<const N: usize>(
         failures: 0,
         lost: 0,
         q_end: [0.0; 16],
+        peak_command_step: 0.0,
     };
+    let mut last_sent = SVector::<f64, N>::zeros();
     let mut last_out = 0.0;
     let (tl, vl) = (limits.torque(), limits.joint_speed());
     let mut rng = Rng(faults.seed);
@@ -353,6 +361,10 @@ pub fn run_with<const N: usize>(
         }
         // Sent as τ − G_model(q_measured); a delay holds it back one period.
         let computed = tau - model.gravity(&q_m);
+        out.peak_command_step = out
+            .peak_command_step
+            .max((computed - last_sent).abs().max());
+        last_sent = computed;
         let arriving = if faults.delay {
             in_flight.replace(computed)
         } else {
@@ -389,6 +401,23 @@ pub fn panda() -> SerialArm<7> {
     )
     .unwrap()
     .with_armature(&SVector::repeat(0.1))
+}
+
+/// The Panda's start: the ready pose with joint 5 at −0.5 rad, from which
+/// the README offset's targets (rotations of 1.0, 2.0 and π − 0.01 rad about
+/// (1, 1, 1)/√3) are reached by the plain law 0.3 rad inside every joint
+/// range (a search over 54 starts near the ready pose, where the ready pose
+/// itself drives joint 6 onto its lower range).
+pub fn panda_start() -> SVector<f64, 7> {
+    SVector::<f64, 7>::from([
+        0.0,
+        -PI / 4.0,
+        0.0,
+        -3.0 * PI / 4.0,
+        -0.5,
+        PI / 2.0,
+        PI / 4.0,
+    ])
 }
 
 /// The UR5e's official link table with 0.1 kg·m² armature.

@@ -29,6 +29,7 @@
 
 use nalgebra::{SVector, Vector6};
 
+use super::brake;
 use super::law_terms::{LawTerms, Model};
 use super::passive::PassiveTerms;
 use super::SafeController;
@@ -56,8 +57,10 @@ pub(crate) struct Governed<const N: usize> {
 
 impl<const N: usize> Governor<N> {
     /// The interval at `(q, q̇)` with gravity `g`, torque limits `limit`,
-    /// speed limits `speed`, optional ranges, the diagonal of `M⁻¹` and the
-    /// period `h`.
+    /// speed limits `speed`, optional ranges, the diagonal of `M⁻¹`, the
+    /// period `h` and the optional torque-rate limit `rate` (N·m/s; then
+    /// the push toward a soft speed is also kept within the rate-aware
+    /// brake's bound, [`super::brake`]).
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn new(
         q: &SVector<f64, N>,
@@ -68,6 +71,7 @@ impl<const N: usize> Governor<N> {
         ranges: Option<(&SVector<f64, N>, &SVector<f64, N>)>,
         minv_diag: &SVector<f64, N>,
         h: f64,
+        rate: Option<&SVector<f64, N>>,
     ) -> Self {
         let mut lower = -limit;
         let mut upper = *limit;
@@ -83,6 +87,17 @@ impl<const N: usize> Governor<N> {
             }
             let mut u_hi = k * (v_up - qd[i]);
             let mut u_lo = -k * (v_down + qd[i]);
+            if let Some(r) = rate {
+                // The brake can only ramp in at the rate: push no harder
+                // than it can take back before the soft speed.
+                let (up, down) = (v_up - qd[i], v_down + qd[i]);
+                if up > 0.0 {
+                    u_hi = u_hi.min(brake::ramp_bound(up, mi, r[i], h));
+                }
+                if down > 0.0 {
+                    u_lo = u_lo.max(-brake::ramp_bound(down, mi, r[i], h));
+                }
+            }
             if u_lo > u_hi {
                 // Both ends closer than their margins: hold the middle.
                 let mid = 0.5 * (u_lo + u_hi);
@@ -157,6 +172,7 @@ impl<const N: usize> SafeController<N> {
             self.limits.joint_ranges(),
             &passive.damping.minv,
             self.period,
+            self.limits.torque_rate(),
         );
         Main {
             governed: governor.apply(&desired_tau),

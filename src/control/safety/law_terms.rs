@@ -69,6 +69,8 @@ pub(super) struct LawTerms<const N: usize> {
     pub id: SVector<f64, N>,
     /// `G(q)` (N·m).
     pub gravity: SVector<f64, N>,
+    /// `G_arm(q)`, without the payload (N·m): `gravity` without one.
+    pub arm_gravity: SVector<f64, N>,
 }
 
 /// The arm's characteristic length (m) for the conditioning measure, or 1
@@ -151,6 +153,10 @@ impl<const N: usize> SafeController<N> {
         }
         let id = arm.inverse_dynamics_ref_at(trig, qd, &qd_r, &qdd_r);
         let gravity = arm.gravity_at(trig);
+        let arm_gravity = match arm.payload() {
+            Some(_) => arm.arm_gravity_at(trig),
+            None => gravity,
+        };
         LawTerms {
             el,
             f_law,
@@ -163,6 +169,7 @@ impl<const N: usize> SafeController<N> {
             qd_r,
             id,
             gravity,
+            arm_gravity,
         }
     }
 

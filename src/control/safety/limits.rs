@@ -178,4 +178,69 @@ impl Limits<6> {
             )),
         }
     }
+
+    /// The UR10e's published limits (UR's "max joint torques" article for
+    /// the e-Series and its technical specification, as carried by UR's ROS 2
+    /// description `config/ur10e/joint_limits.yaml`): torque 330, 330, 150,
+    /// 56, 56, 56 N·m (base, shoulder, elbow, wrists 1–3), 120°/s (2π/3
+    /// rad/s) on the base and shoulder and 180°/s (π rad/s) on the others,
+    /// and the position ranges ±2π, the elbow ±π. UR publishes no
+    /// torque-rate limit.
+    ///
+    /// ```
+    /// use gic::control::Limits;
+    /// let ur10e = Limits::ur10e();
+    /// assert_eq!(ur10e.torque()[0], 330.0);
+    /// assert!((ur10e.joint_speed()[1] - 120f64.to_radians()).abs() < 1e-15);
+    /// assert!(ur10e.torque_rate().is_none());
+    /// ```
+    pub fn ur10e() -> Self {
+        let two_pi = 2.0 * core::f64::consts::PI;
+        let pi = core::f64::consts::PI;
+        let slow = 2.0 * pi / 3.0;
+        Self {
+            torque: Vector6::new(330.0, 330.0, 150.0, 56.0, 56.0, 56.0),
+            joint_speed: Vector6::new(slow, slow, pi, pi, pi, pi),
+            torque_rate: None,
+            ranges: Some((
+                Vector6::new(-two_pi, -two_pi, -pi, -two_pi, -two_pi, -two_pi),
+                Vector6::new(two_pi, two_pi, pi, two_pi, two_pi, two_pi),
+            )),
+        }
+    }
+}
+
+impl Limits<7> {
+    /// Franka Emika Panda's published limits (Franka's control-parameter
+    /// documentation and libfranka's `rate_limiting.h`, REFERENCE §7): torque
+    /// 87, 87, 87, 87, 12, 12, 12 N·m, joint speed 2.175 (joints 1–4) and
+    /// 2.61 (joints 5–7) rad/s, torque rate 1000 N·m/s (libfranka aborts a
+    /// torque command that changes faster), and the position ranges of the
+    /// documentation (the same as `franka_description`'s URDF). The rate
+    /// bounds the command libfranka is sent, `τ_d = τ − G`
+    /// ([`RobotGravity::ArmAndPayload`](super::RobotGravity::ArmAndPayload),
+    /// the default; [`RobotGravity::Arm`](super::RobotGravity::Arm) when the
+    /// payload was not given to `setLoad`).
+    ///
+    /// ```
+    /// use gic::control::Limits;
+    /// let panda = Limits::franka_panda();
+    /// assert_eq!(panda.torque()[4], 12.0);
+    /// assert_eq!(panda.torque_rate().unwrap()[0], 1000.0);
+    /// assert_eq!(panda.joint_ranges().unwrap().1[3], -0.0698);
+    /// ```
+    pub fn franka_panda() -> Self {
+        let s = |v: [f64; 7]| SVector::<f64, 7>::from(v);
+        Self {
+            torque: s([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0]),
+            joint_speed: s([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61]),
+            torque_rate: Some(SVector::repeat(1000.0)),
+            ranges: Some((
+                s([
+                    -2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973,
+                ]),
+                s([2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973]),
+            )),
+        }
+    }
 }

@@ -19,9 +19,9 @@
 //! |---|---|---|---|
 //! | 1. law's terms | `law_terms` (`law_terms`) | §1, §2, §6 | `control_safety::transparent_in_the_interior`, `elastic_wrench_is_the_gradient` |
 //! | 2. passive joint terms | `passive_terms` (`passive`; `speed`, `barrier`, `sampled`) | §4, §6, §7, §8 | `control_safety::speed_guard_is_passive_and_monotone`, `total_on_finite_input` (claim 7) |
-//! | 3. governor and limits | `main_torque` (`governor`) | §1, §8 | `control_safety::total_on_finite_input`, `sim_safety::joint_speeds_stay_within_1_2x_the_limit` |
+//! | 3. governor and limits | `main_torque` (`governor`; `brake` with a rate limit) | §1, §8, §13 | `control_safety::total_on_finite_input`, `sim_safety::joint_speeds_stay_within_1_2x_the_limit`, `sim_safety_rate::vendor_envelope_holds_with_a_torque_rate_limit` |
 //! | 4. tank | `tank_stage`, `Tanked::book` (`tank`; `saturation`, `elastic`) | §2, §3, §9 | `sim_safety::storage_identity_with_the_layer_active` |
-//! | 5. rate limit | `rate_stage` (`rate`) | §9 | `control_safety::first_command_respects_the_rate_limit`, `total_on_finite_input` |
+//! | 5. rate limit on the command sent | `rate_stage` (`rate`) | §9, §13 | `control_safety::first_command_respects_the_rate_limit`, `total_on_finite_input`, `sim_safety_rate::vendor_envelope_holds_with_a_torque_rate_limit` |
 //!
 //! 1. **The plain law's terms**: the elastic wrench `f_G` (times the
 //!    constant stiffness scale `c`, 1 by default), the feed-forward with its
@@ -49,8 +49,11 @@
 //!    damping and feed-forward scaled into the limits), which never draws on
 //!    it ([`SafeStep::tank_weight`]).
 //! 5. **Torque rate** (optional, [`Limits::with_torque_rate`]): the change
-//!    from the previous step (from the [`InitialTorque`] at the first) is
-//!    bounded, then the torque limits re-applied.
+//!    of the command sent ([`SafeStep::command`] of the [`RobotGravity`],
+//!    `τ − G` by default, libfranka's `τ_d`) from the previous step (from
+//!    the [`InitialTorque`] at the first) is bounded, then the torque limits
+//!    re-applied. The governor of stage 3 plans its brake for the rate
+//!    (`proofs-notes/safety.md` §13).
 //!
 //! **Energy.** Under continuous control, `V + F` (F the tank's content,
 //! [`SafeStep::storage`]) changes only by what the tank spills at its top
@@ -84,12 +87,14 @@
 //! ```
 
 mod barrier;
+mod brake;
 mod elastic;
 mod governor;
 mod law_terms;
 mod limits;
 mod passive;
 mod rate;
+mod robot_gravity;
 mod sampled;
 mod saturation;
 mod singularity;
@@ -106,8 +111,10 @@ use crate::lie::se3::{self, Pose};
 use crate::robot::SerialArm;
 
 pub use barrier::{BARRIER_SHARE, BARRIER_WIDTH};
+pub use brake::RATE_BRAKE_INERTIA_SHARE;
 pub use governor::{GOVERNOR_GAIN, GOVERNOR_RANGE_MARGIN};
 pub use limits::Limits;
+pub use robot_gravity::RobotGravity;
 pub use sampled::sampled_stability_limit;
 pub use singularity::{conditioning, DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON};
 pub use speed::SPEED_GUARD_ONSET;
@@ -159,8 +166,8 @@ pub enum InitialTorque<const N: usize = 6> {
     /// Zero: an interface that applies the command as sent, starting from
     /// nothing (a gravity-free plant).
     Zero,
-    /// The robot's present command (N·m, full torque); a non-finite entry
-    /// starts that joint from 0.
+    /// The robot's present torque (N·m, full torque, gravity included); a
+    /// non-finite entry starts that joint's command sent from 0.
     Given(SVector<f64, N>),
 }
 
@@ -171,8 +178,11 @@ pub enum InitialTorque<const N: usize = 6> {
 pub struct SafeStep<const N: usize = 6> {
     /// The full joint torque `τ` (N·m), `|τᵢ| ≤ limitᵢ`.
     pub tau: SVector<f64, N>,
-    /// The model's gravity torque `G(q)` (N·m).
+    /// The model's gravity torque `G(q)` (N·m), payload included.
     pub gravity: SVector<f64, N>,
+    /// The gravity torque of the arm alone, without the model's payload
+    /// (N·m; [`SerialArm::arm_gravity`]): `gravity` when there is none.
+    pub arm_gravity: SVector<f64, N>,
     /// Weight of the feed-forward `M q̈_r + C q̇_r`: 1 nominal, 0 the passive
     /// law. Includes the singularity blend and the reference-speed fade.
     pub feedforward_weight: f64,
@@ -187,7 +197,10 @@ pub struct SafeStep<const N: usize = 6> {
     /// torque alone exceeded the limit in the passive law, or the elastic
     /// wrench overflowed and was dropped. Outside the energy argument.
     pub clamped: bool,
-    /// Whether the torque-rate limit acted.
+    /// Whether the torque-rate limit acted. It bounds the change of the
+    /// command sent, [`SafeStep::command`] of the controller's
+    /// [`RobotGravity`] (`τ − G` by default, libfranka's `τ_d`), from one
+    /// [`SafeController::step`] to the next.
     pub rate_limited: bool,
     /// The weight `α ∈ [0, 1]` of the main torque (stages 1–3) against the
     /// passive law: 1 unless the tank is low.
@@ -244,13 +257,43 @@ pub struct SafeStep<const N: usize = 6> {
     /// damping, `proofs-notes/safety.md` §4); [`SafeController::new`] fixes
     /// `c` so that it stays ≥ 2.
     pub stiffness_margin: f64,
+    /// What to log, one flag per stage that acted at this step (issue 23.4;
+    /// [`SafeStep::governed`] and [`SafeStep::rate_limited`] are the
+    /// governor's and the rate limit's):
+    /// the joint-range barrier (`barrier_torque ≠ 0`).
+    pub barrier_acted: bool,
+    /// The joint-speed guard (`guard_torque ≠ 0`).
+    pub guard_acted: bool,
+    /// The singularity blend (`singularity_weight < 1`: the feed-forward
+    /// faded near a singularity).
+    pub singularity_blended: bool,
+    /// The tank's blend toward the passive law (`tank_weight < 1`).
+    pub tank_blended: bool,
+    /// The position error `‖p − p_d‖` (m) of the controlled frame.
+    pub position_error: f64,
+    /// The rotation error `θ ∈ [0, π]` (rad), the angle of `R_dᵀR`.
+    pub rotation_error: f64,
 }
 
 impl<const N: usize> SafeStep<N> {
-    /// `τ − G(q)`: the command for a robot that compensates gravity itself,
-    /// such as UR's `direct_torque` interface or libfranka (REFERENCE §7).
+    /// `τ − G(q)`: the command for a robot that compensates the gravity of
+    /// its links and of the model's payload itself, such as UR's
+    /// `direct_torque` interface with the payload set on the pendant, or
+    /// libfranka told the load with `setLoad` (REFERENCE §7). The same as
+    /// [`SafeStep::command`]`(`[`RobotGravity::ArmAndPayload`]`)`.
     pub fn gravity_compensated(&self) -> SVector<f64, N> {
         self.tau - self.gravity
+    }
+
+    /// The command for a robot that adds `robot` gravity itself (N·m):
+    /// `τ − G_arm(q)` ([`RobotGravity::Arm`]), `τ − G(q)`
+    /// ([`RobotGravity::ArmAndPayload`]) or `τ` ([`RobotGravity::None`]).
+    pub fn command(&self, robot: RobotGravity) -> SVector<f64, N> {
+        match robot {
+            RobotGravity::Arm => self.tau - self.arm_gravity,
+            RobotGravity::ArmAndPayload => self.tau - self.gravity,
+            RobotGravity::None => self.tau,
+        }
     }
 
     /// Whether no limit, blend, guard, barrier or damping adjustment acted:
@@ -300,12 +343,28 @@ pub struct SafeController<const N: usize = 6> {
     blend_on: f64,
     reserve: f64,
     initial: InitialTorque<N>,
+    robot_gravity: RobotGravity,
     posture: Option<Posture<N>>,
     /// A bound on `λ_max(D_n)` of the posture (N·m·s/rad).
     posture_damping: f64,
-    previous: Option<SVector<f64, N>>,
+    /// The previous torque and the gravity the robot added to it (N·m).
+    previous: Option<(SVector<f64, N>, SVector<f64, N>)>,
     /// The tank's content `F` (J); `None` before the first step.
     tank: Option<f64>,
+}
+
+/// The angle `θ ∈ [0, π]` (rad) of `R_de = I + W`: `atan2(sin θ, cos θ)`
+/// with `sin θ = ½‖(W − Wᵀ)^∨‖`, `cos θ = (tr W + 2)/2`, accurate near 0
+/// and near π alike.
+fn rotation_angle(w: &nalgebra::Matrix3<f64>) -> f64 {
+    let axial = nalgebra::Vector3::new(
+        w[(2, 1)] - w[(1, 2)],
+        w[(0, 2)] - w[(2, 0)],
+        w[(1, 0)] - w[(0, 1)],
+    );
+    let sin = 0.5 * axial.norm();
+    let cos = 0.5 * (w.trace() + 2.0);
+    libm::atan2(sin, cos)
 }
 
 /// Rejects `N < 6` at compile time.
@@ -460,6 +519,7 @@ impl<const N: usize> SafeController<N> {
             blend_on: DEFAULT_BLEND_ON,
             reserve: DEFAULT_TANK_RESERVE,
             initial: InitialTorque::Gravity,
+            robot_gravity: RobotGravity::ArmAndPayload,
             posture: None,
             posture_damping: 0.0,
             previous: None,
@@ -620,6 +680,15 @@ impl<const N: usize> SafeController<N> {
         self
     }
 
+    /// Which gravity the robot adds to the command (default
+    /// [`RobotGravity::ArmAndPayload`]): the torque-rate limit bounds the
+    /// change of [`SafeStep::command`] of it between two
+    /// [`SafeController::step`]s, as the robot sees it.
+    pub fn with_robot_gravity(mut self, robot: RobotGravity) -> Self {
+        self.robot_gravity = robot;
+        self
+    }
+
     /// A null-space posture task for `N > 6` (ignored for `N = 6`): `τ₀ =
     /// −K_n(q − q_n) − D_n q̇` projected by `I − J_bᵀJ̄ᵀ`, whose `D_n`
     /// replaces the controller's null-space damping; its energy
@@ -639,6 +708,11 @@ impl<const N: usize> SafeController<N> {
     /// The wrapped controller.
     pub fn controller(&self) -> &Controller {
         &self.controller
+    }
+
+    /// Which gravity the robot adds ([`SafeController::with_robot_gravity`]).
+    pub fn robot_gravity(&self) -> RobotGravity {
+        self.robot_gravity
     }
 
     /// The limits.
@@ -695,15 +769,19 @@ impl<const N: usize> SafeController<N> {
         qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<SafeStep<N>, ControlError> {
-        let previous = match (self.previous, self.initial) {
-            (Some(p), _) => Some(p),
-            (None, InitialTorque::Given(t)) => Some(t),
-            (None, InitialTorque::Zero) => Some(SVector::zeros()),
-            // Filled in by `evaluate` from G(q).
-            (None, InitialTorque::Gravity) => None,
+        let start = match &self.previous {
+            Some((p, g)) => rate::Start::Sent(p, g),
+            None => rate::Start::Initial(self.initial),
         };
-        let out = self.evaluate_with(arm, q, qd, desired, previous.as_ref(), self.tank, true)?;
-        self.previous = Some(out.tau);
+        let out = self.evaluate_with(arm, q, qd, desired, start, self.tank)?;
+        // The torque and the gravity the robot added to it, for the next
+        // step's rate limit on the command sent.
+        let added = match self.robot_gravity {
+            RobotGravity::ArmAndPayload => out.gravity,
+            RobotGravity::Arm => out.arm_gravity,
+            RobotGravity::None => SVector::zeros(),
+        };
+        self.previous = Some((out.tau, added));
         self.tank = Some(self.next_tank(&out));
         Ok(out)
     }
@@ -721,9 +799,11 @@ impl<const N: usize> SafeController<N> {
         }
     }
 
-    /// The step without state: `previous` is the torque commanded one period
-    /// earlier (for the torque-rate limit; `None`: from the
-    /// [`InitialTorque`] if it is `Gravity`, else no rate limit), `tank` the
+    /// The step without state: `previous` is the full torque commanded one
+    /// period earlier (for the torque-rate limit, which then bounds the
+    /// change of `τ`: without the previous `q` the change of `τ − G` is not
+    /// known; [`Self::step`] carries the command sent and bounds its change;
+    /// `None`: no rate limit), `tank` the
     /// tank's content `F` (J) carried from the previous step (`None`: a full
     /// tank, the reserve). Allocates nothing.
     ///
@@ -748,15 +828,18 @@ impl<const N: usize> SafeController<N> {
         previous: Option<&SVector<f64, N>>,
         tank: Option<f64>,
     ) -> Result<SafeStep<N>, ControlError> {
-        self.evaluate_with(arm, q, qd, desired, previous, tank, false)
+        let start = match previous {
+            Some(p) => rate::Start::Torque(p),
+            None => rate::Start::Free,
+        };
+        self.evaluate_with(arm, q, qd, desired, start, tank)
     }
 
-    /// [`Self::evaluate`]; `first` says that a missing `previous` is the
-    /// first step of [`Self::step`], whose rate limit starts from `G(q)`
-    /// under [`InitialTorque::Gravity`].
+    /// [`Self::evaluate`]; `start` is where the rate limit starts from
+    /// (the previous full torque for `evaluate`, the previous command sent
+    /// or the initial torque for [`Self::step`]).
     // Inlined into `step` and `evaluate`: returning the 0.5 kB `SafeStep`
     // through another frame costs copies.
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn evaluate_with(
         &self,
@@ -764,9 +847,8 @@ impl<const N: usize> SafeController<N> {
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         desired: &Desired,
-        previous: Option<&SVector<f64, N>>,
+        start: rate::Start<'_, N>,
         tank: Option<f64>,
-        first: bool,
     ) -> Result<SafeStep<N>, ControlError> {
         Controller::check_inputs(q, qd, desired)?;
         // The model at q (kinematics, M, its Cholesky, N > 6: J̄) and the errors.
@@ -794,12 +876,13 @@ impl<const N: usize> SafeController<N> {
         let passive = self.passive_terms(q, qd, &model, &law);
         let main = self.main_torque(q, qd, &model, &law, &passive);
         let tanked = self.tank_stage(q, qd, tank, &model, &law, &passive, &main);
-        let (tau, rate_limited) = self.rate_stage(&tanked.tau, previous, first, &law.gravity);
+        let (tau, rate_limited) = self.rate_stage(&tanked.tau, start, &law);
         let booked = tanked.book(&tau, self.reserve);
         let clamped = tanked.clamped;
         Ok(SafeStep {
             tau,
             gravity: law.gravity,
+            arm_gravity: law.arm_gravity,
             feedforward_weight: law.w,
             damping_scale: passive.damping.s,
             saturated: main.governed.acted || tanked.alpha < 1.0 || rate_limited || clamped,
@@ -824,6 +907,12 @@ impl<const N: usize> SafeController<N> {
             dissipation: booked.spill,
             stiffness_margin: passive.damping.s * self.kd_min
                 / (self.stiffness_scale * self.stiffness * 0.5 * self.period),
+            barrier_acted: passive.barrier_torque != SVector::<f64, N>::zeros(),
+            guard_acted: passive.damping.guard != SVector::<f64, N>::zeros(),
+            singularity_blended: law.sing_w < 1.0,
+            tank_blended: tanked.alpha < 1.0,
+            position_error: k.err.p_de.norm(),
+            rotation_error: rotation_angle(&k.err.w),
         })
     }
 
