@@ -6,7 +6,9 @@
 //! <file stem>::`.
 
 // Helpers shared by several files (`use crate::…` there).
+#[macro_use]
 mod common;
+mod contact_common;
 mod control_common;
 mod guarantees_common;
 mod robot_common;
@@ -14,6 +16,8 @@ mod safety_common;
 
 #[path = "control_bits.rs"]
 mod control_bits;
+#[path = "control_gains.rs"]
+mod control_gains;
 #[path = "control_law.rs"]
 mod control_law;
 #[path = "control_nullspace.rs"]
@@ -74,6 +78,8 @@ mod robot_urdf;
 mod sim_any_arm;
 #[path = "sim_arm.rs"]
 mod sim_arm;
+#[path = "sim_contact.rs"]
+mod sim_contact;
 #[path = "sim_integrate.rs"]
 mod sim_integrate;
 #[path = "sim_interaction.rs"]
@@ -92,6 +98,8 @@ mod sim_posture;
 mod sim_rigid_body;
 #[path = "sim_safety.rs"]
 mod sim_safety;
+#[path = "sim_safety_change.rs"]
+mod sim_safety_change;
 #[path = "sim_safety_effective.rs"]
 mod sim_safety_effective;
 #[path = "sim_safety_faults.rs"]

@@ -100,6 +100,8 @@ pub enum ControlInput {
     DesiredVelocity,
     /// Its derivative `V̇_d` (m/s², rad/s²).
     DesiredAcceleration,
+    /// The feed-forward wrench `F_ff` (N, N·m; translation first).
+    DesiredWrench,
 }
 
 impl fmt::Display for ControlInput {
@@ -111,6 +113,7 @@ impl fmt::Display for ControlInput {
             Self::DesiredPosition => "desired position p_d",
             Self::DesiredVelocity => "desired twist V_d",
             Self::DesiredAcceleration => "desired twist rate V̇_d",
+            Self::DesiredWrench => "feed-forward wrench F_ff",
         })
     }
 }
@@ -236,6 +239,16 @@ pub enum LimitField {
     JointRange,
     /// The energy tank's reserve (J), finite and > 0.
     TankReserve,
+    /// A joint armature of the arm given to
+    /// [`SafeController::new`](super::SafeController::new) (kg·m²): finite
+    /// and ≥ 0 (the unchecked
+    /// [`SerialArm::with_armature`](crate::robot::SerialArm::with_armature)
+    /// takes any value; a negative one makes the arm lighter than its links).
+    Armature,
+    /// A bound of the force cap (N, N·m), > 0 (`+∞`: no bound).
+    MaxWrench,
+    /// The impact brake's kinetic energy limit (J), finite and > 0.
+    ImpactEnergy,
 }
 
 impl fmt::Display for LimitField {
@@ -244,15 +257,16 @@ impl fmt::Display for LimitField {
             Self::Torque => "torque limit (N·m, finite, > 0)",
             Self::JointSpeed => "joint-speed limit (rad/s, finite, > 0)",
             Self::TorqueRate => "torque-rate limit (N·m/s, finite, > 0)",
-            Self::Period => {
-                "control period (s, finite, > 0 and at most 0.1 s: 1000 means 1000 s, not 1 ms)"
-            }
+            Self::Period => "control period (s, finite, > 0 and at most 0.1 s)",
             Self::Saturation => "saturation energy or elastic wrench bound (finite, > 0)",
             Self::StiffnessScale => "stiffness scale (in (0, 1])",
             Self::SamplingMargin => "sampled-loop margin (in (0, 2))",
             Self::Blend => "feed-forward blend thresholds (0 < off < on ≤ 1)",
             Self::JointRange => "joint range (rad, lower < upper; the value is lower)",
             Self::TankReserve => "energy tank reserve (J, finite, > 0)",
+            Self::Armature => "joint armature (kg·m², finite, ≥ 0; a negative one makes the arm lighter than its links)",
+            Self::MaxWrench => "force cap (N or N·m, > 0)",
+            Self::ImpactEnergy => "impact kinetic energy limit (J, finite, > 0)",
         })
     }
 }
@@ -304,6 +318,34 @@ impl fmt::Display for ControlError {
                 "{input} entry {index} (0-based) is {value}: every input must be finite"
             ),
             Self::InvalidTarget(e) => write!(f, "desired rotation rejected: {e}"),
+            Self::BadLimit {
+                what: LimitField::Period,
+                value,
+                ..
+            } => period_message(f, *value),
+            Self::BadLimit {
+                what: what @ (LimitField::Torque | LimitField::JointSpeed),
+                joint: Some(j),
+                value,
+            } if *value == f64::INFINITY => {
+                let attribute = if *what == LimitField::Torque {
+                    "effort"
+                } else {
+                    "velocity"
+                };
+                write!(
+                    f,
+                    "bad {what} at joint index {j} (0-based): inf, as a URDF <limit> without `{attribute}` (or a joint without <limit>) loads: give `{attribute}` in the file, or the limits to Limits::new"
+                )
+            }
+            Self::BadLimit {
+                what: LimitField::Torque,
+                joint: None,
+                ..
+            } => write!(
+                f,
+                "the arm has no joint limits (it was not loaded from a URDF file): give them to Limits::new"
+            ),
             Self::BadLimit { what, joint, value } => match joint {
                 Some(j) => write!(f, "bad {what} at joint index {j} (0-based): {value}"),
                 None => write!(f, "bad {what}: {value}"),
@@ -332,6 +374,34 @@ impl fmt::Display for ControlError {
 
 #[cfg(feature = "std")]
 impl std::error::Error for ControlError {}
+
+/// The message of a refused control period, with a hint that fits the
+/// value: NaN, ±∞, 0 and negatives get the plain rule; a period above
+/// [`MAX_CONTROL_PERIOD`] is taken for milliseconds typed as seconds
+/// (`v/1000` s, while that is within the bound) or for a rate in hertz
+/// (`1/v` s, for `v ≥ 10`), and the period meant is suggested.
+fn period_message(f: &mut fmt::Formatter<'_>, value: f64) -> fmt::Result {
+    if value.is_nan() || value <= 0.0 || value.is_infinite() {
+        return write!(
+            f,
+            "bad control period: {value} s (it must be finite and > 0, e.g. 0.001 for 1 kHz)"
+        );
+    }
+    write!(
+        f,
+        "bad control period: {value} s (it must be at most {MAX_CONTROL_PERIOD} s)"
+    )?;
+    let ms = value / 1000.0;
+    let hz = 1.0 / value;
+    match (ms <= MAX_CONTROL_PERIOD, value >= 10.0) {
+        (true, true) => write!(
+            f,
+            "; did you mean {ms} s ({value} ms) or {hz} s ({value} Hz)?"
+        ),
+        (true, false) => write!(f, "; did you mean {ms} s ({value} ms)?"),
+        (false, _) => write!(f, "; did you mean {hz} s ({value} Hz)?"),
+    }
+}
 
 /// Longest control period [`SafeController::new`](super::SafeController::new)
 /// accepts (s): 10 Hz. Far slower than any torque loop (500 Hz to 1 kHz);

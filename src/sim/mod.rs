@@ -62,6 +62,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod chatter;
 pub mod integrate;
 pub mod paper;
 
@@ -86,7 +87,7 @@ pub use rigid_body::{
     simulate_rigid_body, FreeMotion, RigidBody, RigidBodyGic, RigidBodyRecording, RigidBodySample,
     WrenchLaw,
 };
-pub use trajectory::{ConstantPose, JointPath, PaperCubic, Trajectory};
+pub use trajectory::{Circle, ConstantPose, JointPath, MinimumJerk, PaperCubic, Trajectory};
 
 /// Which integrator advances the state.
 #[derive(Debug, Clone, Copy, PartialEq)]

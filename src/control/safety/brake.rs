@@ -15,7 +15,7 @@
 //! `m` as [`RATE_BRAKE_INERTIA_SHARE`] of the model's, so that a plant up
 //! to that much lighter still stops in time. Without a rate limit the bound
 //! is not applied (the governor's own brake then acts within one period).
-//! Derivation: `proofs-notes/safety.md` §13. Tests:
+//! Derivation: `proofs-notes/safety.md` §15. Tests:
 //! `sim_safety_rate::vendor_envelope_holds_with_a_torque_rate_limit`.
 
 /// Share of the model's joint inertia the rate-aware brake plans with: 0.5

@@ -19,9 +19,9 @@
 //! |---|---|---|---|
 //! | 1. law's terms | `law_terms` (`law_terms`) | §1, §2, §6 | `control_safety::transparent_in_the_interior`, `elastic_wrench_is_the_gradient` |
 //! | 2. passive joint terms | `passive_terms` (`passive`; `speed`, `barrier`, `sampled`) | §4, §6, §7, §8 | `control_safety::speed_guard_is_passive_and_monotone`, `total_on_finite_input` (claim 7) |
-//! | 3. governor and limits | `main_torque` (`governor`; `brake` with a rate limit) | §1, §8, §13 | `control_safety::total_on_finite_input`, `sim_safety::joint_speeds_stay_within_1_2x_the_limit`, `sim_safety_rate::vendor_envelope_holds_with_a_torque_rate_limit` |
+//! | 3. governor and limits | `main_torque` (`governor`; `brake` with a rate limit) | §1, §8, §15 | `control_safety::total_on_finite_input`, `sim_safety::joint_speeds_stay_within_1_2x_the_limit`, `sim_safety_rate::vendor_envelope_holds_with_a_torque_rate_limit` |
 //! | 4. tank | `tank_stage`, `Tanked::book` (`tank`; `saturation`, `elastic`) | §2, §3, §9 | `sim_safety::storage_identity_with_the_layer_active` |
-//! | 5. rate limit on the command sent | `rate_stage` (`rate`) | §9, §13 | `control_safety::first_command_respects_the_rate_limit`, `total_on_finite_input`, `sim_safety_rate::vendor_envelope_holds_with_a_torque_rate_limit` |
+//! | 5. rate limit on the command sent | `rate_stage` (`rate`) | §9, §15 | `control_safety::first_command_respects_the_rate_limit`, `total_on_finite_input`, `sim_safety_rate::vendor_envelope_holds_with_a_torque_rate_limit` |
 //!
 //! 1. **The plain law's terms**: the elastic wrench `f_G` (times the
 //!    constant stiffness scale `c`, 1 by default), the feed-forward with its
@@ -53,7 +53,7 @@
 //!    `τ − G` by default, libfranka's `τ_d`) from the previous step (from
 //!    the [`InitialTorque`] at the first) is bounded, then the torque limits
 //!    re-applied. The governor of stage 3 plans its brake for the rate
-//!    (`proofs-notes/safety.md` §13).
+//!    (`proofs-notes/safety.md` §15).
 //!
 //! **Energy.** Under continuous control, `V + F` (F the tank's content,
 //! [`SafeStep::storage`]) changes only by what the tank spills at its top
@@ -88,10 +88,14 @@
 
 mod barrier;
 mod brake;
+mod change;
 mod elastic;
+mod force_cap;
 mod governor;
+mod impact;
 mod law_terms;
 mod limits;
+mod modal;
 mod passive;
 mod rate;
 mod robot_gravity;
@@ -113,7 +117,9 @@ use crate::robot::SerialArm;
 pub use barrier::{BARRIER_SHARE, BARRIER_WIDTH};
 pub use brake::RATE_BRAKE_INERTIA_SHARE;
 pub use governor::{GOVERNOR_GAIN, GOVERNOR_RANGE_MARGIN};
+pub use impact::{IMPACT_BRAKE_SHARE, ISO_TS_15066_HAND_ENERGY};
 pub use limits::Limits;
+pub use modal::MODAL_TARGET_SHARE;
 pub use robot_gravity::RobotGravity;
 pub use sampled::sampled_stability_limit;
 pub use singularity::{conditioning, DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON};
@@ -238,6 +244,9 @@ pub struct SafeStep<const N: usize = 6> {
     /// The barrier's joint torque near the ends of the ranges (N·m):
     /// `−∂B/∂q` and its damping; zero away from them.
     pub barrier_torque: SVector<f64, N>,
+    /// The impact brake's joint torque (N·m,
+    /// [`SafeController::with_impact_energy`]): `J_vᵀF_b`, zero without it.
+    pub brake_torque: SVector<f64, N>,
     /// `period · u`, `u ≥ λ_max(M⁻¹D)` for the applied incremental damping
     /// `D = sJ_bᵀK_dJ_b + diag(ψᵢ') + (barrier damping)`: below the margin by
     /// construction; the loop is stable below 2.
@@ -269,10 +278,31 @@ pub struct SafeStep<const N: usize = 6> {
     pub singularity_blended: bool,
     /// The tank's blend toward the passive law (`tank_weight < 1`).
     pub tank_blended: bool,
-    /// The position error `‖p − p_d‖` (m) of the controlled frame.
+    /// The position error `‖p − p_d‖` (m) of the controlled frame to the
+    /// applied target ([`SafeStep::target`]).
     pub position_error: f64,
     /// The rotation error `θ ∈ [0, π]` (rad), the angle of `R_dᵀR`.
     pub rotation_error: f64,
+    /// The target applied at this step, `g_d` of the law (and of the pose
+    /// errors): the requested one unless [`SafeController::step`] is still
+    /// paying a change toward it ([`SafeController::set_controller`]).
+    pub target: Pose,
+    /// The target requested at this step (`desired.pose`).
+    pub requested_target: Pose,
+    /// The applied stiffness `κ` (N/m; GIC-1: `max(λ_max K_p, 2λ_max
+    /// K_R)`, GIC-2: `λ_max K_ξ`; the stiffest direction).
+    pub stiffness: f64,
+    /// `κ` of the gains requested by [`SafeController::set_controller`].
+    pub requested_stiffness: f64,
+    /// The energy (J) the change of target or gains put into the storage at
+    /// this step, paid from the tank (negative: released into it).
+    pub change_energy: f64,
+    /// What a released change could not put into the full tank (J, ≥ 0):
+    /// `V + F` drops by it.
+    pub change_spill: f64,
+    /// Whether the applied target or gains still differ from the requested
+    /// ones (the tank could not pay the whole change yet).
+    pub change_pending: bool,
 }
 
 impl<const N: usize> SafeStep<N> {
@@ -305,6 +335,7 @@ impl<const N: usize> SafeStep<N> {
             && self.tank_weight == 1.0
             && self.guard_torque == SVector::<f64, N>::zeros()
             && self.barrier_torque == SVector::<f64, N>::zeros()
+            && self.brake_torque == SVector::<f64, N>::zeros()
     }
 }
 
@@ -327,6 +358,15 @@ impl<const N: usize> SafeStep<N> {
 /// barrier pushed through the null space over twice its width (so the
 /// redundancy keeps a joint from its range before the task feels it),
 /// weighted by the singularity blend.
+///
+/// **Fewer than six joints** are refused when the code is generated: a
+/// constant assertion in [`SafeController::new_unchecked`] (which `new`
+/// calls) fails for `N < 6`, so `cargo build` stops with "needs N >= 6
+/// joints", and the compiler's note "the above error was encountered while
+/// instantiating `fn SafeController::<5>::new_unchecked`" points at the
+/// caller's line. `cargo check` does not see it: Rust evaluates such
+/// constants only at monomorphisation, and stable Rust cannot bound a const
+/// generic (`N >= 6`) in the type.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SafeController<const N: usize = 6> {
     controller: Controller,
@@ -351,6 +391,19 @@ pub struct SafeController<const N: usize = 6> {
     previous: Option<(SVector<f64, N>, SVector<f64, N>)>,
     /// The tank's content `F` (J); `None` before the first step.
     tank: Option<f64>,
+    /// The force cap (`with_max_wrench`).
+    cap: Option<force_cap::ForceCap>,
+    /// The damping bound mode by mode (`with_modal_damping`).
+    modal: bool,
+    /// `E_max` (J) of the impact brake (`with_impact_energy`).
+    impact_energy: Option<f64>,
+    /// The passive fallback's elastic bound (N, N·m; `with_elastic_bound`),
+    /// kept to rebuild the saturation when the gains change.
+    elastic_bound: f64,
+    /// A change of gains under way (`set_controller`).
+    gains: Option<change::GainChange>,
+    /// The target applied at the previous step and its desired velocity.
+    applied: Option<(Pose, Vector6<f64>)>,
 }
 
 /// The angle `θ ∈ [0, π]` (rad) of `R_de = I + W`: `atan2(sin θ, cos θ)`
@@ -453,6 +506,8 @@ impl<const N: usize> SafeController<N> {
     /// # Errors
     /// - [`ControlError::BadLimit`] (`Period`) unless `period_s` is finite
     ///   and > 0;
+    /// - [`ControlError::BadLimit`] (`Armature`) for a negative or
+    ///   non-finite armature;
     /// - [`ControlError::ArmTooLight`] for an arm too light for the period,
     ///   with the armature per joint or the period that would do.
     pub fn new(
@@ -462,6 +517,17 @@ impl<const N: usize> SafeController<N> {
         arm: &SerialArm<N>,
     ) -> Result<Self, ControlError> {
         let mut safe = Self::new_unchecked(controller, limits, period_s)?;
+        if let Some(j) = arm
+            .armature()
+            .iter()
+            .position(|a| !a.is_finite() || *a < 0.0)
+        {
+            return Err(ControlError::BadLimit {
+                what: LimitField::Armature,
+                joint: Some(j),
+                value: arm.armature()[j],
+            });
+        }
         let s_min = safe.smallest_damping_scale(arm, period_s);
         // NaN (no usable M somewhere) refuses too.
         if s_min.partial_cmp(&MIN_DAMPING_SCALE) == Some(core::cmp::Ordering::Less)
@@ -524,6 +590,12 @@ impl<const N: usize> SafeController<N> {
             posture_damping: 0.0,
             previous: None,
             tank: None,
+            cap: None,
+            modal: false,
+            impact_energy: None,
+            elastic_bound: bound,
+            gains: None,
+            applied: None,
         })
     }
 
@@ -615,6 +687,101 @@ impl<const N: usize> SafeController<N> {
             return Err(bad(LimitField::Saturation, bound));
         }
         self.saturation = elastic::Saturation::for_bound(self.controller.potential(), bound);
+        self.elastic_bound = bound;
+        if let Some(cap) = &self.cap {
+            self.saturation = self.saturation.tighter(&cap.saturation);
+        }
+        Ok(self)
+    }
+
+    /// Cap the law's elastic wrench: its force within `force` (N) and its
+    /// moment within `moment` (N·m), by saturating the law's potential part
+    /// by part ([`force_cap`](self) docs: exact for GIC-1 and GIC-2, for
+    /// GIC-2* at the goal's orientation and within `(θ/2)/sin(θ/2)`
+    /// elsewhere). The wrench stays the gradient of one fixed potential, so
+    /// every energy argument holds; near the goal nothing changes. A target
+    /// behind an obstacle then presses with at most `force`. The passive
+    /// fallback's elastic bound is lowered to the cap where the cap is
+    /// tighter. `f64::INFINITY` leaves a part uncapped.
+    ///
+    /// Choosing it: below the quasi-static contact force limit of ISO/TS
+    /// 15066 (Annex A) for the body regions the task may clamp (e.g. 140 N
+    /// hands and chest, 110 N abdomen, 65 N face), less any feed-forward
+    /// wrench; SERL's and CRISP's pose-error clips amount to 20 N and 90 N
+    /// per axis at their gains (REFERENCE §10).
+    ///
+    /// ```
+    /// use gic::control::{Limits, SafeController};
+    /// use gic::robot::SerialArm;
+    /// use gic::nalgebra::Vector6;
+    ///
+    /// let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+    /// let [(_, gic1), _, _] = gic::sim::paper::controllers()?;
+    /// let safe = SafeController::new(gic1, Limits::ur5e(), 0.002, &arm)?.with_max_wrench(30.0, 5.0)?;
+    /// // 1 m from the goal at 100 N/m: the cap's 30 N instead of 100 N.
+    /// let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+    /// let g = arm.forward_kinematics(&q);
+    /// let goal = gic::se3::Pose::new(*g.rotation(), g.translation() + gic::nalgebra::Vector3::new(1.0, 0.0, 0.0));
+    /// let target = gic::control::Desired::at_rest(goal);
+    /// let step = safe.evaluate(&arm, &q, &Vector6::zeros(), &target, None, None)?;
+    /// assert!((step.f_g.fixed_rows::<3>(0).norm() - 30.0).abs() < 1e-9);
+    /// # Ok::<(), gic::control::ControlError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`ControlError::BadLimit`] (`MaxWrench`) unless both are > 0 (NaN
+    /// rejected).
+    pub fn with_max_wrench(mut self, force: f64, moment: f64) -> Result<Self, ControlError> {
+        // NaN fails both comparisons.
+        if force.is_nan() || force <= 0.0 {
+            return Err(bad(LimitField::MaxWrench, force));
+        }
+        if moment.is_nan() || moment <= 0.0 {
+            return Err(bad(LimitField::MaxWrench, moment));
+        }
+        let cap = force_cap::ForceCap::new(self.controller.potential(), force, moment);
+        self.saturation = self.saturation.tighter(&cap.saturation);
+        self.cap = Some(cap);
+        Ok(self)
+    }
+
+    /// The force cap `(force, moment)` (N, N·m) of
+    /// [`SafeController::with_max_wrench`], if any.
+    pub fn max_wrench(&self) -> Option<(f64, f64)> {
+        self.cap.map(|c| (c.force, c.moment))
+    }
+
+    /// Take the sampled-loop damping bound mode by mode (default off): where
+    /// `K_d`'s fastest modes are too fast for the period, only those are
+    /// cut, to the largest rate the margin allows, instead of scaling all of
+    /// `K_d` by one `s` (module `modal`; `proofs-notes/safety.md` §14). The
+    /// tool's translation (a heavy mode) then keeps the plain law's damping,
+    /// and the layer approaches an obstacle no faster than the plain law
+    /// (`tests/sim_contact.rs`). [`SafeStep::damping_scale`] reports the
+    /// smallest factor of a mode. Costs one 6 × 6 symmetric eigen
+    /// decomposition on the steps where the scalar bound would cut.
+    pub fn with_modal_damping(mut self, on: bool) -> Self {
+        self.modal = on;
+        self
+    }
+
+    /// Brake the tool's translational kinetic energy `½v_tᵀΛ_tv_t` toward
+    /// `e_max` (J) with a passive damper of the tool's own inertia (module
+    /// `impact`, `proofs-notes/safety.md` §14): the layer then carries the
+    /// tool into an obstacle with about `e_max` at most, whatever the
+    /// sampled-loop bound did to `K_d`. A guide from ISO/TS 15066's transfer
+    /// energies: [`ISO_TS_15066_HAND_ENERGY`] (0.52 J) where hands may be
+    /// hit, 1.3–1.6 J for the arms and the chest. The brake is a damper: it
+    /// only takes energy out, and uses at most [`IMPACT_BRAKE_SHARE`] of
+    /// the sampled-loop margin (`K_d` gets the rest).
+    ///
+    /// # Errors
+    /// [`ControlError::BadLimit`] (`ImpactEnergy`) unless finite and > 0.
+    pub fn with_impact_energy(mut self, e_max: f64) -> Result<Self, ControlError> {
+        if !(e_max.is_finite() && e_max > 0.0) {
+            return Err(bad(LimitField::ImpactEnergy, e_max));
+        }
+        self.impact_energy = Some(e_max);
         Ok(self)
     }
 
@@ -752,6 +919,93 @@ impl<const N: usize> SafeController<N> {
     pub fn reset(&mut self) {
         self.previous = None;
         self.tank = None;
+        self.applied = None;
+        // A full tank again: pending gains are taken whole.
+        if let Some(gc) = self.gains.take() {
+            if let Some(s) = self.with_law(gc.to) {
+                *self = s;
+            }
+        }
+    }
+
+    /// Change the gains at run time (issue 23.2): from the next
+    /// [`SafeController::step`], the applied stiffness and damping move
+    /// from the present ones toward `controller`'s, keeping the tank and the
+    /// previous torque (no restart, no bump). The energy the change injects
+    /// at the current state, `c·(P_new − P_old)`, is paid from the tank; what
+    /// the tank cannot pay yet is applied at the following steps as the
+    /// damping refills it (module `change`, `proofs-notes/safety.md` §16):
+    /// [`SafeStep::stiffness`] and [`SafeStep::requested_stiffness`] show
+    /// the progress, [`SafeStep::change_pending`] that it is not done.
+    /// Softer gains are applied at once (they release energy). The gains
+    /// move on the segment `(1 − t)K_old + tK_new` (`K_d` too; both ends
+    /// positive definite, so every point is); a potential of another kind
+    /// is switched whole when the tank can pay it. The other settings of
+    /// `controller` (singularity fallback, conditioning threshold,
+    /// null-space damping) apply at once. [`SafeController::new`]'s
+    /// stiffness scale `c` is kept: check a much stiffer law with `new` on
+    /// the arm first. Before the first step, or after
+    /// [`SafeController::reset`], the gains are taken whole. Allocates
+    /// nothing.
+    ///
+    /// ```
+    /// use gic::control::{Controller, Desired, Limits, Potential, SafeController};
+    /// use gic::robot::SerialArm;
+    /// use gic::nalgebra::{Matrix3, Matrix6, Vector6};
+    ///
+    /// let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+    /// let law = |k: f64| Controller::new(
+    ///     Potential::lie_group(Matrix3::identity() * k, Matrix3::identity() * 10.0),
+    ///     Matrix6::identity() * 40.0,
+    /// );
+    /// let mut safe = SafeController::new(law(100.0)?, Limits::ur5e(), 0.002, &arm)?;
+    /// let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+    /// let g = arm.forward_kinematics(&q);
+    /// let target = Desired::at_rest(gic::se3::Pose::new(*g.rotation(), g.translation() + gic::nalgebra::Vector3::new(0.0, 0.0, 0.01)));
+    /// safe.step(&arm, &q, &Vector6::zeros(), &target)?;
+    /// safe.set_controller(law(1000.0)?)?;
+    /// let step = safe.step(&arm, &q, &Vector6::zeros(), &target)?;
+    /// // 1 cm from the target: ½·900·0.01² = 0.045 J, paid at once.
+    /// assert!((step.change_energy - 0.045).abs() < 1e-3);
+    /// assert_eq!(step.stiffness, step.requested_stiffness);
+    /// assert!(!step.change_pending);
+    /// # Ok::<(), gic::control::ControlError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`ControlError::BadGain`] ([`Gain::Kd`](super::Gain::Kd)) if `K_d`
+    /// does not factor (never for a [`Controller::new`] one); the layer is
+    /// then unchanged.
+    pub fn set_controller(&mut self, controller: Controller) -> Result<(), ControlError> {
+        let Some(whole) = self.with_law(controller) else {
+            return Err(ControlError::BadGain {
+                gain: super::Gain::Kd,
+                defect: super::GainDefect::NotPositive {
+                    lambda_min: super::error::lambda_min(controller.kd()),
+                    semidefinite: false,
+                },
+            });
+        };
+        if self.tank.is_none() {
+            *self = whole;
+            self.gains = None;
+        } else {
+            self.gains = Some(change::GainChange {
+                from: self.controller,
+                to: controller,
+                t: 0.0,
+            });
+        }
+        Ok(())
+    }
+
+    /// The gains requested by the last [`SafeController::set_controller`]
+    /// (the applied ones, [`SafeController::controller`], once reached).
+    pub fn requested_controller(&self) -> &Controller {
+        match &self.gains {
+            Some(gc) => &gc.to,
+            None => &self.controller,
+        }
     }
 
     /// # Evaluation
@@ -773,7 +1027,28 @@ impl<const N: usize> SafeController<N> {
             Some((p, g)) => rate::Start::Sent(p, g),
             None => rate::Start::Initial(self.initial),
         };
-        let out = self.evaluate_with(arm, q, qd, desired, start, self.tank)?;
+        // Stage 0: the changes of target and gains the tank pays for.
+        Controller::check_inputs(q, qd, desired)?;
+        let plan = self.plan_change(arm, q, desired);
+        let applied = Desired {
+            pose: plan.target,
+            ..*desired
+        };
+        let layer = plan.layer.as_ref().unwrap_or(self);
+        let tank = plan.tank.or(self.tank);
+        let mut out = layer.evaluate_with(arm, q, qd, &applied, start, tank)?;
+        out.requested_target = desired.pose;
+        out.requested_stiffness = elastic::stiffness_bound(self.requested_controller().potential());
+        out.change_energy = plan.energy;
+        out.change_spill = plan.spill;
+        out.change_pending = plan.pending;
+        if let Some(l) = plan.layer {
+            let (previous, tank) = (self.previous, self.tank);
+            *self = l;
+            self.previous = previous;
+            self.tank = tank;
+        }
+        self.applied = Some((plan.target, desired.velocity));
         // The torque and the gravity the robot added to it, for the next
         // step's rate limit on the command sent.
         let added = match self.robot_gravity {
@@ -900,6 +1175,7 @@ impl<const N: usize> SafeController<N> {
             singularity_weight: law.sing_w,
             guard_torque: -passive.damping.guard,
             barrier_torque: passive.barrier_torque,
+            brake_torque: passive.damping.brake,
             sampled_rate: passive.damping.rate,
             e_v: k.e_v,
             f_g: tanked.f_applied,
@@ -913,6 +1189,13 @@ impl<const N: usize> SafeController<N> {
             tank_blended: tanked.alpha < 1.0,
             position_error: k.err.p_de.norm(),
             rotation_error: rotation_angle(&k.err.w),
+            target: desired.pose,
+            requested_target: desired.pose,
+            stiffness: self.stiffness,
+            requested_stiffness: self.stiffness,
+            change_energy: 0.0,
+            change_spill: 0.0,
+            change_pending: false,
         })
     }
 

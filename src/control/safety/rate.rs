@@ -18,7 +18,7 @@
 //! act. Outside the energy argument (flagged as `SafeStep::rate_limited`);
 //! the tank books the power of the torque sent. The governor plans for the
 //! rate (`super::brake`). Derivation: `proofs-notes/safety.md` §9 (what the
-//! tank books), §13 (the rate-aware brake). Tests:
+//! tank books), §15 (the rate-aware brake). Tests:
 //! `control_safety::first_command_respects_the_rate_limit`,
 //! `control_safety::total_on_finite_input` (random rate limits),
 //! `control_nullspace::safe_redundant_torque_is_total_and_within_limits`,
