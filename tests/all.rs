@@ -102,14 +102,20 @@ mod sim_posture;
 mod sim_rigid_body;
 #[path = "sim_safety.rs"]
 mod sim_safety;
+#[path = "sim_safety_change.rs"]
+mod sim_safety_change;
 #[path = "sim_safety_effective.rs"]
 mod sim_safety_effective;
 #[path = "sim_safety_faults.rs"]
 mod sim_safety_faults;
+#[path = "sim_safety_gravity.rs"]
+mod sim_safety_gravity;
 #[path = "sim_safety_panda.rs"]
 mod sim_safety_panda;
 #[path = "sim_settle.rs"]
 mod sim_settle;
+#[path = "sim_safety_rate.rs"]
+mod sim_safety_rate;
 #[path = "sim_stiffness.rs"]
 mod sim_stiffness;
 #[path = "sim_trajectory.rs"]

@@ -462,17 +462,6 @@ fn check_total(
 
 // ------------------------------------------------------------ 1 and 7: total
 
-/// The tank content `step` carries after `s`: `F + h·Ḟ` within `[−gap, reserve]`.
-fn stepper_tank(safe: &SafeController, s: &SafeStep) -> f64 {
-    let gap = s.tank - s.tank_content;
-    let next = s.tank_content + safe.period() * s.tank_rate;
-    if next.is_nan() {
-        s.tank_content
-    } else {
-        next.min(safe.tank_reserve()).max(-gap)
-    }
-}
-
 proptest! {
     #![proptest_config(crate::common::config(4000))]
 
@@ -502,10 +491,21 @@ proptest! {
         let hold = arm.gravity(&q);
         prop_assert_eq!(first, safe.evaluate(&arm, &q, &qd, &d, Some(&hold), None).unwrap());
         let second = stepper.step(&arm, &q, &qd, &d).unwrap();
-        prop_assert_eq!(
-            second,
-            safe.evaluate(&arm, &q, &qd, &d, Some(&first.tau), Some(stepper_tank(&safe, &first))).unwrap()
-        );
+        // The second step holds the target carried by V_d over one period
+        // (the first's at rest): a requested target that did not move is a
+        // change, paid from the tank (stage 0), then the same evaluation
+        // at the applied target with the paid tank.
+        if v == Vector6::zeros() {
+            prop_assert_eq!(second.change_energy, 0.0);
+            prop_assert_eq!(second.target, d.pose);
+        }
+        let applied = Desired { pose: second.target, ..d };
+        let mut expected = safe.evaluate(&arm, &q, &qd, &applied, Some(&first.tau), Some(second.tank_content)).unwrap();
+        expected.requested_target = d.pose;
+        expected.change_energy = second.change_energy;
+        expected.change_spill = second.change_spill;
+        expected.change_pending = second.change_pending;
+        prop_assert_eq!(second, expected);
     }
 }
 

@@ -41,6 +41,11 @@ fn sources() -> Vec<PathBuf> {
 /// containers, const bounds, outer fixed-loop indices and adapters.
 const ALLOWED: &[&str] = &[
     "N",
+    // The bisection of `safety::change` (a const).
+    "SHARE_STEPS",
+    // `safety::modal`'s unit test: six sorted rates (fixed arrays).
+    "full",
+    "after",
     // The column of `Lu6::eliminate::<K>`, a const generic like `N`.
     "K",
     "k",

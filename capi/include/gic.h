@@ -557,13 +557,18 @@ enum GicStatus gic_safe_set_initial_torque(struct GicSafe *safe,
 // first step again. Real-time safe.
 enum GicStatus gic_safe_reset(struct GicSafe *safe, struct GicError *err);
 
-// PROVISIONAL (until the library's run-time gain change lands, issue 23):
-// replaces the law (gains) by rebuilding the layer through the checked
-// constructor with the same limits, period, arm and settings; the torque
-// rate continues from the last commanded torque (`GIC_INITIAL_TORQUE_GIVEN`),
-// but the tank starts full again, so a stiffer law may add up to one
-// reserve of energy. Allocates nothing but runs the arm check (about
-// 2 ms): not for the real-time thread. On an error the layer is unchanged.
+// Changes the law (gains) at run time, between two steps, without a bump
+// (`SafeController::set_controller`, issue 23.2): the tank and the previous
+// torque are kept; the energy the new gains put into the storage at the
+// current state is paid from the tank, and what the tank cannot pay yet is
+// applied at the next steps as the damping refills it (the Rust
+// `SafeStep::stiffness` against `requested_stiffness` shows the progress;
+// `GicSafeStep` does not carry them yet). A law of
+// another kind (GIC-1 against GIC-2) is switched whole once the tank can
+// pay it. The arm check of `gic_safe_new` is not run again (its stiffness
+// scale is kept: check a much stiffer law with `gic_safe_new` first).
+// Real-time safe: no allocation, no lock. On an error the layer is
+// unchanged.
 enum GicStatus gic_safe_set_law(struct GicSafe *safe,
                                 const struct GicLaw *law,
                                 struct GicError *err);

@@ -15,8 +15,8 @@
 //! - **Panics**: every entry point runs under `std::panic::catch_unwind`;
 //!   a panic (a bug) comes back as `GIC_ERROR_PANIC`, never unwinds into C.
 //! - **Real time**: constructors, URDF loading, `*_clone`, `*_set_armature`
-//!   / `*_set_payload` and `gic_safe_set_law` allocate; the step, the plain
-//!   law, kinematics and dynamics, the setters of limits and the plant
+//!   / `*_set_payload` allocate; the step, the plain law, `gic_safe_set_law`
+//!   (a run-time gain change), kinematics and dynamics, the setters of limits and the plant
 //!   step allocate nothing and take no lock (checked from C by a
 //!   malloc-counting test, `capi/tests/malloc_count.c`).
 //! - **Joint counts** 6 and 7 at run time: each handle holds an enum over

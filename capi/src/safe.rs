@@ -381,13 +381,18 @@ pub unsafe extern "C" fn gic_safe_reset(safe: *mut GicSafe, err: *mut GicError) 
     })
 }
 
-/// PROVISIONAL (until the library's run-time gain change lands, issue 23):
-/// replaces the law (gains) by rebuilding the layer through the checked
-/// constructor with the same limits, period, arm and settings; the torque
-/// rate continues from the last commanded torque (`GIC_INITIAL_TORQUE_GIVEN`),
-/// but the tank starts full again, so a stiffer law may add up to one
-/// reserve of energy. Allocates nothing but runs the arm check (about
-/// 2 ms): not for the real-time thread. On an error the layer is unchanged.
+/// Changes the law (gains) at run time, between two steps, without a bump
+/// (`SafeController::set_controller`, issue 23.2): the tank and the previous
+/// torque are kept; the energy the new gains put into the storage at the
+/// current state is paid from the tank, and what the tank cannot pay yet is
+/// applied at the next steps as the damping refills it (the Rust
+/// `SafeStep::stiffness` against `requested_stiffness` shows the progress;
+/// `GicSafeStep` does not carry them yet). A law of
+/// another kind (GIC-1 against GIC-2) is switched whole once the tank can
+/// pay it. The arm check of `gic_safe_new` is not run again (its stiffness
+/// scale is kept: check a much stiffer law with `gic_safe_new` first).
+/// Real-time safe: no allocation, no lock. On an error the layer is
+/// unchanged.
 #[no_mangle]
 pub unsafe extern "C" fn gic_safe_set_law(
     safe: *mut GicSafe,
@@ -397,16 +402,7 @@ pub unsafe extern "C" fn gic_safe_set_law(
     guard(err, || {
         // SAFETY: `safe` NULL or live and unaliased; `law` NULL or live.
         let (safe, law) = unsafe { (ptr::handle_mut(safe, "safe")?, ptr::handle(law, "law")?) };
-        let limits = dispatch!(&safe.inner, SafeN, s, N => LimitsN::from(*s.limits()));
-        let period = dispatch!(&safe.inner, SafeN, s, N => s.period());
-        safe.inner = build(
-            law,
-            &limits,
-            period,
-            &safe.arm,
-            &safe.settings,
-            safe.last_tau.as_ref(),
-        )?;
+        dispatch!(&mut safe.inner, SafeN, s, N => s.set_controller(law.inner))?;
         Ok(())
     })
 }

@@ -11,7 +11,7 @@
 
 use core::cmp::Ordering;
 
-use nalgebra::{Matrix6, SMatrix, SVector, Vector6};
+use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector6};
 
 use super::error::{
     lambda_min, non_finite, symmetrised, ControlError, ControlInput, Gain, GainDefect,
@@ -359,6 +359,40 @@ impl Controller {
     /// The (symmetrised) damping `K_d`.
     pub fn kd(&self) -> &Matrix6<f64> {
         &self.kd
+    }
+
+    /// The controller on the segment from `self` to `to` at `t ∈ [0, 1]`:
+    /// every stiffness and `K_d` `(1 − t)·self + t·to` (symmetric positive
+    /// definite as both ends are; the potentials are linear in their gains,
+    /// so its `P` is `(1 − t)P_self + tP_to`), the other settings `to`'s.
+    /// `None` when the two potentials are of different kinds. `t = 1` gives
+    /// `to` bit for bit.
+    pub(crate) fn blend(&self, to: &Controller, t: f64) -> Option<Controller> {
+        if t >= 1.0 {
+            return Some(*to);
+        }
+        let mix3 = |a: &Matrix3<f64>, b: &Matrix3<f64>| a * (1.0 - t) + b * t;
+        let mix6 = |a: &Matrix6<f64>, b: &Matrix6<f64>| a * (1.0 - t) + b * t;
+        let potential = match (self.potential, to.potential) {
+            (Potential::LieGroup { kp: a, kr: b }, Potential::LieGroup { kp: c, kr: d }) => {
+                Potential::LieGroup {
+                    kp: mix3(&a, &c),
+                    kr: mix3(&b, &d),
+                }
+            }
+            (Potential::LieAlgebra { k_xi: a }, Potential::LieAlgebra { k_xi: b }) => {
+                Potential::LieAlgebra { k_xi: mix6(&a, &b) }
+            }
+            (Potential::LieAlgebraExact { k_xi: a }, Potential::LieAlgebraExact { k_xi: b }) => {
+                Potential::LieAlgebraExact { k_xi: mix6(&a, &b) }
+            }
+            _ => return None,
+        };
+        Some(Controller {
+            potential,
+            kd: mix6(&self.kd, &to.kd),
+            ..*to
+        })
     }
 
     /// `P(g, g_d)` of this controller's potential.

@@ -73,6 +73,8 @@ pub(super) struct LawTerms<const N: usize> {
     pub id: SVector<f64, N>,
     /// `G(q)` (N·m).
     pub gravity: SVector<f64, N>,
+    /// `G_arm(q)`, without the payload (N·m): `gravity` without one.
+    pub arm_gravity: SVector<f64, N>,
     /// The feed-forward wrench `F_ff` (body frame; N, N·m), if one is set.
     pub wrench: Option<Vector6<f64>>,
 }
@@ -195,6 +197,10 @@ impl<const N: usize> SafeController<N> {
         }
         let id = arm.inverse_dynamics_ref_at(trig, qd, &qd_r, &qdd_r);
         let gravity = arm.gravity_at(trig);
+        let arm_gravity = match arm.payload() {
+            Some(_) => arm.arm_gravity_at(trig),
+            None => gravity,
+        };
         LawTerms {
             el,
             f_law,
@@ -208,6 +214,7 @@ impl<const N: usize> SafeController<N> {
             qd_r_drift,
             id,
             gravity,
+            arm_gravity,
             wrench: desired.has_wrench().then_some(desired.wrench),
         }
     }

@@ -3,10 +3,12 @@
 //! it) and its stage files (each an `impl` block on it), so that no stage
 //! imports the file that imports it.
 
-use nalgebra::SVector;
+use nalgebra::{SVector, Vector6};
 
 use super::limits::Limits;
+use super::robot_gravity::RobotGravity;
 use super::{elastic, force_cap, sampled};
+use crate::lie::se3::Pose;
 use crate::control::law::Controller;
 use crate::control::redundant::Posture;
 
@@ -56,8 +58,8 @@ pub enum InitialTorque<const N: usize = 6> {
     /// Zero: an interface that applies the command as sent, starting from
     /// nothing (a gravity-free plant).
     Zero,
-    /// The robot's present command (N·m, full torque); a non-finite entry
-    /// starts that joint from 0.
+    /// The robot's present torque (N·m, full torque, gravity included); a
+    /// non-finite entry starts that joint's command sent from 0.
     Given(SVector<f64, N>),
 }
 
@@ -105,10 +107,12 @@ pub struct SafeController<const N: usize = 6> {
     pub(super) blend_on: f64,
     pub(super) reserve: f64,
     pub(super) initial: InitialTorque<N>,
+    pub(super) robot_gravity: RobotGravity,
     pub(super) posture: Option<Posture<N>>,
     /// A bound on `λ_max(D_n)` of the posture (N·m·s/rad).
     pub(super) posture_damping: f64,
-    pub(super) previous: Option<SVector<f64, N>>,
+    /// The previous torque and the gravity the robot added to it (N·m).
+    pub(super) previous: Option<(SVector<f64, N>, SVector<f64, N>)>,
     /// The tank's content `F` (J); `None` before the first step.
     pub(super) tank: Option<f64>,
     /// The force cap (`with_max_wrench`).
@@ -117,4 +121,21 @@ pub struct SafeController<const N: usize = 6> {
     pub(super) modal: bool,
     /// `E_max` (J) of the impact brake (`with_impact_energy`).
     pub(super) impact_energy: Option<f64>,
+    /// The passive fallback's elastic bound (N, N·m; `with_elastic_bound`),
+    /// kept to rebuild the saturation when the gains change.
+    pub(super) elastic_bound: f64,
+    /// A change of gains under way (`set_controller`).
+    pub(super) gains: Option<GainChange>,
+    /// The target applied at the previous step and its desired velocity.
+    pub(super) applied: Option<(Pose, Vector6<f64>)>,
+}
+
+/// A change of gains under way (`SafeController::set_controller`, stage 0
+/// in `change.rs`): the applied gains are `from` blended toward `to` at
+/// `t ∈ [0, 1)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct GainChange {
+    pub from: Controller,
+    pub to: Controller,
+    pub t: f64,
 }

@@ -19,9 +19,9 @@
 //! |---|---|---|---|
 //! | 1. law's terms | `law_terms` (`law_terms`) | §1, §2, §6 | `control_safety::transparent_in_the_interior`, `elastic_wrench_is_the_gradient` |
 //! | 2. passive joint terms | `passive_terms` (`passive`; `speed`, `barrier`, `sampled`) | §4, §6, §7, §8 | `control_safety::speed_guard_is_passive_and_monotone`, `total_on_finite_input` (claim 7) |
-//! | 3. governor and limits | `main_torque` (`governor`) | §1, §8 | `control_safety::total_on_finite_input`, `sim_safety::joint_speeds_stay_within_1_2x_the_limit` |
+//! | 3. governor and limits | `main_torque` (`governor`; `brake` with a rate limit) | §1, §8, §15 | `control_safety::total_on_finite_input`, `sim_safety::joint_speeds_stay_within_1_2x_the_limit`, `sim_safety_rate::vendor_envelope_holds_with_a_torque_rate_limit` |
 //! | 4. tank | `tank_stage`, `Tanked::book` (`tank`; `saturation`, `elastic`) | §2, §3, §9 | `sim_safety::storage_identity_with_the_layer_active` |
-//! | 5. rate limit | `rate_stage` (`rate`) | §9 | `control_safety::first_command_respects_the_rate_limit`, `total_on_finite_input` |
+//! | 5. rate limit on the command sent | `rate_stage` (`rate`) | §9, §15 | `control_safety::first_command_respects_the_rate_limit`, `total_on_finite_input`, `sim_safety_rate::vendor_envelope_holds_with_a_torque_rate_limit` |
 //!
 //! 1. **The plain law's terms**: the elastic wrench `f_G` (times the
 //!    constant stiffness scale `c`, 1 by default), the feed-forward with its
@@ -49,8 +49,11 @@
 //!    damping and feed-forward scaled into the limits), which never draws on
 //!    it ([`SafeStep::tank_weight`]).
 //! 5. **Torque rate** (optional, [`Limits::with_torque_rate`]): the change
-//!    from the previous step (from the [`InitialTorque`] at the first) is
-//!    bounded, then the torque limits re-applied.
+//!    of the command sent ([`SafeStep::command`] of the [`RobotGravity`],
+//!    `τ − G` by default, libfranka's `τ_d`) from the previous step (from
+//!    the [`InitialTorque`] at the first) is bounded, then the torque limits
+//!    re-applied. The governor of stage 3 plans its brake for the rate
+//!    (`proofs-notes/safety.md` §15).
 //!
 //! **Energy.** Under continuous control, `V + F` (F the tank's content,
 //! [`SafeStep::storage`]) changes only by what the tank spills at its top
@@ -84,6 +87,8 @@
 //! ```
 
 mod barrier;
+mod brake;
+mod change;
 mod elastic;
 mod force_cap;
 mod governor;
@@ -94,6 +99,7 @@ mod limits;
 mod modal;
 mod passive;
 mod rate;
+mod robot_gravity;
 mod sampled;
 mod saturation;
 mod singularity;
@@ -110,10 +116,12 @@ use crate::lie::se3::{self, Pose};
 use crate::robot::SerialArm;
 
 pub use barrier::{BARRIER_SHARE, BARRIER_WIDTH};
+pub use brake::RATE_BRAKE_INERTIA_SHARE;
 pub use governor::{GOVERNOR_GAIN, GOVERNOR_RANGE_MARGIN};
 pub use impact::{IMPACT_BRAKE_SHARE, ISO_TS_15066_HAND_ENERGY};
 pub use limits::Limits;
 pub use modal::MODAL_TARGET_SHARE;
+pub use robot_gravity::RobotGravity;
 pub use sampled::sampled_stability_limit;
 pub use singularity::{conditioning, DEFAULT_BLEND_OFF, DEFAULT_BLEND_ON};
 pub use speed::SPEED_GUARD_ONSET;
@@ -131,8 +139,11 @@ pub use layer::{
 pub struct SafeStep<const N: usize = 6> {
     /// The full joint torque `τ` (N·m), `|τᵢ| ≤ limitᵢ`.
     pub tau: SVector<f64, N>,
-    /// The model's gravity torque `G(q)` (N·m).
+    /// The model's gravity torque `G(q)` (N·m), payload included.
     pub gravity: SVector<f64, N>,
+    /// The gravity torque of the arm alone, without the model's payload
+    /// (N·m; [`SerialArm::arm_gravity`]): `gravity` when there is none.
+    pub arm_gravity: SVector<f64, N>,
     /// Weight of the feed-forward `M q̈_r + C q̇_r`: 1 nominal, 0 the passive
     /// law. Includes the singularity blend and the reference-speed fade.
     pub feedforward_weight: f64,
@@ -150,7 +161,10 @@ pub struct SafeStep<const N: usize = 6> {
     /// moving target does work on `cΦ` that no torque refuses; the content
     /// is held at `−c(P − Φ)`). Outside the energy argument.
     pub clamped: bool,
-    /// Whether the torque-rate limit acted.
+    /// Whether the torque-rate limit acted. It bounds the change of the
+    /// command sent, [`SafeStep::command`] of the controller's
+    /// [`RobotGravity`] (`τ − G` by default, libfranka's `τ_d`), from one
+    /// [`SafeController::step`] to the next.
     pub rate_limited: bool,
     /// The weight `α ∈ [0, 1]` of the main torque (stages 1–3) against the
     /// passive law: 1 unless the tank is low.
@@ -213,13 +227,64 @@ pub struct SafeStep<const N: usize = 6> {
     /// damping, `proofs-notes/safety.md` §4); [`SafeController::new`] fixes
     /// `c` so that it stays ≥ 2.
     pub stiffness_margin: f64,
+    /// What to log, one flag per stage that acted at this step (issue 23.4;
+    /// [`SafeStep::governed`] and [`SafeStep::rate_limited`] are the
+    /// governor's and the rate limit's):
+    /// the joint-range barrier (`barrier_torque ≠ 0`).
+    pub barrier_acted: bool,
+    /// The joint-speed guard (`guard_torque ≠ 0`).
+    pub guard_acted: bool,
+    /// The singularity blend (`singularity_weight < 1`: the feed-forward
+    /// faded near a singularity).
+    pub singularity_blended: bool,
+    /// The tank's blend toward the passive law (`tank_weight < 1`).
+    pub tank_blended: bool,
+    /// The position error `‖p − p_d‖` (m) of the controlled frame to the
+    /// applied target ([`SafeStep::target`]).
+    pub position_error: f64,
+    /// The rotation error `θ ∈ [0, π]` (rad), the angle of `R_dᵀR`.
+    pub rotation_error: f64,
+    /// The target applied at this step, `g_d` of the law (and of the pose
+    /// errors): the requested one unless [`SafeController::step`] is still
+    /// paying a change toward it ([`SafeController::set_controller`]).
+    pub target: Pose,
+    /// The target requested at this step (`desired.pose`).
+    pub requested_target: Pose,
+    /// The applied stiffness `κ` (N/m; GIC-1: `max(λ_max K_p, 2λ_max
+    /// K_R)`, GIC-2: `λ_max K_ξ`; the stiffest direction).
+    pub stiffness: f64,
+    /// `κ` of the gains requested by [`SafeController::set_controller`].
+    pub requested_stiffness: f64,
+    /// The energy (J) the change of target or gains put into the storage at
+    /// this step, paid from the tank (negative: released into it).
+    pub change_energy: f64,
+    /// What a released change could not put into the full tank (J, ≥ 0):
+    /// `V + F` drops by it.
+    pub change_spill: f64,
+    /// Whether the applied target or gains still differ from the requested
+    /// ones (the tank could not pay the whole change yet).
+    pub change_pending: bool,
 }
 
 impl<const N: usize> SafeStep<N> {
-    /// `τ − G(q)`: the command for a robot that compensates gravity itself,
-    /// such as UR's `direct_torque` interface or libfranka (REFERENCE §7).
+    /// `τ − G(q)`: the command for a robot that compensates the gravity of
+    /// its links and of the model's payload itself, such as UR's
+    /// `direct_torque` interface with the payload set on the pendant, or
+    /// libfranka told the load with `setLoad` (REFERENCE §7). The same as
+    /// [`SafeStep::command`]`(`[`RobotGravity::ArmAndPayload`]`)`.
     pub fn gravity_compensated(&self) -> SVector<f64, N> {
         self.tau - self.gravity
+    }
+
+    /// The command for a robot that adds `robot` gravity itself (N·m):
+    /// `τ − G_arm(q)` ([`RobotGravity::Arm`]), `τ − G(q)`
+    /// ([`RobotGravity::ArmAndPayload`]) or `τ` ([`RobotGravity::None`]).
+    pub fn command(&self, robot: RobotGravity) -> SVector<f64, N> {
+        match robot {
+            RobotGravity::Arm => self.tau - self.arm_gravity,
+            RobotGravity::ArmAndPayload => self.tau - self.gravity,
+            RobotGravity::None => self.tau,
+        }
     }
 
     /// Whether no limit, blend, guard, barrier or damping adjustment acted:
@@ -233,6 +298,20 @@ impl<const N: usize> SafeStep<N> {
             && self.barrier_torque == SVector::<f64, N>::zeros()
             && self.brake_torque == SVector::<f64, N>::zeros()
     }
+}
+
+/// The angle `θ ∈ [0, π]` (rad) of `R_de = I + W`: `atan2(sin θ, cos θ)`
+/// with `sin θ = ½‖(W − Wᵀ)^∨‖`, `cos θ = (tr W + 2)/2`, accurate near 0
+/// and near π alike.
+fn rotation_angle(w: &nalgebra::Matrix3<f64>) -> f64 {
+    let axial = nalgebra::Vector3::new(
+        w[(2, 1)] - w[(1, 2)],
+        w[(0, 2)] - w[(2, 0)],
+        w[(1, 0)] - w[(0, 1)],
+    );
+    let sin = 0.5 * axial.norm();
+    let cos = 0.5 * (w.trace() + 2.0);
+    libm::atan2(sin, cos)
 }
 
 /// Rejects `N < 6` at compile time.
@@ -400,6 +479,7 @@ impl<const N: usize> SafeController<N> {
             blend_on: DEFAULT_BLEND_ON,
             reserve: DEFAULT_TANK_RESERVE,
             initial: InitialTorque::Gravity,
+            robot_gravity: RobotGravity::ArmAndPayload,
             posture: None,
             posture_damping: 0.0,
             previous: None,
@@ -407,6 +487,9 @@ impl<const N: usize> SafeController<N> {
             cap: None,
             modal: false,
             impact_energy: None,
+            elastic_bound: bound,
+            gains: None,
+            applied: None,
         })
     }
 
@@ -498,6 +581,7 @@ impl<const N: usize> SafeController<N> {
             return Err(bad(LimitField::Saturation, bound));
         }
         self.saturation = elastic::Saturation::for_bound(self.controller.potential(), bound);
+        self.elastic_bound = bound;
         if let Some(cap) = &self.cap {
             self.saturation = self.saturation.tighter(&cap.saturation);
         }
@@ -657,6 +741,15 @@ impl<const N: usize> SafeController<N> {
         self
     }
 
+    /// Which gravity the robot adds to the command (default
+    /// [`RobotGravity::ArmAndPayload`]): the torque-rate limit bounds the
+    /// change of [`SafeStep::command`] of it between two
+    /// [`SafeController::step`]s, as the robot sees it.
+    pub fn with_robot_gravity(mut self, robot: RobotGravity) -> Self {
+        self.robot_gravity = robot;
+        self
+    }
+
     /// A null-space posture task for `N > 6` (ignored for `N = 6`): `τ₀ =
     /// −K_n(q − q_n) − D_n q̇` projected by `I − J_bᵀJ̄ᵀ`, whose `D_n`
     /// replaces the controller's null-space damping; its energy
@@ -676,6 +769,11 @@ impl<const N: usize> SafeController<N> {
     /// The wrapped controller.
     pub fn controller(&self) -> &Controller {
         &self.controller
+    }
+
+    /// Which gravity the robot adds ([`SafeController::with_robot_gravity`]).
+    pub fn robot_gravity(&self) -> RobotGravity {
+        self.robot_gravity
     }
 
     /// The limits.
@@ -715,6 +813,93 @@ impl<const N: usize> SafeController<N> {
     pub fn reset(&mut self) {
         self.previous = None;
         self.tank = None;
+        self.applied = None;
+        // A full tank again: pending gains are taken whole.
+        if let Some(gc) = self.gains.take() {
+            if let Some(s) = self.with_law(gc.to) {
+                *self = s;
+            }
+        }
+    }
+
+    /// Change the gains at run time (issue 23.2): from the next
+    /// [`SafeController::step`], the applied stiffness and damping move
+    /// from the present ones toward `controller`'s, keeping the tank and the
+    /// previous torque (no restart, no bump). The energy the change injects
+    /// at the current state, `c·(P_new − P_old)`, is paid from the tank; what
+    /// the tank cannot pay yet is applied at the following steps as the
+    /// damping refills it (module `change`, `proofs-notes/safety.md` §16):
+    /// [`SafeStep::stiffness`] and [`SafeStep::requested_stiffness`] show
+    /// the progress, [`SafeStep::change_pending`] that it is not done.
+    /// Softer gains are applied at once (they release energy). The gains
+    /// move on the segment `(1 − t)K_old + tK_new` (`K_d` too; both ends
+    /// positive definite, so every point is); a potential of another kind
+    /// is switched whole when the tank can pay it. The other settings of
+    /// `controller` (singularity fallback, conditioning threshold,
+    /// null-space damping) apply at once. [`SafeController::new`]'s
+    /// stiffness scale `c` is kept: check a much stiffer law with `new` on
+    /// the arm first. Before the first step, or after
+    /// [`SafeController::reset`], the gains are taken whole. Allocates
+    /// nothing.
+    ///
+    /// ```
+    /// use gic::control::{Controller, Desired, Limits, Potential, SafeController};
+    /// use gic::robot::SerialArm;
+    /// use gic::nalgebra::{Matrix3, Matrix6, Vector6};
+    ///
+    /// let arm = SerialArm::ur5e().with_armature(&Vector6::repeat(0.1));
+    /// let law = |k: f64| Controller::new(
+    ///     Potential::lie_group(Matrix3::identity() * k, Matrix3::identity() * 10.0),
+    ///     Matrix6::identity() * 40.0,
+    /// );
+    /// let mut safe = SafeController::new(law(100.0)?, Limits::ur5e(), 0.002, &arm)?;
+    /// let q = Vector6::new(0.2, -0.5, 0.4, 0.6, -0.5, 0.2);
+    /// let g = arm.forward_kinematics(&q);
+    /// let target = Desired::at_rest(gic::se3::Pose::new(*g.rotation(), g.translation() + gic::nalgebra::Vector3::new(0.0, 0.0, 0.01)));
+    /// safe.step(&arm, &q, &Vector6::zeros(), &target)?;
+    /// safe.set_controller(law(1000.0)?)?;
+    /// let step = safe.step(&arm, &q, &Vector6::zeros(), &target)?;
+    /// // 1 cm from the target: ½·900·0.01² = 0.045 J, paid at once.
+    /// assert!((step.change_energy - 0.045).abs() < 1e-3);
+    /// assert_eq!(step.stiffness, step.requested_stiffness);
+    /// assert!(!step.change_pending);
+    /// # Ok::<(), gic::control::ControlError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`ControlError::BadGain`] ([`Gain::Kd`](super::Gain::Kd)) if `K_d`
+    /// does not factor (never for a [`Controller::new`] one); the layer is
+    /// then unchanged.
+    pub fn set_controller(&mut self, controller: Controller) -> Result<(), ControlError> {
+        let Some(whole) = self.with_law(controller) else {
+            return Err(ControlError::BadGain {
+                gain: super::Gain::Kd,
+                defect: super::GainDefect::NotPositive {
+                    lambda_min: super::error::lambda_min(controller.kd()),
+                    semidefinite: false,
+                },
+            });
+        };
+        if self.tank.is_none() {
+            *self = whole;
+            self.gains = None;
+        } else {
+            self.gains = Some(layer::GainChange {
+                from: self.controller,
+                to: controller,
+                t: 0.0,
+            });
+        }
+        Ok(())
+    }
+
+    /// The gains requested by the last [`SafeController::set_controller`]
+    /// (the applied ones, [`SafeController::controller`], once reached).
+    pub fn requested_controller(&self) -> &Controller {
+        match &self.gains {
+            Some(gc) => &gc.to,
+            None => &self.controller,
+        }
     }
 
     /// # Evaluation
@@ -732,15 +917,40 @@ impl<const N: usize> SafeController<N> {
         qd: &SVector<f64, N>,
         desired: &Desired,
     ) -> Result<SafeStep<N>, ControlError> {
-        let previous = match (self.previous, self.initial) {
-            (Some(p), _) => Some(p),
-            (None, InitialTorque::Given(t)) => Some(t),
-            (None, InitialTorque::Zero) => Some(SVector::zeros()),
-            // Filled in by `evaluate` from G(q).
-            (None, InitialTorque::Gravity) => None,
+        let start = match &self.previous {
+            Some((p, g)) => rate::Start::Sent(p, g),
+            None => rate::Start::Initial(self.initial),
         };
-        let out = self.evaluate_with(arm, q, qd, desired, previous.as_ref(), self.tank, true)?;
-        self.previous = Some(out.tau);
+        // Stage 0: the changes of target and gains the tank pays for.
+        Controller::check_inputs(q, qd, desired)?;
+        let plan = self.plan_change(arm, q, desired);
+        let applied = Desired {
+            pose: plan.target,
+            ..*desired
+        };
+        let layer = plan.layer.as_ref().unwrap_or(self);
+        let tank = plan.tank.or(self.tank);
+        let mut out = layer.evaluate_with(arm, q, qd, &applied, start, tank)?;
+        out.requested_target = desired.pose;
+        out.requested_stiffness = elastic::stiffness_bound(self.requested_controller().potential());
+        out.change_energy = plan.energy;
+        out.change_spill = plan.spill;
+        out.change_pending = plan.pending;
+        if let Some(l) = plan.layer {
+            let (previous, tank) = (self.previous, self.tank);
+            *self = l;
+            self.previous = previous;
+            self.tank = tank;
+        }
+        self.applied = Some((plan.target, desired.velocity));
+        // The torque and the gravity the robot added to it, for the next
+        // step's rate limit on the command sent.
+        let added = match self.robot_gravity {
+            RobotGravity::ArmAndPayload => out.gravity,
+            RobotGravity::Arm => out.arm_gravity,
+            RobotGravity::None => SVector::zeros(),
+        };
+        self.previous = Some((out.tau, added));
         self.tank = Some(self.next_tank(&out));
         Ok(out)
     }
@@ -758,9 +968,11 @@ impl<const N: usize> SafeController<N> {
         }
     }
 
-    /// The step without state: `previous` is the torque commanded one period
-    /// earlier (for the torque-rate limit; `None`: from the
-    /// [`InitialTorque`] if it is `Gravity`, else no rate limit), `tank` the
+    /// The step without state: `previous` is the full torque commanded one
+    /// period earlier (for the torque-rate limit, which then bounds the
+    /// change of `τ`: without the previous `q` the change of `τ − G` is not
+    /// known; [`Self::step`] carries the command sent and bounds its change;
+    /// `None`: no rate limit), `tank` the
     /// tank's content `F` (J) carried from the previous step (`None`: a full
     /// tank, the reserve). Allocates nothing.
     ///
@@ -785,15 +997,18 @@ impl<const N: usize> SafeController<N> {
         previous: Option<&SVector<f64, N>>,
         tank: Option<f64>,
     ) -> Result<SafeStep<N>, ControlError> {
-        self.evaluate_with(arm, q, qd, desired, previous, tank, false)
+        let start = match previous {
+            Some(p) => rate::Start::Torque(p),
+            None => rate::Start::Free,
+        };
+        self.evaluate_with(arm, q, qd, desired, start, tank)
     }
 
-    /// [`Self::evaluate`]; `first` says that a missing `previous` is the
-    /// first step of [`Self::step`], whose rate limit starts from `G(q)`
-    /// under [`InitialTorque::Gravity`].
+    /// [`Self::evaluate`]; `start` is where the rate limit starts from
+    /// (the previous full torque for `evaluate`, the previous command sent
+    /// or the initial torque for [`Self::step`]).
     // Inlined into `step` and `evaluate`: returning the 0.5 kB `SafeStep`
     // through another frame costs copies.
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn evaluate_with(
         &self,
@@ -801,9 +1016,8 @@ impl<const N: usize> SafeController<N> {
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         desired: &Desired,
-        previous: Option<&SVector<f64, N>>,
+        start: rate::Start<'_, N>,
         tank: Option<f64>,
-        first: bool,
     ) -> Result<SafeStep<N>, ControlError> {
         Controller::check_inputs(q, qd, desired)?;
         // The model at q (kinematics, M, its Cholesky, N > 6: J̄) and the errors.
@@ -831,12 +1045,13 @@ impl<const N: usize> SafeController<N> {
         let passive = self.passive_terms(q, qd, &model, &law);
         let main = self.main_torque(q, qd, &model, &law, &passive);
         let tanked = self.tank_stage(q, qd, tank, &model, &law, &passive, &main);
-        let (tau, rate_limited) = self.rate_stage(&tanked.tau, previous, first, &law.gravity);
+        let (tau, rate_limited) = self.rate_stage(&tanked.tau, start, &law);
         let booked = tanked.book(&tau, self.reserve);
         let clamped = tanked.clamped || booked.overdrawn;
         Ok(SafeStep {
             tau,
             gravity: law.gravity,
+            arm_gravity: law.arm_gravity,
             feedforward_weight: law.w,
             damping_scale: passive.damping.s,
             saturated: main.governed.acted || tanked.alpha < 1.0 || rate_limited || clamped,
@@ -862,6 +1077,19 @@ impl<const N: usize> SafeController<N> {
             dissipation: booked.spill,
             stiffness_margin: passive.damping.s * self.kd_min
                 / (self.stiffness_scale * self.stiffness * 0.5 * self.period),
+            barrier_acted: passive.barrier_torque != SVector::<f64, N>::zeros(),
+            guard_acted: passive.damping.guard != SVector::<f64, N>::zeros(),
+            singularity_blended: law.sing_w < 1.0,
+            tank_blended: tanked.alpha < 1.0,
+            position_error: k.err.p_de.norm(),
+            rotation_error: rotation_angle(&k.err.w),
+            target: desired.pose,
+            requested_target: desired.pose,
+            stiffness: self.stiffness,
+            requested_stiffness: self.stiffness,
+            change_energy: 0.0,
+            change_spill: 0.0,
+            change_pending: false,
         })
     }
 
