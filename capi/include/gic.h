@@ -26,12 +26,12 @@
  *
  * Real time: these may allocate and are for set-up, not the real-time thread:
  * every constructor (gic_*_ur5e, gic_*_new*, gic_arm_from_urdf*,
- * gic_limits_from_arm), gic_*_clone, gic_arm_set_armature, gic_arm_set_payload,
- * gic_safe_set_law (which also runs the ~2 ms arm check). Everything else
- * allocates nothing and takes no lock, and may run on the real-time thread:
- * gic_safe_step, gic_law_torque, gic_arm_forward_kinematics / _body_jacobian /
- * _mass_matrix / _gravity, gic_target_*, the gic_limits_set_* / gic_safe_set_*
- * setters but gic_safe_set_law, gic_safe_reset, gic_plant_step.
+ * gic_limits_from_arm), gic_*_clone, gic_arm_set_armature, gic_arm_set_payload.
+ * Everything else allocates nothing and takes no lock, and may run on the
+ * real-time thread: gic_safe_step, gic_law_torque, gic_arm_forward_kinematics /
+ * _body_jacobian / _mass_matrix / _gravity, gic_target_*, the gic_limits_set_* /
+ * gic_safe_set_* setters (gic_safe_set_law included), gic_safe_reset,
+ * gic_plant_step.
  *
  * Pointers: every pointer argument is NULL (refused with
  * GIC_ERROR_NULL_POINTER unless documented optional) or valid for the stated

@@ -67,7 +67,7 @@ int main(int argc, char **argv) {
     if (argc != 2) return 2;
     GicError err;
     GicArm *arm = NULL, *panda = NULL;
-    GicLaw *law = NULL;
+    GicLaw *law = NULL, *soft = NULL;
     GicLimits *limits = NULL, *panda_limits = NULL;
     GicSafe *safe = NULL, *safe7 = NULL;
     GicPlant *plant = NULL;
@@ -83,6 +83,7 @@ int main(int argc, char **argv) {
     OK(gic_arm_from_urdf_file(argv[1], "panda_link0", "panda_link8", &panda, &err));
     OK(gic_arm_set_armature(panda, armature, 7, &err));
     OK(gic_law_new_isotropic(GIC_LAW_GIC1, 100, 100, 50, &law, &err));
+    OK(gic_law_new_isotropic(GIC_LAW_GIC1, 50, 50, 35, &soft, &err));
     OK(gic_limits_ur5e(&limits, &err));
     OK(gic_limits_from_arm(panda, &panda_limits, &err));
     OK(gic_limits_set_torque_rate(panda_limits, rate, 7, &err));
@@ -117,6 +118,10 @@ int main(int argc, char **argv) {
         OK(gic_arm_forward_kinematics(panda, q7, 7, pose, &err));
         OK(gic_target_from_pose(pose, v, NULL, &target7, &err));
         OK(gic_plant_step(plant, s.command, 6, 0.001, &err));
+        /* Run-time gain changes (set_controller) belong to the real-time path too. */
+        if (i % 500 == 250) {
+            OK(gic_safe_set_law(safe, (i / 500) % 2 ? law : soft, &err));
+        }
         steps += 2;
         /* Refused calls write their message into err, allocating nothing. */
         double bad = q[2];
@@ -134,6 +139,7 @@ int main(int argc, char **argv) {
     gic_limits_free(limits);
     gic_limits_free(panda_limits);
     gic_law_free(law);
+    gic_law_free(soft);
     gic_arm_free(arm);
     gic_arm_free(panda);
     printf("malloc_count: set-up %ld allocations; %d safe steps (6 and 7 joints) with the other real-time calls "
