@@ -112,10 +112,10 @@ mod sim_safety_faults;
 mod sim_safety_gravity;
 #[path = "sim_safety_panda.rs"]
 mod sim_safety_panda;
-#[path = "sim_settle.rs"]
-mod sim_settle;
 #[path = "sim_safety_rate.rs"]
 mod sim_safety_rate;
+#[path = "sim_settle.rs"]
+mod sim_settle;
 #[path = "sim_stiffness.rs"]
 mod sim_stiffness;
 #[path = "sim_trajectory.rs"]

@@ -690,7 +690,11 @@ fn storage_identity_with_the_cap_the_wrench_and_the_brake() {
             println!("cap+wrench+brake {name} {case}: (V+F)(0) {v0:.3e} J, penetration {pen:.2e} m, relative residual {e:.2e}, unflagged moves {:.2e}, flagged at {n_flagged} samples (moves {across:.3e} J), min(∫FᵀV + (V+F)(0)) {margin:.3e} J", unflagged / scale);
             assert!(pen > 0.0, "{name} {case}: no contact");
             assert!(margin >= 0.0, "{name} {case}: {margin:e}");
-            assert!(unflagged <= 1e-9 * scale, "{name} {case}: {:e}", unflagged / scale);
+            assert!(
+                unflagged <= 1e-9 * scale,
+                "{name} {case}: {:e}",
+                unflagged / scale
+            );
             match case {
                 "regulation" => {
                     assert_eq!(n_flagged, 0, "{name} {case}");

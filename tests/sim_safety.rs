@@ -173,8 +173,15 @@ fn storage_identity_in_tracking_while_the_weight_moves() {
     };
     for (name, c) in paper::controllers().unwrap() {
         let layer = SafeController::new(c, Limits::ur5e(), paper::CONTROL_PERIOD, &arm).unwrap();
-        let rec = simulate_arm(&arm, &layer, &tracking, &paper::q0(), &Vector6::zeros(), &tight)
-            .unwrap();
+        let rec = simulate_arm(
+            &arm,
+            &layer,
+            &tracking,
+            &paper::q0(),
+            &Vector6::zeros(),
+            &tight,
+        )
+        .unwrap();
         let (mut w_min, mut flagged, mut min_level) = (f64::INFINITY, 0, f64::INFINITY);
         for smp in &rec.samples {
             let st = layer

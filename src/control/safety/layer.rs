@@ -8,9 +8,9 @@ use nalgebra::{SVector, Vector6};
 use super::limits::Limits;
 use super::robot_gravity::RobotGravity;
 use super::{elastic, force_cap, sampled};
-use crate::lie::se3::Pose;
 use crate::control::law::Controller;
 use crate::control::redundant::Posture;
+use crate::lie::se3::Pose;
 
 /// Default sampled-loop margin: `period · λ_max(M⁻¹D) ≤ 1` for the applied
 /// joint-space damping `D`. Half the zero-order-hold limit of 2, which is

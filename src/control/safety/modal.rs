@@ -156,7 +156,11 @@ mod tests {
         let after = rates(&c.kd);
         for i in 0..6 {
             let want = full[i].min(u_max);
-            assert!((after[i] - want).abs() <= 1e-9 * full[5], "{} {want}", after[i]);
+            assert!(
+                (after[i] - want).abs() <= 1e-9 * full[5],
+                "{} {want}",
+                after[i]
+            );
         }
         assert!((c.rate - u_max).abs() <= 1e-12 * u_max);
         assert!(c.smallest > 0.0 && c.smallest < 1.0);

@@ -58,8 +58,8 @@ pub(crate) fn conditioning_rate<const N: usize>(
     c: f64,
 ) -> f64 {
     let inv2 = 1.0 / (length * length);
-    let f = (jb.fixed_rows::<3>(0).norm_squared() * inv2 + jb.fixed_rows::<3>(3).norm_squared())
-        / 6.0;
+    let f =
+        (jb.fixed_rows::<3>(0).norm_squared() * inv2 + jb.fixed_rows::<3>(3).norm_squared()) / 6.0;
     let f_dot = (jb.fixed_rows::<3>(0).dot(&jdot.fixed_rows::<3>(0)) * inv2
         + jb.fixed_rows::<3>(3).dot(&jdot.fixed_rows::<3>(3)))
         / 3.0;

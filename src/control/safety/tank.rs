@@ -216,10 +216,8 @@ impl<const N: usize> SafeController<N> {
         } else {
             -e.dot(&(model.m * law.qd_r_drift))
         };
-        let base_rate = law.grad_law.dot(&model.k.e_v)
-            + qd.dot(&bar.gradient)
-            + posture_rate
-            + drift_rate;
+        let base_rate =
+            law.grad_law.dot(&model.k.e_v) + qd.dot(&bar.gradient) + posture_rate + drift_rate;
         let rate = StorageRate {
             e,
             id: law.id,
