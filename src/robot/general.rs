@@ -37,7 +37,7 @@ pub struct JointLimit {
 /// The moving joints of a URDF file that are not on the loaded chain but
 /// hang from it (side branches such as fingers, and joints below the tip):
 /// the loader freezes each at `q = 0` and lumps what hangs from it into the
-/// chain link it hangs from ([`SerialArm::frozen_joints`]). Up to
+/// chain link it hangs from ([`SerialArm::frozen_joints`](crate::robot::SerialArm::frozen_joints)). Up to
 /// [`FrozenJoints::CAPACITY`] names are kept (stored inline, no allocation);
 /// [`FrozenJoints::count`] is the full number.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -32,5 +32,5 @@ pub const RATE_BRAKE_INERTIA_SHARE: f64 = 0.5;
 pub(crate) fn ramp_bound(room: f64, minv: f64, rate: f64, h: f64) -> f64 {
     let m = RATE_BRAKE_INERTIA_SHARE / minv;
     let step = rate * h;
-    (step * step + 2.0 * rate * m * room).sqrt() - step
+    libm::sqrt(step * step + 2.0 * rate * m * room) - step
 }

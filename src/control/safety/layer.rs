@@ -44,7 +44,7 @@ pub const NULL_SPACE_SHARE: f64 = 0.25;
 /// [`SafeController::new`] refuses an arm and period for which the
 /// sampled-loop bound would cut `K_d` below this share of itself somewhere
 /// in the workspace (a light link at a long period): the damping left
-/// could not stop the arm's swing ([`ControlError::ArmTooLight`]).
+/// could not stop the arm's swing ([`ControlError::ArmTooLight`](crate::control::ControlError::ArmTooLight)).
 pub const MIN_DAMPING_SCALE: f64 = 0.08;
 
 /// The torque the robot is taken to hold before the first step, from which
@@ -65,7 +65,7 @@ pub enum InitialTorque<const N: usize = 6> {
 
 /// A [`Controller`] with actuator limits, a joint-speed governor, joint-range
 /// barriers, a smooth singularity blend, a sampled-loop damping bound and an
-/// energy tank (see the [module docs](self) for the order of the stages),
+/// energy tank (see the [module docs](crate::control::safety) for the order of the stages),
 /// for an `N`-joint arm (`N ≥ 6`, 6 by default; `N` comes from the
 /// [`Limits`]).
 ///
