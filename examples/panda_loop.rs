@@ -95,14 +95,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let sent = match safe.step(&arm, &state.q, &state.qd, &desired) {
             Ok(step) => {
                 bad_readings = 0;
+                // libfranka checks the rate of what it is sent (`τ_d`, gravity
+                // excluded), and so does the layer's rate limit.
+                let command = step.gravity_compensated();
                 for j in 0..7 {
                     peak = peak.max(step.tau[j].abs() / limits.torque()[j]);
                     if let Some(p) = previous {
-                        peak_rate = peak_rate.max((step.tau[j] - p[j]).abs() / (RATE * PERIOD));
+                        peak_rate = peak_rate.max((command[j] - p[j]).abs() / (RATE * PERIOD));
                     }
                 }
-                previous = Some(step.tau);
-                step.gravity_compensated()
+                previous = Some(command);
+                command
             }
             Err(ControlError::NonFiniteInput { .. }) if bad_readings == 0 => {
                 bad_readings += 1;
