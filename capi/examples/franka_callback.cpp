@@ -123,8 +123,9 @@ int main(int argc, char **argv) {
     std::printf("Panda at 1 kHz with 1000 N.m/s: peak |tau|/limit %.3f, largest torque step %.4f N.m "
                 "(command tau - G: %.4f N.m), %.2e m from the goal after 4 s\n",
                 peak_ratio, max_dtau, max_dcommand, d);
-    // 1000 N·m/s × 1 ms, and rounding.
-    if (!ran || failed || !(peak_ratio <= 1.0) || !(max_dtau <= 1.0 + 1e-9) || !(d < 2e-3)) {
+    // 1000 N·m/s × 1 ms, and rounding, on what libfranka checks: the command
+    // sent (tau - G); tau itself also moves by G's change along the motion.
+    if (!ran || failed || !(peak_ratio <= 1.0) || !(max_dcommand <= 1.0 + 1e-9) || !(d < 2e-3)) {
         std::fprintf(stderr, "claim failed\n");
         return 1;
     }
