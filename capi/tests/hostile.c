@@ -470,16 +470,21 @@ int main(int argc, char **argv) {
             int ok = step.n == 7 && isfinite(step.tank) && step.tank >= 0.0 && step.tau[6] == step.tau[6];
             for (int j = 0; j < 7; ++j) {
                 ok &= isfinite(step.tau[j]) && fabs(step.tau[j]) <= panda_limit[j];
-                /* The torque-rate limit: at most 1000 N·m/s × 1 ms per step (and rounding). */
-                if (k > 0) ok &= fabs(step.tau[j] - prev[j]) <= 1.0 + 1e-9;
-                prev[j] = step.tau[j];
+                /* The torque-rate limit: at most 1000 N·m/s × 1 ms per step (and
+                 * rounding) on the command sent, tau - G, as libfranka checks it,
+                 * unless the torque limit wins (src/control/safety/rate.rs): these
+                 * states jump, so G(q) can move by more than the room the limit
+                 * leaves, and then tau sits exactly at its limit. */
+                if (k > 0)
+                    ok &= fabs(step.command[j] - prev[j]) <= 1.0 + 1e-9 || fabs(step.tau[j]) == panda_limit[j];
+                prev[j] = step.command[j];
             }
             CLAIM(ok);
         }
         gic_safe_free(safe7);
     }
 
-    /* ---- the provisional law change, and clean up ---- */
+    /* ---- a run-time law change, and clean up ---- */
     CHECK(gic_law_new_isotropic(GIC_LAW_GIC1, 300, 30, 40, &tmp_law, &err), GIC_OK);
     CHECK(gic_safe_set_law(safe, tmp_law, &err), GIC_OK);
     CHECK(gic_safe_step(safe, q, qd, 6, &target, &step, &err), GIC_OK);
