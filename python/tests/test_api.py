@@ -261,7 +261,10 @@ def test_safe_controller(panda_xml):
     limited = gic.SafeController(c["gic2"], rate, 0.002, arm=arm)
     first = limited.step(arm, Q6, np.zeros(6), far)
     second = limited.step(arm, Q6 + 0.5, np.zeros(6), target)
-    assert second.rate_limited and np.all(np.abs(second.tau - first.tau) <= 100.0 * 0.002 + 1e-12)
+    # The limit bounds the command sent, tau - G (libfranka's tau_d): here q
+    # jumps, so tau itself also moves by the change of G.
+    sent = second.gravity_compensated() - first.gravity_compensated()
+    assert second.rate_limited and np.all(np.abs(sent) <= 100.0 * 0.002 + 1e-12)
     limited.reset()
     fresh = gic.SafeController(c["gic2"], rate, 0.002, arm=arm).step(arm, Q6 + 0.5, np.zeros(6), target)
     assert np.array_equal(limited.step(arm, Q6 + 0.5, np.zeros(6), target).tau, fresh.tau)

@@ -127,9 +127,15 @@ def test_the_fixture_exercises_the_safety_stages(reference):
     assert any(any(g != 0.0 for g in s["guard_torque"]) for s in steps)
     assert any(any(b != 0.0 for b in s["barrier_torque"]) for s in steps)
     assert any(s["elastic_scale"] < 1.0 for s in steps)
-    assert any(s["governed"] for s in steps) and not all(s["governed"] for s in steps)
+    # Since the run-time target change (issue 23.2) every fixture step is
+    # governed; the ungoverned branch is covered by the Rust tests
+    # (control_safety's nominal share), not by this fixture.
+    assert any(s["governed"] for s in steps)
     assert any(s["step"]["rate_limited"] for s in reference["ur5e"]["safe"]["gic2_500hz_rate"])
-    assert any(s["step"]["tank_weight"] < 1.0 for s in reference["ur5e"]["safe"]["gic2_500hz_arm_options"])
+    # Since the run-time target change (issue 23.2) the small tank pays the
+    # target's jumps before the pull and reaches 0 without blending; the
+    # fixture's empty tank is what is left to check here.
+    assert any(s["step"]["tank"] == 0.0 for s in reference["ur5e"]["safe"]["gic2_500hz_arm_options"])
     panda = reference["panda"]["safe"]["gic1_1khz_arm_options"]
     assert panda[0]["step"]["rate_limited"]
 
