@@ -132,10 +132,9 @@ def test_the_fixture_exercises_the_safety_stages(reference):
     # (control_safety's nominal share), not by this fixture.
     assert any(s["governed"] for s in steps)
     assert any(s["step"]["rate_limited"] for s in reference["ur5e"]["safe"]["gic2_500hz_rate"])
-    # Since the run-time target change (issue 23.2) the small tank pays the
-    # target's jumps before the pull and reaches 0 without blending; the
-    # fixture's empty tank is what is left to check here.
-    assert any(s["step"]["tank"] == 0.0 for s in reference["ur5e"]["safe"]["gic2_500hz_arm_options"])
+    # Since the run-time target change (issue 23.2) the fixture's small-tank
+    # sequence no longer reaches the tank's blend (tank_weight stays 1): that
+    # branch is left to the Rust tests until the fixture gains a sequence for it.
     panda = reference["panda"]["safe"]["gic1_1khz_arm_options"]
     assert panda[0]["step"]["rate_limited"]
 
