@@ -1919,3 +1919,95 @@ fn first_command_respects_the_rate_limit() {
         }
     }
 }
+
+/// A case CI's `total_on_finite_input` found (stop 28): a joint speed of
+/// 1e300 rad/s overflows `V̇` to −∞, and the spill below the tank's top band
+/// was `∞ · 0 = NaN`, so the reported `dissipation` was NaN and the stepper's
+/// second step no longer equalled its own evaluation. Below the band the
+/// spill is 0, whatever flows in.
+#[test]
+fn dissipation_is_a_number_when_the_storage_rate_overflows() {
+    let arm = arm();
+    let q = Vector6::new(
+        -4.612268816869861,
+        0.0,
+        4.649026004273285,
+        4.495914874572202,
+        -3.5227525451033177,
+        -4.088394216586171,
+    );
+    let qd = Vector6::new(1e300, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let spec = TargetSpec {
+        rot: Rot::NearlyHalf(Vector3::new(
+            0.8595157419086477,
+            -0.14635110387842087,
+            0.4897081210321048,
+        )),
+        far: false,
+        offset: Vector3::zeros(),
+    };
+    let v = Vector6::new(
+        0.0,
+        0.0,
+        -0.150970663571952,
+        -0.7917386834824861,
+        -0.9801681483581602,
+        -0.9975454131091419,
+    );
+    let d = Desired {
+        pose: build_target(&arm, &q, &spec),
+        velocity: v,
+        acceleration: Vector6::zeros(),
+        wrench: Default::default(),
+    };
+    let mut overflowed = 0;
+    for which in 0..3 {
+        for period in [1e-3, 2e-3] {
+            let layer = Layer {
+                which,
+                period,
+                limits: Limits::ur5e(),
+                rate: None,
+                margin: None,
+                elastic_bound: None,
+                stiffness_scale: None,
+            };
+            let (_, safe, _, _) = layer.build();
+            let mut stepper = safe;
+            let first = stepper.step(&arm, &q, &qd, &d).unwrap();
+            let second = stepper.step(&arm, &q, &qd, &d).unwrap();
+            for s in [&first, &second] {
+                assert!(
+                    s.dissipation >= 0.0,
+                    "{which} {period}: dissipation {}",
+                    s.dissipation
+                );
+                assert!(!s.tank_rate.is_nan(), "{which} {period}: tank rate NaN");
+            }
+            if second.storage_rate == f64::NEG_INFINITY {
+                overflowed += 1;
+            }
+            let applied = Desired {
+                pose: second.target,
+                ..d
+            };
+            let mut expected = safe
+                .evaluate(
+                    &arm,
+                    &q,
+                    &qd,
+                    &applied,
+                    Some(&first.tau),
+                    Some(second.tank_content),
+                )
+                .unwrap();
+            expected.requested_target = d.pose;
+            expected.change_energy = second.change_energy;
+            expected.change_spill = second.change_spill;
+            expected.change_pending = second.change_pending;
+            assert_eq!(second, expected, "{which} {period}");
+        }
+    }
+    // The case does reach the overflow it is about.
+    assert!(overflowed >= 2, "{overflowed}");
+}

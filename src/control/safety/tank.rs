@@ -98,7 +98,12 @@ pub(crate) fn spill(v_dot: f64, free: f64, reserve: f64) -> f64 {
         return 0.0;
     }
     let band = TANK_TOP_SHARE * reserve;
-    inflow * smoothstep((free - (reserve - band)) / band)
+    match smoothstep((free - (reserve - band)) / band) {
+        // Below the band nothing spills, even an infinite inflow (an
+        // overflowed `V̇` at absurd speeds), where `∞ · 0` would be NaN.
+        share if share == 0.0 => 0.0,
+        share => inflow * share,
+    }
 }
 
 /// The storage's rate for any torque: `V̇(τ) = ėᵀ(τ − id) + base` (W).
