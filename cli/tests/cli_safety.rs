@@ -123,13 +123,16 @@ fn check_outputs(dir: &Path, robot: &str, cases: &[&str], stdout: &str) -> Vec<V
     let table = &md[md.find("### ").unwrap()..];
     assert!(stdout.contains(table), "the printed report holds the table");
     assert!(
-        md.contains(&format!("(`gic safety --robot {robot}`)")),
+        md.contains(&format!("(`gic safety --robot {robot}")),
         "{md}"
     );
     assert!(md.contains("rtol 1e-10, atol 1e-12"));
 
     let all = records(dir);
     assert_eq!(all.len(), cases.len() * 9, "every run is a record");
+    // With --torque-rate the table has one more column.
+    let rated = all.iter().all(|r| r["torque_rate"].is_number());
+    assert!(rated || all.iter().all(|r| r["torque_rate"].is_null()));
     for r in &all {
         assert_eq!(r["robot"], robot, "{r}");
         let law = r["law"].as_str().unwrap();
@@ -174,7 +177,7 @@ fn check_outputs(dir: &Path, robot: &str, cases: &[&str], stdout: &str) -> Vec<V
         let rows = case_rows(&md, &heading[4..]);
         assert_eq!(rows.len(), 3, "{case}: one row per controller");
         for ((c, label), row) in CONTROLLERS.iter().zip(&rows) {
-            assert_eq!(row.len(), 13, "{row:?}");
+            assert_eq!(row.len(), 13 + usize::from(rated), "{row:?}");
             assert_eq!(&row[0], label);
             let peaks = split3(&row[4]);
             let speeds = split3(&row[6]);
@@ -187,6 +190,11 @@ fn check_outputs(dir: &Path, robot: &str, cases: &[&str], stdout: &str) -> Vec<V
                 let speed: f64 = speeds[k].parse().unwrap();
                 let want = num(r, "peak_speed_ratio");
                 assert!((speed - want).abs() <= 5e-3 * want, "{speeds:?} vs {r}");
+                if rated {
+                    let step: f64 = split3(&row[13])[k].parse().unwrap();
+                    let want = num(r, "peak_command_step_ratio");
+                    assert!((step - want).abs() <= 1e-4, "{row:?} vs {r}");
+                }
             }
             let min_tank: f64 = row[10].parse().unwrap();
             assert!(min_tank >= 0.0, "{row:?}");
@@ -322,6 +330,63 @@ fn panda_runs_and_writes_its_files() {
         .iter()
         .any(|r| r["law"] == "plain" && num(r, "peak_torque_ratio") > 1.0));
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `--torque-rate 1000` (Franka's limit; issue 23): on the UR5e (500 Hz)
+/// and the Panda (1 kHz) every safe run completes with every joint speed
+/// within 1.05× its limit (measured: UR5e 1.03, regulation; Panda 1.01,
+/// regulation π − 0.01 rad), no command step `Δ(τ − G)` beyond `rate ×
+/// period` (measured 1.0000: the limit rides at the bound), and settles
+/// (issue 17: within 5 mm and 0.05 rad; measured UR5e ≤ 4.05 s, Panda ≤
+/// 3.28 s); the plain law, which knows no rate, steps beyond it (UR5e GIC-2
+/// regulation: 93× at t = 0).
+#[test]
+fn a_torque_rate_limit_keeps_every_safe_run_within_the_speed_and_rate_limits() {
+    for (robot, cases, sub) in [
+        ("ur5e", &UR5E_CASES[..], None),
+        ("panda", &PANDA_CASES[..], Some("panda")),
+    ] {
+        let dir = scratch(&format!("rate-{robot}"));
+        let stdout = run_ok(&["--robot", robot, "--torque-rate", "1000"], &dir);
+        let out = sub.map_or(dir.clone(), |s| dir.join(s));
+        let md = std::fs::read_to_string(out.join("safety.md")).unwrap();
+        assert!(
+            md.contains(&format!(
+                "(`gic safety --robot {robot} --torque-rate 1000`)"
+            )),
+            "{md}"
+        );
+        assert!(md.contains("torque rate 1000, 1000"), "{md}");
+        assert!(md.contains("peak Δ(τ − G)/(r·h)"), "{md}");
+        let all = check_outputs(&out, robot, cases, &stdout);
+        let period = if robot == "ur5e" { 0.002 } else { 0.001 };
+        for r in &all {
+            assert_eq!(num(r, "torque_rate"), 1000.0, "{r}");
+            // The ratio is the step over r·h.
+            let (step, ratio) = (
+                num(r, "peak_command_step"),
+                num(r, "peak_command_step_ratio"),
+            );
+            assert!(
+                (step / (1000.0 * period) - ratio).abs() <= 1e-9 * ratio.max(1.0),
+                "{r}"
+            );
+            if r["law"] != "safe" {
+                continue;
+            }
+            assert!(num(r, "peak_speed_ratio") <= 1.05, "{robot}: {r}");
+            assert!(ratio <= 1.0 + 1e-9, "{robot}: {r}");
+            assert!(
+                num(r, "settle_time") < num(r, "samples") as f64 * period,
+                "{robot}: {r}"
+            );
+        }
+        if robot == "ur5e" {
+            let plain = record(&all, "regulation", "gic2", "plain");
+            assert!(num(plain, "peak_command_step_ratio") > 10.0, "{plain}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
 
 /// `--urdf` (issue 26): the Panda's URDF file from the embedded Panda's
@@ -468,6 +533,7 @@ fn help_and_usage_errors() {
             "--payload <KG>",
             "--urdf <FILE>",
             "--armature <KG_M2>",
+            "--torque-rate <R>",
             "[default: results/safety]",
         ] {
             assert!(text.contains(flag), "{flag}: {text}");
@@ -508,6 +574,18 @@ fn help_and_usage_errors() {
         (
             vec!["safety", "--out", out_arg, "--plant-inertia-scale", "nan"],
             "invalid value 'nan' for '--plant-inertia-scale'",
+        ),
+        (
+            vec!["safety", "--out", out_arg, "--torque-rate", "nan"],
+            "invalid value 'nan' for '--torque-rate': expected a torque rate in N m/s, finite and > 0",
+        ),
+        (
+            vec!["safety", "--out", out_arg, "--torque-rate", "0"],
+            "invalid value '0' for '--torque-rate'",
+        ),
+        (
+            vec!["safety", "--out", out_arg, "--torque-rate=-1000"],
+            "invalid value '-1000' for '--torque-rate'",
         ),
         (
             vec!["safety", "--out", out_arg, "--plant-joint-damping", "-1"],

@@ -19,7 +19,7 @@ pub use values::{check_duration, check_period, check_tolerance, JointList, Posit
 use values::{
     parse_armature, parse_count, parse_duration, parse_gain, parse_inertia_scale,
     parse_joint_damping, parse_joints, parse_out, parse_payload, parse_period, parse_position,
-    parse_seed, parse_tolerance,
+    parse_seed, parse_tolerance, parse_torque_rate,
 };
 
 /// A command-line mistake: reported as one line on stderr, exit code 2.
@@ -262,6 +262,9 @@ pub struct SafetyOpts {
     /// A payload [kg] at 0.05 m along the flange z axis that the robot was not told about (its gravity is not compensated).
     #[arg(long, value_name = "KG", default_value = "0", value_parser = parse_payload, allow_hyphen_values = true)]
     pub payload: f64,
+    /// A torque-rate limit on every joint [N m/s] (Franka's: 1000), applied with Limits::with_torque_rate: the command sent, tau - G, moves by at most R x period per period. The safe runs then call SafeController::step once per period (the stateful API, which carries the command sent); the table adds the largest command step over R x period. Plain and clip runs are the laws as they are.
+    #[arg(long = "torque-rate", value_name = "R", value_parser = parse_torque_rate, allow_hyphen_values = true)]
+    pub torque_rate: Option<f64>,
 }
 
 /// `gic contact` options.

@@ -280,6 +280,7 @@ fn safety_options_and_their_defaults() {
         plant_inertia_scale: 1.0,
         plant_joint_damping: 0.0,
         payload: 0.0,
+        torque_rate: None,
     };
     assert_eq!(p(&["safety"]).unwrap(), Command::Safety(want.clone()));
     assert_eq!(
@@ -293,6 +294,8 @@ fn safety_options_and_their_defaults() {
             "--plant-joint-damping=0.25",
             "--payload",
             "2",
+            "--torque-rate",
+            "1000",
         ])
         .unwrap(),
         Command::Safety(SafetyOpts {
@@ -305,6 +308,7 @@ fn safety_options_and_their_defaults() {
             plant_inertia_scale: 1.5,
             plant_joint_damping: 0.25,
             payload: 2.0,
+            torque_rate: Some(1000.0),
         })
     );
     assert_eq!(
@@ -356,6 +360,18 @@ fn safety_options_and_their_defaults() {
             "invalid value '-0.1' for '--armature': expected an armature in kg m^2, finite and ≥ 0",
         ),
         (&["safety", "--armature", "nan"], "'--armature'"),
+        (
+            &["safety", "--torque-rate", "nan"],
+            "invalid value 'nan' for '--torque-rate': expected a torque rate in N m/s, finite and > 0",
+        ),
+        (
+            &["safety", "--torque-rate", "0"],
+            "invalid value '0' for '--torque-rate'",
+        ),
+        (
+            &["safety", "--torque-rate=-5"],
+            "invalid value '-5' for '--torque-rate'",
+        ),
         (
             &["safety", "--urdf", "arm.urdf", "--base", "b", "--tip", "t"],
             "--q0",

@@ -121,6 +121,14 @@ pub(super) fn parse_payload(value: &str) -> Result<f64, String> {
     non_negative(value, "a mass in kg, finite and ≥ 0 (0: none)")
 }
 
+/// `--torque-rate`: finite and > 0 [N·m/s].
+pub(super) fn parse_torque_rate(value: &str) -> Result<f64, String> {
+    positive(
+        value,
+        "a torque rate in N m/s, finite and > 0 (Franka: 1000)",
+    )
+}
+
 pub(super) fn parse_period(value: &str) -> Result<f64, String> {
     check_period(positive(value, "a positive number of seconds")?)
 }

@@ -139,6 +139,13 @@ pub(super) fn index(law: Law) -> usize {
 }
 
 impl<const N: usize> Bench<'_, N> {
+    /// Whether the safe runs go through [`SafeController::step`]
+    /// ([`Self::simulate_stateful`]): with a torque-rate limit, which acts
+    /// on the command sent that only `step` carries.
+    pub(super) fn stateful(&self) -> bool {
+        self.setup.limits.torque_rate().is_some()
+    }
+
     /// Runs `law` from the setup's `q0` at rest for `duration` seconds in
     /// chunks of [`CHUNK`]; a chunk that fails is run again one hold at a
     /// time, so the samples up to the failing command are kept.
@@ -246,10 +253,14 @@ impl<const N: usize> Bench<'_, N> {
             Variant::Clip => &clipped,
             Variant::Safe => safe,
         };
-        let trace = self.simulate(runner, traj, case.duration);
-        let mut steps = Vec::new();
+        let stateful = job.variant == Variant::Safe && self.stateful();
+        let (trace, mut steps) = if stateful {
+            self.simulate_stateful(*safe, traj, case.duration, &|_| None)
+        } else {
+            (self.simulate(runner, traj, case.duration), Vec::new())
+        };
         let mut inconsistent = 0;
-        if job.variant == Variant::Safe {
+        if job.variant == Variant::Safe && !stateful {
             steps.reserve(trace.samples.len());
             for s in &trace.samples {
                 let d = traj.desired(s.t);
@@ -403,6 +414,42 @@ pub(super) fn summarize<const N: usize>(
         min_feedforward_weight: min(|st| st.feedforward_weight),
         min_damping_scale: min(|st| st.damping_scale),
         clamped_steps: count(|st| st.clamped),
+        command_step: command_step(&b.setup.model, s, limits.torque_rate(), b.setup.period),
         inconsistent,
     }
+}
+
+/// The largest change of the command sent, `u = τ − G(q)` of the model
+/// (what the robot is sent and libfranka checks), between two consecutive
+/// commands, from `u = 0` before the first (a robot holding itself): its
+/// size (N·m, the largest joint) and, with a torque-rate limit `r`, the
+/// largest `|Δuᵢ|/(rᵢ·period)`. `None` without samples.
+pub(super) fn command_step<const N: usize>(
+    model: &SerialArm<N>,
+    samples: &[Sample<N>],
+    rate: Option<&SVector<f64, N>>,
+    period: f64,
+) -> Option<CommandStep> {
+    let mut last = SVector::<f64, N>::zeros();
+    let mut out: Option<CommandStep> = None;
+    for s in samples {
+        let u = s.tau - model.gravity(&s.q);
+        let d = u - last;
+        last = u;
+        let size = d.amax();
+        let ratio = rate.map(|r| {
+            (0..N)
+                .map(|i| d[i].abs() / (r[i] * period))
+                .fold(0.0, f64::max)
+        });
+        let o = out.get_or_insert(CommandStep {
+            size: 0.0,
+            ratio: rate.map(|_| 0.0),
+        });
+        o.size = o.size.max(size);
+        if let (Some(a), Some(b)) = (o.ratio.as_mut(), ratio) {
+            *a = a.max(b);
+        }
+    }
+    out
 }

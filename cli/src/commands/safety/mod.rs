@@ -54,6 +54,7 @@ mod bench;
 mod panels;
 mod records;
 mod setup;
+mod stateful;
 #[cfg(test)]
 mod tests;
 
@@ -89,11 +90,11 @@ pub fn run(opts: &SafetyOpts) -> Result<String, Failure> {
             "--armature applies to --robot panda and --urdf (the ur5e model carries UR's 0.1 kg m^2)"
                 .into(),
         )),
-        None => run_robot(&ur5e()?, opts, &opts.out),
+        None => run_robot(ur5e()?, opts, &opts.out),
         Some(src)
             if src.panda && src.q0.is_none() && src.target.is_none() && opts.armature.is_none() =>
         {
-            run_robot(&panda()?, opts, &opts.out.join("panda"))
+            run_robot(panda()?, opts, &opts.out.join("panda"))
         }
         Some(src) => arm_source::dispatch(&src, OnArm(opts))?,
     }
@@ -113,7 +114,7 @@ impl ForArm for OnArm<'_> {
             _ => "--robot panda".into(),
         };
         let setup = of_arm(arm, option, self.0.armature)?;
-        run_robot(&setup, self.0, &self.0.out.join(&arm.name))
+        run_robot(setup, self.0, &self.0.out.join(&arm.name))
     }
 }
 
@@ -208,11 +209,19 @@ fn bench<'a, const N: usize>(
 }
 
 fn run_robot<const N: usize>(
-    setup: &Setup<N>,
+    mut setup: Setup<N>,
     opts: &SafetyOpts,
     dir: &Path,
 ) -> Result<String, Failure> {
     let start = Instant::now();
+    if let Some(r) = opts.torque_rate {
+        setup.limits = setup
+            .limits
+            .with_torque_rate(SVector::repeat(r))
+            .map_err(|e| Failure::Usage(format!("--torque-rate {r}: {e}")))?;
+        setup.option = format!("{} --torque-rate {r}", setup.option);
+    }
+    let setup = &setup;
     let plant_opts = PlantOptions::of(opts);
     let (believed, truth) = plant_arms(&setup.model, &plant_opts)?;
     let bench = bench(setup, &plant_opts, &believed, &truth)?;
@@ -327,6 +336,12 @@ pub fn verdict(rows: &[Row]) -> Result<(), String> {
                     p.t
                 ),
                 (None, None) => "no samples".into(),
+                (None, Some(_)) if !r.within_rate() => format!(
+                    "command step {}× r·h",
+                    r.command_step
+                        .and_then(|c| c.ratio)
+                        .map_or("?".into(), sig4)
+                ),
                 _ => format!("{} inconsistent recomputed steps", r.inconsistent),
             };
             format!("{} {} safe: {what}", r.case, controller_label(r.controller))

@@ -136,15 +136,42 @@ pub struct Row {
     pub min_damping_scale: Option<f64>,
     /// Safe runs: commands with a clamp.
     pub clamped_steps: Option<usize>,
+    /// The largest change of the command sent between two commands
+    /// ([`command_step`](super::bench::command_step)).
+    pub command_step: Option<CommandStep>,
     /// Safe runs: samples whose recomputed step failed or disagreed with the
     /// recorded command.
     pub inconsistent: usize,
 }
 
+/// The largest change of the command sent `u = τ − G(q)` between two
+/// consecutive commands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CommandStep {
+    /// `maxᵢ |Δuᵢ|` (N·m).
+    pub size: f64,
+    /// With a torque-rate limit `r`: `maxᵢ |Δuᵢ|/(rᵢ·period)`.
+    pub ratio: Option<f64>,
+}
+
+/// A safe run's command step may exceed `r·period` by rounding only.
+pub const STEP_ROUNDING: f64 = 1e-9;
+
 impl Row {
     /// A run that completed, consistently, with every command within the limits.
     pub fn safe_and_sound(&self) -> bool {
-        self.stop.is_none() && self.inconsistent == 0 && self.torque.is_some_and(|p| p.ratio <= 1.0)
+        self.stop.is_none()
+            && self.inconsistent == 0
+            && self.torque.is_some_and(|p| p.ratio <= 1.0)
+            && self.within_rate()
+    }
+
+    /// Whether no command step exceeded the torque-rate limit (true without
+    /// one).
+    pub fn within_rate(&self) -> bool {
+        self.command_step
+            .and_then(|c| c.ratio)
+            .is_none_or(|r| r <= 1.0 + STEP_ROUNDING)
     }
 
     /// The share of commands the governor acted on (safe runs).
@@ -224,6 +251,7 @@ pub(super) fn final_cell(r: &Row, x: f64) -> String {
 /// The Markdown report: one table per case, one row per controller.
 pub fn markdown<const N: usize>(setup: &Setup<N>, rows: &[Row]) -> String {
     let mut md = String::new();
+    let rated = setup.limits.torque_rate().is_some();
     for case in &setup.cases {
         let id = case.id.as_str();
         let _ = writeln!(md, "### {}\n", case.title);
@@ -231,9 +259,16 @@ pub fn markdown<const N: usize>(setup: &Setup<N>, rows: &[Row]) -> String {
             "| controller | settle plain [s] | settle clip [s] | settle safe [s] | peak τ/τ_max commanded (plain / clip / safe) | \
              peak τ/τ_max applied (plain / clip / safe) | peak q̇/q̇_max (plain / clip / safe) | range stops (plain / clip / safe) | \
              final ‖p − p_d‖ [mm] (plain / clip / safe) | final rotation error [rad] (plain / clip / safe) | \
-             safe: min tank [J] | safe: governed | safe: min tank weight |\n\
-             |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+             safe: min tank [J] | safe: governed | safe: min tank weight |",
         );
+        if rated {
+            md.push_str(" peak Δ(τ − G)/(r·h) (plain / clip / safe) |");
+        }
+        md.push_str("\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+        if rated {
+            md.push_str("---:|");
+        }
+        md.push('\n');
         for c in CONTROLLERS {
             let settle = |v: Variant| find(rows, id, c, v).map_or("–".into(), settle_cell);
             let ratio = |p: Option<Peak>| p.map_or("–".into(), |p| sig3(p.ratio));
@@ -241,7 +276,7 @@ pub fn markdown<const N: usize>(setup: &Setup<N>, rows: &[Row]) -> String {
             let safe_opt = |f: fn(&Row) -> Option<f64>, show: fn(f64) -> String| {
                 safe.and_then(f).map_or("–".into(), show)
             };
-            let _ = writeln!(
+            let _ = write!(
                 md,
                 "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 controller_label(c),
@@ -258,6 +293,15 @@ pub fn markdown<const N: usize>(setup: &Setup<N>, rows: &[Row]) -> String {
                 safe_opt(Row::governed_share, |x| format!("{:.1} %", 100.0 * x)),
                 safe_opt(|r| r.min_tank_weight, sig3),
             );
+            if rated {
+                let step = |r: &Row| {
+                    r.command_step
+                        .and_then(|c| c.ratio)
+                        .map_or("–".into(), |x| format!("{x:.4}"))
+                };
+                let _ = write!(md, " {} |", three(rows, id, c, step));
+            }
+            md.push('\n');
         }
         md.push('\n');
     }
@@ -305,6 +349,8 @@ pub struct PlantOptions {
     pub joint_damping: f64,
     /// `--payload` [kg] (0: none).
     pub payload: f64,
+    /// `--torque-rate` [N·m/s] (`None`: no rate limit).
+    pub torque_rate: Option<f64>,
 }
 
 impl PlantOptions {
@@ -313,6 +359,7 @@ impl PlantOptions {
             inertia_scale: opts.plant_inertia_scale,
             joint_damping: opts.plant_joint_damping,
             payload: opts.payload,
+            torque_rate: opts.torque_rate,
         }
     }
 
@@ -343,6 +390,21 @@ impl PlantOptions {
     }
 }
 
+/// The torque-rate limit in the header, if any.
+fn rate_words<const N: usize>(setup: &Setup<N>) -> String {
+    let Some(r) = setup.limits.torque_rate() else {
+        return String::new();
+    };
+    let list = r.iter().map(|x| sig4(*x)).collect::<Vec<_>>().join(", ");
+    format!(
+        ", torque rate {list} N·m/s (`--torque-rate`, `Limits::with_torque_rate`: the command sent, u = τ − G(q), \
+         moves by at most r·h per period). The safe runs call `SafeController::step` once per period (the stateful API, \
+         which carries the command sent), each hold integrated as the others; the plain and clip laws know no rate. \
+         Column peak Δ(τ − G)/(r·h): the largest maxᵢ |Δuᵢ|/(rᵢ·h) between two commands, from u = 0 before the first \
+         (a run exceeding 1 + {STEP_ROUNDING:e} fails the command for a safe run)"
+    )
+}
+
 pub(super) fn header<const N: usize>(
     setup: &Setup<N>,
     plant: &PlantOptions,
@@ -356,7 +418,7 @@ pub(super) fn header<const N: usize>(
     format!(
         "# Safety layer against the plain law and a clipped baseline (`gic safety {}`)\n\n\
          - Robot: {}; {} controllers (the paper's gains) × {} cases × plain/clip/safe.\n\
-         - Limits: torque {} N·m, speed {} rad/s, ranges {} rad.\n\
+         - Limits: torque {} N·m, speed {} rad/s, ranges {} rad{}.\n\
          - Timing: torque computed every {} ms and held ({}); adaptive Dormand–Prince 5(4), rtol {:e}, atol {:e}, \
          restarted at every hold interval; every command recorded.\n\
          - Plant: {}. The robot compensates gravity itself (the command is sent as τ − G(q) of the controller's model), \
@@ -379,6 +441,7 @@ pub(super) fn header<const N: usize>(
         list(setup.limits.torque()),
         list(setup.limits.joint_speed()),
         ranges.join(", "),
+        rate_words(setup),
         setup.period * 1e3,
         setup.interface,
         s.rtol,
@@ -428,6 +491,9 @@ pub(super) struct SafetyRecord<'a> {
     pub(super) min_feedforward_weight: Option<f64>,
     pub(super) min_damping_scale: Option<f64>,
     pub(super) clamped_steps: Option<usize>,
+    pub(super) peak_command_step: Option<f64>,
+    pub(super) peak_command_step_ratio: Option<f64>,
+    pub(super) torque_rate: Option<f64>,
     pub(super) plant_inertia_scale: f64,
     pub(super) plant_joint_damping: f64,
     pub(super) payload: f64,
@@ -471,6 +537,9 @@ pub fn json(robot: &str, plant: &PlantOptions, rows: &[Row]) -> String {
             min_feedforward_weight: r.min_feedforward_weight,
             min_damping_scale: r.min_damping_scale,
             clamped_steps: r.clamped_steps,
+            peak_command_step: r.command_step.map(|c| c.size),
+            peak_command_step_ratio: r.command_step.and_then(|c| c.ratio),
+            torque_rate: plant.torque_rate,
             plant_inertia_scale: plant.inertia_scale,
             plant_joint_damping: plant.joint_damping,
             payload: plant.payload,

@@ -200,6 +200,7 @@ fn row(variant: Variant, ratio: f64, stop: Option<Stop>) -> Row {
         min_feedforward_weight: None,
         min_damping_scale: None,
         clamped_steps: None,
+        command_step: None,
         inconsistent: 0,
     }
 }
@@ -246,6 +247,7 @@ fn chunks_carry_the_tank_and_match_one_long_call() {
         inertia_scale: 1.0,
         joint_damping: 0.0,
         payload: 0.0,
+        torque_rate: None,
     };
     let b = bench(&setup, &plant_opts, &setup.model, &setup.model).unwrap();
     let safe = &b.safe[index(Law::Gic2)];
@@ -345,4 +347,68 @@ fn stale_outputs_are_removed_and_nothing_else() {
         assert_eq!(d.join(name).exists(), kept, "{name}");
     }
     std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn command_step_is_the_largest_change_of_tau_minus_gravity() {
+    let model = runs::arm(crate::args::Model::Ur5e);
+    let q = paper::q0();
+    let g = model.gravity(&q);
+    let mut a = sample(0.0, 0.0, 0.0);
+    a.q = q;
+    a.tau = g + Vector6::new(0.5, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut b = a.clone();
+    b.t = 0.002;
+    b.tau = g + Vector6::new(0.5, -1.9, 0.0, 0.0, 0.0, 0.0);
+    let rate = Vector6::new(1000.0, 500.0, 1000.0, 1000.0, 1000.0, 1000.0);
+    // From 0: 0.5 N·m on J1 (0.25 of r·h), then 1.9 on J2 (1.9 of its r·h = 1).
+    let s = command_step(&model, &[a.clone(), b], Some(&rate), 0.002).unwrap();
+    assert!((s.size - 1.9).abs() < 1e-12, "{s:?}");
+    assert!((s.ratio.unwrap() - 1.9).abs() < 1e-12, "{s:?}");
+    let s = command_step(&model, &[a], None, 0.002).unwrap();
+    assert!((s.size - 0.5).abs() < 1e-12 && s.ratio.is_none(), "{s:?}");
+    assert!(command_step(&model, &[], None, 0.002).is_none());
+}
+
+#[test]
+fn stateful_safe_runs_keep_the_command_step_within_the_rate() {
+    let mut setup = ur5e().unwrap();
+    let r = 1000.0;
+    setup.limits = setup.limits.with_torque_rate(Vector6::repeat(r)).unwrap();
+    let plant_opts = PlantOptions {
+        inertia_scale: 1.0,
+        joint_damping: 0.0,
+        payload: 0.0,
+        torque_rate: Some(r),
+    };
+    let b = bench(&setup, &plant_opts, &setup.model, &setup.model).unwrap();
+    assert!(b.stateful());
+    let safe = b.safe[index(Law::Gic2)];
+    let traj = setup.cases[0].trajectory.as_ref();
+    let (trace, steps) = b.simulate_stateful(safe, traj, 10.0 * CHUNK, &|_| None);
+    assert!(trace.stop.is_none());
+    assert_eq!(trace.samples.len(), 101);
+    assert_eq!(steps.len(), 101);
+    for (s, st) in trace.samples.iter().zip(&steps) {
+        assert_eq!(s.tau, st.tau);
+    }
+    let step = command_step(
+        &setup.model,
+        &trace.samples,
+        setup.limits.torque_rate(),
+        setup.period,
+    )
+    .unwrap();
+    // The plain GIC-2 asks 4.9× wrist 1's limit at t = 0: the rate binds.
+    let ratio = step.ratio.unwrap();
+    assert!(ratio <= 1.0 + 1e-9 && ratio > 0.999, "{step:?}");
+    // The same loop by hand: SafeController::step on the recorded states.
+    let mut layer = safe;
+    for (k, s) in trace.samples.iter().enumerate() {
+        let d = traj.desired(k as f64 * setup.period);
+        assert_eq!(
+            layer.step(&setup.model, &s.q, &s.qd, &d).unwrap().tau,
+            s.tau
+        );
+    }
 }
