@@ -74,9 +74,11 @@ g++ "${strict_cxx[@]}" -pthread capi/examples/impedance_controller.cpp "${gic_fl
 g++ "${strict_cxx[@]}" capi/examples/franka_callback.cpp "${gic_flags[@]}" -o "$tmp/franka"
 "$tmp/franka" tests/data/panda.urdf
 
-echo "-- C tests: bit equality, hostile inputs under ASan+UBSan, the malloc count"
+echo "-- C tests: bit equality, run-time changes, hostile inputs under ASan+UBSan, the malloc count"
 gcc "${strict_c[@]}" capi/tests/fixture.c "${gic_flags[@]}" -o "$tmp/fixture"
 "$tmp/fixture" capi/tests/data/rust_fixture.txt tests/data/panda.urdf
+gcc "${strict_c[@]}" capi/tests/runtime.c "${gic_flags[@]}" -lm -o "$tmp/runtime"
+"$tmp/runtime"
 gcc "${strict_c[@]}" -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer \
     capi/tests/hostile.c "$inc" "${static[@]}" -o "$tmp/hostile"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 "$tmp/hostile" tests/data/panda.urdf

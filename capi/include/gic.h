@@ -79,6 +79,34 @@
 // the plain law's torque bit for bit (6 joints).
 #define GIC_STEP_NOMINAL 32
 
+// The joint-range barrier acted (`barrier_torque ≠ 0`).
+#define GIC_STEP_BARRIER 64
+
+// The joint-speed guard acted (`guard_torque ≠ 0`).
+#define GIC_STEP_SPEED_GUARD 128
+
+// The feed-forward faded near a singularity (`singularity_weight < 1`).
+#define GIC_STEP_SINGULARITY_BLENDED 256
+
+// The impact brake acted (`SafeController::with_impact_energy`).
+#define GIC_STEP_IMPACT_BRAKE 512
+
+// The applied target or gains still differ from the requested ones
+// (`gic_safe_set_law`, a target jump): the tank pays the change as it refills.
+#define GIC_STEP_CHANGE_PENDING 1024
+
+// The robot adds the gravity of its own links only (MuJoCo's `gravcomp`, a
+// robot not told of the payload): `command` is `τ − G_arm(q)`.
+#define GIC_ROBOT_GRAVITY_ARM 0
+
+// The robot adds the gravity of its links and of the payload it was told
+// of (UR `direct_torque` with the payload set on the pendant, libfranka
+// after `setLoad`): `command` is `τ − G(q)`. The default.
+#define GIC_ROBOT_GRAVITY_ARM_AND_PAYLOAD 1
+
+// The robot adds nothing: `command` is `τ`.
+#define GIC_ROBOT_GRAVITY_NONE 2
+
 // The initial torque is `G(q)` at the first step: a robot holding itself
 // (UR `direct_torque`, libfranka; the default).
 #define GIC_INITIAL_TORQUE_GRAVITY 0
@@ -207,8 +235,10 @@ typedef struct GicSafeStep {
   // The full joint torque `τ` (N·m), `|τᵢ| ≤ limitᵢ`: for a robot that
   // applies what it is sent.
   double tau[GIC_MAX_JOINTS];
-  // `τ − G(q)` (N·m): the command for a robot that compensates gravity
-  // itself (UR `direct_torque`, libfranka's torque interface).
+  // The command to send (N·m): `τ` less the gravity the robot adds
+  // itself (`gic_safe_set_robot_gravity`; by default `τ − G(q)`, for UR
+  // `direct_torque` and libfranka's torque interface). A torque-rate
+  // limit bounds the change of this command.
   double command[GIC_MAX_JOINTS];
   // The model's gravity torque `G(q)` (N·m).
   double gravity[GIC_MAX_JOINTS];
@@ -243,6 +273,22 @@ typedef struct GicSafeStep {
   double e_v[6];
   // The applied elastic wrench (body frame; N, N·m).
   double f_g[6];
+  // The position error `‖p − p_d‖` (m) to the applied target.
+  double position_error;
+  // The rotation error `θ ∈ [0, π]` (rad) to the applied target.
+  double rotation_error;
+  // The target applied at this step, a row-major 4×4 pose (m): the
+  // requested one unless a change is still being paid (`GIC_STEP_CHANGE_PENDING`).
+  double target[16];
+  // The applied stiffness `κ` (N/m, the stiffest direction of the law).
+  double stiffness;
+  // `κ` of the law last set (`gic_safe_set_law`) (N/m).
+  double requested_stiffness;
+  // The energy (J) a change of target or gains put into the storage at
+  // this step, paid from the tank (negative: released into it).
+  double change_energy;
+  // The gravity torque of the arm's links alone, `G_arm(q)` (N·m).
+  double arm_gravity[GIC_MAX_JOINTS];
 } GicSafeStep;
 
 #ifdef __cplusplus
@@ -553,6 +599,18 @@ enum GicStatus gic_safe_set_initial_torque(struct GicSafe *safe,
                                            size_t n,
                                            struct GicError *err);
 
+// Says which gravity the robot adds itself, and so what `command` of
+// `GicSafeStep` is and what a torque-rate limit bounds:
+// `GIC_ROBOT_GRAVITY_ARM` (`τ − G_arm(q)`: the robot does not know the
+// payload, which the command then carries), `GIC_ROBOT_GRAVITY_ARM_AND_PAYLOAD`
+// (`τ − G(q)`, the default: UR `direct_torque` with the payload set on
+// the pendant, libfranka after `setLoad`), or `GIC_ROBOT_GRAVITY_NONE`
+// (`τ`). Call before the first step (a rate limit's history is in the
+// command's terms). Real-time safe.
+enum GicStatus gic_safe_set_robot_gravity(struct GicSafe *safe,
+                                          uint32_t kind,
+                                          struct GicError *err);
+
 // Forgets the previous torque and the tank's content: the next step is a
 // first step again. Real-time safe.
 enum GicStatus gic_safe_reset(struct GicSafe *safe, struct GicError *err);
@@ -561,9 +619,9 @@ enum GicStatus gic_safe_reset(struct GicSafe *safe, struct GicError *err);
 // (`SafeController::set_controller`, issue 23.2): the tank and the previous
 // torque are kept; the energy the new gains put into the storage at the
 // current state is paid from the tank, and what the tank cannot pay yet is
-// applied at the next steps as the damping refills it (the Rust
-// `SafeStep::stiffness` against `requested_stiffness` shows the progress;
-// `GicSafeStep` does not carry them yet). A law of
+// applied at the next steps as the damping refills it (`stiffness`
+// against `requested_stiffness` of `GicSafeStep`, and
+// `GIC_STEP_CHANGE_PENDING`, show the progress). A law of
 // another kind (GIC-1 against GIC-2) is switched whole once the tank can
 // pay it. The arm check of `gic_safe_new` is not run again (its stiffness
 // scale is kept: check a much stiffer law with `gic_safe_new` first).

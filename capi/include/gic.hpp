@@ -252,6 +252,11 @@ class Safe {
         return gic_safe_set_initial_torque(get(), kind, torque, n, detail::raw(err));
     }
     // Provisional (gic.h): rebuilds the layer; not for the real-time thread.
+    // Which gravity the robot adds itself (GIC_ROBOT_GRAVITY_*): what
+    // SafeStep::command is and what a torque-rate limit bounds.
+    Status set_robot_gravity(uint32_t kind, Error *err = nullptr) noexcept {
+        return gic_safe_set_robot_gravity(get(), kind, detail::raw(err));
+    }
     Status set_law(const Law &law, Error *err = nullptr) noexcept {
         return gic_safe_set_law(get(), law.get(), detail::raw(err));
     }

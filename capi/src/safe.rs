@@ -2,10 +2,10 @@
 //! joints) built through its checked constructor, holding its own copy of
 //! the arm model; `GicSafeStep`, what one step commanded.
 
-use gic::control::{Desired, InitialTorque, SafeController, SafeStep};
+use gic::control::{Desired, InitialTorque, RobotGravity, SafeController, SafeStep};
 use gic::nalgebra::SVector;
 
-use crate::arm::{ArmN, GicArm};
+use crate::arm::{row_major, ArmN, GicArm};
 use crate::dof::{by_dof, dispatch, pair};
 use crate::law::{desired, GicLaw, GicTarget};
 use crate::limits::{GicLimits, LimitsN};
@@ -33,6 +33,27 @@ pub const GIC_STEP_TANK_BLENDED: u32 = 16;
 /// No limit, blend, guard, barrier or damping adjustment acted: `tau` is
 /// the plain law's torque bit for bit (6 joints).
 pub const GIC_STEP_NOMINAL: u32 = 32;
+/// The joint-range barrier acted (`barrier_torque ≠ 0`).
+pub const GIC_STEP_BARRIER: u32 = 64;
+/// The joint-speed guard acted (`guard_torque ≠ 0`).
+pub const GIC_STEP_SPEED_GUARD: u32 = 128;
+/// The feed-forward faded near a singularity (`singularity_weight < 1`).
+pub const GIC_STEP_SINGULARITY_BLENDED: u32 = 256;
+/// The impact brake acted (`SafeController::with_impact_energy`).
+pub const GIC_STEP_IMPACT_BRAKE: u32 = 512;
+/// The applied target or gains still differ from the requested ones
+/// (`gic_safe_set_law`, a target jump): the tank pays the change as it refills.
+pub const GIC_STEP_CHANGE_PENDING: u32 = 1024;
+
+/// The robot adds the gravity of its own links only (MuJoCo's `gravcomp`, a
+/// robot not told of the payload): `command` is `τ − G_arm(q)`.
+pub const GIC_ROBOT_GRAVITY_ARM: u32 = 0;
+/// The robot adds the gravity of its links and of the payload it was told
+/// of (UR `direct_torque` with the payload set on the pendant, libfranka
+/// after `setLoad`): `command` is `τ − G(q)`. The default.
+pub const GIC_ROBOT_GRAVITY_ARM_AND_PAYLOAD: u32 = 1;
+/// The robot adds nothing: `command` is `τ`.
+pub const GIC_ROBOT_GRAVITY_NONE: u32 = 2;
 
 /// The initial torque is `G(q)` at the first step: a robot holding itself
 /// (UR `direct_torque`, libfranka; the default).
@@ -52,8 +73,10 @@ pub struct GicSafeStep {
     /// The full joint torque `τ` (N·m), `|τᵢ| ≤ limitᵢ`: for a robot that
     /// applies what it is sent.
     pub tau: [f64; GIC_MAX_JOINTS],
-    /// `τ − G(q)` (N·m): the command for a robot that compensates gravity
-    /// itself (UR `direct_torque`, libfranka's torque interface).
+    /// The command to send (N·m): `τ` less the gravity the robot adds
+    /// itself (`gic_safe_set_robot_gravity`; by default `τ − G(q)`, for UR
+    /// `direct_torque` and libfranka's torque interface). A torque-rate
+    /// limit bounds the change of this command.
     pub command: [f64; GIC_MAX_JOINTS],
     /// The model's gravity torque `G(q)` (N·m).
     pub gravity: [f64; GIC_MAX_JOINTS],
@@ -88,6 +111,22 @@ pub struct GicSafeStep {
     pub e_v: [f64; 6],
     /// The applied elastic wrench (body frame; N, N·m).
     pub f_g: [f64; 6],
+    /// The position error `‖p − p_d‖` (m) to the applied target.
+    pub position_error: f64,
+    /// The rotation error `θ ∈ [0, π]` (rad) to the applied target.
+    pub rotation_error: f64,
+    /// The target applied at this step, a row-major 4×4 pose (m): the
+    /// requested one unless a change is still being paid (`GIC_STEP_CHANGE_PENDING`).
+    pub target: [f64; 16],
+    /// The applied stiffness `κ` (N/m, the stiffest direction of the law).
+    pub stiffness: f64,
+    /// `κ` of the law last set (`gic_safe_set_law`) (N/m).
+    pub requested_stiffness: f64,
+    /// The energy (J) a change of target or gains put into the storage at
+    /// this step, paid from the tank (negative: released into it).
+    pub change_energy: f64,
+    /// The gravity torque of the arm's links alone, `G_arm(q)` (N·m).
+    pub arm_gravity: [f64; GIC_MAX_JOINTS],
 }
 
 fn padded<const N: usize>(v: &SVector<f64, N>) -> [f64; GIC_MAX_JOINTS] {
@@ -104,7 +143,7 @@ fn six(v: &gic::nalgebra::Vector6<f64>) -> [f64; 6] {
 
 /// The C face of a `SafeStep` (inlined: built in the caller's buffer).
 #[inline(always)]
-pub(crate) fn step_out<const N: usize>(s: &SafeStep<N>) -> GicSafeStep {
+pub(crate) fn step_out<const N: usize>(s: &SafeStep<N>, robot: RobotGravity) -> GicSafeStep {
     let mut flags = 0;
     for (on, bit) in [
         (s.saturated, GIC_STEP_SATURATED),
@@ -113,6 +152,11 @@ pub(crate) fn step_out<const N: usize>(s: &SafeStep<N>) -> GicSafeStep {
         (s.rate_limited, GIC_STEP_RATE_LIMITED),
         (s.tank_weight < 1.0, GIC_STEP_TANK_BLENDED),
         (s.is_nominal(), GIC_STEP_NOMINAL),
+        (s.barrier_acted, GIC_STEP_BARRIER),
+        (s.guard_acted, GIC_STEP_SPEED_GUARD),
+        (s.singularity_blended, GIC_STEP_SINGULARITY_BLENDED),
+        (s.brake_torque != SVector::<f64, N>::zeros(), GIC_STEP_IMPACT_BRAKE),
+        (s.change_pending, GIC_STEP_CHANGE_PENDING),
     ] {
         if on {
             flags |= bit;
@@ -121,7 +165,7 @@ pub(crate) fn step_out<const N: usize>(s: &SafeStep<N>) -> GicSafeStep {
     GicSafeStep {
         n: N,
         tau: padded(&s.tau),
-        command: padded(&s.gravity_compensated()),
+        command: padded(&s.command(robot)),
         gravity: padded(&s.gravity),
         flags,
         tank: s.tank,
@@ -138,8 +182,20 @@ pub(crate) fn step_out<const N: usize>(s: &SafeStep<N>) -> GicSafeStep {
         barrier_torque: padded(&s.barrier_torque),
         e_v: six(&s.e_v),
         f_g: six(&s.f_g),
+        position_error: s.position_error,
+        rotation_error: s.rotation_error,
+        target: {
+            let mut h = [0.0; 16];
+            row_major(&s.target.to_homogeneous(), &mut h);
+            h
+        },
+        stiffness: s.stiffness,
+        requested_stiffness: s.requested_stiffness,
+        change_energy: s.change_energy,
+        arm_gravity: padded(&s.arm_gravity),
     }
 }
+
 
 /// The settings a caller changed, re-applied when `gic_safe_set_law` rebuilds.
 #[derive(Clone, Copy, Default)]
@@ -368,6 +424,39 @@ pub unsafe extern "C" fn gic_safe_set_initial_torque(
     })
 }
 
+/// Says which gravity the robot adds itself, and so what `command` of
+/// `GicSafeStep` is and what a torque-rate limit bounds:
+/// `GIC_ROBOT_GRAVITY_ARM` (`τ − G_arm(q)`: the robot does not know the
+/// payload, which the command then carries), `GIC_ROBOT_GRAVITY_ARM_AND_PAYLOAD`
+/// (`τ − G(q)`, the default: UR `direct_torque` with the payload set on
+/// the pendant, libfranka after `setLoad`), or `GIC_ROBOT_GRAVITY_NONE`
+/// (`τ`). Call before the first step (a rate limit's history is in the
+/// command's terms). Real-time safe.
+#[no_mangle]
+pub unsafe extern "C" fn gic_safe_set_robot_gravity(
+    safe: *mut GicSafe,
+    kind: u32,
+    err: *mut GicError,
+) -> GicStatus {
+    guard(err, || {
+        // SAFETY: `safe` NULL or live, used by this thread only.
+        let safe = unsafe { ptr::handle_mut(safe, "safe") }?;
+        let robot = match kind {
+            GIC_ROBOT_GRAVITY_ARM => RobotGravity::Arm,
+            GIC_ROBOT_GRAVITY_ARM_AND_PAYLOAD => RobotGravity::ArmAndPayload,
+            GIC_ROBOT_GRAVITY_NONE => RobotGravity::None,
+            value => {
+                return Err(Failure::Kind {
+                    name: "robot gravity kind",
+                    value,
+                })
+            }
+        };
+        dispatch!(&mut safe.inner, SafeN, s, N => *s = s.with_robot_gravity(robot));
+        Ok(())
+    })
+}
+
 /// Forgets the previous torque and the tank's content: the next step is a
 /// first step again. Real-time safe.
 #[no_mangle]
@@ -385,9 +474,9 @@ pub unsafe extern "C" fn gic_safe_reset(safe: *mut GicSafe, err: *mut GicError) 
 /// (`SafeController::set_controller`, issue 23.2): the tank and the previous
 /// torque are kept; the energy the new gains put into the storage at the
 /// current state is paid from the tank, and what the tank cannot pay yet is
-/// applied at the next steps as the damping refills it (the Rust
-/// `SafeStep::stiffness` against `requested_stiffness` shows the progress;
-/// `GicSafeStep` does not carry them yet). A law of
+/// applied at the next steps as the damping refills it (`stiffness`
+/// against `requested_stiffness` of `GicSafeStep`, and
+/// `GIC_STEP_CHANGE_PENDING`, show the progress). A law of
 /// another kind (GIC-1 against GIC-2) is switched whole once the tank can
 /// pay it. The arm check of `gic_safe_new` is not run again (its stiffness
 /// scale is kept: check a much stiffer law with `gic_safe_new` first).
@@ -453,12 +542,14 @@ pub unsafe extern "C" fn gic_safe_step(
             }
         };
         let result = match (&mut safe.inner, &safe.arm) {
-            (SafeN::J6(s), ArmN::J6(a)) => {
-                step_out(&s.step(a, &vector::<6>(q), &vector::<6>(qd), &d)?)
-            }
-            (SafeN::J7(s), ArmN::J7(a)) => {
-                step_out(&s.step(a, &vector::<7>(q), &vector::<7>(qd), &d)?)
-            }
+            (SafeN::J6(s), ArmN::J6(a)) => step_out(
+                &s.step(a, &vector::<6>(q), &vector::<6>(qd), &d)?,
+                s.robot_gravity(),
+            ),
+            (SafeN::J7(s), ArmN::J7(a)) => step_out(
+                &s.step(a, &vector::<7>(q), &vector::<7>(qd), &d)?,
+                s.robot_gravity(),
+            ),
             _ => unreachable!("a GicSafe's arm has its joint count"),
         };
         safe.last_tau = Some(result.tau);

@@ -121,6 +121,7 @@ int main(int argc, char **argv) {
         /* Run-time gain changes (set_controller) belong to the real-time path too. */
         if (i % 500 == 250) {
             OK(gic_safe_set_law(safe, (i / 500) % 2 ? law : soft, &err));
+            OK(gic_safe_set_robot_gravity(safe7, (uint32_t)(i / 500) % 3, &err));
         }
         steps += 2;
         /* Refused calls write their message into err, allocating nothing. */

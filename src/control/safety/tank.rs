@@ -98,11 +98,13 @@ pub(crate) fn spill(v_dot: f64, free: f64, reserve: f64) -> f64 {
         return 0.0;
     }
     let band = TANK_TOP_SHARE * reserve;
-    match smoothstep((free - (reserve - band)) / band) {
-        // Below the band nothing spills, even an infinite inflow (an
-        // overflowed `V̇` at absurd speeds), where `∞ · 0` would be NaN.
-        share if share == 0.0 => 0.0,
-        share => inflow * share,
+    let share = smoothstep((free - (reserve - band)) / band);
+    // Below the band nothing spills, even an infinite inflow (an
+    // overflowed `V̇` at absurd speeds), where `∞ · 0` would be NaN.
+    if share == 0.0 {
+        0.0
+    } else {
+        inflow * share
     }
 }
 
