@@ -155,7 +155,10 @@ pub(crate) fn step_out<const N: usize>(s: &SafeStep<N>, robot: RobotGravity) -> 
         (s.barrier_acted, GIC_STEP_BARRIER),
         (s.guard_acted, GIC_STEP_SPEED_GUARD),
         (s.singularity_blended, GIC_STEP_SINGULARITY_BLENDED),
-        (s.brake_torque != SVector::<f64, N>::zeros(), GIC_STEP_IMPACT_BRAKE),
+        (
+            s.brake_torque != SVector::<f64, N>::zeros(),
+            GIC_STEP_IMPACT_BRAKE,
+        ),
         (s.change_pending, GIC_STEP_CHANGE_PENDING),
     ] {
         if on {
@@ -195,7 +198,6 @@ pub(crate) fn step_out<const N: usize>(s: &SafeStep<N>, robot: RobotGravity) -> 
         arm_gravity: padded(&s.arm_gravity),
     }
 }
-
 
 /// The settings a caller changed, re-applied when `gic_safe_set_law` rebuilds.
 #[derive(Clone, Copy, Default)]
