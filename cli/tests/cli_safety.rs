@@ -377,7 +377,7 @@ fn a_torque_rate_limit_keeps_every_safe_run_within_the_speed_and_rate_limits() {
             assert!(num(r, "peak_speed_ratio") <= 1.05, "{robot}: {r}");
             assert!(ratio <= 1.0 + 1e-9, "{robot}: {r}");
             assert!(
-                num(r, "settle_time") < num(r, "samples") as f64 * period,
+                num(r, "settle_time") < num(r, "samples") * period,
                 "{robot}: {r}"
             );
         }

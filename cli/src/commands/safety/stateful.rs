@@ -124,7 +124,7 @@ impl<const N: usize> Bench<'_, N> {
                     break;
                 }
             };
-            let Some(mut first) = rec.samples.first().cloned() else {
+            let Some(mut first) = rec.samples.first().copied() else {
                 break;
             };
             first.t = t;

@@ -357,12 +357,12 @@ fn command_step_is_the_largest_change_of_tau_minus_gravity() {
     let mut a = sample(0.0, 0.0, 0.0);
     a.q = q;
     a.tau = g + Vector6::new(0.5, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let mut b = a.clone();
+    let mut b = a;
     b.t = 0.002;
     b.tau = g + Vector6::new(0.5, -1.9, 0.0, 0.0, 0.0, 0.0);
     let rate = Vector6::new(1000.0, 500.0, 1000.0, 1000.0, 1000.0, 1000.0);
     // From 0: 0.5 N·m on J1 (0.25 of r·h), then 1.9 on J2 (1.9 of its r·h = 1).
-    let s = command_step(&model, &[a.clone(), b], Some(&rate), 0.002).unwrap();
+    let s = command_step(&model, &[a, b], Some(&rate), 0.002).unwrap();
     assert!((s.size - 1.9).abs() < 1e-12, "{s:?}");
     assert!((s.ratio.unwrap() - 1.9).abs() < 1e-12, "{s:?}");
     let s = command_step(&model, &[a], None, 0.002).unwrap();
