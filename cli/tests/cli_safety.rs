@@ -389,6 +389,70 @@ fn a_torque_rate_limit_keeps_every_safe_run_within_the_speed_and_rate_limits() {
     }
 }
 
+/// `--runtime --torque-rate 1000` (issue 23.2) on the UR5e: the target
+/// jump, the stiffness step on a surface and the 10 Hz stream run as the
+/// other cases (tables, JSON, SVGs); every safe run completes within the
+/// speed limits ×1.05 (measured 0.55) and the rate (Δ(τ − G) ≤ r·h; the
+/// plain law's jump steps 95 N·m), the storage identity closes across every
+/// change to 1e−9 (measured 1.8e−16), the applied target and gains reach
+/// the requested ones within 0.5 s of the last request (measured 0.262 s,
+/// the jump; the stiffness and the stream at once), the jump and the stream
+/// settle within 1.5 s of the plain law (measured +1.16 s and +0.07 s), and
+/// back at 100 N/m the tool presses 2 N (the target 2 cm behind the
+/// surface; measured 1.98 N).
+#[test]
+fn runtime_cases_pay_every_change_and_reach_it() {
+    let dir = scratch("runtime");
+    let stdout = run_ok(&["--runtime", "--torque-rate", "1000"], &dir);
+    let out = dir.join("runtime");
+    let md = std::fs::read_to_string(out.join("safety.md")).unwrap();
+    assert!(
+        md.contains("(`gic safety --robot ur5e --torque-rate 1000 --runtime`)"),
+        "{md}"
+    );
+    assert!(md.contains("## Run-time changes"), "{md}");
+    let all = check_outputs(&out, "ur5e", &["jump", "stiffness", "stream"], &stdout);
+    for r in &all {
+        let case = r["case"].as_str().unwrap();
+        let last = num(r, "last_request");
+        assert_eq!(
+            last,
+            [0.5, 2.5, 2.0][["jump", "stiffness", "stream"]
+                .iter()
+                .position(|c| *c == case)
+                .unwrap()]
+        );
+        if case == "stiffness" {
+            assert!((num(r, "final_force") - 2.0).abs() < 0.1, "{r}");
+        } else {
+            assert!(r["final_force"].is_null(), "{r}");
+        }
+        if r["law"] != "safe" {
+            assert!(r["change_paid"].is_null(), "{r}");
+            continue;
+        }
+        assert!(num(r, "peak_speed_ratio") <= 1.05, "{r}");
+        assert!(num(r, "peak_command_step_ratio") <= 1.0 + 1e-9, "{r}");
+        assert!(num(r, "change_closure") <= 1e-9, "{r}");
+        assert!(num(r, "change_applied_after") <= 0.5, "{r}");
+        assert!(num(r, "change_paid") > 0.0, "{r}");
+        if case != "stiffness" {
+            let plain = record(&all, case, r["controller"].as_str().unwrap(), "plain");
+            assert!(
+                num(r, "settle_time") <= num(plain, "settle_time") + 1.5,
+                "{r} against {plain}"
+            );
+        }
+    }
+    // The jump costs GIC-1 about ½·K_p·(0.1 m)² plus the turn's share; the
+    // plain law's first command steps far beyond the rate.
+    let jump = record(&all, "jump", "gic1", "safe");
+    assert!((10.0..25.0).contains(&num(jump, "change_paid")), "{jump}");
+    let plain = record(&all, "jump", "gic1", "plain");
+    assert!(num(plain, "peak_command_step") > 10.0, "{plain}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// `--urdf` (issue 26): the Panda's URDF file from the embedded Panda's
 /// start gives the embedded Panda's runs record for record (an independent
 /// path: the embedded setup builds its arm, limits and cases itself), and a
@@ -534,6 +598,7 @@ fn help_and_usage_errors() {
             "--urdf <FILE>",
             "--armature <KG_M2>",
             "--torque-rate <R>",
+            "--runtime",
             "[default: results/safety]",
         ] {
             assert!(text.contains(flag), "{flag}: {text}");

@@ -265,6 +265,9 @@ pub struct SafetyOpts {
     /// A torque-rate limit on every joint [N m/s] (Franka's: 1000), applied with Limits::with_torque_rate: the command sent, tau - G, moves by at most R x period per period. The safe runs then call SafeController::step once per period (the stateful API, which carries the command sent); the table adds the largest command step over R x period. Plain and clip runs are the laws as they are.
     #[arg(long = "torque-rate", value_name = "R", value_parser = parse_torque_rate, allow_hyphen_values = true)]
     pub torque_rate: Option<f64>,
+    /// Run the run-time cases instead, into DIR/runtime (DIR/panda/runtime, …): a 10 cm / 30 deg target jump at 0.5 s (6 s); the translational stiffness 100 -> 1000 N/m at 1 s and back at 2.5 s while pressing on a surface 1 cm below the tool, the target 2 cm behind it (4 s); a 10 Hz zero-order-held target stream along 20 cm of y over 2 s (6 s). Safe runs call SafeController::step (set_controller for the stiffness), which pays each change from the tank; a table "Run-time changes" adds the time the applied target or gains took to reach the requested ones, the energy paid, the storage identity across the changes and the command steps.
+    #[arg(long)]
+    pub runtime: bool,
 }
 
 /// `gic contact` options.
@@ -367,6 +370,15 @@ pub enum Command {
     /// range stops and final errors, and for safe runs the tank's lowest level, the
     /// share of commands the governor cut and the lowest tank weight. A plain or clip
     /// run that fails (refused or diverged) is a result, not an error.
+    ///
+    /// --torque-rate R (N m/s, every joint; Franka: 1000): the safe runs call
+    /// SafeController::step once per period, the rate bounds the command sent tau - G,
+    /// and the table adds the largest command step over R x period (a safe run beyond
+    /// it fails the command). --runtime: the run-time cases instead (a 10 cm / 30 deg
+    /// target jump, a stiffness step 100 -> 1000 -> 100 N/m pressing on a surface, a
+    /// 10 Hz target stream along 20 cm), into DIR/runtime, with a table of the time
+    /// the applied target or gains took to reach the requested ones, the energy paid
+    /// from the tank, the storage identity across the changes and the command steps.
     Safety(SafetyOpts),
     /// The tool pushed into a stiff wall (1e5 N/m), safe at 500 Hz (UR5e) or 1 kHz, with the port identity.
     ///

@@ -281,6 +281,7 @@ fn safety_options_and_their_defaults() {
         plant_joint_damping: 0.0,
         payload: 0.0,
         torque_rate: None,
+        runtime: false,
     };
     assert_eq!(p(&["safety"]).unwrap(), Command::Safety(want.clone()));
     assert_eq!(
@@ -309,6 +310,7 @@ fn safety_options_and_their_defaults() {
             plant_joint_damping: 0.25,
             payload: 2.0,
             torque_rate: Some(1000.0),
+            runtime: false,
         })
     );
     assert_eq!(

@@ -9,8 +9,8 @@ use gic::control::{ControlError, Controller, Desired, SafeController, SafeStep};
 use gic::nalgebra::SVector;
 use gic::robot::SerialArm;
 use gic::sim::{
-    simulate_arm_on, ArmController, Clipped, Plant, RangeStop, Sample, SimConfig, SimError,
-    StatefulCommand, Trajectory,
+    simulate_arm_on, simulate_arm_with_environment, ArmController, Clipped, Environment, Plant,
+    RangeStop, Recording, Sample, SimConfig, SimError, StatefulCommand, Trajectory,
 };
 
 // ===================================================================== //
@@ -130,8 +130,11 @@ pub(super) struct Bench<'a, const N: usize> {
     pub(super) setup: &'a Setup<N>,
     pub(super) plant: Plant<'a, N>,
     pub(super) settings: SimSettings,
-    pub(super) laws: [Controller; 3],
-    pub(super) safe: [SafeController<N>; 3],
+    /// Per case and law: the gains phases `(from [s], law)` (one from 0
+    /// but for the stiffness step).
+    pub(super) phases: Vec<[Vec<(f64, Controller)>; 3]>,
+    /// Per case and law: the safe layer (built on the first phase's law).
+    pub(super) case_safe: Vec<[SafeController<N>; 3]>,
 }
 
 pub(super) fn index(law: Law) -> usize {
@@ -146,14 +149,18 @@ impl<const N: usize> Bench<'_, N> {
         self.setup.limits.torque_rate().is_some()
     }
 
-    /// Runs `law` from the setup's `q0` at rest for `duration` seconds in
-    /// chunks of [`CHUNK`]; a chunk that fails is run again one hold at a
-    /// time, so the samples up to the failing command are kept.
-    pub(super) fn simulate(
+    /// Runs from the setup's `q0` at rest for `duration` seconds in chunks
+    /// of [`CHUNK`], each under the law of the last of `phases` (`(from [s],
+    /// law)`, the first from 0, each start a multiple of [`CHUNK`]) that has
+    /// begun, with the tool against `env` if any; a chunk that fails is run
+    /// again one hold at a time, so the samples up to the failing command
+    /// are kept.
+    pub(super) fn simulate_phases(
         &self,
-        law: &dyn ArmController<N>,
+        phases: &[(f64, &dyn ArmController<N>)],
         trajectory: &dyn Trajectory,
         duration: f64,
+        env: Option<&dyn Environment>,
     ) -> Trace<N> {
         let period = self.setup.period;
         let chunk_cfg = runs::config(&self.settings, Some(period), CHUNK, period);
@@ -172,15 +179,21 @@ impl<const N: usize> Bench<'_, N> {
         };
         for k in 0..n_chunks {
             let t0 = k as f64 * CHUNK;
-            if let Err(e) = self.advance(law, trajectory, t0, &chunk_cfg, &mut at, &mut trace) {
+            let law = phases
+                .iter()
+                .rev()
+                .find(|(from, _)| *from <= t0 + 1e-9)
+                .map_or(phases[0].1, |(_, l)| *l);
+            let go = |t: f64, cfg: &SimConfig, at: &mut At<N>, trace: &mut Trace<N>| {
+                self.advance(law, trajectory, t, cfg, env, at, trace)
+            };
+            if let Err(e) = go(t0, &chunk_cfg, &mut at, &mut trace) {
                 // Replay the chunk hold by hold from its start: same states,
                 // same commands, up to the one that failed.
                 let mut replay = at;
                 for j in 0..per_chunk {
                     let tj = t0 + j as f64 * period;
-                    if let Err(e) =
-                        self.advance(law, trajectory, tj, &hold_cfg, &mut replay, &mut trace)
-                    {
+                    if let Err(e) = go(tj, &hold_cfg, &mut replay, &mut trace) {
                         trace.stop = Some(stop(tj, &e));
                         return trace;
                     }
@@ -197,12 +210,14 @@ impl<const N: usize> Bench<'_, N> {
     /// One simulator call from `at` at absolute time `t0`; appends its
     /// samples (all but the first after the first call, which repeats the
     /// previous call's last) and range stops, and moves `at` to the end.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn advance(
         &self,
         law: &dyn ArmController<N>,
         trajectory: &dyn Trajectory,
         t0: f64,
         cfg: &SimConfig,
+        env: Option<&dyn Environment>,
         at: &mut At<N>,
         trace: &mut Trace<N>,
     ) -> Result<(), SimError> {
@@ -211,15 +226,7 @@ impl<const N: usize> Bench<'_, N> {
             t0,
         };
         let resumed = Resumed { law, state: at.x };
-        let rec = simulate_arm_on(
-            &self.plant,
-            &self.setup.model,
-            &resumed,
-            &shifted,
-            &at.q,
-            &at.qd,
-            cfg,
-        )?;
+        let rec = self.hold(&resumed, &shifted, at, cfg, env)?;
         let offset = trace.samples.last().map_or(0.0, |s| s.dissipated);
         let skip = usize::from(!trace.samples.is_empty());
         for mut s in rec.samples.into_iter().skip(skip) {
@@ -241,23 +248,71 @@ impl<const N: usize> Bench<'_, N> {
         Ok(())
     }
 
+    /// The simulator from `at` under `law` for `cfg`, with the tool against
+    /// `env` if any.
+    pub(super) fn hold(
+        &self,
+        law: &dyn ArmController<N>,
+        trajectory: &dyn Trajectory,
+        at: &At<N>,
+        cfg: &SimConfig,
+        env: Option<&dyn Environment>,
+    ) -> Result<Recording<N>, SimError> {
+        let (plant, model) = (&self.plant, &self.setup.model);
+        match env {
+            Some(env) => simulate_arm_with_environment(
+                plant, env, model, law, trajectory, &at.q, &at.qd, cfg,
+            ),
+            None => simulate_arm_on(plant, model, law, trajectory, &at.q, &at.qd, cfg),
+        }
+    }
+
     /// One run, reduced to its report row and plot data.
     pub(super) fn execute(&self, job: Job) -> Outcome {
         let case = &self.setup.cases[job.case];
-        let law = self.laws[index(job.controller)];
+        let i = index(job.controller);
         let traj: &dyn Trajectory = case.trajectory.as_ref();
-        let clipped = Clipped::new(law, &self.setup.limits);
-        let safe = &self.safe[index(job.controller)];
-        let runner: &dyn ArmController<N> = match job.variant {
-            Variant::Plain => &law,
-            Variant::Clip => &clipped,
-            Variant::Safe => safe,
+        let phases = &self.phases[job.case][i];
+        let clipped: Vec<(f64, Clipped<N>)> = phases
+            .iter()
+            .map(|(t, c)| (*t, Clipped::new(*c, &self.setup.limits)))
+            .collect();
+        let safe = &self.case_safe[job.case][i];
+        let runners: Vec<(f64, &dyn ArmController<N>)> = match job.variant {
+            Variant::Plain => phases
+                .iter()
+                .map(|(t, c)| (*t, c as &dyn ArmController<N>))
+                .collect(),
+            Variant::Clip => clipped
+                .iter()
+                .map(|(t, c)| (*t, c as &dyn ArmController<N>))
+                .collect(),
+            Variant::Safe => vec![(0.0, safe as &dyn ArmController<N>)],
         };
-        let stateful = job.variant == Variant::Safe && self.stateful();
+        let runtime = case.runtime.as_ref();
+        let env = runtime
+            .and_then(|r| r.wall.as_ref())
+            .map(|w| w as &dyn Environment);
+        let stateful = job.variant == Variant::Safe && (self.stateful() || runtime.is_some());
+        let mut closure = None;
         let (trace, mut steps) = if stateful {
-            self.simulate_stateful(*safe, traj, case.duration, &|_| None)
+            let h = self.setup.period;
+            let gains = |t: f64| {
+                phases
+                    .iter()
+                    .skip(1)
+                    .find(|(from, _)| (t - from).abs() < 0.5 * h)
+                    .map(|(_, c)| *c)
+            };
+            let run =
+                self.simulate_stateful(*safe, traj, case.duration, &gains, env, runtime.is_some());
+            closure = run.closure;
+            (run.trace, run.steps)
         } else {
-            (self.simulate(runner, traj, case.duration), Vec::new())
+            (
+                self.simulate_phases(&runners, traj, case.duration, env),
+                Vec::new(),
+            )
         };
         let mut inconsistent = 0;
         if job.variant == Variant::Safe && !stateful {
@@ -275,7 +330,16 @@ impl<const N: usize> Bench<'_, N> {
                 }
             }
         }
-        let row = summarize(self, &job, &trace, &steps, inconsistent);
+        let mut row = summarize(self, &job, &trace, &steps, inconsistent);
+        if let Some(r) = runtime {
+            row.change = Some(super::runtime::figures(
+                r,
+                &trace,
+                &steps,
+                closure,
+                self.setup.period,
+            ));
+        }
         let every = (SETTLE_SAMPLE / self.setup.period).round().max(1.0) as usize;
         let coarse = trace
             .samples
@@ -415,6 +479,7 @@ pub(super) fn summarize<const N: usize>(
         min_damping_scale: min(|st| st.damping_scale),
         clamped_steps: count(|st| st.clamped),
         command_step: command_step(&b.setup.model, s, limits.torque_rate(), b.setup.period),
+        change: None,
         inconsistent,
     }
 }

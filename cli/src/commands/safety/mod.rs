@@ -43,6 +43,18 @@
 //! is recomputed at every command from the recorded state and tank content (tank
 //! level, tank weight, governor), and checked against the recorded torque.
 //!
+//! **A torque-rate limit** (`--torque-rate R`): the limits get
+//! `Limits::with_torque_rate`, and the safe runs call
+//! [`SafeController::step`] once per period (`stateful.rs`: the rate acts on
+//! the command sent, `τ − G`, which only `step` carries), each hold
+//! integrated as above; every run reports its largest command step
+//! (`Δ(τ − G)`, and over `R × period`).
+//!
+//! **Run-time cases** (`--runtime`, `runtime.rs`, into `DIR/runtime`): a
+//! target jump, a stiffness step on a surface (`set_controller`), a 10 Hz
+//! target stream; the safe runs go through `step`, the plain and clip laws
+//! take the requested target and gains as they come.
+//!
 //! **Reported** per run: the settle time ([`settle_time`]), the peak
 //! `|τᵢ|/limitᵢ` commanded and applied, the peak `|q̇ᵢ|/limitᵢ`, the range
 //! stops, the final errors, and for safe runs the smallest tank level, the
@@ -53,6 +65,7 @@
 mod bench;
 mod panels;
 mod records;
+mod runtime;
 mod setup;
 mod stateful;
 #[cfg(test)]
@@ -179,32 +192,48 @@ fn bench<'a, const N: usize>(
         period: setup.period,
         ..SimSettings::default()
     };
-    let mut laws = Vec::with_capacity(3);
-    let mut safe = Vec::with_capacity(3);
-    for law in Law::ALL {
-        let c = runs::controller(law).map_err(Failure::Run)?;
-        let s = SafeController::new(c, setup.limits, setup.period, &setup.model).map_err(|e| {
+    let layer = |c: Controller, law: Law| {
+        SafeController::new(c, setup.limits, setup.period, &setup.model).map_err(|e| {
             Failure::Run(format!(
                 "the safety layer refused the {} model for {}: {e}",
                 setup.name,
                 controller_label(law)
             ))
-        })?;
-        laws.push(c);
-        safe.push(s);
-    }
-    let (Ok(laws), Ok(safe)) = (
-        <[Controller; 3]>::try_from(laws),
-        <[SafeController<N>; 3]>::try_from(safe),
-    ) else {
-        return Err(Failure::Run("three controllers expected".into()));
+        })
     };
+    let mut laws = Vec::with_capacity(3);
+    let mut safe = Vec::with_capacity(3);
+    for law in Law::ALL {
+        let c = runs::controller(law).map_err(Failure::Run)?;
+        safe.push(layer(c, law)?);
+        laws.push(c);
+    }
+    let three = || Failure::Run("three controllers expected".into());
+    let laws = <[Controller; 3]>::try_from(laws).map_err(|_| three())?;
+    let safe = <[SafeController<N>; 3]>::try_from(safe).map_err(|_| three())?;
+    // Per case: the gains phases, and the layer on the first phase's law.
+    let (mut phases, mut case_safe) = (Vec::new(), Vec::new());
+    for case in &setup.cases {
+        let mut p = Vec::with_capacity(3);
+        let mut s = Vec::with_capacity(3);
+        for (k, law) in Law::ALL.into_iter().enumerate() {
+            let ph = runtime::phases(case, &laws[k])?;
+            s.push(if ph.len() == 1 {
+                safe[k]
+            } else {
+                layer(ph[0].1, law)?
+            });
+            p.push(ph);
+        }
+        phases.push(<[Vec<(f64, Controller)>; 3]>::try_from(p).map_err(|_| three())?);
+        case_safe.push(<[SafeController<N>; 3]>::try_from(s).map_err(|_| three())?);
+    }
     Ok(Bench {
         setup,
         plant,
         settings,
-        laws,
-        safe,
+        phases,
+        case_safe,
     })
 }
 
@@ -221,6 +250,15 @@ fn run_robot<const N: usize>(
             .map_err(|e| Failure::Usage(format!("--torque-rate {r}: {e}")))?;
         setup.option = format!("{} --torque-rate {r}", setup.option);
     }
+    let runtime_dir;
+    let dir = if opts.runtime {
+        setup.cases = runtime::cases(&setup.model, &setup.q0)?;
+        setup.option = format!("{} --runtime", setup.option);
+        runtime_dir = dir.join("runtime");
+        runtime_dir.as_path()
+    } else {
+        dir
+    };
     let setup = &setup;
     let plant_opts = PlantOptions::of(opts);
     let (believed, truth) = plant_arms(&setup.model, &plant_opts)?;

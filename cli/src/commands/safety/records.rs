@@ -139,6 +139,8 @@ pub struct Row {
     /// The largest change of the command sent between two commands
     /// ([`command_step`](super::bench::command_step)).
     pub command_step: Option<CommandStep>,
+    /// A run-time case's figures (`--runtime`).
+    pub change: Option<super::runtime::ChangeFigures>,
     /// Safe runs: samples whose recomputed step failed or disagreed with the
     /// recorded command.
     pub inconsistent: usize,
@@ -305,6 +307,7 @@ pub fn markdown<const N: usize>(setup: &Setup<N>, rows: &[Row]) -> String {
         }
         md.push('\n');
     }
+    md.push_str(&runtime_table(setup, rows));
     let failures: Vec<&Row> = rows.iter().filter(|r| r.stop.is_some()).collect();
     if !failures.is_empty() {
         md.push_str(
@@ -337,6 +340,60 @@ pub fn markdown<const N: usize>(setup: &Setup<N>, rows: &[Row]) -> String {
             r.inconsistent
         );
     }
+    md
+}
+
+/// The run-time cases' table (`--runtime`; empty otherwise).
+fn runtime_table<const N: usize>(setup: &Setup<N>, rows: &[Row]) -> String {
+    let mut md = String::new();
+    if setup.cases.iter().all(|c| c.runtime.is_none()) {
+        return md;
+    }
+    md.push_str(
+        "## Run-time changes\n\n\
+         | case | controller | settled after the last request [s] (plain / clip / safe) | safe: applied = requested after [s] | \
+         safe: paid [J] | safe: storage identity defect | largest Δ(τ − G) [N·m] (plain / clip / safe) | final force [N] (plain / clip / safe) |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for case in &setup.cases {
+        let Some(rt) = &case.runtime else { continue };
+        let id = case.id.as_str();
+        for c in CONTROLLERS {
+            let after = |r: &Row| match (&r.stop, r.settle_time) {
+                (Some(s), _) => format!("failed at {:.3}", s.t),
+                (None, Some(t)) => format!("{:.2}", (t - rt.last_request).max(0.0)),
+                (None, None) => "never".into(),
+            };
+            let safe = find(rows, id, c, Variant::Safe).and_then(|r| r.change);
+            let opt = |x: Option<f64>, show: fn(f64) -> String| x.map_or("–".into(), show);
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} | {} | {} |",
+                case.short,
+                controller_label(c),
+                three(rows, id, c, after),
+                opt(safe.and_then(|f| f.applied_after), |x| format!("{x:.3}")),
+                opt(safe.and_then(|f| f.paid), sig3),
+                opt(safe.and_then(|f| f.closure), |x| format!("{x:.1e}")),
+                three(rows, id, c, |r| r
+                    .command_step
+                    .map_or("–".into(), |s| sig3(s.size))),
+                three(rows, id, c, |r| {
+                    r.change
+                        .and_then(|f| f.final_force)
+                        .map_or("–".into(), sig3)
+                }),
+            );
+        }
+    }
+    md.push_str(
+        "\nSettled after the last request: the settle time (5 mm, 0.05 rad to the requested target) less the time of the \
+         last request (the jump, the stiffness step back, the stream's last sample). Applied = requested after: from the last \
+         request to the last step whose applied target or gains still differed from the requested ones (`SafeStep::change_pending`). \
+         Paid: the energy the changes put into the storage, taken from the tank. Storage identity defect: \
+         max |(V + F) before a change − (V + F + change_spill) after| over the steps with a change, over the largest |V + F| \
+         of the run. Largest Δ(τ − G): the largest change of the command sent between two commands, from 0.\n\n",
+    );
     md
 }
 
@@ -494,6 +551,11 @@ pub(super) struct SafetyRecord<'a> {
     pub(super) peak_command_step: Option<f64>,
     pub(super) peak_command_step_ratio: Option<f64>,
     pub(super) torque_rate: Option<f64>,
+    pub(super) last_request: Option<f64>,
+    pub(super) change_paid: Option<f64>,
+    pub(super) change_applied_after: Option<f64>,
+    pub(super) change_closure: Option<f64>,
+    pub(super) final_force: Option<f64>,
     pub(super) plant_inertia_scale: f64,
     pub(super) plant_joint_damping: f64,
     pub(super) payload: f64,
@@ -540,6 +602,11 @@ pub fn json(robot: &str, plant: &PlantOptions, rows: &[Row]) -> String {
             peak_command_step: r.command_step.map(|c| c.size),
             peak_command_step_ratio: r.command_step.and_then(|c| c.ratio),
             torque_rate: plant.torque_rate,
+            last_request: r.change.map(|f| f.last_request),
+            change_paid: r.change.and_then(|f| f.paid),
+            change_applied_after: r.change.and_then(|f| f.applied_after),
+            change_closure: r.change.and_then(|f| f.closure),
+            final_force: r.change.and_then(|f| f.final_force),
             plant_inertia_scale: plant.inertia_scale,
             plant_joint_damping: plant.joint_damping,
             payload: plant.payload,

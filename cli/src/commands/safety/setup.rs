@@ -105,6 +105,8 @@ pub struct Case {
     pub trajectory: Box<dyn Trajectory + Send + Sync>,
     /// Simulated time [s], a multiple of [`CHUNK`].
     pub duration: f64,
+    /// A run-time case (`--runtime`): its gain changes and surface.
+    pub runtime: Option<super::runtime::Runtime>,
 }
 
 /// A robot as the comparison runs it.
@@ -155,6 +157,7 @@ pub fn ur5e() -> Result<Setup<6>, Failure> {
             short: "regulation".into(),
             trajectory: Box::new(paper::regulation(&model)),
             duration: REGULATION_DURATION,
+            runtime: None,
         },
         Case {
             id: "tracking".into(),
@@ -162,6 +165,7 @@ pub fn ur5e() -> Result<Setup<6>, Failure> {
             short: "tracking".into(),
             trajectory: Box::new(paper::tracking_trajectory(&model)),
             duration: TRACKING_DURATION,
+            runtime: None,
         },
         Case {
             id: "wrist-crossing".into(),
@@ -173,6 +177,7 @@ pub fn ur5e() -> Result<Setup<6>, Failure> {
             short: "wrist crossing".into(),
             trajectory: Box::new(wrist),
             duration: WRIST_PATH_DURATION + 1.0,
+            runtime: None,
         },
     ];
     Ok(Setup {
@@ -247,6 +252,7 @@ fn arm_cases<const N: usize>(base: &paper::Case<N>, model: &SerialArm<N>) -> Vec
             short: format!("regulation {label} rad"),
             trajectory: Box::new(base.with_rotation_angle(angle).regulation(model)),
             duration: REGULATION_DURATION,
+            runtime: None,
         });
     }
     cases.push(Case {
@@ -255,6 +261,7 @@ fn arm_cases<const N: usize>(base: &paper::Case<N>, model: &SerialArm<N>) -> Vec
         short: "tracking".into(),
         trajectory: Box::new(base.tracking(model)),
         duration: TRACKING_DURATION,
+        runtime: None,
     });
     cases
 }

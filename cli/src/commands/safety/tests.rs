@@ -201,6 +201,7 @@ fn row(variant: Variant, ratio: f64, stop: Option<Stop>) -> Row {
         min_damping_scale: None,
         clamped_steps: None,
         command_step: None,
+        change: None,
         inconsistent: 0,
     }
 }
@@ -250,10 +251,10 @@ fn chunks_carry_the_tank_and_match_one_long_call() {
         torque_rate: None,
     };
     let b = bench(&setup, &plant_opts, &setup.model, &setup.model).unwrap();
-    let safe = &b.safe[index(Law::Gic2)];
+    let safe = &b.case_safe[1][index(Law::Gic2)];
     let traj = setup.cases[1].trajectory.as_ref();
     let duration = 100.0 * CHUNK;
-    let chunked = b.simulate(safe, traj, duration);
+    let chunked = b.simulate_phases(&[(0.0, safe)], traj, duration, None);
     assert!(chunked.stop.is_none());
     let cfg = runs::config(&b.settings, Some(setup.period), duration, setup.period);
     let whole = simulate_arm_on(
@@ -383,9 +384,11 @@ fn stateful_safe_runs_keep_the_command_step_within_the_rate() {
     };
     let b = bench(&setup, &plant_opts, &setup.model, &setup.model).unwrap();
     assert!(b.stateful());
-    let safe = b.safe[index(Law::Gic2)];
+    let safe = b.case_safe[0][index(Law::Gic2)];
     let traj = setup.cases[0].trajectory.as_ref();
-    let (trace, steps) = b.simulate_stateful(safe, traj, 10.0 * CHUNK, &|_| None);
+    let run = b.simulate_stateful(safe, traj, 10.0 * CHUNK, &|_| None, None, false);
+    let (trace, steps) = (run.trace, run.steps);
+    assert!(run.closure.is_none());
     assert!(trace.stop.is_none());
     assert_eq!(trace.samples.len(), 101);
     assert_eq!(steps.len(), 101);
