@@ -13,8 +13,12 @@
 //! on the requested target; with the rate limit no command step exceeds
 //! `rate × period`; without one the command never moves more in one
 //! period than the plain law's torque for the applied target and gains
-//! does at its largest step in the run. The figures are printed
-//! (`--nocapture`).
+//! does at its largest step in the run; every joint speed stays within
+//! 1.05× its limit; the applied target reaches the requested one within a
+//! stated time of the last request (0.35 s for the jump, one period for the
+//! stream and the stiffness steps), and the tool ends within 2.5 mm and
+//! 1e−3 rad of the requested target (on the undeclared payload: the sag
+//! `m·g/K_p` within 5 mm). The figures are printed (`--nocapture`).
 
 use crate::safety_common;
 
@@ -35,6 +39,18 @@ const SETTLE_ROTATION: f64 = 0.05;
 /// The layer's command step against the plain law's (measured ≤ 1 + 2e−7:
 /// the damping budget's `s` and the governor move it by rounding).
 const STEP_SHARE: f64 = 1.001;
+/// Peak `|q̇ᵢ|/limitᵢ` allowed in every run (measured ≤ 0.655: the jump on
+/// the ×0.5 plant; the press ≤ 0.123, the stream ≤ 0.159).
+const SPEED_SHARE: f64 = 1.05;
+/// Final error to the requested target on a plant without the payload
+/// (measured ≤ 1.9 mm and 2.5e−4 rad: the stream on the ×2 plant, 8 s).
+const FINAL_POSITION: f64 = 2.5e-3;
+const FINAL_ROTATION: f64 = 1e-3;
+/// The undeclared 1 kg payload sags the tool by `m·g/K_p` = 9.81/100 m
+/// (measured 98 mm for both laws, rotation ≤ 4.8e−3 rad).
+const PAYLOAD_SAG: f64 = 9.81 / 100.0;
+const PAYLOAD_SAG_TOLERANCE: f64 = 5e-3;
+const PAYLOAD_ROTATION: f64 = 1e-2;
 
 /// What one run measured.
 #[derive(Debug, Clone, Copy, Default)]
@@ -309,12 +325,15 @@ fn press_law(k: f64) -> Controller {
 
 /// Runs `scene` for both laws (or the press's own), every plant, with and
 /// without the rate limit; checks the claims; returns the worst figures.
+/// `applied_within`: the applied target reaches the requested one within
+/// this many seconds of the last request.
 fn check(
     name: &str,
     scene: &dyn Scenario,
     laws: &[(&str, Controller)],
     duration: f64,
     settle_within: f64,
+    applied_within: f64,
 ) {
     let model = safety_common::ur5e();
     let q0 = paper::q0();
@@ -345,9 +364,26 @@ fn check(
                 };
                 fail(m.closure <= 1e-9, format!("closure {:e}", m.closure));
                 fail(
-                    m.applied_after < duration - scene.last_request() - 0.2,
+                    m.applied_after <= applied_within,
                     format!("applied after {} s", m.applied_after),
                 );
+                fail(
+                    m.speed <= SPEED_SHARE,
+                    format!("peak speed {}× the limit", m.speed),
+                );
+                let (pos, rot) = m.final_error;
+                if plant.name == "undeclared 1 kg" {
+                    fail(
+                        (pos - PAYLOAD_SAG).abs() <= PAYLOAD_SAG_TOLERANCE
+                            && rot <= PAYLOAD_ROTATION,
+                        format!("final error {pos} m, {rot} rad against the sag {PAYLOAD_SAG} m"),
+                    );
+                } else {
+                    fail(
+                        pos <= FINAL_POSITION && rot <= FINAL_ROTATION,
+                        format!("final error {pos} m, {rot} rad"),
+                    );
+                }
                 // Settles as the clipped plain law does, within
                 // `settle_within` s more (both None: the band is never
                 // reached, as with the undeclared payload's 98 mm sag).
@@ -392,14 +428,17 @@ fn target_jump_is_paid_from_the_tank() {
         *start.rotation() * turn,
         start.translation() + Vector3::new(0.1, 0.0, 0.0),
     );
-    check("jump", &Jump { start, goal }, &paper_laws(), 6.0, 2.0);
+    // Applied within 0.35 s (measured ≤ 0.282 s: GIC-2 on the damped plant
+    // with the rate limit).
+    check("jump", &Jump { start, goal }, &paper_laws(), 6.0, 2.0, 0.35);
 }
 
 #[test]
 fn ten_hz_target_stream_along_a_line() {
     let model = safety_common::ur5e();
     let start = model.forward_kinematics(&paper::q0());
-    check("stream", &Stream { start }, &paper_laws(), 8.0, 3.5);
+    // Every 1 cm sample is paid at once (measured 0 s in every run).
+    check("stream", &Stream { start }, &paper_laws(), 8.0, 3.5, H);
 }
 
 #[test]
@@ -446,7 +485,10 @@ fn stiffness_step_while_pressing_on_a_surface() {
                 m.step, m.plain_step, m.closure, m.min_tank, m.paid, m.applied_after, m.speed, m.force
             );
             assert!(m.closure <= 1e-9, "{at}: closure {:e}", m.closure);
-            assert!(m.applied_after <= 0.5, "{at}: {m:?}");
+            // Both stiffness steps are paid at once (measured 0 s).
+            assert!(m.applied_after <= H, "{at}: {m:?}");
+            assert!(m.speed <= SPEED_SHARE, "{at}: {m:?}");
+            assert!(m.min_tank >= 0.0, "{at}: {m:?}");
             // Back at 100 N/m, 2 cm behind the surface: about 2 N (the
             // surface's own 1e4 N/m compliance takes 0.2 mm of it).
             if plant.name != "undeclared 1 kg" {
