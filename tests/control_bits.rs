@@ -36,8 +36,10 @@ const EXPECTED_CONTROLLER: u64 = 0xcd49_86f7_9d2b_a3b7;
 /// Recorded after the issue-17 redesign, see the module docs; changed by
 /// issue 23.1's rate-aware brake (the cases with a torque-rate limit) and by
 /// issue 24's tank fix (`storage_rate` and `tank_rate` book `−ẇėᵀMq̇_r`
-/// where the feed-forward weight moves).
-const EXPECTED_SAFE: u64 = 0x2a9b_4cbf_f986_beaa;
+/// where the feed-forward weight moves), and by the governor's soft speed
+/// at `GOVERNOR_SPEED_SHARE` = 0.95 of the limit (issue 23.1: peak speed
+/// ≤ 1.0× on the UR5e at 500 Hz).
+const EXPECTED_SAFE: u64 = 0x404b_8a3b_d485_7503;
 
 const STATES: usize = 10_000;
 

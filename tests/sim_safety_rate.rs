@@ -1,7 +1,8 @@
 //! The vendor's envelope as a whole (issue 23.1): with a torque-rate limit
 //! of 1000 N·m/s (Franka's), and without one, the safety layer keeps every
-//! joint speed within 1.05× its limit (measured ≤ 1.040; the issue's 1.0 is
-//! not met yet), and the command sent (`τ − G`, what libfranka checks)
+//! joint speed within its limit (measured ≤ 0.991 with the governor's soft
+//! speed at `GOVERNOR_SPEED_SHARE` = 0.95; 1.040 at the limit itself), and
+//! the command sent (`τ − G`, what libfranka checks)
 //! never moves more than `rate × period` in one period.
 //!
 //! Arms: the UR5e at 500 Hz, the Panda at 1 kHz (`Limits::franka_panda`),
@@ -98,11 +99,11 @@ fn report_and_assert(table: &[(String, f64, f64)]) {
         println!("{at}: peak q̇/limit {speed:.3}, peak command step/(r·h) {step:.3}");
     }
     for (at, speed, step) in table {
-        // Measured ≤ 1.040 (UR5e regulation, undeclared 1 kg); 1.64× on a
-        // UR10 before the rate-aware brake. The rest is the governor riding
-        // at the limit under coupling and unmodelled load (as without a
-        // rate limit): not yet the 1.0 the issue asks for.
-        assert!(*speed <= 1.05, "{at}: peak speed {speed:.3}× the limit");
+        // Measured ≤ 0.991 (UR5e regulation, undeclared 1 kg); 1.040 with
+        // the soft speed at the limit (the governor riding above it under
+        // coupling and the unmodelled load), 1.64× on a UR10 before the
+        // rate-aware brake.
+        assert!(*speed <= 1.0, "{at}: peak speed {speed:.3}× the limit");
         assert!(*step <= 1.0 + 1e-9, "{at}: command step {step:.3}× r·h");
     }
 }

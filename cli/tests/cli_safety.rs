@@ -334,11 +334,11 @@ fn panda_runs_and_writes_its_files() {
 
 /// `--torque-rate 1000` (Franka's limit; issue 23): on the UR5e (500 Hz)
 /// and the Panda (1 kHz) every safe run completes with every joint speed
-/// within 1.05× its limit (measured: UR5e 1.03, regulation; Panda 1.01,
+/// within its limit (measured: UR5e 0.977, regulation; Panda 0.956,
 /// regulation π − 0.01 rad), no command step `Δ(τ − G)` beyond `rate ×
 /// period` (measured 1.0000: the limit rides at the bound), and settles
-/// (issue 17: within 5 mm and 0.05 rad; measured UR5e ≤ 4.05 s, Panda ≤
-/// 3.28 s); the plain law, which knows no rate, steps beyond it (UR5e GIC-2
+/// (issue 17: within 5 mm and 0.05 rad; measured UR5e ≤ 4.07 s, Panda ≤
+/// 3.27 s); the plain law, which knows no rate, steps beyond it (UR5e GIC-2
 /// regulation: 93× at t = 0).
 #[test]
 fn a_torque_rate_limit_keeps_every_safe_run_within_the_speed_and_rate_limits() {
@@ -374,7 +374,7 @@ fn a_torque_rate_limit_keeps_every_safe_run_within_the_speed_and_rate_limits() {
             if r["law"] != "safe" {
                 continue;
             }
-            assert!(num(r, "peak_speed_ratio") <= 1.05, "{robot}: {r}");
+            assert!(num(r, "peak_speed_ratio") <= 1.0, "{robot}: {r}");
             assert!(ratio <= 1.0 + 1e-9, "{robot}: {r}");
             assert!(
                 num(r, "settle_time") < num(r, "samples") * period,

@@ -6,7 +6,7 @@
 //! On the torque net of gravity, `u = τ − G(q)`, joint `i` is allowed
 //! `−kᵢ(v⁻ᵢ + q̇ᵢ) ≤ uᵢ ≤ kᵢ(v⁺ᵢ − q̇ᵢ)`: no push beyond the soft speed
 //! `v⁺ᵢ` forwards (`v⁻ᵢ` backwards), a brake of slope `kᵢ` past it. The soft
-//! speeds are the speed limit, lowered near an end of the range to
+//! speeds are [`GOVERNOR_SPEED_SHARE`] of the speed limit, lowered near an end of the range to
 //! `k_p,i · (distance to the end − margin)`, so a joint is slowed to rest at
 //! [`GOVERNOR_RANGE_MARGIN`] from the end. The slope
 //! `kᵢ = `[`GOVERNOR_GAIN`]`/(h (M⁻¹)ᵢᵢ)` makes one period of the brake take
@@ -36,6 +36,16 @@ use super::passive::PassiveTerms;
 
 /// Share of a speed excess the governor's brake removes per period.
 pub const GOVERNOR_GAIN: f64 = 0.5;
+
+/// The governor's soft speed as a share of each joint's speed limit. The
+/// brake rides a joint at its soft speed with an excess of about
+/// `h·a/GOVERNOR_GAIN` under an acceleration `a` the decoupled brake does
+/// not see (an undeclared payload, the coupling of the other joints
+/// through `M⁻¹`): at the limit itself the UR5e at 500 Hz peaked at 1.038×
+/// (regulation, an undeclared 1 kg payload; 1.040× with a 1000 N·m/s
+/// rate). At 0.95 every run of `tests/sim_safety_rate.rs` stays within the
+/// limit.
+pub const GOVERNOR_SPEED_SHARE: f64 = 0.95;
 
 /// Distance from the end of a range (rad) at which the governor brings a
 /// joint to rest.
@@ -78,7 +88,8 @@ impl<const N: usize> Governor<N> {
         for i in 0..N {
             let (l, v, mi) = (limit[i], speed[i], minv_diag[i]);
             let k = GOVERNOR_GAIN / (h * mi);
-            let (mut v_up, mut v_down) = (v, v);
+            let soft = v * GOVERNOR_SPEED_SHARE;
+            let (mut v_up, mut v_down) = (soft, soft);
             if let Some((lo, hi)) = ranges {
                 let kp = 0.5 * l * mi / v;
                 // min() drops the NaN of an infinite end.

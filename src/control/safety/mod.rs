@@ -117,7 +117,7 @@ use crate::robot::SerialArm;
 
 pub use barrier::{BARRIER_SHARE, BARRIER_WIDTH};
 pub use brake::RATE_BRAKE_INERTIA_SHARE;
-pub use governor::{GOVERNOR_GAIN, GOVERNOR_RANGE_MARGIN};
+pub use governor::{GOVERNOR_GAIN, GOVERNOR_RANGE_MARGIN, GOVERNOR_SPEED_SHARE};
 pub use impact::{IMPACT_BRAKE_SHARE, ISO_TS_15066_HAND_ENERGY};
 pub use limits::Limits;
 pub use modal::MODAL_TARGET_SHARE;

@@ -332,13 +332,7 @@ impl<const N: usize> Bench<'_, N> {
         }
         let mut row = summarize(self, &job, &trace, &steps, inconsistent);
         if let Some(r) = runtime {
-            row.change = Some(super::runtime::figures(
-                r,
-                &trace,
-                &steps,
-                closure,
-                self.setup.period,
-            ));
+            row.change = Some(figures(r, &trace, &steps, closure, self.setup.period));
         }
         let every = (SETTLE_SAMPLE / self.setup.period).round().max(1.0) as usize;
         let coarse = trace
@@ -517,4 +511,29 @@ pub(super) fn command_step<const N: usize>(
         }
     }
     out
+}
+
+/// The figures of a run of the case `r` (`steps` empty for plain and clip
+/// runs; `closure` from the stateful run).
+pub(super) fn figures<const N: usize>(
+    r: &Runtime,
+    trace: &Trace<N>,
+    steps: &[SafeStep<N>],
+    closure: Option<f64>,
+    period: f64,
+) -> ChangeFigures {
+    let safe = !steps.is_empty();
+    let pending = steps.iter().rposition(|s| s.change_pending);
+    ChangeFigures {
+        last_request: r.last_request,
+        paid: safe.then(|| steps.iter().map(|s| s.change_energy.max(0.0)).sum()),
+        applied_after: safe
+            .then(|| pending.map_or(0.0, |k| ((k + 1) as f64 * period - r.last_request).max(0.0))),
+        closure,
+        final_force: r
+            .wall
+            .and(trace.stop.is_none().then_some(()))
+            .and_then(|_| trace.samples.last())
+            .map(|s| s.external.fixed_rows::<3>(0).norm()),
+    }
 }

@@ -140,7 +140,7 @@ pub struct Row {
     /// ([`command_step`](super::bench::command_step)).
     pub command_step: Option<CommandStep>,
     /// A run-time case's figures (`--runtime`).
-    pub change: Option<super::runtime::ChangeFigures>,
+    pub change: Option<ChangeFigures>,
     /// Safe runs: samples whose recomputed step failed or disagreed with the
     /// recorded command.
     pub inconsistent: usize,
@@ -154,6 +154,23 @@ pub struct CommandStep {
     pub size: f64,
     /// With a torque-rate limit `r`: `maxᵢ |Δuᵢ|/(rᵢ·period)`.
     pub ratio: Option<f64>,
+}
+
+/// What a run-time case measured on a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChangeFigures {
+    /// When the last change was requested [s].
+    pub last_request: f64,
+    /// Safe runs: the energy paid for the changes [J] (the positive
+    /// `change_energy`).
+    pub paid: Option<f64>,
+    /// Safe runs: how long after the last request the applied target and
+    /// gains became the requested ones for good [s] (0: at once).
+    pub applied_after: Option<f64>,
+    /// Safe runs: the storage identity's relative defect across the changes.
+    pub closure: Option<f64>,
+    /// With a surface: the normal force at the end [N].
+    pub final_force: Option<f64>,
 }
 
 /// A safe run's command step may exceed `r·period` by rounding only.

@@ -19,7 +19,7 @@
 //! target and gains are its state); the plain and clip laws take the
 //! requested target and gains as they come.
 
-use super::setup::Case;
+use super::setup::{Case, Runtime};
 use crate::failure::Failure;
 use gic::control::{Controller, Desired, Potential};
 use gic::nalgebra::{Matrix3, SVector, Unit, UnitQuaternion, Vector3};
@@ -61,18 +61,6 @@ pub const STREAM_LENGTH: f64 = 0.2;
 pub const STREAM_TIME: f64 = 2.0;
 /// Length of the stream run [s].
 pub const STREAM_DURATION: f64 = 6.0;
-
-/// What a run-time case changes besides its target.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Runtime {
-    /// The translational stiffness [N/m] from each time [s] on, in time
-    /// order (empty: the law's own gains throughout).
-    pub stiffness: Vec<(f64, f64)>,
-    /// The surface the tool presses on.
-    pub wall: Option<Wall>,
-    /// When the last change is requested [s].
-    pub last_request: f64,
-}
 
 /// `law` with the translational stiffness `k·I` (N/m): `K_p` of GIC-1, the
 /// `K_b` block of GIC-2's and GIC-2*'s `K_ξ`; the rotational stiffness,
@@ -229,46 +217,4 @@ pub fn cases<const N: usize>(
             }),
         },
     ])
-}
-
-/// What a run-time case measured on a run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ChangeFigures {
-    /// When the last change was requested [s].
-    pub last_request: f64,
-    /// Safe runs: the energy paid for the changes [J] (the positive
-    /// `change_energy`).
-    pub paid: Option<f64>,
-    /// Safe runs: how long after the last request the applied target and
-    /// gains became the requested ones for good [s] (0: at once).
-    pub applied_after: Option<f64>,
-    /// Safe runs: the storage identity's relative defect across the changes.
-    pub closure: Option<f64>,
-    /// With a surface: the normal force at the end [N].
-    pub final_force: Option<f64>,
-}
-
-/// The figures of a run of the case `r` (`steps` empty for plain and clip
-/// runs; `closure` from the stateful run).
-pub(super) fn figures<const N: usize>(
-    r: &Runtime,
-    trace: &super::bench::Trace<N>,
-    steps: &[gic::control::SafeStep<N>],
-    closure: Option<f64>,
-    period: f64,
-) -> ChangeFigures {
-    let safe = !steps.is_empty();
-    let pending = steps.iter().rposition(|s| s.change_pending);
-    ChangeFigures {
-        last_request: r.last_request,
-        paid: safe.then(|| steps.iter().map(|s| s.change_energy.max(0.0)).sum()),
-        applied_after: safe
-            .then(|| pending.map_or(0.0, |k| ((k + 1) as f64 * period - r.last_request).max(0.0))),
-        closure,
-        final_force: r
-            .wall
-            .and(trace.stop.is_none().then_some(()))
-            .and_then(|_| trace.samples.last())
-            .map(|s| s.external.fixed_rows::<3>(0).norm()),
-    }
 }

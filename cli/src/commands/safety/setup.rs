@@ -9,7 +9,7 @@ use crate::runs;
 use gic::control::Limits;
 use gic::nalgebra::{SVector, Vector3, Vector6};
 use gic::robot::SerialArm;
-use gic::sim::{paper, JointPath, JointRanges, Trajectory};
+use gic::sim::{paper, JointPath, JointRanges, Trajectory, Wall};
 
 /// Length of one simulator call [s] (see the module docs).
 pub const CHUNK: f64 = 0.02;
@@ -106,7 +106,20 @@ pub struct Case {
     /// Simulated time [s], a multiple of [`CHUNK`].
     pub duration: f64,
     /// A run-time case (`--runtime`): its gain changes and surface.
-    pub runtime: Option<super::runtime::Runtime>,
+    pub runtime: Option<Runtime>,
+}
+
+/// What a run-time case (`--runtime`, `runtime.rs`) changes besides its
+/// target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Runtime {
+    /// The translational stiffness [N/m] from each time [s] on, in time
+    /// order (empty: the law's own gains throughout).
+    pub stiffness: Vec<(f64, f64)>,
+    /// The surface the tool presses on.
+    pub wall: Option<Wall>,
+    /// When the last change is requested [s].
+    pub last_request: f64,
 }
 
 /// A robot as the comparison runs it.
