@@ -24,7 +24,7 @@ fn scratch(tag: &str) -> PathBuf {
 #[test]
 fn contact_writes_sane_outputs() {
     let dir = scratch("run");
-    let out = gic(&["contact", "--out", dir.to_str().unwrap()]);
+    let out = gic(&["contact", "--case", "wall", "--out", dir.to_str().unwrap()]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stdout}\n{stderr}");
@@ -128,7 +128,7 @@ fn contact_runs_on_the_panda_and_a_urdf_arm() {
         ),
     ];
     for (args, name) in runs {
-        let mut all = vec!["contact", "--out", d.to_str().unwrap()];
+        let mut all = vec!["contact", "--case", "wall", "--out", d.to_str().unwrap()];
         all.extend_from_slice(args);
         let out = gic(&all);
         assert_eq!(

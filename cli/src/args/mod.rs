@@ -76,6 +76,23 @@ pub enum Robot {
     Panda,
 }
 
+/// Which of `gic contact`'s cases to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, ValueEnum)]
+pub enum ContactCase {
+    /// Every case: the wall, the slides and the obstacle.
+    #[value(name = "all")]
+    All,
+    /// The wall: safe at the control rate, plain with continuous control.
+    #[value(name = "wall")]
+    Wall,
+    /// The 20 cm slides along a frictional table pressing 10 N, with and without the feed-forward wrench: plain, clip and safe.
+    #[value(name = "slide")]
+    Slide,
+    /// The obstacle in the way of the regulation case: plain, clip and safe.
+    #[value(name = "obstacle")]
+    Obstacle,
+}
+
 /// One of the three control laws.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, ValueEnum)]
 pub enum Law {
@@ -267,7 +284,8 @@ pub struct SafetyOpts {
 /// `gic contact` options.
 #[derive(Debug, Clone, PartialEq, Args)]
 #[command(
-    after_help = "Writes DIR/contact.md (also printed), DIR/contact.json and DIR/contact_{force,penetration,lyapunov}.svg.\n\
+    after_help = "Writes DIR/contact.md (also printed); the wall case DIR/contact.json and DIR/contact_{force,penetration,lyapunov}.svg; \
+the slide and obstacle cases DIR/contact_cases.json and DIR/contact_{slide,slide-ff,obstacle}_force.svg.\n\
 Exit status 0 if every run completed, 1 if a run failed (the others are still written, each failure named on stderr), \
 2 for usage errors."
 )]
@@ -278,6 +296,9 @@ pub struct ContactOpts {
     /// The robot: the UR5e (default), the Panda, or a URDF arm.
     #[command(flatten)]
     pub arm: ArmArgs,
+    /// Which cases to run.
+    #[arg(long, value_name = "CASE", default_value = "all")]
+    pub case: ContactCase,
 }
 
 /// `gic simulate` options.

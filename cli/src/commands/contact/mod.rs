@@ -29,7 +29,7 @@
 //!   `tests/sim_interaction.rs`. It is at rounding level for GIC-1 and
 //!   GIC-2*; for the published GIC-2 it is the integral of its extra term.
 
-use crate::args::{ContactOpts, Law, Model, SimSettings};
+use crate::args::{ContactCase, ContactOpts, Law, Model, SimSettings};
 use crate::arm_source::{self, Arm, ForArm};
 use crate::failure::Failure;
 use crate::format::{controller_label, sig4, to_json_lines, CONTROLLERS};
@@ -48,8 +48,12 @@ use serde::Serialize;
 use std::fmt::Write;
 use std::time::Instant;
 
+pub mod cases;
+pub mod scenes;
 #[cfg(test)]
 mod tests;
+
+use cases::{Case, MAX_FORCE, MAX_MOMENT, RK4_SUBSTEPS};
 
 /// Control period of the safe runs on the UR5e [s] (500 Hz).
 pub const PERIOD: f64 = 0.002;
@@ -92,6 +96,8 @@ pub struct Setup<const N: usize> {
     pub period: f64,
     /// How the limits and the layer are described in the header.
     pub limits_name: &'static str,
+    /// Start of the slide cases (rad), at rest.
+    pub slide_q0: SVector<f64, N>,
 }
 
 /// The UR5e's setup: `Limits::ur5e()`, 500 Hz.
@@ -100,6 +106,7 @@ pub fn ur5e_setup() -> Setup<6> {
         limits: Limits::ur5e(),
         period: PERIOD,
         limits_name: "Limits::ur5e()",
+        slide_q0: SVector::from(scenes::UR5E_SLIDE_Q0),
     }
 }
 
@@ -430,7 +437,7 @@ fn lyapunov_panels<const N: usize>(outcomes: &[Outcome<N>]) -> Vec<Panel> {
 /// report. Exits non-zero after writing every output if a run failed.
 pub fn run(opts: &ContactOpts) -> Result<String, Failure> {
     match arm_source::source(&opts.arm)? {
-        None => run_on(&ur5e(), &ur5e_setup(), &opts.out.out),
+        None => run_on(&ur5e(), &ur5e_setup(), &opts.out.out, opts.case),
         Some(src) => arm_source::dispatch(&src, OnArm(opts))?,
     }
 }
@@ -447,19 +454,147 @@ impl ForArm for OnArm<'_> {
             limits,
             period: OTHER_PERIOD,
             limits_name: "the URDF's <limit effort velocity>",
+            slide_q0: robot.case.q0,
         };
-        run_on(robot, &setup, &self.0.out.out.join(&robot.name))
+        run_on(
+            robot,
+            &setup,
+            &self.0.out.out.join(&robot.name),
+            self.0.case,
+        )
     }
 }
 
-/// The wall scenario on `robot` with `setup`, outputs in `out_dir`.
+/// The chosen cases on `robot` with `setup`, outputs in `out_dir`.
 pub fn run_on<const N: usize>(
     robot: &Arm<N>,
     setup: &Setup<N>,
     out_dir: &std::path::Path,
+    which: ContactCase,
 ) -> Result<String, Failure> {
     let start = Instant::now();
     let mut out = Staging::new(out_dir).map_err(Failure::Usage)?;
+    let mut md = String::new();
+    let mut failed = Vec::new();
+    let mut total = 0;
+    if matches!(which, ContactCase::All | ContactCase::Wall) {
+        let (text, fails, runs) = wall_case(robot, setup, &mut out)?;
+        md.push_str(&text);
+        failed.extend(fails);
+        total += runs;
+    }
+    let cases: &[Case] = match which {
+        ContactCase::All => &Case::ALL,
+        ContactCase::Wall => &[],
+        ContactCase::Slide => &[Case::Slide, Case::SlideFf],
+        ContactCase::Obstacle => &[Case::Obstacle],
+    };
+    if !cases.is_empty() {
+        let (text, fails, runs) = cases_part(robot, setup, &mut out, cases)?;
+        if !md.is_empty() {
+            md.push('\n');
+        }
+        md.push_str(&text);
+        failed.extend(fails);
+        total += runs;
+    }
+    crate::outdir::write(&mut out, "contact.md", md.as_bytes())?;
+    let files = out.commit().map_err(Failure::Io)?;
+    println!(
+        "wrote {} files to {} in {:.1} s",
+        files.len(),
+        out_dir.display(),
+        start.elapsed().as_secs_f64()
+    );
+    crate::failure::check_runs(md, failed, total, out_dir)
+}
+
+/// The slide and obstacle cases: runs, `contact_cases.json`, the force
+/// panels; returns the Markdown, the failed runs and the number of runs.
+fn cases_part<const N: usize>(
+    robot: &Arm<N>,
+    setup: &Setup<N>,
+    out: &mut Staging,
+    cases: &[Case],
+) -> Result<(String, Vec<String>, usize), Failure> {
+    let p0 = *robot.arm.forward_kinematics(&setup.slide_q0).translation();
+    let u = scenes::slide_direction(&p0);
+    let v = |x: Vector3<f64>| format!("({:.4}, {:.4}, {:.4})", x.x, x.y, x.z);
+    let header = format!(
+        "# Slide and obstacle (`gic contact`)\n\n\
+         - Loop: zero-order hold at {} ms on the {} model with {}, the plant compensating its own gravity and clipping at the limits' torques; \
+         RK4 at 1/{} of the period, the contact integrated with the arm; every command recorded.\n\
+         - plain: the law; clip: `sim::Clipped` (torque clipped to the limits, speed brake, soft joint limits); \
+         safe: `SafeController::new(law, {}, {}, &arm).with_max_wrench({MAX_FORCE}, {MAX_MOMENT}).with_modal_damping(true).with_impact_energy(ISO_TS_15066_HAND_ENERGY)` ({}).\n\
+         - Slide: from q0 = {:?} (controlled frame at {} m), a table {} mm below (normal +z, {:e} N/m, {} N·s/m, μ = {}, slip speed {} m/s); \
+         the target goes down over {} s, then {} mm along {} by {} s, held to {} s; pressing {} N: the target {} mm behind the surface (K_p = {} N/m), \
+         or on it with F_ff = {} N into it.\n\
+         - Obstacle: the wall case's wall in the way of the regulation case, {} s.\n\
+         - Normal force λ from the recorded wrench; steady: over [max(first contact, t₀), end], t₀ = {} s for the slides and {} s for the obstacle; \
+         chatter share: `gic::sim::chatter` over every command (the largest share over the joints and the 0.5 s windows of steps whose torque rate changes sign, \
+         steps below 0.1 % of the torque limit ignored); impact speed: the tool's speed toward the surface at the first sample in contact; \
+         slid: the tool's travel along the slide's direction.\n",
+        setup.period * 1e3,
+        robot.name,
+        setup.limits_name,
+        RK4_SUBSTEPS,
+        setup.limits_name,
+        setup.period,
+        cases::safe_options(),
+        setup.slide_q0.as_slice(),
+        v(p0),
+        scenes::SLIDE_GAP * 1e3,
+        scenes::TABLE_STIFFNESS,
+        scenes::TABLE_DAMPING,
+        scenes::TABLE_FRICTION,
+        gic::sim::Wall::DEFAULT_SLIP_SPEED,
+        scenes::SLIDE_DESCENT,
+        scenes::SLIDE_LENGTH * 1e3,
+        v(u),
+        scenes::SLIDE_END,
+        scenes::SLIDE_DURATION,
+        scenes::PRESS,
+        scenes::PRESS / scenes::PAPER_K_P * 1e3,
+        scenes::PAPER_K_P,
+        scenes::PRESS,
+        scenes::OBSTACLE_DURATION,
+        Case::Slide.steady_from(),
+        Case::Obstacle.steady_from(),
+    );
+    print!("\n{header}");
+    let runs = cases::execute(robot, setup, cases);
+    let records = cases::records(robot, setup, &runs);
+    let table = cases::markdown(&records);
+    crate::outdir::write(
+        out,
+        "contact_cases.json",
+        to_json_lines(&records).as_bytes(),
+    )?;
+    for &case in cases {
+        let panels = cases::force_panels(robot, setup, &runs, case);
+        let path = out.path(&format!("contact_{}_force.svg", case.name()));
+        plot::write_svg(&path, &panels, 3, (480, 340)).map_err(Failure::Io)?;
+    }
+    print!("\n{table}");
+    let failed = runs
+        .iter()
+        .filter_map(|r| {
+            r.rec
+                .as_ref()
+                .err()
+                .map(|e| format!("{} {} {} run: {e}", r.case.name(), r.variant.name(), r.law))
+        })
+        .collect();
+    Ok((format!("{header}\n{table}"), failed, runs.len()))
+}
+
+/// The wall case: runs, `contact.json`, its panels; returns the Markdown,
+/// the failed runs and the number of runs.
+fn wall_case<const N: usize>(
+    robot: &Arm<N>,
+    setup: &Setup<N>,
+    out: &mut Staging,
+) -> Result<(String, Vec<String>, usize), Failure> {
     let wall = wall(&robot.arm, &robot.case).map_err(Failure::Run)?;
     let p0 = *robot.arm.forward_kinematics(&robot.case.q0).translation();
     let pd = robot.case.target_position;
@@ -504,8 +639,7 @@ pub fn run_on<const N: usize>(
     let records: Vec<Record> = outcomes.iter().map(|o| record(&wall, o)).collect();
     let table = markdown(&records);
     let md = format!("{header}\n{table}");
-    crate::outdir::write(&mut out, "contact.md", md.as_bytes())?;
-    crate::outdir::write(&mut out, "contact.json", to_json_lines(&records).as_bytes())?;
+    crate::outdir::write(out, "contact.json", to_json_lines(&records).as_bytes())?;
 
     let mut force_panels = vec![
         panel(
@@ -552,14 +686,7 @@ pub fn run_on<const N: usize>(
         let path = out.path(name);
         plot::write_svg(&path, &panels, cols, size).map_err(Failure::Io)?;
     }
-    let files = out.commit().map_err(Failure::Io)?;
     print!("\n{table}");
-    println!(
-        "wrote {} files to {} in {:.1} s",
-        files.len(),
-        out_dir.display(),
-        start.elapsed().as_secs_f64()
-    );
     let mut failed = Vec::new();
     for o in &outcomes {
         for (what, r) in [("safe", &o.safe), ("continuous companion", &o.companion)] {
@@ -568,5 +695,5 @@ pub fn run_on<const N: usize>(
             }
         }
     }
-    crate::failure::check_runs(md, failed, 2 * outcomes.len(), out_dir)
+    Ok((md, failed, 2 * outcomes.len()))
 }
