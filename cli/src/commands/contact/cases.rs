@@ -22,7 +22,9 @@ use super::scenes::{self, Slide};
 use super::Setup;
 use crate::args::Law;
 use crate::arm_source::Arm;
-use crate::format::{controller_label, sig4, CONTROLLERS};
+use crate::failure::Failure;
+use crate::format::{controller_label, sig4, to_json_lines, CONTROLLERS};
+use crate::outdir::Staging;
 use crate::plot::{self, Legend, Panel, Series, Style};
 use crate::runs;
 use gic::control::{SafeController, ISO_TS_15066_HAND_ENERGY};
@@ -178,19 +180,25 @@ pub struct CaseRun<const N: usize> {
     pub rec: Result<Recording<N>, String>,
 }
 
-/// The scene of `case` on `robot`: the wall or table, the target, `q0`.
-fn scene<const N: usize>(
-    robot: &Arm<N>,
-    setup: &Setup<N>,
-    case: Case,
-) -> Result<(Wall, Box<dyn Trajectory + Sync>, SVector<f64, N>), String> {
+/// What a case runs against.
+struct Scene<const N: usize> {
+    /// The wall or the table.
+    wall: Wall,
+    /// The target.
+    target: Box<dyn Trajectory>,
+    /// The start, at rest (rad).
+    q0: SVector<f64, N>,
+}
+
+/// The scene of `case` on `robot`.
+fn scene<const N: usize>(robot: &Arm<N>, setup: &Setup<N>, case: Case) -> Result<Scene<N>, String> {
     let arm = &robot.arm;
     Ok(match case {
-        Case::Obstacle => (
-            super::wall(arm, &robot.case)?,
-            Box::new(robot.case.regulation(arm)),
-            robot.case.q0,
-        ),
+        Case::Obstacle => Scene {
+            wall: super::wall(arm, &robot.case)?,
+            target: Box::new(robot.case.regulation(arm)),
+            q0: robot.case.q0,
+        },
         Case::Slide | Case::SlideFf => {
             let q0 = setup.slide_q0;
             let (depth, press) = if case == Case::Slide {
@@ -198,11 +206,11 @@ fn scene<const N: usize>(
             } else {
                 (0.0, scenes::PRESS)
             };
-            (
-                scenes::table(arm, &q0)?,
-                Box::new(Slide::new(arm, &q0, depth, press)),
+            Scene {
+                wall: scenes::table(arm, &q0)?,
+                target: Box::new(Slide::new(arm, &q0, depth, press)),
                 q0,
-            )
+            }
         }
     })
 }
@@ -214,7 +222,7 @@ fn one<const N: usize>(
     variant: Variant,
     law: Law,
 ) -> Result<Recording<N>, String> {
-    let (wall, target, q0) = scene(robot, setup, case)?;
+    let Scene { wall, target, q0 } = scene(robot, setup, case)?;
     let c = runs::controller(law)?;
     let h = setup.period;
     let plant = Plant {
@@ -330,7 +338,7 @@ fn record<const N: usize>(
         first_contact_time: None,
         slid: f64::NAN,
     };
-    let (Ok(rec), Ok((wall, _, _))) = (&run.rec, scene(robot, setup, run.case)) else {
+    let (Ok(rec), Ok(Scene { wall, .. })) = (&run.rec, scene(robot, setup, run.case)) else {
         return r;
     };
     let mut peak = 0.0f64;
@@ -445,7 +453,7 @@ pub fn force_panels<const N: usize>(
     runs: &[CaseRun<N>],
     case: Case,
 ) -> Vec<Panel> {
-    let Ok((wall, _, _)) = scene(robot, setup, case) else {
+    let Ok(Scene { wall, .. }) = scene(robot, setup, case) else {
         return Vec::new();
     };
     let hz = (1.0 / setup.period).round();
@@ -476,4 +484,83 @@ pub fn force_panels<const N: usize>(
         .collect();
     plot::share_y(&mut panels);
     panels
+}
+
+/// The slide and obstacle cases: runs, `contact_cases.json`, the force
+/// panels; returns the Markdown, the failed runs and the number of runs.
+pub fn run<const N: usize>(
+    robot: &Arm<N>,
+    setup: &Setup<N>,
+    out: &mut Staging,
+    cases: &[Case],
+) -> Result<(String, Vec<String>, usize), Failure> {
+    let p0 = *robot.arm.forward_kinematics(&setup.slide_q0).translation();
+    let u = scenes::slide_direction(&p0);
+    let v = |x: Vector3<f64>| format!("({:.4}, {:.4}, {:.4})", x.x, x.y, x.z);
+    let header = format!(
+        "# Slide and obstacle (`gic contact`)\n\n\
+         - Loop: zero-order hold at {} ms on the {} model with {}, the plant compensating its own gravity and clipping at the limits' torques; \
+         RK4 at 1/{} of the period, the contact integrated with the arm; every command recorded.\n\
+         - plain: the law; clip: `sim::Clipped` (torque clipped to the limits, speed brake, soft joint limits); \
+         safe: `SafeController::new(law, {}, {}, &arm).with_max_wrench({MAX_FORCE}, {MAX_MOMENT}).with_modal_damping(true).with_impact_energy(ISO_TS_15066_HAND_ENERGY)` ({}).\n\
+         - Slide: from q0 = {:?} (controlled frame at {} m), a table {} mm below (normal +z, {:e} N/m, {} N·s/m, μ = {}, slip speed {} m/s); \
+         the target goes down over {} s, then {} mm along {} by {} s, held to {} s; pressing {} N: the target {} mm behind the surface (K_p = {} N/m), \
+         or on it with F_ff = {} N into it.\n\
+         - Obstacle: the wall case's wall in the way of the regulation case, {} s.\n\
+         - Normal force λ from the recorded wrench; steady: over [max(first contact, t₀), end], t₀ = {} s for the slides and {} s for the obstacle; \
+         chatter share: `gic::sim::chatter` over every command (the largest share over the joints and the 0.5 s windows of steps whose torque rate changes sign, \
+         steps below 0.1 % of the torque limit ignored); impact speed: the tool's speed toward the surface at the first sample in contact; \
+         slid: the tool's travel along the slide's direction.\n",
+        setup.period * 1e3,
+        robot.name,
+        setup.limits_name,
+        RK4_SUBSTEPS,
+        setup.limits_name,
+        setup.period,
+        safe_options(),
+        setup.slide_q0.as_slice(),
+        v(p0),
+        scenes::SLIDE_GAP * 1e3,
+        scenes::TABLE_STIFFNESS,
+        scenes::TABLE_DAMPING,
+        scenes::TABLE_FRICTION,
+        gic::sim::Wall::DEFAULT_SLIP_SPEED,
+        scenes::SLIDE_DESCENT,
+        scenes::SLIDE_LENGTH * 1e3,
+        v(u),
+        scenes::SLIDE_END,
+        scenes::SLIDE_DURATION,
+        scenes::PRESS,
+        scenes::PRESS / scenes::PAPER_K_P * 1e3,
+        scenes::PAPER_K_P,
+        scenes::PRESS,
+        scenes::OBSTACLE_DURATION,
+        Case::Slide.steady_from(),
+        Case::Obstacle.steady_from(),
+    );
+    print!("\n{header}");
+    let runs = execute(robot, setup, cases);
+    let records = records(robot, setup, &runs);
+    let table = markdown(&records);
+    crate::outdir::write(
+        out,
+        "contact_cases.json",
+        to_json_lines(&records).as_bytes(),
+    )?;
+    for &case in cases {
+        let panels = force_panels(robot, setup, &runs, case);
+        let path = out.path(&format!("contact_{}_force.svg", case.name()));
+        plot::write_svg(&path, &panels, 3, (480, 340)).map_err(Failure::Io)?;
+    }
+    print!("\n{table}");
+    let failed = runs
+        .iter()
+        .filter_map(|r| {
+            r.rec
+                .as_ref()
+                .err()
+                .map(|e| format!("{} {} {} run: {e}", r.case.name(), r.variant.name(), r.law))
+        })
+        .collect();
+    Ok((format!("{header}\n{table}"), failed, runs.len()))
 }

@@ -1,59 +1,45 @@
-//! `gic contact`: the tool pushed into a stiff wall (issue 13, item 4), on
-//! the UR5e (default), the Panda (`--robot panda`) or a URDF arm (`--urdf`),
-//! through [`arm_source::dispatch`]: the command is generic in the joint
-//! count.
+//! `gic contact`: contact on the UR5e (default), the Panda (`--robot
+//! panda`) or a URDF arm (`--urdf`), through [`arm_source::dispatch`]: the
+//! command is generic in the joint count. Three cases (`--case`, default
+//! all):
+//! - **wall** ([`wall_case`], issue 13 item 4): the tool pushed into a
+//!   stiff wall, safe at the control rate and plain with continuous control
+//!   for the port identity; `contact.json`.
+//! - **slide** and **obstacle** ([`cases`], [`scenes`], issue 24 item 5):
+//!   20 cm along a frictional table pressing 10 N (the target behind the
+//!   surface, or on it with the feed-forward wrench), and the wall of the
+//!   wall case in the way of the regulation case; plain, clip and safe runs
+//!   under a zero-order hold; `contact_cases.json`.
 //!
-//! Geometry: the paper's regulation case (target position and the rotation
-//! error π − 0.01, from `q0` at rest) with a wall in the way. With `p₀` the
-//! start position of the controlled frame and `p_d` the regulation target,
-//! the wall's plane passes through `p₀ + WALL_OFFSET·u`, `u = (p_d − p₀)/‖p_d −
-//! p₀‖`, with its normal `−u` (free space on the start's side): the target
-//! lies behind the wall, so the position error drives the tool into it and
-//! keeps it pressed there. Stiffness [`WALL_STIFFNESS`], damping
-//! [`WALL_DAMPING`].
+//! Every case writes its table into `contact.md` (also printed).
 //!
-//! Two runs per controller, on the `ur5e` model (official link table +
-//! armature) or the chosen arm (0.1 kg·m² armature per joint) with the
-//! paper's gains:
-//! - **safe**: `SafeController::new(law, limits, period, &arm)` (the arm
-//!   checked against the period): on the UR5e `Limits::ur5e()`, torque held
-//!   for 2 ms (UR's 500 Hz); on another arm the URDF's
-//!   `<limit effort velocity>` and its ranges, torque held for 1 ms
-//!   (libfranka's 1 kHz). Every command recorded. Contact force,
-//!   penetration and rebound come from this run.
-//! - **companion**: the plain law with continuous control (Dormand–Prince
-//!   rtol = atol = 1e−11), for the port identity
-//!   `V(t) − V(0) + ∫e_VᵀK_d e_V = ∫(V − V*_d)ᵀF_ext`; its relative residual
-//!   is the largest violation over the samples divided by the largest of
-//!   `V(0)`, `max|∫e_VᵀK_d e_V|` and `max|∫(V − V*_d)ᵀF_ext|`, as in
-//!   `tests/sim_interaction.rs`. It is at rounding level for GIC-1 and
-//!   GIC-2*; for the published GIC-2 it is the integral of its extra term.
+//! The wall's geometry: the paper's regulation case (target position and
+//! the rotation error π − 0.01, from `q0` at rest) with a wall in the way.
+//! With `p₀` the start position of the controlled frame and `p_d` the
+//! regulation target, the wall's plane passes through `p₀ + WALL_OFFSET·u`,
+//! `u = (p_d − p₀)/‖p_d − p₀‖`, with its normal `−u` (free space on the
+//! start's side): the target lies behind the wall, so the position error
+//! drives the tool into it and keeps it pressed there. Stiffness
+//! [`WALL_STIFFNESS`], damping [`WALL_DAMPING`].
 
-use crate::args::{ContactCase, ContactOpts, Law, Model, SimSettings};
+use crate::args::{ContactCase, ContactOpts, Model};
 use crate::arm_source::{self, Arm, ForArm};
 use crate::failure::Failure;
-use crate::format::{controller_label, sig4, to_json_lines, CONTROLLERS};
 use crate::outdir::Staging;
-use crate::plot::{self, Legend, Panel, Series, Style};
 use crate::runs;
-use gic::control::{Limits, SafeController};
-use gic::nalgebra::{SVector, Vector3};
+use gic::control::Limits;
+use gic::nalgebra::SVector;
 use gic::robot::SerialArm;
-use gic::sim::{
-    paper, simulate_arm_with_environment, ArmController, ControlTiming, Integrator, Plant,
-    Recording, Sample, SimConfig, Wall,
-};
-use rayon::prelude::*;
-use serde::Serialize;
-use std::fmt::Write;
+use gic::sim::{paper, Wall};
 use std::time::Instant;
 
 pub mod cases;
 pub mod scenes;
 #[cfg(test)]
 mod tests;
+pub mod wall_case;
 
-use cases::{Case, MAX_FORCE, MAX_MOMENT, RK4_SUBSTEPS};
+use cases::Case;
 
 /// Control period of the safe runs on the UR5e [s] (500 Hz).
 pub const PERIOD: f64 = 0.002;
@@ -118,321 +104,6 @@ pub fn wall<const N: usize>(arm: &SerialArm<N>, case: &paper::Case<N>) -> Result
     Wall::new(p0 + u * WALL_OFFSET, -u, WALL_STIFFNESS, WALL_DAMPING).map_err(|e| e.to_string())
 }
 
-fn settings(period: f64) -> SimSettings {
-    SimSettings {
-        period,
-        ..SimSettings::default()
-    }
-}
-
-fn companion_config() -> SimConfig {
-    SimConfig {
-        duration: DURATION,
-        integrator: Integrator::DormandPrince {
-            rtol: COMPANION_TOL,
-            atol: COMPANION_TOL,
-        },
-        timing: ControlTiming::Continuous,
-        sample_period: COMPANION_SAMPLE_PERIOD,
-    }
-}
-
-fn simulate<const N: usize>(
-    robot: &Arm<N>,
-    wall: &Wall,
-    law: &dyn ArmController<N>,
-    config: &SimConfig,
-) -> Result<Recording<N>, String> {
-    simulate_arm_with_environment(
-        &Plant::new(&robot.arm),
-        wall,
-        &robot.arm,
-        law,
-        &robot.case.regulation(&robot.arm),
-        &robot.case.q0,
-        &SVector::zeros(),
-        config,
-    )
-    .map_err(|e| crate::runs::sim_error(&e))
-}
-
-/// Residual of the port identity relative to the largest of its terms.
-pub fn relative_port_residual<const N: usize>(rec: &Recording<N>) -> f64 {
-    let Some(first) = rec.samples.first() else {
-        return f64::NAN;
-    };
-    let scale = rec
-        .samples
-        .iter()
-        .map(|s| s.dissipated.abs().max(s.port_work_error.abs()))
-        .fold(first.lyapunov.abs(), f64::max);
-    rec.port_residual() / scale
-}
-
-/// Magnitude of the contact force of a sample [N] (the wall's wrench is a
-/// pure force).
-fn force<const N: usize>(s: &Sample<N>) -> f64 {
-    s.external.fixed_rows::<3>(0).norm()
-}
-
-/// Contact statistics of one recording.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct ContactStats {
-    /// Largest contact force [N].
-    pub peak_force: f64,
-    /// Time of the first sample in contact [s].
-    pub first_contact: Option<f64>,
-    /// Largest penetration [m].
-    pub max_penetration: f64,
-    /// Largest distance from the wall after the first contact [m] (0: never left).
-    pub max_separation: f64,
-    /// Transitions from contact to free space after the first contact.
-    pub contact_losses: usize,
-    /// Penetration at the last sample [m] (< 0: off the wall).
-    pub final_penetration: f64,
-}
-
-/// Contact statistics of `rec` against `wall`.
-pub fn stats<const N: usize>(wall: &Wall, rec: &Recording<N>) -> ContactStats {
-    let mut st = ContactStats {
-        final_penetration: f64::NAN,
-        max_penetration: f64::NEG_INFINITY,
-        ..ContactStats::default()
-    };
-    let mut in_contact = false;
-    for s in &rec.samples {
-        let d = wall.penetration(s.pose.translation());
-        st.peak_force = st.peak_force.max(force(s));
-        st.max_penetration = st.max_penetration.max(d);
-        if d > 0.0 {
-            if st.first_contact.is_none() {
-                st.first_contact = Some(s.t);
-            }
-            in_contact = true;
-        } else if st.first_contact.is_some() {
-            if in_contact {
-                st.contact_losses += 1;
-            }
-            in_contact = false;
-            st.max_separation = st.max_separation.max(-d);
-        }
-        st.final_penetration = d;
-    }
-    st
-}
-
-/// One record of `contact.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct Record {
-    /// Controller name (`gic1`, `gic2`, `gic2-exact`).
-    pub controller: &'static str,
-    /// `completed` or the failure of the safe run.
-    pub safe_run: String,
-    /// Peak contact force of the safe run [N].
-    pub peak_contact_force: f64,
-    /// First contact of the safe run [s].
-    pub first_contact_time: Option<f64>,
-    /// Largest penetration of the safe run [m].
-    pub max_penetration: f64,
-    /// Largest separation after first contact, safe run [m].
-    pub max_separation_after_contact: f64,
-    /// Contact losses after first contact, safe run.
-    pub contact_losses: usize,
-    /// Final penetration of the safe run [m].
-    pub final_penetration: f64,
-    /// Safe run: `min_t (∫F_extᵀV + V_sat(0))` [J] (≥ 0: passive at the port).
-    pub passivity_margin: f64,
-    /// `completed` or the failure of the continuous companion run.
-    pub companion_run: String,
-    /// Relative residual of the port identity, continuous companion run.
-    pub port_residual: f64,
-    /// Peak contact force of the companion run [N].
-    pub companion_peak_contact_force: f64,
-    /// Final penetration of the companion run [m].
-    pub companion_final_penetration: f64,
-}
-
-struct Outcome<const N: usize> {
-    law: Law,
-    safe: Result<Recording<N>, String>,
-    companion: Result<Recording<N>, String>,
-}
-
-fn execute<const N: usize>(
-    robot: &Arm<N>,
-    setup: &Setup<N>,
-    wall: &Wall,
-    law: Law,
-) -> Result<Outcome<N>, String> {
-    let c = runs::controller(law)?;
-    let safe_law = SafeController::new(c, setup.limits, setup.period, &robot.arm)
-        .map_err(|e| format!("{law}: safety layer: {e}"))?;
-    let p = setup.period;
-    let safe_cfg = runs::config(&settings(p), Some(p), DURATION, p);
-    let (safe, companion) = rayon::join(
-        || simulate(robot, wall, &safe_law, &safe_cfg),
-        || simulate(robot, wall, &c, &companion_config()),
-    );
-    Ok(Outcome {
-        law,
-        safe,
-        companion,
-    })
-}
-
-fn status<const N: usize>(r: &Result<Recording<N>, String>) -> String {
-    match r {
-        Ok(_) => "completed".into(),
-        Err(e) => format!("failed: {e}"),
-    }
-}
-
-fn record<const N: usize>(wall: &Wall, o: &Outcome<N>) -> Record {
-    let nan = ContactStats {
-        peak_force: f64::NAN,
-        max_penetration: f64::NAN,
-        max_separation: f64::NAN,
-        final_penetration: f64::NAN,
-        ..ContactStats::default()
-    };
-    let s = o.safe.as_ref().map_or(nan, |r| stats(wall, r));
-    let c = o.companion.as_ref().map_or(nan, |r| stats(wall, r));
-    let margin = o.safe.as_ref().map_or(f64::NAN, |r| {
-        let v0 = r.samples.first().map_or(f64::NAN, |s| s.lyapunov);
-        r.samples
-            .iter()
-            .map(|s| s.port_work + v0)
-            .fold(f64::INFINITY, f64::min)
-    });
-    Record {
-        controller: o.law.name(),
-        safe_run: status(&o.safe),
-        peak_contact_force: s.peak_force,
-        first_contact_time: s.first_contact,
-        max_penetration: s.max_penetration,
-        max_separation_after_contact: s.max_separation,
-        contact_losses: s.contact_losses,
-        final_penetration: s.final_penetration,
-        passivity_margin: margin,
-        companion_run: status(&o.companion),
-        port_residual: o
-            .companion
-            .as_ref()
-            .map_or(f64::NAN, relative_port_residual),
-        companion_peak_contact_force: c.peak_force,
-        companion_final_penetration: c.final_penetration,
-    }
-}
-
-/// The Markdown table of the records.
-pub fn markdown(records: &[Record]) -> String {
-    let mut md = String::from(
-        "| controller | safe run | peak contact force [N] | first contact [s] | max penetration [mm] | contact losses | max separation after contact [mm] | final penetration [mm] | passivity margin [J] | port residual (continuous, relative) | continuous: peak force [N] |\n\
-         |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-    );
-    let mm = |x: f64| sig4(x * 1e3);
-    for r in records {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2e} | {} |",
-            controller_label(
-                CONTROLLERS
-                    .iter()
-                    .copied()
-                    .find(|l| l.name() == r.controller)
-                    .unwrap_or(Law::Gic1)
-            ),
-            r.safe_run,
-            sig4(r.peak_contact_force),
-            r.first_contact_time
-                .map_or("never".into(), |t| format!("{t:.3}")),
-            mm(r.max_penetration),
-            r.contact_losses,
-            mm(r.max_separation_after_contact),
-            mm(r.final_penetration),
-            sig4(r.passivity_margin),
-            r.port_residual,
-            sig4(r.companion_peak_contact_force),
-        );
-    }
-    md
-}
-
-fn per_controller<const N: usize>(
-    outcomes: &[Outcome<N>],
-    f: &dyn Fn(&Sample<N>) -> f64,
-    companion: bool,
-) -> Vec<Series> {
-    outcomes
-        .iter()
-        .filter_map(|o| {
-            let rec = if companion { &o.companion } else { &o.safe };
-            rec.as_ref().ok().map(|r| {
-                Series::line(
-                    controller_label(o.law),
-                    Style::of_controller(o.law),
-                    r.samples.iter().map(|s| (s.t, f(s))).collect(),
-                )
-            })
-        })
-        .collect()
-}
-
-fn panel(title: String, y_label: &str, series: Vec<Series>, legend: Legend) -> Panel {
-    Panel {
-        title,
-        x_label: "time t [s]".into(),
-        y_label: y_label.into(),
-        series,
-        legend,
-        y_range: None,
-    }
-}
-
-fn lyapunov_panels<const N: usize>(outcomes: &[Outcome<N>]) -> Vec<Panel> {
-    outcomes
-        .iter()
-        .filter_map(|o| {
-            let r = o.companion.as_ref().ok()?;
-            let v0 = r.samples.first()?.lyapunov;
-            let line = |label: &str, k: u8, f: &dyn Fn(&Sample<N>) -> f64| {
-                Series::line(
-                    label,
-                    Style::Palette(k),
-                    r.samples.iter().map(|s| (s.t, f(s))).collect(),
-                )
-            };
-            let top = r
-                .samples
-                .iter()
-                .map(|s| s.lyapunov.max(s.dissipated).max(s.port_work_error.abs()))
-                .filter(|x| x.is_finite())
-                .fold(v0.abs(), f64::max);
-            let mut p = panel(
-                format!(
-                    "{}, continuous control: port identity terms",
-                    controller_label(o.law)
-                ),
-                "energy [J]",
-                vec![
-                    line("V", 0, &|s| s.lyapunov),
-                    line("∫e_VᵀK_d e_V", 1, &|s| s.dissipated),
-                    line("∫(V − V*_d)ᵀF_ext", 2, &|s| s.port_work_error),
-                    line(
-                        "V(0) − ∫e_VᵀK_d e_V + ∫(V − V*_d)ᵀF_ext",
-                        3,
-                        &|s| v0 - s.dissipated + s.port_work_error,
-                    ),
-                ],
-                Legend::UpperRight,
-            );
-            // Headroom above the curves for the legend.
-            p.y_range = Some((-0.05 * top, 1.8 * top));
-            Some(p)
-        })
-        .collect()
-}
-
 /// Runs the scenario on the arm the command line names; returns the
 /// report. Exits non-zero after writing every output if a run failed.
 pub fn run(opts: &ContactOpts) -> Result<String, Failure> {
@@ -478,7 +149,7 @@ pub fn run_on<const N: usize>(
     let mut failed = Vec::new();
     let mut total = 0;
     if matches!(which, ContactCase::All | ContactCase::Wall) {
-        let (text, fails, runs) = wall_case(robot, setup, &mut out)?;
+        let (text, fails, runs) = wall_case::run(robot, setup, &mut out)?;
         md.push_str(&text);
         failed.extend(fails);
         total += runs;
@@ -490,7 +161,7 @@ pub fn run_on<const N: usize>(
         ContactCase::Obstacle => &[Case::Obstacle],
     };
     if !cases.is_empty() {
-        let (text, fails, runs) = cases_part(robot, setup, &mut out, cases)?;
+        let (text, fails, runs) = cases::run(robot, setup, &mut out, cases)?;
         if !md.is_empty() {
             md.push('\n');
         }
@@ -507,193 +178,4 @@ pub fn run_on<const N: usize>(
         start.elapsed().as_secs_f64()
     );
     crate::failure::check_runs(md, failed, total, out_dir)
-}
-
-/// The slide and obstacle cases: runs, `contact_cases.json`, the force
-/// panels; returns the Markdown, the failed runs and the number of runs.
-fn cases_part<const N: usize>(
-    robot: &Arm<N>,
-    setup: &Setup<N>,
-    out: &mut Staging,
-    cases: &[Case],
-) -> Result<(String, Vec<String>, usize), Failure> {
-    let p0 = *robot.arm.forward_kinematics(&setup.slide_q0).translation();
-    let u = scenes::slide_direction(&p0);
-    let v = |x: Vector3<f64>| format!("({:.4}, {:.4}, {:.4})", x.x, x.y, x.z);
-    let header = format!(
-        "# Slide and obstacle (`gic contact`)\n\n\
-         - Loop: zero-order hold at {} ms on the {} model with {}, the plant compensating its own gravity and clipping at the limits' torques; \
-         RK4 at 1/{} of the period, the contact integrated with the arm; every command recorded.\n\
-         - plain: the law; clip: `sim::Clipped` (torque clipped to the limits, speed brake, soft joint limits); \
-         safe: `SafeController::new(law, {}, {}, &arm).with_max_wrench({MAX_FORCE}, {MAX_MOMENT}).with_modal_damping(true).with_impact_energy(ISO_TS_15066_HAND_ENERGY)` ({}).\n\
-         - Slide: from q0 = {:?} (controlled frame at {} m), a table {} mm below (normal +z, {:e} N/m, {} N·s/m, μ = {}, slip speed {} m/s); \
-         the target goes down over {} s, then {} mm along {} by {} s, held to {} s; pressing {} N: the target {} mm behind the surface (K_p = {} N/m), \
-         or on it with F_ff = {} N into it.\n\
-         - Obstacle: the wall case's wall in the way of the regulation case, {} s.\n\
-         - Normal force λ from the recorded wrench; steady: over [max(first contact, t₀), end], t₀ = {} s for the slides and {} s for the obstacle; \
-         chatter share: `gic::sim::chatter` over every command (the largest share over the joints and the 0.5 s windows of steps whose torque rate changes sign, \
-         steps below 0.1 % of the torque limit ignored); impact speed: the tool's speed toward the surface at the first sample in contact; \
-         slid: the tool's travel along the slide's direction.\n",
-        setup.period * 1e3,
-        robot.name,
-        setup.limits_name,
-        RK4_SUBSTEPS,
-        setup.limits_name,
-        setup.period,
-        cases::safe_options(),
-        setup.slide_q0.as_slice(),
-        v(p0),
-        scenes::SLIDE_GAP * 1e3,
-        scenes::TABLE_STIFFNESS,
-        scenes::TABLE_DAMPING,
-        scenes::TABLE_FRICTION,
-        gic::sim::Wall::DEFAULT_SLIP_SPEED,
-        scenes::SLIDE_DESCENT,
-        scenes::SLIDE_LENGTH * 1e3,
-        v(u),
-        scenes::SLIDE_END,
-        scenes::SLIDE_DURATION,
-        scenes::PRESS,
-        scenes::PRESS / scenes::PAPER_K_P * 1e3,
-        scenes::PAPER_K_P,
-        scenes::PRESS,
-        scenes::OBSTACLE_DURATION,
-        Case::Slide.steady_from(),
-        Case::Obstacle.steady_from(),
-    );
-    print!("\n{header}");
-    let runs = cases::execute(robot, setup, cases);
-    let records = cases::records(robot, setup, &runs);
-    let table = cases::markdown(&records);
-    crate::outdir::write(
-        out,
-        "contact_cases.json",
-        to_json_lines(&records).as_bytes(),
-    )?;
-    for &case in cases {
-        let panels = cases::force_panels(robot, setup, &runs, case);
-        let path = out.path(&format!("contact_{}_force.svg", case.name()));
-        plot::write_svg(&path, &panels, 3, (480, 340)).map_err(Failure::Io)?;
-    }
-    print!("\n{table}");
-    let failed = runs
-        .iter()
-        .filter_map(|r| {
-            r.rec
-                .as_ref()
-                .err()
-                .map(|e| format!("{} {} {} run: {e}", r.case.name(), r.variant.name(), r.law))
-        })
-        .collect();
-    Ok((format!("{header}\n{table}"), failed, runs.len()))
-}
-
-/// The wall case: runs, `contact.json`, its panels; returns the Markdown,
-/// the failed runs and the number of runs.
-fn wall_case<const N: usize>(
-    robot: &Arm<N>,
-    setup: &Setup<N>,
-    out: &mut Staging,
-) -> Result<(String, Vec<String>, usize), Failure> {
-    let wall = wall(&robot.arm, &robot.case).map_err(Failure::Run)?;
-    let p0 = *robot.arm.forward_kinematics(&robot.case.q0).translation();
-    let pd = robot.case.target_position;
-    let v = |x: Vector3<f64>| format!("({:.4}, {:.4}, {:.4})", x.x, x.y, x.z);
-    let period = setup.period;
-    let s = settings(period);
-    let layer = "new";
-    let limits = setup.limits_name;
-    let arm_arg = ", &arm";
-    let header = format!(
-        "# Contact with a stiff wall (`gic contact`)\n\n\
-         - Scenario: the paper's regulation case (target position, rotation error π − 0.01, from q0 at rest, {DURATION} s) \
-         on the {} model ({} joints, {}), the paper's gains, with a wall in the way.\n\
-         - Wall: start position p0 = {} m, target p_d = {} m ({} mm away); the plane passes {} mm from p0 toward p_d, \
-         normal toward the start, stiffness {:e} N/m, damping {} N·s/m (unilateral: λ = max(0, kδ + cδ̇) while δ > 0).\n\
-         - safe run: `SafeController::{layer}(law, {limits}, {period}{arm_arg})`, torque held for {} ms, Dormand–Prince 5(4) rtol {:e}, atol {:e}, \
-         every command recorded. Contact columns and the passivity margin min_t(∫F_extᵀV + V_sat(0)) are from this run.\n\
-         - Port residual: the plain law with continuous control (rtol = atol = {:e}), max over samples of \
-         |V(t) − V(0) + ∫e_VᵀK_d e_V − ∫(V − V*_d)ᵀF_ext| relative to the largest of V(0), max|∫e_VᵀK_d e_V| and max|∫(V − V*_d)ᵀF_ext|; \
-         rounding level for GIC-1 and GIC-2*, the integral of the extra term ξᵀK(𝓑 − I)e_V for the published GIC-2.\n\
-         - Rebound: contact losses (contact → free space after the first contact) and the largest distance from the wall after the first contact.\n",
-        robot.name,
-        N,
-        robot.origin,
-        v(p0),
-        v(pd),
-        sig4((pd - p0).norm() * 1e3),
-        WALL_OFFSET * 1e3,
-        WALL_STIFFNESS,
-        WALL_DAMPING,
-        period * 1e3,
-        s.rtol,
-        s.atol,
-        COMPANION_TOL,
-    );
-    print!("{header}");
-    let outcomes: Vec<Outcome<N>> = CONTROLLERS
-        .par_iter()
-        .map(|&law| execute(robot, setup, &wall, law))
-        .collect::<Result<_, _>>()
-        .map_err(Failure::Run)?;
-    let records: Vec<Record> = outcomes.iter().map(|o| record(&wall, o)).collect();
-    let table = markdown(&records);
-    let md = format!("{header}\n{table}");
-    crate::outdir::write(out, "contact.json", to_json_lines(&records).as_bytes())?;
-
-    let mut force_panels = vec![
-        panel(
-            format!("contact force, safe ({} Hz)", (1.0 / period).round()),
-            "‖F_ext‖ [N]",
-            per_controller(&outcomes, &force, false),
-            Legend::UpperRight,
-        ),
-        panel(
-            "contact force, plain, continuous control".into(),
-            "‖F_ext‖ [N]",
-            per_controller(&outcomes, &force, true),
-            Legend::UpperRight,
-        ),
-    ];
-    let pen = |s: &Sample<N>| wall.penetration(s.pose.translation()) * 1e3;
-    let mut pen_panels = vec![
-        panel(
-            format!("penetration, safe ({} Hz)", (1.0 / period).round()),
-            "δ [mm] (< 0: off the wall)",
-            per_controller(&outcomes, &pen, false),
-            Legend::LowerRight,
-        ),
-        panel(
-            "penetration, plain, continuous control".into(),
-            "δ [mm] (< 0: off the wall)",
-            per_controller(&outcomes, &pen, true),
-            Legend::LowerRight,
-        ),
-    ];
-    // The safe and the plain panels are compared: one scale each.
-    plot::share_y(&mut force_panels);
-    plot::share_y(&mut pen_panels);
-    for (name, panels, cols, size) in [
-        ("contact_force.svg", force_panels, 2, (640, 380)),
-        ("contact_penetration.svg", pen_panels, 2, (640, 380)),
-        (
-            "contact_lyapunov.svg",
-            lyapunov_panels(&outcomes),
-            1,
-            (900, 320),
-        ),
-    ] {
-        let path = out.path(name);
-        plot::write_svg(&path, &panels, cols, size).map_err(Failure::Io)?;
-    }
-    print!("\n{table}");
-    let mut failed = Vec::new();
-    for o in &outcomes {
-        for (what, r) in [("safe", &o.safe), ("continuous companion", &o.companion)] {
-            if let Err(e) = r {
-                failed.push(format!("{} {what} run: {e}", o.law));
-            }
-        }
-    }
-    Ok((md, failed, 2 * outcomes.len()))
 }
