@@ -654,6 +654,17 @@ impl<const N: usize> SafeController<N> {
     /// (`tests/sim_contact.rs`). [`SafeStep::damping_scale`] reports the
     /// smallest factor of a mode. Costs one 6 × 6 symmetric eigen
     /// decomposition on the steps where the scalar bound would cut.
+    ///
+    /// **Why it is off by default.** It changes the command on every step
+    /// where the scalar bound cuts, so the layer's published figures (the
+    /// bit hash of `tests/control_bits.rs`, the Python and C fixtures, the
+    /// `gic safety` tables) are those of the scalar bound, which
+    /// [`SafeController::new`]'s arm check certifies; and where the scalar
+    /// factor was near 1 it leaves the wrists less damping than the scalar
+    /// bound. Turn it on for contact: with it and
+    /// [`SafeController::with_impact_energy`] the layer hits an obstacle no
+    /// harder than the plain law (`gic contact --case obstacle`; README,
+    /// Contact).
     pub fn with_modal_damping(mut self, on: bool) -> Self {
         self.modal = on;
         self
@@ -668,6 +679,18 @@ impl<const N: usize> SafeController<N> {
     /// hit, 1.3–1.6 J for the arms and the chest. The brake is a damper: it
     /// only takes energy out, and uses at most [`IMPACT_BRAKE_SHARE`] of
     /// the sampled-loop margin (`K_d` gets the rest).
+    ///
+    /// **Why it is opt-in.** `E_max` is the task's choice (which body region
+    /// the tool may meet), not the layer's: no one value fits every task.
+    /// And the brake acts whenever the tool moves (`β ∝ E`), in free motion
+    /// too: at 0.52 J it holds the paper's 65 N pull to about 0.16 m/s, so
+    /// regulation and tracking are slower than the plain law's (on `gic
+    /// contact`'s obstacle the safe runs reach the wall at 0.11–0.18 m/s
+    /// against the plain law's 0.47–0.83 m/s). A default on would also move
+    /// the layer's bit hash and fixtures. Turn it on, with
+    /// [`SafeController::with_modal_damping`] and
+    /// [`SafeController::with_max_wrench`], wherever the arm may touch a
+    /// person or an obstacle it does not know.
     ///
     /// # Errors
     /// [`ControlError::BadLimit`] (`ImpactEnergy`) unless finite and > 0.
