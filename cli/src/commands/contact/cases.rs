@@ -19,7 +19,7 @@
 //! the first sample in contact).
 
 use super::scenes::{self, Slide};
-use super::Setup;
+use super::setup::{self, Setup};
 use crate::args::Law;
 use crate::arm_source::Arm;
 use crate::failure::Failure;
@@ -195,7 +195,7 @@ fn scene<const N: usize>(robot: &Arm<N>, setup: &Setup<N>, case: Case) -> Result
     let arm = &robot.arm;
     Ok(match case {
         Case::Obstacle => Scene {
-            wall: super::wall(arm, &robot.case)?,
+            wall: setup::wall(arm, &robot.case)?,
             target: Box::new(robot.case.regulation(arm)),
             q0: robot.case.q0,
         },

@@ -1,9 +1,12 @@
 //! `gic contact`'s unit tests.
 
+use super::setup::{ur5e_setup, wall, MODEL, WALL_OFFSET};
 use super::wall_case::{markdown, record, Outcome};
-use super::*;
+use super::{cases, scenes};
 use crate::args::Law;
 use crate::format::to_json_lines;
+use crate::runs;
+use gic::sim::paper;
 
 #[test]
 fn wall_lies_between_start_and_target() {

@@ -1,5 +1,5 @@
 //! `gic contact`'s wall case (issue 13, item 4): the tool pushed into the
-//! stiff wall of [`wall`](super::wall) (see the [module docs](super)).
+//! stiff wall of [`wall`](super::setup::wall) (see the [module docs](super)).
 //!
 //! Two runs per controller, on the `ur5e` model (official link table +
 //! armature) or the chosen arm (0.1 kg·m² armature per joint) with the
@@ -18,7 +18,7 @@
 //!   `tests/sim_interaction.rs`. It is at rounding level for GIC-1 and
 //!   GIC-2*; for the published GIC-2 it is the integral of its extra term.
 
-use super::{
+use super::setup::{self, 
     Setup, COMPANION_SAMPLE_PERIOD, COMPANION_TOL, DURATION, WALL_DAMPING, WALL_OFFSET,
     WALL_STIFFNESS,
 };
@@ -362,7 +362,7 @@ pub fn run<const N: usize>(
     setup: &Setup<N>,
     out: &mut Staging,
 ) -> Result<(String, Vec<String>, usize), Failure> {
-    let wall = super::wall(&robot.arm, &robot.case).map_err(Failure::Run)?;
+    let wall = setup::wall(&robot.arm, &robot.case).map_err(Failure::Run)?;
     let p0 = *robot.arm.forward_kinematics(&robot.case.q0).translation();
     let pd = robot.case.target_position;
     let v = |x: Vector3<f64>| format!("({:.4}, {:.4}, {:.4})", x.x, x.y, x.z);
