@@ -18,8 +18,8 @@
 //!   `tests/sim_interaction.rs`. It is at rounding level for GIC-1 and
 //!   GIC-2*; for the published GIC-2 it is the integral of its extra term.
 
-use super::setup::{self, 
-    Setup, COMPANION_SAMPLE_PERIOD, COMPANION_TOL, DURATION, WALL_DAMPING, WALL_OFFSET,
+use super::setup::{
+    self, Setup, COMPANION_SAMPLE_PERIOD, COMPANION_TOL, DURATION, WALL_DAMPING, WALL_OFFSET,
     WALL_STIFFNESS,
 };
 use crate::args::{Law, SimSettings};
