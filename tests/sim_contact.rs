@@ -73,16 +73,7 @@ fn friction_work_is_booked_at_the_port() {
     let plant = TestPlant::model(&model);
     let work = |mu: f64| {
         let wall = table(&model, 1e5, mu);
-        let rec = run(
-            &c1,
-            &model,
-            &plant,
-            &wall,
-            &slide,
-            &slide_q0(),
-            h,
-            SLIDE_DURATION,
-        );
+        let rec = run_slide(&c1, &model, &plant, &wall, &slide, h, SLIDE_DURATION);
         let c = contact(&model, &wall, &rec, h, 1.2, SLIDE_END);
         let x0 = rec
             .samples
@@ -112,13 +103,12 @@ fn friction_work_is_booked_at_the_port() {
 
 fn figures_obstacle(h: f64, k: f64) {
     let model = ur5e();
-    let tr = paper::regulation(&model);
     let wall = obstacle(&model, k, 0.03);
     for (name, c) in paper::controllers().unwrap() {
         let s = safe(c, &model, h);
         let plant = TestPlant::model(&model);
-        let p = run(&c, &model, &plant, &wall, &tr, &paper::q0(), h, 2.0);
-        let q = run(&s, &model, &plant, &wall, &tr, &paper::q0(), h, 2.0);
+        let p = run_regulation(&c, &model, &plant, &wall, h, 2.0);
+        let q = run_regulation(&s, &model, &plant, &wall, h, 2.0);
         let (cp, cs) = (
             contact(&model, &wall, &p, h, 0.0, 2.0),
             contact(&model, &wall, &q, h, 0.0, 2.0),
@@ -156,29 +146,11 @@ fn figures_slide(h: f64) {
         for (law, rec) in [
             (
                 "plain",
-                run(
-                    &c,
-                    &model,
-                    &plant,
-                    &wall,
-                    &slide,
-                    &slide_q0(),
-                    h,
-                    SLIDE_DURATION,
-                ),
+                run_slide(&c, &model, &plant, &wall, &slide, h, SLIDE_DURATION),
             ),
             (
                 "safe",
-                run(
-                    &s,
-                    &model,
-                    &plant,
-                    &wall,
-                    &slide,
-                    &slide_q0(),
-                    h,
-                    SLIDE_DURATION,
-                ),
+                run_slide(&s, &model, &plant, &wall, &slide, h, SLIDE_DURATION),
             ),
         ] {
             let m = contact(&model, &wall, &rec, h, 1.2, SLIDE_DURATION);
@@ -220,28 +192,6 @@ fn slide_target_holds_still_after_the_slide() {
     assert_eq!(end.velocity, Vector6::zeros());
 }
 
-/// The three laws at `k` N/m (and `k/10` N·m/rad), `K_d = 50 I`.
-fn stiff_laws(k: f64) -> [(&'static str, gic::control::Controller); 3] {
-    use gic::control::{Controller, Potential};
-    use gic::nalgebra::{Matrix3, Matrix6};
-    let (kt, kr) = (Matrix3::identity() * k, Matrix3::identity() * (0.1 * k));
-    let kd = Matrix6::identity() * 50.0;
-    [
-        (
-            "gic1",
-            Controller::new(Potential::lie_group(kt, kr * 0.5), kd).unwrap(),
-        ),
-        (
-            "gic2",
-            Controller::new(Potential::lie_algebra(kt, kr), kd).unwrap(),
-        ),
-        (
-            "gic2-exact",
-            Controller::new(Potential::lie_algebra_exact(kt, kr), kd).unwrap(),
-        ),
-    ]
-}
-
 /// Issue 24 item 2: a target 10 cm behind a stiff table at 1000 N/m ends
 /// pressing at most the cap (30 N), at rest; without the cap it presses
 /// 100 N. All three laws, on plants that are not the model, tables of
@@ -258,7 +208,7 @@ fn force_cap_holds_behind_a_stiff_wall() {
         for plant in plants(&model) {
             for k in [1e4, 1e5, 1e6] {
                 let wall = table(&model, k, 0.0);
-                let rec = run(&capped, &model, &plant, &wall, &press, &slide_q0(), h, 3.0);
+                let rec = run_slide(&capped, &model, &plant, &wall, &press, h, 3.0);
                 let m = contact(&model, &wall, &rec, h, 2.5, 3.0);
                 println!(
                     "cap {cap} N, {name}, {}, {k:.0e} N/m: final force {:.3} N, range over the last 0.5 s {:.3}..{:.3} N, final speed {:.2e} m/s, peak {:.1} N",
@@ -284,16 +234,7 @@ fn force_cap_holds_behind_a_stiff_wall() {
         // Without the cap: K·e = 100 N.
         let wall = table(&model, 1e5, 0.0);
         let plant = TestPlant::model(&model);
-        let rec = run(
-            &plain_safe,
-            &model,
-            &plant,
-            &wall,
-            &press,
-            &slide_q0(),
-            h,
-            3.0,
-        );
+        let rec = run_slide(&plain_safe, &model, &plant, &wall, &press, h, 3.0);
         let m = contact(&model, &wall, &rec, h, 2.5, 3.0);
         println!("no cap, {name}: final force {:.2} N", m.final_force);
         assert!((m.final_force - 100.0).abs() <= 2.0, "{name}: {m:?}");
@@ -325,16 +266,7 @@ fn feed_forward_wrench_presses_10_n_while_sliding() {
                             &[("safe", &s)]
                         };
                     for &(law, ctl) in laws {
-                        let rec = run(
-                            ctl,
-                            &model,
-                            &plant,
-                            &wall,
-                            &slide,
-                            &slide_q0(),
-                            h,
-                            SLIDE_DURATION,
-                        );
+                        let rec = run_slide(ctl, &model, &plant, &wall, &slide, h, SLIDE_DURATION);
                         let m = contact(&model, &wall, &rec, h, SLIDE_DESCENT, SLIDE_DURATION);
                         let x = rec.samples.last().unwrap().pose.translation().x
                             - rec.samples[0].pose.translation().x;
@@ -365,18 +297,14 @@ fn feed_forward_wrench_presses_10_n_while_sliding() {
 #[test]
 fn no_harder_than_the_plain_law() {
     let model = ur5e();
-    let tr = paper::regulation(&model);
     for h in [0.002, 0.001] {
         for (name, c) in paper::controllers().unwrap() {
-            let s = safe(c, &model, h)
-                .with_modal_damping(true)
-                .with_impact_energy(gic::control::ISO_TS_15066_HAND_ENERGY)
-                .unwrap();
+            let s = safe_for_impact(c, &model, h);
             for plant in plants(&model) {
                 for k in [1e4, 1e5, 1e6] {
                     let wall = obstacle(&model, k, 0.03);
-                    let p = run(&c, &model, &plant, &wall, &tr, &paper::q0(), h, 1.5);
-                    let q = run(&s, &model, &plant, &wall, &tr, &paper::q0(), h, 1.5);
+                    let p = run_regulation(&c, &model, &plant, &wall, h, 1.5);
+                    let q = run_regulation(&s, &model, &plant, &wall, h, 1.5);
                     let (cp, cs) = (
                         contact(&model, &wall, &p, h, 0.0, 1.5),
                         contact(&model, &wall, &q, h, 0.0, 1.5),
@@ -413,25 +341,11 @@ fn calm_while_sliding() {
     let slide = Slide::new(&model, 0.0).pressing(10.0);
     for h in [0.002, 0.001] {
         for (name, c) in paper::controllers().unwrap() {
-            let s = safe(c, &model, h)
-                .with_max_wrench(30.0, 5.0)
-                .unwrap()
-                .with_modal_damping(true)
-                .with_impact_energy(gic::control::ISO_TS_15066_HAND_ENERGY)
-                .unwrap();
+            let s = safe_for_contact(c, &model, h);
             for plant in plants(&model) {
                 for (k, mu) in [(1e4, 0.3), (1e5, 0.6), (1e6, 0.3)] {
                     let wall = table(&model, k, mu);
-                    let rec = run(
-                        &s,
-                        &model,
-                        &plant,
-                        &wall,
-                        &slide,
-                        &slide_q0(),
-                        h,
-                        SLIDE_DURATION,
-                    );
+                    let rec = run_slide(&s, &model, &plant, &wall, &slide, h, SLIDE_DURATION);
                     let m = contact(&model, &wall, &rec, h, 0.0, SLIDE_DURATION);
                     let (j, share) = m.chatter.worst();
                     println!(

@@ -80,6 +80,73 @@ pub fn safe(c: Controller, model: &SerialArm<6>, h: f64) -> SafeController {
     SafeController::new(c, Limits::ur5e(), h, model).unwrap()
 }
 
+/// [`safe`] with the modal damping bound and the impact brake at
+/// ISO/TS 15066's hand energy.
+pub fn safe_for_impact(c: Controller, model: &SerialArm<6>, h: f64) -> SafeController {
+    safe(c, model, h)
+        .with_modal_damping(true)
+        .with_impact_energy(gic::control::ISO_TS_15066_HAND_ENERGY)
+        .unwrap()
+}
+
+/// [`safe_for_impact`] with the force cap of 30 N and 5 N·m.
+pub fn safe_for_contact(c: Controller, model: &SerialArm<6>, h: f64) -> SafeController {
+    safe(c, model, h)
+        .with_max_wrench(30.0, 5.0)
+        .unwrap()
+        .with_modal_damping(true)
+        .with_impact_energy(gic::control::ISO_TS_15066_HAND_ENERGY)
+        .unwrap()
+}
+
+/// [`run`] on the slide's `target` from [`slide_q0`] for `duration` s.
+pub fn run_slide(
+    law: &dyn ArmController<6>,
+    model: &SerialArm<6>,
+    plant: &TestPlant<6>,
+    wall: &Wall,
+    target: &dyn Trajectory,
+    h: f64,
+    duration: f64,
+) -> Recording {
+    run(law, model, plant, wall, target, &slide_q0(), h, duration)
+}
+
+/// [`run`] on the paper's regulation case from its `q0` for `duration` s.
+pub fn run_regulation(
+    law: &dyn ArmController<6>,
+    model: &SerialArm<6>,
+    plant: &TestPlant<6>,
+    wall: &Wall,
+    h: f64,
+    duration: f64,
+) -> Recording {
+    let target = paper::regulation(model);
+    run(law, model, plant, wall, &target, &paper::q0(), h, duration)
+}
+
+/// The three laws at `k` N/m (and `k/10` N·m/rad), `K_d = 50 I`.
+pub fn stiff_laws(k: f64) -> [(&'static str, Controller); 3] {
+    use gic::control::Potential;
+    use gic::nalgebra::{Matrix3, Matrix6};
+    let (kt, kr) = (Matrix3::identity() * k, Matrix3::identity() * (0.1 * k));
+    let kd = Matrix6::identity() * 50.0;
+    [
+        (
+            "gic1",
+            Controller::new(Potential::lie_group(kt, kr * 0.5), kd).unwrap(),
+        ),
+        (
+            "gic2",
+            Controller::new(Potential::lie_algebra(kt, kr), kd).unwrap(),
+        ),
+        (
+            "gic2-exact",
+            Controller::new(Potential::lie_algebra_exact(kt, kr), kd).unwrap(),
+        ),
+    ]
+}
+
 /// The tool's velocity `ṗ = R v` (m/s, base frame) of a sample, on the model.
 pub fn tool_velocity(model: &SerialArm<6>, q: &Vector6<f64>, qd: &Vector6<f64>) -> Vector3<f64> {
     let v = model.body_jacobian(q) * qd;
