@@ -12,6 +12,9 @@
 //!   (measured ≤ 0.8 %; the plain GIC-1 on the obstacle: 20.4 %, not
 //!   asserted: the plain law is not the layer's claim);
 //! - every run completes, every force panel is written.
+//!
+//! The obstacle's claims also on a URDF arm (`tests/data/ur5e_dh.urdf`, its
+//! limits, 1 kHz: measured 0.19–0.29×).
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -25,8 +28,15 @@ fn scratch(tag: &str) -> PathBuf {
 
 /// Runs `gic contact --case CASE` into `dir`; returns the records.
 fn run(case: &str, dir: &Path) -> Vec<Value> {
+    run_with(case, dir, &[], dir)
+}
+
+/// Runs `gic contact --case CASE ARGS` into `dir`, the outputs in
+/// `written`; returns the records.
+fn run_with(case: &str, dir: &Path, args: &[&str], written: &Path) -> Vec<Value> {
     let out = Command::new(env!("CARGO_BIN_EXE_gic"))
         .args(["contact", "--case", case, "--out", dir.to_str().unwrap()])
+        .args(args)
         .output()
         .expect("run gic");
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -38,13 +48,13 @@ fn run(case: &str, dir: &Path) -> Vec<Value> {
     );
     assert!(stdout.contains("| case | controller | run |"), "{stdout}");
     // The wall case was not asked for.
-    assert!(!dir.join("contact.json").exists());
-    let md = std::fs::read_to_string(dir.join("contact.md")).unwrap();
+    assert!(!written.join("contact.json").exists());
+    let md = std::fs::read_to_string(written.join("contact.md")).unwrap();
     assert!(
         md.contains("with_impact_energy(ISO_TS_15066_HAND_ENERGY)"),
         "{md}"
     );
-    let json = std::fs::read_to_string(dir.join("contact_cases.json")).unwrap();
+    let json = std::fs::read_to_string(written.join("contact_cases.json")).unwrap();
     let records: Vec<Value> = serde_json::from_str(&json).unwrap();
     for r in &records {
         assert_eq!(r["run"], "completed", "{r}");
@@ -101,10 +111,8 @@ fn slide_presses_10_n_with_the_feed_forward_wrench_and_stays_calm() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-#[test]
-fn safe_hits_the_obstacle_no_harder_than_the_plain_law() {
-    let dir = scratch("obstacle");
-    let records = run("obstacle", &dir);
+/// The obstacle's claims on `records` (one arm).
+fn check_obstacle(records: &[Value]) {
     assert_eq!(records.len(), 9);
     for law in ["gic1", "gic2", "gic2-exact"] {
         let of = |variant: &str| {
@@ -126,14 +134,43 @@ fn safe_hits_the_obstacle_no_harder_than_the_plain_law() {
             "{plain} {safe}"
         );
         // The force cap (30 N) lowers the press below the plain law's
-        // K_p·e = 64.9 N (measured 26.0–32.7 N against 64.8–65.1 N over
-        // the last second; the safe GIC-2* still turns there).
+        // K_p·e = 64.9 N (measured 26.0–33.3 N against 64.8–65.1 N over
+        // the last second; the safe GIC-2* still moves there).
         assert!(
             f(safe, "steady_max") <= 0.6 * f(plain, "steady_min"),
             "{plain} {safe}"
         );
         assert!(safe["slid"].is_null(), "{safe}");
     }
+}
+
+#[test]
+fn safe_hits_the_obstacle_no_harder_than_the_plain_law() {
+    let dir = scratch("obstacle");
+    check_obstacle(&run("obstacle", &dir));
     check_svg(&dir.join("contact_obstacle_force.svg"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The same on a URDF arm (the UR5e's DH table as URDF, its limits, 1 kHz;
+/// measured 0.19–0.29×).
+#[test]
+fn safe_hits_the_obstacle_no_harder_on_a_urdf_arm() {
+    let dir = scratch("obstacle-urdf");
+    let urdf = format!("{}/../tests/data/ur5e_dh.urdf", env!("CARGO_MANIFEST_DIR"));
+    let args = [
+        "--urdf",
+        &urdf,
+        "--base",
+        "base",
+        "--tip",
+        "flange",
+        "--q0",
+        "0.2,-0.5,0.4,0.6,-0.5,0.2",
+        "--target-position=-0.5,0.3,0.5",
+    ];
+    let written = dir.join("ur5e_dh");
+    check_obstacle(&run_with("obstacle", &dir, &args, &written));
+    check_svg(&written.join("contact_obstacle_force.svg"));
     let _ = std::fs::remove_dir_all(&dir);
 }
