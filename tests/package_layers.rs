@@ -610,6 +610,28 @@ fn the_command_line_has_no_circle_and_looks_down() {
                     to.display()
                 ));
             }
+            // Commands share plumbing, not each other (`commands/mod.rs`
+            // only declares them).
+            let command_of = |p: &Path| {
+                p.strip_prefix(&commands)
+                    .ok()
+                    .and_then(|r| r.components().next())
+                    .map(|c| {
+                        c.as_os_str()
+                            .to_string_lossy()
+                            .trim_end_matches(".rs")
+                            .to_string()
+                    })
+            };
+            if let (Some(a), Some(b)) = (command_of(from), command_of(to)) {
+                if a != b && a != "mod" && b != "mod" {
+                    wrong.push(format!(
+                        "{} (gic {a}) imports {} (gic {b})",
+                        from.display(),
+                        to.display()
+                    ));
+                }
+            }
         }
     }
     assert!(wrong.is_empty(), "{wrong:#?}");

@@ -8,8 +8,8 @@
 //! - [`commands`]: one module per subcommand;
 //! - the plumbing the commands share: [`args`] (the command line),
 //!   [`arm_source`] (which arm), [`scenario`] (scenario files), [`runs`] and
-//!   [`metrics`] (simulating and measuring), [`format`] and [`plot`] (tables,
-//!   JSON, SVG), [`outdir`] (output folders) and [`failure`] (exit codes).
+//!   [`metrics`] (simulating and measuring), [`comparison`] (a comparison's
+//!   outputs), [`format`] and [`plot`] (tables, JSON, SVG), [`outdir`] (output folders) and [`failure`] (exit codes).
 //!
 //! The library `gic` depends on nothing here.
 #![forbid(unsafe_code)]
@@ -20,6 +20,7 @@
 mod args;
 mod arm_source;
 mod commands;
+mod comparison;
 mod failure;
 mod format;
 mod metrics;

@@ -1,6 +1,6 @@
 //! `gic simulate SCENARIO.toml`: one scenario from a file, on each of its
 //! robots with each of its controllers, written as `gic reproduce` writes
-//! its runs ([`reproduce::write_outputs`]).
+//! its runs ([`comparison::write_outputs`]).
 //!
 //! Each robot is a UR5e preset (six joints) or an arm from URDF (`panda`,
 //! or `{ urdf, base, tip }`): the latter go through
@@ -10,9 +10,9 @@
 //! it, before the output folder is touched: an invalid file leaves
 //! nothing behind.
 
-use super::reproduce::{self, Job, Outcome};
 use crate::args::{Law, Model, SimulateOpts};
 use crate::arm_source::{self, Arm, ForArm, Source};
+use crate::comparison::{self, Job, Outcome};
 use crate::failure::Failure;
 use crate::metrics::Point;
 use crate::outdir::Staging;
@@ -529,7 +529,7 @@ pub fn run(opts: &SimulateOpts) -> Result<String, Failure> {
         crate::format::LYAPUNOV_PLAIN
     };
     let (table, failed) =
-        reproduce::write_outputs(&mut out, &header, &outcomes, &footer, lyapunov)?;
+        comparison::write_outputs(&mut out, &header, &outcomes, &footer, lyapunov)?;
     let files = out.commit().map_err(Failure::Io)?;
     print!("\n{table}");
     println!(

@@ -1,7 +1,9 @@
 //! `gic reproduce`'s unit tests.
 
 use super::*;
+use crate::args::Law;
 use crate::args::Model;
+use crate::metrics;
 use gic::robot::SerialArm;
 
 /// The generic path of `--robot panda` / `--urdf`, fed the UR5e closed-
@@ -143,65 +145,4 @@ fn seven_joint_arm_runs_through_the_generic_path() {
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// A plot whose runs failed names them in its title (issue 26: a UR10's
-/// tracking SVGs were empty with no word).
-#[test]
-fn failed_runs_are_named_on_their_plots() {
-    let job = |controller| Job {
-        scenario: "tracking".into(),
-        model: "ur10".into(),
-        controller,
-        moving: true,
-    };
-    let point = Point {
-        t: 0.0,
-        q: vec![0.0; 6],
-        tau: vec![0.0; 6],
-        qd: vec![0.0; 6],
-        p: [0.1, 0.2, 0.3],
-        p_d: [0.1, 0.2, 0.3],
-        psi_so3: 0.0,
-        psi_se3: 0.0,
-        rotation_error: 0.0,
-        position_error: 0.0,
-        lyapunov: 0.0,
-        dissipated: 0.0,
-    };
-    let ok = Outcome {
-        job: job(Law::Gic1),
-        held: Ok(vec![point]),
-        continuous: Err("x".into()),
-    };
-    let bad = |law| Outcome {
-        job: job(law),
-        held: Err("diverged".into()),
-        continuous: Err("x".into()),
-    };
-    let (b2, b3) = (bad(Law::Gic2), bad(Law::Gic2Exact));
-    for (group, note) in [
-        (vec![&ok], None),
-        (
-            vec![&ok, &b2],
-            Some(" (GIC-2 failed: not drawn, see table.md)"),
-        ),
-        (
-            vec![&b2, &b3],
-            Some(" (GIC-2, GIC-2* failed: not drawn, see table.md)"),
-        ),
-    ] {
-        let mut titles: Vec<String> = xyz_panels("tracking", "ur10", &group)
-            .into_iter()
-            .map(|p| p.title)
-            .collect();
-        titles.push(error_panel("tracking", "ur10", &group, "Ψ", "[–]", |s| s.psi_se3).title);
-        assert_eq!(titles.len(), 4);
-        for t in titles {
-            match note {
-                Some(n) => assert!(t.ends_with(n), "{t}"),
-                None => assert!(!t.contains("failed"), "{t}"),
-            }
-        }
-    }
 }
