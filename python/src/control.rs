@@ -14,18 +14,40 @@ use crate::errors;
 use crate::lie::pose_arg;
 
 /// The desired motion from Python's arguments: the pose (a gic.Pose or a
-/// 4×4 matrix), the body twist and its derivative (None: zero, regulation).
+/// 4×4 matrix), the body twist and its derivative (None: zero, regulation)
+/// and the feed-forward wrench (body frame, N and N·m; None: zero).
 pub fn desired(
     pose: &Bound<'_, PyAny>,
     velocity: Option<&Bound<'_, PyAny>>,
     acceleration: Option<&Bound<'_, PyAny>>,
+    wrench: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Desired> {
     Ok(Desired {
         pose: pose_arg(pose, "pose")?,
         velocity: convert::vector_or_zero::<6>(velocity, "velocity")?,
         acceleration: convert::vector_or_zero::<6>(acceleration, "acceleration")?,
-        wrench: Default::default(),
+        wrench: convert::vector_or_zero::<6>(wrench, "wrench")?,
     })
+}
+
+/// The Python name of a controller's law.
+fn law_name(c: &Controller) -> &'static str {
+    match c.potential() {
+        Potential::LieGroup { .. } => "gic1",
+        Potential::LieAlgebra { .. } => "gic2",
+        Potential::LieAlgebraExact { .. } => "gic2_exact",
+    }
+}
+
+impl PyController {
+    /// A `gic.Controller` of a library controller (its law named from its
+    /// potential).
+    pub fn from_inner(inner: Controller) -> Self {
+        Self {
+            inner,
+            law: law_name(&inner),
+        }
+    }
 }
 
 by_dof!(
@@ -251,20 +273,22 @@ impl PyController {
         self.inner.null_space_damping()
     }
 
-    /// torque(arm, q, qd, pose, velocity=None, acceleration=None, posture=None)
-    /// → τ (N·m), shape (N,).
+    /// torque(arm, q, qd, pose, velocity=None, acceleration=None, posture=None,
+    /// *, wrench=None) → τ (N·m), shape (N,).
     ///
     /// arm: a gic.Arm of N joints; q (rad), qd (rad/s): shape (N,); pose: the
     /// desired pose g_d (gic.Pose or 4×4); velocity: its body twist
     /// V_d = [v; ω] (m/s, rad/s), acceleration: V̇_d (m/s², rad/s²), shape
     /// (6,) each, None for zero (regulation, which needs no J_b⁻¹ and is
-    /// never refused for conditioning); posture: a gic.Posture for N > 6.
+    /// never refused for conditioning); posture: a gic.Posture for N > 6;
+    /// wrench: the feed-forward wrench F_ff = [f; m] the tool is to exert
+    /// (body frame; N, N·m), shape (6,), None for zero, added as J_bᵀF_ff.
     ///
     /// Raises gic.ControlError: non-finite input, an invalid target
     /// rotation, an ill-conditioned J_b (moving targets), an overflowed
     /// torque. On an error a real arm should get the passive law of
     /// gic.SafeController, which never refuses a finite state.
-    #[pyo3(signature = (arm, q, qd, pose, velocity=None, acceleration=None, posture=None))]
+    #[pyo3(signature = (arm, q, qd, pose, velocity=None, acceleration=None, posture=None, *, wrench=None))]
     #[allow(clippy::too_many_arguments)]
     fn torque<'py>(
         &self,
@@ -276,8 +300,9 @@ impl PyController {
         velocity: Option<&Bound<'py, PyAny>>,
         acceleration: Option<&Bound<'py, PyAny>>,
         posture: Option<&PyPosture>,
+        wrench: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let d = desired(pose, velocity, acceleration)?;
+        let d = desired(pose, velocity, acceleration, wrench)?;
         let c = &self.inner;
         match posture {
             None => dispatch!(&arm.inner, ArmN, a, N => {
@@ -293,10 +318,10 @@ impl PyController {
         }
     }
 
-    /// lyapunov(arm, q, qd, pose, velocity=None, acceleration=None, posture=None)
-    /// → V (J): ½ e_Vᵀ M̃ e_V + P (with ½(q − q_n)ᵀK_n(q − q_n) for a posture).
+    /// lyapunov(arm, q, qd, pose, velocity=None, acceleration=None, posture=None,
+    /// *, wrench=None) → V (J): ½ e_Vᵀ M̃ e_V + P (with ½(q − q_n)ᵀK_n(q − q_n) for a posture).
     /// Arguments and errors as torque().
-    #[pyo3(signature = (arm, q, qd, pose, velocity=None, acceleration=None, posture=None))]
+    #[pyo3(signature = (arm, q, qd, pose, velocity=None, acceleration=None, posture=None, *, wrench=None))]
     #[allow(clippy::too_many_arguments)]
     fn lyapunov<'py>(
         &self,
@@ -307,8 +332,9 @@ impl PyController {
         velocity: Option<&Bound<'py, PyAny>>,
         acceleration: Option<&Bound<'py, PyAny>>,
         posture: Option<&PyPosture>,
+        wrench: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<f64> {
-        let d = desired(pose, velocity, acceleration)?;
+        let d = desired(pose, velocity, acceleration, wrench)?;
         let c = &self.inner;
         match posture {
             None => dispatch!(&arm.inner, ArmN, a, N => {

@@ -4,13 +4,17 @@
 //! Two places to extend when the library's safety layer grows:
 //! - [`limits_from`] is the one place a `gic.Limits` is built from numbers
 //!   (the constructor's arrays); `Limits.from_arm` is the library's
-//!   `Limits::from_arm` and `Limits.ur5e()` its own preset;
+//!   `Limits::from_arm`, `Limits.ur5e()`, `Limits.ur10e()` and
+//!   `Limits.franka_panda()` its presets;
 //! - [`safe_step!`]'s table is the one `SafeStep` → Python conversion: one
-//!   `name: "doc"` line per field gives the attribute (a NumPy array, float
-//!   or bool by the field's type), its place in `FIELDS`, `repr()` and
-//!   `as_dict()`.
+//!   `name: "doc"` line per field gives the attribute (a NumPy array, float,
+//!   bool or gic.Pose by the field's type, [`Field`]), its place in
+//!   `FIELDS`, `repr()` and `as_dict()`;
+//! - [`Options`] and [`configure`] carry `SafeController(...)`'s builder
+//!   keywords, one `with_*` call each.
 
-use gic::control::{InitialTorque, Limits, SafeController, SafeStep};
+use gic::control::{InitialTorque, Limits, RobotGravity, SafeController, SafeStep};
+use gic::lie::se3::Pose;
 use gic::nalgebra::SVector;
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
@@ -22,6 +26,7 @@ use crate::control::{desired, mismatch, PostureN, PyController, PyPosture};
 use crate::convert;
 use crate::dof::{by_dof, dispatch, pair};
 use crate::errors;
+use crate::lie::PyPose;
 
 by_dof!(
     /// `Limits` of a supported joint count.
@@ -108,8 +113,10 @@ fn optional_vector(ob: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option
 /// the arrays' length (6 or 7).
 ///
 /// Limits(torque, joint_speed, torque_rate=None, lower=None, upper=None);
-/// Limits.ur5e(); Limits.from_arm(arm, torque_rate=None) (the URDF's
-/// effort, velocity and position limits).
+/// the vendors' presets Limits.ur5e(), Limits.ur10e(),
+/// Limits.franka_panda() (with its 1000 N·m/s torque rate);
+/// Limits.from_arm(arm, torque_rate=None) (the URDF's effort, velocity and
+/// position limits).
 #[pyclass(name = "Limits", module = "gic", frozen)]
 pub struct PyLimits {
     pub inner: LimitsN,
@@ -158,6 +165,33 @@ impl PyLimits {
     fn ur5e() -> Self {
         Self {
             inner: LimitsN::J6(Limits::ur5e()),
+        }
+    }
+
+    /// The UR10e's published limits (UR's e-Series figures, as in UR's ROS 2
+    /// description config/ur10e/joint_limits.yaml): torque 330, 330, 150,
+    /// 56, 56, 56 N·m (base, shoulder, elbow, wrists 1–3), 2π/3 rad/s
+    /// (120°/s) on the base and shoulder and π rad/s (180°/s) on the
+    /// others, and the joint ranges ±2π rad, the elbow ±π rad. UR publishes
+    /// no torque-rate limit.
+    #[staticmethod]
+    fn ur10e() -> Self {
+        Self {
+            inner: LimitsN::J6(Limits::ur10e()),
+        }
+    }
+
+    /// Franka Emika Panda's published limits (7 joints): torque 87, 87, 87,
+    /// 87, 12, 12, 12 N·m, joint speed 2.175 rad/s (joints 1–4) and 2.61
+    /// rad/s (joints 5–7), torque rate 1000 N·m/s (libfranka aborts a
+    /// torque command that changes faster) and the documented joint ranges
+    /// (rad). The rate bounds the command libfranka is sent, τ_d = τ − G
+    /// (SafeController(..., robot_gravity="arm_and_payload"), the default;
+    /// "arm" when the payload was not given to setLoad).
+    #[staticmethod]
+    fn franka_panda() -> Self {
+        Self {
+            inner: LimitsN::J7(Limits::franka_panda()),
         }
     }
 
@@ -258,7 +292,8 @@ impl PyLimits {
 ///
 /// SafeController(controller, limits, period, *, arm=None, elastic_bound=None,
 /// stiffness_scale=None, sampling_margin=None, blend=None, tank_reserve=None,
-/// initial_torque=None, posture=None)
+/// initial_torque=None, posture=None, robot_gravity=None, max_wrench=None,
+/// impact_energy=None, modal_damping=None)
 ///
 /// controller: a gic.Controller; limits: a gic.Limits (its length is the
 /// joint count N); period: the control period (s; 0.002 for UR's 500 Hz
@@ -288,8 +323,31 @@ impl PyLimits {
 /// of N joints, the null-space task of a redundant arm (N = 7; ignored for
 /// N = 6), whose D_n replaces the controller's null-space damping.
 ///
-/// Raises gic.ControlError for an out-of-range setting or an arm too light,
-/// ValueError for a joint-count mismatch or a bad initial_torque (a wrong
+/// robot_gravity: which gravity the robot adds to the command it is sent
+/// (SafeController::with_robot_gravity), so which command the torque-rate
+/// limit bounds and SafeStep.command() should send: "arm_and_payload" (the
+/// default, τ − G: UR direct_torque with the model's payload set on the
+/// pendant or by set_target_payload; libfranka after setLoad with the
+/// model's payload), "arm" (τ − G_arm, the payload's gravity in the
+/// command: MuJoCo's gravcomp, a UR told no payload, libfranka not told the
+/// load), "none" (τ: a torque interface without gravity compensation).
+///
+/// Contact (issue 24): max_wrench = (force, moment) (N, N·m, each > 0; inf
+/// leaves a part uncapped) caps the law's elastic wrench by saturating its
+/// potential (an energy argument still holds; a target behind an obstacle
+/// presses with at most force); choose it below ISO/TS 15066's
+/// quasi-static contact limits for the body regions the task may clamp
+/// (e.g. 140 N hands and chest, 110 N abdomen, 65 N face), less any
+/// feed-forward wrench. impact_energy (J, finite, > 0): a passive brake
+/// that holds the tool's translational kinetic energy ½v_tᵀΛ_tv_t near it
+/// (ISO/TS 15066's transfer energy: 0.52 J where hands may be hit, 1.3–1.6
+/// J arms and chest); SafeStep.brake_torque is its torque. modal_damping
+/// (bool, default False): the sampled-loop damping bound mode by mode, so
+/// that the tool's translation keeps the plain law's damping.
+///
+/// Raises gic.ControlError for an out-of-range setting (max_wrench,
+/// impact_energy, …) or an arm too light, ValueError for a joint-count
+/// mismatch, a bad robot_gravity string or a bad initial_torque (a wrong
 /// string or shape, a NaN or infinite entry; TypeError for a non-real
 /// dtype).
 #[pyclass(name = "SafeController", module = "gic")]
@@ -316,6 +374,10 @@ struct Options {
     sampling_margin: Option<f64>,
     blend: Option<(f64, f64)>,
     tank_reserve: Option<f64>,
+    max_wrench: Option<(f64, f64)>,
+    impact_energy: Option<f64>,
+    modal_damping: Option<bool>,
+    robot_gravity: Option<RobotGravity>,
 }
 
 fn configure<const N: usize>(mut s: SafeController<N>, o: &Options) -> PyResult<SafeController<N>> {
@@ -334,7 +396,47 @@ fn configure<const N: usize>(mut s: SafeController<N>, o: &Options) -> PyResult<
     if let Some(r) = o.tank_reserve {
         s = s.with_tank_reserve(r).map_err(errors::control)?;
     }
+    if let Some((force, moment)) = o.max_wrench {
+        s = s.with_max_wrench(force, moment).map_err(errors::control)?;
+    }
+    if let Some(e) = o.impact_energy {
+        s = s.with_impact_energy(e).map_err(errors::control)?;
+    }
+    if let Some(on) = o.modal_damping {
+        s = s.with_modal_damping(on);
+    }
+    if let Some(g) = o.robot_gravity {
+        s = s.with_robot_gravity(g);
+    }
     Ok(s)
+}
+
+/// The Python spelling of a [`RobotGravity`].
+const ROBOT_GRAVITY: [(&str, RobotGravity); 3] = [
+    ("arm", RobotGravity::Arm),
+    ("arm_and_payload", RobotGravity::ArmAndPayload),
+    ("none", RobotGravity::None),
+];
+
+/// `"arm"`, `"arm_and_payload"` or `"none"` as a [`RobotGravity`]; else a
+/// ValueError naming the argument and the value.
+fn parse_robot_gravity(s: &str, name: &str) -> PyResult<RobotGravity> {
+    ROBOT_GRAVITY
+        .iter()
+        .find(|(k, _)| *k == s)
+        .map(|(_, g)| *g)
+        .ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "{name}: expected \"arm\", \"arm_and_payload\" or \"none\", got {s:?}"
+            ))
+        })
+}
+
+fn robot_gravity_name(g: RobotGravity) -> &'static str {
+    ROBOT_GRAVITY
+        .iter()
+        .find(|(_, v)| *v == g)
+        .map_or("arm_and_payload", |(k, _)| k)
 }
 
 /// `initial_torque`: "gravity", "zero" or a finite array of shape (N,).
@@ -362,7 +464,7 @@ fn parse_initial_torque<const N: usize>(ob: &Bound<'_, PyAny>) -> PyResult<Initi
 #[pymethods]
 impl PySafeController {
     #[new]
-    #[pyo3(signature = (controller, limits, period, *, arm=None, elastic_bound=None, stiffness_scale=None, sampling_margin=None, blend=None, tank_reserve=None, initial_torque=None, posture=None))]
+    #[pyo3(signature = (controller, limits, period, *, arm=None, elastic_bound=None, stiffness_scale=None, sampling_margin=None, blend=None, tank_reserve=None, initial_torque=None, posture=None, robot_gravity=None, max_wrench=None, impact_energy=None, modal_damping=None))]
     #[allow(clippy::too_many_arguments)]
     fn py_new(
         controller: &PyController,
@@ -376,6 +478,10 @@ impl PySafeController {
         tank_reserve: Option<f64>,
         initial_torque: Option<&Bound<'_, PyAny>>,
         posture: Option<&PyPosture>,
+        robot_gravity: Option<&str>,
+        max_wrench: Option<(f64, f64)>,
+        impact_energy: Option<f64>,
+        modal_damping: Option<bool>,
     ) -> PyResult<Self> {
         let c = controller.inner;
         let o = Options {
@@ -384,6 +490,12 @@ impl PySafeController {
             sampling_margin,
             blend,
             tank_reserve,
+            max_wrench,
+            impact_energy,
+            modal_damping,
+            robot_gravity: robot_gravity
+                .map(|g| parse_robot_gravity(g, "robot_gravity"))
+                .transpose()?,
         };
         let checked = arm.as_ref().map(|a| a.clone().unbind());
         let mut inner = match arm.as_ref().map(|a| a.get()) {
@@ -408,25 +520,33 @@ impl PySafeController {
         Ok(Self { inner, checked })
     }
 
-    /// step(arm, q, qd, pose, velocity=None, acceleration=None) → SafeStep.
+    /// step(arm, q, qd, pose, velocity=None, acceleration=None, *, wrench=None)
+    /// → SafeStep.
     ///
     /// One step of the safety layer at the joint state q (rad), qd (rad/s),
     /// shape (N,) each, towards the desired pose g_d (gic.Pose or 4×4) with
     /// body twist velocity = V_d (m/s, rad/s) and acceleration = V̇_d
-    /// (m/s², rad/s²), shape (6,), None for zero (regulation). The torque
-    /// (for the next step's torque-rate limit) and the energy tank's content
-    /// (tank_content) are carried to the next step; reset() forgets both.
+    /// (m/s², rad/s²), shape (6,), None for zero (regulation); wrench: the
+    /// feed-forward wrench F_ff = [f; m] the tool is to exert (body frame;
+    /// N, N·m), shape (6,), None for zero, added as J_bᵀF_ff with its power
+    /// booked in the tank. The torque (for the next step's torque-rate
+    /// limit), the energy tank's content (tank_content) and the applied
+    /// target are carried to the next step; reset() forgets them. A new
+    /// target may come at any step: the energy its jump puts into the
+    /// storage is paid from the tank, and while the tank cannot pay it the
+    /// applied target (SafeStep.target) moves toward the requested one.
     ///
     /// Returns a gic.SafeStep: tau (N·m, |τᵢ| ≤ limitᵢ), gravity G(q), the
-    /// stage weights, flags and the tank; gravity_compensated() = τ − G is
-    /// the command for a robot that compensates gravity itself (UR
-    /// direct_torque, Franka).
+    /// stage weights, flags and the tank; command(robot) is what to send a
+    /// robot that adds the given gravity itself (τ − G by default, for UR
+    /// direct_torque and libfranka).
     ///
     /// Total on finite input. Raises gic.ControlError for a NaN or infinite
     /// input (command the previous torque at most one more period, then
     /// stop the arm) or a desired rotation that is not orthogonal (keep the
     /// previous target); nothing is carried then.
-    #[pyo3(signature = (arm, q, qd, pose, velocity=None, acceleration=None))]
+    #[pyo3(signature = (arm, q, qd, pose, velocity=None, acceleration=None, *, wrench=None))]
+    #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
         arm: &PyArm,
@@ -435,6 +555,7 @@ impl PySafeController {
         pose: &Bound<'_, PyAny>,
         velocity: Option<&Bound<'_, PyAny>>,
         acceleration: Option<&Bound<'_, PyAny>>,
+        wrench: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PySafeStep> {
         // The same object (one pointer comparison), else the same model.
         if let Some(c) = &self.checked {
@@ -447,7 +568,7 @@ impl PySafeController {
                 ));
             }
         }
-        let d = desired(pose, velocity, acceleration)?;
+        let d = desired(pose, velocity, acceleration, wrench)?;
         pair!(&arm.inner, ArmN, &mut self.inner, SafeN, a, s, N => {
             let (q, qd) = (convert::vector::<N>(q, "q")?, convert::vector::<N>(qd, "qd")?);
             let out = s.step(a, &q, &qd, &d).map_err(errors::control)?;
@@ -455,19 +576,69 @@ impl PySafeController {
         }, else na, ns => Err(mismatch("the safe controller", na, ns)))
     }
 
-    /// Forget the previous torque and the tank: the next step starts afresh
-    /// (the torque-rate limit from the initial torque, a full tank).
+    /// Forget the previous torque, the tank and the applied target: the next
+    /// step starts afresh (the torque-rate limit from the initial torque, a
+    /// full tank; gains still pending from set_controller are taken whole).
     fn reset(&mut self) {
         dispatch!(&mut self.inner, SafeN, s, N => s.reset())
     }
 
-    /// lyapunov(arm, q, qd, pose, velocity=None, acceleration=None) → V_sat
+    /// set_controller(controller): change the gains at run time, without a
+    /// bump (SafeController::set_controller). From the next step() the
+    /// applied stiffness and damping move from the present ones toward
+    /// controller's (a gic.Controller), keeping the tank and the previous
+    /// torque. The energy the change puts into the storage at the current
+    /// state, c·(P_new − P_old) (J, SafeStep.change_energy), is paid from
+    /// the tank; what it cannot pay yet is applied at the following steps
+    /// as the damping refills it (SafeStep.stiffness against
+    /// requested_stiffness, change_pending). Softer gains are applied at
+    /// once; a potential of another kind is switched whole when the tank
+    /// can pay it. The stiffness scale c is kept (check a much stiffer law
+    /// with SafeController(..., arm=...) first). Before the first step or
+    /// after reset() the gains are taken whole. Raises gic.ControlError
+    /// (kind BadGain) if its K_d does not factor; the layer is then
+    /// unchanged.
+    fn set_controller(&mut self, controller: &PyController) -> PyResult<()> {
+        dispatch!(&mut self.inner, SafeN, s, N => s.set_controller(controller.inner))
+            .map_err(errors::control)
+    }
+
+    /// The applied controller, a gic.Controller (the gains step() uses now).
+    #[getter]
+    fn controller(&self) -> PyController {
+        dispatch!(&self.inner, SafeN, s, N => PyController::from_inner(*s.controller()))
+    }
+
+    /// The controller requested by the last set_controller() (the applied
+    /// one, controller, once reached), a gic.Controller.
+    #[getter]
+    fn requested_controller(&self) -> PyController {
+        dispatch!(&self.inner, SafeN, s, N => PyController::from_inner(*s.requested_controller()))
+    }
+
+    /// Which gravity the robot adds to the command: "arm_and_payload" (the
+    /// default), "arm" or "none" (the robot_gravity keyword).
+    #[getter]
+    fn robot_gravity(&self) -> &'static str {
+        dispatch!(&self.inner, SafeN, s, N => robot_gravity_name(s.robot_gravity()))
+    }
+
+    /// The force cap (force, moment) (N, N·m) of the max_wrench keyword, or
+    /// None.
+    #[getter]
+    fn max_wrench(&self) -> Option<(f64, f64)> {
+        dispatch!(&self.inner, SafeN, s, N => s.max_wrench())
+    }
+
+    /// lyapunov(arm, q, qd, pose, velocity=None, acceleration=None, *,
+    /// wrench=None) → V_sat
     /// (J) = ½ q̇_eᵀM q̇_e + cΦ + B, the passive law's storage (q̇_e = q̇ −
     /// q̇_r, q̇ in regulation; cΦ = c(φ_t(P_t) + φ_r(P_r)) the saturated
     /// potential; B the joint-range barrier). With the tank, V_sat + tank =
     /// storage + tank_content (SafeStep). Arguments as step(); raises
     /// gic.ControlError as Controller.lyapunov for moving targets.
-    #[pyo3(signature = (arm, q, qd, pose, velocity=None, acceleration=None))]
+    #[pyo3(signature = (arm, q, qd, pose, velocity=None, acceleration=None, *, wrench=None))]
+    #[allow(clippy::too_many_arguments)]
     fn lyapunov(
         &self,
         arm: &PyArm,
@@ -476,8 +647,9 @@ impl PySafeController {
         pose: &Bound<'_, PyAny>,
         velocity: Option<&Bound<'_, PyAny>>,
         acceleration: Option<&Bound<'_, PyAny>>,
+        wrench: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<f64> {
-        let d = desired(pose, velocity, acceleration)?;
+        let d = desired(pose, velocity, acceleration, wrench)?;
         pair!(&arm.inner, ArmN, &self.inner, SafeN, a, s, N => {
             let (q, qd) = (convert::vector::<N>(q, "q")?, convert::vector::<N>(qd, "qd")?);
             s.lyapunov(a, &q, &qd, &d).map_err(errors::control)
@@ -555,6 +727,12 @@ impl Field for f64 {
     }
 }
 
+impl Field for Pose {
+    fn to_py<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(Bound::new(py, PyPose::new_inner(*self))?.into_any())
+    }
+}
+
 impl Field for bool {
     fn to_py<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         Ok(self.into_pyobject(py)?.to_owned().into_any())
@@ -562,8 +740,8 @@ impl Field for bool {
 }
 
 /// The `SafeStep` → Python table: each `name: "doc"` line is one field of
-/// the Rust struct, exposed as a read-only attribute (NumPy array, float or
-/// bool as the field's type), listed in `FIELDS`, `repr()` and `as_dict()`.
+/// the Rust struct, exposed as a read-only attribute (NumPy array, float,
+/// bool or gic.Pose as the field's type), listed in `FIELDS`, `repr()` and `as_dict()`.
 macro_rules! safe_step {
     ($($name:ident: $doc:literal;)*) => {
         #[pymethods]
@@ -593,9 +771,27 @@ macro_rules! safe_step {
             }
 
             /// τ − G(q) (N·m), shape (N,): the command for a robot that compensates
-            /// gravity itself (UR direct_torque, Franka's torque interface).
+            /// the gravity of its links and of the model's payload itself (UR
+            /// direct_torque with the payload set on the pendant, libfranka told
+            /// the load with setLoad); the same as command("arm_and_payload").
             fn gravity_compensated<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
                 dispatch!(&self.inner, StepN, s, N => convert::out_vector(py, &s.gravity_compensated()))
+            }
+
+            /// command(robot="arm_and_payload") → the command (N·m), shape (N,),
+            /// for a robot that adds robot's gravity itself: "arm_and_payload"
+            /// τ − G(q) (UR direct_torque with the model's payload set on the
+            /// pendant or by set_target_payload; libfranka's τ_d after setLoad
+            /// with the model's payload), "arm" τ − G_arm(q), the payload's
+            /// gravity left in the command (MuJoCo's gravcomp, a UR told no
+            /// payload, libfranka not told the load), "none" τ (a torque
+            /// interface or simulator without gravity compensation). Send the
+            /// one of SafeController's robot_gravity, which the torque-rate
+            /// limit bounds. Raises ValueError naming robot for another string.
+            #[pyo3(signature = (robot="arm_and_payload"))]
+            fn command<'py>(&self, py: Python<'py>, robot: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
+                let g = parse_robot_gravity(robot, "robot")?;
+                Ok(dispatch!(&self.inner, StepN, s, N => convert::out_vector(py, &s.command(g))))
             }
 
             /// Whether no limit, blend, guard, barrier, tank or damping adjustment
@@ -623,13 +819,14 @@ macro_rules! safe_step {
 
 safe_step! {
     tau: "The full joint torque τ (N·m), shape (N,), |τᵢ| ≤ limitᵢ.";
-    gravity: "The model's gravity torque G(q) (N·m), shape (N,).";
+    gravity: "The model's gravity torque G(q) (N·m), shape (N,), payload included.";
+    arm_gravity: "The gravity torque of the arm alone, without the model's payload (N·m), shape (N,): gravity when the arm has none. command(\"arm\") is tau − arm_gravity.";
     feedforward_weight: "Weight w of the feed-forward M q̈_r + C q̇_r: 1 nominal, 0 the passive law. The singularity blend times the reference-speed fade.";
     damping_scale: "Scale s of K_d from the sampled-loop bound: 1 means the full K_d.";
     saturated: "Whether the governor or the torque limits cut a joint's torque, the tank blended toward the passive law, or the torque-rate limit acted.";
     governed: "Whether the governor or the torque limits cut a joint's torque.";
-    clamped: "Whether a joint had to be clamped because its gravity and elastic torque alone exceeded the limit in the passive law, or the elastic wrench overflowed and was dropped: outside the energy argument.";
-    rate_limited: "Whether the torque-rate limit acted.";
+    clamped: "Whether a joint had to be clamped because its gravity and elastic torque alone exceeded the limit in the passive law, the elastic wrench overflowed and was dropped, or the tank was empty and the torque still drew on it (only in tracking with w < 1; the content is held at −c(P − Φ)): outside the energy argument.";
+    rate_limited: "Whether the torque-rate limit acted. It bounds the change of the command sent, command() of the SafeController's robot_gravity (τ − G by default, libfranka's τ_d), from one step() to the next.";
     tank_weight: "The weight α ∈ [0, 1] of the main torque against the passive law: 1 unless the tank is low.";
     tank: "The tank's level T = F + c(P − Φ) (J), ≥ 0: what the layer may still add beyond the passive law.";
     tank_content: "The tank's content F (J) at this step, kept in [−c(P − Φ), reserve] (the gap c(P − Φ) is tank − tank_content).";
@@ -641,10 +838,24 @@ safe_step! {
     singularity_weight: "The singularity part of the feed-forward weight, before the speed fade (1 in regulation).";
     guard_torque: "The joint-speed guard's torque (N·m), shape (N,): −ψᵢ(q̇ᵢ), zero while |q̇ᵢ| ≤ 0.8 × limitᵢ, opposing q̇ᵢ.";
     barrier_torque: "The joint-range barrier's torque (N·m), shape (N,): −∂B/∂q and its damping near the ends of the ranges; zero away from them.";
+    brake_torque: "The impact brake's joint torque (N·m), shape (N,): J_vᵀF_b, zero without SafeController(..., impact_energy=...).";
     sampled_rate: "period · u, u ≥ λ_max(M⁻¹D) for the applied incremental damping D (K_d through J_b, the guard's and the barrier's): below the sampling margin by construction (stable below 2).";
     e_v: "Velocity error e_V = V − V*_d (body frame; m/s, rad/s), shape (6,).";
     f_g: "The applied elastic wrench (body frame; N, N·m), shape (6,): c f_G, blended toward the saturated one by 1 − tank_weight.";
     potential: "The potential cP of the wrapped law at this state (J).";
     dissipation: "Power the tank spills at its top (W), ≥ 0: under continuous control V + F + ∫dissipation changes only by the external work.";
     stiffness_margin: "s·λ_min(K_d)/(c·κ·period/2): the sampled loop's stiffness check (Jury's condition for the stiffest mode with the weakest damping); the arm-aware constructor fixes c so that it stays ≥ 2.";
+    barrier_acted: "Whether the joint-range barrier acted at this step (barrier_torque ≠ 0). One flag per stage that acted, with governed (governor or torque limits), rate_limited, guard_acted, singularity_blended and tank_blended: what to log.";
+    guard_acted: "Whether the joint-speed guard acted (guard_torque ≠ 0).";
+    singularity_blended: "Whether the singularity blend acted (singularity_weight < 1: the feed-forward faded near a singularity).";
+    tank_blended: "Whether the tank blended toward the passive law (tank_weight < 1).";
+    position_error: "The position error ‖p − p_d‖ (m) of the controlled frame to the applied target (target), p and p_d in the base frame.";
+    rotation_error: "The rotation error θ ∈ [0, π] (rad), the angle of R_dᵀR (R_d the applied target's rotation).";
+    target: "The target applied at this step, g_d of the law and of the pose errors (a gic.Pose, base frame): the requested one unless step() is still paying a change of target or gains toward it.";
+    requested_target: "The target requested at this step, the pose given to step() (a gic.Pose, base frame).";
+    stiffness: "The applied stiffness κ (N/m; GIC-1: max(λ_max K_p, 2λ_max K_R), GIC-2: λ_max K_ξ; the stiffest direction).";
+    requested_stiffness: "κ (N/m) of the gains requested by SafeController.set_controller() (the applied ones without a change).";
+    change_energy: "The energy (J) the change of target or gains put into the storage at this step, paid from the tank (negative: released into it).";
+    change_spill: "What a released change could not put into the full tank (J, ≥ 0): V + F drops by it.";
+    change_pending: "Whether the applied target or gains still differ from the requested ones (the tank could not pay the whole change yet).";
 }

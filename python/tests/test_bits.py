@@ -70,18 +70,64 @@ def check_cases(arm, cases, posture=None):
             assert_bits(tau, c["torque"][name], f"{at}: {name} torque")
 
 
+# The SafeStep fields of issues 23 and 24 that the fixture (written before
+# them) does not carry; check_safe checks each against the fixture's own
+# numbers or an independent computation instead.
+NOT_IN_FIXTURE = {
+    "arm_gravity", "brake_torque", "barrier_acted", "guard_acted", "singularity_blended", "tank_blended",
+    "position_error", "rotation_error", "target", "requested_target", "stiffness", "requested_stiffness",
+    "change_energy", "change_spill", "change_pending",
+}
+
+
+def paper_stiffness(law):
+    """κ of the paper's gains, from the matrices: GIC-1 max(λ_max K_p, 2λ_max K_R), GIC-2 λ_max K_ξ."""
+    kp, kr, _ = paper_gains()
+    if law == "gic1":
+        return max(np.linalg.eigvalsh(kp).max(), 2.0 * np.linalg.eigvalsh(kr).max())
+    k_xi = np.zeros((6, 6))
+    k_xi[:3, :3], k_xi[3:, 3:] = kp, kr
+    return np.linalg.eigvalsh(k_xi).max()
+
+
 def check_safe(arm, safe, steps):
     assert len(steps) >= 4
+    kappa = paper_stiffness(safe.controller.law)
     for i, s in enumerate(steps):
         pose, v, a = desired(s["desired"])
-        out = safe.step(arm, np.array(s["q"]), np.array(s["qd"]), pose, v, a)
+        q = np.array(s["q"])
+        out = safe.step(arm, q, np.array(s["qd"]), pose, v, a)
         want = s["step"]
-        # Every field of the Rust SafeStep is compared, and nothing else exists.
-        assert set(gic.SafeStep.FIELDS) | {"gravity_compensated"} == set(want)
-        for field in gic.SafeStep.FIELDS:
+        # Every field of the fixture's SafeStep is compared; the newer ones are named.
+        assert set(gic.SafeStep.FIELDS) | {"gravity_compensated"} == set(want) | NOT_IN_FIXTURE
+        for field in set(gic.SafeStep.FIELDS) - NOT_IN_FIXTURE:
             assert_bits(getattr(out, field), want[field], f"step {i}: {field}")
         assert_bits(out.gravity_compensated(), want["gravity_compensated"], f"step {i}: τ − G")
+        assert_bits(out.command(), want["gravity_compensated"], f"step {i}: command()")
         assert_bits(safe.tank_content, s["tank_content_after"], f"step {i}: tank content carried")
+        # The newer fields against the fixture's numbers: no payload, so the
+        # arm's gravity is the model's; no impact brake; the flags are their stages'.
+        assert_bits(out.arm_gravity, want["gravity"], f"step {i}: arm_gravity")
+        assert_bits(out.command("arm"), want["gravity_compensated"], f"step {i}: command('arm')")
+        assert_bits(out.command("none"), want["tau"], f"step {i}: command('none')")
+        assert_bits(out.brake_torque, np.zeros(arm.dof), f"step {i}: brake_torque")
+        assert out.barrier_acted == any(b != 0.0 for b in want["barrier_torque"]), i
+        assert out.guard_acted == any(g != 0.0 for g in want["guard_torque"]), i
+        assert out.singularity_blended == (want["singularity_weight"] < 1.0), i
+        assert out.tank_blended == (want["tank_weight"] < 1.0), i
+        # The requested target is the fixture's; the pose errors are to the applied one, from FK.
+        assert_bits(out.requested_target.matrix(), s["desired"]["pose"], f"step {i}: requested_target")
+        g, g_d = arm.forward_kinematics(q), out.target
+        p_err = np.linalg.norm(g.translation - g_d.translation)
+        r_err = np.linalg.norm(gic.so3.log(g_d.rotation.T @ g.rotation))
+        assert abs(out.position_error - p_err) <= 1e-12 * max(1.0, p_err), (i, out.position_error, p_err)
+        assert abs(out.rotation_error - r_err) <= 1e-9, (i, out.rotation_error, r_err)
+        # No set_controller: the applied gains are the requested ones, the paper's.
+        assert out.stiffness == out.requested_stiffness
+        assert abs(out.stiffness - kappa) <= 1e-12 * kappa, (i, out.stiffness, kappa)
+        assert out.change_spill >= 0.0 and np.isfinite(out.change_energy)
+        moved = not np.array_equal(out.target.matrix(), out.requested_target.matrix())
+        assert out.change_pending == moved, (i, out.change_pending, moved)
 
 
 def test_ur5e_kinematics_dynamics_and_laws(reference):

@@ -188,6 +188,18 @@ def entries(panda, xml):
         assert np.all(np.isfinite(step.tau)) and np.all(np.abs(step.tau) <= safe.limits.torque)
         return step
 
+    def stepped_with(safe, arm, q, target, wrench):
+        step = safe.step(arm, q, np.zeros(arm.dof), target, v, v, wrench=wrench)
+        assert np.all(np.isfinite(step.tau)) and np.all(np.abs(step.tau) <= safe.limits.torque)
+        assert np.isfinite(safe.lyapunov(arm, q, np.zeros(arm.dof), target, wrench=wrench))
+        return step
+
+    def set_then_step(safe, law, arm, q, target):
+        stepped(safe, arm, q, target)
+        safe.set_controller(law)
+        assert safe.requested_controller.law == law.law
+        return stepped(safe, arm, q, target)
+
     for tag, arm, limits, q, target, hv, good_posture in [
         ("6", UR5E, rate6, Q6, TARGET, hv6, None),
         ("7", arm7, rate7, READY, t7, hv7, posture),
@@ -200,6 +212,31 @@ def entries(panda, xml):
             [0.5, "zero", good_posture],
             {0: hostile_reserves, 1: hv + hostile_initial, 2: hostile_postures},
         ))
+    # Issue 23 and 24's keywords, each then stepped with a feed-forward wrench.
+    hostile_gravity = ["Arm", "", "arm ", "payload", b"arm", 1, ["arm"], np.array("arm"), "arm\0"]
+    hostile_caps = [(math.nan, 1.0), (1.0, math.nan), (0.0, 1.0), (1.0, -1.0), (1.0,), (1.0, 2.0, 3.0), "x", 5.0,
+                    (-math.inf, 1.0), ("1", 1.0)]
+    hostile_energy = [math.nan, 0.0, -1.0, math.inf, -math.inf, "x", [1.0], np.zeros(6)]
+    hostile_modal = ["x", [True], np.zeros(6), object()]
+    for tag, arm, limits, q, target, hv in [("6", UR5E, rate6, Q6, TARGET, hv6), ("7", arm7, rate7, READY, t7, hv7)]:
+        out.append((
+            f"SafeController{tag}(robot_gravity=, max_wrench=, impact_energy=, modal_damping=).step",
+            lambda g, w, e, m, f, arm=arm, limits=limits, q=q, target=target: stepped_with(
+                gic.SafeController(c["gic1"], limits, 0.002, arm=arm, robot_gravity=g, max_wrench=w,
+                                   impact_energy=e, modal_damping=m),
+                arm, q, target, f),
+            ["arm", (30.0, 5.0), 0.52, True, np.array([0.0, 0.0, 10.0, 0.0, 0.0, 0.5])],
+            {0: hostile_gravity, 1: hostile_caps, 2: hostile_energy, 3: hostile_modal, 4: hv6},
+        ))
+        out.append((
+            f"SafeController{tag}.set_controller",
+            lambda law, arm=arm, limits=limits, q=q, target=target: set_then_step(
+                gic.SafeController(c["gic1"], limits, 0.002, arm=arm), law, arm, q, target),
+            [c["gic2"]],
+            {0: [None, 1.0, "gic2", UR5E, gic.Limits.ur5e(), posture, [c["gic2"]]]},
+        ))
+    out.append(("SafeStep.command", safe6.step(UR5E, Q6, np.zeros(6), TARGET).command, ["arm"],
+                {0: hostile_gravity}))
     for arm, q, hv, target, tag in [(UR5E, Q6, hv6, TARGET, "6"), (arm7, READY, hv7, t7, "7")]:
         qd = np.zeros(arm.dof)
         for meth in ["forward_kinematics", "body_jacobian", "mass_matrix", "gravity"]:
@@ -212,6 +249,10 @@ def entries(panda, xml):
             for meth in ["torque", "lyapunov"]:
                 out.append((f"{name}.{meth} ({tag} joints)", getattr(law, meth), [arm, q, qd, target, v, v],
                             {0: ha, 1: hv, 2: hv, 3: hp, 4: hv6, 5: hv6}))
+                out.append((f"{name}.{meth} wrench ({tag} joints)",
+                            lambda w, f=getattr(law, meth), arm=arm, q=q, qd=qd, target=target: f(
+                                arm, q, qd, target, v, v, wrench=w),
+                            [v], {0: hv6}))
         out.append((f"gic1.torque posture ({tag} joints)",
                     lambda a, q, qd, p, post: c["gic1"].torque(a, q, qd, p, posture=post),
                     [arm, q, qd, target, gic.Posture(q, 10.0, 2.0)],
@@ -220,6 +261,10 @@ def entries(panda, xml):
         for meth in ["step", "lyapunov"]:
             out.append((f"SafeController{tag}.{meth}", getattr(safe, meth), [arm, q, qd, target, v, v],
                         {0: ha, 1: hv, 2: hv, 3: hp, 4: hv6, 5: hv6}))
+            out.append((f"SafeController{tag}.{meth} wrench",
+                        lambda w, f=getattr(safe, meth), arm=arm, q=q, qd=qd, target=target: f(
+                            arm, q, qd, target, v, v, wrench=w),
+                        [v], {0: hv6}))
     for name in ["potential_energy", "elastic_force"]:
         out.append((f"gic2.{name}", getattr(c["gic2"], name), [TARGET, TARGET], {0: hp, 1: hp}))
     return out
@@ -242,7 +287,7 @@ def test_every_public_callable_is_in_the_hostile_table(panda, panda_xml):
                .replace("SafeController7", "SafeController") for n in covered}
     covered |= {"gic1.torque", "gic1.lyapunov"}
     methods = {"torque", "lyapunov", "potential_energy", "elastic_force"}
-    for cls in [gic.Arm, gic.Pose, gic.Controller, gic.Limits, gic.SafeController, gic.Posture]:
+    for cls in [gic.Arm, gic.Pose, gic.Controller, gic.Limits, gic.SafeController, gic.SafeStep, gic.Posture]:
         for attr, value in vars(cls).items():
             if attr.startswith("_") or not callable(value):
                 continue
@@ -250,8 +295,9 @@ def test_every_public_callable_is_in_the_hostile_table(panda, panda_xml):
                 assert f"gic2.{attr}" in covered or f"gic1.{attr}" in covered, attr
                 continue
             # Constructors without arguments and argument-free accessors cannot take hostile input.
-            if attr in {"ur5e", "ur5e_seo2024", "identity", "matrix", "inverse", "reset",
-                        "joint_names", "link_names", "frozen_joints"}:
+            if attr in {"ur5e", "ur10e", "franka_panda", "ur5e_seo2024", "identity", "matrix", "inverse", "reset",
+                        "joint_names", "link_names", "frozen_joints", "as_dict", "gravity_compensated",
+                        "is_nominal"}:
                 continue
             assert f"{cls.__name__}.{attr}" in covered, f"{cls.__name__}.{attr} is not tested"
 

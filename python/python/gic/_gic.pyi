@@ -318,15 +318,19 @@ class Controller:
         velocity: Optional[ArrayLike] = None,
         acceleration: Optional[ArrayLike] = None,
         posture: Optional[Posture] = None,
+        *,
+        wrench: Optional[ArrayLike] = None,
     ) -> _FloatArray:
-        """torque(arm, q, qd, pose, velocity=None, acceleration=None, posture=None)
-        → τ (N·m), shape (N,).
+        """torque(arm, q, qd, pose, velocity=None, acceleration=None, posture=None,
+        *, wrench=None) → τ (N·m), shape (N,).
 
         arm: a gic.Arm of N joints; q (rad), qd (rad/s): shape (N,); pose: the
         desired pose g_d (gic.Pose or 4×4); velocity: its body twist
         V_d = [v; ω] (m/s, rad/s), acceleration: V̇_d (m/s², rad/s²), shape
         (6,) each, None for zero (regulation, which needs no J_b⁻¹ and is
-        never refused for conditioning); posture: a gic.Posture for N > 6.
+        never refused for conditioning); posture: a gic.Posture for N > 6;
+        wrench: the feed-forward wrench F_ff = [f; m] the tool is to exert
+        (body frame; N, N·m), shape (6,), None for zero, added as J_bᵀF_ff.
 
         Raises gic.ControlError: non-finite input, an invalid target
         rotation, an ill-conditioned J_b (moving targets), an overflowed
@@ -342,9 +346,11 @@ class Controller:
         velocity: Optional[ArrayLike] = None,
         acceleration: Optional[ArrayLike] = None,
         posture: Optional[Posture] = None,
+        *,
+        wrench: Optional[ArrayLike] = None,
     ) -> float:
-        """lyapunov(arm, q, qd, pose, velocity=None, acceleration=None, posture=None)
-        → V (J): ½ e_Vᵀ M̃ e_V + P (with ½(q − q_n)ᵀK_n(q − q_n) for a posture).
+        """lyapunov(arm, q, qd, pose, velocity=None, acceleration=None, posture=None,
+        *, wrench=None) → V (J): ½ e_Vᵀ M̃ e_V + P (with ½(q − q_n)ᵀK_n(q − q_n) for a posture).
         Arguments and errors as torque().
         """
     def potential_energy(self, g: _PoseLike, g_d: _PoseLike) -> float:
@@ -374,6 +380,25 @@ class Limits:
         (base, shoulder, elbow, wrists 1–3), π rad/s on every joint, and the
         joint ranges of UR's joint_limits.yaml: ±2π rad on every joint but
         the elbow, ±π rad there. No torque-rate limit.
+        """
+    @staticmethod
+    def ur10e() -> "Limits":
+        """The UR10e's published limits (UR's e-Series figures, as in UR's ROS 2
+        description config/ur10e/joint_limits.yaml): torque 330, 330, 150,
+        56, 56, 56 N·m (base, shoulder, elbow, wrists 1–3), 2π/3 rad/s
+        (120°/s) on the base and shoulder and π rad/s (180°/s) on the
+        others, and the joint ranges ±2π rad, the elbow ±π rad. UR publishes
+        no torque-rate limit.
+        """
+    @staticmethod
+    def franka_panda() -> "Limits":
+        """Franka Emika Panda's published limits (7 joints): torque 87, 87, 87,
+        87, 12, 12, 12 N·m, joint speed 2.175 rad/s (joints 1–4) and 2.61
+        rad/s (joints 5–7), torque rate 1000 N·m/s (libfranka aborts a
+        torque command that changes faster) and the documented joint ranges
+        (rad). The rate bounds the command libfranka is sent, τ_d = τ − G
+        (SafeController(..., robot_gravity="arm_and_payload"), the default;
+        "arm" when the payload was not given to setLoad).
         """
     @staticmethod
     def from_arm(arm: Arm, torque_rate: Optional[ArrayLike] = None) -> "Limits":
@@ -412,7 +437,10 @@ class SafeStep:
         """The full joint torque τ (N·m), shape (N,), |τᵢ| ≤ limitᵢ."""
     @property
     def gravity(self) -> _FloatArray:
-        """The model's gravity torque G(q) (N·m), shape (N,)."""
+        """The model's gravity torque G(q) (N·m), shape (N,), payload included."""
+    @property
+    def arm_gravity(self) -> _FloatArray:
+        """The gravity torque of the arm alone, without the model's payload (N·m), shape (N,): gravity when the arm has none. command("arm") is tau − arm_gravity."""
     @property
     def feedforward_weight(self) -> float:
         """Weight w of the feed-forward M q̈_r + C q̇_r: 1 nominal, 0 the passive law. The singularity blend times the reference-speed fade."""
@@ -427,10 +455,10 @@ class SafeStep:
         """Whether the governor or the torque limits cut a joint's torque."""
     @property
     def clamped(self) -> bool:
-        """Whether a joint had to be clamped because its gravity and elastic torque alone exceeded the limit in the passive law, or the elastic wrench overflowed and was dropped: outside the energy argument."""
+        """Whether a joint had to be clamped because its gravity and elastic torque alone exceeded the limit in the passive law, the elastic wrench overflowed and was dropped, or the tank was empty and the torque still drew on it (only in tracking with w < 1; the content is held at −c(P − Φ)): outside the energy argument."""
     @property
     def rate_limited(self) -> bool:
-        """Whether the torque-rate limit acted."""
+        """Whether the torque-rate limit acted. It bounds the change of the command sent, command() of the SafeController's robot_gravity (τ − G by default, libfranka's τ_d), from one step() to the next."""
     @property
     def tank_weight(self) -> float:
         """The weight α ∈ [0, 1] of the main torque against the passive law: 1 unless the tank is low."""
@@ -465,6 +493,9 @@ class SafeStep:
     def barrier_torque(self) -> _FloatArray:
         """The joint-range barrier's torque (N·m), shape (N,): −∂B/∂q and its damping near the ends of the ranges; zero away from them."""
     @property
+    def brake_torque(self) -> _FloatArray:
+        """The impact brake's joint torque (N·m), shape (N,): J_vᵀF_b, zero without SafeController(..., impact_energy=...)."""
+    @property
     def sampled_rate(self) -> float:
         """period · u, u ≥ λ_max(M⁻¹D) for the applied incremental damping D (K_d through J_b, the guard's and the barrier's): below the sampling margin by construction (stable below 2)."""
     @property
@@ -483,11 +514,66 @@ class SafeStep:
     def stiffness_margin(self) -> float:
         """s·λ_min(K_d)/(c·κ·period/2): the sampled loop's stiffness check (Jury's condition for the stiffest mode with the weakest damping); the arm-aware constructor fixes c so that it stays ≥ 2."""
     @property
+    def barrier_acted(self) -> bool:
+        """Whether the joint-range barrier acted at this step (barrier_torque ≠ 0). One flag per stage that acted, with governed (governor or torque limits), rate_limited, guard_acted, singularity_blended and tank_blended: what to log."""
+    @property
+    def guard_acted(self) -> bool:
+        """Whether the joint-speed guard acted (guard_torque ≠ 0)."""
+    @property
+    def singularity_blended(self) -> bool:
+        """Whether the singularity blend acted (singularity_weight < 1: the feed-forward faded near a singularity)."""
+    @property
+    def tank_blended(self) -> bool:
+        """Whether the tank blended toward the passive law (tank_weight < 1)."""
+    @property
+    def position_error(self) -> float:
+        """The position error ‖p − p_d‖ (m) of the controlled frame to the applied target (target), p and p_d in the base frame."""
+    @property
+    def rotation_error(self) -> float:
+        """The rotation error θ ∈ [0, π] (rad), the angle of R_dᵀR (R_d the applied target's rotation)."""
+    @property
+    def target(self) -> Pose:
+        """The target applied at this step, g_d of the law and of the pose errors (a gic.Pose, base frame): the requested one unless step() is still paying a change of target or gains toward it."""
+    @property
+    def requested_target(self) -> Pose:
+        """The target requested at this step, the pose given to step() (a gic.Pose, base frame)."""
+    @property
+    def stiffness(self) -> float:
+        """The applied stiffness κ (N/m; GIC-1: max(λ_max K_p, 2λ_max K_R), GIC-2: λ_max K_ξ; the stiffest direction)."""
+    @property
+    def requested_stiffness(self) -> float:
+        """κ (N/m) of the gains requested by SafeController.set_controller() (the applied ones without a change)."""
+    @property
+    def change_energy(self) -> float:
+        """The energy (J) the change of target or gains put into the storage at this step, paid from the tank (negative: released into it)."""
+    @property
+    def change_spill(self) -> float:
+        """What a released change could not put into the full tank (J, ≥ 0): V + F drops by it."""
+    @property
+    def change_pending(self) -> bool:
+        """Whether the applied target or gains still differ from the requested ones (the tank could not pay the whole change yet)."""
+    @property
     def dof(self) -> int:
         """The number of joints N."""
     def gravity_compensated(self) -> _FloatArray:
         """τ − G(q) (N·m), shape (N,): the command for a robot that compensates
-        gravity itself (UR direct_torque, Franka's torque interface).
+        the gravity of its links and of the model's payload itself (UR
+        direct_torque with the payload set on the pendant, libfranka told
+        the load with setLoad); the same as command("arm_and_payload").
+        """
+    def command(
+        self, robot: Literal["arm", "arm_and_payload", "none"] = "arm_and_payload"
+    ) -> _FloatArray:
+        """command(robot="arm_and_payload") → the command (N·m), shape (N,),
+        for a robot that adds robot's gravity itself: "arm_and_payload"
+        τ − G(q) (UR direct_torque with the model's payload set on the
+        pendant or by set_target_payload; libfranka's τ_d after setLoad
+        with the model's payload), "arm" τ − G_arm(q), the payload's
+        gravity left in the command (MuJoCo's gravcomp, a UR told no
+        payload, libfranka not told the load), "none" τ (a torque
+        interface or simulator without gravity compensation). Send the
+        one of SafeController's robot_gravity, which the torque-rate
+        limit bounds. Raises ValueError naming robot for another string.
         """
     def is_nominal(self) -> bool:
         """Whether no limit, blend, guard, barrier, tank or damping adjustment
@@ -516,6 +602,10 @@ class SafeController:
         tank_reserve: Optional[float] = None,
         initial_torque: Union[Literal["gravity", "zero"], ArrayLike, None] = None,
         posture: Optional[Posture] = None,
+        robot_gravity: Optional[Literal["arm", "arm_and_payload", "none"]] = None,
+        max_wrench: Optional[Tuple[float, float]] = None,
+        impact_energy: Optional[float] = None,
+        modal_damping: Optional[bool] = None,
     ) -> "SafeController":
         """Create and return a new object.  See help(type) for accurate signature."""
     def step(
@@ -526,20 +616,29 @@ class SafeController:
         pose: _PoseLike,
         velocity: Optional[ArrayLike] = None,
         acceleration: Optional[ArrayLike] = None,
+        *,
+        wrench: Optional[ArrayLike] = None,
     ) -> SafeStep:
-        """step(arm, q, qd, pose, velocity=None, acceleration=None) → SafeStep.
+        """step(arm, q, qd, pose, velocity=None, acceleration=None, *, wrench=None)
+        → SafeStep.
 
         One step of the safety layer at the joint state q (rad), qd (rad/s),
         shape (N,) each, towards the desired pose g_d (gic.Pose or 4×4) with
         body twist velocity = V_d (m/s, rad/s) and acceleration = V̇_d
-        (m/s², rad/s²), shape (6,), None for zero (regulation). The torque
-        (for the next step's torque-rate limit) and the energy tank's content
-        (tank_content) are carried to the next step; reset() forgets both.
+        (m/s², rad/s²), shape (6,), None for zero (regulation); wrench: the
+        feed-forward wrench F_ff = [f; m] the tool is to exert (body frame;
+        N, N·m), shape (6,), None for zero, added as J_bᵀF_ff with its power
+        booked in the tank. The torque (for the next step's torque-rate
+        limit), the energy tank's content (tank_content) and the applied
+        target are carried to the next step; reset() forgets them. A new
+        target may come at any step: the energy its jump puts into the
+        storage is paid from the tank, and while the tank cannot pay it the
+        applied target (SafeStep.target) moves toward the requested one.
 
         Returns a gic.SafeStep: tau (N·m, |τᵢ| ≤ limitᵢ), gravity G(q), the
-        stage weights, flags and the tank; gravity_compensated() = τ − G is
-        the command for a robot that compensates gravity itself (UR
-        direct_torque, Franka).
+        stage weights, flags and the tank; command(robot) is what to send a
+        robot that adds the given gravity itself (τ − G by default, for UR
+        direct_torque and libfranka).
 
         Total on finite input. Raises gic.ControlError for a NaN or infinite
         input (command the previous torque at most one more period, then
@@ -547,8 +646,9 @@ class SafeController:
         previous target); nothing is carried then.
         """
     def reset(self) -> None:
-        """Forget the previous torque and the tank: the next step starts afresh
-        (the torque-rate limit from the initial torque, a full tank).
+        """Forget the previous torque, the tank and the applied target: the next
+        step starts afresh (the torque-rate limit from the initial torque, a
+        full tank; gains still pending from set_controller are taken whole).
         """
     def lyapunov(
         self,
@@ -558,13 +658,51 @@ class SafeController:
         pose: _PoseLike,
         velocity: Optional[ArrayLike] = None,
         acceleration: Optional[ArrayLike] = None,
+        *,
+        wrench: Optional[ArrayLike] = None,
     ) -> float:
-        """lyapunov(arm, q, qd, pose, velocity=None, acceleration=None) → V_sat
+        """lyapunov(arm, q, qd, pose, velocity=None, acceleration=None, *,
+        wrench=None) → V_sat
         (J) = ½ q̇_eᵀM q̇_e + cΦ + B, the passive law's storage (q̇_e = q̇ −
         q̇_r, q̇ in regulation; cΦ = c(φ_t(P_t) + φ_r(P_r)) the saturated
         potential; B the joint-range barrier). With the tank, V_sat + tank =
         storage + tank_content (SafeStep). Arguments as step(); raises
         gic.ControlError as Controller.lyapunov for moving targets.
+        """
+    def set_controller(self, controller: Controller) -> None:
+        """set_controller(controller): change the gains at run time, without a
+        bump (SafeController::set_controller). From the next step() the
+        applied stiffness and damping move from the present ones toward
+        controller's (a gic.Controller), keeping the tank and the previous
+        torque. The energy the change puts into the storage at the current
+        state, c·(P_new − P_old) (J, SafeStep.change_energy), is paid from
+        the tank; what it cannot pay yet is applied at the following steps
+        as the damping refills it (SafeStep.stiffness against
+        requested_stiffness, change_pending). Softer gains are applied at
+        once; a potential of another kind is switched whole when the tank
+        can pay it. The stiffness scale c is kept (check a much stiffer law
+        with SafeController(..., arm=...) first). Before the first step or
+        after reset() the gains are taken whole. Raises gic.ControlError
+        (kind BadGain) if its K_d does not factor; the layer is then
+        unchanged.
+        """
+    @property
+    def controller(self) -> Controller:
+        """The applied controller, a gic.Controller (the gains step() uses now)."""
+    @property
+    def requested_controller(self) -> Controller:
+        """The controller requested by the last set_controller() (the applied
+        one, controller, once reached), a gic.Controller.
+        """
+    @property
+    def robot_gravity(self) -> Literal["arm", "arm_and_payload", "none"]:
+        """Which gravity the robot adds to the command: "arm_and_payload" (the
+        default), "arm" or "none" (the robot_gravity keyword).
+        """
+    @property
+    def max_wrench(self) -> Optional[Tuple[float, float]]:
+        """The force cap (force, moment) (N, N·m) of the max_wrench keyword, or
+        None.
         """
     @property
     def dof(self) -> int:
