@@ -418,6 +418,40 @@ def test_the_options_keep_the_step_total(panda, q, qd, initial, reserve):
     assert np.all(np.isfinite(step.tau)) and np.all(np.abs(step.tau) <= limits.torque)
 
 
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    q=hnp.arrays(np.float64, 6, elements=finite),
+    qd=hnp.arrays(np.float64, 6, elements=finite),
+    xi=hnp.arrays(np.float64, 6, elements=st.floats(-3.0, 3.0)),
+    wrench=hnp.arrays(np.float64, 6, elements=finite),
+    cap=st.tuples(st.floats(1e-3, 1e6), st.floats(1e-3, 1e6)),
+    energy=st.floats(1e-6, 1e6),
+    modal=st.booleans(),
+    robot=st.sampled_from(["arm", "arm_and_payload", "none"]),
+    law=st.sampled_from(["gic1", "gic2", "gic2_exact"]),
+    other=st.sampled_from(["gic1", "gic2", "gic2_exact"]),
+)
+def test_contact_options_and_run_time_changes_keep_the_step_total(
+        q, qd, xi, wrench, cap, energy, modal, robot, law, other):
+    """Issues 23 and 24's options, any finite feed-forward wrench, a target
+    jump and a change of law between steps: a finite torque within the
+    limits, a tank ≥ 0, and (GIC-1, GIC-2) the elastic wrench within the cap."""
+    rate = gic.Limits(gic.Limits.ur5e().torque, gic.Limits.ur5e().joint_speed, np.full(6, 1000.0))
+    safe = gic.SafeController(laws()[law], rate, 0.002, arm=UR5E, max_wrench=cap, impact_energy=energy,
+                              modal_damping=modal, robot_gravity=robot)
+    for i, target in enumerate([gic.se3.exp(xi), TARGET, gic.se3.exp(-xi)]):
+        if i == 1:
+            safe.set_controller(laws()[other])
+        step = safe.step(UR5E, q, qd, target, wrench=wrench)
+        assert np.all(np.isfinite(step.tau)) and np.all(np.abs(step.tau) <= rate.torque)
+        assert np.all(np.isfinite(step.command(robot)))
+        assert step.tank >= 0.0 and step.change_spill >= 0.0 and np.isfinite(step.change_energy)
+        assert np.isfinite(step.position_error) and 0.0 <= step.rotation_error <= math.pi
+        if safe.controller.law != "gic2_exact" and not step.clamped:
+            assert np.linalg.norm(step.f_g[:3]) <= cap[0] * (1 + 1e-9)
+            assert np.linalg.norm(step.f_g[3:]) <= cap[1] * (1 + 1e-9)
+
+
 @settings(max_examples=200, deadline=None)
 @given(
     q=hnp.arrays(np.float64, 6, elements=st.floats(allow_infinity=True, allow_nan=True, width=64)),
