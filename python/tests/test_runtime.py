@@ -294,3 +294,31 @@ def test_the_vendors_presets():
     assert ur10e.torque_rate is None
     lo, hi = ur10e.joint_ranges
     np.testing.assert_allclose(hi, [2 * np.pi, 2 * np.pi, np.pi, 2 * np.pi, 2 * np.pi, 2 * np.pi], rtol=1e-15)
+
+
+@pytest.mark.parametrize("rate", [None, 1000.0])
+def test_a_10_hz_target_stream_is_followed(rate):
+    """Issue 23's stream: targets zero-order held at 10 Hz along a 20 cm
+    line. Each new target is applied within its 0.1 s hold, the tank never
+    goes negative, the command never steps by more than the rate allows,
+    and the arm ends at the last target."""
+    lim = gic.Limits.ur5e()
+    limits = gic.Limits(lim.torque, lim.joint_speed, None if rate is None else np.full(6, rate), *lim.joint_ranges)
+    safe = gic.SafeController(gic1(100.0, 100.0, 50.0), limits, H, arm=UR5E)
+    start = UR5E.forward_kinematics(Q6)
+    q, qd = Q6.copy(), np.zeros(6)
+    hold = round(0.1 / H)
+    sent = []
+    for k in range(1, 21):
+        target = shifted(start, (0.2 * k / 20, 0.0, 0.0))
+        steps, q, qd, _ = run(safe, UR5E, q, qd, target, hold)
+        assert not steps[-1].change_pending, k
+        assert np.array_equal(steps[-1].target.matrix(), target.matrix()), k
+        assert all(s.tank >= 0.0 for s in steps)
+        sent += [s.command() for s in steps]
+    # The last target, held 4 s: within 3 mm over the last second (2.3 mm
+    # measured: a slow swing at the damping scale 0.51; 1 cm is one stream step).
+    steps, q, qd, at = run(safe, UR5E, q, qd, target, round(4.0 / H))
+    assert max(pose_errors(UR5E, q_at, target)[0] for q_at in at[-round(1.0 / H):]) < 3e-3
+    if rate is not None:
+        assert np.abs(np.diff(np.array(sent), axis=0)).max() <= rate * H * (1 + 1e-9)
