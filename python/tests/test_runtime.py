@@ -322,3 +322,50 @@ def test_a_10_hz_target_stream_is_followed(rate):
     assert max(pose_errors(UR5E, q_at, target)[0] for q_at in at[-round(1.0 / H):]) < 3e-3
     if rate is not None:
         assert np.abs(np.diff(np.array(sent), axis=0)).max() <= rate * H * (1 + 1e-9)
+
+
+def test_a_stiffness_step_while_pressing_on_a_surface():
+    """Issue 23's case: the target 2 cm behind a table (10⁴ N/m, damped), the
+    stiffness 100 → 1000 N/m and back while pressing. The pressing force
+    follows the series springs' k·k_w/(k + k_w)·2 cm each time, the applied
+    gains reach the requested ones, and the command steps by ≤ r·h."""
+    k_w, d_w, rate = 1e4, 100.0, 1000.0
+    lim = gic.Limits.ur5e()
+    limits = gic.Limits(lim.torque, lim.joint_speed, np.full(6, rate), *lim.joint_ranges)
+    law = lambda k: gic.Controller.lie_group(k, 10.0, 50.0)  # noqa: E731  (κ = k)
+    safe = gic.SafeController(law(100.0), limits, H, arm=UR5E)
+    g0 = UR5E.forward_kinematics(Q6)
+    table = g0.translation[2]  # the tool starts touching it, pressing down
+    target = shifted(g0, (0.0, 0.0, -0.02))
+
+    def push(q, qd):
+        """The table's force on the tool (base z, N) and its joint torque J_bᵀ[Rᵀf; 0]."""
+        g = UR5E.forward_kinematics(q)
+        depth = table - g.translation[2]
+        if depth <= 0.0:
+            return 0.0, np.zeros(6)
+        vz = (g.rotation @ (UR5E.body_jacobian(q) @ qd)[:3])[2]
+        fz = max(k_w * depth - d_w * vz, 0.0)
+        return fz, UR5E.body_jacobian(q).T @ np.concatenate([g.rotation.T @ [0.0, 0.0, fz], np.zeros(3)])
+
+    q, qd = Q6.copy(), np.zeros(6)
+    sent, forces = [], {}
+    for k in [100.0, 1000.0, 100.0]:
+        if sent:
+            safe.set_controller(law(k))
+        steps = []
+        for _ in range(round(3.0 / H)):
+            s = safe.step(UR5E, q, qd, target)
+            fz, tau_ext = push(q, qd)
+            qd = qd + H * UR5E.forward_dynamics(q, qd, s.tau + tau_ext)
+            q = q + H * qd
+            steps.append(s)
+            sent.append(s.command())
+        assert steps[-1].stiffness == steps[-1].requested_stiffness == k
+        assert all(s.tank >= 0.0 for s in steps)
+        forces[k] = forces.get(k, []) + [fz]
+    for k, f in forces.items():
+        want = k * k_w / (k + k_w) * 0.02
+        for fz in f:
+            assert abs(fz - want) < 0.05 * want, (k, fz, want)
+    assert np.abs(np.diff(np.array(sent), axis=0)).max() <= rate * H * (1 + 1e-9)
