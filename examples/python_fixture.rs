@@ -92,6 +92,21 @@ fn safe_step<const N: usize>(s: &SafeStep<N>) -> Value {
         "dissipation": s.dissipation,
         "stiffness_margin": s.stiffness_margin,
         "gravity_compensated": vector(&s.gravity_compensated()),
+        "arm_gravity": vector(&s.arm_gravity),
+        "brake_torque": vector(&s.brake_torque),
+        "barrier_acted": s.barrier_acted,
+        "guard_acted": s.guard_acted,
+        "singularity_blended": s.singularity_blended,
+        "tank_blended": s.tank_blended,
+        "position_error": s.position_error,
+        "rotation_error": s.rotation_error,
+        "target": pose(&s.target),
+        "requested_target": pose(&s.requested_target),
+        "stiffness": s.stiffness,
+        "requested_stiffness": s.requested_stiffness,
+        "change_energy": s.change_energy,
+        "change_spill": s.change_spill,
+        "change_pending": s.change_pending,
     })
 }
 
@@ -321,6 +336,25 @@ fn main() {
         });
     }
 
+    // Holding a pose (nominal, ungoverned steps), then a 10 cm / 30° target
+    // jump the default tank cannot pay at once (a pending change: the
+    // applied target short of the requested one).
+    let q_hold = Vector6::new(0.2, -1.2, 1.4, -1.6, -1.4, 0.3);
+    let g_hold = ur5e.forward_kinematics(&q_hold);
+    let jumped = g_hold * se3::exp(&Vector6::new(0.1, 0.0, 0.0, 0.0, 0.0, pi / 6.0));
+    let mut hold_cases6 = Vec::new();
+    for (k, target) in [g_hold, g_hold, g_hold, g_hold, jumped, jumped, jumped]
+        .into_iter()
+        .enumerate()
+    {
+        hold_cases6.push(Case {
+            q: q_hold,
+            qd: Vector6::repeat(0.01 * k as f64),
+            qdd: Vector6::zeros(),
+            desired: Desired::at_rest(target),
+        });
+    }
+
     // Panda: 7 joints from URDF, near the ready pose, with a posture task.
     let xml = include_str!("../tests/data/panda.urdf");
     let panda = SerialArm::<7>::from_urdf(xml, "panda_link0", "panda_link8")
@@ -358,6 +392,7 @@ fn main() {
                 "gic2_500hz_rate": safe_sequence(&ur5e, SafeController::new_unchecked(gic2, rate6, 0.002).unwrap(), &safe_cases6),
                 "gic2_exact_1khz_arm": safe_sequence(&ur5e, SafeController::new(gic2x, limits6, 0.001, &ur5e).unwrap(), &safe_cases6),
                 "gic2_500hz_arm_options": safe_sequence(&ur5e, options6, &options_cases6),
+                "gic1_500hz_arm_hold_and_jump": safe_sequence(&ur5e, SafeController::new(gic1, limits6, 0.002, &ur5e).unwrap(), &hold_cases6),
             },
             "options": {"law": "gic2", "tank_reserve": TANK_RESERVE, "torque_rate": 1000.0, "initial_torque": "zero"},
         },

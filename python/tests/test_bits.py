@@ -70,14 +70,8 @@ def check_cases(arm, cases, posture=None):
             assert_bits(tau, c["torque"][name], f"{at}: {name} torque")
 
 
-# The SafeStep fields of issues 23 and 24 that the fixture (written before
-# them) does not carry; check_safe checks each against the fixture's own
-# numbers or an independent computation instead.
-NOT_IN_FIXTURE = {
-    "arm_gravity", "brake_torque", "barrier_acted", "guard_acted", "singularity_blended", "tank_blended",
-    "position_error", "rotation_error", "target", "requested_target", "stiffness", "requested_stiffness",
-    "change_energy", "change_spill", "change_pending",
-}
+# SafeStep fields that are gic.Pose objects: compared as 4×4 matrices.
+POSE_FIELDS = {"target", "requested_target"}
 
 
 def paper_stiffness(law):
@@ -98,10 +92,11 @@ def check_safe(arm, safe, steps):
         q = np.array(s["q"])
         out = safe.step(arm, q, np.array(s["qd"]), pose, v, a)
         want = s["step"]
-        # Every field of the fixture's SafeStep is compared; the newer ones are named.
-        assert set(gic.SafeStep.FIELDS) | {"gravity_compensated"} == set(want) | NOT_IN_FIXTURE
-        for field in set(gic.SafeStep.FIELDS) - NOT_IN_FIXTURE:
-            assert_bits(getattr(out, field), want[field], f"step {i}: {field}")
+        # Every field of the fixture's SafeStep is compared, bit for bit.
+        assert set(gic.SafeStep.FIELDS) | {"gravity_compensated"} == set(want)
+        for field in gic.SafeStep.FIELDS:
+            got = getattr(out, field)
+            assert_bits(got.matrix() if field in POSE_FIELDS else got, want[field], f"step {i}: {field}")
         assert_bits(out.gravity_compensated(), want["gravity_compensated"], f"step {i}: τ − G")
         assert_bits(out.command(), want["gravity_compensated"], f"step {i}: command()")
         assert_bits(safe.tank_content, s["tank_content_after"], f"step {i}: tank content carried")
@@ -162,6 +157,8 @@ def test_ur5e_safe_steps(reference):
     options = gic.SafeController(c[o["law"]], rate, 0.002, arm=arm, tank_reserve=o["tank_reserve"],
                                  initial_torque="zero")
     check_safe(arm, options, safe["gic2_500hz_arm_options"])
+    check_safe(arm, gic.SafeController(c["gic1"], gic.Limits.ur5e(), 0.002, arm=arm),
+               safe["gic1_500hz_arm_hold_and_jump"])
 
 
 def test_the_fixture_exercises_the_safety_stages(reference):
@@ -173,10 +170,12 @@ def test_the_fixture_exercises_the_safety_stages(reference):
     assert any(any(g != 0.0 for g in s["guard_torque"]) for s in steps)
     assert any(any(b != 0.0 for b in s["barrier_torque"]) for s in steps)
     assert any(s["elastic_scale"] < 1.0 for s in steps)
-    # Since the run-time target change (issue 23.2) every fixture step is
-    # governed; the ungoverned branch is covered by the Rust tests
-    # (control_safety's nominal share), not by this fixture.
+    # Governed and ungoverned steps (the hold sequence), and a target jump
+    # the tank pays over several steps (issue 23.2).
     assert any(s["governed"] for s in steps)
+    assert any(not s["governed"] and not s["saturated"] for s in steps)
+    assert any(s["change_pending"] and s["target"] != s["requested_target"] for s in steps)
+    assert any(s["change_energy"] > 0.0 for s in steps)
     assert any(s["step"]["rate_limited"] for s in reference["ur5e"]["safe"]["gic2_500hz_rate"])
     # Since the run-time target change (issue 23.2) the fixture's small-tank
     # sequence no longer reaches the tank's blend (tank_weight stays 1): that
