@@ -415,10 +415,16 @@ pub fn markdown(records: &[CaseRecord]) -> String {
             .into_iter()
             .find(|l| l.name() == r.controller)
             .map_or(r.controller, controller_label);
-        let run = if r.run == "completed" {
+        // The safe runs name their contact options.
+        let variant = if r.options.is_empty() {
             r.variant.to_string()
         } else {
-            format!("{}: {}", r.variant, r.run)
+            format!("{} ({})", r.variant, r.options)
+        };
+        let run = if r.run == "completed" {
+            variant
+        } else {
+            format!("{variant}: {}", r.run)
         };
         let _ = writeln!(
             md,

@@ -97,7 +97,9 @@ fn a_case_table_states_failures_and_ratios() {
     };
     let md = cases::markdown(&[r]);
     assert!(
-        md.contains("| obstacle | GIC-2 | safe: failed: diverged |"),
+        md.contains(
+            "| obstacle | GIC-2 | safe (cap 30 N / 5 N·m, modal K_d, E_max 0.52 J): failed: diverged |"
+        ),
         "{md}"
     );
     assert!(cases::safe_options().contains("E_max 0.52 J"));
