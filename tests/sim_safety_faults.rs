@@ -24,9 +24,10 @@
 
 use crate::safety_common;
 
-use gic::control::{Controller, Limits};
+use gic::control::{Controller, Desired, Limits};
 use gic::nalgebra::{SVector, Vector3, Vector6};
 use gic::robot::SerialArm;
+use gic::se3::{self, Pose};
 use gic::sim::{paper, JointPath, Trajectory};
 use safety_common::{
     assert_always_safe, panda, run_with, settle, ur5e, Faults, Law, Run, TestPlant,
@@ -247,6 +248,126 @@ fn panda_holds_its_guarantees_under_faults() {
                 &faults(seed),
             );
             settles(&label, plant.name, &safe);
+        }
+    }
+}
+
+/// A run-time target change as the stack sends it: `start` until `at`,
+/// then `start · exp(jump)` (a planner's new goal, zero velocity).
+struct TargetJump {
+    start: Pose,
+    jumped: Pose,
+    at: f64,
+}
+
+impl Trajectory for TargetJump {
+    fn desired(&self, t: f64) -> Desired {
+        Desired::at_rest(if t < self.at { self.start } else { self.jumped })
+    }
+}
+
+/// A 10 Hz zero-order-held target stream: `start` moved along `dir` by
+/// `length` over `duration`, each sample held for 0.1 s, no `V_d`.
+struct HeldStream {
+    start: Pose,
+    step: Vector3<f64>,
+    samples: usize,
+}
+
+impl Trajectory for HeldStream {
+    fn desired(&self, t: f64) -> Desired {
+        let k = ((t / 0.1).floor() as usize).min(self.samples);
+        let p = self.start.translation() + self.step * k as f64;
+        Desired::at_rest(Pose::new(*self.start.rotation(), p))
+    }
+}
+
+/// Issue 23.2 under the faults: a 10 cm / 30° target jump (paid from the
+/// tank over several steps: 16.6 J against the 5 J reserve) and a 10 Hz
+/// held stream along 20 cm, GIC-1 and GIC-2, at 500 Hz, on the model, the
+/// ×0.5 and ×2 plants and an undeclared 2 kg payload: every claim of
+/// [`check`] (no failed step, every torque within its limit, no range
+/// stop, the tank never empty), and on the model and the ×2 plant settled
+/// within 12 s of the start with every speed within 1.2× its limit (the ×2
+/// plant is slow even without faults: the jump settles 8.6 s after the
+/// start, 10.9–11.0 s under them; the model 6.3 s).
+///
+/// With `with_sampling_margin(0.8)`, the margin for a loop with a
+/// one-period delay (as for the wrist crossing above): at the default
+/// margin the jump's end pose (near `q₀`) keeps a limit cycle under the
+/// delay and the lost bursts together, as the wrist crossing's does
+/// (measured on the model, GIC-1: never settled, 25 mm / 2.6e−3 rad off
+/// after 8 s, peak speed 1.25× its limit; with the delay alone, or the
+/// losses alone, it settles in 4.67 / 4.71 s; at 0.8 with every fault,
+/// 6.31 s at 0.80×; the clipped baseline never settles, 1.52×).
+#[test]
+fn ur5e_run_time_changes_hold_under_faults() {
+    let model = ur5e();
+    let limits = Limits::ur5e();
+    let plants = [
+        TestPlant::model(&model),
+        TestPlant::scaled("inertia ×0.5", &model, 0.5),
+        TestPlant::scaled("inertia ×2", &model, 2.0),
+        TestPlant::payload("undeclared 2 kg", &model, 2.0),
+    ];
+    let q0 = paper::q0();
+    let start = model.forward_kinematics(&q0);
+    let jump = TargetJump {
+        start,
+        jumped: start * se3::exp(&Vector6::new(0.1, 0.0, 0.0, 0.0, 0.0, PI / 6.0)),
+        at: 0.5,
+    };
+    let stream = HeldStream {
+        start,
+        step: Vector3::new(0.0, 0.01, 0.0),
+        samples: 20,
+    };
+    let mut seed = 100;
+    for (name, c) in paper::controllers().unwrap().into_iter().take(2) {
+        for plant in &plants {
+            for (case, trajectory) in [
+                ("jump", &jump as &dyn Trajectory),
+                ("10 Hz stream", &stream as &dyn Trajectory),
+            ] {
+                seed += 1;
+                let label = format!("UR5e {case} {name}");
+                let safe = check(
+                    &label,
+                    c,
+                    &model,
+                    plant,
+                    &limits,
+                    0.002,
+                    12.0,
+                    trajectory,
+                    q0,
+                    &Faults {
+                        sampling_margin: Some(0.8),
+                        ..faults(seed)
+                    },
+                );
+                if plant.name == "model" || plant.name == "inertia ×2" {
+                    assert!(
+                        safe.settle.is_some_and(|t| t <= 12.0),
+                        "{label} on {}: never settled",
+                        plant.name
+                    );
+                    assert!(
+                        safe.peak_speed <= 1.2,
+                        "{label} on {}: speed {}",
+                        plant.name,
+                        safe.peak_speed
+                    );
+                }
+                if plant.name.starts_with("undeclared") {
+                    // The sag m·g/k_t = 0.196 m (measured 0.200 m).
+                    assert!(
+                        safe.final_position < 1.3 * 2.0 * 9.81 / 100.0,
+                        "{label}: sag {}",
+                        safe.final_position
+                    );
+                }
+            }
         }
     }
 }
