@@ -110,17 +110,23 @@ fn settles(at: &str, plant: &str, safe: &Run) {
     }
 }
 
+/// The plants of the UR5e runs: the model, inertia ×0.5 and ×2, an
+/// undeclared 2 kg payload.
+fn ur5e_plants(model: &SerialArm<6>) -> [TestPlant<6>; 4] {
+    [
+        TestPlant::model(model),
+        TestPlant::scaled("inertia ×0.5", model, 0.5),
+        TestPlant::scaled("inertia ×2", model, 2.0),
+        TestPlant::payload("undeclared 2 kg", model, 2.0),
+    ]
+}
+
 /// The paper's regulation and tracking at 500 Hz, three laws, four plants.
 #[test]
 fn ur5e_holds_its_guarantees_under_faults() {
     let model = ur5e();
     let limits = Limits::ur5e();
-    let plants = [
-        TestPlant::model(&model),
-        TestPlant::scaled("inertia ×0.5", &model, 0.5),
-        TestPlant::scaled("inertia ×2", &model, 2.0),
-        TestPlant::payload("undeclared 2 kg", &model, 2.0),
-    ];
+    let plants = ur5e_plants(&model);
     let mut seed = 1;
     for (name, c) in paper::controllers().unwrap() {
         for plant in &plants {
@@ -304,12 +310,7 @@ impl Trajectory for HeldStream {
 fn ur5e_run_time_changes_hold_under_faults() {
     let model = ur5e();
     let limits = Limits::ur5e();
-    let plants = [
-        TestPlant::model(&model),
-        TestPlant::scaled("inertia ×0.5", &model, 0.5),
-        TestPlant::scaled("inertia ×2", &model, 2.0),
-        TestPlant::payload("undeclared 2 kg", &model, 2.0),
-    ];
+    let plants = ur5e_plants(&model);
     let q0 = paper::q0();
     let start = model.forward_kinematics(&q0);
     let jump = TargetJump {

@@ -2,7 +2,9 @@
 //! differences of the pose itself.
 
 use gic::se3::{self, Pose};
-use gic::sim::{Circle, ConstantPose, JointPath, MinimumJerk, PaperCubic, SimError, Trajectory};
+use gic::sim::{
+    Circle, ConstantPose, JointPath, MinimumJerk, PaperCubic, PressAndSlide, SimError, Trajectory,
+};
 use gic::so3;
 use nalgebra::{Vector3, Vector6};
 use proptest::prelude::*;
@@ -353,4 +355,77 @@ fn desired_limits_and_plant_state_serialise() {
     assert_eq!(j["t"].as_f64(), Some(0.25));
     assert_eq!(nums(&j["q"]), s.q.as_slice());
     assert_eq!(nums(&j["qd"]), s.qd.as_slice());
+}
+
+/// `PressAndSlide` (issue 24's contact target): `V_d` and `V̇_d` match group
+/// differences of the pose inside each blend, the feed-forward force
+/// follows the descent, the ends are at rest, bad figures are refused.
+#[test]
+fn press_and_slide_matches_differences_and_presses_after_the_descent() {
+    let start = pose([0.3, -1.1, 0.7], [0.5, 0.1, 0.4]);
+    let (down, along, press) = (
+        Vector3::new(0.0, 0.0, -0.11),
+        Vector3::new(-0.15, 0.13, 0.0),
+        Vector3::new(0.0, 0.0, -10.0),
+    );
+    let tr = PressAndSlide::new(start, down, along, press, 1.0, 3.0).unwrap();
+    for (t0, t1) in [(0.0, 1.0), (1.0, 3.0)] {
+        let (ev, ea, ea2) = worst_derivative_errors(&tr, t0, t1, 40);
+        assert!(
+            ev < 1e-7 && ea < 1e-5 && ea2 < 1e-8,
+            "[{t0}, {t1}]: {ev:e} {ea:e} {ea2:e}"
+        );
+    }
+    let dist = |a: &Pose, b: &Pose| se3::log(&(&a.inverse() * b)).norm();
+    let p_end = start.translation() + down + along;
+    let end = Pose::new(*start.rotation(), p_end);
+    let below = Pose::new(*start.rotation(), start.translation() + down);
+    for (t, g, force) in [
+        (-1.0, start, 0.0),
+        (0.0, start, 0.0),
+        (1.0, below, 10.0),
+        (3.0, end, 10.0),
+        (9.0, end, 10.0),
+    ] {
+        let d = tr.desired(t);
+        assert!(dist(&d.pose, &g) < 1e-14, "pose at {t}");
+        // At rest before and after; at the start of each blend (t = 0, 1)
+        // V = 0 and V̇ already the blend's 6/T² (right-continuous, as
+        // PaperCubic's).
+        assert_eq!(d.velocity, Vector6::zeros(), "V at {t}");
+        assert_eq!(
+            d.acceleration == Vector6::zeros(),
+            !(0.0..3.0).contains(&t),
+            "V̇ at {t}"
+        );
+        // The force in base axes is the blended press.
+        let f = start.rotation() * d.wrench.fixed_rows::<3>(0).into_owned();
+        assert!(
+            (f - press * (force / 10.0)).norm() < 1e-12,
+            "force at {t}: {f}"
+        );
+        assert_eq!(d.pose.rotation(), start.rotation());
+    }
+    // Halfway down: half the descent and half the force.
+    let d = tr.desired(0.5);
+    assert!((d.pose.translation() - (start.translation() + down * 0.5)).norm() < 1e-15);
+    let f = start.rotation() * d.wrench.fixed_rows::<3>(0).into_owned();
+    assert!((f - press * 0.5).norm() < 1e-12, "{f}");
+    let bad_times = [
+        (0.0, 1.0),
+        (1.0, 1.0),
+        (2.0, 1.0),
+        (f64::NAN, 3.0),
+        (1.0, f64::INFINITY),
+    ];
+    for (a, b) in bad_times {
+        assert!(matches!(
+            PressAndSlide::new(start, down, along, press, a, b),
+            Err(SimError::InvalidConfig(_))
+        ));
+    }
+    let nan = Vector3::new(f64::NAN, 0.0, 0.0);
+    for (d, a, f) in [(nan, along, press), (down, nan, press), (down, along, nan)] {
+        assert!(PressAndSlide::new(start, d, a, f, 1.0, 3.0).is_err());
+    }
 }

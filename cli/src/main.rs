@@ -9,7 +9,9 @@
 //! - the plumbing the commands share: [`args`] (the command line),
 //!   [`arm_source`] (which arm), [`scenario`] (scenario files), [`runs`] and
 //!   [`metrics`] (simulating and measuring), [`comparison`] (a comparison's
-//!   outputs), [`format`] and [`plot`] (tables, JSON, SVG), [`outdir`] (output folders) and [`failure`] (exit codes).
+//!   outputs), [`variant`] (plain, clip or safe), [`format`] and [`plot`]
+//!   (tables, JSON, SVG), [`outdir`] (output folders) and [`failure`] (exit
+//!   codes).
 //!
 //! The library `gic` depends on nothing here.
 #![forbid(unsafe_code)]
@@ -29,6 +31,7 @@ mod plot;
 mod runs;
 mod scenario;
 mod so2;
+mod variant;
 
 use std::process::ExitCode;
 

@@ -73,6 +73,7 @@ mod driver;
 mod environment;
 mod error;
 mod plant;
+mod press_and_slide;
 mod rigid_body;
 mod settle;
 mod trajectory;
@@ -88,6 +89,7 @@ pub use plant::{
     AtRange, GravityCompensation, JointRanges, Plant, PlantState, PlantStep, RangeStop,
     DEFAULT_MAX_JOINT_SPEED, DEFAULT_MAX_TORQUE, PLANT_STEP_MAX,
 };
+pub use press_and_slide::PressAndSlide;
 pub use rigid_body::{
     simulate_rigid_body, FreeMotion, RigidBody, RigidBodyGic, RigidBodyRecording, RigidBodySample,
     WrenchLaw,

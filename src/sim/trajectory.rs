@@ -90,23 +90,29 @@ impl PaperCubic {
 
     /// `(s, ṡ, s̈)` of the cubic time scaling at `t` (clamped outside `[0, T)`).
     pub fn time_scaling(&self, t: f64) -> (f64, f64, f64) {
-        let big_t = self.duration;
-        if t.is_nan() {
-            return (f64::NAN, f64::NAN, f64::NAN);
-        }
-        if t < 0.0 {
-            return (0.0, 0.0, 0.0);
-        }
-        if t >= big_t {
-            return (1.0, 0.0, 0.0);
-        }
-        let tau = t / big_t;
-        (
-            tau * tau * (3.0 - 2.0 * tau),
-            6.0 * tau * (1.0 - tau) / big_t,
-            (6.0 - 12.0 * tau) / (big_t * big_t),
-        )
+        cubic_time_scaling(t, self.duration)
     }
+}
+
+/// `(s, ṡ, s̈)` of `s = 3τ² − 2τ³`, `τ = t/T`, at `t` (0 before `t = 0`, 1
+/// from `t = T` on, NaN for a NaN `t`): [`PaperCubic`]'s time scaling,
+/// shared with the other blended targets.
+pub(crate) fn cubic_time_scaling(t: f64, big_t: f64) -> (f64, f64, f64) {
+    if t.is_nan() {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    if t < 0.0 {
+        return (0.0, 0.0, 0.0);
+    }
+    if t >= big_t {
+        return (1.0, 0.0, 0.0);
+    }
+    let tau = t / big_t;
+    (
+        tau * tau * (3.0 - 2.0 * tau),
+        6.0 * tau * (1.0 - tau) / big_t,
+        (6.0 - 12.0 * tau) / (big_t * big_t),
+    )
 }
 
 impl Trajectory for PaperCubic {

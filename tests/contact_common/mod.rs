@@ -16,7 +16,7 @@ use gic::robot::SerialArm;
 use gic::sim::chatter::{chatter, Chatter};
 use gic::sim::{
     paper, simulate_arm_with_environment, ArmController, ControlTiming, GravityCompensation,
-    Integrator, Plant, Recording, SimConfig, Trajectory, Wall,
+    Integrator, Plant, PressAndSlide, Recording, SimConfig, Trajectory, Wall,
 };
 
 pub use crate::safety_common::TestPlant;
@@ -274,20 +274,6 @@ pub struct Slide {
     pub press: f64,
 }
 
-/// `(s, ṡ, s̈)` of the cubic blend `3τ² − 2τ³` over `[a, b]`.
-fn blend(t: f64, a: f64, b: f64) -> (f64, f64, f64) {
-    let d = b - a;
-    let tau = ((t - a) / d).clamp(0.0, 1.0);
-    if t <= a || t >= b {
-        return (tau, 0.0, 0.0);
-    }
-    (
-        3.0 * tau * tau - 2.0 * tau.powi(3),
-        (6.0 * tau - 6.0 * tau * tau) / d,
-        (6.0 - 12.0 * tau) / (d * d),
-    )
-}
-
 impl Slide {
     /// [`SLIDE_LENGTH`] along the table, `depth` m behind it, no wrench.
     pub fn new(model: &SerialArm<6>, depth: f64) -> Self {
@@ -316,28 +302,18 @@ impl Slide {
     }
 }
 
+/// The library's [`PressAndSlide`] with this slide's figures.
 impl Trajectory for Slide {
     fn desired(&self, t: f64) -> Desired {
-        let (sz, vz, az) = blend(t, 0.0, SLIDE_DESCENT);
-        let (sx, vx, ax) = blend(t, SLIDE_DESCENT, SLIDE_END);
-        let down = SLIDE_GAP + self.depth;
-        let l = self.length;
-        let p = self.start.translation() + Vector3::new(l * sx, 0.0, -down * sz);
-        let rt = self.start.rotation().inverse();
-        let v = rt * Vector3::new(l * vx, 0.0, -down * vz);
-        let a = rt * Vector3::new(l * ax, 0.0, -down * az);
-        let pose = Pose::new(*self.start.rotation(), p);
-        let mut wrench = Vector6::zeros();
-        wrench
-            .fixed_rows_mut::<3>(0)
-            .copy_from(&(rt * Vector3::new(0.0, 0.0, -self.press * sz)));
-        if v == Vector3::zeros() && a == Vector3::zeros() {
-            return Desired::at_rest(pose).with_wrench(wrench);
-        }
-        let mut vel = Vector6::zeros();
-        vel.fixed_rows_mut::<3>(0).copy_from(&v);
-        let mut acc = Vector6::zeros();
-        acc.fixed_rows_mut::<3>(0).copy_from(&a);
-        Desired::moving(pose, vel, acc).with_wrench(wrench)
+        PressAndSlide::new(
+            self.start,
+            -Vector3::z() * (SLIDE_GAP + self.depth),
+            Vector3::x() * self.length,
+            -Vector3::z() * self.press,
+            SLIDE_DESCENT,
+            SLIDE_END,
+        )
+        .expect("finite figures, increasing times")
+        .desired(t)
     }
 }

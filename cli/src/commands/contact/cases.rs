@@ -18,7 +18,7 @@
 //! the most) and the impact speed (the tool's speed toward the surface at
 //! the first sample in contact).
 
-use super::scenes::{self, Slide};
+use super::scenes;
 use super::setup::{self, Setup};
 use crate::args::Law;
 use crate::arm_source::Arm;
@@ -98,30 +98,7 @@ impl Case {
     }
 }
 
-/// How a law is run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variant {
-    /// The law itself.
-    Plain,
-    /// [`Clipped`].
-    Clip,
-    /// The safety layer with the contact options.
-    Safe,
-}
-
-impl Variant {
-    /// Every variant, in table order.
-    pub const ALL: [Variant; 3] = [Variant::Plain, Variant::Clip, Variant::Safe];
-
-    /// The name in the records.
-    pub fn name(self) -> &'static str {
-        match self {
-            Variant::Plain => "plain",
-            Variant::Clip => "clip",
-            Variant::Safe => "safe",
-        }
-    }
-}
+pub use crate::variant::Variant;
 
 /// The safe runs' options, as the table states them.
 pub fn safe_options() -> String {
@@ -208,7 +185,7 @@ fn scene<const N: usize>(robot: &Arm<N>, setup: &Setup<N>, case: Case) -> Result
             };
             Scene {
                 wall: scenes::table(arm, &q0)?,
-                target: Box::new(Slide::new(arm, &q0, depth, press)),
+                target: Box::new(scenes::slide(arm, &q0, depth, press)?),
                 q0,
             }
         }

@@ -16,11 +16,9 @@
 //!   past a 1e5 N/m plane) for [`OBSTACLE_DURATION`] s: the arm runs into
 //!   it and the target stays behind it.
 
-use gic::control::Desired;
-use gic::lie::se3::Pose;
-use gic::nalgebra::{SVector, Vector3, Vector6};
+use gic::nalgebra::{SVector, Vector3};
 use gic::robot::SerialArm;
-use gic::sim::{Trajectory, Wall};
+use gic::sim::{PressAndSlide, Wall};
 
 /// Gap between the controlled frame's start and the table [m].
 pub const SLIDE_GAP: f64 = 0.01;
@@ -81,74 +79,23 @@ pub fn slide_direction(p0: &Vector3<f64>) -> Vector3<f64> {
     }
 }
 
-/// `(s, ṡ, s̈)` of the cubic blend `3τ² − 2τ³` over `[a, b]`.
-fn blend(t: f64, a: f64, b: f64) -> (f64, f64, f64) {
-    let d = b - a;
-    let tau = ((t - a) / d).clamp(0.0, 1.0);
-    if t <= a || t >= b {
-        return (tau, 0.0, 0.0);
-    }
-    (
-        3.0 * tau * tau - 2.0 * tau.powi(3),
-        (6.0 * tau - 6.0 * tau * tau) / d,
-        (6.0 - 12.0 * tau) / (d * d),
+/// The slide's target (see the module docs) from the controlled frame at
+/// `q0`: `depth` m behind the surface and `press` N of `F_ff`, toward
+/// [`slide_direction`].
+pub fn slide<const N: usize>(
+    arm: &SerialArm<N>,
+    q0: &SVector<f64, N>,
+    depth: f64,
+    press: f64,
+) -> Result<PressAndSlide, String> {
+    let start = arm.forward_kinematics(q0);
+    PressAndSlide::new(
+        start,
+        -Vector3::z() * (SLIDE_GAP + depth),
+        slide_direction(start.translation()) * SLIDE_LENGTH,
+        -Vector3::z() * press,
+        SLIDE_DESCENT,
+        SLIDE_END,
     )
-}
-
-/// The slide's target (see the module docs).
-#[derive(Debug, Clone, Copy)]
-pub struct Slide {
-    /// Start pose (the controlled frame at `q0`).
-    pub start: Pose,
-    /// Unit direction of the slide (base frame, in the table's plane).
-    pub direction: Vector3<f64>,
-    /// Depth of the target behind the table's surface [m].
-    pub depth: f64,
-    /// Feed-forward force into the table [N].
-    pub press: f64,
-}
-
-impl Slide {
-    /// From the controlled frame at `q0`: `depth` m behind the surface and
-    /// `press` N of `F_ff`.
-    pub fn new<const N: usize>(
-        arm: &SerialArm<N>,
-        q0: &SVector<f64, N>,
-        depth: f64,
-        press: f64,
-    ) -> Self {
-        let start = arm.forward_kinematics(q0);
-        Self {
-            direction: slide_direction(start.translation()),
-            start,
-            depth,
-            press,
-        }
-    }
-}
-
-impl Trajectory for Slide {
-    fn desired(&self, t: f64) -> Desired {
-        let (sz, vz, az) = blend(t, 0.0, SLIDE_DESCENT);
-        let (sx, vx, ax) = blend(t, SLIDE_DESCENT, SLIDE_END);
-        let down = SLIDE_GAP + self.depth;
-        let (l, u, z) = (SLIDE_LENGTH, self.direction, Vector3::z());
-        let p = self.start.translation() + u * (l * sx) - z * (down * sz);
-        let rt = self.start.rotation().inverse();
-        let v = rt * (u * (l * vx) - z * (down * vz));
-        let a = rt * (u * (l * ax) - z * (down * az));
-        let pose = Pose::new(*self.start.rotation(), p);
-        let mut wrench = Vector6::zeros();
-        wrench
-            .fixed_rows_mut::<3>(0)
-            .copy_from(&(rt * (-z * (self.press * sz))));
-        if v == Vector3::zeros() && a == Vector3::zeros() {
-            return Desired::at_rest(pose).with_wrench(wrench);
-        }
-        let mut vel = Vector6::zeros();
-        vel.fixed_rows_mut::<3>(0).copy_from(&v);
-        let mut acc = Vector6::zeros();
-        acc.fixed_rows_mut::<3>(0).copy_from(&a);
-        Desired::moving(pose, vel, acc).with_wrench(wrench)
-    }
+    .map_err(|e| e.to_string())
 }

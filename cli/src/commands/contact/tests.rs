@@ -51,8 +51,8 @@ fn slide_target_goes_down_then_along_the_table_and_presses() {
     assert!(u.z == 0.0 && (u.norm() - 1.0).abs() < 1e-12);
     // Toward the base's axis: the horizontal distance shrinks.
     let end_xy = |p: gic::nalgebra::Vector3<f64>| (p.x * p.x + p.y * p.y).sqrt();
-    let behind = scenes::Slide::new(&arm, &q0, 0.1, 0.0);
-    let ff = scenes::Slide::new(&arm, &q0, 0.0, scenes::PRESS);
+    let behind = scenes::slide(&arm, &q0, 0.1, 0.0).unwrap();
+    let ff = scenes::slide(&arm, &q0, 0.0, scenes::PRESS).unwrap();
     for t in [scenes::SLIDE_END, scenes::SLIDE_DURATION] {
         let d = behind.desired(t);
         let dp = d.pose.translation() - g0.translation();

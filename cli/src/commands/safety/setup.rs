@@ -4,7 +4,6 @@
 use crate::args::{Law, Model};
 use crate::arm_source::{self, Arm, PANDA_BASE, PANDA_START, PANDA_TIP, TARGET_OFFSET};
 use crate::failure::Failure;
-use crate::plot::Style;
 use crate::runs;
 use gic::control::Limits;
 use gic::nalgebra::{SVector, Vector3, Vector6};
@@ -36,39 +35,7 @@ pub(super) const DENSE_PLOT_PERIOD: f64 = 0.002;
 /// The controller whose torques and speeds are plotted.
 pub(super) const PLOTTED: Law = Law::Gic2;
 
-/// How a law's torque reaches the robot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Variant {
-    /// The law as it is.
-    Plain,
-    /// The law clipped by [`Clipped`].
-    Clip,
-    /// The law in the safety layer.
-    Safe,
-}
-
-impl Variant {
-    /// Every variant, in table order.
-    pub const ALL: [Variant; 3] = [Variant::Plain, Variant::Clip, Variant::Safe];
-
-    /// The name in the outputs.
-    pub fn name(self) -> &'static str {
-        match self {
-            Variant::Plain => "plain",
-            Variant::Clip => "clip",
-            Variant::Safe => "safe",
-        }
-    }
-
-    /// The line style in the error plots, and how the legend names it.
-    pub(super) fn style(self) -> (Style, &'static str) {
-        match self {
-            Variant::Plain => (Style::LawPlain, "plain (wide, light solid)"),
-            Variant::Clip => (Style::LawClip, "clip (dashed)"),
-            Variant::Safe => (Style::LawSafe, "safe (dotted)"),
-        }
-    }
-}
+pub use crate::variant::Variant;
 
 // ===================================================================== //
 // The robots and their cases.
