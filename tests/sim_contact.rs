@@ -358,3 +358,73 @@ fn calm_while_sliding() {
         }
     }
 }
+
+/// The plant's sub-step of these tests ([`PLANT_SUBSTEPS`]) resolves the
+/// contact: on the stiffest cases (the lightest plant, 500 Hz: the plain
+/// law's impact on 1e6 N/m, whose peak moved most between sub-steps, and
+/// the safe layer sliding on 1e5 N/m at μ = 0.6, the friction's steepest
+/// slope), the figures at `h/10` agree with `h/40` within 1 % and the
+/// chatter share within 0.01.
+#[test]
+fn plant_sub_steps_resolve_the_contact() {
+    let model = ur5e();
+    let h = 0.002;
+    let light = &plants(&model)[1];
+    assert_eq!(light.name, "inertia x0.5");
+    let close = |a: f64, b: f64| (a - b).abs() <= 0.01 * b.abs();
+
+    let gic2 = paper::controllers().unwrap()[1].1;
+    let wall = obstacle(&model, 1e6, 0.03);
+    let target = paper::regulation(&model);
+    let [coarse, fine] = [PLANT_SUBSTEPS, 40].map(|n| {
+        let rec = run_in_sub_steps(
+            &gic2,
+            &model,
+            light,
+            &wall,
+            &target,
+            &paper::q0(),
+            h,
+            1.5,
+            n,
+        );
+        contact(&model, &wall, &rec, h, 0.0, 1.5)
+    });
+    println!("impact at h/{PLANT_SUBSTEPS} and h/40: peak {:.2} / {:.2} N, impact speed {:.4} / {:.4} m/s", coarse.peak, fine.peak, coarse.impact_speed, fine.impact_speed);
+    assert!(fine.peak > 1000.0, "no hard impact: {fine:?}");
+    assert!(close(coarse.peak, fine.peak), "{coarse:?}\n{fine:?}");
+    assert!(
+        close(coarse.impact_speed, fine.impact_speed),
+        "{coarse:?}\n{fine:?}"
+    );
+
+    let gic1 = paper::controllers().unwrap()[0].1;
+    let safe = safe_for_contact(gic1, &model, h);
+    let wall = table(&model, 1e5, 0.6);
+    let slide = Slide::new(&model, 0.0).pressing(10.0);
+    let [coarse, fine] = [PLANT_SUBSTEPS, 40].map(|n| {
+        let rec = run_in_sub_steps(
+            &safe,
+            &model,
+            light,
+            &wall,
+            &slide,
+            &slide_q0(),
+            h,
+            SLIDE_DURATION,
+            n,
+        );
+        contact(&model, &wall, &rec, h, 1.2, SLIDE_DURATION)
+    });
+    let (share_c, share_f) = (coarse.chatter.worst().1, fine.chatter.worst().1);
+    println!(
+        "slide at h/{PLANT_SUBSTEPS} and h/40: normal force {:.3}..{:.3} / {:.3}..{:.3} N, chatter share {share_c:.4} / {share_f:.4}",
+        coarse.force_min, coarse.force_max, fine.force_min, fine.force_max
+    );
+    assert!(fine.force_min > 5.0, "not pressing: {fine:?}");
+    assert!(
+        close(coarse.force_min, fine.force_min) && close(coarse.force_max, fine.force_max),
+        "{coarse:?}\n{fine:?}"
+    );
+    assert!((share_c - share_f).abs() <= 0.01, "{share_c} {share_f}");
+}

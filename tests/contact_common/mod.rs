@@ -36,8 +36,21 @@ pub fn plants(model: &SerialArm<6>) -> [TestPlant<6>; 4] {
     ]
 }
 
+/// RK4 sub-steps of the plant per control period. The stiffest dynamics
+/// of these runs are the contacts (walls up to 1e6 N/m on the tool, the
+/// friction's slope `μλ/v_slip`). At `h/10` every figure of
+/// `sim_contact` (peak and steady forces, impact speeds: 309 of them)
+/// agreed with `h/20` within 0.44 % and every chatter share within 0.004,
+/// at half the cost. `sim_contact::plant_sub_steps_resolve_the_contact`
+/// checks the stiffest cases against `h/40` (0.17 % measured; even `h/1`
+/// stays within 0.8 % there: through the arm's reflected inertia these
+/// contacts are slow for RK4, and `h/10` keeps a margin for stiffer walls
+/// and lighter plants).
+pub const PLANT_SUBSTEPS: u32 = 10;
+
 /// One run of `law` (the plain law or the safety layer `safe` built for
-/// it) against `wall` on `plant` at period `h` from `q0` at rest.
+/// it) against `wall` on `plant` at period `h` from `q0` at rest, the
+/// plant in [`PLANT_SUBSTEPS`] per period.
 #[allow(clippy::too_many_arguments)]
 pub fn run(
     law: &dyn ArmController<6>,
@@ -49,6 +62,32 @@ pub fn run(
     h: f64,
     duration: f64,
 ) -> Recording {
+    run_in_sub_steps(
+        law,
+        model,
+        plant,
+        wall,
+        trajectory,
+        q0,
+        h,
+        duration,
+        PLANT_SUBSTEPS,
+    )
+}
+
+/// [`run`] with the plant in `substeps` RK4 steps per period.
+#[allow(clippy::too_many_arguments)]
+pub fn run_in_sub_steps(
+    law: &dyn ArmController<6>,
+    model: &SerialArm<6>,
+    plant: &TestPlant<6>,
+    wall: &Wall,
+    trajectory: &dyn Trajectory,
+    q0: &Vector6<f64>,
+    h: f64,
+    duration: f64,
+    substeps: u32,
+) -> Recording {
     let robot = Plant {
         torque_limits: Some(*Limits::ur5e().torque()),
         gravity_compensation: GravityCompensation::Declared,
@@ -58,7 +97,9 @@ pub fn run(
     };
     let config = SimConfig {
         duration,
-        integrator: Integrator::Rk4 { dt: h / 20.0 },
+        integrator: Integrator::Rk4 {
+            dt: h / f64::from(substeps),
+        },
         timing: ControlTiming::ZeroOrderHold { period: h },
         sample_period: h,
     };
