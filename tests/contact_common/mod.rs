@@ -42,10 +42,10 @@ pub fn plants(model: &SerialArm<6>) -> [TestPlant<6>; 4] {
 /// `sim_contact` (peak and steady forces, impact speeds: 309 of them)
 /// agreed with `h/20` within 0.44 % and every chatter share within 0.004,
 /// at half the cost. `sim_contact::plant_sub_steps_resolve_the_contact`
-/// checks the stiffest cases against `h/40` (0.17 % measured; even `h/1`
-/// stays within 0.8 % there: through the arm's reflected inertia these
-/// contacts are slow for RK4, and `h/10` keeps a margin for stiffer walls
-/// and lighter plants).
+/// checks the stiffest cases against `h/40`: 0.17 % at `h/10`; at `h/5` the
+/// impact's peak moves by 1.13 % and fails it. (The difference is not
+/// monotone in the step, 0.06 % at `h/3`: most of it is where the first
+/// contact falls between the samples of period `h`.)
 pub const PLANT_SUBSTEPS: u32 = 10;
 
 /// One run of `law` (the plain law or the safety layer `safe` built for
