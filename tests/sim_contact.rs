@@ -377,7 +377,7 @@ fn plant_sub_steps_resolve_the_contact() {
     let wall = obstacle(&model, 1e6, 0.03);
     let target = paper::regulation(&model);
     let [coarse, fine] = [PLANT_SUBSTEPS, 40].map(|n| {
-        let rec = run_in_sub_steps(
+        let rec = run(
             &gic2,
             &model,
             light,
@@ -403,7 +403,7 @@ fn plant_sub_steps_resolve_the_contact() {
     let wall = table(&model, 1e5, 0.6);
     let slide = Slide::new(&model, 0.0).pressing(10.0);
     let [coarse, fine] = [PLANT_SUBSTEPS, 40].map(|n| {
-        let rec = run_in_sub_steps(
+        let rec = run(
             &safe,
             &model,
             light,

@@ -50,34 +50,10 @@ pub const PLANT_SUBSTEPS: u32 = 10;
 
 /// One run of `law` (the plain law or the safety layer `safe` built for
 /// it) against `wall` on `plant` at period `h` from `q0` at rest, the
-/// plant in [`PLANT_SUBSTEPS`] per period.
+/// plant in `substeps` RK4 steps per period ([`PLANT_SUBSTEPS`] in these
+/// tests).
 #[allow(clippy::too_many_arguments)]
 pub fn run(
-    law: &dyn ArmController<6>,
-    model: &SerialArm<6>,
-    plant: &TestPlant<6>,
-    wall: &Wall,
-    trajectory: &dyn Trajectory,
-    q0: &Vector6<f64>,
-    h: f64,
-    duration: f64,
-) -> Recording {
-    run_in_sub_steps(
-        law,
-        model,
-        plant,
-        wall,
-        trajectory,
-        q0,
-        h,
-        duration,
-        PLANT_SUBSTEPS,
-    )
-}
-
-/// [`run`] with the plant in `substeps` RK4 steps per period.
-#[allow(clippy::too_many_arguments)]
-pub fn run_in_sub_steps(
     law: &dyn ArmController<6>,
     model: &SerialArm<6>,
     plant: &TestPlant<6>,
@@ -150,7 +126,17 @@ pub fn run_slide(
     h: f64,
     duration: f64,
 ) -> Recording {
-    run(law, model, plant, wall, target, &slide_q0(), h, duration)
+    run(
+        law,
+        model,
+        plant,
+        wall,
+        target,
+        &slide_q0(),
+        h,
+        duration,
+        PLANT_SUBSTEPS,
+    )
 }
 
 /// [`run`] on the paper's regulation case from its `q0` for `duration` s.
@@ -163,7 +149,17 @@ pub fn run_regulation(
     duration: f64,
 ) -> Recording {
     let target = paper::regulation(model);
-    run(law, model, plant, wall, &target, &paper::q0(), h, duration)
+    run(
+        law,
+        model,
+        plant,
+        wall,
+        &target,
+        &paper::q0(),
+        h,
+        duration,
+        PLANT_SUBSTEPS,
+    )
 }
 
 /// The three laws at `k` N/m (and `k/10` N·m/rad), `K_d = 50 I`.
