@@ -705,3 +705,68 @@ fn storage_identity_with_the_cap_the_wrench_and_the_brake() {
         }
     }
 }
+
+/// `ArmController::port_weight_and_dissipation`, which the simulator calls
+/// at each integrator stage with an environment, gives bit for bit what
+/// `port_weight` and `dissipation_rate` / `dissipation_with_state` give
+/// apart: for the plain laws (the trait's default) and for the safety
+/// layer, whose override takes both from one evaluation with the tank's
+/// content (its feed-forward weight does not depend on the tank). States
+/// along the tracking case, fast enough for the speed fade to move `w`,
+/// tanks full, low and empty.
+#[test]
+fn port_weight_and_dissipation_in_one_call_is_the_two_calls() {
+    let arm = ur5e();
+    let tracking = paper::tracking_trajectory(&arm);
+    let mut seed = 0x9e37_u64;
+    let mut next = |r: f64| {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        r * (((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0)
+    };
+    let mut weights_below_one = 0;
+    let mut dissipations_that_differ_by_tank = 0;
+    for (_, c) in paper::controllers().unwrap() {
+        let safe = SafeController::new(c, gic::control::Limits::ur5e(), 2e-3, &arm).unwrap();
+        for _ in 0..200 {
+            let q = paper::q0() + Vector6::from_fn(|_, _| next(0.4));
+            let qd = Vector6::from_fn(|_, _| next(3.0));
+            let desired = tracking.desired(2.0 + next(2.0));
+            let both =
+                ArmController::port_weight_and_dissipation(&c, &arm, &q, &qd, &desired, None)
+                    .unwrap();
+            assert_eq!(both.port_weight.to_bits(), 1.0f64.to_bits());
+            let apart = ArmController::dissipation_rate(&c, &arm, &q, &qd, &desired).unwrap();
+            assert_eq!(both.dissipation.to_bits(), apart.to_bits());
+
+            let full = safe.tank_reserve();
+            let mut by_tank = Vec::new();
+            for x in [None, Some(full), Some(0.05 * full), Some(0.0)] {
+                let both = safe
+                    .port_weight_and_dissipation(&arm, &q, &qd, &desired, x)
+                    .unwrap();
+                let w = safe.port_weight(&arm, &q, &qd, &desired).unwrap();
+                let d = match x {
+                    Some(x) => safe.dissipation_with_state(&arm, &q, &qd, &desired, x),
+                    None => ArmController::dissipation_rate(&safe, &arm, &q, &qd, &desired),
+                }
+                .unwrap();
+                assert_eq!(both.port_weight.to_bits(), w.to_bits(), "{x:?}");
+                assert_eq!(both.dissipation.to_bits(), d.to_bits(), "{x:?}");
+                weights_below_one += usize::from(w < 1.0);
+                by_tank.push(d);
+            }
+            dissipations_that_differ_by_tank += usize::from(by_tank[1] != by_tank[3]);
+        }
+    }
+    // The cases reach what the override relies on.
+    assert!(weights_below_one > 0, "no state with w < 1");
+    assert!(
+        dissipations_that_differ_by_tank > 0,
+        "no state where the tank's content changes the dissipation"
+    );
+    println!(
+        "{weights_below_one} weights below 1, {dissipations_that_differ_by_tank} states whose dissipation depends on the tank"
+    );
+}

@@ -384,11 +384,16 @@ fn run<const N: usize, const E: usize>(
             };
             let mut applied = plant.actuate(&q, &sent);
             let mut out = ArmState::<N, E>::zeros();
+            let state = stateful.then_some(x);
+            // With an environment the port's weight and the dissipation
+            // come from one call (the safety layer: one evaluation).
+            let mut dissipation = None;
             if let Some(env) = env {
-                let w = controller
-                    .port_weight(model, &q, &qd, &d)
+                let wd = controller
+                    .port_weight_and_dissipation(model, &q, &qd, &d, state)
                     .map_err(|error| SimError::Control { t: s, error })?;
-                let p = port(plant, env, s, &q, &qd, &d, w)?;
+                dissipation = Some(wd.dissipation);
+                let p = port(plant, env, s, &q, &qd, &d, wd.port_weight)?;
                 applied += p.torque;
                 out.extra[1] = p.power_error;
                 out.extra[2] = p.power;
@@ -396,10 +401,10 @@ fn run<const N: usize, const E: usize>(
             let qdd = plant.acceleration(s, &q, &qd, &applied)?;
             out.q = qd;
             out.qd = qdd;
-            out.extra[0] = if stateful {
-                controller.dissipation_with_state(model, &q, &qd, &d, x)
-            } else {
-                controller.dissipation_rate(model, &q, &qd, &d)
+            out.extra[0] = match (dissipation, state) {
+                (Some(power), _) => Ok(power),
+                (None, Some(x)) => controller.dissipation_with_state(model, &q, &qd, &d, x),
+                (None, None) => controller.dissipation_rate(model, &q, &qd, &d),
             }
             .map_err(|error| SimError::Control { t: s, error })?;
             if stateful {

@@ -65,6 +65,33 @@ pub trait ArmController<const N: usize = 6> {
         Ok(1.0)
     }
 
+    /// [`Self::port_weight`] and the power leaving the storage at one state
+    /// (`x`: the internal state, [`Self::dissipation_with_state`]; `None`
+    /// for a law without one, [`Self::dissipation_rate`]), which the
+    /// simulator needs together at each integrator stage with an
+    /// environment. The default calls the two methods; a law that computes
+    /// both in one pass overrides it ([`SafeController`]: one
+    /// [`SafeController::evaluate`] instead of two, the same numbers).
+    ///
+    /// # Errors
+    /// The first error of the two methods.
+    fn port_weight_and_dissipation(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        x: Option<f64>,
+    ) -> Result<PortWeightAndDissipation, ControlError> {
+        Ok(PortWeightAndDissipation {
+            port_weight: self.port_weight(arm, q, qd, desired)?,
+            dissipation: match x {
+                Some(x) => self.dissipation_with_state(arm, q, qd, desired, x)?,
+                None => self.dissipation_rate(arm, q, qd, desired)?,
+            },
+        })
+    }
+
     /// The law's internal state at the start of a run (one number `x`, such
     /// as an energy tank's content in J), or `None` (the default) for a law
     /// without one. With a state, the simulator carries `x`: integrated
@@ -121,6 +148,16 @@ pub trait ArmController<const N: usize = 6> {
     ) -> Result<f64, ControlError> {
         self.dissipation_rate(arm, q, qd, desired)
     }
+}
+
+/// [`ArmController::port_weight_and_dissipation`]: the law's port weight
+/// and dissipated power at one state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PortWeightAndDissipation {
+    /// [`ArmController::port_weight`], in `[0, 1]`.
+    pub port_weight: f64,
+    /// The power leaving the storage (W).
+    pub dissipation: f64,
 }
 
 /// A command of a law with an internal state `x`
@@ -225,6 +262,24 @@ impl<const N: usize> ArmController<N> for SafeController<N> {
     ) -> Result<f64, ControlError> {
         self.evaluate(arm, q, qd, desired, None, None)
             .map(|s| s.feedforward_weight)
+    }
+
+    /// One [`SafeController::evaluate`] for both: the feed-forward weight
+    /// is set before the tank stage and does not depend on the tank's
+    /// content, so it is the weight [`Self::port_weight`] gives (full tank).
+    fn port_weight_and_dissipation(
+        &self,
+        arm: &SerialArm<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        desired: &Desired,
+        x: Option<f64>,
+    ) -> Result<PortWeightAndDissipation, ControlError> {
+        let s = self.evaluate(arm, q, qd, desired, None, x)?;
+        Ok(PortWeightAndDissipation {
+            port_weight: s.feedforward_weight,
+            dissipation: s.dissipation,
+        })
     }
 
     /// The tank's content carried by this controller

@@ -80,8 +80,8 @@ mod trajectory;
 
 pub use arm::{simulate_arm, simulate_arm_on, simulate_arm_with_environment, Recording, Sample};
 pub use controller::{
-    ArmController, Clipped, ControllerWithPosture, StatefulCommand, CLIP_BRAKE_SHARE,
-    CLIP_K_POSITION, CLIP_SOFT_MARGIN,
+    ArmController, Clipped, ControllerWithPosture, PortWeightAndDissipation, StatefulCommand,
+    CLIP_BRAKE_SHARE, CLIP_K_POSITION, CLIP_SOFT_MARGIN,
 };
 pub use environment::{CompliantContact, Environment, Push, PushFrame, PushProfile, Wall};
 pub use error::{Divergence, SimError};
