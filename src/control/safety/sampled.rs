@@ -92,6 +92,8 @@ pub(crate) struct JointCholesky<const N: usize> {
 impl<const N: usize> JointCholesky<N> {
     /// `None` if `M` is not numerically positive definite or has a
     /// non-finite entry.
+    // Inlined: the 0.3 kB factor is then built in place, not copied out.
+    #[inline(always)]
     pub(crate) fn new(m: &SMatrix<f64, N, N>) -> Option<Self> {
         let mut l = [[0.0f64; N]; N];
         let mut inv_diag = [0.0f64; N];
@@ -144,21 +146,12 @@ impl<const N: usize> JointCholesky<N> {
         y
     }
 
-    /// `diag M⁻¹`: `(M⁻¹)ᵢᵢ = ‖L⁻¹eᵢ‖²`, the columns of `L⁻¹` from one
-    /// substitution (each entry as [`Self::inverse_diagonal`] computes it).
+    /// `diag M⁻¹`: `(M⁻¹)ᵢᵢ = ‖L⁻¹eᵢ‖²`, each entry [`Self::inverse_diagonal`].
+    /// (A substitution on the identity gives the same bits, since the
+    /// structural zeros of `L⁻¹` add and subtract exact zeros, in more than
+    /// twice the operations.)
     pub(crate) fn inverse_diagonals(&self) -> SVector<f64, N> {
-        let mut id = [[0.0f64; N]; N];
-        for i in 0..N {
-            id[i][i] = 1.0;
-        }
-        let z = self.solve_lower(&id);
-        let mut out = SVector::<f64, N>::zeros();
-        for k in 0..N {
-            for i in 0..=k {
-                out[i] += z[k][i] * z[k][i];
-            }
-        }
-        out
+        SVector::<f64, N>::from_fn(|i, _| self.inverse_diagonal(i))
     }
 
     /// `(M⁻¹)ᵢᵢ = ‖L⁻¹eᵢ‖²`.
