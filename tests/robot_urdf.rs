@@ -655,3 +655,91 @@ fn frozen_joints_mimic_chain_ends_and_files() {
         other => panic!("{other:?}"),
     }
 }
+
+/// `forward_kinematics_at`, `body_jacobian_at`, `forward_dynamics_at` and
+/// `gravity_at`, which the simulator's plant calls on one `JointTrig` per
+/// integrator stage, give bit for bit what the `q` methods give, on every
+/// path they take: the UR5e closed form, the same table as a DH chain, a
+/// tool, the URDF UR5e on a tilted base (joint 1's angle read by the
+/// dynamics), the Panda (7 joints) and its TCP; and the same errors for a
+/// non-finite `q`, `q̇` or `τ`.
+#[test]
+fn trig_variants_of_the_plant_passes_are_bit_identical() {
+    let tilted_xml = UR5E.replacen(
+        r#"<link name="base"/>"#,
+        r#"<link name="world"/><joint name="tilt" type="fixed"><parent link="world"/><child link="base"/><origin xyz="0.1 -0.2 0.3" rpy="0.3 -0.2 0.5"/></joint><link name="base"/>"#,
+        1,
+    );
+    let tool = gic::se3::Pose::new(
+        nalgebra::Rotation3::from_euler_angles(0.1, -0.2, 0.3),
+        nalgebra::Vector3::new(0.01, 0.02, 0.15),
+    );
+    let ur5e = SerialArm::ur5e().with_armature(&SVector::<f64, 6>::repeat(0.1));
+    let six = [
+        ur5e.clone(),
+        ur5e.clone().without_closed_form(),
+        ur5e.clone().with_tool(tool),
+        SerialArm::<6>::from_urdf(&tilted_xml, "world", "flange").unwrap(),
+    ];
+    let seven = [
+        SerialArm::<7>::from_urdf(PANDA, "panda_link0", "panda_link8").unwrap(),
+        SerialArm::<7>::from_urdf(PANDA, "panda_link0", "panda_hand_tcp").unwrap(),
+    ];
+    assert!(six[0].uses_closed_form() && !six[1].uses_closed_form());
+    let mut rng = Rng(0x5eed_7a11);
+    fn check<const N: usize>(arm: &SerialArm<N>, rng: &mut Rng) -> usize {
+        let mut joint_1_moves_dynamics = 0;
+        for _ in 0..200 {
+            let (q, qd, tau) = (rng.vec::<N>(3.0), rng.vec::<N>(2.0), rng.vec::<N>(50.0));
+            let t = JointTrig::new(&q);
+            assert_eq!(arm.forward_kinematics_at(&t), arm.forward_kinematics(&q));
+            assert_eq!(arm.body_jacobian_at(&t), arm.body_jacobian(&q));
+            assert_eq!(arm.gravity_at(&t), arm.gravity(&q));
+            let qdd = arm.forward_dynamics(&q, &qd, &tau).unwrap();
+            assert_eq!(arm.forward_dynamics_at(&t, &qd, &tau).unwrap(), qdd);
+            // Whether joint 1's angle reaches the dynamics on this arm.
+            let mut turned = q;
+            turned[0] += 0.7;
+            joint_1_moves_dynamics +=
+                usize::from(arm.forward_dynamics(&turned, &qd, &tau).unwrap() != qdd);
+        }
+        for k in [0, N - 1] {
+            for bad in [f64::NAN, f64::INFINITY] {
+                let (mut q, mut qd, mut tau) =
+                    (rng.vec::<N>(1.0), rng.vec::<N>(1.0), rng.vec::<N>(1.0));
+                q[k] = bad;
+                let t = JointTrig::new(&q);
+                assert_eq!(
+                    arm.forward_dynamics_at(&t, &qd, &tau),
+                    arm.forward_dynamics(&q, &qd, &tau)
+                );
+                assert!(matches!(
+                    arm.forward_dynamics_at(&t, &qd, &tau),
+                    Err(RobotError::NonFinite { joint, .. }) if joint == k
+                ));
+                q[k] = 0.1;
+                let t = JointTrig::new(&q);
+                qd[k] = bad;
+                assert_eq!(
+                    arm.forward_dynamics_at(&t, &qd, &tau),
+                    arm.forward_dynamics(&q, &qd, &tau)
+                );
+                qd[k] = 0.1;
+                tau[k] = bad;
+                assert_eq!(
+                    arm.forward_dynamics_at(&t, &qd, &tau),
+                    arm.forward_dynamics(&q, &qd, &tau)
+                );
+            }
+        }
+        joint_1_moves_dynamics
+    }
+    let moved: Vec<usize> = six.iter().map(|a| check(a, &mut rng)).collect();
+    for a in &seven {
+        check(a, &mut rng);
+    }
+    // Joint 1 is read by the dynamics only on the tilted base: that path is
+    // covered, and the others do not depend on it.
+    assert_eq!(&moved[..3], &[0, 0, 0]);
+    assert_eq!(moved[3], 200);
+}

@@ -196,9 +196,48 @@ impl<const N: usize> SerialArm<N> {
         check_finite(q, StateInput::Position)?;
         check_finite(qd, StateInput::Velocity)?;
         check_finite(tau, StateInput::Torque)?;
-        let cs = self.dyn_trig(q);
-        let m = self.crba(&cs);
-        let bias = self.rnea(&cs, qd, &SVector::zeros(), GRAVITY);
+        self.solve_dynamics(&self.dyn_trig(q), qd, tau)
+    }
+
+    /// [`SerialArm::forward_dynamics`] on precomputed [`JointTrig`] of `q`
+    /// (the same bits and errors: a non-finite `q_k` gives non-finite
+    /// `(cos q_k, sin q_k)` and only then, so it is reported as
+    /// [`RobotError::NonFinite`] of the position at joint `k`).
+    ///
+    /// # Errors
+    /// As [`SerialArm::forward_dynamics`].
+    pub fn forward_dynamics_at(
+        &self,
+        t: &JointTrig<N>,
+        qd: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, RobotError> {
+        if let Some(joint) =
+            t.cs.iter()
+                .position(|(c, s)| !(c.is_finite() && s.is_finite()))
+        {
+            return Err(RobotError::NonFinite {
+                input: StateInput::Position,
+                joint,
+            });
+        }
+        check_finite(qd, StateInput::Velocity)?;
+        check_finite(tau, StateInput::Torque)?;
+        // Joint 1's entry is read only where `dyn_trig` gives it (a base
+        // placement that tilts the vertical), so the full trigonometry gives
+        // the same bits.
+        self.solve_dynamics(&t.cs, qd, tau)
+    }
+
+    /// `q̈` from `M q̈ = τ − (C q̇ + G)` on the given trigonometry.
+    fn solve_dynamics(
+        &self,
+        cs: &[(f64, f64); N],
+        qd: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, RobotError> {
+        let m = self.crba(cs);
+        let bias = self.rnea(cs, qd, &SVector::zeros(), GRAVITY);
         let chol = nalgebra::Cholesky::new(m).ok_or(RobotError::SingularMassMatrix)?;
         let qdd = chol.solve(&(tau - bias));
         if qdd.iter().all(|x| x.is_finite()) {

@@ -72,17 +72,26 @@ impl<const N: usize> SerialArm<N> {
     /// Non-finite `q` gives a pose with NaN entries.
     pub fn forward_kinematics(&self, q: &SVector<f64, N>) -> Pose {
         if let Some(t) = &self.tool {
-            return self.tcp_fk(t, q);
+            return self.tcp_fk(t, &trig(q));
         }
         self.flange_fk(&trig(q))
+    }
+
+    /// [`SerialArm::forward_kinematics`] on precomputed [`JointTrig`] (the
+    /// same bits).
+    pub fn forward_kinematics_at(&self, t: &JointTrig<N>) -> Pose {
+        if let Some(tool) = &self.tool {
+            return self.tcp_fk(tool, &t.cs);
+        }
+        self.flange_fk(&t.cs)
     }
 
     /// [`SerialArm::forward_kinematics`] with a tool, out of line so that
     /// the tool-less path keeps its code.
     #[cold]
     #[inline(never)]
-    fn tcp_fk(&self, t: &ToolFrame, q: &SVector<f64, N>) -> Pose {
-        t.pose_of(&self.flange_fk(&trig(q)))
+    fn tcp_fk(&self, t: &ToolFrame, cs: &[(f64, f64); N]) -> Pose {
+        t.pose_of(&self.flange_fk(cs))
     }
 
     /// The flange's pose from `(cos, sin)` pairs.
@@ -104,6 +113,17 @@ impl<const N: usize> SerialArm<N> {
     /// axis changes no relative pose), so `q₁` is not read.
     pub fn body_jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, 6, N> {
         self.jacobian_at(&trig_dyn(q))
+    }
+
+    /// [`SerialArm::body_jacobian`] on precomputed [`JointTrig`] (the same
+    /// bits: joint 1's entry is replaced by the placeholder `(1, 0)` that
+    /// `body_jacobian` uses, since `J_b` does not depend on `q₁`).
+    pub fn body_jacobian_at(&self, t: &JointTrig<N>) -> SMatrix<f64, 6, N> {
+        let mut cs = t.cs;
+        if let Some(first) = cs.first_mut() {
+            *first = (1.0, 0.0);
+        }
+        self.jacobian_at(&cs)
     }
 
     /// `J_b` (of the TCP, with a tool) from `(cos, sin)` pairs; entry 0 may

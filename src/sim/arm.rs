@@ -11,7 +11,7 @@ use super::plant::{Plant, RangeStop};
 use super::trajectory::Trajectory;
 use super::{ControlTiming, SimConfig, SimError};
 use crate::control::{psi_1, psi_so3, velocity_error, Desired};
-use crate::robot::SerialArm;
+use crate::robot::{JointTrig, SerialArm};
 use crate::se3::Pose;
 use crate::so3;
 
@@ -256,17 +256,18 @@ struct Port<const N: usize> {
     power: f64,
 }
 
+/// The port at `q` (its trigonometry `trig`).
 fn port<const N: usize>(
     plant: &Plant<N>,
     env: &dyn Environment,
     t: f64,
-    q: &SVector<f64, N>,
+    trig: &JointTrig<N>,
     qd: &SVector<f64, N>,
     desired: &Desired,
     weight: f64,
 ) -> Result<Port<N>, SimError> {
-    let g = plant.arm.forward_kinematics(q);
-    let jb = plant.arm.body_jacobian(q);
+    let g = plant.arm.forward_kinematics_at(trig);
+    let jb = plant.arm.body_jacobian_at(trig);
     let v = jb * qd;
     let wrench = env.wrench(t, &g, &v);
     if !wrench.iter().all(|x| x.is_finite()) {
@@ -339,7 +340,8 @@ fn run<const N: usize, const E: usize>(
         let sent = plant.sent(model, &q, &tau);
         let x = stateful.then(|| y.extra[E - 1]);
         if i % sched.per_sample == 0 {
-            let applied = plant.actuate(&q, &sent);
+            let trig = JointTrig::new(&q);
+            let applied = plant.actuate(&trig, &sent);
             let tau = Torques { tau, applied };
             let mut sample = record(
                 plant.arm, model, controller, t, &q, &qd, &tau, &desired, y.extra[0], x,
@@ -348,7 +350,7 @@ fn run<const N: usize, const E: usize>(
                 let w = controller
                     .port_weight(model, &q, &qd, &desired)
                     .map_err(|error| SimError::Control { t, error })?;
-                sample.external = port(plant, env, t, &q, &qd, &desired, w)?.wrench;
+                sample.external = port(plant, env, t, &trig, &qd, &desired, w)?.wrench;
                 sample.port_work_error = y.extra[1];
                 sample.port_work = y.extra[2];
             }
@@ -382,7 +384,9 @@ fn run<const N: usize, const E: usize>(
                     plant.sent(model, &q, &c.tau)
                 }
             };
-            let mut applied = plant.actuate(&q, &sent);
+            // One trigonometry of q for the plant's passes at this stage.
+            let trig = JointTrig::new(&q);
+            let mut applied = plant.actuate(&trig, &sent);
             let mut out = ArmState::<N, E>::zeros();
             let state = stateful.then_some(x);
             // With an environment the port's weight and the dissipation
@@ -393,12 +397,12 @@ fn run<const N: usize, const E: usize>(
                     .port_weight_and_dissipation(model, &q, &qd, &d, state)
                     .map_err(|error| SimError::Control { t: s, error })?;
                 dissipation = Some(wd.dissipation);
-                let p = port(plant, env, s, &q, &qd, &d, wd.port_weight)?;
+                let p = port(plant, env, s, &trig, &qd, &d, wd.port_weight)?;
                 applied += p.torque;
                 out.extra[1] = p.power_error;
                 out.extra[2] = p.power;
             }
-            let qdd = plant.acceleration(s, &q, &qd, &applied)?;
+            let qdd = plant.acceleration(s, &trig, &qd, &applied)?;
             out.q = qd;
             out.qd = qdd;
             out.extra[0] = match (dissipation, state) {

@@ -8,7 +8,7 @@ use nalgebra::SVector;
 use super::arm_state::ArmState;
 use super::error::{Divergence, SimError};
 use super::integrate::rk4;
-use crate::robot::SerialArm;
+use crate::robot::{JointTrig, SerialArm};
 
 /// Default [`Plant::max_joint_speed`] (rad/s). 16 × the UR5e's rated joint
 /// speed of π rad/s (REFERENCE §7) and 5.5 × the largest speed of the paper's
@@ -254,7 +254,7 @@ impl<'a, const N: usize> Plant<'a, N> {
         q: &SVector<f64, N>,
         tau: &SVector<f64, N>,
     ) -> SVector<f64, N> {
-        self.actuate(q, &self.sent(model, q, tau))
+        self.actuate(&JointTrig::new(q), &self.sent(model, q, tau))
     }
 
     /// What the robot receives for a command `tau` at `q`: `τ − G_model(q)`
@@ -271,12 +271,13 @@ impl<'a, const N: usize> Plant<'a, N> {
         }
     }
 
-    /// What the actuators deliver at `q` when the robot holds `sent`.
-    pub(crate) fn actuate(&self, q: &SVector<f64, N>, sent: &SVector<f64, N>) -> SVector<f64, N> {
+    /// What the actuators deliver at `q` (its trigonometry `trig`, shared
+    /// with the integrator stage's other passes) when the robot holds `sent`.
+    pub(crate) fn actuate(&self, trig: &JointTrig<N>, sent: &SVector<f64, N>) -> SVector<f64, N> {
         let mut out = match self.gravity_compensation {
             GravityCompensation::Off => *sent,
-            GravityCompensation::Declared => sent + self.arm.gravity(q),
-            GravityCompensation::Of(believed) => sent + believed.gravity(q),
+            GravityCompensation::Declared => sent + self.arm.gravity_at(trig),
+            GravityCompensation::Of(believed) => sent + believed.gravity_at(trig),
         };
         if let Some(l) = &self.torque_limits {
             for (x, l) in out.iter_mut().zip(l.iter()) {
@@ -286,18 +287,18 @@ impl<'a, const N: usize> Plant<'a, N> {
         out
     }
 
-    /// The joint acceleration under the actuator torque `applied` and the
-    /// joint friction.
+    /// The joint acceleration at `q` (its trigonometry `trig`) under the
+    /// actuator torque `applied` and the joint friction.
     pub(crate) fn acceleration(
         &self,
         t: f64,
-        q: &SVector<f64, N>,
+        trig: &JointTrig<N>,
         qd: &SVector<f64, N>,
         applied: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, SimError> {
         let tau = applied - self.joint_damping.component_mul(qd);
         self.arm
-            .forward_dynamics(q, qd, &tau)
+            .forward_dynamics_at(trig, qd, &tau)
             .map_err(|error| SimError::Robot { t, error })
     }
 
@@ -403,11 +404,12 @@ impl<'a, const N: usize> Plant<'a, N> {
         let t0 = state.t;
         self.check_torque(t0, sent)?;
         self.check_speed(t0, &state.qd)?;
-        let applied = self.actuate(&state.q, sent);
+        let applied = self.actuate(&JointTrig::new(&state.q), sent);
         let mut rhs = |s: f64, y: &ArmState<N, 0>| -> Result<ArmState<N, 0>, SimError> {
             self.check_speed(s, &y.qd)?;
-            let applied = self.actuate(&y.q, sent);
-            let qdd = self.acceleration(s, &y.q, &y.qd, &applied)?;
+            let trig = JointTrig::new(&y.q);
+            let applied = self.actuate(&trig, sent);
+            let qdd = self.acceleration(s, &trig, &y.qd, &applied)?;
             Ok(ArmState::new(y.qd, qdd))
         };
         // Slack so that a period equal to a multiple of the sub-step is that many steps.
