@@ -1,8 +1,15 @@
 //! Criterion group `control`: full GIC steps on `SerialArm::ur5e()` tracking
 //! a moving target (feed-forward live), the same steps through the safety
-//! layer (`safe_*`: `SafeController::step` with `Limits::ur5e()` at 1 ms, on
-//! the same pools, so `safe_gic1_step / gic1_step` is the layer's cost),
-//! the elastic forces alone, and `V`.
+//! layer (`safe_*`: `SafeController::evaluate` with `Limits::ur5e()` at
+//! 1 ms, on the same pools, so `safe_gic1_step / gic1_step` is the layer's
+//! cost per step, what `examples/step_profile.rs` counts), the elastic
+//! forces alone, and `V`.
+//!
+//! `safe_gic1_step_target_jump` is `SafeController::step` on the same pool:
+//! consecutive states have unrelated targets, so every call is a target
+//! jump that the change stage prices (and, where the tank cannot pay it,
+//! bisects for the share it can): the cost of a target that changes at the
+//! loop rate, not of a steady step.
 //! Inputs cycle through a pool of random states (random errors; separate
 //! near-identity and near-π pools for the steps and the forces, to show the
 //! cost does not depend on the data).
@@ -17,7 +24,7 @@
 //! 0.1 kg·m²: dynamically consistent inverse and the default null-space
 //! damping), on a pool of random states within ±0.8 rad of the ready pose
 //! with moving targets. `panda_safe_gic1_step` is the same through
-//! `SafeController<7>` (the URDF's effort and velocity limits, 1 ms).
+//! `SafeController<7>::evaluate` (the URDF's effort and velocity limits, 1 ms).
 //!
 //! Run: `cargo bench --bench control` (add `-- --warm-up-time 1
 //! --measurement-time 2` for a quick look).
@@ -184,26 +191,41 @@ fn bench(c: &mut Criterion) {
             });
         }
         for (name, controller) in &ctl {
-            let mut safe =
-                SafeController::new_unchecked(*controller, Limits::ur5e(), 1e-3).unwrap();
-            assert!(set
-                .iter()
-                .all(|s| safe.step(&arm, &s.q, &s.qd, &s.desired).is_ok()));
+            let safe = SafeController::new_unchecked(*controller, Limits::ur5e(), 1e-3).unwrap();
+            assert!(set.iter().all(|s| safe
+                .evaluate(&arm, &s.q, &s.qd, &s.desired, None, None)
+                .is_ok()));
             let mut i = 0;
             group.bench_function(format!("safe_{name}{suffix}"), |b| {
                 b.iter(|| {
                     let s = &set[i % POOL];
                     i += 1;
-                    safe.step(
+                    safe.evaluate(
                         &arm,
                         black_box(&s.q),
                         black_box(&s.qd),
                         black_box(&s.desired),
+                        None,
+                        None,
                     )
                 })
             });
         }
     }
+    let mut jumping = SafeController::new_unchecked(ctl[0].1, Limits::ur5e(), 1e-3).unwrap();
+    let mut i = 0;
+    group.bench_function("safe_gic1_step_target_jump", |b| {
+        b.iter(|| {
+            let s = &pool[i % POOL];
+            i += 1;
+            jumping.step(
+                &arm,
+                black_box(&s.q),
+                black_box(&s.qd),
+                black_box(&s.desired),
+            )
+        })
+    });
     // A redundant arm: 7 joints, J̄ = M⁻¹J_bᵀ(J_bM⁻¹J_bᵀ)⁻¹, null-space damping.
     let arm7 = SerialArm::<7>::from_urdf(
         include_str!("../tests/data/panda.urdf"),
@@ -249,13 +271,13 @@ fn bench(c: &mut Criterion) {
     // The same through the safety layer (the URDF's limits, 1 ms).
     let (_, _, velocity, effort) = arm7.limit_arrays().unwrap();
     let limits7 = Limits::new(effort.into(), velocity.into()).unwrap();
-    let mut safe7 = SafeController::new_unchecked(gic1, limits7, 1e-3).unwrap();
+    let safe7 = SafeController::new_unchecked(gic1, limits7, 1e-3).unwrap();
     let mut i = 0;
     group.bench_function("panda_safe_gic1_step", |b| {
         b.iter(|| {
             let (q, qd, d) = &pool7[i % POOL];
             i += 1;
-            safe7.step(&arm7, black_box(q), black_box(qd), black_box(d))
+            safe7.evaluate(&arm7, black_box(q), black_box(qd), black_box(d), None, None)
         })
     });
     let pairs = [
