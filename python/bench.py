@@ -53,8 +53,10 @@ def pool(arm, rng):
 
 
 def rust_figures():
-    """Criterion medians (µs) of control/gic1_step and control/safe_gic1_step."""
-    names = ["gic1_step", "safe_gic1_step"]
+    """Criterion medians (µs) of control/gic1_step and
+    control/safe_gic1_step_target_jump (SafeController::step on unrelated
+    targets, as the pool below gives the binding's step)."""
+    names = ["gic1_step", "safe_gic1_step_target_jump"]
     cmd = ["cargo", "bench", "--bench", "control", "--", "--warm-up-time", "1", "--measurement-time", "3",
            f"^control/({'|'.join(names)})$"]
     print("running:", " ".join(cmd), flush=True)
@@ -274,12 +276,12 @@ def main(argv=None):
     print(f"\nµs per call over {POOL} states (UR5e, moving targets): median and best of {a.rounds} rounds")
     if rust is not None:
         print(f"  {'Rust criterion control/gic1_step':38s} {rust['gic1_step']:8.3f}")
-        print(f"  {'Rust criterion control/safe_gic1_step':38s} {rust['safe_gic1_step']:8.3f}")
+        print(f"  {'Rust criterion control/safe_gic1_step_target_jump':38s} {rust['safe_gic1_step_target_jump']:8.3f}")
     for name, (us, best) in both.items():
         print(f"  {'Python ' + name if not name.startswith(' ') else name:38s} {us:8.3f} {best:8.3f}")
     safe_py = med["SafeController.step (GIC-1)"]
     if rust is not None:
-        over = safe_py - rust["safe_gic1_step"]
+        over = safe_py - rust["safe_gic1_step_target_jump"]
         print(f"\nsafe step: Python − Rust = {over:.3f} µs (target ≤ 2): {'met' if over <= 2.0 else 'NOT met'}")
         print(f"torque:    Python − Rust = {med['Controller.torque (GIC-1)'] - rust['gic1_step']:.3f} µs")
     if pin_info is not None:
